@@ -1,0 +1,90 @@
+//! `fracseal check CASE`: the resolved case and its derived quantities.
+
+use anyhow::Result;
+use fracseal::case::Case;
+use std::path::Path;
+
+pub fn run(path: &Path, json: bool) -> Result<()> {
+    let case = Case::load(path)?;
+    let d = case.derived();
+    if json {
+        let out = serde_json::json!({ "case": case, "derived": d });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!("# resolved case ({})", path.display());
+    println!("{}", case.to_toml());
+    println!("# derived quantities");
+    let rows: Vec<(&str, String)> = vec![
+        (
+            "fracture volume",
+            format!("{:.4e} m3", d.fracture_volume_m3),
+        ),
+        (
+            "fluid inflow (eps = 1)",
+            format!("{:.4e} m3/s", d.fluid_inflow_m3_s),
+        ),
+        (
+            "slurry injection rate",
+            format!("{:.4e} m3/s", d.slurry_rate_m3_s),
+        ),
+        (
+            "particle insertion rate",
+            format!("{:.4e} 1/s", d.particle_rate_per_s),
+        ),
+        (
+            "particles per fracture volume",
+            format!("{:.0}", d.particles_per_fracture_volume),
+        ),
+        (
+            "end time",
+            format!(
+                "{:.4} s ({} fracture volumes)",
+                d.end_time_s, case.time.fracture_volumes
+            ),
+        ),
+        ("Rayleigh time", format!("{:.4e} s", d.rayleigh_time_s)),
+        (
+            "Hertz time (pair, at inlet speed)",
+            format!("{:.4e} s", d.hertz_time_s),
+        ),
+        (
+            "drag relaxation time at eps clamp",
+            format!("{:.4e} s", d.drag_relaxation_time_s),
+        ),
+        (
+            "DEM step",
+            format!("{:.4e} s (limited by {})", d.dem_step_s, d.dem_step_limit),
+        ),
+        (
+            "DEM step / Rayleigh time",
+            format!("{:.1} %", 100.0 * d.dem_step_rayleigh_fraction),
+        ),
+        (
+            "DEM steps per contact",
+            format!("{:.1}", d.dem_steps_per_contact),
+        ),
+        (
+            "DEM steps per coupling step",
+            format!("{}", d.dem_steps_per_coupling),
+        ),
+        ("cell x / d", format!("{:.2}", d.cell_x_over_d)),
+        ("cell z / d", format!("{:.2}", d.cell_z_over_d)),
+        (
+            "cell y at inlet / d",
+            format!("{:.2}", d.cell_y_inlet_over_d),
+        ),
+        ("d / W_fi", format!("{:.3}", d.d_over_inlet_width)),
+        (
+            "d / outlet aperture",
+            format!("{:.3}", d.d_over_outlet_width),
+        ),
+    ];
+    for (k, v) in rows {
+        println!("{k:<36} {v}");
+    }
+    for w in &d.warnings {
+        println!("warning: `{}`: {}", w.key, w.message);
+    }
+    Ok(())
+}

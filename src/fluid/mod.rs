@@ -1,0 +1,82 @@
+//! The fluid phase: the [`FluidSolver`] trait the coupler drives, and its backends.
+//!
+//! Every backend solves the volume-averaged incompressible Navier-Stokes equations of CFDEM's
+//! "model A" (DESIGN.md section 3) for the dynamic pressure p_rgh = p - rho g.x:
+//!
+//! - d(eps)/dt + div(eps u) = 0
+//! - d(eps u)/dt + div(eps u u) = -eps grad(p_rgh)/rho - Ksl/rho (u - Us) + div(eps nu grad u)
+//!
+//! Gravity drops out of the fluid equations for a constant-density fluid; the particles get
+//! grad p = grad p_rgh + rho g, which carries buoyancy.
+//!
+//! Units at this interface are SI and dynamic: pressures in Pa, Ksl in kg m^-3 s^-1.
+
+use crate::geometry::Mesh;
+use crate::Vec3;
+
+/// Per-cell fields the coupler hands the fluid solver each coupling step.
+#[derive(Debug, Clone)]
+pub struct CouplingFields {
+    /// Void fraction eps (fluid volume fraction), clamped below by the coupler.
+    pub void_fraction: Vec<f64>,
+    /// Momentum exchange coefficient Ksl, kg m^-3 s^-1: the drag per unit volume on the fluid
+    /// is Ksl (u - Us).
+    pub ksl: Vec<f64>,
+    /// Drag-weighted mean particle velocity Us in the cell, m/s.
+    pub us: Vec<Vec3>,
+}
+
+impl CouplingFields {
+    /// Clear fluid: eps = 1, no particles.
+    pub fn clear(n_cells: usize) -> Self {
+        CouplingFields {
+            void_fraction: vec![1.0; n_cells],
+            ksl: vec![0.0; n_cells],
+            us: vec![Vec3::zeros(); n_cells],
+        }
+    }
+}
+
+/// Physical settings of a fluid solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluidProperties {
+    /// Density, kg/m3.
+    pub density: f64,
+    /// Dynamic viscosity, Pa s.
+    pub viscosity: f64,
+    /// Interstitial velocity on the inlet patch, m/s.
+    pub inlet_velocity: Vec3,
+    /// Gravity vector, m/s2 (only the particles' grad p uses it).
+    pub gravity: Vec3,
+}
+
+/// What one fluid step reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FluidStepReport {
+    /// Fluid volume flux in through the inlet patch, sum of eps_f u_f . S_f, m3/s.
+    pub inlet_flow: f64,
+    /// Fluid volume flux out through the outlet patch, m3/s.
+    pub outlet_flow: f64,
+    /// Relative continuity error of the step: |in - out - d/dt sum(eps V)| / max(in, tiny),
+    /// with eps at the new and old time levels of this step.
+    pub continuity_error: f64,
+    /// Pressure solver iterations summed over the correctors.
+    pub pressure_iterations: usize,
+}
+
+/// A fluid backend. The coupler calls `step` once per coupling step, then reads the fields.
+pub trait FluidSolver {
+    /// "native" or "openfoam".
+    fn name(&self) -> &'static str;
+    fn mesh(&self) -> &Mesh;
+    /// Advance one CFD step of `dt` seconds with the particles' eps, Ksl and Us.
+    fn step(&mut self, dt: f64, fields: &CouplingFields) -> anyhow::Result<FluidStepReport>;
+    /// Interstitial fluid velocity u per cell, m/s.
+    fn velocity(&self) -> &[Vec3];
+    /// Dynamic pressure p_rgh per cell, Pa.
+    fn pressure(&self) -> &[f64];
+    /// grad p_rgh per cell, Pa/m.
+    fn pressure_gradient(&self) -> &[Vec3];
+    /// div(tau) per cell (the viscous stress divergence of the interstitial flow), N/m3.
+    fn viscous_stress_divergence(&self) -> &[Vec3];
+}

@@ -1,0 +1,67 @@
+//! The particle phase: the [`ParticleSolver`] trait the coupler drives, and its backends.
+//!
+//! The coupler owns insertion and removal: it tells the solver which particles to create and
+//! which ids to delete, so every backend sees the same particle stream.
+
+use crate::Vec3;
+
+/// A particle the coupler asks the solver to create.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewParticle {
+    /// Unique id, never reused in a run.
+    pub id: u64,
+    pub position: Vec3,
+    pub velocity: Vec3,
+    pub radius: f64,
+}
+
+/// A read-only view of the particle state, in the solver's current order. The order stays
+/// fixed between one `advance` and the next, so per-particle arrays passed to
+/// [`ParticleSolver::set_coupling`] use the order of the last `state()`.
+#[derive(Debug, Clone, Copy)]
+pub struct ParticleState<'a> {
+    pub id: &'a [u64],
+    pub position: &'a [Vec3],
+    pub velocity: &'a [Vec3],
+    pub omega: &'a [Vec3],
+    pub radius: &'a [f64],
+}
+
+impl ParticleState<'_> {
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+}
+
+/// Per-particle coupling forces, in the order of the last `state()`.
+///
+/// At every DEM sub-step the solver applies `drag_coefficient * (fluid_velocity - v) +
+/// explicit_force`, with the particle's current v: the semi-implicit drag of DESIGN.md
+/// section 3.
+#[derive(Debug, Clone, Default)]
+pub struct CouplingForces {
+    /// K_i, kg/s.
+    pub drag_coefficient: Vec<f64>,
+    /// u_i, the fluid velocity at the particle, m/s.
+    pub fluid_velocity: Vec<Vec3>,
+    /// Explicit force held fixed over the sub-steps (pressure gradient, viscous), N.
+    pub explicit_force: Vec<Vec3>,
+}
+
+/// A particle backend.
+pub trait ParticleSolver {
+    /// "native" or "liggghts".
+    fn name(&self) -> &'static str;
+    /// Create particles (between advances).
+    fn insert(&mut self, particles: &[NewParticle]) -> anyhow::Result<()>;
+    /// Delete particles by id (between advances).
+    fn remove(&mut self, ids: &[u64]) -> anyhow::Result<()>;
+    /// Set the coupling forces for the next advance.
+    fn set_coupling(&mut self, forces: &CouplingForces) -> anyhow::Result<()>;
+    /// Advance `steps` DEM steps of `dt` seconds.
+    fn advance(&mut self, dt: f64, steps: usize) -> anyhow::Result<()>;
+    fn state(&self) -> ParticleState<'_>;
+}

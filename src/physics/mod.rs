@@ -1,0 +1,3 @@
+//! Closure laws shared by every backend. Each formula lives here once.
+
+pub mod contact;
