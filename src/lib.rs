@@ -5,9 +5,11 @@
 //! - [`geometry`]: the wedge fracture and validation boxes as structured hex meshes, and the walls;
 //! - [`physics`]: closure laws shared by every backend (contact, drag, reference formulas);
 //! - [`fluid`]: the `FluidSolver` trait and its backends;
-//! - [`particles`]: the `ParticleSolver` trait and its backends.
+//! - [`particles`]: the `ParticleSolver` trait and its backends;
+//! - [`coupling`]: the one coupler over both traits (void fraction, exchange, insertion, loop).
 
 pub mod case;
+pub mod coupling;
 pub mod fluid;
 pub mod geometry;
 pub mod particles;

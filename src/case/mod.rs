@@ -291,6 +291,12 @@ pub struct Coupling {
     pub void_fraction: VoidFractionModel,
     /// Lower clamp of the void fraction.
     pub min_void_fraction: f64,
+    /// Drag law: "difelice" (the paper's) or "gidaspow" (Ergun / Wen & Yu).
+    pub drag_law: crate::physics::drag::DragLaw,
+    /// Correct the fluid velocity at a particle for the particle's own disturbance of its cell
+    /// (the undisturbed-velocity estimate of `coupling::exchange`). Meant for dilute flows such
+    /// as single-particle settling; off by default.
+    pub undisturbed_velocity: bool,
 }
 
 impl Default for Coupling {
@@ -298,6 +304,8 @@ impl Default for Coupling {
         Coupling {
             void_fraction: VoidFractionModel::Divided,
             min_void_fraction: 0.1,
+            drag_law: crate::physics::drag::DragLaw::DiFelice,
+            undisturbed_velocity: false,
         }
     }
 }

@@ -1,0 +1,253 @@
+//! The momentum exchange between the phases: per cell Ksl and Us for the fluid (step 1 of a
+//! coupling step, DESIGN.md section 3), per particle u_i, K_i and the explicit forces for the
+//! DEM (step 3).
+//!
+//! Decisions:
+//! - **Fluid quantities at a particle** (u_i, eps_i, grad p, div tau) are the satellite-weighted
+//!   means of the cell values over the particle's satellites inside the mesh: with the centre
+//!   model that is the value of the cell holding the centre; with the divided model a particle
+//!   crossing a cell face sees a blend that moves with it. No other interpolation.
+//! - **Particles wholly outside the mesh.** The inlet channel is DEM-only (see
+//!   `coupling::insertion`): there the fluid velocity is the inlet's interstitial velocity, eps and
+//!   grad p are those of the nearest first-column cell, and div tau is zero (a plug). A particle
+//!   wholly past the outlet (about to be removed) sees the nearest last-column cell.
+//! - **Ksl** (kg m^-3 s^-1) of a cell is sum_i K_i w_ic / V_cell and **Us** (m/s) is
+//!   sum_i K_i w_ic v_i / sum_i K_i w_ic, with w_ic the fraction of particle i's satellites in the
+//!   cell (only the part inside the mesh acts on the fluid). Us = 0 where Ksl = 0. K_i here uses
+//!   the fluid field of the previous step (K^n), the current particle velocity and the new eps.
+//! - **Explicit force** F_i = -V_p (grad p_rgh + rho_f g) + V_p div(tau): grad p = grad p_rgh +
+//!   rho_f g carries the buoyancy, so there is no separate Archimedes force. The particle's own
+//!   weight m g is the particle solver's (as LIGGGHTS's `fix gravity`): it is not in F_i.
+//! - **Undisturbed velocity** (`coupling.undisturbed_velocity`, off by default). In unresolved
+//!   CFD-DEM a lone particle drags the fluid of its own cell along, so the cell velocity is not
+//!   the undisturbed velocity the drag law wants, and a settling particle falls too fast. With
+//!   the setting on, the coupler removes the particle's own contribution: the particle's drag
+//!   F = K (u_und - v) on the fluid disturbs its cell by du = F / R, so
+//!   u_und = (u_cell + (K/R) v) / (1 + K/R), solved by fixed point with K = K(|u_und - v|).
+//!   R (kg/s) blends two responses of a cell of size h = V_cell^(1/3): the viscous one, the
+//!   cell average of a Stokeslet, du = 0.1263 F / (mu h) (0.1263 = (4/3) (1/(8 pi)) 2.3801,
+//!   the last the mean of 1/r over a unit cube about its centre), and the convective one, the
+//!   momentum F h/|w| spread over the cell's fluid mass rho h^3 while the particle crosses it:
+//!   R = mu h / 0.1263 + rho |w| h^2. It is an estimate for isolated particles; in a dense
+//!   packing the cell velocity is the true interstitial mean and the setting should stay off.
+
+use super::void_fraction::{nearest_cell, VoidFraction, OUTSIDE};
+use crate::fluid::{CouplingFields, FluidSolver};
+use crate::geometry::Mesh;
+use crate::particles::{CouplingForces, ParticleState};
+use crate::physics::drag::DragLaw;
+use crate::Vec3;
+use std::f64::consts::PI;
+
+/// Cell average of a Stokeslet's velocity over a cube of side h, times mu h / F.
+pub const STOKESLET_CELL_FACTOR: f64 = 0.1263;
+
+/// The physical settings of the exchange.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExchangeSettings {
+    pub drag_law: DragLaw,
+    /// kg/m3.
+    pub fluid_density: f64,
+    /// Pa s.
+    pub viscosity: f64,
+    /// m/s2.
+    pub gravity: Vec3,
+    /// Interstitial velocity of the fluid in the inlet channel, m/s.
+    pub inlet_velocity: Vec3,
+    pub undisturbed_velocity: bool,
+}
+
+/// Per-particle exchange quantities and reusable per-cell sums.
+#[derive(Debug, Clone)]
+pub struct Exchange {
+    pub settings: ExchangeSettings,
+    /// Per particle (order of the last state): eps at the particle.
+    pub eps_p: Vec<f64>,
+    /// Per particle: the fluid velocity used in the drag, m/s.
+    pub u_p: Vec<Vec3>,
+    /// Per particle: the drag coefficient K_i, kg/s.
+    pub k_p: Vec<f64>,
+    /// Per cell: sum of K w (kg/s), scratch.
+    k_sum: Vec<f64>,
+    /// Per cell: sum of K w v, scratch.
+    kv_sum: Vec<Vec3>,
+}
+
+/// Satellite-weighted mean of a per-cell quantity over the particle's satellites in the mesh;
+/// `None` when none is inside.
+#[inline]
+fn satellite_mean<T>(sats: &[u32], f: impl Fn(usize) -> T) -> Option<T>
+where
+    T: std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T> + Copy,
+{
+    let mut acc: Option<T> = None;
+    let mut n = 0usize;
+    for &c in sats {
+        if c != OUTSIDE {
+            let v = f(c as usize);
+            acc = Some(match acc {
+                Some(a) => a + v,
+                None => v,
+            });
+            n += 1;
+        }
+    }
+    acc.map(|a| a * (1.0 / n as f64))
+}
+
+impl Exchange {
+    pub fn new(settings: ExchangeSettings, n_cells: usize) -> Self {
+        Exchange {
+            settings,
+            eps_p: Vec::new(),
+            u_p: Vec::new(),
+            k_p: Vec::new(),
+            k_sum: vec![0.0; n_cells],
+            kv_sum: vec![Vec3::zeros(); n_cells],
+        }
+    }
+
+    /// Fluid velocity and eps at particle `p` from the cell fields (module docs), and the
+    /// size h of its cell.
+    #[inline]
+    fn local(
+        &self,
+        mesh: &Mesh,
+        vf: &VoidFraction,
+        state: &ParticleState,
+        p: usize,
+        velocity: &[Vec3],
+    ) -> (Vec3, f64, f64, bool) {
+        let sats = vf.satellites(p);
+        match satellite_mean(sats, |c| velocity[c]) {
+            Some(u) => {
+                let eps = satellite_mean(sats, |c| vf.eps[c]).unwrap_or(1.0);
+                let c = sats
+                    .iter()
+                    .find(|&&c| c != OUTSIDE)
+                    .map(|&c| c as usize)
+                    .unwrap_or(0);
+                (u, eps, mesh.cell_volumes[c].cbrt(), true)
+            }
+            None => {
+                let c = nearest_cell(mesh, &state.position[p]);
+                let u = if state.position[p].x < mesh.cell_centres[c].x {
+                    self.settings.inlet_velocity
+                } else {
+                    velocity[c]
+                };
+                (u, vf.eps[c], mesh.cell_volumes[c].cbrt(), false)
+            }
+        }
+    }
+
+    /// Drag coefficient and the fluid velocity the drag uses, with the undisturbed-velocity
+    /// correction where it is on.
+    #[inline]
+    fn drag(&self, d: f64, eps: f64, u_cell: Vec3, v: Vec3, h: f64, in_mesh: bool) -> (f64, Vec3) {
+        let s = &self.settings;
+        let law = |w: f64| {
+            s.drag_law
+                .coefficient(d, eps, s.fluid_density, s.viscosity, w)
+        };
+        if !(s.undisturbed_velocity && in_mesh) {
+            return (law((u_cell - v).norm()), u_cell);
+        }
+        let mut u = u_cell;
+        let mut k = law((u - v).norm());
+        for _ in 0..4 {
+            let w = (u - v).norm();
+            let r = s.viscosity * h / STOKESLET_CELL_FACTOR + s.fluid_density * w * h * h;
+            let a = k / r;
+            u = (u_cell + a * v) / (1.0 + a);
+            k = law((u - v).norm());
+        }
+        (k, u)
+    }
+
+    /// Step 1: Ksl and Us per cell from the particles (after `vf.compute`) and the fluid
+    /// velocity of the previous step. Fills `fields` (eps from `vf`).
+    pub fn cell_fields(
+        &mut self,
+        mesh: &Mesh,
+        vf: &VoidFraction,
+        state: &ParticleState,
+        velocity: &[Vec3],
+        fields: &mut CouplingFields,
+    ) {
+        let n = mesh.n_cells();
+        fields.void_fraction.resize(n, 1.0);
+        fields.ksl.resize(n, 0.0);
+        fields.us.resize(n, Vec3::zeros());
+        fields.void_fraction.copy_from_slice(&vf.eps);
+        self.k_sum.iter_mut().for_each(|k| *k = 0.0);
+        self.kv_sum.iter_mut().for_each(|k| *k = Vec3::zeros());
+        let w = vf.weight();
+        for p in 0..state.len() {
+            if vf.inside_fraction[p] == 0.0 {
+                continue;
+            }
+            let (u, eps, h, inside) = self.local(mesh, vf, state, p, velocity);
+            let v = state.velocity[p];
+            let (k, _) = self.drag(2.0 * state.radius[p], eps, u, v, h, inside);
+            for &c in vf.satellites(p) {
+                if c != OUTSIDE {
+                    self.k_sum[c as usize] += k * w;
+                    self.kv_sum[c as usize] += k * w * v;
+                }
+            }
+        }
+        for c in 0..n {
+            let k = self.k_sum[c];
+            fields.ksl[c] = k / mesh.cell_volumes[c];
+            fields.us[c] = if k > 0.0 {
+                self.kv_sum[c] / k
+            } else {
+                Vec3::zeros()
+            };
+        }
+    }
+
+    /// Step 3: per particle u_i, K_i^(n+1) and the explicit force from the new fluid field.
+    pub fn particle_forces(
+        &mut self,
+        mesh: &Mesh,
+        vf: &VoidFraction,
+        state: &ParticleState,
+        fluid: &dyn FluidSolver,
+        forces: &mut CouplingForces,
+    ) {
+        let np = state.len();
+        let s = self.settings;
+        forces.drag_coefficient.resize(np, 0.0);
+        forces.fluid_velocity.resize(np, Vec3::zeros());
+        forces.explicit_force.resize(np, Vec3::zeros());
+        self.eps_p.resize(np, 1.0);
+        self.u_p.resize(np, Vec3::zeros());
+        self.k_p.resize(np, 0.0);
+        let velocity = fluid.velocity();
+        let grad_p = fluid.pressure_gradient();
+        let div_tau = fluid.viscous_stress_divergence();
+        for p in 0..np {
+            let r = state.radius[p];
+            let v_p = 4.0 / 3.0 * PI * r * r * r;
+            let (u_cell, eps, h, inside) = self.local(mesh, vf, state, p, velocity);
+            let (k, u) = self.drag(2.0 * r, eps, u_cell, state.velocity[p], h, inside);
+            let sats = vf.satellites(p);
+            let (gp, dt) = match satellite_mean(sats, |c| grad_p[c]) {
+                Some(g) => (g, satellite_mean(sats, |c| div_tau[c]).unwrap_or_default()),
+                None => (
+                    grad_p[nearest_cell(mesh, &state.position[p])],
+                    Vec3::zeros(),
+                ),
+            };
+            let force = -v_p * (gp + s.fluid_density * s.gravity) + v_p * dt;
+            self.eps_p[p] = eps;
+            self.u_p[p] = u;
+            self.k_p[p] = k;
+            forces.drag_coefficient[p] = k;
+            forces.fluid_velocity[p] = u;
+            forces.explicit_force[p] = force;
+        }
+    }
+}

@@ -1,0 +1,370 @@
+//! The one coupler of fracseal, used by every pair of fluid and particle backends.
+//!
+//! [`Coupler::step`] does one coupling step in the order of DESIGN.md section 3:
+//! 1. from the particle state at the coupling time: eps per cell ([`void_fraction`]), then Ksl
+//!    and Us per cell with the drag coefficients K^n from the previous fluid field
+//!    ([`exchange`]);
+//! 2. one fluid step of `time.cfd_step` with eps, Ksl and Us;
+//! 3. per particle from the new fluid field: u_i, K_i^(n+1) and the explicit force
+//!    (-V_p (grad p_rgh + rho g) + V_p div tau), handed over with `set_coupling`;
+//! 4. the DEM sub-steps: `dem_steps_per_coupling` steps of the derived DEM step;
+//! 5. removal past the outlet and insertion in the inlet channel ([`insertion`]).
+//!
+//! Each step returns a [`StepRecord`]. [`Coupler::state`] gives read access to the particles,
+//! the fluid fields and the mesh for results, metrics and VTK output.
+//!
+//! **Continuity check.** `StepRecord::continuity_error` is the coupler's own check of the fluid
+//! step: |Q_in - Q_out - sum_c (eps_c^(n+1) - eps_c^n) V_c / dt| / Q_in, with eps^(n+1) the void
+//! fraction handed to this fluid step (particles at the start of this coupling step) and eps^n
+//! the one handed to the previous fluid step (clear fluid, eps = 1, before the first). The fluid
+//! backend's own figure is in `fluid_continuity_error`.
+//!
+//! **Injected volume** is the slurry volume that the fluid inflow carries: the cumulative fluid
+//! inflow divided by (1 - c), over V_fracture. The particle volume that has actually crossed the
+//! fracture inlet (by centre, net) is in `particle_volume_entered`.
+
+pub mod exchange;
+pub mod insertion;
+pub mod void_fraction;
+
+use crate::case::{Case, Derived};
+use crate::fluid::{CouplingFields, FluidSolver, FluidStepReport};
+use crate::geometry::mesh::PatchKind;
+use crate::geometry::{Mesh, Side};
+use crate::particles::{CouplingForces, ParticleSolver, ParticleState};
+use crate::Vec3;
+use anyhow::Context;
+use exchange::{Exchange, ExchangeSettings};
+use insertion::{Insertion, InsertionSettings};
+use serde::Serialize;
+use void_fraction::VoidFraction;
+
+/// What one coupling step reports (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct StepRecord {
+    /// Coupling steps done.
+    pub step: u64,
+    /// Simulated time at the end of the step, s.
+    pub time: f64,
+    /// Injected slurry volume over V_fracture.
+    pub injected_volumes: f64,
+    /// Inlet minus outlet dynamic pressure p_rgh, inlet-area weighted, Pa.
+    pub pressure_difference: f64,
+    /// Fluid volume flow in through the inlet patch, m3/s.
+    pub inlet_flow: f64,
+    /// Fluid volume flow out through the outlet patch, m3/s.
+    pub outlet_flow: f64,
+    /// Cumulative fluid volume in through the inlet, m3.
+    pub cumulative_inflow: f64,
+    /// Cumulative fluid loss: fluid volume out of the outlet, m3.
+    pub cumulative_loss: f64,
+    /// Particles in the particle solver.
+    pub particles: usize,
+    /// Particles with their centre in the fracture (0 <= x <= L).
+    pub particles_in_fracture: usize,
+    /// Particle volume that has crossed x = 0 (net, by centre): in the fracture now plus
+    /// removed past the outlet, m3.
+    pub particle_volume_entered: f64,
+    /// Particles scheduled by the inflow so far (fractional).
+    pub scheduled: f64,
+    pub created: u64,
+    pub queued: u64,
+    pub removed: u64,
+    pub lost: u64,
+    /// Cells at the void-fraction clamp.
+    pub clamped_cells: usize,
+    /// The coupler's continuity error of the fluid step (module docs), relative to Q_in.
+    pub continuity_error: f64,
+    /// The fluid backend's own continuity figure.
+    pub fluid_continuity_error: f64,
+    pub pressure_iterations: usize,
+}
+
+/// Read access to the coupled state.
+#[derive(Clone, Copy)]
+pub struct CouplerState<'a> {
+    pub time: f64,
+    pub mesh: &'a Mesh,
+    pub particles: ParticleState<'a>,
+    /// Interstitial fluid velocity per cell, m/s.
+    pub velocity: &'a [Vec3],
+    /// Dynamic pressure p_rgh per cell, Pa.
+    pub pressure: &'a [f64],
+    /// The eps, Ksl (kg m^-3 s^-1) and Us (m/s) handed to the last fluid step.
+    pub fields: &'a CouplingFields,
+    /// Per-particle coupling forces of the last step, in the order of `particles` only until
+    /// the next insertion or removal (use them before calling `step` again).
+    pub forces: &'a CouplingForces,
+}
+
+/// The coupler: owns both backends and the case.
+pub struct Coupler {
+    case: Case,
+    derived: Derived,
+    mesh: Mesh,
+    fluid: Box<dyn FluidSolver>,
+    particles: Box<dyn ParticleSolver>,
+    pub void_fraction: VoidFraction,
+    pub exchange: Exchange,
+    pub insertion: Insertion,
+    fields: CouplingFields,
+    forces: CouplingForces,
+    eps_old: Vec<f64>,
+    time: f64,
+    step: u64,
+    cumulative_in: f64,
+    cumulative_out: f64,
+    last: StepRecord,
+}
+
+impl Coupler {
+    /// A coupler over two backends for a (validated) case. The fluid backend's mesh is the one
+    /// the coupler uses.
+    pub fn new(
+        case: Case,
+        fluid: Box<dyn FluidSolver>,
+        particles: Box<dyn ParticleSolver>,
+    ) -> anyhow::Result<Coupler> {
+        let mesh = fluid.mesh().clone();
+        let n = mesh.n_cells();
+        let derived = case.derived();
+        let cp = &case.coupling;
+        let void_fraction = VoidFraction::new(cp.void_fraction, cp.min_void_fraction, n);
+        let inlet_velocity = Vec3::new(case.inlet.velocity, 0.0, 0.0);
+        let exchange = Exchange::new(
+            ExchangeSettings {
+                drag_law: cp.drag_law,
+                fluid_density: case.fluid.density,
+                viscosity: case.fluid.viscosity,
+                gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+                inlet_velocity,
+                undisturbed_velocity: cp.undisturbed_velocity,
+            },
+            n,
+        );
+        let x_max = mesh.points.iter().map(|p| p.x).fold(f64::MIN, f64::max);
+        let z_extent = mesh.points.iter().map(|p| p.z).fold(f64::MIN, f64::max);
+        let has_inlet = mesh.patch(Side::XMin).kind == PatchKind::Inlet;
+        let f = &case.fracture;
+        let insertion = Insertion::new(InsertionSettings {
+            channel_length: f.inlet_channel_length,
+            channel_width: f.inlet_width,
+            height: z_extent,
+            outlet_x: if mesh.patch(Side::XMax).kind == PatchKind::Outlet {
+                x_max
+            } else {
+                f64::INFINITY
+            },
+            radius: case.particles.radius(),
+            concentration: case.injection.concentration,
+            velocity: inlet_velocity,
+            seed: case.injection.seed,
+            attempts: 30,
+            enabled: has_inlet && case.injection.concentration > 0.0,
+        });
+        if derived.dem_steps_per_coupling == 0 || !(derived.dem_step_s > 0.0) {
+            anyhow::bail!(
+                "the derived DEM step {} s is not usable",
+                derived.dem_step_s
+            );
+        }
+        Ok(Coupler {
+            fields: CouplingFields::clear(n),
+            forces: CouplingForces::default(),
+            eps_old: vec![1.0; n],
+            case,
+            derived,
+            mesh,
+            fluid,
+            particles,
+            void_fraction,
+            exchange,
+            insertion,
+            time: 0.0,
+            step: 0,
+            cumulative_in: 0.0,
+            cumulative_out: 0.0,
+            last: StepRecord::default(),
+        })
+    }
+
+    pub fn case(&self) -> &Case {
+        &self.case
+    }
+    pub fn derived(&self) -> &Derived {
+        &self.derived
+    }
+    pub fn fluid_name(&self) -> &'static str {
+        self.fluid.name()
+    }
+    pub fn particle_name(&self) -> &'static str {
+        self.particles.name()
+    }
+    /// The record of the last step (zeros before the first).
+    pub fn last_record(&self) -> &StepRecord {
+        &self.last
+    }
+    /// True once the case's fracture volumes of slurry have been injected.
+    pub fn finished(&self) -> bool {
+        self.last.injected_volumes >= self.case.time.fracture_volumes
+    }
+
+    pub fn state(&self) -> CouplerState<'_> {
+        CouplerState {
+            time: self.time,
+            mesh: &self.mesh,
+            particles: self.particles.state(),
+            velocity: self.fluid.velocity(),
+            pressure: self.fluid.pressure(),
+            fields: &self.fields,
+            forces: &self.forces,
+        }
+    }
+
+    /// Insert particles directly (initial packings, validation cases). Ids must be new.
+    pub fn insert_particles(&mut self, p: &[crate::particles::NewParticle]) -> anyhow::Result<()> {
+        self.particles.insert(p).context("inserting particles")
+    }
+
+    /// One coupling step (module docs).
+    pub fn step(&mut self) -> anyhow::Result<StepRecord> {
+        let dt = self.case.time.cfd_step;
+        // 1. eps, Ksl, Us from the particles at the coupling time and the previous fluid field.
+        {
+            let state = self.particles.state();
+            self.void_fraction.compute(&self.mesh, &state);
+            self.exchange.cell_fields(
+                &self.mesh,
+                &self.void_fraction,
+                &state,
+                self.fluid.velocity(),
+                &mut self.fields,
+            );
+        }
+        // 2. The fluid step.
+        let report: FluidStepReport = self
+            .fluid
+            .step(dt, &self.fields)
+            .with_context(|| format!("fluid step {} at t = {:.6e} s", self.step + 1, self.time))?;
+        if !(report.inlet_flow.is_finite() && report.outlet_flow.is_finite()) {
+            anyhow::bail!(
+                "the fluid solver ({}) returned non-finite flows at step {}",
+                self.fluid.name(),
+                self.step + 1
+            );
+        }
+        // 3. Per-particle forces from the new fluid field.
+        {
+            let state = self.particles.state();
+            self.exchange.particle_forces(
+                &self.mesh,
+                &self.void_fraction,
+                &state,
+                self.fluid.as_ref(),
+                &mut self.forces,
+            );
+        }
+        self.particles
+            .set_coupling(&self.forces)
+            .context("handing the coupling forces to the particle solver")?;
+        // 4. DEM sub-steps.
+        self.particles
+            .advance(self.derived.dem_step_s, self.derived.dem_steps_per_coupling)
+            .with_context(|| format!("DEM sub-steps of coupling step {}", self.step + 1))?;
+        // 5. Removal and insertion.
+        self.insertion.schedule(report.inlet_flow, dt);
+        self.insertion.plan_removals(&self.particles.state());
+        if !self.insertion.remove_ids.is_empty() {
+            self.particles
+                .remove(&self.insertion.remove_ids)
+                .context("removing particles")?;
+        }
+        self.insertion.plan_insertions(&self.particles.state());
+        if !self.insertion.new_particles.is_empty() {
+            self.particles
+                .insert(&self.insertion.new_particles)
+                .context("inserting particles")?;
+        }
+
+        // Bookkeeping.
+        self.step += 1;
+        self.time = self.step as f64 * dt;
+        self.cumulative_in += report.inlet_flow * dt;
+        self.cumulative_out += report.outlet_flow * dt;
+        let held_change: f64 = self
+            .fields
+            .void_fraction
+            .iter()
+            .zip(&self.eps_old)
+            .zip(&self.mesh.cell_volumes)
+            .map(|((new, old), v)| (new - old) * v)
+            .sum::<f64>()
+            / dt;
+        self.eps_old.copy_from_slice(&self.fields.void_fraction);
+        let imbalance = report.inlet_flow - report.outlet_flow - held_change;
+        let continuity_error = imbalance.abs() / report.inlet_flow.abs().max(1e-300);
+        let state = self.particles.state();
+        let length = self.case.fracture.length;
+        let mut in_fracture = 0usize;
+        let mut volume_in = 0.0;
+        for p in 0..state.len() {
+            let x = state.position[p].x;
+            if x >= 0.0 && x <= length {
+                in_fracture += 1;
+            }
+            if x >= 0.0 {
+                volume_in += 4.0 / 3.0 * std::f64::consts::PI * state.radius[p].powi(3);
+            }
+        }
+        let c = self.case.injection.concentration;
+        self.last = StepRecord {
+            step: self.step,
+            time: self.time,
+            injected_volumes: self.cumulative_in / (1.0 - c) / self.case.fracture.volume(),
+            pressure_difference: self.pressure_difference(),
+            inlet_flow: report.inlet_flow,
+            outlet_flow: report.outlet_flow,
+            cumulative_inflow: self.cumulative_in,
+            cumulative_loss: self.cumulative_out,
+            particles: state.len(),
+            particles_in_fracture: in_fracture,
+            particle_volume_entered: volume_in + self.insertion.removed_volume,
+            scheduled: self.insertion.scheduled,
+            created: self.insertion.created,
+            queued: self.insertion.queued(),
+            removed: self.insertion.removed,
+            lost: self.insertion.lost,
+            clamped_cells: self.void_fraction.clamped,
+            continuity_error,
+            fluid_continuity_error: report.continuity_error,
+            pressure_iterations: report.pressure_iterations,
+        };
+        Ok(self.last)
+    }
+
+    /// Inlet minus outlet p_rgh: the inlet-face-area weighted mean over the first cell column
+    /// (the inlet pressure is zeroGradient) minus the outlet's fixed p_rgh = 0 (or the last
+    /// column's mean where the x+ side is not an outlet).
+    pub fn pressure_difference(&self) -> f64 {
+        let m = &self.mesh;
+        let p = self.fluid.pressure();
+        // Cells of column `i` weighted by the areas of their x-faces at `face_i`.
+        let mean_column = |i: usize, face_i: usize| {
+            let (mut sum, mut area) = (0.0, 0.0);
+            for k in 0..m.nz {
+                for j in 0..m.ny {
+                    let a = m.faces_x.area[m.face_x(face_i, j, k)].norm();
+                    sum += a * p[m.cell(i, j, k)];
+                    area += a;
+                }
+            }
+            sum / area
+        };
+        let outlet = if m.patch(Side::XMax).kind == PatchKind::Outlet {
+            0.0
+        } else {
+            mean_column(m.nx - 1, m.nx)
+        };
+        mean_column(0, 0) - outlet
+    }
+}
