@@ -7,6 +7,7 @@
 //! - [`fluid`]: the `FluidSolver` trait and its backends;
 //! - [`particles`]: the `ParticleSolver` trait and its backends.
 
+pub mod analysis;
 pub mod case;
 pub mod fluid;
 pub mod geometry;

@@ -13,7 +13,14 @@ pub fn concha_cd(re: f64) -> f64 {
 /// `cd(Re)`: the root u of (pi/6) d^3 (rho_p - rho_f) g = C_d(Re) (pi/8) rho_f d^2 u^2 with
 /// Re = rho_f u d / mu. Solved by bisection on log u (the residual is monotone for the
 /// monotone drag curves used here), to 1e-12 relative.
-pub fn terminal_velocity(d: f64, rho_p: f64, rho_f: f64, mu: f64, g: f64, cd: impl Fn(f64) -> f64) -> f64 {
+pub fn terminal_velocity(
+    d: f64,
+    rho_p: f64,
+    rho_f: f64,
+    mu: f64,
+    g: f64,
+    cd: impl Fn(f64) -> f64,
+) -> f64 {
     let weight = PI / 6.0 * d.powi(3) * (rho_p - rho_f).abs() * g;
     let residual = |u: f64| {
         let re = rho_f * u * d / mu;
@@ -49,7 +56,8 @@ pub fn concha_terminal_velocity(d: f64, rho_p: f64, rho_f: f64, mu: f64, g: f64)
 /// Ergun's pressure drop per length through a packed bed, Pa/m, at superficial velocity `u`:
 /// 150 mu U (1-eps)^2 / (eps^3 d^2) + 1.75 rho U^2 (1-eps) / (eps^3 d).
 pub fn ergun_dp_dl(u: f64, eps: f64, d: f64, rho: f64, mu: f64) -> f64 {
-    150.0 * mu * u * (1.0 - eps).powi(2) / (eps.powi(3) * d * d) + 1.75 * rho * u * u * (1.0 - eps) / (eps.powi(3) * d)
+    150.0 * mu * u * (1.0 - eps).powi(2) / (eps.powi(3) * d * d)
+        + 1.75 * rho * u * u * (1.0 - eps) / (eps.powi(3) * d)
 }
 
 #[cfg(test)]
@@ -72,7 +80,10 @@ mod tests {
             let closed = concha_terminal_velocity(d, rp, rf, mu, 9.81);
             let root = terminal_velocity(d, rp, rf, mu, 9.81, concha_cd);
             let err = closed / root - 1.0;
-            println!("d {d:e} mu {mu}: closed {closed:.6e} root {root:.6e} ({:.4} %)", 100.0 * err);
+            println!(
+                "d {d:e} mu {mu}: closed {closed:.6e} root {root:.6e} ({:.4} %)",
+                100.0 * err
+            );
             assert!(err.abs() < 1e-3, "{d} {mu}: {closed} vs {root}");
         }
     }

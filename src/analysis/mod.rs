@@ -1,0 +1,5 @@
+//! Post-processing shared by every backend: the sealing metrics (defined once, here), the
+//! time series of a run, and figures.
+
+pub mod sealing;
+pub mod timeseries;

@@ -1,0 +1,465 @@
+//! The sealing metrics of the paper's Figs. 5-17, defined once for every backend.
+//!
+//! Definitions (all lengths along the fracture from its inlet, x = 0; the inlet channel is x < 0):
+//!
+//! - **Immobile particle**: its speed has stayed below `immobile_speed_fraction` times the inlet
+//!   velocity for at least `immobile_hold_time` (a particle at the turning point of a bounce is
+//!   slow for a microsecond only).
+//! - **Cross-section slices**: the channel and fracture are cut into slices of width `d` along
+//!   x. The immobile particles whose spheres reach into a slice are projected onto its y-z
+//!   cross-section (aperture at the slice's middle x height) as discs of their largest chord in
+//!   the slice, on a raster of pixels about d/8 wide. The cross-section is cut into z-bands of
+//!   height `2 d`.
+//! - **Closed cross-section**: a slice where, in every z-band, at least `closed_coverage`
+//!   (default 0.7) of the area is covered by immobile particles: stopped particles span the whole
+//!   height and the aperture. One layer of touching spheres across a gap as wide as they are
+//!   covers pi/4 = 0.785; a random packing several layers thick covers nearly all.
+//! - **Sealing zone**: the x-range from the most upstream to the most downstream closed slice; its
+//!   volume is that range times the aperture times the height. **Seal depth** is the distance
+//!   from the inlet to the zone's downstream end; **seal length** is the zone's length;
+//!   **seal porosity** is 1 minus the volume of all particles with centres in the zone over the
+//!   zone volume.
+//! - **Bridging time**: the first time a closed cross-section exists.
+//! - **Sealed**: at the end of the run a closed cross-section exists and the pressure difference
+//!   is at least `pressure_rise_factor` times its single-phase value (the paper: particles stop
+//!   across a whole cross-section and the inlet pressure rises at the same time).
+//! - **Bridge type**, at the bridging time, in the most downstream closed slice: `single` when
+//!   one immobile particle touches both fracture faces; `dual` when two touching immobile
+//!   particles touch one face each; `multiple` otherwise; `none` without a bridge.
+
+use crate::case::Fracture;
+use crate::particles::ParticleState;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The thresholds of the definitions above.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SealingCriteria {
+    /// A particle is slow below this fraction of the inlet velocity.
+    pub immobile_speed_fraction: f64,
+    /// ... and immobile after staying slow this long, s.
+    pub immobile_hold_time: f64,
+    /// Fraction of every z-band of a slice that immobile particles must cover to close it.
+    pub closed_coverage: f64,
+    /// Sealed needs the final pressure difference above this multiple of the single-phase one.
+    pub pressure_rise_factor: f64,
+}
+
+impl Default for SealingCriteria {
+    fn default() -> Self {
+        SealingCriteria {
+            immobile_speed_fraction: 0.02,
+            immobile_hold_time: 2e-4,
+            closed_coverage: 0.7,
+            pressure_rise_factor: 2.0,
+        }
+    }
+}
+
+/// How a bridge spans the aperture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BridgeType {
+    None,
+    Single,
+    Dual,
+    Multiple,
+}
+
+impl BridgeType {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            BridgeType::None => "none",
+            BridgeType::Single => "single",
+            BridgeType::Dual => "dual",
+            BridgeType::Multiple => "multiple",
+        }
+    }
+}
+
+/// The seal at one moment.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SealState {
+    /// Immobile particles.
+    pub immobile: usize,
+    /// Closed slices.
+    pub closed_slices: usize,
+    /// Upstream and downstream ends of the sealing zone, m from the inlet (None: no zone).
+    pub zone: Option<(f64, f64)>,
+    /// Porosity of the sealing zone (NaN without one).
+    pub porosity: f64,
+    /// Bridge type in the most downstream closed slice.
+    pub bridge: Option<BridgeType>,
+}
+
+/// Tracks immobility over time and evaluates the seal each sample.
+pub struct SealingMonitor {
+    criteria: SealingCriteria,
+    fracture: Fracture,
+    inlet_velocity: f64,
+    diameter: f64,
+    slice_width: f64,
+    x0: f64,
+    n_slices: usize,
+    /// Raster: pixels along z, and the pixel width target.
+    nz_pix: usize,
+    pixel: f64,
+    band_pixels: usize,
+    /// Time since which each particle id has been slow (NaN: not slow), indexed by id.
+    slow_since: Vec<f64>,
+    // Work arrays, kept between samples.
+    immobile_now: Vec<bool>,
+    /// (x, index) of immobile particles, sorted by x.
+    by_x: Vec<(f64, usize)>,
+    raster: Vec<bool>,
+}
+
+impl SealingMonitor {
+    pub fn new(
+        criteria: SealingCriteria,
+        fracture: &Fracture,
+        inlet_velocity: f64,
+        diameter: f64,
+    ) -> Self {
+        let slice_width = diameter;
+        let x0 = -fracture.inlet_channel_length;
+        let n_slices = ((fracture.length - x0) / slice_width).ceil().max(1.0) as usize;
+        let pixel = diameter / 8.0;
+        let nz_pix = (fracture.height / pixel).ceil() as usize;
+        let band_pixels = ((2.0 * diameter / (fracture.height / nz_pix as f64)).round() as usize)
+            .clamp(1, nz_pix);
+        let ny_max = (fracture.inlet_width / pixel).ceil() as usize;
+        SealingMonitor {
+            criteria,
+            fracture: fracture.clone(),
+            inlet_velocity,
+            diameter,
+            slice_width,
+            x0,
+            n_slices,
+            nz_pix,
+            pixel,
+            band_pixels,
+            slow_since: Vec::new(),
+            immobile_now: Vec::new(),
+            by_x: Vec::new(),
+            raster: vec![false; ny_max * nz_pix],
+        }
+    }
+
+    pub fn criteria(&self) -> &SealingCriteria {
+        &self.criteria
+    }
+
+    /// Aperture at x, with the straight channel upstream of the inlet.
+    fn aperture(&self, x: f64) -> f64 {
+        if x < 0.0 {
+            self.fracture.inlet_width
+        } else {
+            self.fracture.aperture(x.min(self.fracture.length))
+        }
+    }
+
+    /// Zone volume between x_a and x_b: the integral of aperture x height.
+    fn zone_volume(&self, xa: f64, xb: f64) -> f64 {
+        let f = &self.fracture;
+        let channel = (xb.min(0.0) - xa.min(0.0)).max(0.0) * f.inlet_width;
+        let (a, b) = (xa.max(0.0).min(f.length), xb.max(0.0).min(f.length));
+        let wedge = (b - a).max(0.0) * 0.5 * (f.aperture(a) + f.aperture(b));
+        (channel + wedge) * f.height
+    }
+
+    /// Update immobility at time `t` and evaluate the seal.
+    pub fn sample(&mut self, t: f64, p: &ParticleState) -> SealState {
+        let slow_speed = self.criteria.immobile_speed_fraction * self.inlet_velocity;
+        let max_id = p.id.iter().copied().max().unwrap_or(0) as usize;
+        if self.slow_since.len() <= max_id {
+            self.slow_since.resize(max_id + 1, f64::NAN);
+        }
+        self.immobile_now.clear();
+        self.by_x.clear();
+        for n in 0..p.len() {
+            let id = p.id[n] as usize;
+            let slow = p.velocity[n].norm() < slow_speed;
+            if !slow {
+                self.slow_since[id] = f64::NAN;
+            } else if self.slow_since[id].is_nan() {
+                self.slow_since[id] = t;
+            }
+            let is_immobile = slow && t - self.slow_since[id] >= self.criteria.immobile_hold_time;
+            self.immobile_now.push(is_immobile);
+            if is_immobile {
+                self.by_x.push((p.position[n].x, n));
+            }
+        }
+        let immobile = self.by_x.len();
+        self.by_x.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut first = None;
+        let mut last = None;
+        let mut closed = 0;
+        if immobile > 0 {
+            let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+            for s in 0..self.n_slices {
+                let xa = self.x0 + s as f64 * self.slice_width;
+                if self.slice_is_closed(p, xa, xa + self.slice_width, r_max) {
+                    closed += 1;
+                    first.get_or_insert(s);
+                    last = Some(s);
+                }
+            }
+        }
+        let mut state = SealState {
+            immobile,
+            closed_slices: closed,
+            zone: None,
+            porosity: f64::NAN,
+            bridge: None,
+        };
+        if let (Some(a), Some(b)) = (first, last) {
+            let xa = self.x0 + a as f64 * self.slice_width;
+            let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
+            let solid: f64 = (0..p.len())
+                .filter(|&n| (xa..xb).contains(&p.position[n].x))
+                .map(|n| PI / 6.0 * (2.0 * p.radius[n]).powi(3))
+                .sum();
+            state.zone = Some((xa, xb));
+            state.porosity = 1.0 - solid / self.zone_volume(xa, xb);
+            state.bridge = Some(self.bridge_type(p, xa + (b - a) as f64 * self.slice_width));
+        }
+        state
+    }
+
+    /// Rasterise the immobile particles reaching into [xa, xb) and test every z-band's coverage.
+    fn slice_is_closed(&mut self, p: &ParticleState, xa: f64, xb: f64, r_max: f64) -> bool {
+        let lo = self.by_x.partition_point(|e| e.0 < xa - r_max);
+        let hi = self.by_x.partition_point(|e| e.0 < xb + r_max);
+        if lo == hi {
+            return false;
+        }
+        let w = self.aperture(0.5 * (xa + xb));
+        let ny = ((w / self.pixel).ceil() as usize).max(1);
+        let (hy, hz) = (w / ny as f64, self.fracture.height / self.nz_pix as f64);
+        let raster = &mut self.raster[..ny * self.nz_pix];
+        raster.iter_mut().for_each(|c| *c = false);
+        for &(x, n) in &self.by_x[lo..hi] {
+            let r = p.radius[n];
+            let dx = if x < xa {
+                xa - x
+            } else if x > xb {
+                x - xb
+            } else {
+                0.0
+            };
+            if dx >= r {
+                continue;
+            }
+            let chord = (r * r - dx * dx).sqrt();
+            let c = &p.position[n];
+            let (y0, z0) = (c.y + 0.5 * w, c.z);
+            let iz0 = ((z0 - chord) / hz).floor().max(0.0) as usize;
+            let iz1 = (((z0 + chord) / hz).ceil() as usize).min(self.nz_pix);
+            let iy0 = ((y0 - chord) / hy).floor().max(0.0) as usize;
+            let iy1 = (((y0 + chord) / hy).ceil() as usize).min(ny);
+            for iz in iz0..iz1 {
+                let dz = (iz as f64 + 0.5) * hz - z0;
+                for iy in iy0..iy1 {
+                    let dy = (iy as f64 + 0.5) * hy - y0;
+                    if dy * dy + dz * dz <= chord * chord {
+                        raster[iz * ny + iy] = true;
+                    }
+                }
+            }
+        }
+        raster.chunks(ny * self.band_pixels).all(|band| {
+            band.iter().filter(|&&c| c).count() as f64
+                >= self.criteria.closed_coverage * band.len() as f64
+        })
+    }
+
+    /// Bridge type among the immobile particles of slice `s`.
+    fn bridge_type(&self, p: &ParticleState, xa: f64) -> BridgeType {
+        let xb = xa + self.slice_width;
+        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+        // Touching within 1 % of the radius (contacts overlap slightly; gaps are numerical).
+        let tol = 0.01 * 0.5 * self.diameter;
+        let half = |x: f64| 0.5 * self.aperture(x);
+        let mut upper = Vec::new();
+        let mut lower = Vec::new();
+        for n in 0..p.len() {
+            let x = &p.position[n];
+            // The particles reaching into the slice, as in the raster.
+            if !self.immobile_now[n] || !(xa - r_max..xb + r_max).contains(&x.x) {
+                continue;
+            }
+            let r = p.radius[n];
+            let touches_upper = half(x.x) - x.y <= r + tol;
+            let touches_lower = x.y + half(x.x) <= r + tol;
+            if touches_upper && touches_lower {
+                return BridgeType::Single;
+            }
+            if touches_upper {
+                upper.push(n);
+            }
+            if touches_lower {
+                lower.push(n);
+            }
+        }
+        for &i in &upper {
+            for &j in &lower {
+                if (p.position[i] - p.position[j]).norm() <= p.radius[i] + p.radius[j] + tol {
+                    return BridgeType::Dual;
+                }
+            }
+        }
+        BridgeType::Multiple
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Vec3;
+
+    /// A packed plug of particles at rest across the whole height at x in [30, 32] mm.
+    fn plug(d: f64, f: &Fracture) -> (Vec<u64>, Vec<Vec3>, Vec<Vec3>, Vec<f64>) {
+        let (mut id, mut x, mut v, mut r) = (vec![], vec![], vec![], vec![]);
+        let mut n = 0;
+        let mut xc = 0.030 + 0.5 * d;
+        while xc < 0.032 {
+            let w = f.aperture(xc);
+            let mut z = 0.5 * d;
+            while z < f.height {
+                // ceil(w/d) particles spread from wall to wall.
+                let across = (w / d).ceil() as usize;
+                for m in 0..across {
+                    let y = -0.5 * (w - d) + (w - d) * m as f64 / (across - 1).max(1) as f64;
+                    id.push(n);
+                    n += 1;
+                    x.push(Vec3::new(xc, y, z));
+                    v.push(Vec3::zeros());
+                    r.push(0.5 * d);
+                }
+                z += d;
+            }
+            xc += d;
+        }
+        (id, x, v, r)
+    }
+
+    #[test]
+    fn a_resting_plug_is_a_closed_zone_after_the_hold_time() {
+        let f = Fracture::default();
+        let d = 0.33e-3;
+        let (id, x, v, r) = plug(d, &f);
+        let omega = v.clone();
+        let st = ParticleState {
+            id: &id,
+            position: &x,
+            velocity: &v,
+            omega: &omega,
+            radius: &r,
+        };
+        let mut m = SealingMonitor::new(SealingCriteria::default(), &f, 1.0, d);
+        let s0 = m.sample(0.0, &st);
+        assert_eq!(s0.immobile, 0, "not immobile before the hold time");
+        assert!(s0.zone.is_none());
+        let s1 = m.sample(3e-4, &st);
+        assert_eq!(s1.immobile, id.len());
+        let (a, b) = s1.zone.expect("closed");
+        assert!(a >= 0.029 && b <= 0.0335, "{a} {b}");
+        assert!(s1.porosity > 0.2 && s1.porosity < 0.7, "{}", s1.porosity);
+        // Three particles across w(31 mm) = 0.795 mm: no one or two of them span it.
+        assert_eq!(s1.bridge, Some(BridgeType::Multiple));
+    }
+
+    #[test]
+    fn moving_particles_never_seal() {
+        let f = Fracture::default();
+        let d = 0.33e-3;
+        let (id, x, mut v, r) = plug(d, &f);
+        v.iter_mut().for_each(|v| v.x = 0.5);
+        let omega = v.clone();
+        let st = ParticleState {
+            id: &id,
+            position: &x,
+            velocity: &v,
+            omega: &omega,
+            radius: &r,
+        };
+        let mut m = SealingMonitor::new(SealingCriteria::default(), &f, 1.0, d);
+        m.sample(0.0, &st);
+        let s = m.sample(1e-3, &st);
+        assert_eq!(s.immobile, 0);
+        assert!(s.zone.is_none());
+    }
+
+    /// Columns of particles at `x0`, `x0 + d` and `x0 + 2d`, each built by `row(x, w, z)`.
+    fn columns(x0: f64, d: f64, f: &Fracture, row: impl Fn(f64, f64) -> Vec<f64>) -> SealState {
+        let mut x = vec![];
+        for c in 0..3 {
+            let xc = x0 + c as f64 * d;
+            let mut z = 0.5 * d;
+            while z < f.height {
+                for y in row(xc, f.aperture(xc)) {
+                    x.push(Vec3::new(xc, y, z));
+                }
+                z += d;
+            }
+        }
+        let id: Vec<u64> = (0..x.len() as u64).collect();
+        let v = vec![Vec3::zeros(); x.len()];
+        let r = vec![0.5 * d; x.len()];
+        let st = ParticleState {
+            id: &id,
+            position: &x,
+            velocity: &v,
+            omega: &v,
+            radius: &r,
+        };
+        let mut m = SealingMonitor::new(SealingCriteria::default(), f, 1.0, d);
+        m.sample(0.0, &st);
+        m.sample(1.0, &st)
+    }
+
+    #[test]
+    fn two_touching_particles_across_are_a_dual_bridge() {
+        let f = Fracture::default();
+        let d = 0.33e-3;
+        // Near x = 51.5 mm the aperture is 2 d: one particle on each face, touching.
+        let s = columns(0.0515, d, &f, |_, w| {
+            vec![-0.5 * w + 0.5 * d, 0.5 * w - 0.5 * d]
+        });
+        assert!(s.zone.is_some());
+        assert_eq!(s.bridge, Some(BridgeType::Dual));
+    }
+
+    #[test]
+    fn one_wide_particle_is_a_single_bridge() {
+        let f = Fracture::default();
+        // At x = 80 mm the aperture is 0.472 mm; a 0.48 mm sphere touches both faces.
+        let d = 0.48e-3;
+        let mut x = vec![];
+        let mut z = 0.5 * d;
+        while z < f.height {
+            x.push(Vec3::new(0.0805, 0.0, z));
+            x.push(Vec3::new(0.0805 + d, 0.0, z));
+            z += d;
+        }
+        let id: Vec<u64> = (0..x.len() as u64).collect();
+        let v = vec![Vec3::zeros(); x.len()];
+        let r = vec![0.5 * d; x.len()];
+        let st = ParticleState {
+            id: &id,
+            position: &x,
+            velocity: &v,
+            omega: &v,
+            radius: &r,
+        };
+        let mut m = SealingMonitor::new(SealingCriteria::default(), &f, 1.0, d);
+        m.sample(0.0, &st);
+        let s = m.sample(1.0, &st);
+        assert!(s.zone.is_some());
+        assert_eq!(s.bridge, Some(BridgeType::Single));
+    }
+}

@@ -1,0 +1,271 @@
+//! The time series of a run (one row per sample) and the sealing metrics summarised from it.
+//! The summary depends on the rows alone, so `compare` can recompute it from any results folder.
+
+use super::sealing::{BridgeType, SealState, SealingCriteria};
+use serde::{Deserialize, Serialize};
+use std::io::{BufRead, Write};
+
+/// One sample of a run. Pressures in Pa, flows in m3/s, lengths in m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub time_s: f64,
+    /// Slurry (fluid + particles) injected, in fracture volumes.
+    pub injected_volumes: f64,
+    /// Inlet minus outlet pressure (area-weighted patch means of p_rgh), Pa.
+    pub pressure_difference_pa: f64,
+    pub inlet_flow_m3_s: f64,
+    pub outlet_flow_m3_s: f64,
+    /// Fluid out of the outlet since the start, m3.
+    pub cumulative_loss_m3: f64,
+    /// Particles with centres inside the fracture (0 <= x <= L).
+    pub particles_in_fracture: usize,
+    pub immobile: usize,
+    pub closed_slices: usize,
+    /// Sealing zone ends (NaN: no zone).
+    pub seal_start_m: f64,
+    pub seal_front_m: f64,
+    pub seal_porosity: f64,
+    pub bridge: String,
+}
+
+impl Row {
+    /// Fill the seal columns from a monitor sample.
+    pub fn set_seal(&mut self, s: &SealState) {
+        self.immobile = s.immobile;
+        self.closed_slices = s.closed_slices;
+        let (a, b) = s.zone.unwrap_or((f64::NAN, f64::NAN));
+        self.seal_start_m = a;
+        self.seal_front_m = b;
+        self.seal_porosity = s.porosity;
+        self.bridge = s.bridge.unwrap_or(BridgeType::None).as_str().into();
+    }
+}
+
+const HEADER: &str = "time_s,injected_volumes,pressure_difference_pa,inlet_flow_m3_s,outlet_flow_m3_s,cumulative_loss_m3,particles_in_fracture,immobile,closed_slices,seal_start_m,seal_front_m,seal_porosity,bridge";
+
+/// Writes rows as CSV with full double precision (`{:e}` is the shortest round-trip form).
+pub struct CsvWriter<W: Write> {
+    out: W,
+}
+
+impl<W: Write> CsvWriter<W> {
+    pub fn new(mut out: W) -> std::io::Result<Self> {
+        writeln!(out, "{HEADER}")?;
+        Ok(CsvWriter { out })
+    }
+    pub fn write(&mut self, r: &Row) -> std::io::Result<()> {
+        writeln!(
+            self.out,
+            "{:e},{:e},{:e},{:e},{:e},{:e},{},{},{},{:e},{:e},{:e},{}",
+            r.time_s,
+            r.injected_volumes,
+            r.pressure_difference_pa,
+            r.inlet_flow_m3_s,
+            r.outlet_flow_m3_s,
+            r.cumulative_loss_m3,
+            r.particles_in_fracture,
+            r.immobile,
+            r.closed_slices,
+            r.seal_start_m,
+            r.seal_front_m,
+            r.seal_porosity,
+            r.bridge
+        )
+    }
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// Read a time series written by [`CsvWriter`].
+pub fn read_csv(input: impl BufRead) -> anyhow::Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    let mut lines = input.lines();
+    let header = lines
+        .next()
+        .ok_or_else(|| anyhow::anyhow!("empty time series"))??;
+    anyhow::ensure!(
+        header.trim() == HEADER,
+        "unexpected time-series header: {header}"
+    );
+    for (n, line) in lines.enumerate() {
+        let line = line?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').collect();
+        anyhow::ensure!(
+            f.len() == 13,
+            "line {}: expected 13 columns, got {}",
+            n + 2,
+            f.len()
+        );
+        let num = |i: usize| -> anyhow::Result<f64> {
+            f[i].parse::<f64>()
+                .map_err(|e| anyhow::anyhow!("line {}, column {}: {e}", n + 2, i + 1))
+        };
+        let int = |i: usize| -> anyhow::Result<usize> {
+            f[i].parse::<usize>()
+                .map_err(|e| anyhow::anyhow!("line {}, column {}: {e}", n + 2, i + 1))
+        };
+        rows.push(Row {
+            time_s: num(0)?,
+            injected_volumes: num(1)?,
+            pressure_difference_pa: num(2)?,
+            inlet_flow_m3_s: num(3)?,
+            outlet_flow_m3_s: num(4)?,
+            cumulative_loss_m3: num(5)?,
+            particles_in_fracture: int(6)?,
+            immobile: int(7)?,
+            closed_slices: int(8)?,
+            seal_start_m: num(9)?,
+            seal_front_m: num(10)?,
+            seal_porosity: num(11)?,
+            bridge: f[12].to_string(),
+        });
+    }
+    Ok(rows)
+}
+
+/// The sealing metrics of a run (DESIGN.md section 5). NaN where a metric does not apply
+/// (serialised as null).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SealingMetrics {
+    pub sealed: bool,
+    pub bridging_time_s: Option<f64>,
+    pub injected_volumes_at_bridging: Option<f64>,
+    pub seal_depth_m: Option<f64>,
+    pub seal_length_m: Option<f64>,
+    pub seal_porosity: Option<f64>,
+    pub max_pressure_difference_pa: f64,
+    /// Maximum of the pressure difference averaged over a sliding window of `filter_window_s`.
+    pub max_pressure_difference_filtered_pa: f64,
+    pub filter_window_s: f64,
+    pub final_pressure_difference_pa: f64,
+    /// The pressure difference before particles enter the fracture (first sample).
+    pub single_phase_pressure_difference_pa: f64,
+    pub final_outlet_flow_m3_s: f64,
+    pub cumulative_loss_m3: f64,
+    /// Fluid out of the outlet until the bridging time (the whole loss if no bridge forms).
+    pub loss_before_seal_m3: f64,
+    pub bridge_type: String,
+}
+
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+/// Summarise a time series. `filter_window_s` sets the sliding mean for the filtered maximum.
+pub fn summarize(rows: &[Row], criteria: &SealingCriteria, filter_window_s: f64) -> SealingMetrics {
+    let last = rows.last();
+    let first = rows.first();
+    let bridging = rows.iter().position(|r| r.closed_slices > 0);
+    let single = first.map(|r| r.pressure_difference_pa).unwrap_or(f64::NAN);
+    let final_dp = last.map(|r| r.pressure_difference_pa).unwrap_or(f64::NAN);
+    let sealed = last.is_some_and(|r| r.closed_slices > 0)
+        && single.is_finite()
+        && final_dp >= criteria.pressure_rise_factor * single.abs();
+    // Sliding mean over the window, O(n) with a running sum.
+    let mut max_filtered = f64::NEG_INFINITY;
+    let (mut sum, mut start) = (0.0, 0);
+    for (n, r) in rows.iter().enumerate() {
+        sum += r.pressure_difference_pa;
+        while r.time_s - rows[start].time_s > filter_window_s {
+            sum -= rows[start].pressure_difference_pa;
+            start += 1;
+        }
+        max_filtered = max_filtered.max(sum / (n + 1 - start) as f64);
+    }
+    let at_end = |f: fn(&Row) -> f64| last.and_then(|r| finite(f(r)));
+    SealingMetrics {
+        sealed,
+        bridging_time_s: bridging.map(|i| rows[i].time_s),
+        injected_volumes_at_bridging: bridging.map(|i| rows[i].injected_volumes),
+        seal_depth_m: at_end(|r| r.seal_front_m),
+        seal_length_m: last.and_then(|r| finite(r.seal_front_m - r.seal_start_m)),
+        seal_porosity: at_end(|r| r.seal_porosity),
+        max_pressure_difference_pa: rows
+            .iter()
+            .map(|r| r.pressure_difference_pa)
+            .fold(f64::NEG_INFINITY, f64::max),
+        max_pressure_difference_filtered_pa: max_filtered,
+        filter_window_s,
+        final_pressure_difference_pa: final_dp,
+        single_phase_pressure_difference_pa: single,
+        final_outlet_flow_m3_s: last.map(|r| r.outlet_flow_m3_s).unwrap_or(f64::NAN),
+        cumulative_loss_m3: last.map(|r| r.cumulative_loss_m3).unwrap_or(0.0),
+        loss_before_seal_m3: bridging
+            .or(rows.len().checked_sub(1))
+            .map(|i| rows[i].cumulative_loss_m3)
+            .unwrap_or(0.0),
+        bridge_type: bridging
+            .map(|i| rows[i].bridge.clone())
+            .unwrap_or_else(|| "none".into()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(t: f64, dp: f64, closed: usize) -> Row {
+        Row {
+            time_s: t,
+            injected_volumes: t * 10.0,
+            pressure_difference_pa: dp,
+            inlet_flow_m3_s: 2.5e-5,
+            outlet_flow_m3_s: 2.4e-5,
+            cumulative_loss_m3: t * 2.4e-5,
+            particles_in_fracture: 10,
+            immobile: closed * 5,
+            closed_slices: closed,
+            seal_start_m: if closed > 0 { 0.01 } else { f64::NAN },
+            seal_front_m: if closed > 0 { 0.02 } else { f64::NAN },
+            seal_porosity: if closed > 0 { 0.45 } else { f64::NAN },
+            bridge: if closed > 0 {
+                "dual".into()
+            } else {
+                "none".into()
+            },
+        }
+    }
+
+    #[test]
+    fn csv_round_trips_and_summary_follows_the_definitions() {
+        let rows: Vec<Row> = (0..100)
+            .map(|i| {
+                row(
+                    i as f64 * 1e-4,
+                    if i < 50 { 100.0 } else { 1000.0 },
+                    (i >= 40) as usize,
+                )
+            })
+            .collect();
+        let mut buf = Vec::new();
+        let mut w = CsvWriter::new(&mut buf).unwrap();
+        rows.iter().for_each(|r| w.write(r).unwrap());
+        let back = read_csv(&buf[..]).unwrap();
+        assert_eq!(back.len(), rows.len());
+        for (a, b) in back.iter().zip(&rows) {
+            assert_eq!(a.time_s, b.time_s);
+            assert_eq!(a.seal_front_m.is_nan(), b.seal_front_m.is_nan());
+            assert_eq!(a.bridge, b.bridge);
+        }
+        let m = summarize(&back, &SealingCriteria::default(), 1e-3);
+        assert!(m.sealed);
+        assert_eq!(m.bridging_time_s, Some(40.0 * 1e-4));
+        assert_eq!(m.seal_depth_m, Some(0.02));
+        assert!((m.seal_length_m.unwrap() - 0.01).abs() < 1e-15);
+        assert_eq!(m.max_pressure_difference_pa, 1000.0);
+        assert_eq!(m.bridge_type, "dual");
+        assert!((m.loss_before_seal_m3 - 40e-4 * 2.4e-5).abs() < 1e-18);
+        // Filtered maximum: the window holds 11 samples, all at 1000 Pa by the end.
+        assert_eq!(m.max_pressure_difference_filtered_pa, 1000.0);
+    }
+
+    #[test]
+    fn no_rise_no_seal() {
+        let rows: Vec<Row> = (0..10).map(|i| row(i as f64 * 1e-4, 100.0, 1)).collect();
+        assert!(!summarize(&rows, &SealingCriteria::default(), 1e-3).sealed);
+    }
+}
