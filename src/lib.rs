@@ -11,6 +11,7 @@ pub mod analysis;
 pub mod case;
 pub mod fluid;
 pub mod geometry;
+pub mod io;
 pub mod particles;
 pub mod physics;
 

@@ -1,0 +1,4 @@
+//! File formats: VTK for ParaView (vtkio), and the results folder of a run.
+
+pub mod results;
+pub mod vtk;
