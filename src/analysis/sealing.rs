@@ -32,30 +32,7 @@ use crate::particles::ParticleState;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// The thresholds of the definitions above.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SealingCriteria {
-    /// A particle is slow below this fraction of the inlet velocity.
-    pub immobile_speed_fraction: f64,
-    /// ... and immobile after staying slow this long, s.
-    pub immobile_hold_time: f64,
-    /// Fraction of every z-band of a slice that immobile particles must cover to close it.
-    pub closed_coverage: f64,
-    /// Sealed needs the final pressure difference above this multiple of the single-phase one.
-    pub pressure_rise_factor: f64,
-}
-
-impl Default for SealingCriteria {
-    fn default() -> Self {
-        SealingCriteria {
-            immobile_speed_fraction: 0.02,
-            immobile_hold_time: 2e-4,
-            closed_coverage: 0.7,
-            pressure_rise_factor: 2.0,
-        }
-    }
-}
+pub use crate::case::SealingCriteria;
 
 /// How a bridge spans the aperture.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

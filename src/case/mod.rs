@@ -40,6 +40,8 @@ pub struct Case {
     pub injection: Injection,
     pub time: Time,
     pub coupling: Coupling,
+    pub sealing: SealingCriteria,
+    pub output: Output,
 }
 
 /// The wedge fracture (paper Fig. 2). x runs along the fracture from the inlet, y across the
@@ -302,6 +304,53 @@ impl Default for Coupling {
     }
 }
 
+/// `[sealing]`: the thresholds of the sealing definitions (see `analysis::sealing`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SealingCriteria {
+    /// A particle is slow below this fraction of the inlet velocity.
+    pub immobile_speed_fraction: f64,
+    /// ... and immobile after staying slow this long, s.
+    pub immobile_hold_time: f64,
+    /// Fraction of every z-band of a slice that immobile particles must cover to close it.
+    pub closed_coverage: f64,
+    /// Sealed needs the final pressure difference above this multiple of the single-phase one.
+    pub pressure_rise_factor: f64,
+}
+
+impl Default for SealingCriteria {
+    fn default() -> Self {
+        SealingCriteria {
+            immobile_speed_fraction: 0.02,
+            immobile_hold_time: 2e-4,
+            closed_coverage: 0.7,
+            pressure_rise_factor: 2.0,
+        }
+    }
+}
+
+/// `[output]`: what a run writes, and how often.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Interval between time-series rows (and sealing samples), s of simulated time.
+    pub sample_interval: f64,
+    /// Interval between VTK snapshots, s; 0 = only the first and last.
+    pub vtk_interval: f64,
+    /// Number of side views in the figure (evenly spaced in time, the last at the end).
+    pub side_views: usize,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            sample_interval: 5e-5,
+            vtk_interval: 0.01,
+            side_views: 4,
+        }
+    }
+}
+
 impl Case {
     /// Parse a case from TOML text. `file` names the source in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Case, CaseError> {
@@ -452,6 +501,33 @@ impl Case {
                     format!("{dt} s exceeds the CFD step {} s", t.cfd_step),
                 ));
             }
+        }
+        let s = &self.sealing;
+        for (key, v, hi) in [
+            (
+                "sealing.immobile_speed_fraction",
+                s.immobile_speed_fraction,
+                1.0,
+            ),
+            ("sealing.closed_coverage", s.closed_coverage, 1.0),
+        ] {
+            if !(v > 0.0 && v <= hi) {
+                return Err(err(key, format!("must lie in (0, {hi}], got {v}")));
+            }
+        }
+        if !(s.immobile_hold_time.is_finite() && s.immobile_hold_time >= 0.0) {
+            return Err(err(
+                "sealing.immobile_hold_time",
+                "must be zero or positive".into(),
+            ));
+        }
+        positive("sealing.pressure_rise_factor", s.pressure_rise_factor)?;
+        positive("output.sample_interval", self.output.sample_interval)?;
+        if !(self.output.vtk_interval.is_finite() && self.output.vtk_interval >= 0.0) {
+            return Err(err(
+                "output.vtk_interval",
+                "must be zero or positive".into(),
+            ));
         }
         let cp = &self.coupling;
         if !(cp.min_void_fraction > 0.0 && cp.min_void_fraction < 1.0) {
