@@ -583,7 +583,7 @@ mod tests {
     #[test]
     fn unknown_key_names_key_and_line() {
         let e = Case::from_toml("[fluid]\ndensity = 1700\nviscosty = 0.1\n", "t").unwrap_err();
-        assert_eq!(e.key, "viscosty");
+        assert_eq!(e.key, "fluid.viscosty");
         assert_eq!(e.line, Some(3));
     }
 
