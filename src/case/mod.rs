@@ -560,6 +560,18 @@ fn parse_error(e: toml::de::Error, text: &str, file: &str) -> CaseError {
                 .map(|s| s.split('=').next().unwrap_or("").trim().to_string())
         })
         .unwrap_or_default();
+    // Prefix the table the key sits in: `particles.diameterr`.
+    let section = line.and_then(|l| {
+        text.lines()
+            .take(l)
+            .filter_map(|t| t.trim().strip_prefix('[')?.split(']').next())
+            .last()
+            .map(str::trim)
+    });
+    let key = match section {
+        Some(s) if !key.is_empty() && !key.contains('.') => format!("{s}.{key}"),
+        _ => key,
+    };
     CaseError {
         file: file.to_string(),
         key,
