@@ -25,12 +25,26 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Compare results folders: sealing metrics side by side, differences over time against
+    /// the first, the spread over all (e.g. several seeds), and an overlay figure.
+    Compare {
+        /// Two or more results folders (written by `fracseal run`).
+        #[arg(required = true, num_args = 2..)]
+        runs: Vec<PathBuf>,
+        /// Where to write the overlay figure (SVG).
+        #[arg(long, default_value = "compare.svg")]
+        figure: PathBuf,
+        /// Print the comparison as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {
         Command::Check { case, json } => cli::check::run(&case, json),
+        Command::Compare { runs, figure, json } => cli::compare::run(&runs, &figure, json),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -109,3 +109,67 @@ pub fn side_views(
     }
     root.present().map_err(err)
 }
+
+/// Several runs overlaid: pressure difference, outlet flow and cumulative loss against the
+/// injected volume, one colour per run.
+pub fn overlay(path: &Path, runs: &[(&str, &[Row])]) -> Result<()> {
+    let root = SVGBackend::new(path, (900, 900)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let panels = root.split_evenly((3, 1));
+    let x_max = runs
+        .iter()
+        .flat_map(|r| r.1.iter())
+        .map(|r| r.injected_volumes)
+        .fold(1e-12, f64::max);
+    let series: [(&str, fn(&Row) -> f64); 3] = [
+        ("pressure difference (MPa)", |r| {
+            r.pressure_difference_pa * 1e-6
+        }),
+        ("outlet flow rate (1e-5 m3/s)", |r| r.outlet_flow_m3_s * 1e5),
+        ("cumulative loss (1e-6 m3)", |r| r.cumulative_loss_m3 * 1e6),
+    ];
+    for (n, (panel, (label, f))) in panels.iter().zip(series).enumerate() {
+        let (lo, hi) = runs
+            .iter()
+            .flat_map(|r| r.1.iter())
+            .map(f)
+            .filter(|v| v.is_finite())
+            .fold((0.0_f64, 1e-12_f64), |(a, b), v| (a.min(v), b.max(v)));
+        let mut chart = ChartBuilder::on(panel)
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x_max, lo..hi * 1.05)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("injected volume / V_fracture")
+            .y_desc(label)
+            .draw()
+            .map_err(err)?;
+        for (k, (name, rows)) in runs.iter().enumerate() {
+            let colour = Palette99::pick(k).to_rgba();
+            let s = chart
+                .draw_series(LineSeries::new(
+                    rows.iter()
+                        .map(|r| (r.injected_volumes, f(r)))
+                        .filter(|p| p.1.is_finite()),
+                    colour,
+                ))
+                .map_err(err)?;
+            if n == 0 {
+                s.label(*name)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], colour));
+            }
+        }
+        if n == 0 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(err)?;
+        }
+    }
+    root.present().map_err(err)
+}

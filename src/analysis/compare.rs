@@ -1,0 +1,220 @@
+//! Comparison of runs: the sealing metrics side by side, the differences over time of the
+//! pressure difference, outlet flow and cumulative loss, and the spread over several runs.
+//! Everything is recomputed from the results folders (timeseries.csv), so runs from any
+//! backend pair or a cluster compare alike.
+
+use super::timeseries::{read_csv, summarize, Row, SealingMetrics};
+use crate::case::Case;
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// One run read back from its folder.
+#[derive(Debug, Clone)]
+pub struct RunData {
+    pub dir: PathBuf,
+    pub label: String,
+    pub rows: Vec<Row>,
+    pub metrics: SealingMetrics,
+    /// summary.json as written (backends, status, wall time).
+    pub summary: serde_json::Value,
+}
+
+/// Read a results folder and recompute its metrics with the case's own criteria.
+pub fn load_run(dir: &Path) -> Result<RunData> {
+    let csv = dir.join("timeseries.csv");
+    let file = std::fs::File::open(&csv).with_context(|| {
+        format!(
+            "{}: not a results folder (no timeseries.csv)",
+            dir.display()
+        )
+    })?;
+    let rows = read_csv(std::io::BufReader::new(file))
+        .with_context(|| format!("reading {}", csv.display()))?;
+    let case = Case::load(&dir.join("case.toml"))
+        .with_context(|| format!("{}: reading the resolved case", dir.display()))?;
+    let summary: serde_json::Value = std::fs::read(dir.join("summary.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice(&b).ok())
+        .unwrap_or(serde_json::Value::Null);
+    let metrics = summarize(&rows, &case.sealing, 0.5e-3);
+    let label = match (
+        summary["fluid_backend"].as_str(),
+        summary["particle_backend"].as_str(),
+    ) {
+        (Some(f), Some(p)) => format!("{} ({f}+{p})", dir.display()),
+        _ => dir.display().to_string(),
+    };
+    Ok(RunData {
+        dir: dir.to_path_buf(),
+        label,
+        rows,
+        metrics,
+        summary,
+    })
+}
+
+/// Maximum and RMS of the difference B - A over A's times (B interpolated linearly), over the
+/// time both runs cover.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Difference {
+    pub max_abs: f64,
+    pub rms: f64,
+    /// max |B - A| over max |A|.
+    pub max_relative: f64,
+}
+
+fn interpolate(rows: &[Row], t: f64, f: fn(&Row) -> f64) -> Option<f64> {
+    let i = rows.partition_point(|r| r.time_s < t);
+    if i == 0 {
+        return (rows.first()?.time_s == t).then(|| f(&rows[0]));
+    }
+    let (a, b) = (rows.get(i - 1)?, rows.get(i)?);
+    let w = (t - a.time_s) / (b.time_s - a.time_s);
+    Some(f(a) + w * (f(b) - f(a)))
+}
+
+pub fn difference(a: &[Row], b: &[Row], f: fn(&Row) -> f64) -> Difference {
+    let (mut max_abs, mut sum2, mut n, mut scale) = (0.0_f64, 0.0, 0usize, 0.0_f64);
+    for r in a {
+        if let Some(vb) = interpolate(b, r.time_s, f) {
+            let d = vb - f(r);
+            max_abs = max_abs.max(d.abs());
+            sum2 += d * d;
+            n += 1;
+            scale = scale.max(f(r).abs());
+        }
+    }
+    let rms = if n > 0 {
+        (sum2 / n as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    Difference {
+        max_abs,
+        rms,
+        max_relative: if scale > 0.0 {
+            max_abs / scale
+        } else {
+            f64::NAN
+        },
+    }
+}
+
+/// The quantities compared over time.
+pub const SERIES: [(&str, fn(&Row) -> f64); 3] = [
+    ("pressure_difference_pa", |r| r.pressure_difference_pa),
+    ("outlet_flow_m3_s", |r| r.outlet_flow_m3_s),
+    ("cumulative_loss_m3", |r| r.cumulative_loss_m3),
+];
+
+/// Scalar metrics compared side by side (name, value).
+pub fn metric_values(m: &SealingMetrics) -> Vec<(&'static str, f64)> {
+    let o = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    vec![
+        ("sealed", if m.sealed { 1.0 } else { 0.0 }),
+        ("bridging_time_s", o(m.bridging_time_s)),
+        (
+            "injected_volumes_at_bridging",
+            o(m.injected_volumes_at_bridging),
+        ),
+        ("seal_depth_m", o(m.seal_depth_m)),
+        ("seal_length_m", o(m.seal_length_m)),
+        ("seal_porosity", o(m.seal_porosity)),
+        ("max_pressure_difference_pa", m.max_pressure_difference_pa),
+        (
+            "max_pressure_difference_filtered_pa",
+            m.max_pressure_difference_filtered_pa,
+        ),
+        (
+            "final_pressure_difference_pa",
+            m.final_pressure_difference_pa,
+        ),
+        ("final_outlet_flow_m3_s", m.final_outlet_flow_m3_s),
+        ("cumulative_loss_m3", m.cumulative_loss_m3),
+        ("loss_before_seal_m3", m.loss_before_seal_m3),
+    ]
+}
+
+/// Mean and sample standard deviation of each metric over several runs.
+#[derive(Debug, Clone, Serialize)]
+pub struct Spread {
+    pub metric: &'static str,
+    pub mean: f64,
+    pub std: f64,
+    pub n: usize,
+}
+
+pub fn spread(runs: &[RunData]) -> Vec<Spread> {
+    let table: Vec<Vec<(&'static str, f64)>> =
+        runs.iter().map(|r| metric_values(&r.metrics)).collect();
+    (0..table[0].len())
+        .map(|k| {
+            let vals: Vec<f64> = table
+                .iter()
+                .map(|t| t[k].1)
+                .filter(|v| v.is_finite())
+                .collect();
+            let n = vals.len();
+            let mean = vals.iter().sum::<f64>() / n.max(1) as f64;
+            let var = if n > 1 {
+                vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64
+            } else {
+                f64::NAN
+            };
+            Spread {
+                metric: table[0][k].0,
+                mean: if n > 0 { mean } else { f64::NAN },
+                std: var.sqrt(),
+                n,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rows(f: impl Fn(f64) -> f64) -> Vec<Row> {
+        (0..=100)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                Row {
+                    time_s: t,
+                    injected_volumes: t,
+                    pressure_difference_pa: f(t),
+                    inlet_flow_m3_s: 0.0,
+                    outlet_flow_m3_s: 0.0,
+                    cumulative_loss_m3: 0.0,
+                    particles_in_fracture: 0,
+                    immobile: 0,
+                    closed_slices: 0,
+                    seal_start_m: f64::NAN,
+                    seal_front_m: f64::NAN,
+                    seal_porosity: f64::NAN,
+                    bridge: "none".into(),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn difference_of_offset_series() {
+        let a = rows(|t| 100.0 * t);
+        let b = rows(|t| 100.0 * t + 2.0);
+        let d = difference(&a, &b, SERIES[0].1);
+        assert!((d.max_abs - 2.0).abs() < 1e-12 && (d.rms - 2.0).abs() < 1e-12);
+        assert!((d.max_relative - 0.2).abs() < 1e-12);
+        // Interpolation between samples of B at half-shifted times.
+        let c: Vec<Row> = rows(|t| 100.0 * t)
+            .into_iter()
+            .map(|mut r| {
+                r.time_s += 0.5e-3;
+                r.pressure_difference_pa = 100.0 * r.time_s;
+                r
+            })
+            .collect();
+        assert!(difference(&a, &c, SERIES[0].1).max_abs < 1e-12);
+    }
+}
