@@ -8,10 +8,12 @@
 //! - [`particles`]: the `ParticleSolver` trait and its backends;
 //! - [`coupling`]: the one coupler over both traits (void fraction, exchange, insertion, loop).
 
+pub mod analysis;
 pub mod case;
 pub mod coupling;
 pub mod fluid;
 pub mod geometry;
+pub mod io;
 pub mod particles;
 pub mod physics;
 
