@@ -22,7 +22,7 @@
 //!   ones that find no room stay queued for the next step.
 //! - **Removal.** A particle wholly past the outlet (x > x_out + r) is removed and counted in
 //!   `removed`. A particle with a non-finite position or more than one diameter outside the
-//!   fracture-plus-channel box is removed and counted in `lost` (a DEM failure to report).
+//!   box of the mesh plus the channel is removed and counted in `lost` (a DEM failure to report).
 //! - Ids start at 0 and increase by one per created particle; they are never reused.
 
 use crate::particles::{NewParticle, ParticleState};
@@ -52,6 +52,10 @@ pub struct InsertionSettings {
     pub attempts: usize,
     /// Whether particles are inserted at all (the mesh has an inlet and c > 0).
     pub enabled: bool,
+    /// The box particles may occupy (the mesh's bounding box, with the channel): a particle
+    /// more than one diameter outside it is lost.
+    pub bounds_lo: Vec3,
+    pub bounds_hi: Vec3,
 }
 
 /// Insertion and removal state with its counters and buffers.
@@ -135,10 +139,7 @@ impl Insertion {
                 self.removed += 1;
                 self.removed_volume += 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
             } else if !x.iter().all(|v| v.is_finite())
-                || x.x < -s.channel_length - d
-                || x.z < -d
-                || x.z > s.height + d
-                || x.y.abs() > 0.5 * s.channel_width + d
+                || (0..3).any(|a| x[a] < s.bounds_lo[a] - d || x[a] > s.bounds_hi[a] + d)
             {
                 self.remove_ids.push(state.id[p]);
                 self.lost += 1;
@@ -234,6 +235,8 @@ mod tests {
             seed: 7,
             attempts: 30,
             enabled: true,
+            bounds_lo: Vec3::new(-2e-3, -0.5e-3, 0.0),
+            bounds_hi: Vec3::new(0.1, 0.5e-3, 25.4e-3),
         }
     }
 

@@ -142,14 +142,23 @@ impl Coupler {
             },
             n,
         );
-        let x_max = mesh.points.iter().map(|p| p.x).fold(f64::MIN, f64::max);
-        let z_extent = mesh.points.iter().map(|p| p.z).fold(f64::MIN, f64::max);
+        let mut lo = Vec3::repeat(f64::INFINITY);
+        let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+        for p in &mesh.points {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let x_max = hi.x;
         let has_inlet = mesh.patch(Side::XMin).kind == PatchKind::Inlet;
         let f = &case.fracture;
+        if has_inlet {
+            // The DEM-only inlet channel upstream of the mesh.
+            lo.x -= f.inlet_channel_length;
+        }
         let insertion = Insertion::new(InsertionSettings {
             channel_length: f.inlet_channel_length,
             channel_width: f.inlet_width,
-            height: z_extent,
+            height: hi.z - lo.z,
             outlet_x: if mesh.patch(Side::XMax).kind == PatchKind::Outlet {
                 x_max
             } else {
@@ -161,6 +170,8 @@ impl Coupler {
             seed: case.injection.seed,
             attempts: 30,
             enabled: has_inlet && case.injection.concentration > 0.0,
+            bounds_lo: lo,
+            bounds_hi: hi,
         });
         if derived.dem_steps_per_coupling == 0 || !(derived.dem_step_s > 0.0) {
             anyhow::bail!(
