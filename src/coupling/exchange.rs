@@ -22,8 +22,9 @@
 //!   CFD-DEM a lone particle drags the fluid of its own cell along, so the cell velocity is not
 //!   the undisturbed velocity the drag law wants, and a settling particle falls too fast. With
 //!   the setting on, the coupler removes the particle's own contribution: the particle's drag
-//!   F = K (u_und - v) on the fluid disturbs its cell by du = F / R, so
-//!   u_und = (u_cell + (K/R) v) / (1 + K/R), solved by fixed point with K = K(|u_und - v|).
+//!   reaction K (v - u_und) on the fluid disturbs its cell by du = K (v - u_und) / R, so
+//!   u_cell = u_und + du and u_und = (u_cell - a v) / (1 - a) with a = K / R (capped at 0.5),
+//!   solved by fixed point with K = K(|u_und - v|).
 //!   R (kg/s) blends two responses of a cell of size h = V_cell^(1/3): the viscous one, the
 //!   cell average of a Stokeslet, du = 0.1263 F / (mu h) (0.1263 = (4/3) (1/(8 pi)) 2.3801,
 //!   the last the mean of 1/r over a unit cube about its centre), and the convective one, the
@@ -41,6 +42,13 @@ use std::f64::consts::PI;
 
 /// Cell average of a Stokeslet's velocity over a cube of side h, times mu h / F.
 pub const STOKESLET_CELL_FACTOR: f64 = 0.1263;
+
+/// Largest fraction of the slip the self-disturbance may take (K / R is capped here): the
+/// estimate is for cells several particle diameters wide, where it is about 0.3 or less.
+const MAX_SELF_FRACTION: f64 = 0.5;
+
+/// Fixed-point iterations of the undisturbed-velocity estimate (it converges in a few).
+const MAX_UNDISTURBED_ITERATIONS: usize = 30;
 
 /// The physical settings of the exchange.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -155,12 +163,17 @@ impl Exchange {
         }
         let mut u = u_cell;
         let mut k = law((u - v).norm());
-        for _ in 0..4 {
+        for _ in 0..MAX_UNDISTURBED_ITERATIONS {
             let w = (u - v).norm();
             let r = s.viscosity * h / STOKESLET_CELL_FACTOR + s.fluid_density * w * h * h;
-            let a = k / r;
-            u = (u_cell + a * v) / (1.0 + a);
+            let a = (k / r).min(MAX_SELF_FRACTION);
+            let next = (u_cell - a * v) / (1.0 - a);
+            let moved = (next - u).norm();
+            u = next;
             k = law((u - v).norm());
+            if moved <= 1e-12 * (u_cell - v).norm() {
+                break;
+            }
         }
         (k, u)
     }
@@ -249,5 +262,43 @@ impl Exchange {
             forces.fluid_velocity[p] = u;
             forces.explicit_force[p] = force;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(on: bool) -> ExchangeSettings {
+        ExchangeSettings {
+            drag_law: DragLaw::DiFelice,
+            fluid_density: 1000.0,
+            viscosity: 1e-3,
+            gravity: Vec3::new(0.0, 0.0, -9.81),
+            inlet_velocity: Vec3::x(),
+            undisturbed_velocity: on,
+        }
+    }
+
+    #[test]
+    fn undisturbed_velocity_removes_the_self_disturbance() {
+        let ex = Exchange::new(settings(true), 1);
+        let (d, eps, h) = (1e-3, 0.99, 4e-3);
+        let v = Vec3::new(0.0, 0.0, -0.1);
+        // The cell was dragged down by the particle: u_cell points along v.
+        let u_cell = Vec3::new(0.0, 0.0, -0.01);
+        let (k, u) = ex.drag(d, eps, u_cell, v, h, true);
+        // Fixed point: u_cell - u = K (v - u) / R, R = mu h / 0.1263 + rho |u - v| h^2.
+        let w = (u - v).norm();
+        let r = 1e-3 * h / STOKESLET_CELL_FACTOR + 1000.0 * w * h * h;
+        let resid = (u_cell - u) - k * (v - u) / r;
+        assert!(resid.norm() < 1e-10 * u_cell.norm(), "{resid}");
+        // The undisturbed velocity lies beyond the cell's, away from v; K is Di Felice's at it.
+        assert!(u.z > u_cell.z && u.z < 0.0);
+        assert!((k / DragLaw::DiFelice.coefficient(d, eps, 1000.0, 1e-3, w) - 1.0).abs() < 1e-14);
+        // Off, or outside the mesh: the cell velocity as it is.
+        let off = Exchange::new(settings(false), 1);
+        assert_eq!(off.drag(d, eps, u_cell, v, h, true).1, u_cell);
+        assert_eq!(ex.drag(d, eps, u_cell, v, h, false).1, u_cell);
     }
 }

@@ -16,8 +16,9 @@
 //! **Continuity check.** `StepRecord::continuity_error` is the coupler's own check of the fluid
 //! step: |Q_in - Q_out - sum_c (eps_c^(n+1) - eps_c^n) V_c / dt| / Q_in, with eps^(n+1) the void
 //! fraction handed to this fluid step (particles at the start of this coupling step) and eps^n
-//! the one handed to the previous fluid step (clear fluid, eps = 1, before the first). The fluid
-//! backend's own figure is in `fluid_continuity_error`.
+//! the one handed to the previous fluid step (on the first step eps^n = eps^(n+1), as the fluid
+//! backends take it: no volume source from the initial state). The fluid backend's own figure
+//! is in `fluid_continuity_error`.
 //!
 //! **Injected volume** is the slurry volume that the fluid inflow carries: the cumulative fluid
 //! inflow divided by (1 - c), over V_fracture. The particle volume that has actually crossed the
@@ -302,6 +303,10 @@ impl Coupler {
         self.time = self.step as f64 * dt;
         self.cumulative_in += report.inlet_flow * dt;
         self.cumulative_out += report.outlet_flow * dt;
+        if self.step == 1 {
+            // As the fluid solvers do: eps^n = eps^(n+1) on the first step.
+            self.eps_old.copy_from_slice(&self.fields.void_fraction);
+        }
         let held_change: f64 = self
             .fields
             .void_fraction

@@ -12,7 +12,7 @@ use fracseal::Vec3;
 /// A fluid whose interstitial velocity is a fixed uniform `u` and whose grad p_rgh is a fixed
 /// uniform vector. The inflow is sum over the inlet faces of eps_c u . S_f (eps of the first
 /// column, zeroGradient), and the outflow closes the volume balance with the eps it was given
-/// at this step and the step before.
+/// at this step and the step before (the same at the first step).
 pub struct UniformFluid {
     pub mesh: Mesh,
     pub u: Vec<Vec3>,
@@ -20,6 +20,7 @@ pub struct UniformFluid {
     pub grad_p: Vec<Vec3>,
     pub div_tau: Vec<Vec3>,
     eps_old: Vec<f64>,
+    started: bool,
 }
 
 impl UniformFluid {
@@ -31,6 +32,7 @@ impl UniformFluid {
             grad_p: vec![grad_p; n],
             div_tau: vec![Vec3::zeros(); n],
             eps_old: vec![1.0; n],
+            started: false,
             mesh,
         }
     }
@@ -45,6 +47,11 @@ impl FluidSolver for UniformFluid {
     }
     fn step(&mut self, dt: f64, f: &CouplingFields) -> anyhow::Result<FluidStepReport> {
         let m = &self.mesh;
+        if !self.started {
+            // eps^n = eps^(n+1) on the first step, as the native fluid takes it.
+            self.eps_old.copy_from_slice(&f.void_fraction);
+            self.started = true;
+        }
         let mut q_in = 0.0;
         if m.patch(Side::XMin).kind == PatchKind::Inlet {
             for k in 0..m.nz {
