@@ -258,9 +258,12 @@ pub struct Time {
 }
 
 /// Default fraction of the Rayleigh time for the automatic DEM step. Chosen from the collision
-/// tests (tests/dem_collisions.rs): at this fraction the head-on restitution and contact time
-/// stay within about 1 % of Hertz at 1 m/s.
-pub const DEFAULT_RAYLEIGH_FRACTION: f64 = 0.35;
+/// tests (tests/dem_collisions.rs, `step_size_study`, worst case over the contact's start
+/// within a step): at 0.2 the head-on restitution (e = 0.5) stays within 1.7 % and the
+/// contact time within 1.2 % of Hertz at 1 m/s, pair and wall; at 0.25 the restitution error
+/// reaches 2.4 %, at 0.35 2.7 %, and at the paper's 1e-7 s (0.56) 5.9 %. Elastic impacts
+/// (e = 1) stay within 0.8 % at any of these steps: the error is the damping's.
+pub const DEFAULT_RAYLEIGH_FRACTION: f64 = 0.2;
 
 impl Default for Time {
     fn default() -> Self {

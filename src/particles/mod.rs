@@ -3,6 +3,8 @@
 //! The coupler owns insertion and removal: it tells the solver which particles to create and
 //! which ids to delete, so every backend sees the same particle stream.
 
+pub mod native;
+
 use crate::Vec3;
 
 /// A particle the coupler asks the solver to create.

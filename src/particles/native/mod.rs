@@ -1,0 +1,414 @@
+//! The native DEM: soft spheres with Hertz-Mindlin contacts and tangential history, exactly as
+//! LIGGGHTS `pair_style gran model hertz tangential history` (DESIGN.md section 3), on plane
+//! walls of the particles' own material.
+//!
+//! Decisions a user or the coupler must know:
+//! - **Order.** [`ParticleSolver::state`] lists particles in the solver's order. It changes
+//!   only inside `advance` (re-sort by cell at neighbour builds). `insert` appends particles at
+//!   the end; `remove` deletes them keeping the others' order. [`ParticleSolver::set_coupling`]
+//!   takes arrays in the current order (length = particle count, or empty for zero) and they
+//!   stay in force, moving with their particles, until set again.
+//! - **Coupling forces** K (u - v) + F are applied at every sub-step with the particle's current
+//!   v, the drag implicit in the velocity update (see integrate.rs), stable for any K.
+//! - **Step.** Velocity Verlet (LIGGGHTS `nve/sphere`). The contact forces are kept from the
+//!   end of one advance to the start of the next; after an insert or remove they are recomputed
+//!   without advancing the tangential history.
+//! - **Neighbours.** Full Verlet lists with a skin, rebuilt when a particle has moved more than
+//!   skin/2 since the last build (neighbours.rs).
+//! - **Threads.** Every pass runs on the current rayon pool (install a pool with
+//!   `num_threads` to choose). Each particle sums its own forces in a fixed order, so the
+//!   results are bitwise the same for any thread count.
+//! - **Walls** are infinite planes; the particle-wall contact uses E* = E / (2 (1 - nu^2)),
+//!   R* = R, m* = m, the wall friction coefficient, and one tangential history per
+//!   particle-wall pair. Where two nearly parallel walls meet (the inlet channel and the wedge
+//!   face), a particle touching both feels only the deeper (contact.rs).
+//! - **Rotation lock** ([`NativeDemSettings::lock_rotation`]): angular velocities are held at
+//!   zero (a sliding-block test, not a physical option).
+//! - **Rolling friction** (off by default): the constant-torque model of LIGGGHTS
+//!   `rolling_friction cdt`, torque -mu_r |F_n| R* w_rel / |w_rel|.
+//! - No allocation in the step loop once the arrays have grown: they grow on insert and, in a
+//!   denser packing than seen before, at a neighbour build.
+
+mod contact;
+mod integrate;
+mod neighbours;
+mod state;
+
+use crate::case::Case;
+use crate::geometry::walls::wedge_walls;
+use crate::geometry::Plane;
+use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
+use crate::physics::contact::Material;
+use crate::Vec3;
+use anyhow::{bail, ensure, Result};
+use contact::{ContactLaw, MAX_WALLS};
+use neighbours::NeighbourList;
+use state::Particles;
+use std::collections::HashSet;
+
+/// Settings of the native DEM.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NativeDemSettings {
+    pub material: Material,
+    /// Particle-particle friction coefficient.
+    pub friction: f64,
+    /// Particle-wall friction coefficient.
+    pub wall_friction: f64,
+    /// Rolling friction coefficient (constant-torque model); 0 = off.
+    pub rolling_friction: f64,
+    /// Gravitational acceleration, m/s2.
+    pub gravity: Vec3,
+    /// Verlet skin, m.
+    pub skin: f64,
+    /// Plane walls (at most 8).
+    pub walls: Vec<Plane>,
+    /// Hold every angular velocity at zero.
+    pub lock_rotation: bool,
+}
+
+impl NativeDemSettings {
+    /// The paper's friction (0.6 particle and wall), no rolling friction, no gravity, no walls,
+    /// a 0.1 mm skin (LIGGGHTS runs of the baseline).
+    pub fn new(material: Material) -> NativeDemSettings {
+        NativeDemSettings {
+            material,
+            friction: 0.6,
+            wall_friction: 0.6,
+            rolling_friction: 0.0,
+            gravity: Vec3::zeros(),
+            skin: 0.1e-3,
+            walls: Vec::new(),
+            lock_rotation: false,
+        }
+    }
+
+    /// Settings for a case: its material, friction, gravity (down z), the wedge walls, and a
+    /// skin of 0.3 particle diameters (0.1 mm at the baseline's 0.33 mm).
+    pub fn from_case(case: &Case) -> NativeDemSettings {
+        let p = &case.particles;
+        NativeDemSettings {
+            material: p.material(),
+            friction: p.friction,
+            wall_friction: p.wall_friction,
+            rolling_friction: p.rolling_friction,
+            gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+            skin: 0.3 * p.diameter,
+            walls: wedge_walls(&case.fracture),
+            lock_rotation: false,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        let m = &self.material;
+        ensure!(
+            m.youngs_modulus > 0.0 && m.youngs_modulus.is_finite(),
+            "Young's modulus must be positive, got {}",
+            m.youngs_modulus
+        );
+        ensure!(
+            m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5,
+            "Poisson's ratio must lie in (-1, 0.5), got {}",
+            m.poisson_ratio
+        );
+        ensure!(
+            m.restitution > 0.0 && m.restitution <= 1.0,
+            "restitution must lie in (0, 1], got {}",
+            m.restitution
+        );
+        ensure!(
+            m.density > 0.0 && m.density.is_finite(),
+            "density must be positive, got {}",
+            m.density
+        );
+        for (name, v) in [
+            ("friction", self.friction),
+            ("wall friction", self.wall_friction),
+            ("rolling friction", self.rolling_friction),
+        ] {
+            ensure!(v >= 0.0 && v.is_finite(), "{name} must be >= 0, got {v}");
+        }
+        ensure!(
+            self.skin > 0.0 && self.skin.is_finite(),
+            "skin must be positive, got {}",
+            self.skin
+        );
+        ensure!(
+            self.gravity.iter().all(|g| g.is_finite()),
+            "gravity must be finite"
+        );
+        ensure!(
+            self.walls.len() <= MAX_WALLS,
+            "at most {MAX_WALLS} walls, got {}",
+            self.walls.len()
+        );
+        Ok(())
+    }
+}
+
+/// The native DEM solver.
+#[derive(Debug)]
+pub struct NativeDem {
+    settings: NativeDemSettings,
+    pair_law: ContactLaw,
+    wall_law: ContactLaw,
+    p: Particles,
+    nl: NeighbourList,
+    live: HashSet<u64>,
+    /// Particles inserted or removed since the last neighbour build.
+    dirty: bool,
+    steps: u64,
+}
+
+impl NativeDem {
+    pub fn new(settings: NativeDemSettings) -> Result<NativeDem> {
+        settings.validate()?;
+        let m = &settings.material;
+        let law = |mu: f64| ContactLaw {
+            e_eff: m.effective_youngs(),
+            g_eff: m.effective_shear(),
+            beta: m.damping_beta(),
+            mu,
+            mu_roll: settings.rolling_friction,
+        };
+        let pair_law = law(settings.friction);
+        let wall_law = law(settings.wall_friction);
+        let p = Particles {
+            n_walls: settings.walls.len(),
+            ..Default::default()
+        };
+        Ok(NativeDem {
+            settings,
+            pair_law,
+            wall_law,
+            p,
+            nl: NeighbourList::default(),
+            live: HashSet::new(),
+            dirty: true,
+            steps: 0,
+        })
+    }
+
+    pub fn settings(&self) -> &NativeDemSettings {
+        &self.settings
+    }
+
+    /// Change gravity between advances (for example a stronger settle).
+    pub fn set_gravity(&mut self, g: Vec3) {
+        self.settings.gravity = g;
+    }
+
+    /// DEM steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Neighbour-list builds so far.
+    pub fn neighbour_builds(&self) -> u64 {
+        self.nl.builds
+    }
+
+    /// Neighbour-list entries (each pair twice).
+    pub fn neighbour_entries(&self) -> usize {
+        self.nl.entries()
+    }
+
+    /// Particle-particle pairs in contact now (overlap > 0), and particle-wall contacts.
+    pub fn contact_counts(&self) -> (usize, usize) {
+        let p = &self.p;
+        let mut pairs = 0;
+        // Through the neighbour list, which is current except just after an insert or remove.
+        if !self.dirty {
+            for i in 0..p.len() {
+                let (s, e) = (self.nl.start[i] as usize, self.nl.start[i + 1] as usize);
+                for &j in &self.nl.j[s..e] {
+                    let j = j as usize;
+                    if j > i && (p.x[i] - p.x[j]).norm() < p.radius[i] + p.radius[j] {
+                        pairs += 1;
+                    }
+                }
+            }
+        }
+        let walls = (0..p.len())
+            .map(|i| {
+                self.settings
+                    .walls
+                    .iter()
+                    .filter(|w| w.distance(&p.x[i]) < p.radius[i])
+                    .count()
+            })
+            .sum();
+        (pairs, walls)
+    }
+
+    /// Bytes of the particle arrays and of the neighbour lists with their histories.
+    pub fn memory_bytes(&self) -> (usize, usize) {
+        (self.p.bytes(), self.nl.bytes())
+    }
+
+    fn compute_forces(&mut self, dt_shear: f64) {
+        contact::compute_forces(
+            &mut self.p,
+            &mut self.nl,
+            &self.settings.walls,
+            &self.pair_law,
+            &self.wall_law,
+            dt_shear,
+        );
+    }
+}
+
+impl ParticleSolver for NativeDem {
+    fn name(&self) -> &'static str {
+        "native"
+    }
+
+    fn insert(&mut self, particles: &[NewParticle]) -> Result<()> {
+        for np in particles {
+            ensure!(
+                np.radius > 0.0 && np.radius.is_finite(),
+                "particle {}: radius must be positive, got {}",
+                np.id,
+                np.radius
+            );
+            ensure!(
+                np.position
+                    .iter()
+                    .chain(np.velocity.iter())
+                    .all(|c| c.is_finite()),
+                "particle {}: position and velocity must be finite",
+                np.id
+            );
+        }
+        let mut seen = HashSet::with_capacity(particles.len());
+        for np in particles {
+            if self.live.contains(&np.id) || !seen.insert(np.id) {
+                bail!("particle id {} is already in use", np.id);
+            }
+        }
+        ensure!(
+            self.p.len() + particles.len() < state::NONE as usize,
+            "too many particles"
+        );
+        self.p.reserve(particles.len());
+        let rho = self.settings.material.density;
+        for np in particles {
+            self.p.push(np.id, np.position, np.velocity, np.radius, rho);
+            self.live.insert(np.id);
+        }
+        if !particles.is_empty() {
+            self.dirty = true;
+        }
+        Ok(())
+    }
+
+    fn remove(&mut self, ids: &[u64]) -> Result<()> {
+        if ids.is_empty() {
+            return Ok(());
+        }
+        let mut gone = HashSet::with_capacity(ids.len());
+        for &id in ids {
+            ensure!(
+                self.live.contains(&id),
+                "no particle with id {id} to remove"
+            );
+            gone.insert(id);
+        }
+        let keep: Vec<bool> = self.p.id.iter().map(|id| !gone.contains(id)).collect();
+        self.p.retain(&keep);
+        for id in gone {
+            self.live.remove(&id);
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
+    fn set_coupling(&mut self, forces: &CouplingForces) -> Result<()> {
+        let n = self.p.len();
+        for (name, len) in [
+            ("drag_coefficient", forces.drag_coefficient.len()),
+            ("fluid_velocity", forces.fluid_velocity.len()),
+            ("explicit_force", forces.explicit_force.len()),
+        ] {
+            ensure!(
+                len == n || len == 0,
+                "coupling {name} has {len} values for {n} particles"
+            );
+        }
+        let bad = |i: usize, what: &str| {
+            anyhow::anyhow!("coupling {what} of particle {} is not finite", self.p.id[i])
+        };
+        for (i, &k) in forces.drag_coefficient.iter().enumerate() {
+            if !(k.is_finite() && k >= 0.0) {
+                return Err(bad(i, "drag coefficient (finite, >= 0)"));
+            }
+        }
+        for (i, u) in forces.fluid_velocity.iter().enumerate() {
+            if !u.iter().all(|c| c.is_finite()) {
+                return Err(bad(i, "fluid velocity"));
+            }
+        }
+        for (i, f) in forces.explicit_force.iter().enumerate() {
+            if !f.iter().all(|c| c.is_finite()) {
+                return Err(bad(i, "explicit force"));
+            }
+        }
+        let p = &mut self.p;
+        if forces.drag_coefficient.is_empty() {
+            p.drag_k.iter_mut().for_each(|k| *k = 0.0);
+        } else {
+            p.drag_k.copy_from_slice(&forces.drag_coefficient);
+        }
+        if forces.fluid_velocity.is_empty() {
+            p.fluid_u.iter_mut().for_each(|u| *u = Vec3::zeros());
+        } else {
+            p.fluid_u.copy_from_slice(&forces.fluid_velocity);
+        }
+        if forces.explicit_force.is_empty() {
+            p.f_ext.iter_mut().for_each(|f| *f = Vec3::zeros());
+        } else {
+            p.f_ext.copy_from_slice(&forces.explicit_force);
+        }
+        Ok(())
+    }
+
+    fn advance(&mut self, dt: f64, steps: usize) -> Result<()> {
+        ensure!(
+            dt > 0.0 && dt.is_finite(),
+            "the DEM step must be positive, got {dt}"
+        );
+        if self.p.len() == 0 {
+            self.steps += steps as u64;
+            return Ok(());
+        }
+        let skin = self.settings.skin;
+        if self.dirty {
+            self.nl.build(&mut self.p, skin)?;
+            self.compute_forces(0.0);
+            self.dirty = false;
+        }
+        let h = 0.5 * dt;
+        let g = self.settings.gravity;
+        let lock = self.settings.lock_rotation;
+        let half_skin2 = 0.25 * skin * skin;
+        for _ in 0..steps {
+            let d2 = integrate::kick_drift(&mut self.p, h, dt, g, lock);
+            if d2 > half_skin2 {
+                self.nl.build(&mut self.p, skin)?;
+            }
+            self.compute_forces(dt);
+            integrate::kick(&mut self.p, h, g, lock);
+            self.steps += 1;
+        }
+        Ok(())
+    }
+
+    fn state(&self) -> ParticleState<'_> {
+        ParticleState {
+            id: &self.p.id,
+            position: &self.p.x,
+            velocity: &self.p.v,
+            omega: &self.p.omega,
+            radius: &self.p.radius,
+        }
+    }
+}

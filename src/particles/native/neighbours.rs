@@ -1,0 +1,198 @@
+//! Cell lists and Verlet neighbour lists with a skin.
+//!
+//! Decisions:
+//! - The list is *full*: particle i lists every j within r_i + r_j + skin, and j lists i. Each
+//!   particle then sums only its own forces, so the force pass needs no atomics or per-thread
+//!   buffers, and its results are bitwise independent of the thread count.
+//! - The tangential history lives beside the list entry (`shear[k]` for `j[k]`); both copies
+//!   of a pair evolve as exact mirror images (see contact.rs).
+//! - The grid spans the particles' bounding box (recomputed at each build, so particles that
+//!   leave the walls cannot blow it up), with cells at least 2 r_max + skin wide and at most
+//!   about 2 n + 64 cells in all.
+//! - At each build the particles are re-sorted by cell (counting sort), so neighbours sit close
+//!   in memory. The histories of surviving pairs are carried from the old list to the new one
+//!   through each particle's index in the old numbering (`Particles::list_index`).
+//! - The build is serial: at the skin used here it runs every few hundred steps and costs about
+//!   as much as one or two force passes.
+
+use super::state::{Particles, Scratch, NONE};
+use crate::Vec3;
+
+#[derive(Debug, Default)]
+pub(crate) struct NeighbourList {
+    /// Entries of particle i are `start[i]..start[i+1]`.
+    pub start: Vec<u32>,
+    pub j: Vec<u32>,
+    pub shear: Vec<Vec3>,
+    old_start: Vec<u32>,
+    old_j: Vec<u32>,
+    old_shear: Vec<Vec3>,
+    // Cell grid.
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    order: Vec<u32>,
+    scratch: Scratch,
+    /// Builds so far.
+    pub builds: u64,
+}
+
+impl NeighbourList {
+    /// Rebuild the list for the current positions, re-sorting `p` by cell.
+    /// Fails (naming the particle id) when a position is not finite.
+    pub fn build(&mut self, p: &mut Particles, skin: f64) -> anyhow::Result<()> {
+        let n = p.len();
+        if let Some(i) = p.x.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
+            anyhow::bail!(
+                "particle {} has a non-finite position {:?} (DEM step too large for the contact stiffness?)",
+                p.id[i],
+                p.x[i]
+            );
+        }
+        self.builds += 1;
+        // Swap the current list into the "old" slot; its indices are the list_index numbering.
+        std::mem::swap(&mut self.start, &mut self.old_start);
+        std::mem::swap(&mut self.j, &mut self.old_j);
+        std::mem::swap(&mut self.shear, &mut self.old_shear);
+        self.start.clear();
+        self.j.clear();
+        self.shear.clear();
+        if n == 0 {
+            self.start.push(0);
+            return Ok(());
+        }
+
+        // Grid over the bounding box.
+        let mut lo = p.x[0];
+        let mut hi = p.x[0];
+        let mut r_max: f64 = 0.0;
+        for (x, &r) in p.x.iter().zip(&p.radius) {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+            r_max = r_max.max(r);
+        }
+        let mut h = 2.0 * r_max + skin;
+        let ext = hi - lo;
+        let dims = |h: f64| -> [usize; 3] {
+            [0, 1, 2].map(|k| ((ext[k] / h).floor() as usize).saturating_add(1))
+        };
+        let mut d = dims(h);
+        let limit = 2 * n + 64;
+        while d[0].saturating_mul(d[1]).saturating_mul(d[2]) > limit {
+            h *= 1.26;
+            d = dims(h);
+        }
+        let inv_h = 1.0 / h;
+        let n_cells = d[0] * d[1] * d[2];
+        let cell_coords = |x: &Vec3| -> [usize; 3] {
+            [0, 1, 2].map(|k| (((x[k] - lo[k]) * inv_h) as usize).min(d[k] - 1))
+        };
+
+        // Counting sort by cell.
+        self.cell_of.clear();
+        self.cell_of.extend(p.x.iter().map(|x| {
+            let c = cell_coords(x);
+            (c[0] + d[0] * (c[1] + d[1] * c[2])) as u32
+        }));
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        {
+            // Fill using cell_start as running cursors, then restore.
+            for (i, &c) in self.cell_of.iter().enumerate() {
+                let slot = &mut self.cell_start[c as usize];
+                self.order[*slot as usize] = i as u32;
+                *slot += 1;
+            }
+            for c in (1..=n_cells).rev() {
+                self.cell_start[c] = self.cell_start[c - 1];
+            }
+            self.cell_start[0] = 0;
+        }
+        p.permute(&self.order, &mut self.scratch);
+        // After the permutation particle i lies in cell sorted order; recompute cell_of.
+        for (i, x) in p.x.iter().enumerate() {
+            let c = cell_coords(x);
+            self.cell_of[i] = (c[0] + d[0] * (c[1] + d[1] * c[2])) as u32;
+        }
+
+        // Neighbour search over the 27 surrounding cells.
+        self.start.push(0);
+        for i in 0..n {
+            let xi = p.x[i];
+            let ri = p.radius[i];
+            let c = self.cell_of[i] as usize;
+            let cx = c % d[0];
+            let cy = (c / d[0]) % d[1];
+            let cz = c / (d[0] * d[1]);
+            let old_i = p.list_index[i];
+            for z in cz.saturating_sub(1)..(cz + 2).min(d[2]) {
+                for y in cy.saturating_sub(1)..(cy + 2).min(d[1]) {
+                    let row = d[0] * (y + d[1] * z);
+                    let c0 = row + cx.saturating_sub(1);
+                    let c1 = row + (cx + 1).min(d[0] - 1);
+                    let (s, e) = (
+                        self.cell_start[c0] as usize,
+                        self.cell_start[c1 + 1] as usize,
+                    );
+                    for jj in s..e {
+                        if jj == i {
+                            continue;
+                        }
+                        let cut = ri + p.radius[jj] + skin;
+                        if (p.x[jj] - xi).norm_squared() < cut * cut {
+                            self.j.push(jj as u32);
+                            self.shear.push(self.old_history(old_i, p.list_index[jj]));
+                        }
+                    }
+                }
+            }
+            self.start.push(self.j.len() as u32);
+        }
+        for (i, li) in p.list_index.iter_mut().enumerate() {
+            *li = i as u32;
+        }
+        p.x_ref.copy_from_slice(&p.x);
+        Ok(())
+    }
+
+    /// The shear history of the pair (old_i, old_j) in the old list, or zero.
+    fn old_history(&self, old_i: u32, old_j: u32) -> Vec3 {
+        if old_i == NONE || old_j == NONE || old_i as usize + 1 >= self.old_start.len() {
+            return Vec3::zeros();
+        }
+        let s = self.old_start[old_i as usize] as usize;
+        let e = self.old_start[old_i as usize + 1] as usize;
+        for k in s..e {
+            if self.old_j[k] == old_j {
+                return self.old_shear[k];
+            }
+        }
+        Vec3::zeros()
+    }
+
+    /// Bytes held by the list, its history and the grid (capacities).
+    pub fn bytes(&self) -> usize {
+        use std::mem::size_of;
+        (self.start.capacity()
+            + self.j.capacity()
+            + self.old_start.capacity()
+            + self.old_j.capacity()
+            + self.cell_of.capacity()
+            + self.cell_start.capacity()
+            + self.order.capacity())
+            * 4
+            + (self.shear.capacity() + self.old_shear.capacity()) * size_of::<Vec3>()
+    }
+
+    /// Entries in the list (each pair counted twice).
+    pub fn entries(&self) -> usize {
+        self.j.len()
+    }
+}

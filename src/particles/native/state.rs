@@ -1,0 +1,207 @@
+//! The particle arrays of the native DEM: one `Vec` per quantity (structure of arrays), so the
+//! kernels stream through memory and a re-sort is a gather per array.
+
+use crate::Vec3;
+
+/// "No index": a particle inserted since the last neighbour build has no entry in the old list.
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// Per-particle state. Every array has the same length `n` except `wall_shear` (`n * n_walls`).
+#[derive(Debug, Default)]
+pub(crate) struct Particles {
+    pub id: Vec<u64>,
+    pub x: Vec<Vec3>,
+    pub v: Vec<Vec3>,
+    pub omega: Vec<Vec3>,
+    pub radius: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub inv_mass: Vec<f64>,
+    /// 1 / I with I = 2/5 m r^2 (solid sphere).
+    pub inv_inertia: Vec<f64>,
+    /// Contact and wall force from the last force pass, N.
+    pub force: Vec<Vec3>,
+    /// Contact and wall torque from the last force pass, N m.
+    pub torque: Vec<Vec3>,
+    /// Coupling: drag coefficient K, kg/s.
+    pub drag_k: Vec<f64>,
+    /// Coupling: fluid velocity u at the particle, m/s.
+    pub fluid_u: Vec<Vec3>,
+    /// Coupling: explicit force held over the sub-steps, N.
+    pub f_ext: Vec<Vec3>,
+    /// Position at the last neighbour build (for the skin criterion).
+    pub x_ref: Vec<Vec3>,
+    /// This particle's index in the numbering the current neighbour list uses, or [`NONE`].
+    pub list_index: Vec<u32>,
+    /// Tangential history of each particle-wall pair, `n_walls` per particle.
+    pub wall_shear: Vec<Vec3>,
+    pub n_walls: usize,
+}
+
+/// Scratch buffers for permuting the arrays without allocating once they have grown.
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    v3: Vec<Vec3>,
+    f: Vec<f64>,
+    u64s: Vec<u64>,
+    u32s: Vec<u32>,
+}
+
+fn gather<T: Copy>(a: &mut Vec<T>, tmp: &mut Vec<T>, order: &[u32]) {
+    tmp.clear();
+    tmp.extend(order.iter().map(|&o| a[o as usize]));
+    std::mem::swap(a, tmp);
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    /// Append one particle at rest force-wise, with no coupling and no history.
+    pub fn push(&mut self, id: u64, x: Vec3, v: Vec3, radius: f64, density: f64) {
+        let m = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        self.id.push(id);
+        self.x.push(x);
+        self.v.push(v);
+        self.omega.push(Vec3::zeros());
+        self.radius.push(radius);
+        self.mass.push(m);
+        self.inv_mass.push(1.0 / m);
+        self.inv_inertia.push(1.0 / (0.4 * m * radius * radius));
+        self.force.push(Vec3::zeros());
+        self.torque.push(Vec3::zeros());
+        self.drag_k.push(0.0);
+        self.fluid_u.push(Vec3::zeros());
+        self.f_ext.push(Vec3::zeros());
+        self.x_ref.push(x);
+        self.list_index.push(NONE);
+        self.wall_shear
+            .extend(std::iter::repeat(Vec3::zeros()).take(self.n_walls));
+    }
+
+    /// Reserve room for `extra` more particles in every array.
+    pub fn reserve(&mut self, extra: usize) {
+        self.id.reserve(extra);
+        for a in [
+            &mut self.x,
+            &mut self.v,
+            &mut self.omega,
+            &mut self.force,
+            &mut self.torque,
+            &mut self.fluid_u,
+            &mut self.f_ext,
+            &mut self.x_ref,
+        ] {
+            a.reserve(extra);
+        }
+        for a in [
+            &mut self.radius,
+            &mut self.mass,
+            &mut self.inv_mass,
+            &mut self.inv_inertia,
+            &mut self.drag_k,
+        ] {
+            a.reserve(extra);
+        }
+        self.list_index.reserve(extra);
+        self.wall_shear.reserve(extra * self.n_walls);
+    }
+
+    /// Keep the particles where `keep[i]`, in their order.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn r<T: Copy>(a: &mut Vec<T>, keep: &[bool]) {
+            let mut k = 0;
+            for i in 0..a.len() {
+                if keep[i] {
+                    a[k] = a[i];
+                    k += 1;
+                }
+            }
+            a.truncate(k);
+        }
+        r(&mut self.id, keep);
+        r(&mut self.x, keep);
+        r(&mut self.v, keep);
+        r(&mut self.omega, keep);
+        r(&mut self.radius, keep);
+        r(&mut self.mass, keep);
+        r(&mut self.inv_mass, keep);
+        r(&mut self.inv_inertia, keep);
+        r(&mut self.force, keep);
+        r(&mut self.torque, keep);
+        r(&mut self.drag_k, keep);
+        r(&mut self.fluid_u, keep);
+        r(&mut self.f_ext, keep);
+        r(&mut self.x_ref, keep);
+        r(&mut self.list_index, keep);
+        let nw = self.n_walls;
+        let mut k = 0;
+        for (i, &kp) in keep.iter().enumerate() {
+            if kp {
+                for w in 0..nw {
+                    self.wall_shear[k * nw + w] = self.wall_shear[i * nw + w];
+                }
+                k += 1;
+            }
+        }
+        self.wall_shear.truncate(k * nw);
+    }
+
+    /// Reorder every array: the new particle `i` is the old particle `order[i]`.
+    pub fn permute(&mut self, order: &[u32], s: &mut Scratch) {
+        gather(&mut self.id, &mut s.u64s, order);
+        for a in [
+            &mut self.x,
+            &mut self.v,
+            &mut self.omega,
+            &mut self.force,
+            &mut self.torque,
+            &mut self.fluid_u,
+            &mut self.f_ext,
+            &mut self.x_ref,
+        ] {
+            gather(a, &mut s.v3, order);
+        }
+        for a in [
+            &mut self.radius,
+            &mut self.mass,
+            &mut self.inv_mass,
+            &mut self.inv_inertia,
+            &mut self.drag_k,
+        ] {
+            gather(a, &mut s.f, order);
+        }
+        gather(&mut self.list_index, &mut s.u32s, order);
+        let nw = self.n_walls;
+        s.v3.clear();
+        for &o in order {
+            let o = o as usize;
+            s.v3.extend_from_slice(&self.wall_shear[o * nw..(o + 1) * nw]);
+        }
+        std::mem::swap(&mut self.wall_shear, &mut s.v3);
+    }
+
+    /// Bytes held by the arrays (capacity, not length).
+    pub fn bytes(&self) -> usize {
+        use std::mem::size_of;
+        let v3 = size_of::<Vec3>();
+        self.id.capacity() * 8
+            + (self.x.capacity()
+                + self.v.capacity()
+                + self.omega.capacity()
+                + self.force.capacity()
+                + self.torque.capacity()
+                + self.fluid_u.capacity()
+                + self.f_ext.capacity()
+                + self.x_ref.capacity()
+                + self.wall_shear.capacity())
+                * v3
+            + (self.radius.capacity()
+                + self.mass.capacity()
+                + self.inv_mass.capacity()
+                + self.inv_inertia.capacity()
+                + self.drag_k.capacity())
+                * 8
+            + self.list_index.capacity() * 4
+    }
+}

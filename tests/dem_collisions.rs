@@ -1,0 +1,240 @@
+//! Head-on collisions of the native DEM against Hertz: restitution and contact duration, for a
+//! particle pair and a particle on a wall (DESIGN.md sections 3 and 6).
+//!
+//! The contact starts and ends where the overlap changes sign, found by linear interpolation
+//! between steps. Hertz's elastic duration is 2.87 (m*^2 / (R* E*^2 v))^(1/5) with v the
+//! relative normal speed; the LIGGGHTS damping (gamma ~ sqrt(S_n m*)) with e = 0.5 lengthens it
+//! by 1.0934.
+
+use fracseal::geometry::walls::box_walls;
+use fracseal::particles::native::{NativeDem, NativeDemSettings};
+use fracseal::particles::{NewParticle, ParticleSolver};
+use fracseal::physics::contact::{hertz_contact_time, pair_effective, Material};
+use fracseal::Vec3;
+
+const R: f64 = 0.165e-3;
+/// Duration factor of the damped contact at e = 0.5 relative to Hertz's elastic one.
+const DAMPED_FACTOR_E05: f64 = 1.0934;
+
+fn material(e: f64) -> Material {
+    Material {
+        youngs_modulus: 70e9,
+        poisson_ratio: 0.3,
+        restitution: e,
+        density: 2700.0,
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Impact {
+    restitution: f64,
+    duration: f64,
+    expected_duration: f64,
+}
+
+impl Impact {
+    fn restitution_error(&self, e: f64) -> f64 {
+        self.restitution / e - 1.0
+    }
+    fn duration_error(&self) -> f64 {
+        self.duration / self.expected_duration - 1.0
+    }
+}
+
+/// Two equal spheres approaching at `v` each (relative speed 2 v), or one sphere hitting a
+/// wall at `v` when `wall`.
+fn impact(e: f64, v: f64, dt: f64, wall: bool) -> Impact {
+    impact_at(e, v, dt, wall, 0.0)
+}
+
+/// `phase` in [0, 1) shifts where the contact starts within a step.
+fn impact_at(e: f64, v: f64, dt: f64, wall: bool, phase: f64) -> Impact {
+    let mat = material(e);
+    let mut s = NativeDemSettings::new(mat);
+    s.friction = 0.6;
+    let gap = (3.0 + phase) * v * dt;
+    let m = mat.sphere_mass(R);
+    let (v_rel, r_eff, m_eff);
+    let mut dem;
+    if wall {
+        s.walls = box_walls(Vec3::new(-1e-3, -1e-3, 0.0), Vec3::new(2e-3, 2e-3, 2e-3));
+        dem = NativeDem::new(s).unwrap();
+        dem.insert(&[NewParticle {
+            id: 1,
+            position: Vec3::new(0.0, 0.0, R + gap),
+            velocity: Vec3::new(0.0, 0.0, -v),
+            radius: R,
+        }])
+        .unwrap();
+        (v_rel, r_eff, m_eff) = (v, R, m);
+    } else {
+        dem = NativeDem::new(s).unwrap();
+        dem.insert(&[
+            NewParticle {
+                id: 1,
+                position: Vec3::new(-R - 0.5 * gap, 0.0, 0.0),
+                velocity: Vec3::new(v, 0.0, 0.0),
+                radius: R,
+            },
+            NewParticle {
+                id: 2,
+                position: Vec3::new(R + 0.5 * gap, 0.0, 0.0),
+                velocity: Vec3::new(-v, 0.0, 0.0),
+                radius: R,
+            },
+        ])
+        .unwrap();
+        let (re, me) = pair_effective(R, R, m, m);
+        (v_rel, r_eff, m_eff) = (2.0 * v, re, me);
+    }
+    // Overlap and relative normal speed (positive when separating), whatever the order.
+    let probe = |dem: &NativeDem| -> (f64, f64) {
+        let st = dem.state();
+        if wall {
+            (R - st.position[0].z, st.velocity[0].z)
+        } else {
+            let (a, b) = if st.id[0] == 1 { (0, 1) } else { (1, 0) };
+            let d = st.position[b].x - st.position[a].x;
+            (2.0 * R - d, st.velocity[b].x - st.velocity[a].x)
+        }
+    };
+    let (mut s_prev, _) = probe(&dem);
+    let mut t = 0.0;
+    let (mut t_start, mut t_end) = (None, None);
+    let mut v_out = 0.0;
+    let max_steps = (20.0 * hertz_contact_time(m_eff, r_eff, mat.effective_youngs(), v_rel) / dt)
+        as usize
+        + 100;
+    for _ in 0..max_steps {
+        dem.advance(dt, 1).unwrap();
+        t += dt;
+        let (s_now, vn) = probe(&dem);
+        if t_start.is_none() && s_prev <= 0.0 && s_now > 0.0 {
+            t_start = Some(t - dt + dt * (-s_prev) / (s_now - s_prev));
+        }
+        if t_start.is_some() && s_prev > 0.0 && s_now <= 0.0 {
+            t_end = Some(t - dt + dt * s_prev / (s_prev - s_now));
+        }
+        if t_end.is_some() {
+            // Free flight after the contact: the velocity no longer changes.
+            v_out = vn;
+            break;
+        }
+        s_prev = s_now;
+    }
+    let (t0, t1) = (
+        t_start.expect("contact began"),
+        t_end.expect("contact ended"),
+    );
+    let elastic = hertz_contact_time(m_eff, r_eff, mat.effective_youngs(), v_rel);
+    Impact {
+        restitution: v_out / v_rel,
+        duration: t1 - t0,
+        expected_duration: if e < 1.0 {
+            assert_eq!(e, 0.5, "the damped factor is for e = 0.5");
+            DAMPED_FACTOR_E05 * elastic
+        } else {
+            elastic
+        },
+    }
+}
+
+fn rayleigh() -> f64 {
+    material(0.5).rayleigh_time(R)
+}
+
+fn check(wall: bool) {
+    let what = if wall { "wall" } else { "pair" };
+    for v in [1.0, 0.1] {
+        for e in [1.0, 0.5] {
+            let dt = 1e-8;
+            let i = impact(e, v, dt, wall);
+            println!(
+                "{what} v={v} m/s e={e} dt={dt:.0e}: restitution {:.5} ({:+.3} %), duration {:.4e} s vs {:.4e} s ({:+.3} %)",
+                i.restitution,
+                100.0 * i.restitution_error(e),
+                i.duration,
+                i.expected_duration,
+                100.0 * i.duration_error()
+            );
+            assert!(
+                i.restitution_error(e).abs() < 0.01,
+                "{what} v={v} e={e}: restitution {} vs {e}",
+                i.restitution
+            );
+            assert!(
+                i.duration_error().abs() < 0.01,
+                "{what} v={v} e={e}: duration {} vs {}",
+                i.duration,
+                i.expected_duration
+            );
+        }
+    }
+}
+
+#[test]
+fn pair_collision_matches_hertz() {
+    check(false);
+}
+
+#[test]
+fn wall_collision_matches_hertz() {
+    check(true);
+}
+
+/// The errors at the production step and at fractions of the Rayleigh time, printed: the
+/// automatic step's default fraction (case::DEFAULT_RAYLEIGH_FRACTION) is chosen from these.
+/// Each figure is the worst over five positions of the contact start within a step.
+#[test]
+fn step_size_study() {
+    let t_r = rayleigh();
+    println!("Rayleigh time {t_r:.4e} s; worst error over 5 start phases");
+    let mut steps: Vec<(String, f64)> = vec![("1e-9 s".into(), 1e-9), ("1e-7 s".into(), 1e-7)];
+    for f in [0.2, 0.25, 0.3, 0.35, 0.4, 0.5] {
+        steps.push((format!("{f} t_R"), f * t_r));
+    }
+    let worst = |e: f64, v: f64, dt: f64, wall: bool| -> (f64, f64) {
+        let mut w = (0.0f64, 0.0f64);
+        for k in 0..5 {
+            let i = impact_at(e, v, dt, wall, 0.2 * k as f64);
+            // Sanity only: the step is below the Rayleigh time, so nothing blows up.
+            assert!(i.restitution > 0.0 && i.restitution < 1.2, "{i:?}");
+            assert!(i.duration_error().abs() < 0.5, "{i:?}");
+            if i.restitution_error(e).abs() > w.0.abs() {
+                w.0 = i.restitution_error(e);
+            }
+            if i.duration_error().abs() > w.1.abs() {
+                w.1 = i.duration_error();
+            }
+        }
+        w
+    };
+    for wall in [false, true] {
+        let what = if wall { "wall" } else { "pair" };
+        for (label, dt) in &steps {
+            for v in [1.0, 0.1] {
+                let mut row = format!("{what} {label:>8} ({dt:.2e} s) v={v:>3}:");
+                for e in [1.0, 0.5] {
+                    let (re, de) = worst(e, v, *dt, wall);
+                    row += &format!(
+                        "  e={e}: rest {:+6.2} % dur {:+6.2} %",
+                        100.0 * re,
+                        100.0 * de
+                    );
+                }
+                println!("{row}");
+            }
+        }
+    }
+    // The default fraction must keep the 1 m/s collisions within 2 %.
+    let dt = fracseal::case::DEFAULT_RAYLEIGH_FRACTION * t_r;
+    for wall in [false, true] {
+        for e in [1.0, 0.5] {
+            let (re, de) = worst(e, 1.0, dt, wall);
+            assert!(
+                re.abs() < 0.02 && de.abs() < 0.02,
+                "default fraction: wall {wall} e {e}: restitution {re:+.4}, duration {de:+.4}"
+            );
+        }
+    }
+}
