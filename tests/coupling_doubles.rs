@@ -21,6 +21,23 @@ fn sphere_volume(r: f64) -> f64 {
     4.0 / 3.0 * PI * r * r * r
 }
 
+/// The particle volume the divided model counts in a wedge of length `l`, computed here
+/// independently of the mesh: each of the 29 satellites carries V_p / 29 as a cube of side
+/// (V_p / 29)^(1/3) about its point, and the part of the cube with 0 <= x <= l counts (the
+/// faces, bottom and top are walls, which keep the volume in the mesh).
+fn inside_volume(x: &Vec3, r: f64, l: f64) -> f64 {
+    let v = sphere_volume(r) / 29.0;
+    let s = v.cbrt();
+    divided_offsets()
+        .iter()
+        .map(|o| {
+            let xs = x.x + r * o.x;
+            let overlap = ((xs + 0.5 * s).min(l) - (xs - 0.5 * s).max(0.0)).max(0.0);
+            v * overlap / s
+        })
+        .sum()
+}
+
 /// Random particle centres in the baseline wedge: `inner` wholly inside (clear of the inlet,
 /// the outlet and the walls by r), plus `straddling` ones across the inlet and the outlet, and a
 /// few overlapping a fracture face by 10 % of r.
@@ -96,24 +113,17 @@ fn divided_void_fraction_conserves_particle_volume() {
     println!("fully inside: {n} particles, relative error {err:.2e}");
     assert!(err < 1e-9, "{err}");
 
-    // Straddling the inlet and outlet: the satellites with 0 <= x <= L count (walls clamp).
+    // Straddling the inlet and outlet: the parts of the satellite cubes with 0 <= x <= L count.
     let (pos, rad) = wedge_particles(&case, 600, 200);
     let n = pos.len();
     let id: Vec<u64> = (0..n as u64).collect();
     let vel = vec![Vec3::zeros(); n];
     vf.compute(&mesh, &state(&id, &pos, &vel, &rad));
     assert_eq!(vf.clamped, 0);
-    let offs = divided_offsets();
     let expected: f64 = pos
         .iter()
         .zip(&rad)
-        .map(|(x, &r)| {
-            let inside = offs
-                .iter()
-                .filter(|o| (0.0..=f.length).contains(&(x + r * *o).x))
-                .count();
-            sphere_volume(r) * inside as f64 / offs.len() as f64
-        })
+        .map(|(x, &r)| inside_volume(x, r, f.length))
         .sum();
     let solid: f64 = (0..mesh.n_cells())
         .map(|c| (1.0 - vf.eps[c]) * mesh.cell_volumes[c])

@@ -3,16 +3,17 @@
 //! DEM (step 3).
 //!
 //! Decisions:
-//! - **Fluid quantities at a particle** (u_i, eps_i, grad p, div tau) are the satellite-weighted
-//!   means of the cell values over the particle's satellites inside the mesh: with the centre
-//!   model that is the value of the cell holding the centre; with the divided model a particle
-//!   crossing a cell face sees a blend that moves with it. No other interpolation.
+//! - **Fluid quantities at a particle** (u_i, eps_i, grad p, div tau) are the means of the cell
+//!   values weighted by the particle's volume in each cell (the void-fraction weights), over its
+//!   part inside the mesh: with the centre model that is the value of the cell holding the
+//!   centre; with the divided model a particle crossing a cell face sees a blend that moves
+//!   continuously with it. No other interpolation.
 //! - **Particles wholly outside the mesh.** The inlet channel is DEM-only (see
 //!   `coupling::insertion`): there the fluid velocity is the inlet's interstitial velocity, eps and
 //!   grad p are those of the nearest first-column cell, and div tau is zero (a plug). A particle
 //!   wholly past the outlet (about to be removed) sees the nearest last-column cell.
 //! - **Ksl** (kg m^-3 s^-1) of a cell is sum_i K_i w_ic / V_cell and **Us** (m/s) is
-//!   sum_i K_i w_ic v_i / sum_i K_i w_ic, with w_ic the fraction of particle i's satellites in the
+//!   sum_i K_i w_ic v_i / sum_i K_i w_ic, with w_ic the fraction of particle i's volume in the
 //!   cell (only the part inside the mesh acts on the fluid). Us = 0 where Ksl = 0. K_i here uses
 //!   the fluid field of the previous step (K^n), the current particle velocity and the new eps.
 //! - **Explicit force** F_i = -V_p (grad p_rgh + rho_f g) + V_p div(tau): grad p = grad p_rgh +
@@ -25,15 +26,21 @@
 //!   reaction K (v - u_und) on the fluid disturbs its cell by du = K (v - u_und) / R, so
 //!   u_cell = u_und + du and u_und = (u_cell - a v) / (1 - a) with a = K / R (capped at 0.5),
 //!   solved by fixed point with K = K(|u_und - v|).
-//!   R (kg/s) blends two responses of a cell of size h = V_cell^(1/3): the viscous one, the
-//!   cell average of a Stokeslet, du = 0.1263 F / (mu h) (0.1263 = (4/3) (1/(8 pi)) 2.3801,
-//!   the last the mean of 1/r over a unit cube about its centre), and the convective one, the
-//!   momentum F h/|w| spread over the cell's fluid mass rho h^3 while the particle crosses it:
-//!   R = mu h / 0.1263 + rho |w| h^2. It is an estimate for isolated particles; in a dense
+//!   R (kg/s) blends two responses of a cell of size h = V_cell^(1/3):
+//!   - viscous: the cell average of a Stokeslet, du = C F / (mu h) with C = 0.1263 unbounded
+//!     ((4/3) (1/(8 pi)) 2.3801, the last the mean of 1/r over a unit cube about its centre),
+//!     less the first reflection from each wall patch of the mesh at distance l (Lorentz's
+//!     image of a point force at a plane wall: (9/16)(1 + (f.n)^2) h / (6 pi l) for a force
+//!     along f and a wall normal n; l at least h/2, C at least C/4);
+//!   - convective: while the particle crosses its cell (time h/|w|) it feeds the momentum
+//!     F h/|w| into the cell's fluid mass rho h^3 linearly in time; the mean over the transit
+//!     is du = F / (2 rho |w| h^2);
+//!   R = mu h / C + 2 rho |w| h^2. It is an estimate for isolated particles; in a dense
 //!   packing the cell velocity is the true interstitial mean and the setting should stay off.
 
-use super::void_fraction::{nearest_cell, VoidFraction, OUTSIDE};
+use super::void_fraction::{nearest_cell, VoidFraction};
 use crate::fluid::{CouplingFields, FluidSolver};
+use crate::geometry::mesh::{PatchKind, Shape};
 use crate::geometry::Mesh;
 use crate::particles::{CouplingForces, ParticleState};
 use crate::physics::drag::DragLaw;
@@ -49,6 +56,73 @@ const MAX_SELF_FRACTION: f64 = 0.5;
 
 /// Fixed-point iterations of the undisturbed-velocity estimate (it converges in a few).
 const MAX_UNDISTURBED_ITERATIONS: usize = 30;
+
+/// What the undisturbed-velocity estimate needs about a particle's cell: its size h (0: no
+/// correction) and the wall patches around it (unit normal into the fluid, distance).
+#[derive(Debug, Clone, Copy)]
+pub struct SelfResponse {
+    pub h: f64,
+    walls: [(Vec3, f64); 6],
+    n_walls: usize,
+}
+
+impl SelfResponse {
+    fn none() -> Self {
+        SelfResponse {
+            h: 0.0,
+            walls: [(Vec3::zeros(), 0.0); 6],
+            n_walls: 0,
+        }
+    }
+
+    /// For a particle at `x` whose cell is `c`: the distances to the mesh's wall sides.
+    pub fn of(mesh: &Mesh, c: usize, x: &Vec3) -> Self {
+        let mut r = SelfResponse {
+            h: mesh.cell_volumes[c].cbrt(),
+            ..SelfResponse::none()
+        };
+        let (lo, hi) = match mesh.shape {
+            Shape::Box { origin, size } => (origin, origin + size),
+            Shape::Wedge {
+                length,
+                height,
+                inlet_width,
+                outlet_width,
+            } => {
+                let w =
+                    inlet_width + (outlet_width - inlet_width) * x.x.clamp(0.0, length) / length;
+                (
+                    Vec3::new(0.0, -0.5 * w, 0.0),
+                    Vec3::new(length, 0.5 * w, height),
+                )
+            }
+        };
+        for axis in 0..3 {
+            for (side, dist, sign) in [
+                (2 * axis, x[axis] - lo[axis], 1.0),
+                (2 * axis + 1, hi[axis] - x[axis], -1.0),
+            ] {
+                if mesh.patches[side].kind == PatchKind::Wall {
+                    let mut n = Vec3::zeros();
+                    n[axis] = sign;
+                    r.walls[r.n_walls] = (n, dist);
+                    r.n_walls += 1;
+                }
+            }
+        }
+        r
+    }
+
+    /// C of du = C F / (mu h) for a force along the unit vector `f` (module docs).
+    pub fn viscous_factor(&self, f: Vec3) -> f64 {
+        let mut c = STOKESLET_CELL_FACTOR;
+        for &(n, l) in &self.walls[..self.n_walls] {
+            let l = l.max(0.5 * self.h);
+            c -= 9.0 / 16.0 * (1.0 + f.dot(&n).powi(2)) * self.h / (6.0 * PI * l);
+        }
+        c.max(0.25 * STOKESLET_CELL_FACTOR)
+    }
+}
 
 /// The physical settings of the exchange.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,26 +155,28 @@ pub struct Exchange {
     kv_sum: Vec<Vec3>,
 }
 
-/// Satellite-weighted mean of a per-cell quantity over the particle's satellites in the mesh;
+/// Volume-weighted mean of a per-cell quantity over the particle's part inside the mesh;
 /// `None` when none is inside.
 #[inline]
-fn satellite_mean<T>(sats: &[u32], f: impl Fn(usize) -> T) -> Option<T>
+fn weighted_mean<T>(entries: &[(u32, f64)], f: impl Fn(usize) -> T) -> Option<T>
 where
     T: std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T> + Copy,
 {
     let mut acc: Option<T> = None;
-    let mut n = 0usize;
-    for &c in sats {
-        if c != OUTSIDE {
-            let v = f(c as usize);
-            acc = Some(match acc {
-                Some(a) => a + v,
-                None => v,
-            });
-            n += 1;
-        }
+    let mut total = 0.0;
+    for &(c, w) in entries {
+        let v = f(c as usize) * w;
+        acc = Some(match acc {
+            Some(a) => a + v,
+            None => v,
+        });
+        total += w;
     }
-    acc.map(|a| a * (1.0 / n as f64))
+    if total > 0.0 {
+        acc.map(|a| a * (1.0 / total))
+    } else {
+        None
+    }
 }
 
 impl Exchange {
@@ -125,17 +201,25 @@ impl Exchange {
         state: &ParticleState,
         p: usize,
         velocity: &[Vec3],
-    ) -> (Vec3, f64, f64, bool) {
-        let sats = vf.satellites(p);
-        match satellite_mean(sats, |c| velocity[c]) {
+    ) -> (Vec3, f64, SelfResponse) {
+        let sats = vf.weights(p);
+        match weighted_mean(sats, |c| velocity[c]) {
             Some(u) => {
-                let eps = satellite_mean(sats, |c| vf.eps[c]).unwrap_or(1.0);
+                let eps = weighted_mean(sats, |c| vf.eps[c]).unwrap_or(1.0);
+                // The cell holding the largest share sizes the self-disturbance.
                 let c = sats
                     .iter()
-                    .find(|&&c| c != OUTSIDE)
-                    .map(|&c| c as usize)
-                    .unwrap_or(0);
-                (u, eps, mesh.cell_volumes[c].cbrt(), true)
+                    .fold(
+                        (0u32, -1.0),
+                        |best, &(c, w)| if w > best.1 { (c, w) } else { best },
+                    )
+                    .0 as usize;
+                let resp = if self.settings.undisturbed_velocity {
+                    SelfResponse::of(mesh, c, &state.position[p])
+                } else {
+                    SelfResponse::none()
+                };
+                (u, eps, resp)
             }
             None => {
                 let c = nearest_cell(mesh, &state.position[p]);
@@ -144,28 +228,30 @@ impl Exchange {
                 } else {
                     velocity[c]
                 };
-                (u, vf.eps[c], mesh.cell_volumes[c].cbrt(), false)
+                (u, vf.eps[c], SelfResponse::none())
             }
         }
     }
 
     /// Drag coefficient and the fluid velocity the drag uses, with the undisturbed-velocity
-    /// correction where it is on.
+    /// correction where `resp` holds a cell (setting on, particle in the mesh).
     #[inline]
-    fn drag(&self, d: f64, eps: f64, u_cell: Vec3, v: Vec3, h: f64, in_mesh: bool) -> (f64, Vec3) {
+    fn drag(&self, d: f64, eps: f64, u_cell: Vec3, v: Vec3, resp: &SelfResponse) -> (f64, Vec3) {
         let s = &self.settings;
         let law = |w: f64| {
             s.drag_law
                 .coefficient(d, eps, s.fluid_density, s.viscosity, w)
         };
-        if !(s.undisturbed_velocity && in_mesh) {
+        if resp.h == 0.0 {
             return (law((u_cell - v).norm()), u_cell);
         }
+        let h = resp.h;
         let mut u = u_cell;
         let mut k = law((u - v).norm());
         for _ in 0..MAX_UNDISTURBED_ITERATIONS {
             let w = (u - v).norm();
-            let r = s.viscosity * h / STOKESLET_CELL_FACTOR + s.fluid_density * w * h * h;
+            let r = s.viscosity * h / resp.viscous_factor((u - v) / w.max(1e-300))
+                + 2.0 * s.fluid_density * w * h * h;
             let a = (k / r).min(MAX_SELF_FRACTION);
             let next = (u_cell - a * v) / (1.0 - a);
             let moved = (next - u).norm();
@@ -195,19 +281,16 @@ impl Exchange {
         fields.void_fraction.copy_from_slice(&vf.eps);
         self.k_sum.iter_mut().for_each(|k| *k = 0.0);
         self.kv_sum.iter_mut().for_each(|k| *k = Vec3::zeros());
-        let w = vf.weight();
         for p in 0..state.len() {
             if vf.inside_fraction[p] == 0.0 {
                 continue;
             }
-            let (u, eps, h, inside) = self.local(mesh, vf, state, p, velocity);
+            let (u, eps, resp) = self.local(mesh, vf, state, p, velocity);
             let v = state.velocity[p];
-            let (k, _) = self.drag(2.0 * state.radius[p], eps, u, v, h, inside);
-            for &c in vf.satellites(p) {
-                if c != OUTSIDE {
-                    self.k_sum[c as usize] += k * w;
-                    self.kv_sum[c as usize] += k * w * v;
-                }
+            let (k, _) = self.drag(2.0 * state.radius[p], eps, u, v, &resp);
+            for &(c, w) in vf.weights(p) {
+                self.k_sum[c as usize] += k * w;
+                self.kv_sum[c as usize] += k * w * v;
             }
         }
         for c in 0..n {
@@ -244,11 +327,11 @@ impl Exchange {
         for p in 0..np {
             let r = state.radius[p];
             let v_p = 4.0 / 3.0 * PI * r * r * r;
-            let (u_cell, eps, h, inside) = self.local(mesh, vf, state, p, velocity);
-            let (k, u) = self.drag(2.0 * r, eps, u_cell, state.velocity[p], h, inside);
-            let sats = vf.satellites(p);
-            let (gp, dt) = match satellite_mean(sats, |c| grad_p[c]) {
-                Some(g) => (g, satellite_mean(sats, |c| div_tau[c]).unwrap_or_default()),
+            let (u_cell, eps, resp) = self.local(mesh, vf, state, p, velocity);
+            let (k, u) = self.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
+            let sats = vf.weights(p);
+            let (gp, dt) = match weighted_mean(sats, |c| grad_p[c]) {
+                Some(g) => (g, weighted_mean(sats, |c| div_tau[c]).unwrap_or_default()),
                 None => (
                     grad_p[nearest_cell(mesh, &state.position[p])],
                     Vec3::zeros(),
@@ -287,10 +370,20 @@ mod tests {
         let v = Vec3::new(0.0, 0.0, -0.1);
         // The cell was dragged down by the particle: u_cell points along v.
         let u_cell = Vec3::new(0.0, 0.0, -0.01);
-        let (k, u) = ex.drag(d, eps, u_cell, v, h, true);
-        // Fixed point: u_cell - u = K (v - u) / R, R = mu h / 0.1263 + rho |u - v| h^2.
+        // A box of 10 cells of h, the particle in the middle: walls at 5 h on x and y (the
+        // force is along z: parallel), and 2 h below on z (normal), the top an outlet.
+        let mut patches = Mesh::all_walls();
+        patches[5].kind = PatchKind::Outlet;
+        let mesh = Mesh::cuboid(Vec3::zeros(), Vec3::repeat(10.0 * h), 10, 10, 10, patches);
+        let x = Vec3::new(5.0 * h, 5.0 * h, 2.0 * h);
+        let resp = SelfResponse::of(&mesh, mesh.locate(&x).unwrap(), &x);
+        assert_eq!(resp.n_walls, 5);
+        let c = STOKESLET_CELL_FACTOR - 9.0 / 16.0 / (6.0 * PI) * (4.0 / 5.0 + 2.0 / 2.0);
+        assert!((resp.viscous_factor(Vec3::z()) - c).abs() < 1e-12);
+        let (k, u) = ex.drag(d, eps, u_cell, v, &resp);
+        // Fixed point: u_cell - u = K (v - u) / R, R = mu h / C + 2 rho |u - v| h^2.
         let w = (u - v).norm();
-        let r = 1e-3 * h / STOKESLET_CELL_FACTOR + 1000.0 * w * h * h;
+        let r = 1e-3 * h / c + 2.0 * 1000.0 * w * h * h;
         let resid = (u_cell - u) - k * (v - u) / r;
         assert!(resid.norm() < 1e-10 * u_cell.norm(), "{resid}");
         // The undisturbed velocity lies beyond the cell's, away from v; K is Di Felice's at it.
@@ -298,7 +391,6 @@ mod tests {
         assert!((k / DragLaw::DiFelice.coefficient(d, eps, 1000.0, 1e-3, w) - 1.0).abs() < 1e-14);
         // Off, or outside the mesh: the cell velocity as it is.
         let off = Exchange::new(settings(false), 1);
-        assert_eq!(off.drag(d, eps, u_cell, v, h, true).1, u_cell);
-        assert_eq!(ex.drag(d, eps, u_cell, v, h, false).1, u_cell);
+        assert_eq!(off.drag(d, eps, u_cell, v, &SelfResponse::none()).1, u_cell);
     }
 }

@@ -206,6 +206,14 @@ impl Coupler {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
+    /// The fluid backend (for backend-specific reports).
+    pub fn fluid(&self) -> &dyn FluidSolver {
+        self.fluid.as_ref()
+    }
+    /// The particle backend.
+    pub fn particle_solver(&self) -> &dyn ParticleSolver {
+        self.particles.as_ref()
+    }
     pub fn fluid_name(&self) -> &'static str {
         self.fluid.name()
     }

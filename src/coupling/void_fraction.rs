@@ -8,13 +8,22 @@
 //!   (the shell R^3/29 < r^3 < 9 R^3/29, directions of a cube turned 45 degrees about z) and
 //!   20 points at r = (19/29)^(1/3) R (the outer shell, directions of a regular dodecahedron).
 //!   Each radius halves its shell's volume. Both direction sets are centrally symmetric, so the
-//!   satellites' mean is the centre exactly. Each satellite carries V_p / 29 into its cell.
-//!   (The count matches CFDEM's divided model; the point set is this project's own.)
-//! - **Boundaries**: a satellite beyond an open patch (inlet or outlet) lies outside the mesh and
-//!   is not counted: the part of a particle that straddles the inlet or the outlet and sits in
-//!   the inlet channel or past the outlet is not in the mesh. A satellite beyond a wall (a
-//!   particle slightly overlapping a wall) is moved onto the wall, into the nearest cell, so no
-//!   volume is lost through walls. With the centre model the same rule applies to the centre.
+//!   satellites' mean is the centre exactly. Each satellite carries V_p / 29, spread as a small
+//!   cube of that volume (side s = (V_p / 29)^(1/3), about 0.26 d) centred on the satellite and
+//!   split among the cells by its exact overlap with them along each index direction. (The count
+//!   matches CFDEM's divided model; the point set and the split are this project's own.) The
+//!   split makes eps a continuous function of the particle positions: a satellite crossing a
+//!   face moves its volume over s / v rather than in one step, which keeps the volume source
+//!   d(eps)/dt of the pressure equation free of the spikes that point satellites cause (with
+//!   point satellites the inlet-outlet pressure of a particle stream jumped by tens of kPa per
+//!   step on the 2 mm cells of the wedge).
+//! - **Boundaries**: the part of a satellite cube beyond an open patch (inlet or outlet) lies
+//!   outside the mesh and is not counted: the part of a particle that straddles the inlet or the
+//!   outlet and sits in the inlet channel or past the outlet is not in the mesh. The part beyond
+//!   a wall (a particle slightly overlapping a wall) is put in the wall's cell, so no volume is
+//!   lost through walls. With the centre model the same rule applies to the centre point.
+//! - Coordinates: the split works on the mesh's index coordinates (x / L, y / w(x) + 1/2, z / H
+//!   for the wedge), where the cell faces are uniform; a cube's half-side s/2 along y is s/(2 w).
 //! - **Clamp**: eps = max(1 - V_solid / V_cell, min_void_fraction) (case key
 //!   `coupling.min_void_fraction`, default 0.1). A clamped cell holds more particle volume than
 //!   1 - min allows; `clamped` counts them each step, and the conservation identity
@@ -26,9 +35,6 @@ use crate::geometry::mesh::{PatchKind, Shape};
 use crate::geometry::Mesh;
 use crate::particles::ParticleState;
 use crate::Vec3;
-
-/// Marks a satellite outside the mesh.
-pub const OUTSIDE: u32 = u32::MAX;
 
 /// Unit-sphere satellite offsets (times the radius) of the divided model.
 pub fn divided_offsets() -> Vec<Vec3> {
@@ -129,8 +135,10 @@ pub struct VoidFraction {
     pub min_void_fraction: f64,
     /// Satellite offsets on the unit sphere (one, the centre, for the centre model).
     offsets: Vec<Vec3>,
-    /// Per particle and satellite (particle-major): the counting cell or [`OUTSIDE`].
-    pub cells: Vec<u32>,
+    /// (cell, volume fraction of the particle) entries, particle after particle.
+    entries: Vec<(u32, f64)>,
+    /// Per particle p: its entries are `entries[start[p]..start[p + 1]]`.
+    start: Vec<usize>,
     /// Per particle: the fraction of its volume inside the mesh.
     pub inside_fraction: Vec<f64>,
     /// Per cell: the particle volume counted in it (unclamped), m3.
@@ -139,6 +147,58 @@ pub struct VoidFraction {
     pub eps: Vec<f64>,
     /// Cells at the clamp in the last computation.
     pub clamped: usize,
+}
+
+/// Overlaps of the interval [t - hw, t + hw] (index units along one direction of n cells) with
+/// the cells, as (cell index, fraction of the interval) into `out`; parts beyond a wall side
+/// go to the edge cell, parts beyond an open side are dropped. `hw = 0` is a point.
+#[inline]
+fn split_axis(
+    t: f64,
+    hw: f64,
+    n: usize,
+    wall_lo: bool,
+    wall_hi: bool,
+    out: &mut [(usize, f64); 8],
+) -> usize {
+    if !t.is_finite() {
+        return 0;
+    }
+    let nf = n as f64;
+    if hw <= 0.0 {
+        if t < 0.0 && !wall_lo || t > nf && !wall_hi {
+            return 0;
+        }
+        out[0] = ((t.max(0.0) as usize).min(n - 1), 1.0);
+        return 1;
+    }
+    let (lo, hi) = (t - hw, t + hw);
+    let inv = 1.0 / (hi - lo);
+    let mut k = 0;
+    let mut push = |c: usize, f: f64, k: &mut usize| {
+        if f > 0.0 {
+            if *k > 0 && out[*k - 1].0 == c {
+                out[*k - 1].1 += f;
+            } else if *k < out.len() {
+                out[*k] = (c, f);
+                *k += 1;
+            }
+        }
+    };
+    if lo < 0.0 && wall_lo {
+        push(0, (hi.min(0.0) - lo) * inv, &mut k);
+    }
+    let first = lo.max(0.0).floor() as usize;
+    let last = (hi.min(nf).ceil() as usize).min(n);
+    for c in first..last {
+        let a = lo.max(c as f64);
+        let b = hi.min(c as f64 + 1.0);
+        push(c, (b - a).max(0.0) * inv, &mut k);
+    }
+    if hi > nf && wall_hi {
+        push(n - 1, (hi - lo.max(nf)) * inv, &mut k);
+    }
+    k
 }
 
 impl VoidFraction {
@@ -151,7 +211,8 @@ impl VoidFraction {
             model,
             min_void_fraction,
             offsets,
-            cells: Vec::new(),
+            entries: Vec::new(),
+            start: vec![0],
             inside_fraction: Vec::new(),
             solid_volume: vec![0.0; n_cells],
             eps: vec![1.0; n_cells],
@@ -165,45 +226,68 @@ impl VoidFraction {
         self.offsets.len()
     }
 
-    /// Volume weight of one satellite (1 / n).
+    /// The (cell, fraction of the particle's volume) entries of particle `p`; the fractions
+    /// sum to its `inside_fraction`. A cell may appear more than once.
     #[inline]
-    pub fn weight(&self) -> f64 {
-        1.0 / self.offsets.len() as f64
-    }
-
-    /// The counting cells of particle `p`'s satellites.
-    #[inline]
-    pub fn satellites(&self, p: usize) -> &[u32] {
-        let n = self.offsets.len();
-        &self.cells[p * n..(p + 1) * n]
+    pub fn weights(&self, p: usize) -> &[(u32, f64)] {
+        &self.entries[self.start[p]..self.start[p + 1]]
     }
 
     /// Recompute eps from the particle state. Allocation-free once the buffers have grown to
     /// the particle count.
     pub fn compute(&mut self, mesh: &Mesh, state: &ParticleState) {
         let n_sat = self.offsets.len();
-        let w = self.weight();
+        let w_sat = 1.0 / n_sat as f64;
         let np = state.len();
-        self.cells.resize(np * n_sat, OUTSIDE);
+        let wall = |side: usize| mesh.patches[side].kind == PatchKind::Wall;
+        let walls = [(wall(0), wall(1)), (wall(2), wall(3)), (wall(4), wall(5))];
+        let n = [mesh.nx, mesh.ny, mesh.nz];
+        self.entries.clear();
+        self.start.clear();
+        self.start.push(0);
         self.inside_fraction.resize(np, 0.0);
         self.solid_volume.iter_mut().for_each(|v| *v = 0.0);
+        let mut parts = [[(0usize, 0.0f64); 8]; 3];
         for p in 0..np {
             let x = state.position[p];
             let r = state.radius[p];
             let v_p = std::f64::consts::PI * 4.0 / 3.0 * r * r * r;
-            let mut inside = 0usize;
-            for (s, off) in self.offsets.iter().enumerate() {
-                let cell = locate_counted(mesh, &(x + r * off));
-                self.cells[p * n_sat + s] = match cell {
-                    Some(c) => {
-                        self.solid_volume[c] += w * v_p;
-                        inside += 1;
-                        c as u32
+            // Half side of a satellite cube (0: a point, the centre model).
+            let half = match self.model {
+                VoidFractionModel::Centre => 0.0,
+                VoidFractionModel::Divided => 0.5 * (v_p * w_sat).cbrt(),
+            };
+            let mut inside = 0.0;
+            for off in &self.offsets {
+                let q = x + r * off;
+                let f = fractions(&mesh.shape, &q);
+                // Half side in index units along each direction.
+                let scale = half_side_scale(&mesh.shape, &q);
+                let mut k = [0usize; 3];
+                for a in 0..3 {
+                    k[a] = split_axis(
+                        f[a] * n[a] as f64,
+                        half * scale[a] * n[a] as f64,
+                        n[a],
+                        walls[a].0,
+                        walls[a].1,
+                        &mut parts[a],
+                    );
+                }
+                for &(i, fi) in &parts[0][..k[0]] {
+                    for &(j, fj) in &parts[1][..k[1]] {
+                        for &(l, fl) in &parts[2][..k[2]] {
+                            let w = w_sat * fi * fj * fl;
+                            let c = mesh.cell(i, j, l);
+                            self.solid_volume[c] += w * v_p;
+                            self.entries.push((c as u32, w));
+                            inside += w;
+                        }
                     }
-                    None => OUTSIDE,
-                };
+                }
             }
-            self.inside_fraction[p] = inside as f64 * w;
+            self.inside_fraction[p] = inside;
+            self.start.push(self.entries.len());
         }
         self.clamped = 0;
         for (c, eps) in self.eps.iter_mut().enumerate() {
@@ -215,6 +299,24 @@ impl VoidFraction {
                 *eps = e;
             }
         }
+    }
+}
+
+/// Per unit length along x, y, z: the change of the index fraction (1 / extent), at `q`.
+#[inline]
+fn half_side_scale(shape: &Shape, q: &Vec3) -> [f64; 3] {
+    match *shape {
+        Shape::Wedge {
+            length,
+            height,
+            inlet_width,
+            outlet_width,
+        } => {
+            let x = q.x.clamp(0.0, length);
+            let w = inlet_width + (outlet_width - inlet_width) * x / length;
+            [1.0 / length, 1.0 / w, 1.0 / height]
+        }
+        Shape::Box { size, .. } => [1.0 / size.x, 1.0 / size.y, 1.0 / size.z],
     }
 }
 
@@ -258,5 +360,66 @@ mod tests {
         assert_eq!(locate_counted(&m, &Vec3::new(-1e-5, 0.0, 0.01)), None);
         assert_eq!(locate_counted(&m, &Vec3::new(0.10001, 0.0, 0.01)), None);
         assert_eq!(m.ijk(nearest_cell(&m, &Vec3::new(-1e-3, 0.0, 0.01))).0, 0);
+    }
+
+    #[test]
+    fn split_axis_conserves_and_respects_patches() {
+        let mut out = [(0usize, 0.0); 8];
+        // Inside, across the face between cells 2 and 3.
+        let k = split_axis(2.9, 0.25, 5, false, false, &mut out);
+        assert_eq!(k, 2);
+        assert_eq!(out[0].0, 2);
+        // [2.65, 3.15]: 0.35 of 0.5 in cell 2, 0.15 in cell 3.
+        assert!((out[0].1 - 0.7).abs() < 1e-12 && (out[1].1 - 0.3).abs() < 1e-12);
+        // Across an open low side: the outside part is dropped.
+        let k = split_axis(0.1, 0.25, 5, false, false, &mut out);
+        assert_eq!(k, 1);
+        assert!((out[0].1 - 0.7).abs() < 1e-12);
+        // Across a wall: kept in the edge cell.
+        let k = split_axis(4.9, 0.25, 5, true, true, &mut out);
+        assert_eq!(k, 1);
+        assert_eq!(out[0].0, 4);
+        assert!((out[0].1 - 1.0).abs() < 1e-12);
+        // A point.
+        assert_eq!(split_axis(-0.1, 0.0, 5, false, true, &mut out), 0);
+        assert_eq!(split_axis(5.0, 0.0, 5, false, true, &mut out), 1);
+    }
+
+    #[test]
+    fn divided_eps_moves_continuously() {
+        let case = Case::default();
+        let m = Mesh::wedge(&case);
+        let r = case.particles.radius();
+        let mut vf = VoidFraction::new(VoidFractionModel::Divided, 0.1, m.n_cells());
+        let (id, v, rad) = ([0u64], [Vec3::zeros()], [r]);
+        let mut prev: Option<Vec<f64>> = None;
+        // March a particle across the face x = 2 mm in steps of 1 um (the slurry's 1 m/s
+        // over 1e-6 s): eps never changes by more than the volume swept.
+        let dx = 1e-6;
+        let mut max_jump: f64 = 0.0;
+        for n in 0..700 {
+            let x = [Vec3::new(2e-3 - 0.35e-3 + n as f64 * dx, 0.0, 0.01)];
+            let st = ParticleState {
+                id: &id,
+                position: &x,
+                velocity: &v,
+                omega: &v,
+                radius: &rad,
+            };
+            vf.compute(&m, &st);
+            if let Some(p) = &prev {
+                for c in 0..m.n_cells() {
+                    max_jump = max_jump.max((vf.eps[c] - p[c]).abs() * m.cell_volumes[c]);
+                }
+            }
+            prev = Some(vf.eps.clone());
+        }
+        // Bound: the 29 cubes' faces sweep at most 29 s^2 dx of volume, s^2 = (V_p/29)^(2/3).
+        let v_p = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        let bound = 29.0 * (v_p / 29.0).powf(2.0 / 3.0) * dx;
+        assert!(max_jump <= bound * (1.0 + 1e-9), "{max_jump} {bound}");
+        // That is about 1 % of V_p per 1 um; a point satellite moves V_p / 29 = 3.4 % of V_p
+        // in one step, whatever the step.
+        assert!(bound < 0.012 * v_p && max_jump > 0.0);
     }
 }
