@@ -25,12 +25,60 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Benchmarks: print timings, not pass/fail.
+    Bench {
+        #[command(subcommand)]
+        what: BenchWhat,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchWhat {
+    /// The native DEM on a dense packing in the default wedge, on 1 thread and on all threads.
+    Dem {
+        /// Number of spheres (0.33 mm, the baseline).
+        #[arg(long, default_value_t = 15000)]
+        particles: usize,
+        /// DEM steps timed per thread count.
+        #[arg(long, default_value_t = 2000)]
+        steps: usize,
+        /// Settling steps before timing (at ten times gravity).
+        #[arg(long, default_value_t = 2000)]
+        settle_steps: usize,
+        /// Seed of the packing's jitter.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print the figures as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write the settled packing (id x y z radius, one per line) to this file.
+        #[arg(long)]
+        positions: Option<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {
         Command::Check { case, json } => cli::check::run(&case, json),
+        Command::Bench {
+            what:
+                BenchWhat::Dem {
+                    particles,
+                    steps,
+                    settle_steps,
+                    seed,
+                    json,
+                    positions,
+                },
+        } => cli::bench::run_dem(&cli::bench::DemBenchArgs {
+            particles,
+            steps,
+            settle_steps,
+            seed,
+            json,
+            positions,
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,6 +4,7 @@
 //! which ids to delete, so every backend sees the same particle stream.
 
 pub mod native;
+pub mod packing;
 
 use crate::Vec3;
 

@@ -27,16 +27,37 @@ use rayon::prelude::*;
 /// Material constants a contact needs, precomputed once.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ContactLaw {
-    /// E*, particle-particle and particle-wall (same material), Pa.
-    pub e_eff: f64,
-    /// G*, Pa.
-    pub g_eff: f64,
-    /// beta = ln e / sqrt(ln^2 e + pi^2).
-    pub beta: f64,
     /// Friction coefficient of this kind of contact.
     pub mu: f64,
     /// Rolling friction coefficient (constant-torque model); 0 = off.
     pub mu_roll: f64,
+    /// [`HertzMindlin::at_overlap`] at R* dn = 1 m^2 and m* = 1 kg. The coefficients scale as
+    /// k ~ sqrt(R* dn) and gamma ~ sqrt(sqrt(R* dn) m*), so a contact needs two square roots
+    /// instead of three; [`ContactLaw::coefficients`] is tested against `at_overlap`.
+    pub unit: HertzMindlin,
+}
+
+impl ContactLaw {
+    pub fn new(e_eff: f64, g_eff: f64, beta: f64, mu: f64, mu_roll: f64) -> ContactLaw {
+        ContactLaw {
+            mu,
+            mu_roll,
+            unit: HertzMindlin::at_overlap(1.0, 1.0, 1.0, e_eff, g_eff, beta),
+        }
+    }
+
+    /// The contact coefficients at overlap `dn`, equal to `HertzMindlin::at_overlap`.
+    #[inline(always)]
+    pub fn coefficients(&self, dn: f64, r_eff: f64, m_eff: f64) -> HertzMindlin {
+        let s = (r_eff * dn).sqrt();
+        let q = (s * m_eff).sqrt();
+        HertzMindlin {
+            kn: self.unit.kn * s,
+            kt: self.unit.kt * s,
+            gamma_n: self.unit.gamma_n * q,
+            gamma_t: self.unit.gamma_t * q,
+        }
+    }
 }
 
 /// The other body of a contact, seen from particle i.
@@ -69,7 +90,7 @@ pub(crate) fn hertz_history(
     shear: &mut Vec3,
     dt_shear: f64,
 ) -> (Vec3, Vec3) {
-    let c = HertzMindlin::at_overlap(o.dn, o.r_eff, o.m_eff, law.e_eff, law.g_eff, law.beta);
+    let c = law.coefficients(o.dn, o.r_eff, o.m_eff);
     let en = o.en;
     let vr = vi - o.v;
     let vn = vr.dot(&en);
@@ -143,7 +164,7 @@ pub(crate) fn compute_forces(
     let shear = SyncPtr(nl.shear.as_mut_ptr());
     let wall_shear = SyncPtr(p.wall_shear.as_mut_ptr());
     let (x, v, omega, radius, mass) = (&p.x, &p.v, &p.omega, &p.radius, &p.mass);
-    let (start, nbr) = (&nl.start, &nl.j);
+    let (start, nbr, wall_mask) = (&nl.start, &nl.j, &nl.wall_mask);
     p.force
         .par_iter_mut()
         .zip(p.torque.par_iter_mut())
@@ -169,7 +190,10 @@ pub(crate) fn compute_forces(
                 let rsum = ri + rj;
                 let dist2 = d.norm_squared();
                 if dist2 >= rsum * rsum {
-                    *sh = Vec3::zeros();
+                    // Contact over (or never begun): LIGGGHTS forgets the history.
+                    if sh.x != 0.0 || sh.y != 0.0 || sh.z != 0.0 {
+                        *sh = Vec3::zeros();
+                    }
                     continue;
                 }
                 let dist = dist2.sqrt();
@@ -187,22 +211,32 @@ pub(crate) fn compute_forces(
                 f += df;
                 t += dt;
             }
-            if nw > 0 {
+            let mask = wall_mask[i];
+            if mask != 0 {
                 let mut overlap = [0.0; MAX_WALLS];
                 for (w, plane) in walls.iter().enumerate() {
-                    overlap[w] = ri - plane.distance(&xi);
+                    if mask & (1 << w) != 0 {
+                        overlap[w] = ri - plane.distance(&xi);
+                    }
                 }
                 for (w, plane) in walls.iter().enumerate() {
+                    if mask & (1 << w) == 0 {
+                        continue;
+                    }
                     // SAFETY: wall entries i*nw..(i+1)*nw belong to particle i alone.
                     let sh = unsafe { &mut *wall_shear.0.add(i * nw + w) };
                     let ov = overlap[w];
+                    if ov <= 0.0 {
+                        *sh = Vec3::zeros();
+                        continue;
+                    }
                     let shadowed = (0..nw).any(|m| {
                         m != w
                             && overlap[m] > 0.0
                             && walls[m].normal.dot(&plane.normal) > SHADOW_COS
                             && (overlap[m] > ov || (overlap[m] == ov && m < w))
                     });
-                    if ov <= 0.0 || shadowed {
+                    if shadowed {
                         *sh = Vec3::zeros();
                         continue;
                     }
@@ -223,4 +257,31 @@ pub(crate) fn compute_forces(
             *f_out = f;
             *t_out = t;
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scaled_coefficients_equal_at_overlap() {
+        let (e, g, beta) = (3.846e10, 7.9e9, -0.2155);
+        let law = ContactLaw::new(e, g, beta, 0.6, 0.0);
+        for (dn, r, m) in [
+            (1e-10, 1.65e-4, 5.08e-8),
+            (3e-7, 8.25e-5, 2.54e-8),
+            (1e-6, 1e-3, 1e-5),
+        ] {
+            let a = law.coefficients(dn, r, m);
+            let b = HertzMindlin::at_overlap(dn, r, m, e, g, beta);
+            for (x, y) in [
+                (a.kn, b.kn),
+                (a.kt, b.kt),
+                (a.gamma_n, b.gamma_n),
+                (a.gamma_t, b.gamma_t),
+            ] {
+                assert!((x / y - 1.0).abs() < 1e-13, "{x} vs {y}");
+            }
+        }
+    }
 }

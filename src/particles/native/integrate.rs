@@ -24,7 +24,7 @@ fn kick_one(
     lock_rotation: bool,
 ) {
     let a = h * inv_m;
-    *v = (*v + (f + f_ext + u * k) * a + gravity * h) / (1.0 + a * k);
+    *v = (*v + (f + f_ext + u * k) * a + gravity * h) * (1.0 / (1.0 + a * k));
     if lock_rotation {
         *w = Vec3::zeros();
     } else {

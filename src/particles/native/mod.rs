@@ -146,7 +146,7 @@ impl NativeDemSettings {
 }
 
 /// The native DEM solver.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct NativeDem {
     settings: NativeDemSettings,
     pair_law: ContactLaw,
@@ -163,12 +163,14 @@ impl NativeDem {
     pub fn new(settings: NativeDemSettings) -> Result<NativeDem> {
         settings.validate()?;
         let m = &settings.material;
-        let law = |mu: f64| ContactLaw {
-            e_eff: m.effective_youngs(),
-            g_eff: m.effective_shear(),
-            beta: m.damping_beta(),
-            mu,
-            mu_roll: settings.rolling_friction,
+        let law = |mu: f64| {
+            ContactLaw::new(
+                m.effective_youngs(),
+                m.effective_shear(),
+                m.damping_beta(),
+                mu,
+                settings.rolling_friction,
+            )
         };
         let pair_law = law(settings.friction);
         let wall_law = law(settings.wall_friction);
@@ -382,7 +384,7 @@ impl ParticleSolver for NativeDem {
         }
         let skin = self.settings.skin;
         if self.dirty {
-            self.nl.build(&mut self.p, skin)?;
+            self.nl.build(&mut self.p, skin, &self.settings.walls)?;
             self.compute_forces(0.0);
             self.dirty = false;
         }
@@ -393,7 +395,7 @@ impl ParticleSolver for NativeDem {
         for _ in 0..steps {
             let d2 = integrate::kick_drift(&mut self.p, h, dt, g, lock);
             if d2 > half_skin2 {
-                self.nl.build(&mut self.p, skin)?;
+                self.nl.build(&mut self.p, skin, &self.settings.walls)?;
             }
             self.compute_forces(dt);
             integrate::kick(&mut self.p, h, g, lock);
@@ -410,5 +412,157 @@ impl ParticleSolver for NativeDem {
             omega: &self.p.omega,
             radius: &self.p.radius,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn material() -> Material {
+        Material {
+            youngs_modulus: 70e9,
+            poisson_ratio: 0.3,
+            restitution: 0.5,
+            density: 2700.0,
+        }
+    }
+
+    /// A jostling cluster: random positions with slight overlaps and random velocities, so
+    /// that contacts form, slide, break and the lists are rebuilt.
+    fn cluster(skin: f64, n: usize) -> NativeDem {
+        let mut s = NativeDemSettings::new(material());
+        s.skin = skin;
+        let mut dem = NativeDem::new(s).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let r = 0.165e-3;
+        // A cubic lattice with neighbours overlapping by 1e-4 d, jiggled by random velocities.
+        let m = (n as f64).cbrt().ceil() as usize;
+        let a = 2.0 * r * (1.0 - 1e-4);
+        let ps: Vec<NewParticle> = (0..n)
+            .map(|k| NewParticle {
+                id: 100 + k as u64,
+                position: Vec3::new(
+                    (k % m) as f64 * a,
+                    ((k / m) % m) as f64 * a,
+                    (k / (m * m)) as f64 * a,
+                ),
+                velocity: Vec3::new(
+                    rng.gen_range(-0.5..0.5),
+                    rng.gen_range(-0.5..0.5),
+                    rng.gen_range(-0.5..0.5),
+                ),
+                radius: r,
+            })
+            .collect();
+        dem.insert(&ps).unwrap();
+        dem
+    }
+
+    fn by_id(dem: &NativeDem) -> Vec<(u64, Vec3, Vec3, Vec3)> {
+        let st = dem.state();
+        let mut v: Vec<_> = (0..st.len())
+            .map(|i| (st.id[i], st.position[i], st.velocity[i], st.omega[i]))
+            .collect();
+        v.sort_by_key(|e| e.0);
+        v
+    }
+
+    #[test]
+    fn momentum_is_conserved_exactly_by_the_full_list() {
+        let mut dem = cluster(0.02e-3, 200);
+        let momentum = |d: &NativeDem| -> Vec3 {
+            let st = d.state();
+            (0..st.len())
+                .map(|i| st.velocity[i] * material().sphere_mass(st.radius[i]))
+                .sum()
+        };
+        let p0 = momentum(&dem);
+        dem.advance(2e-8, 3000).unwrap();
+        let p1 = momentum(&dem);
+        assert!(
+            dem.neighbour_builds() > 2,
+            "{} builds",
+            dem.neighbour_builds()
+        );
+        let scale = 200.0 * material().sphere_mass(0.165e-3) * 0.5;
+        assert!((p1 - p0).norm() < 1e-12 * scale, "{p0} -> {p1}");
+    }
+
+    #[test]
+    fn bitwise_identical_for_any_thread_count() {
+        let run = |threads: usize| {
+            let mut dem = cluster(0.02e-3, 300);
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| dem.advance(2e-8, 1000).unwrap());
+            by_id(&dem)
+        };
+        assert_eq!(run(1), run(3));
+    }
+
+    #[test]
+    fn history_survives_neighbour_rebuilds() {
+        // A tiny skin rebuilds (and re-sorts) every few steps, a large one almost never: if the
+        // tangential history were lost at a rebuild, the runs would part by far more than
+        // round-off.
+        let mut a = cluster(0.002e-3, 200);
+        let mut b = cluster(0.2e-3, 200);
+        a.advance(2e-8, 2000).unwrap();
+        b.advance(2e-8, 2000).unwrap();
+        println!(
+            "builds: {} vs {}",
+            a.neighbour_builds(),
+            b.neighbour_builds()
+        );
+        assert!(a.neighbour_builds() > 5 * b.neighbour_builds().max(1));
+        let (ra, rb) = (by_id(&a), by_id(&b));
+        let mut worst: f64 = 0.0;
+        for (x, y) in ra.iter().zip(&rb) {
+            worst = worst
+                .max((x.2 - y.2).norm())
+                .max(((x.3 - y.3) * 0.165e-3).norm());
+        }
+        println!("largest velocity difference {worst:.3e} m/s");
+        assert!(worst < 1e-9, "velocities differ by {worst} m/s");
+    }
+
+    #[test]
+    fn insert_and_remove_keep_order_and_reject_bad_ids() {
+        let mut dem = cluster(0.02e-3, 50);
+        dem.advance(2e-8, 10).unwrap();
+        let before: Vec<u64> = dem.state().id.to_vec();
+        let gone = [before[3], before[17]];
+        dem.remove(&gone).unwrap();
+        let after: Vec<u64> = dem.state().id.to_vec();
+        let expected: Vec<u64> = before
+            .iter()
+            .copied()
+            .filter(|i| !gone.contains(i))
+            .collect();
+        assert_eq!(after, expected);
+        assert!(dem.remove(&[gone[0]]).is_err());
+        let np = NewParticle {
+            id: before[0],
+            position: Vec3::new(1.0, 1.0, 1.0),
+            velocity: Vec3::zeros(),
+            radius: 1e-4,
+        };
+        assert!(dem.insert(&[np]).is_err());
+        let fresh = NewParticle { id: 9999, ..np };
+        dem.insert(&[fresh]).unwrap();
+        assert_eq!(*dem.state().id.last().unwrap(), 9999);
+        assert!(dem
+            .set_coupling(&CouplingForces {
+                drag_coefficient: vec![1.0; 3],
+                ..Default::default()
+            })
+            .is_err());
+        dem.advance(2e-8, 10).unwrap();
+        assert_eq!(dem.state().len(), 49);
+        assert!(dem.advance(f64::NAN, 1).is_err());
     }
 }

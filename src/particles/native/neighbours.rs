@@ -16,14 +16,17 @@
 //!   as much as one or two force passes.
 
 use super::state::{Particles, Scratch, NONE};
+use crate::geometry::Plane;
 use crate::Vec3;
 
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub(crate) struct NeighbourList {
     /// Entries of particle i are `start[i]..start[i+1]`.
     pub start: Vec<u32>,
     pub j: Vec<u32>,
     pub shear: Vec<Vec3>,
+    /// Per particle, bit w set when wall w lies within r + skin (the walls to test).
+    pub wall_mask: Vec<u8>,
     old_start: Vec<u32>,
     old_j: Vec<u32>,
     old_shear: Vec<Vec3>,
@@ -39,7 +42,7 @@ pub(crate) struct NeighbourList {
 impl NeighbourList {
     /// Rebuild the list for the current positions, re-sorting `p` by cell.
     /// Fails (naming the particle id) when a position is not finite.
-    pub fn build(&mut self, p: &mut Particles, skin: f64) -> anyhow::Result<()> {
+    pub fn build(&mut self, p: &mut Particles, skin: f64, walls: &[Plane]) -> anyhow::Result<()> {
         let n = p.len();
         if let Some(i) = p.x.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
             anyhow::bail!(
@@ -56,6 +59,7 @@ impl NeighbourList {
         self.start.clear();
         self.j.clear();
         self.shear.clear();
+        self.wall_mask.clear();
         if n == 0 {
             self.start.push(0);
             return Ok(());
@@ -155,6 +159,15 @@ impl NeighbourList {
             }
             self.start.push(self.j.len() as u32);
         }
+        debug_assert!(walls.len() <= 8);
+        self.wall_mask
+            .extend(p.x.iter().zip(&p.radius).map(|(x, &r)| {
+                walls
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, w)| w.distance(x) < r + skin)
+                    .fold(0u8, |m, (k, _)| m | (1 << k))
+            }));
         for (i, li) in p.list_index.iter_mut().enumerate() {
             *li = i as u32;
         }
@@ -188,6 +201,7 @@ impl NeighbourList {
             + self.cell_start.capacity()
             + self.order.capacity())
             * 4
+            + self.wall_mask.capacity()
             + (self.shear.capacity() + self.old_shear.capacity()) * size_of::<Vec3>()
     }
 

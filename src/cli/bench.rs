@@ -1,0 +1,243 @@
+//! `fracseal bench dem`: the native DEM on a dense wedge packing (DESIGN.md section 7), timed
+//! on one thread and on all threads in the same invocation.
+
+use anyhow::{Context, Result};
+use fracseal::case::Case;
+use fracseal::particles::native::{NativeDem, NativeDemSettings};
+use fracseal::particles::packing::{packing_fraction, wedge_packing};
+use fracseal::particles::ParticleSolver;
+use fracseal::Vec3;
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+#[derive(Debug, Clone)]
+pub struct DemBenchArgs {
+    pub particles: usize,
+    pub steps: usize,
+    pub settle_steps: usize,
+    pub seed: u64,
+    pub json: bool,
+    pub positions: Option<std::path::PathBuf>,
+}
+
+#[derive(Debug, Serialize)]
+struct Timing {
+    threads: usize,
+    seconds: f64,
+    /// Process CPU time over the run (all threads; idle rayon workers spin a little).
+    cpu_seconds: f64,
+    particle_steps_per_second: f64,
+    /// Particle-steps per CPU second: the figure a loaded, shared machine distorts least.
+    particle_steps_per_cpu_second: f64,
+    neighbour_builds: u64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    particles: usize,
+    diameter_m: f64,
+    dem_step_s: f64,
+    skin_m: f64,
+    settle_steps: usize,
+    timed_steps: usize,
+    packing_fraction: f64,
+    contacts_per_particle: f64,
+    wall_contacts_per_particle: f64,
+    neighbours_per_particle: f64,
+    runs: Vec<Timing>,
+    speedup: f64,
+    identical_across_thread_counts: bool,
+    bytes_per_particle: f64,
+    bytes_per_particle_arrays: f64,
+    bytes_per_particle_neighbours: f64,
+    cpu: String,
+    logical_cpus: usize,
+}
+
+pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
+    anyhow::ensure!(args.particles > 0, "--particles must be at least 1");
+    anyhow::ensure!(args.steps > 0, "--steps must be at least 1");
+    let case = Case::default();
+    let d = case.derived();
+    let dt = d.dem_step_s;
+    let settings = NativeDemSettings::from_case(&case);
+    let g = settings.gravity;
+    let radius = case.particles.radius();
+    let packing = wedge_packing(&case.fracture, radius, args.particles, args.seed)
+        .context("building the packing")?;
+    let mut dem = NativeDem::new(settings)?;
+    dem.insert(&packing)?;
+    let all = rayon::current_num_threads();
+    let pool = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .context("starting a thread pool")
+    };
+    // Settle: ten times gravity closes the packing's nanometre gaps, then normal gravity.
+    if !args.json {
+        eprintln!(
+            "packed {} spheres; settling {} steps of {dt:.3e} s ...",
+            args.particles, args.settle_steps
+        );
+    }
+    pool(all)?.install(|| -> Result<()> {
+        dem.set_gravity(g * 10.0);
+        dem.advance(dt, args.settle_steps)?;
+        dem.set_gravity(g);
+        dem.advance(dt, args.settle_steps / 4 + 1)
+    })?;
+    if let Some(path) = &args.positions {
+        write_positions(path, &dem).with_context(|| format!("writing {}", path.display()))?;
+    }
+    let (pairs, wall_contacts) = dem.contact_counts();
+    let n = dem.state().len();
+    let mut runs = Vec::new();
+    let mut finals = Vec::new();
+    for threads in [1, all] {
+        let mut copy = dem.clone();
+        let builds0 = copy.neighbour_builds();
+        let p = pool(threads)?;
+        let c0 = process_cpu_seconds();
+        let t0 = Instant::now();
+        p.install(|| copy.advance(dt, args.steps))?;
+        let seconds = t0.elapsed().as_secs_f64();
+        let cpu_seconds = process_cpu_seconds() - c0;
+        runs.push(Timing {
+            threads,
+            seconds,
+            cpu_seconds,
+            particle_steps_per_second: (n * args.steps) as f64 / seconds,
+            particle_steps_per_cpu_second: (n * args.steps) as f64 / cpu_seconds,
+            neighbour_builds: copy.neighbour_builds() - builds0,
+        });
+        finals.push(copy.state().position.to_vec());
+        if all == 1 {
+            break;
+        }
+    }
+    let identical = finals.windows(2).all(|w| w[0] == w[1]);
+    let (arrays, lists) = dem.memory_bytes();
+    let report = Report {
+        particles: n,
+        diameter_m: 2.0 * radius,
+        dem_step_s: dt,
+        skin_m: dem.settings().skin,
+        settle_steps: args.settle_steps,
+        timed_steps: args.steps,
+        packing_fraction: packing_fraction(&case.fracture, &packing),
+        contacts_per_particle: 2.0 * pairs as f64 / n as f64,
+        wall_contacts_per_particle: wall_contacts as f64 / n as f64,
+        neighbours_per_particle: dem.neighbour_entries() as f64 / n as f64,
+        speedup: runs[0].seconds / runs.last().map(|r| r.seconds).unwrap_or(runs[0].seconds),
+        runs,
+        identical_across_thread_counts: identical,
+        bytes_per_particle: (arrays + lists) as f64 / n as f64,
+        bytes_per_particle_arrays: arrays as f64 / n as f64,
+        bytes_per_particle_neighbours: lists as f64 / n as f64,
+        cpu: cpu_model(),
+        logical_cpus: std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!("native DEM benchmark: dense wedge packing, Hertz-Mindlin with tangential history");
+    println!(
+        "  cpu                   {} ({} logical)",
+        report.cpu, report.logical_cpus
+    );
+    println!(
+        "  particles             {} of {:.2} mm, packing fraction {:.3}",
+        n,
+        1e3 * report.diameter_m,
+        report.packing_fraction
+    );
+    println!(
+        "  contacts / particle   {:.2} particle + {:.2} wall; {:.1} neighbours in the list",
+        report.contacts_per_particle,
+        report.wall_contacts_per_particle,
+        report.neighbours_per_particle
+    );
+    println!(
+        "  DEM step              {:.3e} s, skin {:.2} mm, {} steps timed",
+        dt,
+        1e3 * report.skin_m,
+        args.steps
+    );
+    for r in &report.runs {
+        println!(
+            "  {} thread(s)          {:.3} s wall, {:.3} M particle-steps/s; {:.3} s CPU, {:.3} M per CPU second ({} neighbour builds)",
+            r.threads,
+            r.seconds,
+            1e-6 * r.particle_steps_per_second,
+            r.cpu_seconds,
+            1e-6 * r.particle_steps_per_cpu_second,
+            r.neighbour_builds
+        );
+    }
+    println!(
+        "  speedup               {:.2}x; results identical across thread counts: {}",
+        report.speedup, report.identical_across_thread_counts
+    );
+    println!(
+        "  memory / particle     {:.0} B ({:.0} B arrays + {:.0} B neighbour lists and histories)",
+        report.bytes_per_particle,
+        report.bytes_per_particle_arrays,
+        report.bytes_per_particle_neighbours
+    );
+    Ok(())
+}
+
+fn write_positions(path: &Path, dem: &NativeDem) -> Result<()> {
+    let st = dem.state();
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(
+        out,
+        "# id x y z radius (m): fracseal bench dem packing, settled"
+    )?;
+    let mut order: Vec<usize> = (0..st.len()).collect();
+    order.sort_by_key(|&i| st.id[i]);
+    for i in order {
+        let p: Vec3 = st.position[i];
+        writeln!(
+            out,
+            "{} {:.17e} {:.17e} {:.17e} {:.17e}",
+            st.id[i], p.x, p.y, p.z, st.radius[i]
+        )?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// User + system CPU time of this process, s (from /proc/self/stat; 0 where unavailable).
+fn process_cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // Fields after the command name (which is in parentheses and may hold spaces).
+    let rest = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // utime and stime are fields 14 and 15 of the whole line, 12 and 13 after the name.
+    let ticks: f64 = [11, 12]
+        .iter()
+        .filter_map(|&k| f.get(k).and_then(|v| v.parse::<f64>().ok()))
+        .sum();
+    ticks / 100.0
+}

@@ -1,0 +1,191 @@
+//! Dense packings of equal spheres in the wedge fracture, reproducible from a seed (for the DEM
+//! benchmark and for tests that need a packed bed).
+//!
+//! Method: sequential placement from the bottom up over candidate sites of close-packed layers
+//! (a hexagonal lattice in the x-z plane with spacing d (1 + 1e-5), stacked across the
+//! aperture every d sqrt(2/3) with the usual offset), as many layers as the local aperture
+//! holds. Each candidate gets a random jitter (from the seed) and is accepted when it clears
+//! the walls and every sphere already placed. Where the number of layers changes along the
+//! wedge the lattice breaks up and the acceptance test resolves the conflicts, so the result
+//! is dense (close-packed where the aperture allows) but not a perfect crystal. The gaps are
+//! nanometres: a short settle under gravity closes them into contacts.
+
+use crate::case::Fracture;
+use crate::geometry::walls::wedge_walls;
+use crate::particles::NewParticle;
+use crate::Vec3;
+use anyhow::{bail, ensure, Result};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Relative gap of the lattice (spacing d (1 + GAP)).
+const GAP: f64 = 1e-5;
+
+/// `n` spheres of `radius` packed from the bottom of the wedge (without its inlet channel),
+/// ids 1..=n, at rest.
+pub fn wedge_packing(f: &Fracture, radius: f64, n: usize, seed: u64) -> Result<Vec<NewParticle>> {
+    ensure!(radius > 0.0, "radius must be positive, got {radius}");
+    let d = 2.0 * radius;
+    ensure!(
+        d <= f.outlet_width.min(f.inlet_width),
+        "spheres of diameter {d} m do not fit the narrowest aperture {} m",
+        f.outlet_width.min(f.inlet_width)
+    );
+    let walls = wedge_walls(&Fracture {
+        inlet_channel_length: 0.0,
+        ..f.clone()
+    });
+    let a = d * (1.0 + GAP);
+    let jitter = 0.25 * GAP * d;
+    let clearance = radius * (1.0 + 0.1 * GAP);
+    let row_dz = a * 3f64.sqrt() / 2.0;
+    let layer_dy = a * (2.0f64 / 3.0).sqrt();
+    let layer_off = Vec3::new(0.5 * a, 0.0, a / (2.0 * 3f64.sqrt()));
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+
+    // A cell grid of accepted spheres (cells of one diameter) for the overlap test.
+    let h = a;
+    let nx = (f.length / h).ceil() as usize + 1;
+    let ny = (f.inlet_width / h).ceil() as usize + 1;
+    let nz = (f.height / h).ceil() as usize + 1;
+    let y0 = -0.5 * f.inlet_width;
+    let cell = |p: &Vec3| -> (usize, usize, usize) {
+        (
+            ((p.x / h).max(0.0) as usize).min(nx - 1),
+            (((p.y - y0) / h).max(0.0) as usize).min(ny - 1),
+            ((p.z / h).max(0.0) as usize).min(nz - 1),
+        )
+    };
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nx * ny * nz];
+    let mut placed: Vec<Vec3> = Vec::with_capacity(n);
+
+    let mut row = 0usize;
+    while placed.len() < n {
+        let z_row = radius * (1.0 + GAP) + row as f64 * row_dz;
+        if z_row > f.height - radius {
+            bail!(
+                "only {} spheres of radius {radius} m fit the wedge, {n} asked",
+                placed.len()
+            );
+        }
+        let x_shift = if row % 2 == 1 { 0.5 * a } else { 0.0 };
+        let mut i = 0usize;
+        loop {
+            let x = radius + x_shift + i as f64 * a;
+            if x > f.length - radius {
+                break;
+            }
+            i += 1;
+            // Layers across the aperture at this x (the narrower side of the sphere).
+            let half_room = 0.5 * f.aperture(x + radius) - clearance * 1.0001;
+            if half_room < 0.0 {
+                continue;
+            }
+            let n_layers = 1 + (2.0 * half_room / layer_dy).floor() as usize;
+            for l in 0..n_layers {
+                let y = (l as f64 - 0.5 * (n_layers - 1) as f64) * layer_dy;
+                let mut p = Vec3::new(x, y, z_row);
+                if l % 2 == 1 {
+                    p += layer_off;
+                }
+                // Random jitter inside a ball of radius `jitter`.
+                let dir = loop {
+                    let v = Vec3::new(
+                        rng.gen_range(-1.0..1.0),
+                        rng.gen_range(-1.0..1.0),
+                        rng.gen_range(-1.0..1.0),
+                    );
+                    if v.norm_squared() <= 1.0 {
+                        break v;
+                    }
+                };
+                p += dir * jitter;
+                if walls.iter().any(|w| w.distance(&p) < clearance) || p.x > f.length - radius {
+                    continue;
+                }
+                let (cx, cy, cz) = cell(&p);
+                let mut clear = true;
+                'search: for zz in cz.saturating_sub(1)..(cz + 2).min(nz) {
+                    for yy in cy.saturating_sub(1)..(cy + 2).min(ny) {
+                        for xx in cx.saturating_sub(1)..(cx + 2).min(nx) {
+                            for &k in &grid[xx + nx * (yy + ny * zz)] {
+                                if (placed[k as usize] - p).norm_squared() < d * d {
+                                    clear = false;
+                                    break 'search;
+                                }
+                            }
+                        }
+                    }
+                }
+                if clear {
+                    grid[cx + nx * (cy + ny * cz)].push(placed.len() as u32);
+                    placed.push(p);
+                    if placed.len() == n {
+                        break;
+                    }
+                }
+            }
+            if placed.len() == n {
+                break;
+            }
+        }
+        row += 1;
+    }
+    Ok(placed
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| NewParticle {
+            id: k as u64 + 1,
+            position: p,
+            velocity: Vec3::zeros(),
+            radius,
+        })
+        .collect())
+}
+
+/// Volume fraction of spheres of `radius` in the wedge below the top of the packing.
+pub fn packing_fraction(f: &Fracture, particles: &[NewParticle]) -> f64 {
+    let top = particles
+        .iter()
+        .map(|p| p.position.z + p.radius)
+        .fold(0.0, f64::max);
+    let v: f64 = particles
+        .iter()
+        .map(|p| 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3))
+        .sum();
+    v / (f.length * top * 0.5 * (f.inlet_width + f.outlet_width))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn packing_is_reproducible_and_overlap_free() {
+        let f = Fracture::default();
+        let r = 0.165e-3;
+        let a = wedge_packing(&f, r, 2000, 5).unwrap();
+        let b = wedge_packing(&f, r, 2000, 5).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.len(), 2000);
+        let walls = wedge_walls(&f);
+        for (i, p) in a.iter().enumerate() {
+            assert!(walls.iter().all(|w| w.distance(&p.position) >= r));
+            for q in &a[i + 1..] {
+                assert!((p.position - q.position).norm() >= 2.0 * r);
+            }
+        }
+        let phi = packing_fraction(&f, &a);
+        assert!(phi > 0.4, "packing fraction {phi}");
+    }
+
+    #[test]
+    fn too_many_spheres_is_an_error() {
+        let f = Fracture {
+            height: 1e-3,
+            ..Fracture::default()
+        };
+        let e = wedge_packing(&f, 0.165e-3, 100_000, 1).unwrap_err();
+        assert!(e.to_string().contains("fit the wedge"), "{e}");
+    }
+}
