@@ -146,6 +146,13 @@ pub(crate) const MAX_WALLS: usize = 8;
 struct SyncPtr<T>(*mut T);
 unsafe impl<T> Send for SyncPtr<T> {}
 unsafe impl<T> Sync for SyncPtr<T> {}
+impl<T> SyncPtr<T> {
+    /// A method (not the field) so closures capture the whole Sync wrapper.
+    #[inline(always)]
+    fn get(self) -> *mut T {
+        self.0
+    }
+}
 
 /// Contact and wall forces and torques of every particle, into `p.force` and `p.torque`.
 /// Each particle sums its own contacts in neighbour-list order, then its walls in wall
@@ -171,8 +178,6 @@ pub(crate) fn compute_forces(
         .enumerate()
         .with_min_len(256)
         .for_each(|(i, (f_out, t_out))| {
-            let shear = shear;
-            let wall_shear = wall_shear;
             let xi = x[i];
             let vi = v[i];
             let wi = omega[i];
@@ -184,7 +189,7 @@ pub(crate) fn compute_forces(
             for (k, &j) in nbr[s..e].iter().enumerate() {
                 let j = j as usize;
                 // SAFETY: entries s..e belong to particle i alone, and k < e - s.
-                let sh = unsafe { &mut *shear.0.add(s + k) };
+                let sh = unsafe { &mut *shear.get().add(s + k) };
                 let d = xi - x[j];
                 let rj = radius[j];
                 let rsum = ri + rj;
@@ -224,7 +229,7 @@ pub(crate) fn compute_forces(
                         continue;
                     }
                     // SAFETY: wall entries i*nw..(i+1)*nw belong to particle i alone.
-                    let sh = unsafe { &mut *wall_shear.0.add(i * nw + w) };
+                    let sh = unsafe { &mut *wall_shear.get().add(i * nw + w) };
                     let ov = overlap[w];
                     if ov <= 0.0 {
                         *sh = Vec3::zeros();

@@ -13,6 +13,7 @@ use rayon::prelude::*;
 const MIN_LEN: usize = 512;
 
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn kick_one(
     v: &mut Vec3,
     w: &mut Vec3,

@@ -76,7 +76,7 @@ impl Particles {
         self.x_ref.push(x);
         self.list_index.push(NONE);
         self.wall_shear
-            .extend(std::iter::repeat(Vec3::zeros()).take(self.n_walls));
+            .extend(std::iter::repeat_n(Vec3::zeros(), self.n_walls));
     }
 
     /// Reserve room for `extra` more particles in every array.
