@@ -1,7 +1,8 @@
 //! Flat walls for the particles: planes with an inward normal. The fluid region of the wedge
 //! plus its inlet channel is convex (the intersection of the half-spaces below), so every wall
-//! can be taken as an infinite plane: where a plane's extension lies beyond another wall, no
-//! particle inside can reach it.
+//! is taken as an infinite plane. One exception: where the inlet channel's side wall meets the
+//! wedge face at x = 0 (an angle of 0.19 degrees), a particle can overlap both planes at once;
+//! the native DEM lets only the deeper of two nearly parallel touching walls act.
 
 use crate::case::Fracture;
 use crate::geometry::mesh::Shape;
