@@ -201,6 +201,20 @@ fn split_axis(
     k
 }
 
+/// The one cell holding the interval [lo, hi] (index units) along a direction of n cells, if
+/// there is one: parts beyond a wall side count in the edge cell; a part beyond an open side
+/// means no.
+#[inline]
+fn single_cell(lo: f64, hi: f64, n: usize, wall_lo: bool, wall_hi: bool) -> Option<usize> {
+    if !(lo.is_finite() && hi.is_finite()) || (lo < 0.0 && !wall_lo) || (hi > n as f64 && !wall_hi)
+    {
+        return None;
+    }
+    let a = (lo.max(0.0) as usize).min(n - 1);
+    let b = (hi.max(0.0) as usize).min(n - 1);
+    (a == b).then_some(a)
+}
+
 impl VoidFraction {
     pub fn new(model: VoidFractionModel, min_void_fraction: f64, n_cells: usize) -> Self {
         let offsets = match model {
@@ -257,6 +271,26 @@ impl VoidFraction {
                 VoidFractionModel::Centre => 0.0,
                 VoidFractionModel::Divided => 0.5 * (v_p * w_sat).cbrt(),
             };
+            // Along each direction: does the whole particle (every satellite cube) fall in one
+            // cell? Most particles sit inside a cell along most directions; that direction's
+            // split is then trivial, and a particle inside one cell is one entry.
+            let fc = fractions(&mesh.shape, &x);
+            let sc = half_side_scale(&mesh.shape, &x);
+            let mut whole = [None; 3];
+            for a in 0..3 {
+                // 1 % margin: the wedge's index scale 1 / w(x) varies over the particle.
+                let reach = (r + half) * sc[a] * n[a] as f64 * 1.01;
+                let t = fc[a] * n[a] as f64;
+                whole[a] = single_cell(t - reach, t + reach, n[a], walls[a].0, walls[a].1);
+            }
+            if let [Some(i), Some(j), Some(l)] = whole {
+                let c = mesh.cell(i, j, l);
+                self.solid_volume[c] += v_p;
+                self.entries.push((c as u32, 1.0));
+                self.inside_fraction[p] = 1.0;
+                self.start.push(self.entries.len());
+                continue;
+            }
             let mut inside = 0.0;
             for off in &self.offsets {
                 let q = x + r * off;
@@ -265,14 +299,20 @@ impl VoidFraction {
                 let scale = half_side_scale(&mesh.shape, &q);
                 let mut k = [0usize; 3];
                 for a in 0..3 {
-                    k[a] = split_axis(
-                        f[a] * n[a] as f64,
-                        half * scale[a] * n[a] as f64,
-                        n[a],
-                        walls[a].0,
-                        walls[a].1,
-                        &mut parts[a],
-                    );
+                    k[a] = match whole[a] {
+                        Some(c) => {
+                            parts[a][0] = (c, 1.0);
+                            1
+                        }
+                        None => split_axis(
+                            f[a] * n[a] as f64,
+                            half * scale[a] * n[a] as f64,
+                            n[a],
+                            walls[a].0,
+                            walls[a].1,
+                            &mut parts[a],
+                        ),
+                    };
                 }
                 for &(i, fi) in &parts[0][..k[0]] {
                     for &(j, fj) in &parts[1][..k[1]] {
