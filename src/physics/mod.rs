@@ -1,3 +1,4 @@
 //! Closure laws shared by every backend. Each formula lives here once.
 
 pub mod contact;
+pub mod flow_reference;

@@ -1,0 +1,440 @@
+//! The native fluid solver: volume-averaged incompressible Navier-Stokes of CFDEM's "model A"
+//! with PISO pressure-velocity coupling on the collocated structured hex mesh, discretised the
+//! way OpenFOAM discretises it, so that an OpenFOAM solver with the same equations and schemes
+//! gives the same cell values.
+//!
+//! # Equations (per CFD step, kinematic pressure p = p_rgh / rho inside)
+//!
+//! ```text
+//! UEqn:  fvm::ddt(eps, U) - fvm::Sp(fvc::ddt(eps), U)
+//!      + fvm::div(phi, U) - fvm::Sp(fvc::div(phi), U)
+//!      - fvm::laplacian(nu*eps, U)
+//!      + fvm::Sp(Ksl/rho, U)
+//!     == Ksl/rho*Us                                   (part of UEqn, so H() carries it)
+//! momentum predictor: solve(UEqn == -eps*fvc::grad(p))
+//! PISO, nCorrectors times:
+//!   rAU = 1/UEqn.A();  HbyA = rAU*UEqn.H()
+//!   phiHbyA = fvc::flux(HbyA)                         (linear interpolation, no ddtCorr)
+//!   solve(fvm::laplacian(fvc::interpolate(rAU*eps*eps), p)
+//!         == fvc::div(fvc::interpolate(eps)*phiHbyA) + fvc::ddt(eps))
+//!   phi = fvc::interpolate(eps)*phiHbyA - pEqn.flux()  (eps-weighted face flux)
+//!   U = HbyA - eps*rAU*fvc::grad(p);  U.correctBoundaryConditions()
+//! ```
+//!
+//! Decisions (the OpenFOAM backend must make the same ones):
+//! - The viscous term is `-fvm::laplacian(nu*eps, U)` only; CFDEM's explicit transpose part
+//!   `-fvc::div(nu*eps*dev2(T(fvc::grad(U))))` is left out (it vanishes for eps = 1 and constant
+//!   nu, and it is a second explicit term to keep consistent).
+//! - No `fvc::ddtCorr` in phiHbyA: with it the steady face flux would depend on the time step.
+//! - Ksl/rho*Us sits in the UEqn source rather than in a separate `phi += rAUf*interpolate(Ksl/
+//!   rho)*(interpolate(Us) & Sf)` as old CFDEM code has it.
+//! - No under-relaxation (PISO), no non-orthogonal correction (see schemes).
+//! - Time levels: eps^n is the void fraction of the previous step, eps^(n+1) the one passed to
+//!   `step`; on the first step eps^n = eps^(n+1) (no volume source from the initial state).
+//!
+//! # Schemes (fvSchemes that reproduce this discretisation)
+//!
+//! ```text
+//! ddtSchemes           { default Euler; }
+//! gradSchemes          { default Gauss linear; }
+//! divSchemes           { default none; div(phi,U) Gauss upwind; }
+//! laplacianSchemes     { default Gauss linear uncorrected; }
+//! interpolationSchemes { default linear; }
+//! snGradSchemes        { default uncorrected; }
+//! ```
+//! - Convection: `Gauss upwind` ([`ConvectionScheme::Upwind`], the default). The production
+//!   mesh has cell Peclet numbers up to ~300 along the fracture; upwind is bounded there, and
+//!   its numerical diffusion along x (u dx / 2) acts on a flow whose x-curvature is tiny: the
+//!   wedge's pressure drop is carried by the gradient across the aperture, and the momentum flux
+//!   telescopes, so the inertia term is kept. [`ConvectionScheme::Linear`] (`Gauss linear`) is
+//!   for cell Peclet numbers below 2 only.
+//! - Laplacian: `Gauss linear uncorrected` (nonOrthDeltaCoeffs, no explicit correction). The
+//!   wedge's faces are non-orthogonal by the half-taper slope 0.0033 (0.19 degrees); the
+//!   correction's effect on the pressure drop is below 1e-5.
+//! - Interpolation: linear, with OpenFOAM's weights from the face-normal distances.
+//!
+//! # Solvers (fvSolution)
+//!
+//! ```text
+//! p    { solver PCG; preconditioner DIC; tolerance <pressure_tolerance>; relTol 0; }
+//! U    { solver PBiCGStab; preconditioner DILU; tolerance <momentum_tolerance>; relTol 0; }
+//! PISO { nCorrectors 2; nNonOrthogonalCorrectors 0; momentumPredictor yes; }
+//! ```
+//! Tolerances are OpenFOAM's normalised L1 residuals. A solve that does not reach its
+//! tolerance within `max_iterations` is an error, not a warning.
+//!
+//! # Boundaries (DESIGN.md section 2)
+//! - Inlet: fixedValue U = inlet_velocity; eps and p zeroGradient; the flux in is
+//!   eps_P U_in . S.
+//! - Outlet: p = 0 (fixedValue); U inletOutlet (zeroGradient where the flux leaves, 0 where it
+//!   enters); eps zeroGradient.
+//! - Wall: U = 0 with the half-cell wall gradient 1 / (n . (C_f - C_P)); p zeroGradient.
+//!
+//! Gravity drops out (p_rgh); `pressure()` returns p_rgh in Pa, `pressure_gradient()` its
+//! Gauss linear gradient in Pa/m, `viscous_stress_divergence()` the explicit
+//! `fvc::laplacian(mu, U)` (same face coefficients and wall gradients), N/m3.
+
+mod fields;
+pub mod linear;
+mod p_eqn;
+mod u_eqn;
+
+use crate::fluid::{CouplingFields, FluidProperties, FluidSolver, FluidStepReport};
+use crate::geometry::mesh::PatchKind;
+use crate::geometry::Mesh;
+use crate::Vec3;
+use anyhow::{bail, ensure, Context, Result};
+use fields::{Faces, State};
+use linear::{Matrix7, Workspace};
+
+/// Convection scheme for div(phi, U).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ConvectionScheme {
+    /// `Gauss upwind`: bounded at any cell Peclet number.
+    #[default]
+    Upwind,
+    /// `Gauss linear`: second order, for cell Peclet numbers below 2.
+    Linear,
+}
+
+/// Numerical settings of the native solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NativeFluidSettings {
+    /// PISO correctors per step (OpenFOAM nCorrectors).
+    pub n_correctors: usize,
+    /// Normalised residual the pressure solve must reach.
+    pub pressure_tolerance: f64,
+    /// Normalised residual the momentum predictor must reach.
+    pub momentum_tolerance: f64,
+    /// Iteration limit of every linear solve; reaching it is an error.
+    pub max_iterations: usize,
+    pub convection: ConvectionScheme,
+}
+
+impl Default for NativeFluidSettings {
+    fn default() -> Self {
+        NativeFluidSettings {
+            n_correctors: 2,
+            pressure_tolerance: 1e-10,
+            momentum_tolerance: 1e-9,
+            max_iterations: 2000,
+            convection: ConvectionScheme::Upwind,
+        }
+    }
+}
+
+/// The native volume-averaged PISO solver.
+#[derive(Debug, Clone)]
+pub struct NativeFluid {
+    mesh: Mesh,
+    props: FluidProperties,
+    settings: NativeFluidSettings,
+    faces: Faces,
+    st: State,
+    u_matrix: Matrix7,
+    p_matrix: Matrix7,
+    ws: Workspace,
+    last_change: f64,
+}
+
+/// Outcome of [`NativeFluid::run_to_steady`].
+#[derive(Debug, Clone, Copy)]
+pub struct SteadyReport {
+    pub steps: usize,
+    /// max |U^(n+1) - U^n| / max |U| of the last step.
+    pub change: f64,
+    pub last: FluidStepReport,
+}
+
+impl NativeFluid {
+    pub fn new(mesh: Mesh, props: FluidProperties, settings: NativeFluidSettings) -> Result<Self> {
+        ensure!(
+            props.density.is_finite() && props.density > 0.0,
+            "fluid density must be positive, got {}",
+            props.density
+        );
+        ensure!(
+            props.viscosity.is_finite() && props.viscosity > 0.0,
+            "fluid viscosity must be positive, got {}",
+            props.viscosity
+        );
+        ensure!(
+            props.inlet_velocity.iter().all(|v| v.is_finite()),
+            "inlet velocity must be finite"
+        );
+        ensure!(
+            settings.n_correctors >= 1,
+            "PISO needs at least one corrector"
+        );
+        ensure!(
+            settings.pressure_tolerance > 0.0 && settings.momentum_tolerance > 0.0,
+            "solver tolerances must be positive"
+        );
+        ensure!(
+            settings.max_iterations >= 1,
+            "max_iterations must be at least 1"
+        );
+        ensure!(
+            mesh.patches.iter().any(|p| p.kind == PatchKind::Outlet),
+            "the native fluid solver needs an outlet patch (it fixes the pressure level)"
+        );
+        ensure!(
+            mesh.cell_volumes.iter().all(|v| *v > 0.0),
+            "the mesh has cells of non-positive volume"
+        );
+        let faces = Faces::new(&mesh);
+        let n = mesh.n_cells();
+        let st = State::new(n, &faces);
+        let (nx, ny, nz) = (mesh.nx, mesh.ny, mesh.nz);
+        Ok(NativeFluid {
+            props,
+            settings,
+            faces,
+            st,
+            u_matrix: Matrix7::new(nx, ny, nz),
+            p_matrix: Matrix7::new(nx, ny, nz),
+            ws: Workspace::new(n),
+            last_change: f64::INFINITY,
+            mesh,
+        })
+    }
+
+    pub fn settings(&self) -> &NativeFluidSettings {
+        &self.settings
+    }
+
+    pub fn properties(&self) -> &FluidProperties {
+        &self.props
+    }
+
+    /// Area-weighted mean p_rgh on the inlet patch faces minus that on the outlet's, Pa.
+    /// The inlet's face values are the cells' (zeroGradient); the outlet's are 0.
+    pub fn inlet_outlet_pressure_difference(&self) -> f64 {
+        let mean = |kind: PatchKind| {
+            let (mut s, mut a) = (0.0, 0.0);
+            for face in self.faces.boundary.iter().filter(|f| f.kind == kind) {
+                let pb = match kind {
+                    PatchKind::Outlet => 0.0,
+                    _ => self.st.p[face.cell],
+                };
+                s += pb * face.mag_s;
+                a += face.mag_s;
+            }
+            if a > 0.0 {
+                s / a
+            } else {
+                0.0
+            }
+        };
+        self.props.density * (mean(PatchKind::Inlet) - mean(PatchKind::Outlet))
+    }
+
+    /// eps-weighted volume flux through each internal face (owner to neighbour), m3/s.
+    pub fn face_flux(&self) -> &[f64] {
+        &self.st.phi
+    }
+
+    /// Steps with `fields` until max |dU| / max |U| over a step falls below `tol`. Returns
+    /// an error when `max_steps` pass first.
+    pub fn run_to_steady(
+        &mut self,
+        dt: f64,
+        fields: &CouplingFields,
+        tol: f64,
+        max_steps: usize,
+    ) -> Result<SteadyReport> {
+        for steps in 1..=max_steps {
+            let last = self.step(dt, fields)?;
+            if self.last_change < tol {
+                return Ok(SteadyReport {
+                    steps,
+                    change: self.last_change,
+                    last,
+                });
+            }
+        }
+        bail!(
+            "no steady state after {max_steps} steps of {dt} s: relative velocity change {:.3e} \
+             per step (tolerance {tol:.1e})",
+            self.last_change
+        )
+    }
+
+    fn check_fields(&self, dt: f64, fields: &CouplingFields) -> Result<()> {
+        let n = self.mesh.n_cells();
+        ensure!(
+            dt.is_finite() && dt > 0.0,
+            "time step must be positive, got {dt}"
+        );
+        ensure!(
+            fields.void_fraction.len() == n && fields.ksl.len() == n && fields.us.len() == n,
+            "coupling fields have {} / {} / {} values for {} cells",
+            fields.void_fraction.len(),
+            fields.ksl.len(),
+            fields.us.len(),
+            n
+        );
+        if let Some(c) = fields
+            .void_fraction
+            .iter()
+            .position(|e| !(e.is_finite() && *e > 0.0 && *e <= 1.0))
+        {
+            bail!(
+                "void fraction {} in cell {c} is outside (0, 1]",
+                fields.void_fraction[c]
+            );
+        }
+        if let Some(c) = fields
+            .ksl
+            .iter()
+            .position(|k| !(k.is_finite() && *k >= 0.0))
+        {
+            bail!(
+                "Ksl {} in cell {c} is negative or not finite",
+                fields.ksl[c]
+            );
+        }
+        if let Some(c) = fields
+            .us
+            .iter()
+            .position(|u| !u.iter().all(|x| x.is_finite()))
+        {
+            bail!("particle velocity Us in cell {c} is not finite");
+        }
+        Ok(())
+    }
+
+    /// Explicit fvc::laplacian(mu, U) with the momentum equation's face coefficients, N/m3.
+    fn update_outputs(&mut self) {
+        let mu = self.props.viscosity;
+        let rho = self.props.density;
+        let st = &mut self.st;
+        st.viscous.fill(Vec3::zeros());
+        for f in &self.faces.internal {
+            let g = mu * f.mag_s * f.delta_coeff * (st.u[f.neighbour] - st.u[f.owner]);
+            st.viscous[f.owner] += g;
+            st.viscous[f.neighbour] -= g;
+        }
+        for (b, f) in self.faces.boundary.iter().enumerate() {
+            let ub = match f.kind {
+                PatchKind::Wall => Vec3::zeros(),
+                PatchKind::Inlet => self.props.inlet_velocity,
+                PatchKind::Outlet if st.phi_b[b] >= 0.0 => continue,
+                PatchKind::Outlet => Vec3::zeros(),
+            };
+            st.viscous[f.cell] += mu * f.mag_s * f.delta_coeff * (ub - st.u[f.cell]);
+        }
+        for c in 0..self.mesh.n_cells() {
+            st.viscous[c] /= self.mesh.cell_volumes[c];
+            st.p_pa[c] = rho * st.p[c];
+            st.grad_p_pa[c] = rho * st.grad_p[c];
+        }
+    }
+}
+
+impl FluidSolver for NativeFluid {
+    fn name(&self) -> &'static str {
+        "native"
+    }
+
+    fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    fn step(&mut self, dt: f64, fields: &CouplingFields) -> Result<FluidStepReport> {
+        self.check_fields(dt, fields)?;
+        if self.st.eps_old.is_none() {
+            // First step: eps^n = eps^(n+1). This one allocation happens once.
+            self.st.eps_old = Some(fields.void_fraction.clone());
+        }
+        let mesh = &self.mesh;
+        u_eqn::assemble(
+            mesh,
+            &self.faces,
+            &self.props,
+            &self.settings,
+            dt,
+            fields,
+            &mut self.st,
+            &mut self.u_matrix,
+        );
+        u_eqn::predict(
+            mesh,
+            &self.settings,
+            fields,
+            &mut self.st,
+            &self.u_matrix,
+            &mut self.ws,
+        )?;
+        let mut iterations = 0;
+        for corr in 0..self.settings.n_correctors {
+            iterations += p_eqn::correct(
+                mesh,
+                &self.faces,
+                &self.props,
+                &self.settings,
+                dt,
+                fields,
+                &mut self.st,
+                &self.u_matrix,
+                &mut self.p_matrix,
+                &mut self.ws,
+            )
+            .with_context(|| format!("PISO corrector {}", corr + 1))?;
+        }
+
+        // Fluxes through the patches and the volume balance of the step.
+        let (mut inflow, mut outflow) = (0.0, 0.0);
+        for (b, f) in self.faces.boundary.iter().enumerate() {
+            match f.kind {
+                PatchKind::Inlet => inflow -= self.st.phi_b[b],
+                PatchKind::Outlet => outflow += self.st.phi_b[b],
+                PatchKind::Wall => {}
+            }
+        }
+        let eps_old = self.st.eps_old.as_mut().expect("set above");
+        let mut storage = 0.0;
+        for c in 0..mesh.n_cells() {
+            storage += (fields.void_fraction[c] - eps_old[c]) * mesh.cell_volumes[c];
+        }
+        storage /= dt;
+        let continuity_error = (inflow - outflow - storage).abs() / inflow.abs().max(1e-300);
+
+        // Change over the step, then roll the time levels.
+        let (mut du, mut umax) = (0.0f64, 0.0f64);
+        for c in 0..mesh.n_cells() {
+            du = du.max((self.st.u[c] - self.st.u_old[c]).norm());
+            umax = umax.max(self.st.u[c].norm());
+        }
+        self.last_change = du / umax.max(1e-300);
+        if !(self.last_change.is_finite() && self.st.p.iter().all(|p| p.is_finite())) {
+            bail!("the fluid solution is not finite (dt = {dt} s)");
+        }
+        self.st.u_old.copy_from_slice(&self.st.u);
+        eps_old.copy_from_slice(&fields.void_fraction);
+        self.update_outputs();
+
+        Ok(FluidStepReport {
+            inlet_flow: inflow,
+            outlet_flow: outflow,
+            continuity_error,
+            pressure_iterations: iterations,
+        })
+    }
+
+    fn velocity(&self) -> &[Vec3] {
+        &self.st.u
+    }
+
+    fn pressure(&self) -> &[f64] {
+        &self.st.p_pa
+    }
+
+    fn pressure_gradient(&self) -> &[Vec3] {
+        &self.st.grad_p_pa
+    }
+
+    fn viscous_stress_divergence(&self) -> &[Vec3] {
+        &self.st.viscous
+    }
+}

@@ -1,0 +1,132 @@
+//! pEqn: one PISO corrector of model A.
+//!
+//! rAU = 1/A; HbyA = rAU H(U) (H includes Ksl/rho Us);
+//! phiHbyA = interpolate(HbyA) . S (boundary: U_b on fixed-velocity patches, the cell's HbyA on
+//! the outlet, whose velocity is zeroGradient);
+//! laplacian(interpolate(rAU eps^2), p) == div(eps_f phiHbyA) + ddt(eps);
+//! phi = eps_f phiHbyA - pEqn.flux();  U = HbyA - eps rAU grad(p).
+//! No ddtCorr term: the face flux is the interpolated HbyA alone (documented in mod.rs).
+
+use super::fields::{pressure_gradient, Faces, State};
+use super::linear::{Matrix7, Workspace};
+use super::NativeFluidSettings;
+use crate::fluid::{CouplingFields, FluidProperties};
+use crate::geometry::mesh::PatchKind;
+use crate::geometry::Mesh;
+use anyhow::{Context, Result};
+
+/// One corrector. `m` is the momentum matrix (unchanged), `pm` the pressure matrix (rebuilt).
+/// Returns the pressure solver's iterations.
+#[allow(clippy::too_many_arguments)]
+pub fn correct(
+    mesh: &Mesh,
+    faces: &Faces,
+    props: &FluidProperties,
+    settings: &NativeFluidSettings,
+    dt: f64,
+    fields: &CouplingFields,
+    st: &mut State,
+    m: &Matrix7,
+    pm: &mut Matrix7,
+    ws: &mut Workspace,
+) -> Result<usize> {
+    let eps = &fields.void_fraction;
+    let eps_old = st.eps_old.as_deref().unwrap_or(eps);
+    let n_cells = mesh.n_cells();
+    let (nx, ny, nz) = (mesh.nx, mesh.ny, mesh.nz);
+    let (sy, sz) = (nx, nx * ny);
+
+    // HbyA = (source - sum_nb a_nb U_nb) / diag.
+    let mut c = 0;
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let mut h =
+                    nalgebra::Vector3::new(st.source[0][c], st.source[1][c], st.source[2][c]);
+                if i > 0 {
+                    h -= m.lower[0][c] * st.u[c - 1];
+                }
+                if i + 1 < nx {
+                    h -= m.upper[0][c] * st.u[c + 1];
+                }
+                if j > 0 {
+                    h -= m.lower[1][c] * st.u[c - sy];
+                }
+                if j + 1 < ny {
+                    h -= m.upper[1][c] * st.u[c + sy];
+                }
+                if k > 0 {
+                    h -= m.lower[2][c] * st.u[c - sz];
+                }
+                if k + 1 < nz {
+                    h -= m.upper[2][c] * st.u[c + sz];
+                }
+                st.hbya[c] = h / m.diag[c];
+                st.rau[c] = mesh.cell_volumes[c] / m.diag[c];
+                st.rau_eps2[c] = st.rau[c] * eps[c] * eps[c];
+                c += 1;
+            }
+        }
+    }
+
+    // Pressure matrix (positive form: -laplacian) and its right-hand side.
+    pm.clear();
+    for c in 0..n_cells {
+        st.rhs[c] = -(eps[c] - eps_old[c]) * mesh.cell_volumes[c] / dt;
+    }
+    for (f, face) in faces.internal.iter().enumerate() {
+        let (o, n, w) = (face.owner, face.neighbour, face.weight);
+        let hf = w * st.hbya[o] + (1.0 - w) * st.hbya[n];
+        let eps_f = w * eps[o] + (1.0 - w) * eps[n];
+        let fs = eps_f * hf.dot(&face.s);
+        st.flux_star[f] = fs;
+        st.rhs[o] -= fs;
+        st.rhs[n] += fs;
+        let a = (w * st.rau_eps2[o] + (1.0 - w) * st.rau_eps2[n]) * face.mag_s * face.delta_coeff;
+        st.p_coeff[f] = a;
+        pm.diag[o] += a;
+        pm.diag[n] += a;
+        pm.upper[face.dir][o] -= a;
+        pm.lower[face.dir][n] -= a;
+    }
+    for (b, face) in faces.boundary.iter().enumerate() {
+        let c = face.cell;
+        let (fs, a) = match face.kind {
+            PatchKind::Wall => (0.0, 0.0),
+            PatchKind::Inlet => (eps[c] * props.inlet_velocity.dot(&face.s_out), 0.0),
+            PatchKind::Outlet => (
+                eps[c] * st.hbya[c].dot(&face.s_out),
+                st.rau_eps2[c] * face.mag_s * face.delta_coeff,
+            ),
+        };
+        st.flux_star_b[b] = fs;
+        st.p_coeff_b[b] = a;
+        st.rhs[c] -= fs;
+        pm.diag[c] += a;
+    }
+
+    let stats = ws
+        .pcg(
+            pm,
+            &mut st.p,
+            &st.rhs,
+            settings.pressure_tolerance,
+            settings.max_iterations,
+        )
+        .context("pressure equation")?;
+
+    // Conservative fluxes from the solved pressure.
+    for (f, face) in faces.internal.iter().enumerate() {
+        st.phi[f] = st.flux_star[f] - st.p_coeff[f] * (st.p[face.neighbour] - st.p[face.owner]);
+    }
+    for (b, face) in faces.boundary.iter().enumerate() {
+        // Outlet p_b = 0; other patches carry no pressure flux (coefficient 0).
+        st.phi_b[b] = st.flux_star_b[b] + st.p_coeff_b[b] * st.p[face.cell];
+    }
+
+    pressure_gradient(mesh, faces, &st.p, &mut st.grad_p);
+    for c in 0..n_cells {
+        st.u[c] = st.hbya[c] - eps[c] * st.rau[c] * st.grad_p[c];
+    }
+    Ok(stats.iterations)
+}
