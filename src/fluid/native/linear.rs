@@ -247,13 +247,15 @@ impl Workspace {
         s + 1e-20
     }
 
-    /// Preconditioned conjugate gradients (DIC) for a symmetric positive definite A.
+    /// Preconditioned conjugate gradients (DIC) for a symmetric positive definite A. Stops at
+    /// the normalised residual max(tolerance, rel_tol x initial), as OpenFOAM's relTol.
     pub fn pcg(
         &mut self,
         a: &Matrix7,
         x: &mut [f64],
         b: &[f64],
         tolerance: f64,
+        rel_tol: f64,
         max_iterations: usize,
     ) -> Result<SolveStats> {
         let n = x.len();
@@ -262,6 +264,7 @@ impl Workspace {
             self.r[c] = b[c] - self.y[c];
         }
         let mut res = l1(&self.r) / norm;
+        let tolerance = tolerance.max(rel_tol * res);
         let mut stats = SolveStats {
             iterations: 0,
             initial_residual: res,
@@ -453,7 +456,7 @@ mod tests {
         let b: Vec<f64> = (0..n).map(|c| ((c * 7919) % 13) as f64 - 6.0).collect();
         let mut x = vec![0.0; n];
         let mut ws = Workspace::new(n);
-        let st = ws.pcg(&a, &mut x, &b, 1e-12, 1000).unwrap();
+        let st = ws.pcg(&a, &mut x, &b, 1e-12, 0.0, 1000).unwrap();
         assert!(st.iterations > 0 && st.iterations < 200, "{st:?}");
         assert!(check_solution(&a, &x, &b) < 1e-10);
     }
@@ -477,7 +480,7 @@ mod tests {
         let b = vec![1.0; n];
         let mut x = vec![0.0; n];
         let mut ws = Workspace::new(n);
-        let e = ws.pcg(&a, &mut x, &b, 1e-14, 1).unwrap_err();
+        let e = ws.pcg(&a, &mut x, &b, 1e-14, 0.0, 1).unwrap_err();
         assert!(e.to_string().contains("did not converge"), "{e}");
     }
 }

@@ -56,12 +56,25 @@
 //! # Solvers (fvSolution)
 //!
 //! ```text
-//! p    { solver PCG; preconditioner DIC; tolerance <pressure_tolerance>; relTol 0; }
+//! p      { solver PCG; preconditioner DIC; tolerance <pressure_tolerance>;
+//!          relTol <pressure_rel_tol>; }
+//! pFinal { $p; relTol 0; }
 //! U    { solver PBiCGStab; preconditioner DILU; tolerance <momentum_tolerance>; relTol 0; }
 //! PISO { nCorrectors 2; nNonOrthogonalCorrectors 0; momentumPredictor yes; }
 //! ```
 //! Tolerances are OpenFOAM's normalised L1 residuals. A solve that does not reach its
 //! tolerance within `max_iterations` is an error, not a warning.
+//!
+//! # Known behaviour
+//! - Without ddtCorr the Rhie-Chow damping scales with rAU, so the steady state depends a
+//!   little on the step: on the default 50x1x13 wedge at 0.01 Pa s the steady drop is
+//!   29.72 kPa at dt = 0.01 s and 29.92 kPa at dt = 1e-5 s (+0.65 %).
+//! - Pseudo-time steps far above a cell's viscous time (dt nu / dy^2 >> 1) make 2-corrector
+//!   PISO unstable (it degenerates into unrelaxed SIMPLE); steady runs with such steps need
+//!   more correctors (the tests use 10). The production step (1e-5 s) is far inside the stable
+//!   range with 2.
+//! - A plug inlet on a mesh with dx ~ aperture leaves a decaying odd-even ripple in p along x
+//!   (collocated grid, weak coupling along x); it is gone within ~10 cells.
 //!
 //! # Boundaries (DESIGN.md section 2)
 //! - Inlet: fixedValue U = inlet_velocity; eps and p zeroGradient; the flux in is
@@ -102,8 +115,12 @@ pub enum ConvectionScheme {
 pub struct NativeFluidSettings {
     /// PISO correctors per step (OpenFOAM nCorrectors).
     pub n_correctors: usize,
-    /// Normalised residual the pressure solve must reach.
+    /// Normalised residual the pressure solve must reach (every corrector).
     pub pressure_tolerance: f64,
+    /// Relative reduction that ends the pressure solve of the non-final correctors (OpenFOAM
+    /// `p { relTol }`; the final corrector uses `pFinal { relTol 0; }`). 0 solves every
+    /// corrector to `pressure_tolerance`. Continuity is set by the final corrector alone.
+    pub pressure_rel_tol: f64,
     /// Normalised residual the momentum predictor must reach.
     pub momentum_tolerance: f64,
     /// Iteration limit of every linear solve; reaching it is an error.
@@ -116,6 +133,7 @@ impl Default for NativeFluidSettings {
         NativeFluidSettings {
             n_correctors: 2,
             pressure_tolerance: 1e-10,
+            pressure_rel_tol: 0.0,
             momentum_tolerance: 1e-9,
             max_iterations: 2000,
             convection: ConvectionScheme::Upwind,
@@ -169,6 +187,10 @@ impl NativeFluid {
         ensure!(
             settings.pressure_tolerance > 0.0 && settings.momentum_tolerance > 0.0,
             "solver tolerances must be positive"
+        );
+        ensure!(
+            (0.0..1.0).contains(&settings.pressure_rel_tol),
+            "pressure_rel_tol must lie in [0, 1)"
         );
         ensure!(
             settings.max_iterations >= 1,
@@ -379,6 +401,7 @@ impl FluidSolver for NativeFluid {
                 &self.u_matrix,
                 &mut self.p_matrix,
                 &mut self.ws,
+                corr + 1 == self.settings.n_correctors,
             )
             .with_context(|| format!("PISO corrector {}", corr + 1))?;
         }

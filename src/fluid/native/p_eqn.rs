@@ -29,6 +29,7 @@ pub fn correct(
     m: &Matrix7,
     pm: &mut Matrix7,
     ws: &mut Workspace,
+    final_corrector: bool,
 ) -> Result<usize> {
     let eps = &fields.void_fraction;
     let eps_old = st.eps_old.as_deref().unwrap_or(eps);
@@ -111,6 +112,11 @@ pub fn correct(
             &mut st.p,
             &st.rhs,
             settings.pressure_tolerance,
+            if final_corrector {
+                0.0
+            } else {
+                settings.pressure_rel_tol
+            },
             settings.max_iterations,
         )
         .context("pressure equation")?;
