@@ -2,4 +2,5 @@
 
 pub mod contact;
 pub mod drag;
+pub mod flow_reference;
 pub mod reference;
