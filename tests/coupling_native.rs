@@ -81,6 +81,7 @@ fn non_sealing_stream_flux_counters_conservation_continuity() {
         max_fluid_cont = max_fluid_cont.max(rec.fluid_continuity_error);
         if n == steps / 2 - 1 {
             start = Some(rec);
+            cp.take_window_means();
         }
         // (c) conservation, every 100 steps.
         if n % 100 == 99 {
@@ -106,6 +107,17 @@ fn non_sealing_stream_flux_counters_conservation_continuity() {
     }
     let b = *cp.last_record();
     let a = start.unwrap();
+    let means = cp.take_window_means();
+    assert_eq!(means.steps as usize, steps / 2);
+    assert!(
+        ((means.inlet_flow * means.duration) / (b.cumulative_inflow - a.cumulative_inflow) - 1.0)
+            .abs()
+            < 1e-9
+    );
+    println!(
+        "pressure difference: last step {:.1} Pa, mean over the window {:.1} Pa",
+        b.pressure_difference, means.pressure_difference
+    );
     let particles = b.particle_volume_entered - a.particle_volume_entered;
     let fluid = b.cumulative_inflow - a.cumulative_inflow;
     let ratio = particles / (c / (1.0 - c) * fluid);

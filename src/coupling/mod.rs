@@ -81,6 +81,23 @@ pub struct StepRecord {
     pub pressure_iterations: usize,
 }
 
+/// Time means over the coupling steps since the last [`Coupler::take_window_means`]. The
+/// instantaneous pressure difference carries the fluid's inertial answer to every change of
+/// the void fraction (particles that collide or cross cells change d(eps)/dt from one 1e-5 s
+/// step to the next), so results sampled every many steps should use these means.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct WindowMeans {
+    /// Coupling steps in the window.
+    pub steps: u64,
+    /// Length of the window, s.
+    pub duration: f64,
+    /// Mean inlet-outlet p_rgh difference, Pa.
+    pub pressure_difference: f64,
+    /// Mean inlet and outlet flows, m3/s.
+    pub inlet_flow: f64,
+    pub outlet_flow: f64,
+}
+
 /// Read access to the coupled state.
 #[derive(Clone, Copy)]
 pub struct CouplerState<'a> {
@@ -116,6 +133,7 @@ pub struct Coupler {
     cumulative_in: f64,
     cumulative_out: f64,
     last: StepRecord,
+    window: WindowMeans,
 }
 
 impl Coupler {
@@ -197,6 +215,7 @@ impl Coupler {
             cumulative_in: 0.0,
             cumulative_out: 0.0,
             last: StepRecord::default(),
+            window: WindowMeans::default(),
         })
     }
 
@@ -363,7 +382,24 @@ impl Coupler {
             fluid_continuity_error: report.continuity_error,
             pressure_iterations: report.pressure_iterations,
         };
+        let w = &mut self.window;
+        w.steps += 1;
+        w.duration += dt;
+        w.pressure_difference += self.last.pressure_difference * dt;
+        w.inlet_flow += report.inlet_flow * dt;
+        w.outlet_flow += report.outlet_flow * dt;
         Ok(self.last)
+    }
+
+    /// The means since the last call (or the start), and a new window.
+    pub fn take_window_means(&mut self) -> WindowMeans {
+        let mut w = std::mem::take(&mut self.window);
+        if w.duration > 0.0 {
+            w.pressure_difference /= w.duration;
+            w.inlet_flow /= w.duration;
+            w.outlet_flow /= w.duration;
+        }
+        w
     }
 
     /// Inlet minus outlet p_rgh: the inlet-face-area weighted mean over the first cell column
