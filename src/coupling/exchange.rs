@@ -35,7 +35,8 @@
 //!   - convective: while the particle crosses its cell (time h/|w|) it feeds the momentum
 //!     F h/|w| into the cell's fluid mass rho h^3 linearly in time; the mean over the transit
 //!     is du = F / (2 rho |w| h^2);
-//!   R = mu h / C + 2 rho |w| h^2. It is an estimate for isolated particles; in a dense
+//!
+//!   so R = mu h / C + 2 rho |w| h^2. It is an estimate for isolated particles; in a dense
 //!   packing the cell velocity is the true interstitial mean and the setting should stay off.
 
 use super::void_fraction::{nearest_cell, VoidFraction};

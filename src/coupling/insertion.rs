@@ -276,7 +276,7 @@ mod tests {
         assert_eq!(ins.queued(), 10);
         ins.plan_insertions(&empty());
         let made = ins.new_particles.len() as u64;
-        assert!(made >= 1 && made < 10, "{made}");
+        assert!((1..10).contains(&made), "{made}");
         assert_eq!(ins.created + ins.queued(), ins.scheduled.floor() as u64);
         // Placed ones do not overlap and lie in the zone, inside the channel.
         let (lo, hi) = ins.zone();

@@ -192,7 +192,10 @@ impl Coupler {
             bounds_lo: lo,
             bounds_hi: hi,
         });
-        if derived.dem_steps_per_coupling == 0 || !(derived.dem_step_s > 0.0) {
+        if derived.dem_steps_per_coupling == 0
+            || derived.dem_step_s.is_nan()
+            || derived.dem_step_s <= 0.0
+        {
             anyhow::bail!(
                 "the derived DEM step {} s is not usable",
                 derived.dem_step_s

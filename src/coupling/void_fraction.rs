@@ -448,8 +448,8 @@ mod tests {
             };
             vf.compute(&m, &st);
             if let Some(p) = &prev {
-                for c in 0..m.n_cells() {
-                    max_jump = max_jump.max((vf.eps[c] - p[c]).abs() * m.cell_volumes[c]);
+                for ((e, q), v) in vf.eps.iter().zip(p).zip(&m.cell_volumes) {
+                    max_jump = max_jump.max((e - q).abs() * v);
                 }
             }
             prev = Some(vf.eps.clone());
