@@ -38,6 +38,30 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a case: inject LCM slurry into the fracture until the case's fracture volumes are
+    /// injected, and write the results folder (time series, summary, VTK, figures).
+    Run {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Results folder [default: results/<case name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Fluid backend.
+        #[arg(long, value_enum, default_value = "native")]
+        fluid: cli::run::FluidBackend,
+        /// Particle backend.
+        #[arg(long, value_enum, default_value = "native")]
+        particles: cli::run::ParticleBackend,
+        /// Replace an existing results folder.
+        #[arg(long)]
+        overwrite: bool,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar and no summary on stdout.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Benchmarks: print timings, not pass/fail.
     Bench {
         #[command(subcommand)]
@@ -70,11 +94,40 @@ enum BenchWhat {
     },
 }
 
+/// Size rayon's global pool once, before any work.
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(n) = threads {
+        anyhow::ensure!(n > 0, "--threads must be at least 1");
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()?;
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {
         Command::Check { case, json } => cli::check::run(&case, json),
         Command::Compare { runs, figure, json } => cli::compare::run(&runs, &figure, json),
+        Command::Run {
+            case,
+            out,
+            fluid,
+            particles,
+            overwrite,
+            threads,
+            quiet,
+        } => set_threads(threads).and_then(|_| {
+            cli::run::run(cli::run::RunArgs {
+                case,
+                out,
+                fluid,
+                particles,
+                overwrite,
+                quiet,
+            })
+        }),
         Command::Bench {
             what:
                 BenchWhat::Dem {
