@@ -37,7 +37,12 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
         .ok()
         .and_then(|b| serde_json::from_slice(&b).ok())
         .unwrap_or(serde_json::Value::Null);
-    let metrics = summarize(&rows, &case.sealing, 0.5e-3);
+    let metrics = summarize(
+        &rows,
+        &case.sealing,
+        0.5e-3,
+        summary["single_phase_pressure_difference_pa"].as_f64(),
+    );
     let label = match (
         summary["fluid_backend"].as_str(),
         summary["particle_backend"].as_str(),

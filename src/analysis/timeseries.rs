@@ -141,9 +141,11 @@ pub struct SealingMetrics {
     /// Maximum of the pressure difference averaged over a sliding window of `filter_window_s`.
     pub max_pressure_difference_filtered_pa: f64,
     pub filter_window_s: f64,
+    /// Mean over the last `filter_window_s` of the run.
     pub final_pressure_difference_pa: f64,
-    /// The pressure difference before particles enter the fracture (first sample).
+    /// The steady single-phase pressure difference the run started from.
     pub single_phase_pressure_difference_pa: f64,
+    /// Mean over the last `filter_window_s` of the run.
     pub final_outlet_flow_m3_s: f64,
     pub cumulative_loss_m3: f64,
     /// Fluid out of the outlet until the bridging time (the whole loss if no bridge forms).
@@ -155,13 +157,34 @@ fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-/// Summarise a time series. `filter_window_s` sets the sliding mean for the filtered maximum.
-pub fn summarize(rows: &[Row], criteria: &SealingCriteria, filter_window_s: f64) -> SealingMetrics {
+/// Summarise a time series. `filter_window_s` sets the sliding mean for the filtered maximum;
+/// `single_phase_dp` is the steady single-phase pressure difference the run started from
+/// (the first row's where not known).
+pub fn summarize(
+    rows: &[Row],
+    criteria: &SealingCriteria,
+    filter_window_s: f64,
+    single_phase_dp: Option<f64>,
+) -> SealingMetrics {
     let last = rows.last();
     let first = rows.first();
     let bridging = rows.iter().position(|r| r.closed_slices > 0);
-    let single = first.map(|r| r.pressure_difference_pa).unwrap_or(f64::NAN);
-    let final_dp = last.map(|r| r.pressure_difference_pa).unwrap_or(f64::NAN);
+    let single = single_phase_dp
+        .or(first.map(|r| r.pressure_difference_pa))
+        .unwrap_or(f64::NAN);
+    // Final values are means over the last filter window: single rows carry the fluid's
+    // inertial answer to each step's change of void fraction.
+    let tail_mean = |f: fn(&Row) -> f64| -> f64 {
+        let Some(end) = last else { return f64::NAN };
+        let tail: Vec<f64> = rows
+            .iter()
+            .rev()
+            .take_while(|r| end.time_s - r.time_s <= filter_window_s)
+            .map(f)
+            .collect();
+        tail.iter().sum::<f64>() / tail.len() as f64
+    };
+    let final_dp = tail_mean(|r| r.pressure_difference_pa);
     let sealed = last.is_some_and(|r| r.closed_slices > 0)
         && single.is_finite()
         && final_dp >= criteria.pressure_rise_factor * single.abs();
@@ -192,7 +215,7 @@ pub fn summarize(rows: &[Row], criteria: &SealingCriteria, filter_window_s: f64)
         filter_window_s,
         final_pressure_difference_pa: final_dp,
         single_phase_pressure_difference_pa: single,
-        final_outlet_flow_m3_s: last.map(|r| r.outlet_flow_m3_s).unwrap_or(f64::NAN),
+        final_outlet_flow_m3_s: tail_mean(|r| r.outlet_flow_m3_s),
         cumulative_loss_m3: last.map(|r| r.cumulative_loss_m3).unwrap_or(0.0),
         loss_before_seal_m3: bridging
             .or(rows.len().checked_sub(1))
@@ -251,7 +274,7 @@ mod tests {
             assert_eq!(a.seal_front_m.is_nan(), b.seal_front_m.is_nan());
             assert_eq!(a.bridge, b.bridge);
         }
-        let m = summarize(&back, &SealingCriteria::default(), 1e-3);
+        let m = summarize(&back, &SealingCriteria::default(), 1e-3, None);
         assert!(m.sealed);
         assert_eq!(m.bridging_time_s, Some(40.0 * 1e-4));
         assert_eq!(m.seal_depth_m, Some(0.02));
@@ -266,6 +289,6 @@ mod tests {
     #[test]
     fn no_rise_no_seal() {
         let rows: Vec<Row> = (0..10).map(|i| row(i as f64 * 1e-4, 100.0, 1)).collect();
-        assert!(!summarize(&rows, &SealingCriteria::default(), 1e-3).sealed);
+        assert!(!summarize(&rows, &SealingCriteria::default(), 1e-3, None).sealed);
     }
 }

@@ -141,6 +141,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         case.particles.diameter,
     );
     let started = Instant::now();
+    let single_phase_dp = coupler
+        .initialise_fluid(20_000, 1e-6)
+        .context("starting the single-phase flow")?;
     let sample_every = (case.output.sample_interval / case.time.cfd_step)
         .round()
         .max(1.0) as u64;
@@ -264,7 +267,13 @@ pub fn run(args: RunArgs) -> Result<()> {
         "particles_at_end": rec.particles,
         "wall_time_per_step_s": wall / steps.max(1) as f64,
     });
-    let summary = results.finish(status.clone(), &case.sealing, extra, &case)?;
+    let summary = results.finish(
+        status.clone(),
+        &case.sealing,
+        Some(single_phase_dp),
+        extra,
+        &case,
+    )?;
     if let Some(e) = failure {
         return Err(e).context(format!(
             "the run stopped; the results in {} are partial",

@@ -394,6 +394,37 @@ impl Coupler {
         Ok(self.last)
     }
 
+    /// Bring the fluid to its single-phase steady state before the run: the fracture already
+    /// carries drilling fluid when the LCM arrives, and the start-up from rest (a pressure
+    /// spike that accelerates the fluid) is not part of the sealing history. Steps the fluid
+    /// alone with clear fields (eps = 1) at the CFD step until the pressure difference changes
+    /// by less than `tol` (relative) over 10 steps; simulated time does not advance. Returns
+    /// the steady single-phase pressure difference, Pa.
+    pub fn initialise_fluid(&mut self, max_steps: usize, tol: f64) -> anyhow::Result<f64> {
+        let dt = self.case.time.cfd_step;
+        let clear = CouplingFields::clear(self.mesh.n_cells());
+        let mut previous = f64::NAN;
+        for n in 0..max_steps {
+            self.fluid
+                .step(dt, &clear)
+                .with_context(|| format!("single-phase start-up step {}", n + 1))?;
+            if n % 10 == 9 {
+                let dp = self.pressure_difference();
+                anyhow::ensure!(
+                    dp.is_finite(),
+                    "the single-phase start-up diverged (pressure difference {dp})"
+                );
+                if (dp - previous).abs() <= tol * dp.abs() {
+                    return Ok(dp);
+                }
+                previous = dp;
+            }
+        }
+        anyhow::bail!(
+            "the single-phase flow did not settle within {max_steps} steps of {dt} s (last pressure difference {previous:.6e} Pa)"
+        )
+    }
+
     /// The means since the last call (or the start), and a new window.
     pub fn take_window_means(&mut self) -> WindowMeans {
         let mut w = std::mem::take(&mut self.window);

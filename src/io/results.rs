@@ -150,11 +150,12 @@ impl ResultsFolder {
         mut self,
         status: Status,
         criteria: &SealingCriteria,
+        single_phase_dp: Option<f64>,
         extra: Value,
         case: &Case,
     ) -> Result<Value> {
         self.csv.flush().context("writing timeseries.csv")?;
-        let metrics = summarize(&self.rows, criteria, 0.5e-3);
+        let metrics = summarize(&self.rows, criteria, 0.5e-3, single_phase_dp);
         let mut m = serde_json::to_value(&metrics)?;
         if let (Value::Object(o), Value::Object(e)) = (&mut m, extra) {
             o.extend(e);
