@@ -1,0 +1,160 @@
+// Fields of fracsealFoam. Pressures are kinematic (m2/s2); Ksl is dynamic
+// (kg m^-3 s^-1) and divided by rho where it enters.
+
+Info<< "Reading transportProperties" << endl;
+IOdictionary transportProperties
+(
+    IOobject
+    (
+        "transportProperties",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
+);
+const dimensionedScalar nu("nu", dimViscosity, transportProperties);
+const dimensionedScalar rho("rho", dimDensity, transportProperties);
+
+#include "readGravitationalAcceleration.H"
+
+// g.x at the cell centres: p/rho = p_rgh + gh.
+const volScalarField gh("gh", g & mesh.C());
+
+Info<< "Reading p_rgh" << endl;
+volScalarField p_rgh
+(
+    IOobject
+    (
+        "p_rgh",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+Info<< "Reading U (interstitial velocity)" << endl;
+volVectorField U
+(
+    IOobject
+    (
+        "U",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+// The coupling fields at the start; each step replaces their values with the
+// coupler's files (readCouplingFields.H).
+Info<< "Reading voidfraction, Ksl, Us" << endl;
+volScalarField voidfraction
+(
+    IOobject
+    (
+        "voidfraction",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    ),
+    mesh
+);
+// Keep the previous step's void fraction for d(eps)/dt.
+voidfraction.oldTime();
+
+volScalarField Ksl
+(
+    IOobject
+    (
+        "Ksl",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    ),
+    mesh
+);
+
+volVectorField Us
+(
+    IOobject
+    (
+        "Us",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    ),
+    mesh
+);
+
+// Superficial face flux eps_f (U_f . S_f).
+surfaceScalarField phi
+(
+    IOobject
+    (
+        "phi",
+        runTime.timeName(),
+        mesh,
+        IOobject::READ_IF_PRESENT,
+        IOobject::AUTO_WRITE
+    ),
+    fvc::interpolate(voidfraction)*fvc::flux(U)
+);
+
+// Interstitial face flux U_f . S_f, whose old value the time-derivative
+// correction of the face flux (ddtCorr) needs.
+surfaceScalarField phiU("phiU", phi/fvc::interpolate(voidfraction));
+phiU.oldTime();
+
+// Full pressure p/rho, for post-processing.
+volScalarField p
+(
+    IOobject
+    (
+        "p",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::AUTO_WRITE
+    ),
+    p_rgh + gh
+);
+
+// For the coupler: grad(p_rgh) (kinematic) and the viscous stress divergence
+// of the interstitial flow, div(nu (grad U + dev2(grad U^T))) (m/s2).
+volVectorField gradp_rgh
+(
+    IOobject
+    (
+        "gradp_rgh",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::AUTO_WRITE
+    ),
+    fvc::grad(p_rgh)
+);
+
+volVectorField divTau
+(
+    IOobject
+    (
+        "divTau",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::AUTO_WRITE
+    ),
+    fvc::laplacian(nu, U) + fvc::div(nu*dev2(T(fvc::grad(U))))
+);
+
+// Step report.
+scalar inflow = 0;
+scalar outflow = 0;
+scalar continuityError = 0;

@@ -1,0 +1,158 @@
+/*---------------------------------------------------------------------------*\
+  fracsealFoam: fracseal's volume-averaged incompressible solver (CFDEM's
+  "model A"), driven one CFD step at a time by fracseal's coupler.
+
+  Written for fracseal; compiled at set-up (scripts/setup-openfoam.sh) against
+  Debian's OpenFOAM v1912 libraries.
+
+  Equations (kinematic, p_rgh = p/rho - g.x; gravity drops out for a fluid of
+  constant density):
+      d(eps)/dt + div(phi) = 0,                phi = eps_f (U_f . S_f)
+      d(eps U)/dt + div(phi U) - div(eps nu (grad U + dev2(grad U^T)))
+          = -eps grad(p_rgh) - (Ksl/rho) (U - Us)
+  solved with PISO: Ksl/rho sits on the momentum matrix diagonal (implicit
+  drag) and so in the pressure equation's 1/A.
+
+  The exchange with the coupler (stdin/stdout, one line each; stdout also
+  carries OpenFOAM's log, so protocol lines start with "FRACSEAL "):
+      solver:  FRACSEAL ready <time>            (mesh and fields read)
+      coupler: step <dt>
+      solver:  FRACSEAL want <time>             (the new time's name)
+      coupler: writes <time>/voidfraction, Ksl, Us atomically, then: go
+      solver:  FRACSEAL done <time> <inflow> <outflow> <continuity error>
+                             <pressure iterations>
+               after writing <time>/U, p_rgh, gradp_rgh, divTau
+      coupler: end                              (final write, exit 0)
+  End of input, an unknown command, a missing or malformed field file, or a
+  non-finite result ends the solver with an error on stderr, never a hang.
+\*---------------------------------------------------------------------------*/
+
+#include "fvCFD.H"
+#include "pisoControl.H"
+
+#include <deque>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+namespace
+{
+
+// The next line from the coupler. End of input means the coupler is gone.
+std::string readCommand()
+{
+    std::string line;
+    if (!std::getline(std::cin, line))
+    {
+        FatalErrorInFunction
+            << "standard input closed: the coupler is gone"
+            << Foam::exit(Foam::FatalError);
+    }
+    return line;
+}
+
+// A protocol line, flushed at once.
+void tell(const std::string& what)
+{
+    std::cout << "FRACSEAL " << what << std::endl;
+}
+
+} // namespace
+
+
+int main(int argc, char *argv[])
+{
+    argList::addNote
+    (
+        "fracseal's volume-averaged PISO solver (CFDEM model A), driven one"
+        " step at a time over stdin/stdout by fracseal's coupler"
+    );
+    argList::noParallel();
+
+    #include "setRootCase.H"
+    #include "createTime.H"
+    #include "createMesh.H"
+
+    pisoControl piso(mesh);
+
+    #include "createFields.H"
+
+    // Exchange-only time folders still on disk, oldest first; full-output
+    // (write) times are kept.
+    const label keepTimes =
+        runTime.controlDict().lookupOrDefault<label>("fracsealKeepTimes", 3);
+    std::deque<fileName> exchangeTimes;
+
+    tell("ready " + runTime.timeName());
+
+    while (true)
+    {
+        std::istringstream command(readCommand());
+        std::string verb;
+        command >> verb;
+
+        if (verb == "end")
+        {
+            runTime.writeNow();
+            tell("bye");
+            break;
+        }
+        if (verb != "step")
+        {
+            FatalErrorInFunction
+                << "unknown command '" << verb.c_str()
+                << "' (expected 'step <dt>' or 'end')" << exit(FatalError);
+        }
+        double dt = 0;
+        if (!(command >> dt) || !(dt > 0) || !std::isfinite(dt))
+        {
+            FatalErrorInFunction
+                << "'step' needs a positive time step" << exit(FatalError);
+        }
+
+        runTime.setDeltaT(dt, false);
+        ++runTime;
+        tell("want " + runTime.timeName());
+
+        const std::string go = readCommand();
+        if (go != "go")
+        {
+            FatalErrorInFunction
+                << "expected 'go', got '" << go.c_str() << "'"
+                << exit(FatalError);
+        }
+
+        #include "readCouplingFields.H"
+
+        #include "UEqn.H"
+
+        label pressureIterations = 0;
+        while (piso.correct())
+        {
+            #include "pEqn.H"
+        }
+
+        #include "writeExchange.H"
+
+        std::ostringstream done;
+        done.precision(17);
+        done<< "done " << runTime.timeName() << ' ' << inflow << ' '
+            << outflow << ' ' << continuityError << ' '
+            << pressureIterations;
+        tell(done.str());
+
+        // Purge exchange folders beyond the last few.
+        if (!runTime.writeTime())
+        {
+            exchangeTimes.push_back(runTime.timePath());
+            while (label(exchangeTimes.size()) > keepTimes)
+            {
+                rmDir(exchangeTimes.front());
+                exchangeTimes.pop_front();
+            }
+        }
+    }
+
+    Info<< "End" << nl << endl;
+    return 0;
+}

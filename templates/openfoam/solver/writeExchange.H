@@ -1,0 +1,49 @@
+// Results for the coupler, written into the new time folder every step:
+// U (interstitial), p_rgh (kinematic), gradp_rgh and divTau. At the case's
+// output interval every field is written as well.
+{
+    gradp_rgh = fvc::grad(p_rgh);
+    divTau = fvc::laplacian(nu, U) + fvc::div(nu*dev2(T(fvc::grad(U))));
+    p = p_rgh + gh;
+
+    // Fluxes through the inlet and outlet, and the continuity error.
+    inflow = 0;
+    outflow = 0;
+    forAll(mesh.boundary(), patchi)
+    {
+        const word& name = mesh.boundary()[patchi].name();
+        const scalar flux = gSum(phi.boundaryField()[patchi]);
+        if (name == "inlet")
+        {
+            inflow -= flux;
+        }
+        else if (name == "outlet")
+        {
+            outflow += flux;
+        }
+    }
+    const scalar storage =
+        gSum
+        (
+            (voidfraction.primitiveField() - voidfraction.oldTime().primitiveField())
+           *mesh.V().field()
+        )/runTime.deltaTValue();
+    continuityError =
+        mag(inflow - outflow - storage)/max(mag(inflow), VSMALL);
+
+    if (!std::isfinite(gSum(mag(U.primitiveField()))) || !std::isfinite(gSum(p_rgh.primitiveField())))
+    {
+        FatalErrorInFunction
+            << "non-finite velocity or pressure at time " << runTime.timeName()
+            << exit(FatalError);
+    }
+
+    U.write();
+    p_rgh.write();
+    gradp_rgh.write();
+    divTau.write();
+    if (runTime.writeTime())
+    {
+        runTime.write();
+    }
+}
