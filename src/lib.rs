@@ -5,11 +5,13 @@
 //! - [`geometry`]: the wedge fracture and validation boxes as structured hex meshes, and the walls;
 //! - [`physics`]: closure laws shared by every backend (contact, drag, reference formulas);
 //! - [`fluid`]: the `FluidSolver` trait and its backends;
+//! - [`io`]: files exchanged with external programs (OpenFOAM fields, ...);
 //! - [`particles`]: the `ParticleSolver` trait and its backends.
 
 pub mod case;
 pub mod fluid;
 pub mod geometry;
+pub mod io;
 pub mod particles;
 pub mod physics;
 

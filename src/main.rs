@@ -25,12 +25,21 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Write the external programs' cases of a case file: DIR/openfoam/ (OpenFOAM v1912).
+    Generate {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// The folder to write into.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {
         Command::Check { case, json } => cli::check::run(&case, json),
+        Command::Generate { case, out } => cli::generate::run(&case, &out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -40,6 +40,7 @@ pub struct Case {
     pub injection: Injection,
     pub time: Time,
     pub coupling: Coupling,
+    pub output: Output,
 }
 
 /// The wedge fracture (paper Fig. 2). x runs along the fracture from the inlet, y across the
@@ -302,6 +303,23 @@ impl Default for Coupling {
     }
 }
 
+/// What a run writes for post-processing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Simulated time between full field outputs (the OpenFOAM case's writeInterval), s.
+    /// The fields exchanged with an external solver are written every step regardless.
+    pub field_interval: f64,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            field_interval: 1e-3,
+        }
+    }
+}
+
 impl Case {
     /// Parse a case from TOML text. `file` names the source in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Case, CaseError> {
@@ -460,6 +478,7 @@ impl Case {
                 format!("must lie in (0, 1), got {}", cp.min_void_fraction),
             ));
         }
+        positive("output.field_interval", self.output.field_interval)?;
         Ok(())
     }
 

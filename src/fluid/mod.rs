@@ -11,6 +11,8 @@
 //!
 //! Units at this interface are SI and dynamic: pressures in Pa, Ksl in kg m^-3 s^-1.
 
+pub mod openfoam;
+
 use crate::geometry::Mesh;
 use crate::Vec3;
 

@@ -34,6 +34,7 @@ volScalarField p_rgh
     ),
     mesh
 );
+mesh.setFluxRequired(p_rgh.name());
 
 Info<< "Reading U (interstitial velocity)" << endl;
 volVectorField U
