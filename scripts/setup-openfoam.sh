@@ -52,7 +52,9 @@ apt_update() {
 }
 
 # --- 1. the package ---------------------------------------------------------------------------
-if ! dpkg-query -W -f='${Status}' openfoam 2>/dev/null | grep -q "install ok installed"; then
+# (No `cmd | grep -q` or early-exiting awk below: with pipefail the writer's SIGPIPE would
+# end the script silently.)
+if [ "$(dpkg-query -W -f='${Status}' openfoam 2>/dev/null || true)" != "install ok installed" ]; then
     apt_update
     say "installing Debian's openfoam package"
     DEBIAN_FRONTEND=noninteractive $SUDO "${APT[@]}" install --no-install-recommends openfoam >/dev/null ||
@@ -67,8 +69,8 @@ $WANT_VERSION*) ;;
 esac
 export WM_PROJECT_DIR=/usr/share/openfoam
 command -v blockMesh >/dev/null || die "openfoam is installed but blockMesh is not on PATH"
-LIBOF="$(ldconfig -p | awk '/libOpenFOAM\.so /{print $NF; exit}')"
-[ -n "$LIBOF" ] || LIBOF="$(dpkg -L openfoam libopenfoam 2>/dev/null | grep '/libOpenFOAM\.so$' | head -1 || true)"
+LIBOF="$(ldconfig -p | awk '/libOpenFOAM\.so / && !found {print $NF; found = 1}')"
+[ -n "$LIBOF" ] || LIBOF="$(dpkg -L openfoam 2>/dev/null | awk '/\/libOpenFOAM\.so$/ && !found {print; found = 1}' || true)"
 [ -n "$LIBOF" ] || die "libOpenFOAM.so not found in the system library folders"
 LIBDIR="$(dirname "$LIBOF")"
 say "openfoam $VERSION on Debian $SUITE (libraries in $LIBDIR)"
@@ -78,7 +80,8 @@ HDR="$CACHE/src"
 STAMP="$HDR/.version"
 if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$SRC_VERSION" ]; then
     say "fetching the headers from Debian's source package openfoam $SRC_VERSION"
-    if ! apt-get source --print-uris "openfoam=$SRC_VERSION" 2>/dev/null | grep -q "\.dsc"; then
+    uris="$(apt-get source --print-uris "openfoam=$SRC_VERSION" 2>/dev/null || true)"
+    if [[ "$uris" != *.dsc* ]]; then
         # apt needs a deb-src entry for the suite the binary came from.
         LIST=/etc/apt/sources.list.d/fracseal-deb-src.sources
         say "adding a deb-src entry for $SUITE ($LIST)"

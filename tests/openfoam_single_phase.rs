@@ -1,14 +1,25 @@
-//! Single-phase flow (eps = 1) through the wedge on the default mesh: the openfoam backend's
-//! pressure drop against the one-cell-thick analytic value (DESIGN.md section 3) and against
-//! Debian's stock simpleFoam (laminar) on the same generated mesh.
+//! Single-phase flow (eps = 1) through the wedge on the default mesh, mu = 0.01 and 0.15 Pa s:
+//! the openfoam backend's steady pressure drop against
+//! - the one-cell-thick analytic value (DESIGN.md section 3; within 1 %),
+//! - Debian's stock icoFoam (PISO, same schemes, same step) on the same generated mesh: at
+//!   eps = 1 fracsealFoam is the same algorithm, so within 0.05 %,
+//! - Debian's stock simpleFoam (laminar, steady SIMPLEC) on the same mesh (within 1 %).
+//!
+//! The steady state of a PISO solver depends a little on its time step through the Rhie-Chow
+//! face flux (at 10 mPa s: +0.72 % from simpleFoam at dt = 1e-5 s, +0.56 % at 1e-4 s, +0.01 %
+//! at 1e-2 s; stock icoFoam shows the same), so the comparison runs at dt = 1e-4 s, which
+//! also reaches the steady state in a few hundred steps.
 
 mod openfoam_support;
 
 use fracseal::case::Case;
 use fracseal::fluid::openfoam::OpenFoamFluid;
 use fracseal::fluid::{CouplingFields, FluidSolver};
+use fracseal::geometry::Mesh;
 use openfoam_support::*;
 use std::time::Instant;
+
+const DT: f64 = 1e-4;
 
 /// One-cell-thick wedge: (1/3) of the lubrication value plus (1/2) rho q^2 (w_out^-2 - w_in^-2).
 fn one_cell_analytic(case: &Case) -> f64 {
@@ -35,25 +46,34 @@ fn check(mu: f64, expected_analytic: f64) {
         (analytic / expected_analytic - 1.0).abs() < 2e-3,
         "{analytic}"
     );
+    let mesh = Mesh::wedge(&case);
 
     let dir = tempfile::tempdir().unwrap();
     let t0 = Instant::now();
     let mut fluid = OpenFoamFluid::new(&case, "single-phase test", dir.path())
         .unwrap_or_else(|e| panic!("{e:#}"));
     let fields = CouplingFields::clear(fluid.mesh().n_cells());
-    let (dp, steps) = run_to_steady(&mut fluid, &fields, 1e-4, 3000, 1e-7);
+    let (dp, steps) = run_to_steady(&mut fluid, &fields, DT, 3000, 1e-7);
     let wall = t0.elapsed().as_secs_f64();
+    fluid.finish().unwrap_or_else(|e| panic!("{e:#}"));
     let err = dp / analytic - 1.0;
     println!(
-        "mu = {mu}: openfoam dp = {dp:.1} Pa after {steps} steps of 1e-4 s ({wall:.2} s, {:.2} ms/step); analytic one-cell {analytic:.1} Pa: {:+.3} %",
+        "mu = {mu}: openfoam backend dp = {dp:.1} Pa after {steps} steps of {DT} s \
+         ({wall:.2} s with start-up, {:.2} ms/step); analytic one-cell {analytic:.1} Pa: {:+.3} %",
         1e3 * wall / steps as f64,
         100.0 * err
     );
-    fluid.finish().unwrap_or_else(|e| panic!("{e:#}"));
+
+    let idir = tempfile::tempdir().unwrap();
+    let dp_ico = pressure_drop(&mesh, &ico_foam(&case, idir.path(), DT, 0.05));
+    let err_ico = dp / dp_ico - 1.0;
+    println!(
+        "mu = {mu}: icoFoam dp = {dp_ico:.1} Pa: openfoam backend {:+.4} %",
+        100.0 * err_ico
+    );
 
     let sdir = tempfile::tempdir().unwrap();
-    let p = simple_foam(&case, sdir.path());
-    let dp_simple = pressure_drop(fluid_mesh(&case), &p);
+    let dp_simple = pressure_drop(&mesh, &simple_foam(&case, sdir.path()));
     let err_simple = dp / dp_simple - 1.0;
     println!(
         "mu = {mu}: simpleFoam dp = {dp_simple:.1} Pa: openfoam backend {:+.3} %",
@@ -65,14 +85,15 @@ fn check(mu: f64, expected_analytic: f64) {
         100.0 * err
     );
     assert!(
+        err_ico.abs() < 5e-4,
+        "openfoam vs icoFoam: {:+.4} %",
+        100.0 * err_ico
+    );
+    assert!(
         err_simple.abs() < 0.01,
         "openfoam vs simpleFoam: {:+.3} %",
         100.0 * err_simple
     );
-}
-
-fn fluid_mesh(case: &Case) -> &'static fracseal::geometry::Mesh {
-    Box::leak(Box::new(fracseal::geometry::Mesh::wedge(case)))
 }
 
 #[test]

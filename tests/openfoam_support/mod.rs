@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use fracseal::case::Case;
-use fracseal::fluid::openfoam::{foam_command, run_utility, solver_path, OpenFoamFluid};
+use fracseal::fluid::openfoam::{run_utility, solver_path, OpenFoamFluid};
 use fracseal::fluid::{CouplingFields, FluidSolver};
 use fracseal::geometry::Mesh;
 use std::path::Path;
@@ -67,6 +67,57 @@ pub fn run_to_steady(
     panic!("no steady state within {max_steps} steps (last pressure drop {last} Pa)");
 }
 
+/// Set a dictionary entry of a generated case with OpenFOAM's foamDictionary.
+pub fn foam_set(of: &Path, file: &str, entry: &str, value: &str) {
+    let out = std::process::Command::new("foamDictionary")
+        .env("WM_PROJECT_DIR", "/usr/share/openfoam")
+        .arg(of.join(file))
+        .args(["-entry", entry, "-set", value])
+        .output()
+        .expect("foamDictionary runs");
+    assert!(
+        out.status.success(),
+        "foamDictionary {file} {entry}: {out:?}"
+    );
+}
+
+/// The p field (kinematic) of the latest time folder of `of`, times rho: Pa.
+pub fn latest_pressure(case: &Case, of: &Path) -> Vec<f64> {
+    let last = std::fs::read_dir(of)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            let t: f64 = name.parse().ok()?;
+            Some((t, name))
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap()
+        .1;
+    let mesh = Mesh::wedge(case);
+    let p = fracseal::io::foam::read_scalar_field(&of.join(&last).join("p"), mesh.n_cells())
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    p.iter().map(|x| x * case.fluid.density).collect()
+}
+
+/// Debian's stock icoFoam (transient PISO, the same schemes) on the case generated for
+/// `case` in `dir`, run for `end` seconds with steps of `dt`: p per cell, Pa.
+pub fn ico_foam(case: &Case, dir: &Path, dt: f64, end: f64) -> Vec<f64> {
+    let of = dir.join("openfoam");
+    fracseal::fluid::openfoam::case::write_case(case, "test", &of).unwrap();
+    run_utility("blockMesh", &[], &of).unwrap_or_else(|e| panic!("{e:#}"));
+    foam_set(&of, "system/controlDict", "application", "icoFoam");
+    foam_set(&of, "system/controlDict", "deltaT", &format!("{dt:?}"));
+    foam_set(&of, "system/controlDict", "endTime", &format!("{end:?}"));
+    foam_set(
+        &of,
+        "system/controlDict",
+        "writeInterval",
+        &format!("{end:?}"),
+    );
+    run_utility("icoFoam", &[], &of).unwrap_or_else(|e| panic!("{e:#}"));
+    latest_pressure(case, &of)
+}
+
 /// Debian's stock simpleFoam (laminar) on the case generated for `case` in `dir`:
 /// returns the converged kinematic p per cell times rho, Pa.
 pub fn simple_foam(case: &Case, dir: &Path) -> Vec<f64> {
@@ -98,19 +149,5 @@ pub fn simple_foam(case: &Case, dir: &Path) -> Vec<f64> {
         log.lines().rev().take(15).collect::<Vec<_>>().join("\n")
     );
     // The last time folder holds the converged p.
-    let last = std::fs::read_dir(&of)
-        .unwrap()
-        .filter_map(|e| {
-            let name = e.ok()?.file_name().into_string().ok()?;
-            let t: f64 = name.parse().ok()?;
-            Some((t, name))
-        })
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .unwrap()
-        .1;
-    let mesh = Mesh::wedge(case);
-    let p =
-        fracseal::io::foam::read_scalar_field(&of.join(&last).join("p"), mesh.n_cells()).unwrap();
-    let _ = foam_command("true", &of);
-    p.iter().map(|x| x * case.fluid.density).collect()
+    latest_pressure(case, &of)
 }
