@@ -2,13 +2,14 @@
 //! the openfoam backend's steady pressure drop against
 //! - the one-cell-thick analytic value (DESIGN.md section 3; within 1 %),
 //! - Debian's stock icoFoam (PISO, same schemes, same step) on the same generated mesh: at
-//!   eps = 1 fracsealFoam is the same algorithm, so within 0.05 %,
+//!   eps = 1 fracsealFoam is the same algorithm except icoFoam's ddtCorr in the face flux
+//!   (left out here, as in the native solver), within 0.5 %,
 //! - Debian's stock simpleFoam (laminar, steady SIMPLEC) on the same mesh (within 1 %).
 //!
 //! The steady state of a PISO solver depends a little on its time step through the Rhie-Chow
-//! face flux (at 10 mPa s: +0.72 % from simpleFoam at dt = 1e-5 s, +0.56 % at 1e-4 s, +0.01 %
-//! at 1e-2 s; stock icoFoam shows the same), so the comparison runs at dt = 1e-4 s, which
-//! also reaches the steady state in a few hundred steps.
+//! face flux (at 10 mPa s: +0.65 % from dt = 1e-2 s to 1e-5 s; stock icoFoam shows the same),
+//! so the comparison runs at dt = 1e-4 s, which reaches the steady state in a few hundred
+//! steps.
 
 mod openfoam_support;
 
@@ -85,7 +86,7 @@ fn check(mu: f64, expected_analytic: f64) {
         100.0 * err
     );
     assert!(
-        err_ico.abs() < 5e-4,
+        err_ico.abs() < 5e-3,
         "openfoam vs icoFoam: {:+.4} %",
         100.0 * err_ico
     );

@@ -11,8 +11,9 @@
 //!   numbered i + nx (j + ny k) like the native mesh;
 //! - patches: `inlet` (x = 0), `outlet` (x = length) and one `walls` patch for both fracture
 //!   faces, the bottom and the top (all no-slip);
-//! - convection `Gauss upwind`, gradients `Gauss linear`, laplacians `Gauss linear corrected`,
-//!   Euler in time: the schemes the native solver mimics.
+//! - convection `Gauss upwind`, gradients `Gauss linear`, laplacians `Gauss linear
+//!   uncorrected`, Euler in time, and the solver settings (PCG/DIC to 1e-10, PBiCGStab/DILU to
+//!   1e-9, 2 PISO correctors): the ones the native solver documents (src/fluid/native/mod.rs).
 
 use crate::case::Case;
 use anyhow::{Context, Result};
@@ -125,10 +126,6 @@ pub fn write_case(case: &Case, source: &str, dir: &Path) -> Result<PathBuf> {
         write_interval => num(case.output.field_interval),
         keep_times => KEEP_TIMES,
         convection => CONVECTION,
-        // Tolerances in the solver's kinematic units, scaled by the flow: a fraction of the
-        // dynamic head of the inlet velocity (p) and of the inlet velocity (U).
-        p_tolerance => num(1e-12 * (1.0 + case.inlet.velocity.powi(2))),
-        u_tolerance => num(1e-12 * (1.0 + case.inlet.velocity)),
         nu => num(fl.viscosity / fl.density),
         rho => num(fl.density),
         g => vec![num(0.0), num(0.0), num(-fl.gravity)],

@@ -108,11 +108,6 @@ surfaceScalarField phi
     fvc::interpolate(voidfraction)*fvc::flux(U)
 );
 
-// Interstitial face flux U_f . S_f, whose old value the time-derivative
-// correction of the face flux (ddtCorr) needs.
-surfaceScalarField phiU("phiU", phi/fvc::interpolate(voidfraction));
-phiU.oldTime();
-
 // Full pressure p/rho, for post-processing.
 volScalarField p
 (
@@ -128,7 +123,7 @@ volScalarField p
 );
 
 // For the coupler: grad(p_rgh) (kinematic) and the viscous stress divergence
-// of the interstitial flow, div(nu (grad U + dev2(grad U^T))) (m/s2).
+// of the interstitial flow, laplacian(nu, U) (m/s2).
 volVectorField gradp_rgh
 (
     IOobject
@@ -152,10 +147,14 @@ volVectorField divTau
         IOobject::NO_READ,
         IOobject::AUTO_WRITE
     ),
-    fvc::laplacian(nu, U) + fvc::div(nu*dev2(T(fvc::grad(U))))
+    fvc::laplacian(nu, U)
 );
 
 // Step report.
 scalar inflow = 0;
 scalar outflow = 0;
 scalar continuityError = 0;
+
+// The first step takes the coupler's first void fraction as its old level
+// too (no volume source from the initial state), as the native solver does.
+bool firstStep = true;

@@ -8,7 +8,7 @@
   Equations (kinematic, p_rgh = p/rho - g.x; gravity drops out for a fluid of
   constant density):
       d(eps)/dt + div(phi) = 0,                phi = eps_f (U_f . S_f)
-      d(eps U)/dt + div(phi U) - div(eps nu (grad U + dev2(grad U^T)))
+      d(eps U)/dt + div(phi U) - div(eps nu grad U)
           = -eps grad(p_rgh) - (Ksl/rho) (U - Us)
   solved with PISO: Ksl/rho sits on the momentum matrix diagonal (implicit
   drag) and so in the pressure equation's 1/A.

@@ -76,6 +76,12 @@
 
     voidfraction.primitiveFieldRef() = epsNew.primitiveField();
     voidfraction.correctBoundaryConditions();
+    if (firstStep)
+    {
+        voidfraction.oldTime().primitiveFieldRef() = voidfraction.primitiveField();
+        voidfraction.oldTime().correctBoundaryConditions();
+        firstStep = false;
+    }
     Ksl.primitiveFieldRef() = KslNew.primitiveField();
     Ksl.correctBoundaryConditions();
     Us.primitiveFieldRef() = UsNew.primitiveField();

@@ -3,7 +3,7 @@
 // output interval every field is written as well.
 {
     gradp_rgh = fvc::grad(p_rgh);
-    divTau = fvc::laplacian(nu, U) + fvc::div(nu*dev2(T(fvc::grad(U))));
+    divTau = fvc::laplacian(nu, U);
     p = p_rgh + gh;
 
     // Fluxes through the inlet and outlet, and the continuity error.
