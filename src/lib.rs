@@ -8,6 +8,7 @@
 //! - [`io`]: files exchanged with external programs (OpenFOAM fields, ...);
 //! - [`particles`]: the `ParticleSolver` trait and its backends.
 
+pub mod analysis;
 pub mod case;
 pub mod fluid;
 pub mod geometry;

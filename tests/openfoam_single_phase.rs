@@ -1,5 +1,6 @@
 //! Single-phase flow (eps = 1) through the wedge on the default mesh, mu = 0.01 and 0.15 Pa s:
 //! the openfoam backend's steady pressure drop against
+//! - the native backend's at the same step (within 1 %),
 //! - the one-cell-thick analytic value (DESIGN.md section 3; within 1 %),
 //! - Debian's stock icoFoam (PISO, same schemes, same step) on the same generated mesh: at
 //!   eps = 1 fracsealFoam is the same algorithm except icoFoam's ddtCorr in the face flux
@@ -65,6 +66,14 @@ fn check(mu: f64, expected_analytic: f64) {
         100.0 * err
     );
 
+    let mut nat = native(&case);
+    let (dp_native, nsteps) = run_to_steady(&mut nat, &fields, DT, 3000, 1e-7);
+    let err_native = dp / dp_native - 1.0;
+    println!(
+        "mu = {mu}: native dp = {dp_native:.1} Pa after {nsteps} steps: openfoam backend {:+.2e} relative",
+        err_native
+    );
+
     let idir = tempfile::tempdir().unwrap();
     let dp_ico = pressure_drop(&mesh, &ico_foam(&case, idir.path(), DT, 0.05));
     let err_ico = dp / dp_ico - 1.0;
@@ -79,6 +88,11 @@ fn check(mu: f64, expected_analytic: f64) {
     println!(
         "mu = {mu}: simpleFoam dp = {dp_simple:.1} Pa: openfoam backend {:+.3} %",
         100.0 * err_simple
+    );
+    assert!(
+        err_native.abs() < 0.01,
+        "openfoam vs native: {:+.4} %",
+        100.0 * err_native
     );
     assert!(
         err.abs() < 0.01,

@@ -1,3 +1,5 @@
 //! One module per subcommand.
+pub mod bench;
 pub mod check;
+pub mod compare;
 pub mod generate;

@@ -1,5 +1,6 @@
-//! Files exchanged with the external programs and written for post-processing.
-//!
-//! - [`foam`]: OpenFOAM field files (ASCII and binary), read and written.
+//! File formats: OpenFOAM field files (ASCII and binary), VTK for ParaView (vtkio), and the
+//! results folder of a run.
 
 pub mod foam;
+pub mod results;
+pub mod vtk;

@@ -3,6 +3,9 @@
 //! The coupler owns insertion and removal: it tells the solver which particles to create and
 //! which ids to delete, so every backend sees the same particle stream.
 
+pub mod native;
+pub mod packing;
+
 use crate::Vec3;
 
 /// A particle the coupler asks the solver to create.

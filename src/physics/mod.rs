@@ -1,3 +1,5 @@
 //! Closure laws shared by every backend. Each formula lives here once.
 
 pub mod contact;
+pub mod flow_reference;
+pub mod reference;

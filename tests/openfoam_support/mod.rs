@@ -3,9 +3,12 @@
 #![allow(dead_code)]
 
 use fracseal::case::Case;
-use fracseal::fluid::openfoam::{run_utility, solver_path, OpenFoamFluid};
+use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
+use fracseal::fluid::openfoam::{run_utility, solver_path};
+use fracseal::fluid::FluidProperties;
 use fracseal::fluid::{CouplingFields, FluidSolver};
 use fracseal::geometry::Mesh;
+use fracseal::Vec3;
 use std::path::Path;
 
 /// Panics (fails the test) with the set-up hint when the OpenFOAM route is not installed.
@@ -39,10 +42,10 @@ pub fn pressure_drop(mesh: &Mesh, p: &[f64]) -> f64 {
     sum / area
 }
 
-/// Step the openfoam backend with fixed coupling fields until the pressure drop settles
+/// Step a fluid backend with fixed coupling fields until the pressure drop settles
 /// (relative change below `tol` per step over 20 steps). Returns (pressure drop, steps).
 pub fn run_to_steady(
-    fluid: &mut OpenFoamFluid,
+    fluid: &mut dyn FluidSolver,
     fields: &CouplingFields,
     dt: f64,
     max_steps: usize,
@@ -150,4 +153,16 @@ pub fn simple_foam(case: &Case, dir: &Path) -> Vec<f64> {
     );
     // The last time folder holds the converged p.
     latest_pressure(case, &of)
+}
+
+/// The native backend for `case`, default settings.
+pub fn native(case: &Case) -> NativeFluid {
+    let props = FluidProperties {
+        density: case.fluid.density,
+        viscosity: case.fluid.viscosity,
+        inlet_velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
+        gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+    };
+    NativeFluid::new(Mesh::wedge(case), props, NativeFluidSettings::default())
+        .unwrap_or_else(|e| panic!("{e:#}"))
 }
