@@ -7,6 +7,8 @@
 //! - [`fluid`]: the `FluidSolver` trait and its backends;
 //! - [`particles`]: the `ParticleSolver` trait and its backends;
 //! - [`coupling`]: the one coupler over both traits (void fraction, exchange, insertion, loop).
+//! - [`io`]: files exchanged with external programs (OpenFOAM fields, ...);
+//! - [`particles`]: the `ParticleSolver` trait and its backends.
 
 pub mod analysis;
 pub mod case;

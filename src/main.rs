@@ -25,6 +25,14 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Write the external programs' cases of a case file: DIR/openfoam/ (OpenFOAM v1912).
+    Generate {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// The folder to write into.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Compare results folders: sealing metrics side by side, differences over time against
     /// the first, the spread over all (e.g. several seeds), and an overlay figure.
     Compare {
@@ -109,6 +117,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {
         Command::Check { case, json } => cli::check::run(&case, json),
+        Command::Generate { case, out } => cli::generate::run(&case, &out),
         Command::Compare { runs, figure, json } => cli::compare::run(&runs, &figure, json),
         Command::Run {
             case,

@@ -2,4 +2,5 @@
 pub mod bench;
 pub mod check;
 pub mod compare;
+pub mod generate;
 pub mod run;
