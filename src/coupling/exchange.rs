@@ -46,6 +46,7 @@ use crate::geometry::Mesh;
 use crate::particles::{CouplingForces, ParticleState};
 use crate::physics::drag::DragLaw;
 use crate::Vec3;
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Cell average of a Stokeslet's velocity over a cube of side h, times mu h / F.
@@ -154,6 +155,10 @@ pub struct Exchange {
     k_sum: Vec<f64>,
     /// Per cell: sum of K w v, scratch.
     kv_sum: Vec<Vec3>,
+    /// Per particle: K^n of step 1, scratch.
+    k_n: Vec<f64>,
+    /// Per particle: (K, u, explicit force, eps) of step 3, scratch.
+    scratch: Vec<(f64, Vec3, Vec3, f64)>,
 }
 
 /// Volume-weighted mean of a per-cell quantity over the particle's part inside the mesh;
@@ -189,6 +194,8 @@ impl Exchange {
             k_p: Vec::new(),
             k_sum: vec![0.0; n_cells],
             kv_sum: vec![Vec3::zeros(); n_cells],
+            k_n: Vec::new(),
+            scratch: Vec::new(),
         }
     }
 
@@ -282,18 +289,29 @@ impl Exchange {
         fields.void_fraction.copy_from_slice(&vf.eps);
         self.k_sum.iter_mut().for_each(|k| *k = 0.0);
         self.kv_sum.iter_mut().for_each(|k| *k = Vec3::zeros());
-        for p in 0..state.len() {
-            if vf.inside_fraction[p] == 0.0 {
-                continue;
-            }
-            let (u, eps, resp) = self.local(mesh, vf, state, p, velocity);
+        // K^n per particle on the threads, then the sums into cells in particle order.
+        let mut k_n = std::mem::take(&mut self.k_n);
+        k_n.resize(state.len(), 0.0);
+        {
+            let this = &*self;
+            k_n.par_iter_mut().enumerate().for_each(|(p, k)| {
+                *k = if vf.inside_fraction[p] == 0.0 {
+                    0.0
+                } else {
+                    let (u, eps, resp) = this.local(mesh, vf, state, p, velocity);
+                    this.drag(2.0 * state.radius[p], eps, u, state.velocity[p], &resp)
+                        .0
+                };
+            });
+        }
+        for (p, &k) in k_n.iter().enumerate() {
             let v = state.velocity[p];
-            let (k, _) = self.drag(2.0 * state.radius[p], eps, u, v, &resp);
             for &(c, w) in vf.weights(p) {
                 self.k_sum[c as usize] += k * w;
                 self.kv_sum[c as usize] += k * w * v;
             }
         }
+        self.k_n = k_n;
         for c in 0..n {
             let k = self.k_sum[c];
             fields.ksl[c] = k / mesh.cell_volumes[c];
@@ -325,20 +343,28 @@ impl Exchange {
         let velocity = fluid.velocity();
         let grad_p = fluid.pressure_gradient();
         let div_tau = fluid.viscous_stress_divergence();
-        for p in 0..np {
-            let r = state.radius[p];
-            let v_p = 4.0 / 3.0 * PI * r * r * r;
-            let (u_cell, eps, resp) = self.local(mesh, vf, state, p, velocity);
-            let (k, u) = self.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
-            let sats = vf.weights(p);
-            let (gp, dt) = match weighted_mean(sats, |c| grad_p[c]) {
-                Some(g) => (g, weighted_mean(sats, |c| div_tau[c]).unwrap_or_default()),
-                None => (
-                    grad_p[nearest_cell(mesh, &state.position[p])],
-                    Vec3::zeros(),
-                ),
-            };
-            let force = -v_p * (gp + s.fluid_density * s.gravity) + v_p * dt;
+        let mut out = std::mem::take(&mut self.scratch);
+        out.resize(np, (0.0, Vec3::zeros(), Vec3::zeros(), 1.0));
+        {
+            let this = &*self;
+            out.par_iter_mut().enumerate().for_each(|(p, o)| {
+                let r = state.radius[p];
+                let v_p = 4.0 / 3.0 * PI * r * r * r;
+                let (u_cell, eps, resp) = this.local(mesh, vf, state, p, velocity);
+                let (k, u) = this.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
+                let sats = vf.weights(p);
+                let (gp, dt) = match weighted_mean(sats, |c| grad_p[c]) {
+                    Some(g) => (g, weighted_mean(sats, |c| div_tau[c]).unwrap_or_default()),
+                    None => (
+                        grad_p[nearest_cell(mesh, &state.position[p])],
+                        Vec3::zeros(),
+                    ),
+                };
+                let force = -v_p * (gp + s.fluid_density * s.gravity) + v_p * dt;
+                *o = (k, u, force, eps);
+            });
+        }
+        for (p, &(k, u, force, eps)) in out.iter().enumerate() {
             self.eps_p[p] = eps;
             self.u_p[p] = u;
             self.k_p[p] = k;
@@ -346,6 +372,7 @@ impl Exchange {
             forces.fluid_velocity[p] = u;
             forces.explicit_force[p] = force;
         }
+        self.scratch = out;
     }
 }
 

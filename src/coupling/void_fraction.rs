@@ -35,6 +35,7 @@ use crate::geometry::mesh::{PatchKind, Shape};
 use crate::geometry::Mesh;
 use crate::particles::ParticleState;
 use crate::Vec3;
+use rayon::prelude::*;
 
 /// Unit-sphere satellite offsets (times the radius) of the divided model.
 pub fn divided_offsets() -> Vec<Vec3> {
@@ -128,6 +129,16 @@ pub fn nearest_cell(mesh: &Mesh, p: &Vec3) -> usize {
     cell_of(mesh, f.map(|v| if v.is_finite() { v } else { 0.0 }))
 }
 
+/// Particles per chunk of the parallel void-fraction pass.
+const CHUNK: usize = 1024;
+
+/// The entries of one chunk of particles: particle l's are `entries[start[l]..start[l + 1]]`.
+#[derive(Debug, Clone, Default)]
+struct Chunk {
+    entries: Vec<(u32, f64)>,
+    start: Vec<usize>,
+}
+
 /// Void-fraction computation with its reusable buffers.
 #[derive(Debug, Clone)]
 pub struct VoidFraction {
@@ -135,10 +146,8 @@ pub struct VoidFraction {
     pub min_void_fraction: f64,
     /// Satellite offsets on the unit sphere (one, the centre, for the centre model).
     offsets: Vec<Vec3>,
-    /// (cell, volume fraction of the particle) entries, particle after particle.
-    entries: Vec<(u32, f64)>,
-    /// Per particle p: its entries are `entries[start[p]..start[p + 1]]`.
-    start: Vec<usize>,
+    /// The (cell, volume fraction) entries of particles `CHUNK * i ..`, chunk `i`.
+    chunks: Vec<Chunk>,
     /// Per particle: the fraction of its volume inside the mesh.
     pub inside_fraction: Vec<f64>,
     /// Per cell: the particle volume counted in it (unclamped), m3.
@@ -225,8 +234,7 @@ impl VoidFraction {
             model,
             min_void_fraction,
             offsets,
-            entries: Vec::new(),
-            start: vec![0],
+            chunks: Vec::new(),
             inside_fraction: Vec::new(),
             solid_volume: vec![0.0; n_cells],
             eps: vec![1.0; n_cells],
@@ -244,90 +252,52 @@ impl VoidFraction {
     /// sum to its `inside_fraction`. A cell may appear more than once.
     #[inline]
     pub fn weights(&self, p: usize) -> &[(u32, f64)] {
-        &self.entries[self.start[p]..self.start[p + 1]]
+        let c = &self.chunks[p / CHUNK];
+        let l = p % CHUNK;
+        &c.entries[c.start[l]..c.start[l + 1]]
     }
 
     /// Recompute eps from the particle state. Allocation-free once the buffers have grown to
-    /// the particle count.
+    /// the particle count. The per-particle work runs on rayon's threads in fixed chunks; the
+    /// sums into the cells run in particle order, so the result does not depend on the thread
+    /// count.
     pub fn compute(&mut self, mesh: &Mesh, state: &ParticleState) {
-        let n_sat = self.offsets.len();
-        let w_sat = 1.0 / n_sat as f64;
         let np = state.len();
-        let wall = |side: usize| mesh.patches[side].kind == PatchKind::Wall;
-        let walls = [(wall(0), wall(1)), (wall(2), wall(3)), (wall(4), wall(5))];
-        let n = [mesh.nx, mesh.ny, mesh.nz];
-        self.entries.clear();
-        self.start.clear();
-        self.start.push(0);
+        let n_chunks = np.div_ceil(CHUNK);
+        self.chunks.resize_with(n_chunks, Chunk::default);
         self.inside_fraction.resize(np, 0.0);
+        let model = self.model;
+        let offsets = &self.offsets;
+        self.chunks
+            .par_iter_mut()
+            .zip(self.inside_fraction.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(ci, (chunk, inside))| {
+                chunk.entries.clear();
+                chunk.start.clear();
+                chunk.start.push(0);
+                for (l, ins) in inside.iter_mut().enumerate() {
+                    let p = ci * CHUNK + l;
+                    *ins = particle_entries(
+                        mesh,
+                        model,
+                        offsets,
+                        &state.position[p],
+                        state.radius[p],
+                        &mut chunk.entries,
+                    );
+                    chunk.start.push(chunk.entries.len());
+                }
+            });
         self.solid_volume.iter_mut().for_each(|v| *v = 0.0);
-        let mut parts = [[(0usize, 0.0f64); 8]; 3];
-        for p in 0..np {
-            let x = state.position[p];
-            let r = state.radius[p];
-            let v_p = std::f64::consts::PI * 4.0 / 3.0 * r * r * r;
-            // Half side of a satellite cube (0: a point, the centre model).
-            let half = match self.model {
-                VoidFractionModel::Centre => 0.0,
-                VoidFractionModel::Divided => 0.5 * (v_p * w_sat).cbrt(),
-            };
-            // Along each direction: does the whole particle (every satellite cube) fall in one
-            // cell? Most particles sit inside a cell along most directions; that direction's
-            // split is then trivial, and a particle inside one cell is one entry.
-            let fc = fractions(&mesh.shape, &x);
-            let sc = half_side_scale(&mesh.shape, &x);
-            let mut whole = [None; 3];
-            for a in 0..3 {
-                // 1 % margin: the wedge's index scale 1 / w(x) varies over the particle.
-                let reach = (r + half) * sc[a] * n[a] as f64 * 1.01;
-                let t = fc[a] * n[a] as f64;
-                whole[a] = single_cell(t - reach, t + reach, n[a], walls[a].0, walls[a].1);
-            }
-            if let [Some(i), Some(j), Some(l)] = whole {
-                let c = mesh.cell(i, j, l);
-                self.solid_volume[c] += v_p;
-                self.entries.push((c as u32, 1.0));
-                self.inside_fraction[p] = 1.0;
-                self.start.push(self.entries.len());
-                continue;
-            }
-            let mut inside = 0.0;
-            for off in &self.offsets {
-                let q = x + r * off;
-                let f = fractions(&mesh.shape, &q);
-                // Half side in index units along each direction.
-                let scale = half_side_scale(&mesh.shape, &q);
-                let mut k = [0usize; 3];
-                for a in 0..3 {
-                    k[a] = match whole[a] {
-                        Some(c) => {
-                            parts[a][0] = (c, 1.0);
-                            1
-                        }
-                        None => split_axis(
-                            f[a] * n[a] as f64,
-                            half * scale[a] * n[a] as f64,
-                            n[a],
-                            walls[a].0,
-                            walls[a].1,
-                            &mut parts[a],
-                        ),
-                    };
-                }
-                for &(i, fi) in &parts[0][..k[0]] {
-                    for &(j, fj) in &parts[1][..k[1]] {
-                        for &(l, fl) in &parts[2][..k[2]] {
-                            let w = w_sat * fi * fj * fl;
-                            let c = mesh.cell(i, j, l);
-                            self.solid_volume[c] += w * v_p;
-                            self.entries.push((c as u32, w));
-                            inside += w;
-                        }
-                    }
+        for (ci, chunk) in self.chunks.iter().enumerate() {
+            for l in 0..chunk.start.len() - 1 {
+                let r = state.radius[ci * CHUNK + l];
+                let v_p = std::f64::consts::PI * 4.0 / 3.0 * r * r * r;
+                for &(c, w) in &chunk.entries[chunk.start[l]..chunk.start[l + 1]] {
+                    self.solid_volume[c as usize] += w * v_p;
                 }
             }
-            self.inside_fraction[p] = inside;
-            self.start.push(self.entries.len());
         }
         self.clamped = 0;
         for (c, eps) in self.eps.iter_mut().enumerate() {
@@ -340,6 +310,79 @@ impl VoidFraction {
             }
         }
     }
+}
+
+/// Append particle (x, r)'s (cell, volume fraction) entries to `out`; returns the fraction
+/// of its volume inside the mesh.
+fn particle_entries(
+    mesh: &Mesh,
+    model: VoidFractionModel,
+    offsets: &[Vec3],
+    x: &Vec3,
+    r: f64,
+    out: &mut Vec<(u32, f64)>,
+) -> f64 {
+    let w_sat = 1.0 / offsets.len() as f64;
+    let wall = |side: usize| mesh.patches[side].kind == PatchKind::Wall;
+    let walls = [(wall(0), wall(1)), (wall(2), wall(3)), (wall(4), wall(5))];
+    let n = [mesh.nx, mesh.ny, mesh.nz];
+    let mut parts = [[(0usize, 0.0f64); 8]; 3];
+    let v_p = std::f64::consts::PI * 4.0 / 3.0 * r * r * r;
+    // Half side of a satellite cube (0: a point, the centre model).
+    let half = match model {
+        VoidFractionModel::Centre => 0.0,
+        VoidFractionModel::Divided => 0.5 * (v_p * w_sat).cbrt(),
+    };
+    // Along each direction: does the whole particle (every satellite cube) fall in one
+    // cell? Most particles sit inside a cell along most directions; that direction's
+    // split is then trivial, and a particle inside one cell is one entry.
+    let fc = fractions(&mesh.shape, x);
+    let sc = half_side_scale(&mesh.shape, x);
+    let mut whole = [None; 3];
+    for a in 0..3 {
+        // 1 % margin: the wedge's index scale 1 / w(x) varies over the particle.
+        let reach = (r + half) * sc[a] * n[a] as f64 * 1.01;
+        let t = fc[a] * n[a] as f64;
+        whole[a] = single_cell(t - reach, t + reach, n[a], walls[a].0, walls[a].1);
+    }
+    if let [Some(i), Some(j), Some(l)] = whole {
+        out.push((mesh.cell(i, j, l) as u32, 1.0));
+        return 1.0;
+    }
+    let mut inside = 0.0;
+    for off in offsets {
+        let q = x + r * off;
+        let f = fractions(&mesh.shape, &q);
+        // Half side in index units along each direction.
+        let scale = half_side_scale(&mesh.shape, &q);
+        let mut k = [0usize; 3];
+        for a in 0..3 {
+            k[a] = match whole[a] {
+                Some(c) => {
+                    parts[a][0] = (c, 1.0);
+                    1
+                }
+                None => split_axis(
+                    f[a] * n[a] as f64,
+                    half * scale[a] * n[a] as f64,
+                    n[a],
+                    walls[a].0,
+                    walls[a].1,
+                    &mut parts[a],
+                ),
+            };
+        }
+        for &(i, fi) in &parts[0][..k[0]] {
+            for &(j, fj) in &parts[1][..k[1]] {
+                for &(l, fl) in &parts[2][..k[2]] {
+                    let w = w_sat * fi * fj * fl;
+                    out.push((mesh.cell(i, j, l) as u32, w));
+                    inside += w;
+                }
+            }
+        }
+    }
+    inside
 }
 
 /// Per unit length along x, y, z: the change of the index fraction (1 / extent), at `q`.
