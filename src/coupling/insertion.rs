@@ -19,7 +19,9 @@
 //!   |y| <= W_fi / 2 - r, z in [r, H - r], with the velocity the inlet's. A position must not
 //!   overlap any particle (present or placed this step) nor the channel walls; each queued
 //!   particle gets `attempts` tries (from a ChaCha8 RNG seeded with `injection.seed`), and the
-//!   ones that find no room stay queued for the next step.
+//!   ones that find no room stay queued for the next step. A channel shorter than d shrinks
+//!   the zone to the point x = r - L_c: the particle then straddles (or, with L_c = 0, sits
+//!   just inside) the inlet, and its insertion is a small volume source in the first column.
 //! - **Removal.** A particle wholly past the outlet (x > x_out + r) is removed and counted in
 //!   `removed`. A particle with a non-finite position or more than one diameter outside the
 //!   box of the mesh plus the channel is removed and counted in `lost` (a DEM failure to report).
