@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # The test entry point (README, CI): installs what the tests need, then runs every test.
-# Physics tests run in release mode (with debug assertions), so they finish in minutes.
+#  1. scripts/setup-openfoam.sh: Debian's OpenFOAM, its headers, and the project's solver
+#     (cached: a second run takes a fraction of a second);
+#  2. cargo test in release mode with debug assertions (physics tests need the speed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/setup-openfoam.sh
 cargo test --profile release-test --all-targets "$@"

@@ -10,6 +10,7 @@ use fracseal::analysis::timeseries::Row;
 use fracseal::case::Case;
 use fracseal::coupling::Coupler;
 use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
+use fracseal::fluid::openfoam::OpenFoamFluid;
 use fracseal::fluid::{FluidProperties, FluidSolver};
 use fracseal::geometry::Mesh;
 use fracseal::io::results::{ResultsFolder, Status};
@@ -45,7 +46,12 @@ pub struct RunArgs {
 }
 
 /// Build the fluid backend of a case.
-pub fn fluid_backend(case: &Case, kind: FluidBackend, _out: &Path) -> Result<Box<dyn FluidSolver>> {
+pub fn fluid_backend(
+    case: &Case,
+    source: &str,
+    kind: FluidBackend,
+    out: &Path,
+) -> Result<Box<dyn FluidSolver>> {
     let mesh = Mesh::wedge(case);
     let props = FluidProperties {
         density: case.fluid.density,
@@ -59,9 +65,9 @@ pub fn fluid_backend(case: &Case, kind: FluidBackend, _out: &Path) -> Result<Box
             props,
             NativeFluidSettings::default(),
         )?)),
-        FluidBackend::Openfoam => bail!(
-            "the openfoam fluid backend is not built into this version yet; use --fluid native"
-        ),
+        FluidBackend::Openfoam => Ok(Box::new(
+            OpenFoamFluid::new(case, source, out).context("starting the openfoam fluid backend")?,
+        )),
     }
 }
 
@@ -102,12 +108,21 @@ pub fn run(args: RunArgs) -> Result<()> {
                 .unwrap_or_else(|| "run".into()),
         )
     });
-    let fluid = fluid_backend(&case, args.fluid, &out)?;
-    let particles = particle_backend(&case, args.particles, &out)?;
-    let mut coupler = Coupler::new(case.clone(), fluid, particles)?;
+    let source = std::fs::read_to_string(&args.case)
+        .with_context(|| format!("reading {}", args.case.display()))?;
+    let fluid_name = args
+        .fluid
+        .to_possible_value()
+        .map(|v| v.get_name().to_string())
+        .unwrap_or_default();
+    let particle_name = args
+        .particles
+        .to_possible_value()
+        .map(|v| v.get_name().to_string())
+        .unwrap_or_default();
     let info = json!({
-        "fluid_backend": coupler.fluid_name(),
-        "particle_backend": coupler.particle_name(),
+        "fluid_backend": fluid_name,
+        "particle_backend": particle_name,
         "fracseal_version": env!("CARGO_PKG_VERSION"),
         "case_file": args.case,
         "case_hash": case_hash(&case),
@@ -117,6 +132,33 @@ pub fn run(args: RunArgs) -> Result<()> {
         "threads": rayon::current_num_threads(),
     });
     let mut results = ResultsFolder::create(&out, &case, args.overwrite, info)?;
+    // The external backends write their cases inside the results folder.
+    let started = Instant::now();
+    let backends = fluid_backend(&case, &source, args.fluid, &out)
+        .and_then(|f| Ok((f, particle_backend(&case, args.particles, &out)?)))
+        .and_then(|(f, p)| Coupler::new(case.clone(), f, p))
+        .and_then(|mut c| {
+            let dp = c
+                .initialise_fluid(20_000, 1e-6)
+                .context("starting the single-phase flow")?;
+            Ok((c, dp))
+        });
+    let (mut coupler, single_phase_dp) = match backends {
+        Ok(b) => b,
+        Err(e) => {
+            results.finish(
+                Status::Partial(format!("failed to start: {e:#}")),
+                &case.sealing,
+                None,
+                json!({}),
+                &case,
+            )?;
+            return Err(e).context(format!(
+                "the run could not start; {} is marked partial",
+                out.display()
+            ));
+        }
+    };
 
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -140,10 +182,6 @@ pub fn run(args: RunArgs) -> Result<()> {
         case.inlet.velocity,
         case.particles.diameter,
     );
-    let started = Instant::now();
-    let single_phase_dp = coupler
-        .initialise_fluid(20_000, 1e-6)
-        .context("starting the single-phase flow")?;
     let sample_every = (case.output.sample_interval / case.time.cfd_step)
         .round()
         .max(1.0) as u64;
