@@ -293,6 +293,40 @@ impl SealingMonitor {
     }
 }
 
+/// The pressure difference (Pa) the Di Felice drag implies across a sealing zone from x_a to
+/// x_b of porosity `porosity`, carrying the flow `flow` (m3/s): the bed gradient at the local
+/// superficial velocity flow / (w(x) H), integrated along x (the channel upstream of x = 0 has
+/// the inlet width).
+pub fn seal_bed_estimate(
+    f: &Fracture,
+    zone: (f64, f64),
+    porosity: f64,
+    flow: f64,
+    density: f64,
+    viscosity: f64,
+    diameter: f64,
+) -> f64 {
+    let n = 200;
+    let dx = (zone.1 - zone.0) / n as f64;
+    (0..n)
+        .map(|i| {
+            let x = zone.0 + (i as f64 + 0.5) * dx;
+            let w = if x < 0.0 {
+                f.inlet_width
+            } else {
+                f.aperture(x.min(f.length))
+            };
+            crate::physics::drag::di_felice_bed_gradient(
+                diameter,
+                porosity,
+                density,
+                viscosity,
+                flow / (w * f.height),
+            ) * dx
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

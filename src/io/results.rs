@@ -157,6 +157,23 @@ impl ResultsFolder {
         self.csv.flush().context("writing timeseries.csv")?;
         let metrics = summarize(&self.rows, criteria, 0.5e-3, single_phase_dp);
         let mut m = serde_json::to_value(&metrics)?;
+        // The Di Felice bed estimate of the final seal (zone, porosity, final outlet flow).
+        if let (Some(depth), Some(length), Some(porosity)) = (
+            metrics.seal_depth_m,
+            metrics.seal_length_m,
+            metrics.seal_porosity,
+        ) {
+            let zone = (depth - length, depth);
+            m["seal_bed_estimate_pa"] = json!(crate::analysis::sealing::seal_bed_estimate(
+                &case.fracture,
+                zone,
+                porosity,
+                metrics.final_outlet_flow_m3_s,
+                case.fluid.density,
+                case.fluid.viscosity,
+                case.particles.diameter,
+            ));
+        }
         if let (Value::Object(o), Value::Object(e)) = (&mut m, extra) {
             o.extend(e);
         }

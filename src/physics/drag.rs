@@ -77,6 +77,22 @@ pub fn di_felice_force(diameter: f64, eps: f64, density: f64, viscosity: f64, sl
     di_felice_coefficient(diameter, eps, density, viscosity, slip.norm()) * slip
 }
 
+/// Pressure gradient (Pa/m) the Di Felice drag implies in a fixed bed of porosity `eps` at
+/// superficial velocity `superficial` (model A, steady, particles at rest): the fluid balances
+/// eps grad p = n f_drag with n = (1 - eps) / V_p particles per volume and interstitial
+/// velocity U / eps. In the limit Re -> 0 this is 17.28 mu U (1-eps) eps^(-1-chi) / d^2.
+pub fn di_felice_bed_gradient(
+    diameter: f64,
+    eps: f64,
+    density: f64,
+    viscosity: f64,
+    superficial: f64,
+) -> f64 {
+    let u = superficial / eps;
+    let v_p = PI / 6.0 * diameter.powi(3);
+    (1.0 - eps) / v_p * di_felice_coefficient(diameter, eps, density, viscosity, u.abs()) * u / eps
+}
+
 /// Gidaspow drag coefficient K (kg/s), drag = K (u - v); finite at zero slip.
 pub fn gidaspow_coefficient(
     diameter: f64,
@@ -263,5 +279,17 @@ mod tests {
         let weight = PI / 6.0 * (3e-3f64).powi(3) * 1500.0 * g;
         assert!(rel(f, weight) < 1e-10);
         assert!(w > 0.2 && w < 0.5, "{w}");
+    }
+
+    #[test]
+    fn bed_gradient_has_the_stokes_limit() {
+        // At Re_p ~ 1e-7 chi = 3.7 - 0.65 exp(-(1.5+7)^2/2) = 3.7 and C_d = 23.04/Re.
+        let (d, eps, rho, mu, u): (f64, f64, f64, f64, f64) = (1e-3, 0.42, 1000.0, 0.015, 1e-7);
+        let limit = 17.28 * mu * u * (1.0 - eps) * eps.powf(-1.0 - 3.7) / (d * d);
+        let g = super::di_felice_bed_gradient(d, eps, rho, mu, u);
+        assert!((g / limit - 1.0).abs() < 1e-3, "{g} vs {limit}");
+        // DESIGN.md: about 0.87 x Ergun's viscous term at eps = 0.42.
+        let ergun = 150.0 * mu * u * (1.0 - eps).powi(2) / (eps.powi(3) * d * d);
+        assert!((g / ergun - 0.87).abs() < 0.01, "{}", g / ergun);
     }
 }
