@@ -65,3 +65,5 @@ pub trait ParticleSolver {
     fn advance(&mut self, dt: f64, steps: usize) -> anyhow::Result<()>;
     fn state(&self) -> ParticleState<'_>;
 }
+
+pub mod liggghts;

@@ -1,0 +1,296 @@
+//! Writing a LIGGGHTS case folder from a [`Setup`]: the input scripts rendered from
+//! templates/liggghts/ with minijinja, and ASCII STL meshes of the walls.
+//!
+//! Files written into the folder:
+//! - `in.setup`: box, materials, contact model, walls, integrator, gravity (no particles);
+//! - `in.coupling`: the per-particle coupling force of the driven run (addforce + atomfile
+//!   variables reading the pipes in `exchange/`);
+//! - `in.standalone` (when the setup has one): `include in.setup` plus LIGGGHTS's own
+//!   insertion and a run, for `liggghts -in in.standalone`;
+//! - `meshes/<wall>.stl`: each mesh wall, its plane clipped to the box (a convex polygon of
+//!   3 to 6 corners, fanned into triangles), shrunk by a hair so that every vertex lies inside
+//!   the simulation box, as LIGGGHTS requires;
+//! - `post/`: where the standalone run dumps particles.
+//!
+//! Numbers are written with Rust's shortest round-trip formatting, so LIGGGHTS reads back the
+//! very doubles fracseal holds.
+
+use super::exchange::PIPES;
+use super::setup::Setup;
+use crate::case::Case;
+use crate::geometry::Plane;
+use crate::Vec3;
+use anyhow::{bail, Context, Result};
+use minijinja::value::Serde;
+use minijinja::{context, Environment, Value};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+const SETUP_TEMPLATE: &str = include_str!("../../../templates/liggghts/setup.liggghts.j2");
+const COUPLING_TEMPLATE: &str = include_str!("../../../templates/liggghts/coupling.liggghts.j2");
+const STANDALONE_TEMPLATE: &str =
+    include_str!("../../../templates/liggghts/standalone.liggghts.j2");
+
+/// Exchange folder, relative to the LIGGGHTS folder.
+pub const EXCHANGE_DIR: &str = "exchange";
+
+/// `fracseal generate`'s LIGGGHTS part: writes DIR/liggghts/ for the case's wedge fracture.
+/// Returns the folder written.
+pub fn generate(case: &Case, dir: &Path) -> Result<PathBuf> {
+    let setup = Setup::from_case(case)?;
+    let out = dir.join("liggghts");
+    write_inputs(&setup, &out)?;
+    Ok(out)
+}
+
+/// A double as LIGGGHTS should read it: shortest round-trip form.
+pub fn num(x: f64) -> String {
+    format!("{x:e}")
+}
+
+fn vec3(v: &Vec3) -> [String; 3] {
+    [num(v.x), num(v.y), num(v.z)]
+}
+
+#[derive(Serialize)]
+struct PrimitiveCtx {
+    name: String,
+    kind: &'static str,
+    coord: String,
+}
+
+#[derive(Serialize)]
+struct MeshCtx {
+    name: String,
+    file: String,
+}
+
+#[derive(Serialize)]
+struct PipeCtx {
+    var: &'static str,
+    file: String,
+}
+
+/// A file-name-safe version of a wall name ("face+" -> "face_plus").
+fn safe_name(name: &str) -> String {
+    name.replace('+', "_plus")
+        .replace('-', "_minus")
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// The axis of a plane whose normal is along x, y or z.
+fn axis_of(plane: &Plane) -> Option<usize> {
+    (0..3).find(|&k| (plane.normal[k].abs() - 1.0).abs() < 1e-12)
+}
+
+/// Write the input scripts and meshes of `setup` into `dir` (created if missing).
+pub fn write_inputs(setup: &Setup, dir: &Path) -> Result<()> {
+    setup.check()?;
+    for sub in ["", "meshes", "post"] {
+        let d = dir.join(sub);
+        std::fs::create_dir_all(&d)
+            .with_context(|| format!("cannot create the LIGGGHTS folder {}", d.display()))?;
+    }
+    let mut primitives = Vec::new();
+    let mut meshes = Vec::new();
+    // Clip meshes to a box a hair inside the simulation box.
+    let shrink = 1e-6 * (setup.box_hi - setup.box_lo);
+    let (clip_lo, clip_hi) = (setup.box_lo + shrink, setup.box_hi - shrink);
+    for (i, wall) in setup.walls.iter().enumerate() {
+        let name = format!("{}{}", safe_name(wall.plane.name), i);
+        match (axis_of(&wall.plane), wall.mesh) {
+            (Some(k), false) => primitives.push(PrimitiveCtx {
+                name,
+                kind: ["xplane", "yplane", "zplane"][k],
+                coord: num(wall.plane.point[k]),
+            }),
+            _ => {
+                let poly = clip_plane_to_box(&wall.plane, &clip_lo, &clip_hi);
+                if poly.len() < 3 {
+                    bail!(
+                        "wall `{}` does not cross the LIGGGHTS box {:?} .. {:?}",
+                        wall.plane.name,
+                        setup.box_lo,
+                        setup.box_hi
+                    );
+                }
+                let file = format!("meshes/{name}.stl");
+                let path = dir.join(&file);
+                std::fs::write(&path, stl(&name, &poly, &wall.plane.normal))
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+                meshes.push(MeshCtx { name, file });
+            }
+        }
+    }
+
+    let m = &setup.material;
+    let g = setup.gravity.norm();
+    let gdir = if g > 0.0 {
+        setup.gravity / g
+    } else {
+        Vec3::new(0.0, 0.0, -1.0)
+    };
+    let env = Environment::new();
+    let setup_ctx = context! {
+        title => setup.title.replace('\n', " "),
+        hard_particles => m.youngs_modulus > 1e9,
+        box_lo => vec3(&setup.box_lo),
+        box_hi => vec3(&setup.box_hi),
+        skin => num(setup.skin),
+        youngs => num(m.youngs_modulus),
+        poisson => num(m.poisson_ratio),
+        restitution => num(m.restitution),
+        friction => num(setup.friction),
+        wall_friction => num(setup.wall_friction),
+        rolling_friction => if setup.rolling_friction > 0.0 { Some(num(setup.rolling_friction)) } else { None },
+        dt => num(setup.dt),
+        primitives => Value::from(Serde(&primitives)),
+        meshes => Value::from(Serde(&meshes)),
+        gravity_magnitude => g,
+        gravity => num(g),
+        gravity_dir => vec3(&gdir),
+    };
+    render(&env, SETUP_TEMPLATE, setup_ctx, &dir.join("in.setup"))?;
+
+    let pipes: Vec<PipeCtx> = PIPES
+        .iter()
+        .map(|&var| PipeCtx {
+            var,
+            file: format!("{EXCHANGE_DIR}/{var}.pipe"),
+        })
+        .collect();
+    let coupling_ctx =
+        context! { pipes => Value::from(Serde(&pipes)), next_list => PIPES.join(" ") };
+    render(
+        &env,
+        COUPLING_TEMPLATE,
+        coupling_ctx,
+        &dir.join("in.coupling"),
+    )?;
+
+    if let Some(s) = &setup.standalone {
+        let ctx = context! {
+            density => num(m.density),
+            radius => num(s.radius),
+            ins_lo => vec3(&s.region_lo),
+            ins_hi => vec3(&s.region_hi),
+            velocity => vec3(&s.velocity),
+            volume_fraction => num(s.volume_fraction),
+            steps => s.steps,
+            check_every => (s.steps / 10).max(1),
+            thermo_every => (s.steps / 10).max(1),
+            dump_every => (s.steps / 10).max(1),
+        };
+        render(&env, STANDALONE_TEMPLATE, ctx, &dir.join("in.standalone"))?;
+    }
+    Ok(())
+}
+
+fn render(env: &Environment, template: &str, ctx: Value, path: &Path) -> Result<()> {
+    let text = env
+        .render_str(template, ctx)
+        .with_context(|| format!("cannot render the LIGGGHTS template for {}", path.display()))?;
+    std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The convex polygon where `plane` cuts the box [lo, hi], corners in order around it.
+pub fn clip_plane_to_box(plane: &Plane, lo: &Vec3, hi: &Vec3) -> Vec<Vec3> {
+    let corner = |m: usize| {
+        Vec3::new(
+            if m & 1 == 0 { lo.x } else { hi.x },
+            if m & 2 == 0 { lo.y } else { hi.y },
+            if m & 4 == 0 { lo.z } else { hi.z },
+        )
+    };
+    let mut pts: Vec<Vec3> = Vec::new();
+    // The 12 edges join corners that differ in one bit.
+    for a in 0..8usize {
+        for bit in [1usize, 2, 4] {
+            let b = a | bit;
+            if b == a {
+                continue;
+            }
+            let (pa, pb) = (corner(a), corner(b));
+            let (da, db) = (plane.distance(&pa), plane.distance(&pb));
+            if (da <= 0.0 && db > 0.0) || (da > 0.0 && db <= 0.0) {
+                let t = da / (da - db);
+                let p = pa + (pb - pa) * t;
+                if !pts
+                    .iter()
+                    .any(|q| (q - p).norm() < 1e-12 * (hi - lo).norm())
+                {
+                    pts.push(p);
+                }
+            }
+        }
+    }
+    if pts.len() < 3 {
+        return pts;
+    }
+    let centre = pts.iter().sum::<Vec3>() / pts.len() as f64;
+    let n = plane.normal;
+    let u = (pts[0] - centre).normalize();
+    let v = n.cross(&u);
+    pts.sort_by(|a, b| {
+        let (pa, pb) = (a - centre, b - centre);
+        let ta = pa.dot(&v).atan2(pa.dot(&u));
+        let tb = pb.dot(&v).atan2(pb.dot(&u));
+        ta.total_cmp(&tb)
+    });
+    pts
+}
+
+/// ASCII STL of a convex polygon, fanned from its first corner.
+pub fn stl(name: &str, poly: &[Vec3], normal: &Vec3) -> String {
+    let mut s = format!("solid {name}\n");
+    let p = |v: &Vec3| format!("{} {} {}", num(v.x), num(v.y), num(v.z));
+    for i in 1..poly.len() - 1 {
+        let _ = writeln!(s, "  facet normal {}", p(normal));
+        s.push_str("    outer loop\n");
+        for v in [&poly[0], &poly[i], &poly[i + 1]] {
+            let _ = writeln!(s, "      vertex {}", p(v));
+        }
+        s.push_str("    endloop\n  endfacet\n");
+    }
+    let _ = writeln!(s, "endsolid {name}");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inclined_plane_clips_to_a_quadrilateral_on_the_plane() {
+        let plane = Plane::new(Vec3::new(0.0, 0.5, 0.0), Vec3::new(-0.1, -1.0, 0.0), "f");
+        let (lo, hi) = (Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 2.0));
+        let poly = clip_plane_to_box(&plane, &lo, &hi);
+        assert_eq!(poly.len(), 4);
+        for p in &poly {
+            assert!(plane.distance(p).abs() < 1e-12);
+            assert!((0..3).all(|k| p[k] >= lo[k] - 1e-12 && p[k] <= hi[k] + 1e-12));
+        }
+        // The fan covers the polygon: area = 2 (x extent) * sqrt(1 + 0.1^2) * 2 (z extent).
+        let area: f64 = (1..poly.len() - 1)
+            .map(|i| 0.5 * (poly[i] - poly[0]).cross(&(poly[i + 1] - poly[0])).norm())
+            .sum();
+        let expected = 2.0 * (1.0f64 + 0.01).sqrt() * 2.0;
+        assert!((area / expected - 1.0).abs() < 1e-12, "area {area}");
+    }
+
+    #[test]
+    fn numbers_round_trip() {
+        for x in [0.1, 1.0 / 3.0, 70e9, -1.65e-4, 5e-324] {
+            assert_eq!(num(x).parse::<f64>().unwrap(), x);
+        }
+    }
+}

@@ -1,0 +1,463 @@
+//! The LIGGGHTS particle backend: Debian's LIGGGHTS 3.8.0 driven in lockstep with the coupler.
+//!
+//! # How it runs
+//! [`LiggghtsSolver::start`] writes the inputs of a [`Setup`] into a folder
+//! ([`generate::write_inputs`]), makes the exchange pipes, starts `liggghts -echo none -log
+//! log.liggghts` there and keeps its stdin open. It sends `include in.setup` and `include
+//! in.coupling`, then one block per pipe. Each [`ParticleSolver::advance`] then sends, in
+//! this order:
+//! 1. `timestep DT` where the step changed;
+//! 2. deletions: `group del id ...` + `delete_atoms group del compress no`;
+//! 3. creations: `create_atoms 1 single x y z units box` + `set atom TAG diameter D density
+//!    RHO vx .. vy .. vz ..`, one pair per particle;
+//! 4. `next K ux uy uz Fx Fy Fz`, while the pipes are written;
+//! 5. `run N pre yes|no post no`: `pre yes` on the first run and whenever particles were
+//!    created or deleted or the step changed (LIGGGHTS must rebuild its neighbour lists then),
+//!    `pre no` otherwise;
+//! 6. `write_dump all custom exchange/state.tmp ...` and `shell mv exchange/state.tmp
+//!    exchange/state.dat`.
+//!
+//! fracseal waits for `state.dat` (so LIGGGHTS has read the pipes and finished the run before
+//! anything is rewritten), reads it and deletes it. Every wait polls the process and the log:
+//! a LIGGGHTS that exits, is killed, or writes `ERROR` makes the call fail within
+//! milliseconds with the log's last lines; a run that exceeds its time limit
+//! ([`Options::timeout`]) fails too. Stale exchange files are removed at start.
+//!
+//! # Ids
+//! LIGGGHTS numbers atoms itself: `create_atoms` gives the new atom the largest existing tag
+//! plus one (so a deleted top tag is reused). The backend predicts each tag that way, keeps
+//! the map from the coupler's id to the tag, and checks it against every dump (count and
+//! radius). A particle created outside the LIGGGHTS box is refused up front (LIGGGHTS would
+//! silently skip it). Particles that leave the box during a run are dropped by LIGGGHTS
+//! (`thermo_modify lost ignore`) and listed by [`LiggghtsSolver::lost`].
+//!
+//! # The exchange files (folder `exchange/` of the LIGGGHTS folder)
+//! - **In: `K.pipe`, `ux.pipe`, `uy.pipe`, `uz.pipe`, `Fx.pipe`, `Fy.pipe`, `Fz.pipe`.**
+//!   Named pipes read by LIGGGHTS atomfile variables, one block per coupling step, written in
+//!   that order after the `next` that reads them. A block is the particle count on one line,
+//!   then one `TAG VALUE` line per particle (LIGGGHTS tag, ascending). Values are SI: the drag
+//!   coefficient K in kg/s, the fluid velocity at the particle u in m/s, the explicit force
+//!   (pressure gradient and viscous) F in N, written in Rust's shortest round-trip form, so
+//!   LIGGGHTS parses the exact doubles. Particles missing from a block get 0. LIGGGHTS applies
+//!   `K (u - v) + F` with the particle's current velocity v at every sub-step (`fix coupling
+//!   all addforce v_cfx v_cfy v_cfz`, `variable cfx atom v_K*(v_ux-vx)+v_Fx`). Pipes leave
+//!   nothing on disk and pace the writer by the reader, so no block is ever overwritten
+//!   before it is read.
+//! - **Out: `state.dat`.** A LIGGGHTS `custom` dump (header: timestep, atom count, box), then
+//!   one row per particle sorted by tag: `id x y z vx vy vz omegax omegay omegaz radius`
+//!   (m, m/s, rad/s, m), each with `%.17g`, which round-trips doubles. Written as
+//!   `state.tmp` and renamed, so it appears complete.
+//!
+//! # Known differences from the native DEM
+//! With `pre no`, LIGGGHTS's velocity-Verlet starts a run with the forces from the end of the
+//! previous one, so new coupling data act half a sub-step late; this is how LIGGGHTS behaves
+//! under CFDEM too. The explicit drag needs dt below about twice m/K (DESIGN.md section 3).
+
+pub mod exchange;
+pub mod generate;
+pub mod process;
+pub mod setup;
+
+pub use generate::generate;
+pub use setup::{Setup, Standalone, Wall};
+
+use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
+use crate::Vec3;
+use anyhow::{bail, Context, Result};
+use exchange::{DumpRow, Pipes, DUMP_COLUMNS, PIPES, STATE_FILE, STATE_TMP};
+use generate::{num, EXCHANGE_DIR};
+use process::Process;
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Driver options.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Longest wait for LIGGGHTS to start, or to read the coupling pipes.
+    pub timeout: Duration,
+    /// A run may take this long plus [`Options::seconds_per_particle_step`] per particle-step.
+    pub seconds_per_particle_step: f64,
+    /// Start every run with `pre yes`, so that new coupling forces act from the first sub-step.
+    pub always_pre: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            timeout: Duration::from_secs(30),
+            // About 20 times slower than LIGGGHTS measured here (2.2 million particle-steps/s).
+            seconds_per_particle_step: 1e-5,
+            always_pre: false,
+        }
+    }
+}
+
+/// Per-particle coupling data for the next run: K, u, F.
+#[derive(Debug, Clone, Copy)]
+struct Coupling {
+    k: f64,
+    u: Vec3,
+    f: Vec3,
+}
+
+/// The LIGGGHTS backend (see the module docs).
+pub struct LiggghtsSolver {
+    proc: Process,
+    pipes: Pipes,
+    dir: PathBuf,
+    exchange: PathBuf,
+    options: Options,
+    density: f64,
+    setup: Setup,
+    dt: f64,
+    first_run: bool,
+    /// Coupler id <-> LIGGGHTS tag of the particles alive in LIGGGHTS (as of the last dump,
+    /// plus pending creations and deletions).
+    tag_of: HashMap<u64, u64>,
+    id_of: BTreeMap<u64, u64>,
+    /// Ids ever used (ids are never reused within a run).
+    used: HashSet<u64>,
+    pending_delete: Vec<u64>,
+    pending_create: Vec<(u64, NewParticle)>,
+    coupling: HashMap<u64, Coupling>,
+    lost: Vec<u64>,
+    // The state, sorted by coupler id.
+    id: Vec<u64>,
+    position: Vec<Vec3>,
+    velocity: Vec<Vec3>,
+    omega: Vec<Vec3>,
+    radius: Vec<f64>,
+    runs: usize,
+}
+
+impl LiggghtsSolver {
+    /// Write the inputs into `dir`, start LIGGGHTS there and set up the exchange.
+    pub fn start(setup: &Setup, dir: &Path, options: Options) -> Result<LiggghtsSolver> {
+        generate::write_inputs(setup, dir)?;
+        let exchange = dir.join(EXCHANGE_DIR);
+        // Stale exchange files from an earlier run would be read as this run's.
+        if exchange.exists() {
+            std::fs::remove_dir_all(&exchange)
+                .with_context(|| format!("cannot clear {}", exchange.display()))?;
+        }
+        std::fs::create_dir_all(&exchange)
+            .with_context(|| format!("cannot create {}", exchange.display()))?;
+        let pipes = Pipes::create(&exchange)?;
+        let proc = Process::spawn(dir)?;
+        let mut s = LiggghtsSolver {
+            proc,
+            pipes,
+            dir: dir.to_path_buf(),
+            exchange,
+            options,
+            density: setup.material.density,
+            setup: setup.clone(),
+            dt: setup.dt,
+            first_run: true,
+            tag_of: HashMap::new(),
+            id_of: BTreeMap::new(),
+            used: HashSet::new(),
+            pending_delete: Vec::new(),
+            pending_create: Vec::new(),
+            coupling: HashMap::new(),
+            lost: Vec::new(),
+            id: Vec::new(),
+            position: Vec::new(),
+            velocity: Vec::new(),
+            omega: Vec::new(),
+            radius: Vec::new(),
+            runs: 0,
+        };
+        s.proc.send("include in.setup\ninclude in.coupling")?;
+        // The variable definitions read one (empty) block each.
+        let empty = vec![b"0\n".to_vec(); PIPES.len()];
+        let timeout = s.options.timeout;
+        s.pipes.write_blocks(&empty, &mut s.proc, timeout)?;
+        s.proc.send("print \"FRACSEAL READY\"")?;
+        Ok(s)
+    }
+
+    /// The LIGGGHTS folder (inputs, log, exchange).
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Coupler ids of particles LIGGGHTS dropped because they left its box.
+    pub fn lost(&self) -> &[u64] {
+        &self.lost
+    }
+
+    /// The process id of `liggghts` (for tests that kill it).
+    pub fn pid(&self) -> u32 {
+        self.proc.pid()
+    }
+
+    /// Send a raw command line (for tests and diagnostics).
+    pub fn command(&mut self, line: &str) -> Result<()> {
+        self.proc.send(line)
+    }
+
+    /// The tag LIGGGHTS will give the next created atom.
+    fn next_tag(&self) -> u64 {
+        self.id_of.keys().next_back().map_or(1, |t| t + 1)
+    }
+
+    fn index_of(&self, id: u64) -> Option<usize> {
+        self.id.binary_search(&id).ok()
+    }
+
+    fn pipe_blocks(&self) -> Vec<Vec<u8>> {
+        let rows: Vec<(u64, Coupling)> = self
+            .id_of
+            .iter()
+            .filter_map(|(&tag, id)| self.coupling.get(id).map(|c| (tag, *c)))
+            .collect();
+        let comp: [fn(&Coupling) -> f64; 7] = [
+            |c| c.k,
+            |c| c.u.x,
+            |c| c.u.y,
+            |c| c.u.z,
+            |c| c.f.x,
+            |c| c.f.y,
+            |c| c.f.z,
+        ];
+        comp.iter()
+            .map(|get| exchange::atomfile_block(rows.iter().map(|(t, c)| (*t, get(c)))))
+            .collect()
+    }
+
+    /// Replace the local state by the dump.
+    fn read_state(&mut self) -> Result<()> {
+        let path = self.exchange.join(STATE_FILE);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
+        let rows = exchange::parse_dump(&text, &path)?;
+        let mut by_id: Vec<(u64, DumpRow)> = Vec::with_capacity(rows.len());
+        let mut seen = HashSet::with_capacity(rows.len());
+        for row in rows {
+            let Some(&id) = self.id_of.get(&row.tag) else {
+                bail!(
+                    "LIGGGHTS holds atom tag {} that fracseal never created (tag bookkeeping broke)",
+                    row.tag
+                );
+            };
+            seen.insert(row.tag);
+            by_id.push((id, row));
+        }
+        // Tags missing from the dump left the box.
+        let gone: Vec<u64> = self
+            .id_of
+            .keys()
+            .filter(|t| !seen.contains(t))
+            .copied()
+            .collect();
+        for tag in gone {
+            let id = self.id_of.remove(&tag).expect("listed");
+            self.tag_of.remove(&id);
+            self.coupling.remove(&id);
+            self.lost.push(id);
+        }
+        by_id.sort_by_key(|(id, _)| *id);
+        // Check the id map: each particle must keep the radius it was created with.
+        for (id, row) in &by_id {
+            if let Some(i) = self.index_of(*id) {
+                let r = self.radius[i];
+                if (row.radius - r).abs() > 1e-9 * r {
+                    bail!(
+                        "LIGGGHTS atom {} (fracseal id {id}) has radius {} where {r} was set: tag bookkeeping broke",
+                        row.tag,
+                        row.radius
+                    );
+                }
+            }
+        }
+        self.id = by_id.iter().map(|(id, _)| *id).collect();
+        self.position = by_id.iter().map(|(_, r)| r.position).collect();
+        self.velocity = by_id.iter().map(|(_, r)| r.velocity).collect();
+        self.omega = by_id.iter().map(|(_, r)| r.omega).collect();
+        self.radius = by_id.iter().map(|(_, r)| r.radius).collect();
+        Ok(())
+    }
+}
+
+impl ParticleSolver for LiggghtsSolver {
+    fn name(&self) -> &'static str {
+        "liggghts"
+    }
+
+    fn insert(&mut self, particles: &[NewParticle]) -> Result<()> {
+        for p in particles {
+            if self.used.contains(&p.id) {
+                bail!("cannot insert particle {}: the id was used before", p.id);
+            }
+            if !(p.radius.is_finite() && p.radius > 0.0) {
+                bail!(
+                    "cannot insert particle {}: radius {} is not positive",
+                    p.id,
+                    p.radius
+                );
+            }
+            if !p
+                .position
+                .iter()
+                .chain(p.velocity.iter())
+                .all(|x| x.is_finite())
+            {
+                bail!(
+                    "cannot insert particle {}: position or velocity not finite",
+                    p.id
+                );
+            }
+            if !self.setup.in_box(&p.position) {
+                bail!(
+                    "cannot insert particle {} at {:?}: outside the LIGGGHTS box {:?} .. {:?}",
+                    p.id,
+                    p.position,
+                    self.setup.box_lo,
+                    self.setup.box_hi
+                );
+            }
+            self.used.insert(p.id);
+            self.pending_create.push((p.id, *p));
+            // The local state shows it at once, as the native DEM does; ids ascend in time,
+            // so pushing keeps the order sorted unless the coupler inserts out of order.
+            let at = self.id.partition_point(|&x| x < p.id);
+            self.id.insert(at, p.id);
+            self.position.insert(at, p.position);
+            self.velocity.insert(at, p.velocity);
+            self.omega.insert(at, Vec3::zeros());
+            self.radius.insert(at, p.radius);
+        }
+        Ok(())
+    }
+
+    fn remove(&mut self, ids: &[u64]) -> Result<()> {
+        for &id in ids {
+            let Some(i) = self.index_of(id) else {
+                if self.lost.contains(&id) {
+                    continue;
+                }
+                bail!("cannot remove particle {id}: no such particle");
+            };
+            self.id.remove(i);
+            self.position.remove(i);
+            self.velocity.remove(i);
+            self.omega.remove(i);
+            self.radius.remove(i);
+            self.coupling.remove(&id);
+            if let Some(k) = self.pending_create.iter().position(|(pid, _)| *pid == id) {
+                self.pending_create.remove(k);
+            } else {
+                self.pending_delete.push(id);
+            }
+        }
+        Ok(())
+    }
+
+    fn set_coupling(&mut self, forces: &CouplingForces) -> Result<()> {
+        let n = self.id.len();
+        if forces.drag_coefficient.len() != n
+            || forces.fluid_velocity.len() != n
+            || forces.explicit_force.len() != n
+        {
+            bail!(
+                "coupling forces for {} / {} / {} particles, the state holds {n}",
+                forces.drag_coefficient.len(),
+                forces.fluid_velocity.len(),
+                forces.explicit_force.len()
+            );
+        }
+        self.coupling.clear();
+        for i in 0..n {
+            let c = Coupling {
+                k: forces.drag_coefficient[i],
+                u: forces.fluid_velocity[i],
+                f: forces.explicit_force[i],
+            };
+            if !(c.k.is_finite() && c.u.iter().chain(c.f.iter()).all(|x| x.is_finite())) {
+                bail!("coupling forces of particle {} are not finite", self.id[i]);
+            }
+            self.coupling.insert(self.id[i], c);
+        }
+        Ok(())
+    }
+
+    fn advance(&mut self, dt: f64, steps: usize) -> Result<()> {
+        if !(dt.is_finite() && dt > 0.0) {
+            bail!("DEM step must be positive, got {dt}");
+        }
+        let mut cmd = String::new();
+        let mut pre = self.first_run || self.options.always_pre;
+        if (dt - self.dt).abs() > 1e-12 * self.dt {
+            let _ = writeln!(cmd, "timestep {}", num(dt));
+            self.dt = dt;
+            pre = true;
+        }
+        if !self.pending_delete.is_empty() {
+            cmd.push_str("group del id");
+            for id in std::mem::take(&mut self.pending_delete) {
+                let tag = self.tag_of.remove(&id).expect("alive ids have tags");
+                self.id_of.remove(&tag);
+                let _ = write!(cmd, " {tag}");
+            }
+            cmd.push_str("\ndelete_atoms group del compress no\n");
+            pre = true;
+        }
+        for (id, p) in std::mem::take(&mut self.pending_create) {
+            let tag = self.next_tag();
+            self.tag_of.insert(id, tag);
+            self.id_of.insert(tag, id);
+            let (x, v) = (p.position, p.velocity);
+            let _ = writeln!(
+                cmd,
+                "create_atoms 1 single {} {} {} units box\nset atom {tag} diameter {} density {} vx {} vy {} vz {}",
+                num(x.x),
+                num(x.y),
+                num(x.z),
+                num(2.0 * p.radius),
+                num(self.density),
+                num(v.x),
+                num(v.y),
+                num(v.z)
+            );
+            pre = true;
+        }
+        let _ = writeln!(cmd, "next {}", PIPES.join(" "));
+        let _ = writeln!(
+            cmd,
+            "run {steps} pre {} post no",
+            if pre { "yes" } else { "no" }
+        );
+        let fmt = vec!["%.17g"; 10].join(" ");
+        let _ = writeln!(
+            cmd,
+            "write_dump all custom {EXCHANGE_DIR}/{STATE_TMP} {DUMP_COLUMNS} modify sort id format \"%d {fmt}\"\n\
+             shell mv {EXCHANGE_DIR}/{STATE_TMP} {EXCHANGE_DIR}/{STATE_FILE}"
+        );
+        let blocks = self.pipe_blocks();
+        self.proc.send(&cmd)?;
+        let timeout = self.options.timeout;
+        self.pipes.write_blocks(&blocks, &mut self.proc, timeout)?;
+        let work = steps as f64 * (self.tag_of.len().max(1)) as f64;
+        let limit =
+            timeout + Duration::from_secs_f64(work * self.options.seconds_per_particle_step);
+        let path = self.exchange.join(STATE_FILE);
+        self.proc.wait_for_file(&path, limit, "finish the run")?;
+        self.first_run = false;
+        self.runs += 1;
+        self.read_state()
+    }
+
+    fn state(&self) -> ParticleState<'_> {
+        ParticleState {
+            id: &self.id,
+            position: &self.position,
+            velocity: &self.velocity,
+            omega: &self.omega,
+            radius: &self.radius,
+        }
+    }
+}

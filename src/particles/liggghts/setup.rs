@@ -1,0 +1,186 @@
+//! What a LIGGGHTS run needs to know, independent of the case file: the box, the material,
+//! the walls, gravity and the step. [`Setup::from_case`] builds it for the wedge fracture;
+//! tests build boxes directly.
+
+use crate::case::{Case, Derived};
+use crate::geometry::walls::{box_walls, wedge_walls};
+use crate::geometry::Plane;
+use crate::physics::contact::Material;
+use crate::Vec3;
+use anyhow::{bail, Result};
+
+/// A wall of the particle region. LIGGGHTS gets an axis-aligned `primitive` plane (exact and
+/// cheap) or an ASCII STL mesh of the plane clipped to the box (any orientation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wall {
+    pub plane: Plane,
+    /// Write it as a mesh even where a primitive would do.
+    pub mesh: bool,
+}
+
+/// LIGGGHTS's own insertion, for the standalone input only.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Standalone {
+    /// Insertion region (an axis-aligned block inside the walls), m.
+    pub region_lo: Vec3,
+    pub region_hi: Vec3,
+    /// Particle volume fraction filled into the region once.
+    pub volume_fraction: f64,
+    pub radius: f64,
+    /// Initial particle velocity, m/s.
+    pub velocity: Vec3,
+    /// DEM steps to run.
+    pub steps: usize,
+}
+
+/// The particle-side description of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setup {
+    pub title: String,
+    pub material: Material,
+    /// Particle-particle friction coefficient.
+    pub friction: f64,
+    /// Particle-wall friction coefficient.
+    pub wall_friction: f64,
+    /// Rolling friction coefficient (LIGGGHTS `rolling_friction cdt`); 0 = off.
+    pub rolling_friction: f64,
+    /// Gravitational acceleration vector, m/s2.
+    pub gravity: Vec3,
+    /// Simulation box. Particles leaving it are dropped (and reported as lost).
+    pub box_lo: Vec3,
+    pub box_hi: Vec3,
+    pub walls: Vec<Wall>,
+    /// DEM step, s.
+    pub dt: f64,
+    /// Neighbour-list skin, m.
+    pub skin: f64,
+    pub standalone: Option<Standalone>,
+}
+
+/// Default neighbour skin as a fraction of the particle diameter (about 0.1 mm at the baseline).
+pub const SKIN_PER_DIAMETER: f64 = 0.3;
+
+impl Setup {
+    /// The wedge fracture of a case with its inlet channel: the two fracture faces and the two
+    /// channel walls as meshes, bottom and top as primitive planes. The box reaches two
+    /// diameters beyond the walls and beyond the inlet and outlet, where the coupler removes
+    /// particles.
+    pub fn from_case(case: &Case) -> Result<Setup> {
+        let f = &case.fracture;
+        let p = &case.particles;
+        let d = p.diameter;
+        let margin = 2.0 * d;
+        let half = 0.5 * f.inlet_width;
+        let box_lo = Vec3::new(-f.inlet_channel_length - margin, -half - margin, -margin);
+        let box_hi = Vec3::new(f.length + margin, half + margin, f.height + margin);
+        let walls = wedge_walls(f)
+            .into_iter()
+            .map(|plane| Wall {
+                mesh: !matches!(plane.name, "bottom" | "top"),
+                plane,
+            })
+            .collect();
+        let derived = Derived::of(case);
+        let channel = f.inlet_channel_length.max(2.0 * d);
+        let r = p.radius();
+        let standalone = Standalone {
+            region_lo: Vec3::new(-channel, -half + 1.01 * r, 1.01 * r),
+            region_hi: Vec3::new(-1.01 * r, half - 1.01 * r, f.height - 1.01 * r),
+            volume_fraction: case.injection.concentration.max(0.01),
+            radius: r,
+            velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
+            steps: 20_000,
+        };
+        let setup = Setup {
+            title: format!("fracseal wedge fracture: {}", case.title),
+            material: p.material(),
+            friction: p.friction,
+            wall_friction: p.wall_friction,
+            rolling_friction: p.rolling_friction,
+            gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+            box_lo,
+            box_hi,
+            walls,
+            dt: derived.dem_step_s,
+            skin: SKIN_PER_DIAMETER * d,
+            standalone: Some(standalone),
+        };
+        setup.check()?;
+        Ok(setup)
+    }
+
+    /// A closed axis-aligned box (all six walls as primitives), for validation runs.
+    pub fn closed_box(
+        origin: Vec3,
+        size: Vec3,
+        material: Material,
+        friction: f64,
+        wall_friction: f64,
+        gravity: Vec3,
+        dt: f64,
+        diameter: f64,
+    ) -> Setup {
+        // The LIGGGHTS box sits slightly outside the walls so that a particle touching a wall
+        // stays inside it.
+        let margin = 0.5 * diameter;
+        Setup {
+            title: "fracseal box".into(),
+            material,
+            friction,
+            wall_friction,
+            rolling_friction: 0.0,
+            gravity,
+            box_lo: origin - Vec3::repeat(margin),
+            box_hi: origin + size + Vec3::repeat(margin),
+            walls: box_walls(origin, size)
+                .into_iter()
+                .map(|plane| Wall { plane, mesh: false })
+                .collect(),
+            dt,
+            skin: SKIN_PER_DIAMETER * diameter,
+            standalone: None,
+        }
+    }
+
+    /// Refuse what LIGGGHTS would reject or misread.
+    pub fn check(&self) -> Result<()> {
+        let m = &self.material;
+        let positive = [
+            ("Young's modulus", m.youngs_modulus),
+            ("density", m.density),
+            ("DEM step", self.dt),
+            ("neighbour skin", self.skin),
+        ];
+        for (what, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("LIGGGHTS set-up: {what} must be positive, got {v}");
+            }
+        }
+        if !(m.restitution > 0.0 && m.restitution <= 1.0) {
+            bail!(
+                "LIGGGHTS set-up: restitution must lie in (0, 1], got {}",
+                m.restitution
+            );
+        }
+        for (what, v) in [
+            ("friction", self.friction),
+            ("wall friction", self.wall_friction),
+            ("rolling friction", self.rolling_friction),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                bail!("LIGGGHTS set-up: {what} must be zero or positive, got {v}");
+            }
+        }
+        for k in 0..3 {
+            if !(self.box_hi[k] > self.box_lo[k]) {
+                bail!("LIGGGHTS set-up: the box is empty along axis {k}");
+            }
+        }
+        Ok(())
+    }
+
+    /// Is `p` inside the simulation box (where LIGGGHTS can create a particle)?
+    pub fn in_box(&self, p: &Vec3) -> bool {
+        (0..3).all(|k| p[k] > self.box_lo[k] && p[k] < self.box_hi[k])
+    }
+}

@@ -1,0 +1,186 @@
+//! Shared by the tests/liggghts_*.rs files: starting LIGGGHTS on a box or the wedge, and
+//! measurements written against the `ParticleSolver` trait, so the same code measures every
+//! backend.
+#![allow(dead_code)]
+
+use fracseal::particles::liggghts::{process, LiggghtsSolver, Options, Setup};
+use fracseal::particles::{NewParticle, ParticleSolver};
+use fracseal::physics::contact::{hertz_contact_time, Material};
+use fracseal::Vec3;
+
+/// These tests need LIGGGHTS: fail (never skip) with the fix when it is missing.
+pub fn require_liggghts() {
+    assert!(
+        process::available(),
+        "LIGGGHTS (`liggghts`) is not installed or does not start: run scripts/setup-liggghts.sh"
+    );
+}
+
+pub fn baseline() -> Material {
+    Material {
+        youngs_modulus: 70e9,
+        poisson_ratio: 0.3,
+        restitution: 0.5,
+        density: 2700.0,
+    }
+}
+
+/// Baseline particle radius, m (d = 0.33 mm).
+pub const R: f64 = 0.165e-3;
+
+/// LIGGGHTS on a closed box, running in a fresh temporary folder (kept alive by the return).
+pub fn liggghts_on(setup: &Setup) -> (LiggghtsSolver, tempfile::TempDir) {
+    require_liggghts();
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let s = LiggghtsSolver::start(setup, dir.path(), Options::default()).expect("LIGGGHTS starts");
+    (s, dir)
+}
+
+pub fn particle(id: u64, x: Vec3, v: Vec3, r: f64) -> NewParticle {
+    NewParticle {
+        id,
+        position: x,
+        velocity: v,
+        radius: r,
+    }
+}
+
+/// The result of an impact: contact start and end times (interpolated between advances),
+/// and the state after it.
+#[derive(Debug, Clone, Copy)]
+pub struct Impact {
+    pub contact_time: f64,
+    pub velocity: [Vec3; 2],
+    pub omega: [Vec3; 2],
+}
+
+/// Advance in chunks of `chunk` steps until `gap` (negative while in contact) has gone
+/// negative and positive again; the crossing times are interpolated linearly.
+pub fn measure_impact(
+    s: &mut dyn ParticleSolver,
+    dt: f64,
+    chunk: usize,
+    max_steps: usize,
+    gap: &dyn Fn(&dyn ParticleSolver) -> f64,
+) -> Impact {
+    let mut t = 0.0;
+    let mut g_prev = gap(s);
+    assert!(g_prev > 0.0, "starts in contact");
+    let (mut t_in, mut t_out) = (None, None);
+    let mut steps = 0;
+    while steps < max_steps {
+        s.advance(dt, chunk).expect("advance");
+        steps += chunk;
+        let t_new = t + chunk as f64 * dt;
+        let g = gap(s);
+        if t_in.is_none() && g <= 0.0 {
+            t_in = Some(t + (t_new - t) * g_prev / (g_prev - g));
+        } else if t_in.is_some() && g > 0.0 {
+            t_out = Some(t + (t_new - t) * g_prev / (g_prev - g));
+            break;
+        }
+        t = t_new;
+        g_prev = g;
+    }
+    let (Some(a), Some(b)) = (t_in, t_out) else {
+        panic!("no complete contact within {max_steps} steps (t_in {t_in:?})");
+    };
+    let st = s.state();
+    let pick = |k: usize| if st.len() > k { k } else { 0 };
+    Impact {
+        contact_time: b - a,
+        velocity: [st.velocity[pick(0)], st.velocity[pick(1)]],
+        omega: [st.omega[pick(0)], st.omega[pick(1)]],
+    }
+}
+
+/// Two spheres of radius `r` closing head-on along x at relative speed `2 v`.
+pub fn head_on(s: &mut dyn ParticleSolver, r: f64, v: f64, dt: f64) -> Impact {
+    let gap0 = 0.02 * r;
+    s.insert(&[
+        particle(
+            1,
+            Vec3::new(-(r + 0.5 * gap0), 0.0, 0.0),
+            Vec3::new(v, 0.0, 0.0),
+            r,
+        ),
+        particle(
+            2,
+            Vec3::new(r + 0.5 * gap0, 0.0, 0.0),
+            Vec3::new(-v, 0.0, 0.0),
+            r,
+        ),
+    ])
+    .expect("insert");
+    let gap = move |s: &dyn ParticleSolver| {
+        let st = s.state();
+        (st.position[1] - st.position[0]).norm() - 2.0 * r
+    };
+    measure_impact(s, dt, 10, 20_000, &gap)
+}
+
+/// A sphere of radius `r` hitting the plane through `point` with inward unit normal `n`,
+/// with normal speed `vn` and tangential velocity `vt` (perpendicular to n).
+pub fn wall_impact(
+    s: &mut dyn ParticleSolver,
+    r: f64,
+    point: Vec3,
+    n: Vec3,
+    vn: f64,
+    vt: Vec3,
+    dt: f64,
+) -> Impact {
+    let x0 = point + n * (r * 1.01);
+    s.insert(&[particle(1, x0, -n * vn + vt, r)])
+        .expect("insert");
+    let gap = move |s: &dyn ParticleSolver| (s.state().position[0] - point).dot(&n) - r;
+    measure_impact(s, dt, 10, 20_000, &gap)
+}
+
+/// The damped Hertz normal contact of DESIGN.md section 3, integrated with RK4: the normal
+/// force F_n = k_n d - gamma_n d' is not clamped, and the contact ends when the overlap d
+/// returns to 0. Returns (contact time, restitution, integral of |F_n| dt / m*).
+pub fn hertz_normal_reference(
+    m_eff: f64,
+    r_eff: f64,
+    e_eff: f64,
+    beta: f64,
+    v: f64,
+) -> (f64, f64, f64) {
+    let sqrt56 = (5.0f64 / 6.0).sqrt();
+    let force = |d: f64, dd: f64| {
+        let d = d.max(0.0);
+        let sq = (r_eff * d).sqrt();
+        let kn = 4.0 / 3.0 * e_eff * sq;
+        let sn = 2.0 * e_eff * sq;
+        let gamma_n = -2.0 * sqrt56 * beta * (sn * m_eff).sqrt();
+        kn * d + gamma_n * dd
+    };
+    // State: overlap d and its rate dd (approach positive).
+    let t_scale = hertz_contact_time(m_eff, r_eff, e_eff, v);
+    let h = t_scale / 200_000.0;
+    let (mut d, mut dd, mut t, mut imp) = (0.0f64, v, 0.0f64, 0.0f64);
+    let acc = |d: f64, dd: f64| -force(d, dd) / m_eff;
+    loop {
+        let k1 = (dd, acc(d, dd));
+        let k2 = (
+            dd + 0.5 * h * k1.1,
+            acc(d + 0.5 * h * k1.0, dd + 0.5 * h * k1.1),
+        );
+        let k3 = (
+            dd + 0.5 * h * k2.1,
+            acc(d + 0.5 * h * k2.0, dd + 0.5 * h * k2.1),
+        );
+        let k4 = (dd + h * k3.1, acc(d + h * k3.0, dd + h * k3.1));
+        let d_new = d + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+        let dd_new = dd + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        imp += 0.5 * h * (force(d, dd).abs() + force(d_new, dd_new).abs()) / m_eff;
+        if d_new <= 0.0 && t > 0.0 {
+            let frac = d / (d - d_new);
+            return (t + frac * h, -(dd + frac * (dd_new - dd)) / v, imp);
+        }
+        d = d_new;
+        dd = dd_new;
+        t += h;
+    }
+}

@@ -1,0 +1,95 @@
+//! A LIGGGHTS that fails must make the backend return an error quickly (within 5 s), carrying
+//! LIGGGHTS's last log lines; it must never hang.
+
+mod liggghts_common;
+use liggghts_common::*;
+
+use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
+use fracseal::particles::ParticleSolver;
+use fracseal::Vec3;
+use std::time::{Duration, Instant};
+
+fn small_box() -> Setup {
+    Setup::closed_box(
+        Vec3::repeat(-2e-3),
+        Vec3::repeat(4e-3),
+        baseline(),
+        0.6,
+        0.6,
+        Vec3::new(0.0, 0.0, -9.81),
+        1e-8,
+        2.0 * R,
+    )
+}
+
+#[test]
+fn input_error_is_reported_with_the_log_tail() {
+    let (mut s, _dir) = liggghts_on(&small_box());
+    s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])
+        .unwrap();
+    s.advance(1e-8, 10).expect("a good run");
+    s.command("fix broken all no_such_fix_style 1 2 3").unwrap();
+    let t0 = Instant::now();
+    let err = s.advance(1e-8, 10).expect_err("LIGGGHTS failed");
+    let took = t0.elapsed();
+    let msg = format!("{err:#}");
+    println!("took {took:?}:\n{msg}");
+    assert!(took < Duration::from_secs(5));
+    assert!(msg.contains("ERROR"), "the log's error line is shown");
+    assert!(
+        msg.contains("no_such_fix_style"),
+        "the offending style is named"
+    );
+    assert!(msg.contains("last lines of"));
+    // Later calls keep failing, quickly.
+    assert!(s.advance(1e-8, 10).is_err());
+}
+
+#[test]
+fn bad_generated_input_fails_at_start() {
+    // A Poisson ratio LIGGGHTS rejects (it requires 0 <= nu <= 0.5).
+    require_liggghts();
+    let mut setup = small_box();
+    setup.material.poisson_ratio = 0.7;
+    let dir = tempfile::tempdir().unwrap();
+    let t0 = Instant::now();
+    let res = LiggghtsSolver::start(&setup, dir.path(), Options::default()).and_then(|mut s| {
+        s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])?;
+        s.advance(1e-8, 10)
+    });
+    let err = res.expect_err("LIGGGHTS rejects the material");
+    let msg = format!("{err:#}");
+    println!("took {:?}:\n{msg}", t0.elapsed());
+    assert!(t0.elapsed() < Duration::from_secs(5));
+    assert!(msg.contains("ERROR"));
+}
+
+#[test]
+fn killed_liggghts_is_reported_within_5_s() {
+    let (mut s, _dir) = liggghts_on(&small_box());
+    s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])
+        .unwrap();
+    s.advance(1e-8, 10).expect("a good run");
+    let pid = s.pid();
+    let st = std::process::Command::new("kill")
+        .args(["-9", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let t0 = Instant::now();
+    let err = s.advance(1e-8, 100_000).expect_err("LIGGGHTS is dead");
+    let msg = format!("{err:#}");
+    println!("took {:?}:\n{msg}", t0.elapsed());
+    assert!(t0.elapsed() < Duration::from_secs(5));
+    assert!(msg.contains("LIGGGHTS"));
+    assert!(msg.contains("Loop time"), "the log's last lines are shown");
+}
+
+#[test]
+fn particle_outside_the_box_is_refused() {
+    let (mut s, _dir) = liggghts_on(&small_box());
+    let err = s
+        .insert(&[particle(1, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros(), R)])
+        .expect_err("outside");
+    assert!(format!("{err}").contains("outside the LIGGGHTS box"));
+}
