@@ -184,3 +184,112 @@ pub fn hertz_normal_reference(
         t += h;
     }
 }
+
+/// The pour of the issue: `n` soft spheres (E = 10 MPa, d = 2 mm) on a jittered lattice in a
+/// 20 mm x 20 mm x 80 mm box, the same for every backend (seeded).
+pub struct Pour {
+    pub material: Material,
+    pub friction: f64,
+    pub radius: f64,
+    pub origin: Vec3,
+    pub size: Vec3,
+    pub dt: f64,
+    pub particles: Vec<NewParticle>,
+}
+
+pub fn pour(n: usize) -> Pour {
+    use rand::{Rng, SeedableRng};
+    let material = Material {
+        youngs_modulus: 10e6,
+        poisson_ratio: 0.3,
+        restitution: 0.5,
+        density: 2700.0,
+    };
+    let radius = 1e-3;
+    let size = Vec3::new(20e-3, 20e-3, 80e-3);
+    let spacing = 2.4e-3;
+    let per_row = 8;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2024);
+    let particles = (0..n)
+        .map(|i| {
+            let (ix, iy, iz) = (
+                i % per_row,
+                (i / per_row) % per_row,
+                i / (per_row * per_row),
+            );
+            let jitter = |rng: &mut rand_chacha::ChaCha8Rng| rng.gen_range(-0.1e-3..0.1e-3);
+            let x = Vec3::new(
+                (ix as f64 + 0.5) * spacing + 0.4e-3 + jitter(&mut rng),
+                (iy as f64 + 0.5) * spacing + 0.4e-3 + jitter(&mut rng),
+                (iz as f64 + 0.5) * spacing + 0.2e-3,
+            );
+            let v = Vec3::new(
+                rng.gen_range(-0.05..0.05),
+                rng.gen_range(-0.05..0.05),
+                rng.gen_range(-0.05..0.0),
+            );
+            particle(i as u64 + 1, x, v, radius)
+        })
+        .collect();
+    // About 22 % of the Rayleigh time (9.0e-5 s).
+    let dt = 2e-5;
+    assert!(dt < 0.25 * material.rayleigh_time(radius));
+    Pour {
+        material,
+        friction: 0.6,
+        radius,
+        origin: Vec3::zeros(),
+        size,
+        dt,
+        particles,
+    }
+}
+
+/// Volume of a sphere (centre height c, radius r) between the planes z = a and z = b.
+pub fn sphere_slab_volume(c: f64, r: f64, a: f64, b: f64) -> f64 {
+    let lo = a.max(c - r);
+    let hi = b.min(c + r);
+    if hi <= lo {
+        return 0.0;
+    }
+    let prim = |z: f64| std::f64::consts::PI * (r * r * z - (z - c).powi(3) / 3.0);
+    prim(hi) - prim(lo)
+}
+
+/// Bulk packing fraction of a settled bed over the whole cross-section, in the slab from two
+/// diameters above the floor to two diameters below the surface (the 95th percentile of the
+/// particle tops). Partial spheres are cut exactly, so there is no counting noise.
+pub fn bulk_packing(s: &dyn ParticleSolver, p: &Pour) -> (f64, f64) {
+    let st = s.state();
+    let mut tops: Vec<f64> = (0..st.len())
+        .map(|i| st.position[i].z + st.radius[i])
+        .collect();
+    tops.sort_by(f64::total_cmp);
+    let surface = tops[(0.95 * tops.len() as f64) as usize];
+    let d = 2.0 * p.radius;
+    let (a, b) = (p.origin.z + 2.0 * d, surface - 2.0 * d);
+    let solid: f64 = (0..st.len())
+        .map(|i| sphere_slab_volume(st.position[i].z, st.radius[i], a, b))
+        .sum();
+    (solid / (p.size.x * p.size.y * (b - a)), surface)
+}
+
+/// Pour and settle for `duration` seconds; returns (packing fraction, surface height, mean
+/// speed at the end, wall seconds).
+pub fn run_pour(s: &mut dyn ParticleSolver, p: &Pour, duration: f64) -> (f64, f64, f64, f64) {
+    let t0 = std::time::Instant::now();
+    s.insert(&p.particles).expect("insert the pour");
+    let chunk = 1000;
+    let steps = (duration / p.dt).round() as usize;
+    let mut done = 0;
+    while done < steps {
+        let n = chunk.min(steps - done);
+        s.advance(p.dt, n).expect("advance the pour");
+        done += n;
+    }
+    let st = s.state();
+    assert_eq!(st.len(), p.particles.len(), "no particle lost");
+    let mean_speed = st.velocity.iter().map(|v| v.norm()).sum::<f64>() / st.len() as f64;
+    let (phi, surface) = bulk_packing(s, p);
+    (phi, surface, mean_speed, t0.elapsed().as_secs_f64())
+}

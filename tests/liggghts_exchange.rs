@@ -1,0 +1,110 @@
+//! The exchange itself: doubles round-trip exactly, ids survive LIGGGHTS's tag reuse, and
+//! particles created or deleted between runs take part (or not) in the next run.
+
+mod liggghts_common;
+use liggghts_common::*;
+
+use fracseal::particles::liggghts::Setup;
+use fracseal::particles::ParticleSolver;
+use fracseal::Vec3;
+
+fn quiet_box() -> Setup {
+    Setup::closed_box(
+        Vec3::repeat(-2e-3),
+        Vec3::repeat(4e-3),
+        baseline(),
+        0.6,
+        0.6,
+        Vec3::zeros(),
+        1e-9,
+        2.0 * R,
+    )
+}
+
+#[test]
+fn state_round_trips_doubles_exactly() {
+    let (mut s, _dir) = liggghts_on(&quiet_box());
+    let x = Vec3::new(1.0 / 3.0 * 1e-3, -std::f64::consts::PI * 1e-4, 1e-3 / 7.0);
+    let r = R * (1.0 + 1.0 / 3.0 * 1e-3);
+    s.insert(&[particle(10, x, Vec3::zeros(), r)]).unwrap();
+    s.advance(1e-9, 5).unwrap();
+    let st = s.state();
+    assert_eq!(st.id, &[10]);
+    assert_eq!(st.position[0], x, "position bit for bit");
+    assert_eq!(st.radius[0], r, "radius bit for bit");
+    assert_eq!(st.velocity[0], Vec3::zeros());
+}
+
+#[test]
+fn ids_survive_deletion_and_tag_reuse() {
+    let (mut s, _dir) = liggghts_on(&quiet_box());
+    let at = |i: f64| Vec3::new(-1.5e-3 + i * 0.6e-3, 0.0, 0.0);
+    s.insert(&[
+        particle(100, at(0.0), Vec3::zeros(), R),
+        particle(101, at(1.0), Vec3::zeros(), R * 0.9),
+        particle(102, at(2.0), Vec3::zeros(), R * 0.8),
+    ])
+    .unwrap();
+    s.advance(1e-9, 2).unwrap();
+    // Deleting the top tag makes LIGGGHTS reuse it for the next created atom.
+    s.remove(&[102]).unwrap();
+    s.insert(&[particle(103, at(3.0), Vec3::new(0.0, 0.1, 0.0), R * 0.7)])
+        .unwrap();
+    s.remove(&[100]).unwrap();
+    s.insert(&[particle(104, at(4.0), Vec3::zeros(), R * 0.6)])
+        .unwrap();
+    assert!(s.remove(&[555]).is_err(), "unknown id");
+    assert!(
+        s.insert(&[particle(102, at(0.0), Vec3::zeros(), R)])
+            .is_err(),
+        "ids are never reused"
+    );
+    s.advance(1e-9, 2).unwrap();
+    let st = s.state();
+    assert_eq!(st.id, &[101, 103, 104]);
+    assert_eq!(st.radius, &[R * 0.9, R * 0.7, R * 0.6]);
+    assert_eq!(st.position[0], at(1.0));
+    assert!((st.position[1] - at(3.0) - Vec3::new(0.0, 0.1 * 2e-9, 0.0)).norm() < 1e-15);
+}
+
+#[test]
+fn particle_created_between_runs_collides_and_deleted_one_does_not() {
+    let v = 1.0;
+    let (mut s, _dir) = liggghts_on(&quiet_box());
+    // A target at rest, and a projectile that would hit it: deleted before it gets there.
+    s.insert(&[
+        particle(1, Vec3::new(0.5e-3, 0.0, 0.0), Vec3::zeros(), R),
+        particle(
+            2,
+            Vec3::new(0.5e-3 - 2.05 * R, 0.0, 0.0),
+            Vec3::new(v, 0.0, 0.0),
+            R,
+        ),
+    ])
+    .unwrap();
+    s.advance(1e-9, 100).unwrap();
+    s.remove(&[2]).unwrap();
+    s.advance(1e-9, 20_000).unwrap();
+    assert_eq!(
+        s.state().velocity[0],
+        Vec3::zeros(),
+        "the deleted one never hit"
+    );
+    // Now a projectile created between runs: equal masses, e = 0.5, so the target leaves at
+    // (1 + e) v / 2 and the projectile keeps (1 - e) v / 2.
+    let x1 = s.state().position[0];
+    s.insert(&[particle(
+        3,
+        x1 - Vec3::new(2.02 * R, 0.0, 0.0),
+        Vec3::new(v, 0.0, 0.0),
+        R,
+    )])
+    .unwrap();
+    s.advance(1e-9, 20_000).unwrap();
+    let st = s.state();
+    assert_eq!(st.id, &[1, 3]);
+    let (vt, vp) = (st.velocity[0].x, st.velocity[1].x);
+    println!("created between runs: target {vt:.5}, projectile {vp:.5}");
+    assert!((vt / (0.75 * v) - 1.0).abs() < 0.01);
+    assert!((vp / (0.25 * v) - 1.0).abs() < 0.01);
+}
