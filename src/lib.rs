@@ -7,9 +7,11 @@
 //! - [`fluid`]: the `FluidSolver` trait and its backends;
 //! - [`particles`]: the `ParticleSolver` trait and its backends.
 
+pub mod analysis;
 pub mod case;
 pub mod fluid;
 pub mod geometry;
+pub mod io;
 pub mod particles;
 pub mod physics;
 

@@ -40,6 +40,8 @@ pub struct Case {
     pub injection: Injection,
     pub time: Time,
     pub coupling: Coupling,
+    pub sealing: SealingCriteria,
+    pub output: Output,
 }
 
 /// The wedge fracture (paper Fig. 2). x runs along the fracture from the inlet, y across the
@@ -258,9 +260,12 @@ pub struct Time {
 }
 
 /// Default fraction of the Rayleigh time for the automatic DEM step. Chosen from the collision
-/// tests (tests/dem_collisions.rs): at this fraction the head-on restitution and contact time
-/// stay within about 1 % of Hertz at 1 m/s.
-pub const DEFAULT_RAYLEIGH_FRACTION: f64 = 0.35;
+/// tests (tests/dem_collisions.rs, `step_size_study`, worst case over the contact's start
+/// within a step): at 0.2 the head-on restitution (e = 0.5) stays within 1.7 % and the
+/// contact time within 1.2 % of Hertz at 1 m/s, pair and wall; at 0.25 the restitution error
+/// reaches 2.4 %, at 0.35 2.7 %, and at the paper's 1e-7 s (0.56) 5.9 %. Elastic impacts
+/// (e = 1) stay within 0.8 % at any of these steps: the error is the damping's.
+pub const DEFAULT_RAYLEIGH_FRACTION: f64 = 0.2;
 
 impl Default for Time {
     fn default() -> Self {
@@ -298,6 +303,53 @@ impl Default for Coupling {
         Coupling {
             void_fraction: VoidFractionModel::Divided,
             min_void_fraction: 0.1,
+        }
+    }
+}
+
+/// `[sealing]`: the thresholds of the sealing definitions (see `analysis::sealing`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SealingCriteria {
+    /// A particle is slow below this fraction of the inlet velocity.
+    pub immobile_speed_fraction: f64,
+    /// ... and immobile after staying slow this long, s.
+    pub immobile_hold_time: f64,
+    /// Fraction of every z-band of a slice that immobile particles must cover to close it.
+    pub closed_coverage: f64,
+    /// Sealed needs the final pressure difference above this multiple of the single-phase one.
+    pub pressure_rise_factor: f64,
+}
+
+impl Default for SealingCriteria {
+    fn default() -> Self {
+        SealingCriteria {
+            immobile_speed_fraction: 0.02,
+            immobile_hold_time: 2e-4,
+            closed_coverage: 0.7,
+            pressure_rise_factor: 2.0,
+        }
+    }
+}
+
+/// `[output]`: what a run writes, and how often.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Interval between time-series rows (and sealing samples), s of simulated time.
+    pub sample_interval: f64,
+    /// Interval between VTK snapshots, s; 0 = only the first and last.
+    pub vtk_interval: f64,
+    /// Number of side views in the figure (evenly spaced in time, the last at the end).
+    pub side_views: usize,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            sample_interval: 5e-5,
+            vtk_interval: 0.01,
+            side_views: 4,
         }
     }
 }
@@ -453,6 +505,33 @@ impl Case {
                 ));
             }
         }
+        let s = &self.sealing;
+        for (key, v, hi) in [
+            (
+                "sealing.immobile_speed_fraction",
+                s.immobile_speed_fraction,
+                1.0,
+            ),
+            ("sealing.closed_coverage", s.closed_coverage, 1.0),
+        ] {
+            if !(v > 0.0 && v <= hi) {
+                return Err(err(key, format!("must lie in (0, {hi}], got {v}")));
+            }
+        }
+        if !(s.immobile_hold_time.is_finite() && s.immobile_hold_time >= 0.0) {
+            return Err(err(
+                "sealing.immobile_hold_time",
+                "must be zero or positive".into(),
+            ));
+        }
+        positive("sealing.pressure_rise_factor", s.pressure_rise_factor)?;
+        positive("output.sample_interval", self.output.sample_interval)?;
+        if !(self.output.vtk_interval.is_finite() && self.output.vtk_interval >= 0.0) {
+            return Err(err(
+                "output.vtk_interval",
+                "must be zero or positive".into(),
+            ));
+        }
         let cp = &self.coupling;
         if !(cp.min_void_fraction > 0.0 && cp.min_void_fraction < 1.0) {
             return Err(err(
@@ -484,6 +563,18 @@ fn parse_error(e: toml::de::Error, text: &str, file: &str) -> CaseError {
                 .map(|s| s.split('=').next().unwrap_or("").trim().to_string())
         })
         .unwrap_or_default();
+    // Prefix the table the key sits in: `particles.diameterr`.
+    let section = line.and_then(|l| {
+        text.lines()
+            .take(l)
+            .filter_map(|t| t.trim().strip_prefix('[')?.split(']').next())
+            .last()
+            .map(str::trim)
+    });
+    let key = match section {
+        Some(s) if !key.is_empty() && !key.contains('.') => format!("{s}.{key}"),
+        _ => key,
+    };
     CaseError {
         file: file.to_string(),
         key,
@@ -507,7 +598,7 @@ mod tests {
     #[test]
     fn unknown_key_names_key_and_line() {
         let e = Case::from_toml("[fluid]\ndensity = 1700\nviscosty = 0.1\n", "t").unwrap_err();
-        assert_eq!(e.key, "viscosty");
+        assert_eq!(e.key, "fluid.viscosty");
         assert_eq!(e.line, Some(3));
     }
 
