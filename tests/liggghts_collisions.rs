@@ -14,6 +14,7 @@ use liggghts_common::*;
 use fracseal::case::Case;
 use fracseal::geometry::walls::wedge_walls;
 use fracseal::particles::liggghts::Setup;
+use fracseal::particles::ParticleSolver;
 use fracseal::physics::contact::{hertz_contact_time, pair_effective, Material};
 use fracseal::Vec3;
 
@@ -216,4 +217,107 @@ fn oblique_wall_impacts() {
         "delta v_t {dvt}"
     );
     assert!(pct(imp.omega[0].y * R, 2.5 * dvt).abs() < 1.0);
+}
+
+// ---- LIGGGHTS against the native DEM, the same measurement code on both ----
+
+fn both(setup: &Setup, f: &dyn Fn(&mut dyn ParticleSolver) -> Impact) -> (Impact, Impact) {
+    let (mut lig, _dir) = liggghts_on(setup);
+    let l = f(&mut lig);
+    let mut nat = native_on(setup);
+    let n = f(&mut nat);
+    (l, n)
+}
+
+#[test]
+fn native_agrees_on_head_on_pair() {
+    let v = 1.0;
+    let (l, n) = both(&box_setup(baseline(), 0.6), &|s| head_on(s, R, v, DT));
+    let (vl, vn) = (l.velocity[1].x, n.velocity[1].x);
+    println!(
+        "head-on: rebound LIGGGHTS {vl:.6} native {vn:.6} ({:+.3} %); contact {:.5e} vs {:.5e} s ({:+.3} %)",
+        pct(vn, vl),
+        l.contact_time,
+        n.contact_time,
+        pct(n.contact_time, l.contact_time)
+    );
+    assert!(pct(vn, vl).abs() < 1.0);
+    assert!(pct(n.velocity[0].x, l.velocity[0].x).abs() < 1.0);
+    assert!(pct(n.contact_time, l.contact_time).abs() < 2.0);
+}
+
+#[test]
+fn native_agrees_on_fracture_face_impact() {
+    let v = 1.0;
+    let mut case = Case::default();
+    case.fluid.gravity = 0.0;
+    let mut setup = Setup::from_case(&case).expect("wedge setup");
+    setup.dt = DT;
+    let face = wedge_walls(&case.fracture)[0];
+    let x = 0.05;
+    let point = Vec3::new(x, 0.5 * case.fracture.aperture(x), 0.0127);
+    let (l, n) = both(&setup, &|s| {
+        wall_impact(s, R, point, face.normal, v, Vec3::zeros(), DT)
+    });
+    let (vl, vn) = (
+        l.velocity[0].dot(&face.normal),
+        n.velocity[0].dot(&face.normal),
+    );
+    println!(
+        "face: rebound LIGGGHTS (STL mesh) {vl:.6} native (plane) {vn:.6} ({:+.3} %); contact {:.5e} vs {:.5e} s ({:+.3} %)",
+        pct(vn, vl),
+        l.contact_time,
+        n.contact_time,
+        pct(n.contact_time, l.contact_time)
+    );
+    assert!(pct(vn, vl).abs() < 1.0);
+    assert!(pct(n.contact_time, l.contact_time).abs() < 2.0);
+}
+
+#[test]
+fn native_agrees_on_oblique_45_degree_wall_impact() {
+    let vn0 = 1.0;
+    let floor = Vec3::new(0.0, 0.0, -2e-3);
+    let (l, n) = both(&box_setup(baseline(), 0.6), &|s| {
+        wall_impact(s, R, floor, Vec3::z(), vn0, Vec3::new(vn0, 0.0, 0.0), DT)
+    });
+    let (tl, tn) = (l.velocity[0].x, n.velocity[0].x);
+    let (wl, wn) = (l.omega[0].y, n.omega[0].y);
+    println!(
+        "45 deg: v_t' LIGGGHTS {tl:.6} native {tn:.6} ({:+.3} %); w' {wl:.2} vs {wn:.2} rad/s ({:+.3} %); v_n' {:.5} vs {:.5}",
+        pct(tn, tl),
+        pct(wn, wl),
+        l.velocity[0].z,
+        n.velocity[0].z
+    );
+    assert!(pct(tn, tl).abs() < 2.0);
+    assert!(pct(wn, wl).abs() < 2.0);
+    assert!(pct(n.velocity[0].z, l.velocity[0].z).abs() < 1.0);
+}
+
+#[test]
+fn native_agrees_on_sliding_wall_impact() {
+    // v_t = 5 v_n: slides through the contact, where the friction cap mu |F_n| acts.
+    let vn0 = 1.0;
+    let floor = Vec3::new(0.0, 0.0, -2e-3);
+    let (l, n) = both(&box_setup(baseline(), 0.6), &|s| {
+        wall_impact(
+            s,
+            R,
+            floor,
+            Vec3::z(),
+            vn0,
+            Vec3::new(5.0 * vn0, 0.0, 0.0),
+            DT,
+        )
+    });
+    let (tl, tn) = (l.velocity[0].x, n.velocity[0].x);
+    let (wl, wn) = (l.omega[0].y, n.omega[0].y);
+    println!(
+        "sliding: v_t' LIGGGHTS {tl:.6} native {tn:.6} ({:+.3} %); w' {wl:.1} vs {wn:.1} rad/s ({:+.3} %)",
+        pct(tn, tl),
+        pct(wn, wl)
+    );
+    assert!(pct(tn, tl).abs() < 2.0);
+    assert!(pct(wn, wl).abs() < 2.0);
 }

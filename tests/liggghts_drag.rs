@@ -107,3 +107,43 @@ fn explicit_force_adds_a_constant_acceleration() {
     assert!((v.z / expected - 1.0).abs() < 1e-3);
     assert!(v.x.abs() < 1e-15 && v.y.abs() < 1e-15);
 }
+
+#[test]
+fn native_relaxes_at_the_same_rate() {
+    let mat = baseline();
+    let m = mat.sphere_mass(R);
+    let tau = 1e-5;
+    let k = m / tau;
+    let dt = 1e-8;
+    let setup = Setup::closed_box(
+        Vec3::repeat(-2e-3),
+        Vec3::repeat(4e-3),
+        mat,
+        0.6,
+        0.6,
+        Vec3::zeros(),
+        dt,
+        2.0 * R,
+    );
+    let u = Vec3::new(0.2, -0.1, 0.05);
+    let rate = |s: &mut dyn ParticleSolver| {
+        s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])
+            .unwrap();
+        let hist = relax(s, k, u, Vec3::zeros(), dt, 100, 30);
+        // Least-squares slope of -ln(1 - v_x/u_x) against t, through the origin.
+        let (num, den) = hist.iter().fold((0.0, 0.0), |(a, b), &(t, v)| {
+            (a + t * -(1.0 - v.x / u.x).ln(), b + t * t)
+        });
+        num / den
+    };
+    let (mut lig, _dir) = liggghts_on(&setup);
+    let rl = rate(&mut lig);
+    let rn = rate(&mut native_on(&setup));
+    println!(
+        "drag rate: LIGGGHTS {rl:.2} 1/s, native {rn:.2} 1/s ({:+.4} %), K/m {:.2} 1/s",
+        100.0 * (rn / rl - 1.0),
+        1.0 / tau
+    );
+    assert!((rn / rl - 1.0).abs() < 0.01);
+    assert!((rl * tau - 1.0).abs() < 0.01);
+}

@@ -4,7 +4,8 @@
 #![allow(dead_code)]
 
 use fracseal::particles::liggghts::{process, LiggghtsSolver, Options, Setup};
-use fracseal::particles::{NewParticle, ParticleSolver};
+use fracseal::particles::native::{NativeDem, NativeDemSettings};
+use fracseal::particles::{NewParticle, ParticleSolver, ParticleState};
 use fracseal::physics::contact::{hertz_contact_time, Material};
 use fracseal::Vec3;
 
@@ -34,6 +35,27 @@ pub fn liggghts_on(setup: &Setup) -> (LiggghtsSolver, tempfile::TempDir) {
     let dir = tempfile::tempdir().expect("temporary folder");
     let s = LiggghtsSolver::start(setup, dir.path(), Options::default()).expect("LIGGGHTS starts");
     (s, dir)
+}
+
+/// The native DEM on the same set-up: material, friction, gravity, skin and the same walls
+/// (as infinite planes).
+pub fn native_on(setup: &Setup) -> NativeDem {
+    let mut settings = NativeDemSettings::new(setup.material);
+    settings.friction = setup.friction;
+    settings.wall_friction = setup.wall_friction;
+    settings.rolling_friction = setup.rolling_friction;
+    settings.gravity = setup.gravity;
+    settings.skin = setup.skin;
+    settings.walls = setup.walls.iter().map(|w| w.plane).collect();
+    NativeDem::new(settings).expect("native DEM")
+}
+
+/// Index of particle `id` in a state (backends order particles differently).
+pub fn index(st: &ParticleState, id: u64) -> usize {
+    st.id
+        .iter()
+        .position(|&i| i == id)
+        .unwrap_or_else(|| panic!("no particle {id}"))
 }
 
 pub fn particle(id: u64, x: Vec3, v: Vec3, r: f64) -> NewParticle {
@@ -86,7 +108,8 @@ pub fn measure_impact(
         panic!("no complete contact within {max_steps} steps (t_in {t_in:?})");
     };
     let st = s.state();
-    let pick = |k: usize| if st.len() > k { k } else { 0 };
+    // Ids 1 and 2 (a single particle fills both slots).
+    let pick = |k: usize| index(&st, if st.len() > 1 { k as u64 + 1 } else { st.id[0] });
     Impact {
         contact_time: b - a,
         velocity: [st.velocity[pick(0)], st.velocity[pick(1)]],
@@ -114,7 +137,7 @@ pub fn head_on(s: &mut dyn ParticleSolver, r: f64, v: f64, dt: f64) -> Impact {
     .expect("insert");
     let gap = move |s: &dyn ParticleSolver| {
         let st = s.state();
-        (st.position[1] - st.position[0]).norm() - 2.0 * r
+        (st.position[index(&st, 2)] - st.position[index(&st, 1)]).norm() - 2.0 * r
     };
     measure_impact(s, dt, 10, 20_000, &gap)
 }
