@@ -53,6 +53,7 @@
 //! previous one, so new coupling data act half a sub-step late; this is how LIGGGHTS behaves
 //! under CFDEM too. The explicit drag needs dt below about twice m/K (DESIGN.md section 3).
 
+pub mod bench;
 pub mod exchange;
 pub mod generate;
 pub mod process;
@@ -192,6 +193,12 @@ impl LiggghtsSolver {
     /// The process id of `liggghts` (for tests that kill it).
     pub fn pid(&self) -> u32 {
         self.proc.pid()
+    }
+
+    /// LIGGGHTS's last `Loop time` (seconds, steps), from its log.
+    pub fn last_loop_time(&self) -> Option<(f64, usize)> {
+        let log = std::fs::read_to_string(self.dir.join("log.liggghts")).ok()?;
+        bench::parse_loop_time(&log)
     }
 
     /// Send a raw command line (for tests and diagnostics).
