@@ -13,6 +13,7 @@ use rayon::prelude::*;
 const MIN_LEN: usize = 512;
 
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn kick_one(
     v: &mut Vec3,
     w: &mut Vec3,
@@ -24,7 +25,7 @@ fn kick_one(
     lock_rotation: bool,
 ) {
     let a = h * inv_m;
-    *v = (*v + (f + f_ext + u * k) * a + gravity * h) / (1.0 + a * k);
+    *v = (*v + (f + f_ext + u * k) * a + gravity * h) * (1.0 / (1.0 + a * k));
     if lock_rotation {
         *w = Vec3::zeros();
     } else {
