@@ -51,7 +51,11 @@ enum BenchWhat {
     Dem {
         /// Number of spheres (0.33 mm, the baseline).
         #[arg(long, default_value_t = 15000)]
-        particles: usize,
+        count: usize,
+        /// Particle backend: `native` alone, or `liggghts` to also time LIGGGHTS on the same
+        /// settled packing and print the ratio.
+        #[arg(long, value_enum, default_value = "native")]
+        particles: cli::bench::ParticleBackend,
         /// DEM steps timed per thread count.
         #[arg(long, default_value_t = 2000)]
         steps: usize,
@@ -78,6 +82,7 @@ fn main() -> ExitCode {
         Command::Bench {
             what:
                 BenchWhat::Dem {
+                    count,
                     particles,
                     steps,
                     settle_steps,
@@ -86,7 +91,8 @@ fn main() -> ExitCode {
                     positions,
                 },
         } => cli::bench::run_dem(&cli::bench::DemBenchArgs {
-            particles,
+            count,
+            backend: particles,
             steps,
             settle_steps,
             seed,

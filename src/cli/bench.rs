@@ -1,8 +1,12 @@
 //! `fracseal bench dem`: the native DEM on a dense wedge packing (DESIGN.md section 7), timed
-//! on one thread and on all threads in the same invocation.
+//! on one thread and on all threads in the same invocation. With `--particles liggghts`,
+//! LIGGGHTS is then timed on the same settled packing (positions, velocities, radii) and the
+//! same wedge, and the ratio is printed beside the native figures.
 
 use anyhow::{Context, Result};
 use fracseal::case::Case;
+use fracseal::particles::liggghts::bench::{as_new_particles, time_liggghts, LiggghtsTiming};
+use fracseal::particles::liggghts::Setup;
 use fracseal::particles::native::{NativeDem, NativeDemSettings};
 use fracseal::particles::packing::{packing_fraction, wedge_packing};
 use fracseal::particles::ParticleSolver;
@@ -14,12 +18,23 @@ use std::time::Instant;
 
 #[derive(Debug, Clone)]
 pub struct DemBenchArgs {
-    pub particles: usize,
+    /// Number of spheres.
+    pub count: usize,
+    /// Also time this backend on the same packing ("native" alone, or "liggghts").
+    pub backend: ParticleBackend,
     pub steps: usize,
     pub settle_steps: usize,
     pub seed: u64,
     pub json: bool,
     pub positions: Option<std::path::PathBuf>,
+}
+
+/// `--particles native|liggghts`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ParticleBackend {
+    Native,
+    Liggghts,
 }
 
 #[derive(Debug, Serialize)]
@@ -54,10 +69,16 @@ struct Report {
     bytes_per_particle_neighbours: f64,
     cpu: String,
     logical_cpus: usize,
+    /// LIGGGHTS on the same packing (with `--particles liggghts`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    liggghts: Option<LiggghtsTiming>,
+    /// Native particle-steps/s (1 thread, then all threads) over LIGGGHTS's.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    native_over_liggghts: Vec<f64>,
 }
 
 pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
-    anyhow::ensure!(args.particles > 0, "--particles must be at least 1");
+    anyhow::ensure!(args.count > 0, "--count must be at least 1");
     anyhow::ensure!(args.steps > 0, "--steps must be at least 1");
     let case = Case::default();
     let d = case.derived();
@@ -65,7 +86,7 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     let settings = NativeDemSettings::from_case(&case);
     let g = settings.gravity;
     let radius = case.particles.radius();
-    let packing = wedge_packing(&case.fracture, radius, args.particles, args.seed)
+    let packing = wedge_packing(&case.fracture, radius, args.count, args.seed)
         .context("building the packing")?;
     let mut dem = NativeDem::new(settings)?;
     dem.insert(&packing)?;
@@ -80,7 +101,7 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     if !args.json {
         eprintln!(
             "packed {} spheres; settling {} steps of {dt:.3e} s ...",
-            args.particles, args.settle_steps
+            args.count, args.settle_steps
         );
     }
     pool(all)?.install(|| -> Result<()> {
@@ -120,6 +141,18 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     }
     let identical = finals.windows(2).all(|w| w[0] == w[1]);
     let (arrays, lists) = dem.memory_bytes();
+    let liggghts = match args.backend {
+        ParticleBackend::Native => None,
+        ParticleBackend::Liggghts => Some(bench_liggghts(&case, &dem, dt, args)?),
+    };
+    let native_over_liggghts = liggghts
+        .as_ref()
+        .map(|l| {
+            runs.iter()
+                .map(|r| r.particle_steps_per_second / l.particle_steps_per_second)
+                .collect()
+        })
+        .unwrap_or_default();
     let report = Report {
         particles: n,
         diameter_m: 2.0 * radius,
@@ -141,6 +174,8 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
         logical_cpus: std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1),
+        liggghts,
+        native_over_liggghts,
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -184,6 +219,21 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
         "  speedup               {:.2}x; results identical across thread counts: {}",
         report.speedup, report.identical_across_thread_counts
     );
+    if let Some(l) = &report.liggghts {
+        println!(
+            "  LIGGGHTS 3.8.0        {:.3} s loop, {:.3} M particle-steps/s ({:.3} M with the dump and exchange, {:.3} s), 1 process",
+            l.loop_seconds,
+            1e-6 * l.particle_steps_per_second,
+            1e-6 * l.particle_steps_per_second_with_exchange,
+            l.seconds
+        );
+        for (r, ratio) in report.runs.iter().zip(&report.native_over_liggghts) {
+            println!(
+                "  native / LIGGGHTS     {ratio:.2}x ({} thread(s), wall-clock figures)",
+                r.threads
+            );
+        }
+    }
     println!(
         "  memory / particle     {:.0} B ({:.0} B arrays + {:.0} B neighbour lists and histories)",
         report.bytes_per_particle,
@@ -240,4 +290,37 @@ fn process_cpu_seconds() -> f64 {
         .filter_map(|&k| f.get(k).and_then(|v| v.parse::<f64>().ok()))
         .sum();
     ticks / 100.0
+}
+
+/// Time LIGGGHTS on the native benchmark's settled packing, in the case's wedge (its STL faces
+/// and channel walls), at the same step, in a scratch folder removed afterwards.
+fn bench_liggghts(
+    case: &Case,
+    dem: &NativeDem,
+    dt: f64,
+    args: &DemBenchArgs,
+) -> Result<LiggghtsTiming> {
+    let mut setup = Setup::from_case(case)?;
+    setup.dt = dt;
+    let particles = as_new_particles(&dem.state());
+    let dir = std::env::temp_dir().join(format!("fracseal-bench-liggghts-{}", std::process::id()));
+    if !args.json {
+        eprintln!(
+            "timing LIGGGHTS on the same {} particles, {} steps, in {} ...",
+            particles.len(),
+            args.steps,
+            dir.display()
+        );
+    }
+    let result = time_liggghts(&setup, &particles, dt, args.steps, &dir)
+        .context("timing LIGGGHTS (is it installed? run scripts/setup-liggghts.sh)");
+    let _ = std::fs::remove_dir_all(&dir);
+    let t = result?;
+    anyhow::ensure!(
+        t.particles == particles.len(),
+        "LIGGGHTS lost {} of the {} particles during the benchmark",
+        particles.len() - t.particles,
+        particles.len()
+    );
+    Ok(t)
 }
