@@ -87,8 +87,10 @@ fn baseline_wedge_inputs_and_meshes() {
 #[test]
 fn standalone_input_runs_in_liggghts() {
     require_liggghts();
-    let mut case = Case::default();
-    case.title = "standalone test".into();
+    let case = Case {
+        title: "standalone test".into(),
+        ..Default::default()
+    };
     let tmp = tempfile::tempdir().unwrap();
     let dir = generate(&case, tmp.path()).unwrap();
     let out = Command::new("liggghts")

@@ -438,7 +438,7 @@ impl ParticleSolver for LiggghtsSolver {
             "run {steps} pre {} post no",
             if pre { "yes" } else { "no" }
         );
-        let fmt = vec!["%.17g"; 10].join(" ");
+        let fmt = ["%.17g"; 10].join(" ");
         let _ = writeln!(
             cmd,
             "write_dump all custom {EXCHANGE_DIR}/{STATE_TMP} {DUMP_COLUMNS} modify sort id format \"%d {fmt}\"\n\

@@ -110,6 +110,7 @@ impl Setup {
     }
 
     /// A closed axis-aligned box (all six walls as primitives), for validation runs.
+    #[allow(clippy::too_many_arguments)]
     pub fn closed_box(
         origin: Vec3,
         size: Vec3,
@@ -172,7 +173,7 @@ impl Setup {
             }
         }
         for k in 0..3 {
-            if !(self.box_hi[k] > self.box_lo[k]) {
+            if self.box_hi[k].partial_cmp(&self.box_lo[k]) != Some(std::cmp::Ordering::Greater) {
                 bail!("LIGGGHTS set-up: the box is empty along axis {k}");
             }
         }
