@@ -108,3 +108,29 @@ fn particle_created_between_runs_collides_and_deleted_one_does_not() {
     assert!((vt / (0.75 * v) - 1.0).abs() < 0.01);
     assert!((vp / (0.25 * v) - 1.0).abs() < 0.01);
 }
+
+#[test]
+fn coupling_stays_in_force_until_cleared() {
+    use fracseal::particles::CouplingForces;
+    let (mut s, _dir) = liggghts_on(&quiet_box());
+    s.insert(&[particle(5, Vec3::zeros(), Vec3::zeros(), R)])
+        .unwrap();
+    let m = baseline().sphere_mass(R);
+    let f = Vec3::new(1e-6, 0.0, 0.0);
+    s.set_coupling(&CouplingForces {
+        drag_coefficient: vec![0.0],
+        fluid_velocity: vec![Vec3::zeros()],
+        explicit_force: vec![f],
+    })
+    .unwrap();
+    s.advance(1e-9, 1000).unwrap();
+    s.advance(1e-9, 1000).unwrap();
+    let v1 = s.state().velocity[0].x;
+    let expected = f.x / m * 2e-6;
+    assert!((v1 / expected - 1.0).abs() < 1e-3, "{v1} vs {expected}");
+    s.set_coupling(&CouplingForces::default()).unwrap();
+    s.advance(1e-9, 1000).unwrap();
+    let v2 = s.state().velocity[0].x;
+    // Half a step of the old force at most (the run starts from the stored force).
+    assert!((v2 - v1).abs() < 1e-3 * expected, "{v2} vs {v1}");
+}

@@ -93,7 +93,7 @@ fn standalone_input_runs_in_liggghts() {
     };
     let tmp = tempfile::tempdir().unwrap();
     let dir = generate(&case, tmp.path()).unwrap();
-    let out = Command::new("liggghts")
+    let out = Command::new(fracseal::particles::liggghts::process::program())
         .args([
             "-in",
             "in.standalone",

@@ -48,6 +48,11 @@
 //!   (m, m/s, rad/s, m), each with `%.17g`, which round-trips doubles. Written as
 //!   `state.tmp` and renamed, so it appears complete.
 //!
+//! # Coupling data
+//! [`ParticleSolver::set_coupling`] takes arrays in the order of the last `state()` and keys
+//! them by id; they stay in force, following their particles, until set again (empty arrays
+//! clear them), as in the native DEM. Particles created since get none until then.
+//!
 //! # Known differences from the native DEM
 //! With `pre no`, LIGGGHTS's velocity-Verlet starts a run with the forces from the end of the
 //! previous one, so new coupling data act half a sub-step late; this is how LIGGGHTS behaves
@@ -366,6 +371,14 @@ impl ParticleSolver for LiggghtsSolver {
 
     fn set_coupling(&mut self, forces: &CouplingForces) -> Result<()> {
         let n = self.id.len();
+        // Empty arrays mean no coupling force (as in the native DEM).
+        if forces.drag_coefficient.is_empty()
+            && forces.fluid_velocity.is_empty()
+            && forces.explicit_force.is_empty()
+        {
+            self.coupling.clear();
+            return Ok(());
+        }
         if forces.drag_coefficient.len() != n
             || forces.fluid_velocity.len() != n
             || forces.explicit_force.len() != n
