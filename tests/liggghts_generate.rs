@@ -56,17 +56,25 @@ fn baseline_wedge_inputs_and_meshes() {
     assert!(coupling[var_at..].contains(" atomfile exchange/K.pipe"));
     assert!(fix_at < var_at);
 
-    // Four meshes: both fracture faces and both channel walls, each on its plane, inside the box.
+    // Two meshes, one per side: the channel wall (x <= 0) and the fracture face (x >= 0)
+    // joined at the inlet bend, every vertex on its plane and inside the box.
     let walls = wedge_walls(&case.fracture);
-    let mut n_meshes = 0;
+    let plane = |name: &str| *walls.iter().find(|w| w.name == name).unwrap();
+    let mut names = Vec::new();
     for entry in std::fs::read_dir(dir.join("meshes")).unwrap() {
         let path = entry.unwrap().path();
+        let name = path.file_stem().unwrap().to_string_lossy().to_string();
         let text = std::fs::read_to_string(&path).unwrap();
         let verts = stl_vertices(&text);
         assert!(
-            verts.len() >= 3 && verts.len() <= 12,
+            verts.len() >= 6 && verts.len() <= 24,
             "coarse: {} vertices",
             verts.len()
+        );
+        let sign = if name == "side_plus" { "+" } else { "-" };
+        let (face, channel) = (
+            plane(&format!("face{sign}")),
+            plane(&format!("channel{sign}")),
         );
         for v in &verts {
             assert!(
@@ -74,14 +82,33 @@ fn baseline_wedge_inputs_and_meshes() {
                 "{} vertex {v:?} outside the box",
                 path.display()
             );
+            let on = if v.x > 0.0 {
+                face
+            } else if v.x < 0.0 {
+                channel
+            } else {
+                face
+            };
+            assert!(
+                on.distance(v).abs() < 1e-12,
+                "{name}: {v:?} off {}",
+                on.name
+            );
+            assert!(channel.distance(v).abs() < 1e-12 || v.x >= 0.0);
         }
-        let on_some_plane = walls
-            .iter()
-            .any(|w| verts.iter().all(|v| w.distance(v).abs() < 1e-12));
-        assert!(on_some_plane, "{} lies on no wall", path.display());
-        n_meshes += 1;
+        // The shared edge at the bend appears in both halves.
+        assert!(
+            verts.iter().filter(|v| v.x == 0.0).count() >= 4,
+            "{name}: no joint at x = 0"
+        );
+        names.push(name);
     }
-    assert_eq!(n_meshes, 4);
+    names.sort();
+    assert_eq!(names, ["side_minus", "side_plus"]);
+    assert!(
+        input.contains("n_meshes 2 meshes mesh_side_minus mesh_side_plus")
+            || input.contains("n_meshes 2 meshes mesh_side_plus mesh_side_minus")
+    );
 }
 
 #[test]

@@ -7,9 +7,10 @@
 //!   variables reading the pipes in `exchange/`);
 //! - `in.standalone` (when the setup has one): `include in.setup` plus LIGGGHTS's own
 //!   insertion and a run, for `liggghts -in in.standalone`;
-//! - `meshes/<wall>.stl`: each mesh wall, its plane clipped to the box (a convex polygon of
-//!   3 to 6 corners, fanned into triangles), shrunk by a hair so that every vertex lies inside
-//!   the simulation box, as LIGGGHTS requires;
+//! - `meshes/<wall or group>.stl`: each mesh wall, its plane clipped to the box and to its
+//!   x-range (a convex polygon, fanned into a few triangles), shrunk by a hair so that every
+//!   vertex lies inside the simulation box, as LIGGGHTS requires; walls of one group (the
+//!   channel wall and fracture face of one side) share a file;
 //! - `post/`: where the standalone run dumps particles.
 //!
 //! Numbers are written with Rust's shortest round-trip formatting, so LIGGGHTS reads back the
@@ -105,6 +106,8 @@ pub fn write_inputs(setup: &Setup, dir: &Path) -> Result<()> {
     // Clip meshes to a box a hair inside the simulation box.
     let shrink = 1e-6 * (setup.box_hi - setup.box_lo);
     let (clip_lo, clip_hi) = (setup.box_lo + shrink, setup.box_hi - shrink);
+    // Mesh walls by file: a group shares one file, an ungrouped wall has its own.
+    let mut files: Vec<(String, String)> = Vec::new(); // (name, STL text of its facets)
     for (i, wall) in setup.walls.iter().enumerate() {
         let name = format!("{}{}", safe_name(wall.plane.name), i);
         match (axis_of(&wall.plane), wall.mesh) {
@@ -114,7 +117,10 @@ pub fn write_inputs(setup: &Setup, dir: &Path) -> Result<()> {
                 coord: num(wall.plane.point[k]),
             }),
             _ => {
-                let poly = clip_plane_to_box(&wall.plane, &clip_lo, &clip_hi);
+                let mut poly = clip_plane_to_box(&wall.plane, &clip_lo, &clip_hi);
+                if let Some((lo, hi)) = wall.x_range {
+                    poly = clip_x(&clip_x(&poly, lo, true), hi, false);
+                }
                 if poly.len() < 3 {
                     bail!(
                         "wall `{}` does not cross the LIGGGHTS box {:?} .. {:?}",
@@ -123,13 +129,21 @@ pub fn write_inputs(setup: &Setup, dir: &Path) -> Result<()> {
                         setup.box_hi
                     );
                 }
-                let file = format!("meshes/{name}.stl");
-                let path = dir.join(&file);
-                std::fs::write(&path, stl(&name, &poly, &wall.plane.normal))
-                    .with_context(|| format!("cannot write {}", path.display()))?;
-                meshes.push(MeshCtx { name, file });
+                let file_name = wall.group.map(str::to_string).unwrap_or(name);
+                let facets = stl_facets(&poly, &wall.plane.normal);
+                match files.iter_mut().find(|(n, _)| *n == file_name) {
+                    Some((_, text)) => text.push_str(&facets),
+                    None => files.push((file_name, facets)),
+                }
             }
         }
+    }
+    for (name, facets) in files {
+        let file = format!("meshes/{name}.stl");
+        let path = dir.join(&file);
+        std::fs::write(&path, format!("solid {name}\n{facets}endsolid {name}\n"))
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        meshes.push(MeshCtx { name, file });
     }
 
     let m = &setup.material;
@@ -249,9 +263,31 @@ pub fn clip_plane_to_box(plane: &Plane, lo: &Vec3, hi: &Vec3) -> Vec<Vec3> {
     pts
 }
 
-/// ASCII STL of a convex polygon, fanned from its first corner.
-pub fn stl(name: &str, poly: &[Vec3], normal: &Vec3) -> String {
-    let mut s = format!("solid {name}\n");
+/// Clip a convex polygon to x >= a (`keep_above`) or x <= a (Sutherland-Hodgman).
+pub fn clip_x(poly: &[Vec3], a: f64, keep_above: bool) -> Vec<Vec3> {
+    if !a.is_finite() || poly.is_empty() {
+        return poly.to_vec();
+    }
+    let inside = |p: &Vec3| if keep_above { p.x >= a } else { p.x <= a };
+    let mut out = Vec::with_capacity(poly.len() + 1);
+    for i in 0..poly.len() {
+        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+        if inside(&p) {
+            out.push(p);
+        }
+        if inside(&p) != inside(&q) {
+            let t = (a - p.x) / (q.x - p.x);
+            let mut c = p + (q - p) * t;
+            c.x = a;
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// ASCII STL facets of a convex polygon, fanned from its first corner.
+pub fn stl_facets(poly: &[Vec3], normal: &Vec3) -> String {
+    let mut s = String::new();
     let p = |v: &Vec3| format!("{} {} {}", num(v.x), num(v.y), num(v.z));
     for i in 1..poly.len() - 1 {
         let _ = writeln!(s, "  facet normal {}", p(normal));
@@ -261,7 +297,6 @@ pub fn stl(name: &str, poly: &[Vec3], normal: &Vec3) -> String {
         }
         s.push_str("    endloop\n  endfacet\n");
     }
-    let _ = writeln!(s, "endsolid {name}");
     s
 }
 

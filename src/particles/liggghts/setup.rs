@@ -16,6 +16,11 @@ pub struct Wall {
     pub plane: Plane,
     /// Write it as a mesh even where a primitive would do.
     pub mesh: bool,
+    /// Clip the mesh to lo <= x <= hi (a finite face), else to the box.
+    pub x_range: Option<(f64, f64)>,
+    /// Mesh walls with the same group go into one STL file, so LIGGGHTS sees their shared
+    /// edges as inner edges of one surface (one contact where a sphere touches both faces).
+    pub group: Option<&'static str>,
 }
 
 /// LIGGGHTS's own insertion, for the standalone input only.
@@ -61,10 +66,12 @@ pub struct Setup {
 pub const SKIN_PER_DIAMETER: f64 = 0.3;
 
 impl Setup {
-    /// The wedge fracture of a case with its inlet channel: the two fracture faces and the two
-    /// channel walls as meshes, bottom and top as primitive planes. The box reaches two
-    /// diameters beyond the walls and beyond the inlet and outlet, where the coupler removes
-    /// particles.
+    /// The wedge fracture of a case with its inlet channel: bottom and top as primitive planes;
+    /// on each side the channel wall (x <= 0) and the fracture face (x >= 0) as one STL mesh
+    /// (`side_plus`, `side_minus`), joined at the inlet bend. Two separate infinite walls there
+    /// would push a particle at the bend twice (measured: a contact 24 % shorter). The box
+    /// reaches two diameters beyond the walls and beyond the inlet and outlet, where the
+    /// coupler removes particles.
     pub fn from_case(case: &Case) -> Result<Setup> {
         let f = &case.fracture;
         let p = &case.particles;
@@ -75,9 +82,20 @@ impl Setup {
         let box_hi = Vec3::new(f.length + margin, half + margin, f.height + margin);
         let walls = wedge_walls(f)
             .into_iter()
-            .map(|plane| Wall {
-                mesh: !matches!(plane.name, "bottom" | "top"),
-                plane,
+            .map(|plane| {
+                let (x_range, group) = match plane.name {
+                    "face+" => (Some((0.0, f64::INFINITY)), Some("side_plus")),
+                    "face-" => (Some((0.0, f64::INFINITY)), Some("side_minus")),
+                    "channel+" => (Some((f64::NEG_INFINITY, 0.0)), Some("side_plus")),
+                    "channel-" => (Some((f64::NEG_INFINITY, 0.0)), Some("side_minus")),
+                    _ => (None, None),
+                };
+                Wall {
+                    mesh: group.is_some(),
+                    plane,
+                    x_range,
+                    group,
+                }
             })
             .collect();
         let derived = Derived::of(case);
@@ -135,7 +153,12 @@ impl Setup {
             box_hi: origin + size + Vec3::repeat(margin),
             walls: box_walls(origin, size)
                 .into_iter()
-                .map(|plane| Wall { plane, mesh: false })
+                .map(|plane| Wall {
+                    plane,
+                    mesh: false,
+                    x_range: None,
+                    group: None,
+                })
                 .collect(),
             dt,
             skin: SKIN_PER_DIAMETER * diameter,
