@@ -1,0 +1,397 @@
+//! The momentum exchange between the phases: per cell Ksl and Us for the fluid (step 1 of a
+//! coupling step, DESIGN.md section 3), per particle u_i, K_i and the explicit forces for the
+//! DEM (step 3).
+//!
+//! Decisions:
+//! - **Fluid quantities at a particle** (u_i, eps_i, grad p, div tau) are the means of the cell
+//!   values weighted by the particle's volume in each cell (the void-fraction weights), over its
+//!   part inside the mesh: with the centre model that is the value of the cell holding the
+//!   centre; with the divided model a particle crossing a cell face sees a blend that moves
+//!   continuously with it. No other interpolation.
+//! - **Particles wholly outside the mesh.** The inlet channel is DEM-only (see
+//!   `coupling::insertion`): there the fluid velocity is the inlet's interstitial velocity, eps and
+//!   grad p are those of the nearest first-column cell, and div tau is zero (a plug). A particle
+//!   wholly past the outlet (about to be removed) sees the nearest last-column cell.
+//! - **Ksl** (kg m^-3 s^-1) of a cell is sum_i K_i w_ic / V_cell and **Us** (m/s) is
+//!   sum_i K_i w_ic v_i / sum_i K_i w_ic, with w_ic the fraction of particle i's volume in the
+//!   cell (only the part inside the mesh acts on the fluid). Us = 0 where Ksl = 0. K_i here uses
+//!   the fluid field of the previous step (K^n), the current particle velocity and the new eps.
+//! - **Explicit force** F_i = -V_p (grad p_rgh + rho_f g) + V_p div(tau): grad p = grad p_rgh +
+//!   rho_f g carries the buoyancy, so there is no separate Archimedes force. The particle's own
+//!   weight m g is the particle solver's (as LIGGGHTS's `fix gravity`): it is not in F_i.
+//! - **Undisturbed velocity** (`coupling.undisturbed_velocity`, off by default). In unresolved
+//!   CFD-DEM a lone particle drags the fluid of its own cell along, so the cell velocity is not
+//!   the undisturbed velocity the drag law wants, and a settling particle falls too fast. With
+//!   the setting on, the coupler removes the particle's own contribution: the particle's drag
+//!   reaction K (v - u_und) on the fluid disturbs its cell by du = K (v - u_und) / R, so
+//!   u_cell = u_und + du and u_und = (u_cell - a v) / (1 - a) with a = K / R (capped at 0.5),
+//!   solved by fixed point with K = K(|u_und - v|).
+//!   R (kg/s) blends two responses of a cell of size h = V_cell^(1/3):
+//!   - viscous: the cell average of a Stokeslet, du = C F / (mu h) with C = 0.1263 unbounded
+//!     ((4/3) (1/(8 pi)) 2.3801, the last the mean of 1/r over a unit cube about its centre),
+//!     less the first reflection from each wall patch of the mesh at distance l (Lorentz's
+//!     image of a point force at a plane wall: (9/16)(1 + (f.n)^2) h / (6 pi l) for a force
+//!     along f and a wall normal n; l at least h/2, C at least C/4);
+//!   - convective: while the particle crosses its cell (time h/|w|) it feeds the momentum
+//!     F h/|w| into the cell's fluid mass rho h^3 linearly in time; the mean over the transit
+//!     is du = F / (2 rho |w| h^2);
+//!
+//!   so R = mu h / C + 2 rho |w| h^2. It is an estimate for isolated particles; in a dense
+//!   packing the cell velocity is the true interstitial mean and the setting should stay off.
+
+use super::void_fraction::{nearest_cell, VoidFraction};
+use crate::fluid::{CouplingFields, FluidSolver};
+use crate::geometry::mesh::{PatchKind, Shape};
+use crate::geometry::Mesh;
+use crate::particles::{CouplingForces, ParticleState};
+use crate::physics::drag::DragLaw;
+use crate::Vec3;
+use std::f64::consts::PI;
+
+/// Cell average of a Stokeslet's velocity over a cube of side h, times mu h / F.
+pub const STOKESLET_CELL_FACTOR: f64 = 0.1263;
+
+/// Largest fraction of the slip the self-disturbance may take (K / R is capped here): the
+/// estimate is for cells several particle diameters wide, where it is about 0.3 or less.
+const MAX_SELF_FRACTION: f64 = 0.5;
+
+/// Fixed-point iterations of the undisturbed-velocity estimate (it converges in a few).
+const MAX_UNDISTURBED_ITERATIONS: usize = 30;
+
+/// What the undisturbed-velocity estimate needs about a particle's cell: its size h (0: no
+/// correction) and the wall patches around it (unit normal into the fluid, distance).
+#[derive(Debug, Clone, Copy)]
+pub struct SelfResponse {
+    pub h: f64,
+    walls: [(Vec3, f64); 6],
+    n_walls: usize,
+}
+
+impl SelfResponse {
+    fn none() -> Self {
+        SelfResponse {
+            h: 0.0,
+            walls: [(Vec3::zeros(), 0.0); 6],
+            n_walls: 0,
+        }
+    }
+
+    /// For a particle at `x` whose cell is `c`: the distances to the mesh's wall sides.
+    pub fn of(mesh: &Mesh, c: usize, x: &Vec3) -> Self {
+        let mut r = SelfResponse {
+            h: mesh.cell_volumes[c].cbrt(),
+            ..SelfResponse::none()
+        };
+        let (lo, hi) = match mesh.shape {
+            Shape::Box { origin, size } => (origin, origin + size),
+            Shape::Wedge {
+                length,
+                height,
+                inlet_width,
+                outlet_width,
+            } => {
+                let w =
+                    inlet_width + (outlet_width - inlet_width) * x.x.clamp(0.0, length) / length;
+                (
+                    Vec3::new(0.0, -0.5 * w, 0.0),
+                    Vec3::new(length, 0.5 * w, height),
+                )
+            }
+        };
+        for axis in 0..3 {
+            for (side, dist, sign) in [
+                (2 * axis, x[axis] - lo[axis], 1.0),
+                (2 * axis + 1, hi[axis] - x[axis], -1.0),
+            ] {
+                if mesh.patches[side].kind == PatchKind::Wall {
+                    let mut n = Vec3::zeros();
+                    n[axis] = sign;
+                    r.walls[r.n_walls] = (n, dist);
+                    r.n_walls += 1;
+                }
+            }
+        }
+        r
+    }
+
+    /// C of du = C F / (mu h) for a force along the unit vector `f` (module docs).
+    pub fn viscous_factor(&self, f: Vec3) -> f64 {
+        let mut c = STOKESLET_CELL_FACTOR;
+        for &(n, l) in &self.walls[..self.n_walls] {
+            let l = l.max(0.5 * self.h);
+            c -= 9.0 / 16.0 * (1.0 + f.dot(&n).powi(2)) * self.h / (6.0 * PI * l);
+        }
+        c.max(0.25 * STOKESLET_CELL_FACTOR)
+    }
+}
+
+/// The physical settings of the exchange.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExchangeSettings {
+    pub drag_law: DragLaw,
+    /// kg/m3.
+    pub fluid_density: f64,
+    /// Pa s.
+    pub viscosity: f64,
+    /// m/s2.
+    pub gravity: Vec3,
+    /// Interstitial velocity of the fluid in the inlet channel, m/s.
+    pub inlet_velocity: Vec3,
+    pub undisturbed_velocity: bool,
+}
+
+/// Per-particle exchange quantities and reusable per-cell sums.
+#[derive(Debug, Clone)]
+pub struct Exchange {
+    pub settings: ExchangeSettings,
+    /// Per particle (order of the last state): eps at the particle.
+    pub eps_p: Vec<f64>,
+    /// Per particle: the fluid velocity used in the drag, m/s.
+    pub u_p: Vec<Vec3>,
+    /// Per particle: the drag coefficient K_i, kg/s.
+    pub k_p: Vec<f64>,
+    /// Per cell: sum of K w (kg/s), scratch.
+    k_sum: Vec<f64>,
+    /// Per cell: sum of K w v, scratch.
+    kv_sum: Vec<Vec3>,
+}
+
+/// Volume-weighted mean of a per-cell quantity over the particle's part inside the mesh;
+/// `None` when none is inside.
+#[inline]
+fn weighted_mean<T>(entries: &[(u32, f64)], f: impl Fn(usize) -> T) -> Option<T>
+where
+    T: std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T> + Copy,
+{
+    let mut acc: Option<T> = None;
+    let mut total = 0.0;
+    for &(c, w) in entries {
+        let v = f(c as usize) * w;
+        acc = Some(match acc {
+            Some(a) => a + v,
+            None => v,
+        });
+        total += w;
+    }
+    if total > 0.0 {
+        acc.map(|a| a * (1.0 / total))
+    } else {
+        None
+    }
+}
+
+impl Exchange {
+    pub fn new(settings: ExchangeSettings, n_cells: usize) -> Self {
+        Exchange {
+            settings,
+            eps_p: Vec::new(),
+            u_p: Vec::new(),
+            k_p: Vec::new(),
+            k_sum: vec![0.0; n_cells],
+            kv_sum: vec![Vec3::zeros(); n_cells],
+        }
+    }
+
+    /// Fluid velocity and eps at particle `p` from the cell fields (module docs), and the
+    /// size h of its cell.
+    #[inline]
+    fn local(
+        &self,
+        mesh: &Mesh,
+        vf: &VoidFraction,
+        state: &ParticleState,
+        p: usize,
+        velocity: &[Vec3],
+    ) -> (Vec3, f64, SelfResponse) {
+        let sats = vf.weights(p);
+        match weighted_mean(sats, |c| velocity[c]) {
+            Some(u) => {
+                let eps = weighted_mean(sats, |c| vf.eps[c]).unwrap_or(1.0);
+                // The cell holding the largest share sizes the self-disturbance.
+                let c = sats
+                    .iter()
+                    .fold(
+                        (0u32, -1.0),
+                        |best, &(c, w)| if w > best.1 { (c, w) } else { best },
+                    )
+                    .0 as usize;
+                let resp = if self.settings.undisturbed_velocity {
+                    SelfResponse::of(mesh, c, &state.position[p])
+                } else {
+                    SelfResponse::none()
+                };
+                (u, eps, resp)
+            }
+            None => {
+                let c = nearest_cell(mesh, &state.position[p]);
+                let u = if state.position[p].x < mesh.cell_centres[c].x {
+                    self.settings.inlet_velocity
+                } else {
+                    velocity[c]
+                };
+                (u, vf.eps[c], SelfResponse::none())
+            }
+        }
+    }
+
+    /// Drag coefficient and the fluid velocity the drag uses, with the undisturbed-velocity
+    /// correction where `resp` holds a cell (setting on, particle in the mesh).
+    #[inline]
+    fn drag(&self, d: f64, eps: f64, u_cell: Vec3, v: Vec3, resp: &SelfResponse) -> (f64, Vec3) {
+        let s = &self.settings;
+        let law = |w: f64| {
+            s.drag_law
+                .coefficient(d, eps, s.fluid_density, s.viscosity, w)
+        };
+        if resp.h == 0.0 {
+            return (law((u_cell - v).norm()), u_cell);
+        }
+        let h = resp.h;
+        let mut u = u_cell;
+        let mut k = law((u - v).norm());
+        for _ in 0..MAX_UNDISTURBED_ITERATIONS {
+            let w = (u - v).norm();
+            let r = s.viscosity * h / resp.viscous_factor((u - v) / w.max(1e-300))
+                + 2.0 * s.fluid_density * w * h * h;
+            let a = (k / r).min(MAX_SELF_FRACTION);
+            let next = (u_cell - a * v) / (1.0 - a);
+            let moved = (next - u).norm();
+            u = next;
+            k = law((u - v).norm());
+            if moved <= 1e-12 * (u_cell - v).norm() {
+                break;
+            }
+        }
+        (k, u)
+    }
+
+    /// Step 1: Ksl and Us per cell from the particles (after `vf.compute`) and the fluid
+    /// velocity of the previous step. Fills `fields` (eps from `vf`).
+    pub fn cell_fields(
+        &mut self,
+        mesh: &Mesh,
+        vf: &VoidFraction,
+        state: &ParticleState,
+        velocity: &[Vec3],
+        fields: &mut CouplingFields,
+    ) {
+        let n = mesh.n_cells();
+        fields.void_fraction.resize(n, 1.0);
+        fields.ksl.resize(n, 0.0);
+        fields.us.resize(n, Vec3::zeros());
+        fields.void_fraction.copy_from_slice(&vf.eps);
+        self.k_sum.iter_mut().for_each(|k| *k = 0.0);
+        self.kv_sum.iter_mut().for_each(|k| *k = Vec3::zeros());
+        for p in 0..state.len() {
+            if vf.inside_fraction[p] == 0.0 {
+                continue;
+            }
+            let (u, eps, resp) = self.local(mesh, vf, state, p, velocity);
+            let v = state.velocity[p];
+            let (k, _) = self.drag(2.0 * state.radius[p], eps, u, v, &resp);
+            for &(c, w) in vf.weights(p) {
+                self.k_sum[c as usize] += k * w;
+                self.kv_sum[c as usize] += k * w * v;
+            }
+        }
+        for c in 0..n {
+            let k = self.k_sum[c];
+            fields.ksl[c] = k / mesh.cell_volumes[c];
+            fields.us[c] = if k > 0.0 {
+                self.kv_sum[c] / k
+            } else {
+                Vec3::zeros()
+            };
+        }
+    }
+
+    /// Step 3: per particle u_i, K_i^(n+1) and the explicit force from the new fluid field.
+    pub fn particle_forces(
+        &mut self,
+        mesh: &Mesh,
+        vf: &VoidFraction,
+        state: &ParticleState,
+        fluid: &dyn FluidSolver,
+        forces: &mut CouplingForces,
+    ) {
+        let np = state.len();
+        let s = self.settings;
+        forces.drag_coefficient.resize(np, 0.0);
+        forces.fluid_velocity.resize(np, Vec3::zeros());
+        forces.explicit_force.resize(np, Vec3::zeros());
+        self.eps_p.resize(np, 1.0);
+        self.u_p.resize(np, Vec3::zeros());
+        self.k_p.resize(np, 0.0);
+        let velocity = fluid.velocity();
+        let grad_p = fluid.pressure_gradient();
+        let div_tau = fluid.viscous_stress_divergence();
+        for p in 0..np {
+            let r = state.radius[p];
+            let v_p = 4.0 / 3.0 * PI * r * r * r;
+            let (u_cell, eps, resp) = self.local(mesh, vf, state, p, velocity);
+            let (k, u) = self.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
+            let sats = vf.weights(p);
+            let (gp, dt) = match weighted_mean(sats, |c| grad_p[c]) {
+                Some(g) => (g, weighted_mean(sats, |c| div_tau[c]).unwrap_or_default()),
+                None => (
+                    grad_p[nearest_cell(mesh, &state.position[p])],
+                    Vec3::zeros(),
+                ),
+            };
+            let force = -v_p * (gp + s.fluid_density * s.gravity) + v_p * dt;
+            self.eps_p[p] = eps;
+            self.u_p[p] = u;
+            self.k_p[p] = k;
+            forces.drag_coefficient[p] = k;
+            forces.fluid_velocity[p] = u;
+            forces.explicit_force[p] = force;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(on: bool) -> ExchangeSettings {
+        ExchangeSettings {
+            drag_law: DragLaw::DiFelice,
+            fluid_density: 1000.0,
+            viscosity: 1e-3,
+            gravity: Vec3::new(0.0, 0.0, -9.81),
+            inlet_velocity: Vec3::x(),
+            undisturbed_velocity: on,
+        }
+    }
+
+    #[test]
+    fn undisturbed_velocity_removes_the_self_disturbance() {
+        let ex = Exchange::new(settings(true), 1);
+        let (d, eps, h) = (1e-3, 0.99, 4e-3);
+        let v = Vec3::new(0.0, 0.0, -0.1);
+        // The cell was dragged down by the particle: u_cell points along v.
+        let u_cell = Vec3::new(0.0, 0.0, -0.01);
+        // A box of 10 cells of h, the particle in the middle: walls at 5 h on x and y (the
+        // force is along z: parallel), and 2 h below on z (normal), the top an outlet.
+        let mut patches = Mesh::all_walls();
+        patches[5].kind = PatchKind::Outlet;
+        let mesh = Mesh::cuboid(Vec3::zeros(), Vec3::repeat(10.0 * h), 10, 10, 10, patches);
+        let x = Vec3::new(5.0 * h, 5.0 * h, 2.0 * h);
+        let resp = SelfResponse::of(&mesh, mesh.locate(&x).unwrap(), &x);
+        assert_eq!(resp.n_walls, 5);
+        let c = STOKESLET_CELL_FACTOR - 9.0 / 16.0 / (6.0 * PI) * (4.0 / 5.0 + 2.0 / 2.0);
+        assert!((resp.viscous_factor(Vec3::z()) - c).abs() < 1e-12);
+        let (k, u) = ex.drag(d, eps, u_cell, v, &resp);
+        // Fixed point: u_cell - u = K (v - u) / R, R = mu h / C + 2 rho |u - v| h^2.
+        let w = (u - v).norm();
+        let r = 1e-3 * h / c + 2.0 * 1000.0 * w * h * h;
+        let resid = (u_cell - u) - k * (v - u) / r;
+        assert!(resid.norm() < 1e-10 * u_cell.norm(), "{resid}");
+        // The undisturbed velocity lies beyond the cell's, away from v; K is Di Felice's at it.
+        assert!(u.z > u_cell.z && u.z < 0.0);
+        assert!((k / DragLaw::DiFelice.coefficient(d, eps, 1000.0, 1e-3, w) - 1.0).abs() < 1e-14);
+        // Off, or outside the mesh: the cell velocity as it is.
+        let off = Exchange::new(settings(false), 1);
+        assert_eq!(off.drag(d, eps, u_cell, v, &SelfResponse::none()).1, u_cell);
+    }
+}

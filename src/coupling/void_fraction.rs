@@ -1,0 +1,465 @@
+//! Void fraction eps per cell from the particle state: a centre model and a divided
+//! (satellite-point) model.
+//!
+//! Decisions:
+//! - **Centre model**: a particle's whole volume goes to the cell holding its centre.
+//! - **Divided model**: the sphere is cut into 29 parts of equal volume, each represented by one
+//!   satellite point: the centre (the inner ball r^3 < R^3/29), 8 points at r = (5/29)^(1/3) R
+//!   (the shell R^3/29 < r^3 < 9 R^3/29, directions of a cube turned 45 degrees about z) and
+//!   20 points at r = (19/29)^(1/3) R (the outer shell, directions of a regular dodecahedron).
+//!   Each radius halves its shell's volume. Both direction sets are centrally symmetric, so the
+//!   satellites' mean is the centre exactly. Each satellite carries V_p / 29, spread as a small
+//!   cube of that volume (side s = (V_p / 29)^(1/3), about 0.26 d) centred on the satellite and
+//!   split among the cells by its exact overlap with them along each index direction. (The count
+//!   matches CFDEM's divided model; the point set and the split are this project's own.) The
+//!   split makes eps a continuous function of the particle positions: a satellite crossing a
+//!   face moves its volume over s / v rather than in one step, which keeps the volume source
+//!   d(eps)/dt of the pressure equation free of the spikes that point satellites cause (with
+//!   point satellites the inlet-outlet pressure of a particle stream jumped by tens of kPa per
+//!   step on the 2 mm cells of the wedge).
+//! - **Boundaries**: the part of a satellite cube beyond an open patch (inlet or outlet) lies
+//!   outside the mesh and is not counted: the part of a particle that straddles the inlet or the
+//!   outlet and sits in the inlet channel or past the outlet is not in the mesh. The part beyond
+//!   a wall (a particle slightly overlapping a wall) is put in the wall's cell, so no volume is
+//!   lost through walls. With the centre model the same rule applies to the centre point.
+//! - Coordinates: the split works on the mesh's index coordinates (x / L, y / w(x) + 1/2, z / H
+//!   for the wedge), where the cell faces are uniform; a cube's half-side s/2 along y is s/(2 w).
+//! - **Clamp**: eps = max(1 - V_solid / V_cell, min_void_fraction) (case key
+//!   `coupling.min_void_fraction`, default 0.1). A clamped cell holds more particle volume than
+//!   1 - min allows; `clamped` counts them each step, and the conservation identity
+//!   sum (1 - eps) V_cell = particle volume in the mesh holds only where no cell is clamped.
+//!   The unclamped solid volume is kept in `solid_volume`.
+
+use crate::case::VoidFractionModel;
+use crate::geometry::mesh::{PatchKind, Shape};
+use crate::geometry::Mesh;
+use crate::particles::ParticleState;
+use crate::Vec3;
+
+/// Unit-sphere satellite offsets (times the radius) of the divided model.
+pub fn divided_offsets() -> Vec<Vec3> {
+    let mut pts = vec![Vec3::zeros()];
+    let r1 = (5.0f64 / 29.0).cbrt();
+    let r2 = (19.0f64 / 29.0).cbrt();
+    // Cube directions, turned 45 degrees about z so that none coincides with a dodecahedron's.
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    for &sx in &[-1.0, 1.0] {
+        for &sy in &[-1.0, 1.0] {
+            for &sz in &[-1.0, 1.0] {
+                let v = Vec3::new(sx, sy, sz) / 3f64.sqrt();
+                let turned = Vec3::new(s * (v.x - v.y), s * (v.x + v.y), v.z);
+                pts.push(r1 * turned);
+            }
+        }
+    }
+    let phi = 0.5 * (1.0 + 5f64.sqrt());
+    let mut dodeca = Vec::with_capacity(20);
+    for &a in &[-1.0, 1.0] {
+        for &b in &[-1.0, 1.0] {
+            for &c in &[-1.0, 1.0] {
+                dodeca.push(Vec3::new(a, b, c));
+            }
+            dodeca.push(Vec3::new(0.0, a / phi, b * phi));
+            dodeca.push(Vec3::new(a / phi, b * phi, 0.0));
+            dodeca.push(Vec3::new(a * phi, 0.0, b / phi));
+        }
+    }
+    for d in dodeca {
+        pts.push(r2 * d.normalize());
+    }
+    debug_assert_eq!(pts.len(), 29);
+    pts
+}
+
+/// Fractional coordinates (0..1 along each index direction) of a point in a mesh's shape.
+#[inline]
+fn fractions(shape: &Shape, p: &Vec3) -> [f64; 3] {
+    match *shape {
+        Shape::Wedge {
+            length,
+            height,
+            inlet_width,
+            outlet_width,
+        } => {
+            // Outside [0, L] the aperture is taken as the nearest end's (the inlet channel has
+            // the inlet width).
+            let x = p.x.clamp(0.0, length);
+            let w = inlet_width + (outlet_width - inlet_width) * x / length;
+            [p.x / length, p.y / w + 0.5, p.z / height]
+        }
+        Shape::Box { origin, size } => {
+            let d = p - origin;
+            [d.x / size.x, d.y / size.y, d.z / size.z]
+        }
+    }
+}
+
+/// Cell index from clamped fractions.
+#[inline]
+fn cell_of(mesh: &Mesh, f: [f64; 3]) -> usize {
+    let idx = |f: f64, n: usize| ((f.clamp(0.0, 1.0) * n as f64) as usize).min(n - 1);
+    mesh.cell(idx(f[0], mesh.nx), idx(f[1], mesh.ny), idx(f[2], mesh.nz))
+}
+
+/// The cell that counts point `p` (module docs): beyond a wall -> clamped into the nearest
+/// cell; beyond an inlet or outlet patch -> `None`.
+#[inline]
+pub fn locate_counted(mesh: &Mesh, p: &Vec3) -> Option<usize> {
+    let f = fractions(&mesh.shape, p);
+    for (axis, &fa) in f.iter().enumerate() {
+        let side = if fa < 0.0 {
+            2 * axis
+        } else if fa > 1.0 {
+            2 * axis + 1
+        } else {
+            continue;
+        };
+        if mesh.patches[side].kind != PatchKind::Wall || !fa.is_finite() {
+            return None;
+        }
+    }
+    Some(cell_of(mesh, f))
+}
+
+/// The nearest cell to `p`, clamping every direction (for particles wholly outside the mesh).
+#[inline]
+pub fn nearest_cell(mesh: &Mesh, p: &Vec3) -> usize {
+    let f = fractions(&mesh.shape, p);
+    cell_of(mesh, f.map(|v| if v.is_finite() { v } else { 0.0 }))
+}
+
+/// Void-fraction computation with its reusable buffers.
+#[derive(Debug, Clone)]
+pub struct VoidFraction {
+    pub model: VoidFractionModel,
+    pub min_void_fraction: f64,
+    /// Satellite offsets on the unit sphere (one, the centre, for the centre model).
+    offsets: Vec<Vec3>,
+    /// (cell, volume fraction of the particle) entries, particle after particle.
+    entries: Vec<(u32, f64)>,
+    /// Per particle p: its entries are `entries[start[p]..start[p + 1]]`.
+    start: Vec<usize>,
+    /// Per particle: the fraction of its volume inside the mesh.
+    pub inside_fraction: Vec<f64>,
+    /// Per cell: the particle volume counted in it (unclamped), m3.
+    pub solid_volume: Vec<f64>,
+    /// Per cell: eps, clamped below at `min_void_fraction`.
+    pub eps: Vec<f64>,
+    /// Cells at the clamp in the last computation.
+    pub clamped: usize,
+}
+
+/// Overlaps of the interval [t - hw, t + hw] (index units along one direction of n cells) with
+/// the cells, as (cell index, fraction of the interval) into `out`; parts beyond a wall side
+/// go to the edge cell, parts beyond an open side are dropped. `hw = 0` is a point.
+#[inline]
+fn split_axis(
+    t: f64,
+    hw: f64,
+    n: usize,
+    wall_lo: bool,
+    wall_hi: bool,
+    out: &mut [(usize, f64); 8],
+) -> usize {
+    if !t.is_finite() {
+        return 0;
+    }
+    let nf = n as f64;
+    if hw <= 0.0 {
+        if t < 0.0 && !wall_lo || t > nf && !wall_hi {
+            return 0;
+        }
+        out[0] = ((t.max(0.0) as usize).min(n - 1), 1.0);
+        return 1;
+    }
+    let (lo, hi) = (t - hw, t + hw);
+    let inv = 1.0 / (hi - lo);
+    let mut k = 0;
+    let mut push = |c: usize, f: f64, k: &mut usize| {
+        if f > 0.0 {
+            if *k > 0 && out[*k - 1].0 == c {
+                out[*k - 1].1 += f;
+            } else if *k < out.len() {
+                out[*k] = (c, f);
+                *k += 1;
+            }
+        }
+    };
+    if lo < 0.0 && wall_lo {
+        push(0, (hi.min(0.0) - lo) * inv, &mut k);
+    }
+    let first = lo.max(0.0).floor() as usize;
+    let last = (hi.min(nf).ceil() as usize).min(n);
+    for c in first..last {
+        let a = lo.max(c as f64);
+        let b = hi.min(c as f64 + 1.0);
+        push(c, (b - a).max(0.0) * inv, &mut k);
+    }
+    if hi > nf && wall_hi {
+        push(n - 1, (hi - lo.max(nf)) * inv, &mut k);
+    }
+    k
+}
+
+/// The one cell holding the interval [lo, hi] (index units) along a direction of n cells, if
+/// there is one: parts beyond a wall side count in the edge cell; a part beyond an open side
+/// means no.
+#[inline]
+fn single_cell(lo: f64, hi: f64, n: usize, wall_lo: bool, wall_hi: bool) -> Option<usize> {
+    if !(lo.is_finite() && hi.is_finite()) || (lo < 0.0 && !wall_lo) || (hi > n as f64 && !wall_hi)
+    {
+        return None;
+    }
+    let a = (lo.max(0.0) as usize).min(n - 1);
+    let b = (hi.max(0.0) as usize).min(n - 1);
+    (a == b).then_some(a)
+}
+
+impl VoidFraction {
+    pub fn new(model: VoidFractionModel, min_void_fraction: f64, n_cells: usize) -> Self {
+        let offsets = match model {
+            VoidFractionModel::Centre => vec![Vec3::zeros()],
+            VoidFractionModel::Divided => divided_offsets(),
+        };
+        VoidFraction {
+            model,
+            min_void_fraction,
+            offsets,
+            entries: Vec::new(),
+            start: vec![0],
+            inside_fraction: Vec::new(),
+            solid_volume: vec![0.0; n_cells],
+            eps: vec![1.0; n_cells],
+            clamped: 0,
+        }
+    }
+
+    /// Satellites per particle.
+    #[inline]
+    pub fn n_satellites(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// The (cell, fraction of the particle's volume) entries of particle `p`; the fractions
+    /// sum to its `inside_fraction`. A cell may appear more than once.
+    #[inline]
+    pub fn weights(&self, p: usize) -> &[(u32, f64)] {
+        &self.entries[self.start[p]..self.start[p + 1]]
+    }
+
+    /// Recompute eps from the particle state. Allocation-free once the buffers have grown to
+    /// the particle count.
+    pub fn compute(&mut self, mesh: &Mesh, state: &ParticleState) {
+        let n_sat = self.offsets.len();
+        let w_sat = 1.0 / n_sat as f64;
+        let np = state.len();
+        let wall = |side: usize| mesh.patches[side].kind == PatchKind::Wall;
+        let walls = [(wall(0), wall(1)), (wall(2), wall(3)), (wall(4), wall(5))];
+        let n = [mesh.nx, mesh.ny, mesh.nz];
+        self.entries.clear();
+        self.start.clear();
+        self.start.push(0);
+        self.inside_fraction.resize(np, 0.0);
+        self.solid_volume.iter_mut().for_each(|v| *v = 0.0);
+        let mut parts = [[(0usize, 0.0f64); 8]; 3];
+        for p in 0..np {
+            let x = state.position[p];
+            let r = state.radius[p];
+            let v_p = std::f64::consts::PI * 4.0 / 3.0 * r * r * r;
+            // Half side of a satellite cube (0: a point, the centre model).
+            let half = match self.model {
+                VoidFractionModel::Centre => 0.0,
+                VoidFractionModel::Divided => 0.5 * (v_p * w_sat).cbrt(),
+            };
+            // Along each direction: does the whole particle (every satellite cube) fall in one
+            // cell? Most particles sit inside a cell along most directions; that direction's
+            // split is then trivial, and a particle inside one cell is one entry.
+            let fc = fractions(&mesh.shape, &x);
+            let sc = half_side_scale(&mesh.shape, &x);
+            let mut whole = [None; 3];
+            for a in 0..3 {
+                // 1 % margin: the wedge's index scale 1 / w(x) varies over the particle.
+                let reach = (r + half) * sc[a] * n[a] as f64 * 1.01;
+                let t = fc[a] * n[a] as f64;
+                whole[a] = single_cell(t - reach, t + reach, n[a], walls[a].0, walls[a].1);
+            }
+            if let [Some(i), Some(j), Some(l)] = whole {
+                let c = mesh.cell(i, j, l);
+                self.solid_volume[c] += v_p;
+                self.entries.push((c as u32, 1.0));
+                self.inside_fraction[p] = 1.0;
+                self.start.push(self.entries.len());
+                continue;
+            }
+            let mut inside = 0.0;
+            for off in &self.offsets {
+                let q = x + r * off;
+                let f = fractions(&mesh.shape, &q);
+                // Half side in index units along each direction.
+                let scale = half_side_scale(&mesh.shape, &q);
+                let mut k = [0usize; 3];
+                for a in 0..3 {
+                    k[a] = match whole[a] {
+                        Some(c) => {
+                            parts[a][0] = (c, 1.0);
+                            1
+                        }
+                        None => split_axis(
+                            f[a] * n[a] as f64,
+                            half * scale[a] * n[a] as f64,
+                            n[a],
+                            walls[a].0,
+                            walls[a].1,
+                            &mut parts[a],
+                        ),
+                    };
+                }
+                for &(i, fi) in &parts[0][..k[0]] {
+                    for &(j, fj) in &parts[1][..k[1]] {
+                        for &(l, fl) in &parts[2][..k[2]] {
+                            let w = w_sat * fi * fj * fl;
+                            let c = mesh.cell(i, j, l);
+                            self.solid_volume[c] += w * v_p;
+                            self.entries.push((c as u32, w));
+                            inside += w;
+                        }
+                    }
+                }
+            }
+            self.inside_fraction[p] = inside;
+            self.start.push(self.entries.len());
+        }
+        self.clamped = 0;
+        for (c, eps) in self.eps.iter_mut().enumerate() {
+            let e = 1.0 - self.solid_volume[c] / mesh.cell_volumes[c];
+            if e < self.min_void_fraction {
+                self.clamped += 1;
+                *eps = self.min_void_fraction;
+            } else {
+                *eps = e;
+            }
+        }
+    }
+}
+
+/// Per unit length along x, y, z: the change of the index fraction (1 / extent), at `q`.
+#[inline]
+fn half_side_scale(shape: &Shape, q: &Vec3) -> [f64; 3] {
+    match *shape {
+        Shape::Wedge {
+            length,
+            height,
+            inlet_width,
+            outlet_width,
+        } => {
+            let x = q.x.clamp(0.0, length);
+            let w = inlet_width + (outlet_width - inlet_width) * x / length;
+            [1.0 / length, 1.0 / w, 1.0 / height]
+        }
+        Shape::Box { size, .. } => [1.0 / size.x, 1.0 / size.y, 1.0 / size.z],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+
+    #[test]
+    fn divided_points_are_balanced_and_inside_the_sphere() {
+        let pts = divided_offsets();
+        assert_eq!(pts.len(), 29);
+        let mean: Vec3 = pts.iter().sum::<Vec3>() / 29.0;
+        assert!(mean.norm() < 1e-15);
+        // Isotropic second moment (both sets are spherical 3-designs).
+        let m2: nalgebra::Matrix3<f64> = pts.iter().map(|p| p * p.transpose()).sum();
+        let tr = m2.trace() / 3.0;
+        assert!((m2 - nalgebra::Matrix3::identity() * tr).norm() < 1e-12 * tr);
+        assert!(pts.iter().all(|p| p.norm() < 1.0));
+        // No two points coincide.
+        for a in 0..29 {
+            for b in 0..a {
+                assert!((pts[a] - pts[b]).norm() > 0.1);
+            }
+        }
+    }
+
+    #[test]
+    fn walls_clamp_open_patches_drop() {
+        let m = Mesh::wedge(&Case::default());
+        // Beyond a fracture face (y) at x = 5 cm: clamped into the edge cell.
+        let c = locate_counted(&m, &Vec3::new(0.05, 1e-3, 0.01)).unwrap();
+        assert_eq!(m.ijk(c).0, 25);
+        // Below the bottom: clamped.
+        assert_eq!(
+            m.ijk(locate_counted(&m, &Vec3::new(0.05, 0.0, -1e-4)).unwrap())
+                .2,
+            0
+        );
+        // In the inlet channel or past the outlet: not in the mesh.
+        assert_eq!(locate_counted(&m, &Vec3::new(-1e-5, 0.0, 0.01)), None);
+        assert_eq!(locate_counted(&m, &Vec3::new(0.10001, 0.0, 0.01)), None);
+        assert_eq!(m.ijk(nearest_cell(&m, &Vec3::new(-1e-3, 0.0, 0.01))).0, 0);
+    }
+
+    #[test]
+    fn split_axis_conserves_and_respects_patches() {
+        let mut out = [(0usize, 0.0); 8];
+        // Inside, across the face between cells 2 and 3.
+        let k = split_axis(2.9, 0.25, 5, false, false, &mut out);
+        assert_eq!(k, 2);
+        assert_eq!(out[0].0, 2);
+        // [2.65, 3.15]: 0.35 of 0.5 in cell 2, 0.15 in cell 3.
+        assert!((out[0].1 - 0.7).abs() < 1e-12 && (out[1].1 - 0.3).abs() < 1e-12);
+        // Across an open low side: the outside part is dropped.
+        let k = split_axis(0.1, 0.25, 5, false, false, &mut out);
+        assert_eq!(k, 1);
+        assert!((out[0].1 - 0.7).abs() < 1e-12);
+        // Across a wall: kept in the edge cell.
+        let k = split_axis(4.9, 0.25, 5, true, true, &mut out);
+        assert_eq!(k, 1);
+        assert_eq!(out[0].0, 4);
+        assert!((out[0].1 - 1.0).abs() < 1e-12);
+        // A point.
+        assert_eq!(split_axis(-0.1, 0.0, 5, false, true, &mut out), 0);
+        assert_eq!(split_axis(5.0, 0.0, 5, false, true, &mut out), 1);
+    }
+
+    #[test]
+    fn divided_eps_moves_continuously() {
+        let case = Case::default();
+        let m = Mesh::wedge(&case);
+        let r = case.particles.radius();
+        let mut vf = VoidFraction::new(VoidFractionModel::Divided, 0.1, m.n_cells());
+        let (id, v, rad) = ([0u64], [Vec3::zeros()], [r]);
+        let mut prev: Option<Vec<f64>> = None;
+        // March a particle across the face x = 2 mm in steps of 1 um (the slurry's 1 m/s
+        // over 1e-6 s): eps never changes by more than the volume swept.
+        let dx = 1e-6;
+        let mut max_jump: f64 = 0.0;
+        for n in 0..700 {
+            let x = [Vec3::new(2e-3 - 0.35e-3 + n as f64 * dx, 0.0, 0.01)];
+            let st = ParticleState {
+                id: &id,
+                position: &x,
+                velocity: &v,
+                omega: &v,
+                radius: &rad,
+            };
+            vf.compute(&m, &st);
+            if let Some(p) = &prev {
+                for ((e, q), v) in vf.eps.iter().zip(p).zip(&m.cell_volumes) {
+                    max_jump = max_jump.max((e - q).abs() * v);
+                }
+            }
+            prev = Some(vf.eps.clone());
+        }
+        // Bound: the 29 cubes' faces sweep at most 29 s^2 dx of volume, s^2 = (V_p/29)^(2/3).
+        let v_p = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        let bound = 29.0 * (v_p / 29.0).powf(2.0 / 3.0) * dx;
+        assert!(max_jump <= bound * (1.0 + 1e-9), "{max_jump} {bound}");
+        // That is about 1 % of V_p per 1 um; a point satellite moves V_p / 29 = 3.4 % of V_p
+        // in one step, whatever the step.
+        assert!(bound < 0.012 * v_p && max_jump > 0.0);
+    }
+}
