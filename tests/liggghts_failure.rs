@@ -93,3 +93,53 @@ fn particle_outside_the_box_is_refused() {
         .expect_err("outside");
     assert!(format!("{err}").contains("outside the LIGGGHTS box"));
 }
+
+#[test]
+fn fracseal_exits_with_the_log_tail_when_liggghts_is_killed() {
+    // The `fracseal` binary drives a real LIGGGHTS that is killed (SIGKILL) one second after
+    // it starts, in the middle of a long benchmark run: fracseal must exit non-zero within
+    // 5 s of the kill, showing LIGGGHTS's last log lines.
+    require_liggghts();
+    let tmp = tempfile::tempdir().unwrap();
+    let stamp = tmp.path().join("killed_at");
+    let wrapper = tmp.path().join("liggghts-killed");
+    std::fs::write(
+        &wrapper,
+        format!(
+            "#!/bin/sh\n( sleep 1; date +%s.%N > '{}'; kill -9 $$ ) &\nexec '{}' \"$@\"\n",
+            stamp.display(),
+            fracseal::particles::liggghts::process::program()
+        ),
+    )
+    .unwrap();
+    std::process::Command::new("chmod")
+        .args(["+x", &wrapper.to_string_lossy()])
+        .status()
+        .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["bench", "dem", "--particles", "liggghts", "--count", "500"])
+        .args(["--steps", "20000", "--settle-steps", "10"])
+        .env("FRACSEAL_LIGGGHTS", &wrapper)
+        .output()
+        .unwrap();
+    let done = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    println!("{stderr}");
+    assert!(!out.status.success(), "fracseal must fail");
+    let killed: f64 = std::fs::read_to_string(&stamp)
+        .expect("the wrapper killed LIGGGHTS")
+        .trim()
+        .parse()
+        .unwrap();
+    println!("fracseal exited {:.3} s after the kill", done - killed);
+    assert!(done - killed < 5.0);
+    assert!(stderr.contains("LIGGGHTS exited unexpectedly"), "{stderr}");
+    assert!(stderr.contains("last lines of"), "{stderr}");
+    assert!(
+        stderr.contains("Loop time of"),
+        "the log tail is shown: {stderr}"
+    );
+}

@@ -152,3 +152,49 @@ fn standalone_input_runs_in_liggghts() {
     let dumps = std::fs::read_dir(dir.join("post")).unwrap().count();
     assert!(dumps >= 2);
 }
+
+#[test]
+fn rolling_friction_input_runs() {
+    // The optional rolling friction (LIGGGHTS `rolling_friction cdt`) renders and acts: a
+    // sphere sliding on the floor spins up under sliding friction; the rolling torque
+    // mu_r m g R opposes it, taking (5/2) mu_r g t / R off the spin after a time t. (The
+    // spin-up itself runs 13 % above (5/2) mu g t / R: LIGGGHTS adds the tangential damping
+    // while the spring is under the cap, as in the sliding impact of liggghts_collisions.)
+    use fracseal::particles::ParticleSolver;
+    let spin = |mu_r: f64| {
+        let mut case = Case::default();
+        case.particles.rolling_friction = mu_r;
+        let mut setup = Setup::from_case(&case).unwrap();
+        setup.dt = 1e-8;
+        if mu_r > 0.0 {
+            let dir = tempfile::tempdir().unwrap();
+            fracseal::particles::liggghts::generate::write_inputs(&setup, dir.path()).unwrap();
+            let text = std::fs::read_to_string(dir.path().join("in.setup")).unwrap();
+            assert!(text.contains("tangential history rolling_friction cdt"));
+            assert!(text.contains("coefficientRollingFriction peratomtypepair 2 3e-1"));
+        }
+        let (mut s, _dir) = liggghts_on(&setup);
+        let r = case.particles.radius();
+        // On the bottom (z = 0) at its static overlap, sliding along x at 0.1 m/s.
+        let m = case.particles.material().sphere_mass(r);
+        let e_star = case.particles.material().effective_youngs();
+        let overlap = (3.0 * m * 9.81 / (4.0 * e_star * r.sqrt())).powf(2.0 / 3.0);
+        let x0 = Vec3::new(0.05, 0.0, r - overlap);
+        s.insert(&[particle(1, x0, Vec3::new(0.1, 0.0, 0.0), r)])
+            .unwrap();
+        for _ in 0..20 {
+            s.advance(1e-8, 500).unwrap();
+        }
+        s.state().omega[0].y
+    };
+    let (w0, w1) = (spin(0.0), spin(0.3));
+    println!("spin-up after 0.1 ms: {w0:.3} rad/s without, {w1:.3} rad/s with rolling friction (ratio {:.3})", w1 / w0);
+    let r = Case::default().particles.radius();
+    let expected = 2.5 * 0.3 * 9.81 * 1e-4 / r;
+    println!(
+        "rolling torque took {:.4} rad/s, (5/2) mu_r g t / R = {expected:.4}",
+        w0 - w1
+    );
+    assert!(w0 > 0.0);
+    assert!(((w0 - w1) / expected - 1.0).abs() < 0.03);
+}

@@ -313,7 +313,7 @@ fn bench_liggghts(
         );
     }
     let result = time_liggghts(&setup, &particles, dt, args.steps, &dir)
-        .context("timing LIGGGHTS (is it installed? run scripts/setup-liggghts.sh)");
+        .context("timing LIGGGHTS on the same packing");
     let _ = std::fs::remove_dir_all(&dir);
     let t = result?;
     anyhow::ensure!(
