@@ -134,3 +134,74 @@ fn coupling_stays_in_force_until_cleared() {
     // Half a step of the old force at most (the run starts from the stored force).
     assert!((v2 - v1).abs() < 1e-3 * expected, "{v2} vs {v1}");
 }
+
+#[test]
+fn churn_in_the_wedge_keeps_the_bookkeeping() {
+    // A coupler's pattern: every coupling step inserts particles in the inlet channel, removes
+    // the oldest, and sets coupling forces, for 300 steps of 100 sub-steps in the baseline
+    // wedge. Every id the coupler holds must come back with its own radius.
+    use fracseal::case::Case;
+    use fracseal::particles::CouplingForces;
+    use std::collections::BTreeSet;
+    let case = Case::default();
+    let mut setup = Setup::from_case(&case).unwrap();
+    setup.dt = 5e-8;
+    let (mut s, _dir) = liggghts_on(&setup);
+    let r = case.particles.radius();
+    let mut alive: BTreeSet<u64> = BTreeSet::new();
+    let mut next_id = 1u64;
+    let t0 = std::time::Instant::now();
+    for step in 0..300u64 {
+        let mut new = Vec::new();
+        for k in 0..2u64 {
+            // 120 slots (2 across the channel, 60 up) refilled every 60 steps, by when the
+            // previous occupant has moved 0.6 mm downstream: no overlaps at insertion.
+            let slot = (step % 60) as f64;
+            let y = if k == 0 { -0.25e-3 } else { 0.25e-3 };
+            let z = 1e-3 + slot * 0.39e-3;
+            let rad = r * (1.0 - 0.001 * ((next_id % 7) as f64));
+            new.push(particle(
+                next_id,
+                Vec3::new(-1.5e-3, y, z),
+                Vec3::new(2.0, 0.0, 0.0),
+                rad,
+            ));
+            alive.insert(next_id);
+            next_id += 1;
+        }
+        s.insert(&new).unwrap();
+        if step % 2 == 1 {
+            let oldest = *alive.iter().next().unwrap();
+            s.remove(&[oldest]).unwrap();
+            alive.remove(&oldest);
+        }
+        let n = s.state().len();
+        s.set_coupling(&CouplingForces {
+            drag_coefficient: vec![1e-6; n],
+            fluid_velocity: vec![Vec3::new(2.0, 0.0, 0.0); n],
+            explicit_force: vec![Vec3::zeros(); n],
+        })
+        .unwrap();
+        s.advance(5e-8, 100).unwrap();
+    }
+    let per_step = t0.elapsed().as_secs_f64() / 300.0;
+    let st = s.state();
+    let ids: BTreeSet<u64> = st.id.iter().copied().collect();
+    println!(
+        "churn: {} particles alive, {} lost, {:.2} ms per coupling step",
+        st.len(),
+        s.lost().len(),
+        1e3 * per_step
+    );
+    assert!(s.lost().is_empty(), "lost {:?}", s.lost());
+    assert_eq!(ids, alive);
+    for i in 0..st.len() {
+        let expected = r * (1.0 - 0.001 * ((st.id[i] % 7) as f64));
+        assert_eq!(st.radius[i], expected, "particle {}", st.id[i]);
+        assert!(
+            st.position[i].x > -2e-3,
+            "particle {} moves downstream",
+            st.id[i]
+        );
+    }
+}
