@@ -205,3 +205,22 @@ fn churn_in_the_wedge_keeps_the_bookkeeping() {
         );
     }
 }
+
+#[test]
+fn advancing_with_no_particles_is_fine() {
+    // The coupler advances before its first insertion, and after the last removal.
+    let (mut s, _dir) = liggghts_on(&quiet_box());
+    s.advance(1e-9, 100).unwrap();
+    assert!(s.state().is_empty());
+    s.insert(&[particle(1, Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0), R)])
+        .unwrap();
+    s.advance(1e-9, 100).unwrap();
+    assert!((s.state().position[0].x - 1e-7).abs() < 1e-18);
+    s.remove(&[1]).unwrap();
+    s.advance(1e-9, 100).unwrap();
+    assert!(s.state().is_empty());
+    s.insert(&[particle(2, Vec3::zeros(), Vec3::zeros(), R)])
+        .unwrap();
+    s.advance(1e-9, 100).unwrap();
+    assert_eq!(s.state().id, &[2]);
+}

@@ -350,6 +350,9 @@ pub struct Output {
     pub vtk_interval: f64,
     /// Number of side views in the figure (evenly spaced in time, the last at the end).
     pub side_views: usize,
+    /// Interval between full field outputs of an external fluid solver (the OpenFOAM case's
+    /// writeInterval), s. The exchanged fields are written every step regardless.
+    pub field_interval: f64,
 }
 
 impl Default for Output {
@@ -358,6 +361,7 @@ impl Default for Output {
             sample_interval: 5e-5,
             vtk_interval: 0.01,
             side_views: 4,
+            field_interval: 0.01,
         }
     }
 }
@@ -547,6 +551,7 @@ impl Case {
                 format!("must lie in (0, 1), got {}", cp.min_void_fraction),
             ));
         }
+        positive("output.field_interval", self.output.field_interval)?;
         Ok(())
     }
 

@@ -1,4 +1,6 @@
-//! File formats: VTK for ParaView (vtkio), and the results folder of a run.
+//! File formats: OpenFOAM field files (ASCII and binary), VTK for ParaView (vtkio), and the
+//! results folder of a run.
 
+pub mod foam;
 pub mod results;
 pub mod vtk;

@@ -22,7 +22,6 @@ use crate::case::Case;
 use crate::geometry::Plane;
 use crate::Vec3;
 use anyhow::{bail, Context, Result};
-use minijinja::value::Serde;
 use minijinja::{context, Environment, Value};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -167,8 +166,8 @@ pub fn write_inputs(setup: &Setup, dir: &Path) -> Result<()> {
         wall_friction => num(setup.wall_friction),
         rolling_friction => if setup.rolling_friction > 0.0 { Some(num(setup.rolling_friction)) } else { None },
         dt => num(setup.dt),
-        primitives => Value::from(Serde(&primitives)),
-        meshes => Value::from(Serde(&meshes)),
+        primitives => Value::from_serialize(&primitives),
+        meshes => Value::from_serialize(&meshes),
         gravity_magnitude => g,
         gravity => num(g),
         gravity_dir => vec3(&gdir),
@@ -183,7 +182,7 @@ pub fn write_inputs(setup: &Setup, dir: &Path) -> Result<()> {
         })
         .collect();
     let coupling_ctx =
-        context! { pipes => Value::from(Serde(&pipes)), next_list => PIPES.join(" ") };
+        context! { pipes => Value::from_serialize(&pipes), next_list => PIPES.join(" ") };
     render(
         &env,
         COUPLING_TEMPLATE,

@@ -17,7 +17,8 @@
 //! 6. `write_dump all custom exchange/state.tmp ...` and `shell mv exchange/state.tmp
 //!    exchange/state.dat`.
 //!
-//! fracseal waits for `state.dat` (so LIGGGHTS has read the pipes and finished the run before
+//! While LIGGGHTS holds no particle, `advance` sends only the deletions and runs nothing
+//! (LIGGGHTS refuses to run without atoms). fracseal waits for `state.dat` (so LIGGGHTS has read the pipes and finished the run before
 //! anything is rewritten), reads it and deletes it. Every wait polls the process and the log:
 //! a LIGGGHTS that exits, is killed, or writes `ERROR` makes the call fail within
 //! milliseconds with the log's last lines; a run that exceeds its time limit
@@ -119,6 +120,8 @@ pub struct LiggghtsSolver {
     setup: Setup,
     dt: f64,
     first_run: bool,
+    /// The next run must be `pre yes` (set while LIGGGHTS held no particle).
+    force_pre: bool,
     /// Coupler id <-> LIGGGHTS tag of the particles alive in LIGGGHTS (as of the last dump,
     /// plus pending creations and deletions).
     tag_of: HashMap<u64, u64>,
@@ -162,6 +165,7 @@ impl LiggghtsSolver {
             setup: setup.clone(),
             dt: setup.dt,
             first_run: true,
+            force_pre: false,
             tag_of: HashMap::new(),
             id_of: BTreeMap::new(),
             used: HashSet::new(),
@@ -443,6 +447,23 @@ impl ParticleSolver for LiggghtsSolver {
                 num(v.y),
                 num(v.z)
             );
+            pre = true;
+        }
+        if self.tag_of.is_empty() {
+            // LIGGGHTS cannot run without atoms ("Atom sorting has bin size = 0.0"), and
+            // there is nothing to move: send the deletions, keep the step for the next run.
+            if !cmd.is_empty() {
+                self.proc.send(&cmd)?;
+            }
+            self.force_pre = true;
+            self.id.clear();
+            self.position.clear();
+            self.velocity.clear();
+            self.omega.clear();
+            self.radius.clear();
+            return Ok(());
+        }
+        if std::mem::take(&mut self.force_pre) {
             pre = true;
         }
         let _ = writeln!(cmd, "next {}", PIPES.join(" "));
