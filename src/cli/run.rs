@@ -71,15 +71,27 @@ pub fn fluid_backend(
     }
 }
 
-/// Build the particle backend of a case.
+/// Build the particle backend of a case. LIGGGHTS runs in OUT/liggghts (inputs, meshes, log,
+/// exchange files).
 pub fn particle_backend(
     case: &Case,
     kind: ParticleBackend,
-    _out: &Path,
+    out: &Path,
 ) -> Result<Box<dyn ParticleSolver>> {
     match kind {
-        ParticleBackend::Native => Ok(Box::new(NativeDem::new(NativeDemSettings::from_case(case))?)),
-        ParticleBackend::Liggghts => bail!("the liggghts particle backend is not built into this version yet; use --particles native"),
+        ParticleBackend::Native => Ok(Box::new(NativeDem::new(NativeDemSettings::from_case(
+            case,
+        ))?)),
+        ParticleBackend::Liggghts => {
+            let setup = fracseal::particles::liggghts::Setup::from_case(case)?;
+            let solver = fracseal::particles::liggghts::LiggghtsSolver::start(
+                &setup,
+                &out.join("liggghts"),
+                fracseal::particles::liggghts::Options::default(),
+            )
+            .context("starting the liggghts particle backend (scripts/setup-liggghts.sh installs LIGGGHTS)")?;
+            Ok(Box::new(solver))
+        }
     }
 }
 
