@@ -2,8 +2,10 @@
 # The test entry point (README, CI): installs what the tests need, then runs every test.
 #  1. scripts/setup-openfoam.sh: Debian's OpenFOAM, its headers, and the project's solver
 #     (cached: a second run takes a fraction of a second);
+#     scripts/setup-liggghts.sh: Debian's LIGGGHTS 3.8.0;
 #  2. cargo test in release mode with debug assertions (physics tests need the speed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup-openfoam.sh
+scripts/setup-liggghts.sh
 cargo test --profile release-test --all-targets "$@"
