@@ -42,6 +42,7 @@ pub struct Case {
     pub coupling: Coupling,
     pub sealing: SealingCriteria,
     pub output: Output,
+    pub external: External,
 }
 
 /// The wedge fracture (paper Fig. 2). x runs along the fracture from the inlet, y across the
@@ -366,6 +367,23 @@ impl Default for Output {
     }
 }
 
+/// `[external]`: how fracseal watches the external programs (OpenFOAM, LIGGGHTS).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct External {
+    /// Longest wait, in seconds, for an answer from an external process: OpenFOAM's start-up
+    /// and each of its answers, LIGGGHTS's start-up and each read of its coupling pipes. A
+    /// LIGGGHTS run may take this plus a per-particle-step allowance. A process that does not
+    /// answer in time is stopped and the run ends with an error (results marked partial).
+    pub timeout_s: f64,
+}
+
+impl Default for External {
+    fn default() -> Self {
+        External { timeout_s: 60.0 }
+    }
+}
+
 impl Case {
     /// Parse a case from TOML text. `file` names the source in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Case, CaseError> {
@@ -552,6 +570,13 @@ impl Case {
             ));
         }
         positive("output.field_interval", self.output.field_interval)?;
+        let t = self.external.timeout_s;
+        if !(t.is_finite() && (0.1..=86_400.0).contains(&t)) {
+            return Err(err(
+                "external.timeout_s",
+                format!("must lie between 0.1 s and 86400 s, got {t}"),
+            ));
+        }
         Ok(())
     }
 
@@ -647,6 +672,15 @@ mod tests {
     fn particle_wider_than_inlet_is_an_error() {
         let e = Case::from_toml("[particles]\ndiameter = 1.2e-3\n", "t").unwrap_err();
         assert_eq!(e.key, "particles.diameter");
+    }
+
+    #[test]
+    fn external_timeout_is_validated() {
+        let e = Case::from_toml("[external]\ntimeout_s = 0\n", "t").unwrap_err();
+        assert_eq!(e.key, "external.timeout_s");
+        assert_eq!(e.line, Some(2));
+        let ok = Case::from_toml("[external]\ntimeout_s = 5\n", "t").unwrap();
+        assert_eq!(ok.external.timeout_s, 5.0);
     }
 
     #[test]

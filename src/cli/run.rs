@@ -66,7 +66,13 @@ pub fn fluid_backend(
             NativeFluidSettings::default(),
         )?)),
         FluidBackend::Openfoam => Ok(Box::new(
-            OpenFoamFluid::new(case, source, out).context("starting the openfoam fluid backend")?,
+            OpenFoamFluid::with_timeouts(
+                case,
+                source,
+                out,
+                fracseal::fluid::openfoam::Timeouts::uniform(case.external.timeout_s),
+            )
+            .context("starting the openfoam fluid backend")?,
         )),
     }
 }
@@ -87,7 +93,10 @@ pub fn particle_backend(
             let solver = fracseal::particles::liggghts::LiggghtsSolver::start(
                 &setup,
                 &out.join("liggghts"),
-                fracseal::particles::liggghts::Options::default(),
+                fracseal::particles::liggghts::Options {
+                    timeout: std::time::Duration::from_secs_f64(case.external.timeout_s),
+                    ..Default::default()
+                },
             )
             .context("starting the liggghts particle backend (scripts/setup-liggghts.sh installs LIGGGHTS)")?;
             Ok(Box::new(solver))
@@ -307,6 +316,10 @@ pub fn run(args: RunArgs) -> Result<()> {
         (None, false) => Status::Complete,
     };
     let extra = json!({
+        "fluid_version": coupler.fluid().version(),
+        "particle_version": coupler.particle_solver().version(),
+        "fluid_exchange": coupler.fluid().exchange_timing().map(|t| t.to_json()),
+        "particle_exchange": coupler.particle_solver().exchange_timing().map(|t| t.to_json()),
         "wall_time_s": wall,
         "coupling_steps": steps,
         "simulated_time_s": rec.time,

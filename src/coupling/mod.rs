@@ -10,6 +10,11 @@
 //! 4. the DEM sub-steps: `dem_steps_per_coupling` steps of the derived DEM step;
 //! 5. removal past the outlet and insertion in the inlet channel ([`insertion`]).
 //!
+//! **Frozen particles** ([`Coupler::freeze_particles`]): the particle solver advances zero
+//! DEM steps per coupling step (it still takes the coupling forces and reports its state,
+//! so an external DEM keeps the particles), and the coupler inserts and removes nothing. A
+//! fixed packed bed then sees only the fluid, on every backend pair.
+//!
 //! Each step returns a [`StepRecord`]. [`Coupler::state`] gives read access to the particles,
 //! the fluid fields and the mesh for results, metrics and VTK output.
 //!
@@ -134,6 +139,7 @@ pub struct Coupler {
     cumulative_out: f64,
     last: StepRecord,
     window: WindowMeans,
+    frozen: bool,
 }
 
 impl Coupler {
@@ -219,6 +225,7 @@ impl Coupler {
             cumulative_out: 0.0,
             last: StepRecord::default(),
             window: WindowMeans::default(),
+            frozen: false,
         })
     }
 
@@ -261,6 +268,12 @@ impl Coupler {
             fields: &self.fields,
             forces: &self.forces,
         }
+    }
+
+    /// Freeze the particles in place (module docs): zero DEM steps per coupling step, no
+    /// insertion or removal.
+    pub fn freeze_particles(&mut self, frozen: bool) {
+        self.frozen = frozen;
     }
 
     /// Insert particles directly (initial packings, validation cases). Ids must be new.
@@ -310,19 +323,30 @@ impl Coupler {
             .set_coupling(&self.forces)
             .context("handing the coupling forces to the particle solver")?;
         // 4. DEM sub-steps.
+        let sub_steps = if self.frozen {
+            0
+        } else {
+            self.derived.dem_steps_per_coupling
+        };
         self.particles
-            .advance(self.derived.dem_step_s, self.derived.dem_steps_per_coupling)
+            .advance(self.derived.dem_step_s, sub_steps)
             .with_context(|| format!("DEM sub-steps of coupling step {}", self.step + 1))?;
         // 5. Removal and insertion.
-        self.insertion.schedule(report.inlet_flow, dt);
-        self.insertion.plan_removals(&self.particles.state());
-        if !self.insertion.remove_ids.is_empty() {
+        if !self.frozen {
+            self.insertion.schedule(report.inlet_flow, dt);
+        }
+        if !self.frozen {
+            self.insertion.plan_removals(&self.particles.state());
+        }
+        if !self.frozen && !self.insertion.remove_ids.is_empty() {
             self.particles
                 .remove(&self.insertion.remove_ids)
                 .context("removing particles")?;
         }
-        self.insertion.plan_insertions(&self.particles.state());
-        if !self.insertion.new_particles.is_empty() {
+        if !self.frozen {
+            self.insertion.plan_insertions(&self.particles.state());
+        }
+        if !self.frozen && !self.insertion.new_particles.is_empty() {
             self.particles
                 .insert(&self.insertion.new_particles)
                 .context("inserting particles")?;

@@ -82,4 +82,12 @@ pub trait FluidSolver {
     fn pressure_gradient(&self) -> &[Vec3];
     /// div(tau) per cell (the viscous stress divergence of the interstitial flow), N/m3.
     fn viscous_stress_divergence(&self) -> &[Vec3];
+    /// The external program's version as it reports it (None for the native solver).
+    fn version(&self) -> Option<String> {
+        None
+    }
+    /// Time spent on the exchange with an external program (None for the native solver).
+    fn exchange_timing(&self) -> Option<crate::io::timing::ExchangeTiming> {
+        None
+    }
 }

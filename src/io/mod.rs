@@ -3,4 +3,5 @@
 
 pub mod foam;
 pub mod results;
+pub mod timing;
 pub mod vtk;

@@ -67,6 +67,14 @@ pub trait ParticleSolver {
     /// Advance `steps` DEM steps of `dt` seconds.
     fn advance(&mut self, dt: f64, steps: usize) -> anyhow::Result<()>;
     fn state(&self) -> ParticleState<'_>;
+    /// The external program's version as it reports it (None for the native DEM).
+    fn version(&self) -> Option<String> {
+        None
+    }
+    /// Time spent on the exchange with an external program (None for the native DEM).
+    fn exchange_timing(&self) -> Option<crate::io::timing::ExchangeTiming> {
+        None
+    }
 }
 
 pub mod liggghts;

@@ -57,12 +57,13 @@ use crate::case::Case;
 use crate::fluid::{CouplingFields, FluidProperties, FluidSolver, FluidStepReport};
 use crate::geometry::Mesh;
 use crate::io::foam::{self, dims, Format};
+use crate::io::timing::ExchangeTiming;
 use crate::Vec3;
 use anyhow::{anyhow, bail, Context, Result};
 use process::SolverProcess;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// The solver application's name.
 pub const SOLVER_NAME: &str = "fracsealFoam";
@@ -140,6 +141,54 @@ pub fn run_utility(name: &str, args: &[&str], dir: &Path) -> Result<String> {
     Ok(log)
 }
 
+/// OpenFOAM's version from a log's banner line `Build  : OPENFOAM=1912 patch=200626`, as
+/// `v1912 (patch 200626)`.
+pub fn parse_build_line(log: &str) -> Option<String> {
+    let line = log.lines().find(|l| l.trim_start().starts_with("Build"))?;
+    let rest = line.split_once(':')?.1;
+    let mut version = None;
+    let mut patch = None;
+    for word in rest.split_whitespace() {
+        if let Some(v) = word.strip_prefix("OPENFOAM=") {
+            version = Some(v.to_string());
+        } else if let Some(p) = word.strip_prefix("patch=") {
+            patch = Some(p.to_string());
+        }
+    }
+    let v = version?;
+    Some(match patch {
+        Some(p) => format!("OpenFOAM v{v} (patch {p})"),
+        None => format!("OpenFOAM v{v}"),
+    })
+}
+
+/// The installed OpenFOAM's version, as its utilities report it (`blockMesh -help`: `Using:
+/// OpenFOAM- (1912)`, `Build:  (patch=200626)`), e.g. `v1912 (patch 200626)`.
+pub fn installed_version() -> Result<String> {
+    let out = foam_command("blockMesh", Path::new("."))
+        .arg("-help")
+        .output()
+        .map_err(|e| anyhow!("cannot run OpenFOAM's blockMesh -help ({e}): {SETUP_HINT}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let inside = |l: &str, key: &str| -> Option<String> {
+        let l = l.split_once(key)?.1;
+        let (a, b) = (l.find('(')?, l.find(')')?);
+        Some(l[a + 1..b].trim().to_string())
+    };
+    let version = text
+        .lines()
+        .find_map(|l| inside(l, "Using:"))
+        .ok_or_else(|| anyhow!("blockMesh -help printed no `Using: OpenFOAM- (...)` line"))?;
+    let patch = text
+        .lines()
+        .find_map(|l| inside(l, "Build:"))
+        .and_then(|p| p.strip_prefix("patch=").map(str::to_string));
+    Ok(match patch {
+        Some(p) => format!("OpenFOAM v{version} (patch {p})"),
+        None => format!("OpenFOAM v{version}"),
+    })
+}
+
 /// Timeouts of the watched solver process.
 #[derive(Debug, Clone, Copy)]
 pub struct Timeouts {
@@ -147,6 +196,14 @@ pub struct Timeouts {
     pub start: Duration,
     /// One answer during a step.
     pub step: Duration,
+}
+
+impl Timeouts {
+    /// The same limit for the start and each answer (the case's `external.timeout_s`).
+    pub fn uniform(seconds: f64) -> Self {
+        let d = Duration::from_secs_f64(seconds);
+        Timeouts { start: d, step: d }
+    }
 }
 
 impl Default for Timeouts {
@@ -170,6 +227,8 @@ pub struct OpenFoamFluid {
     pressure: Vec<f64>,
     pressure_gradient: Vec<Vec3>,
     div_tau: Vec<Vec3>,
+    timing: ExchangeTiming,
+    version: Option<String>,
 }
 
 impl OpenFoamFluid {
@@ -199,6 +258,9 @@ impl OpenFoamFluid {
         let log = dir.join(format!("log.{SOLVER_NAME}"));
         let mut process = SolverProcess::start(foam_command(&solver, &dir), SOLVER_NAME, &log)?;
         let time_name = process.expect("ready", timeouts.start)?.trim().to_string();
+        let version = std::fs::read_to_string(&log)
+            .ok()
+            .and_then(|t| parse_build_line(&t));
         let n = mesh.n_cells();
         Ok(OpenFoamFluid {
             mesh,
@@ -211,6 +273,8 @@ impl OpenFoamFluid {
             pressure: vec![0.0; n],
             pressure_gradient: vec![Vec3::zeros(); n],
             div_tau: vec![Vec3::zeros(); n],
+            timing: ExchangeTiming::default(),
+            version,
         })
     }
 
@@ -274,6 +338,7 @@ impl FluidSolver for OpenFoamFluid {
         }
         self.check_fields(fields)?;
         let n = self.mesh.n_cells();
+        let t0 = Instant::now();
         self.process.send(&format!("step {dt:?}"))?;
         let time = self
             .process
@@ -283,6 +348,7 @@ impl FluidSolver for OpenFoamFluid {
         if time.is_empty() || time.contains('/') {
             return Err(self.process.failure(&format!("bad time name `{time}`")));
         }
+        let t1 = Instant::now();
         let folder = self.dir.join(&time);
         std::fs::create_dir_all(&folder)
             .with_context(|| format!("cannot create {}", folder.display()))?;
@@ -310,6 +376,7 @@ impl FluidSolver for OpenFoamFluid {
             &fields.us,
             Format::Binary,
         )?;
+        let t2 = Instant::now();
         self.process.send("go")?;
         let done = self.process.expect("done", self.timeouts.step)?;
         let parts: Vec<&str> = done.split_whitespace().collect();
@@ -326,6 +393,7 @@ impl FluidSolver for OpenFoamFluid {
         })()
         .ok_or_else(|| anyhow!("malformed answer `done {done}` to the step to {time}"))?;
 
+        let t3 = Instant::now();
         let rho = self.props.density;
         self.velocity = foam::read_vector_field(&folder.join("U"), n)?;
         self.pressure = foam::read_scalar_field(&folder.join("p_rgh"), n)?;
@@ -334,6 +402,32 @@ impl FluidSolver for OpenFoamFluid {
         self.pressure_gradient.iter_mut().for_each(|g| *g *= rho);
         self.div_tau = foam::read_vector_field(&folder.join("divTau"), n)?;
         self.div_tau.iter_mut().for_each(|g| *g *= rho);
+        let t4 = Instant::now();
+        self.timing.steps += 1;
+        self.timing.handshake_s += (t1 - t0).as_secs_f64();
+        self.timing.write_s += (t2 - t1).as_secs_f64();
+        self.timing.solver_s += (t3 - t2).as_secs_f64();
+        self.timing.read_s += (t4 - t3).as_secs_f64();
+        // Divergence: a NaN or infinity in what the solver returned ends the run.
+        let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
+        let bad3 = |v: &[Vec3]| v.iter().position(|x| !x.iter().all(|c| c.is_finite()));
+        for (name, cell) in [
+            ("U", bad3(&self.velocity)),
+            ("p_rgh", bad(&self.pressure)),
+            ("gradp_rgh", bad3(&self.pressure_gradient)),
+            ("divTau", bad3(&self.div_tau)),
+        ] {
+            if let Some(c) = cell {
+                return Err(self.process.failure(&format!(
+                    "diverged: {name} is not finite in cell {c} at time {time}"
+                )));
+            }
+        }
+        if !(report.inlet_flow.is_finite() && report.outlet_flow.is_finite()) {
+            return Err(self.process.failure(&format!(
+                "diverged: non-finite flows `done {done}` at time {time}"
+            )));
+        }
         self.time_name = time;
         Ok(report)
     }
@@ -352,5 +446,26 @@ impl FluidSolver for OpenFoamFluid {
 
     fn viscous_stress_divergence(&self) -> &[Vec3] {
         &self.div_tau
+    }
+
+    fn version(&self) -> Option<String> {
+        self.version.clone()
+    }
+
+    fn exchange_timing(&self) -> Option<ExchangeTiming> {
+        Some(self.timing)
+    }
+}
+
+#[cfg(test)]
+mod version_tests {
+    #[test]
+    fn build_line_parses() {
+        let log = "| Version:   |\nBuild  : OPENFOAM=1912 patch=200626\nArch   : x\n";
+        assert_eq!(
+            super::parse_build_line(log).as_deref(),
+            Some("OpenFOAM v1912 (patch 200626)")
+        );
+        assert_eq!(super::parse_build_line("nothing"), None);
     }
 }

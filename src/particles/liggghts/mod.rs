@@ -68,6 +68,7 @@ pub mod setup;
 pub use generate::generate;
 pub use setup::{Setup, Standalone, Wall};
 
+use crate::io::timing::ExchangeTiming;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
 use crate::Vec3;
 use anyhow::{bail, Context, Result};
@@ -77,7 +78,7 @@ use process::Process;
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Driver options.
 #[derive(Debug, Clone)]
@@ -139,6 +140,10 @@ pub struct LiggghtsSolver {
     omega: Vec<Vec3>,
     radius: Vec<f64>,
     runs: usize,
+    /// Exchange timing: write (commands and pipes, until LIGGGHTS has read them), wait (for
+    /// the state dump: LIGGGHTS's set-up, run and dump), read (the dump).
+    timing: ExchangeTiming,
+    wait_s: f64,
 }
 
 impl LiggghtsSolver {
@@ -179,6 +184,8 @@ impl LiggghtsSolver {
             omega: Vec::new(),
             radius: Vec::new(),
             runs: 0,
+            timing: ExchangeTiming::default(),
+            wait_s: 0.0,
         };
         s.proc.send("include in.setup\ninclude in.coupling")?;
         // The variable definitions read one (empty) block each.
@@ -275,6 +282,19 @@ impl LiggghtsSolver {
             self.tag_of.remove(&id);
             self.coupling.remove(&id);
             self.lost.push(id);
+        }
+        // Divergence: LIGGGHTS writes nan/inf for a particle that blew up.
+        if let Some((id, row)) = by_id.iter().find(|(_, r)| {
+            !(r.position
+                .iter()
+                .chain(r.velocity.iter())
+                .chain(r.omega.iter()))
+            .all(|x| x.is_finite())
+        }) {
+            return Err(self.proc.failure(&format!(
+                "LIGGGHTS diverged: particle {id} (tag {}) has a non-finite state (x {:?}, v {:?})",
+                row.tag, row.position, row.velocity
+            )));
         }
         by_id.sort_by_key(|(id, _)| *id);
         // Check the id map: each particle must keep the radius it was created with.
@@ -413,6 +433,7 @@ impl ParticleSolver for LiggghtsSolver {
         if !(dt.is_finite() && dt > 0.0) {
             bail!("DEM step must be positive, got {dt}");
         }
+        let t0 = Instant::now();
         let mut cmd = String::new();
         let mut pre = self.first_run || self.options.always_pre;
         if (dt - self.dt).abs() > 1e-12 * self.dt {
@@ -482,14 +503,36 @@ impl ParticleSolver for LiggghtsSolver {
         self.proc.send(&cmd)?;
         let timeout = self.options.timeout;
         self.pipes.write_blocks(&blocks, &mut self.proc, timeout)?;
+        let t1 = Instant::now();
         let work = steps as f64 * (self.tag_of.len().max(1)) as f64;
         let limit =
             timeout + Duration::from_secs_f64(work * self.options.seconds_per_particle_step);
         let path = self.exchange.join(STATE_FILE);
         self.proc.wait_for_file(&path, limit, "finish the run")?;
+        let t2 = Instant::now();
         self.first_run = false;
         self.runs += 1;
-        self.read_state()
+        self.read_state()?;
+        self.proc.refresh();
+        self.timing.steps += 1;
+        self.timing.write_s += (t1 - t0).as_secs_f64();
+        self.wait_s += (t2 - t1).as_secs_f64();
+        self.timing.read_s += t2.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn version(&self) -> Option<String> {
+        self.proc.version.clone()
+    }
+
+    /// LIGGGHTS's solve is its own `Loop time` summed from its log; the handshake is the rest
+    /// of the wait for its state dump (reading the pipes, `create_atoms`, `pre yes` set-up,
+    /// the dump itself).
+    fn exchange_timing(&self) -> Option<ExchangeTiming> {
+        let mut t = self.timing;
+        t.solver_s = self.proc.loop_time_s;
+        t.handshake_s = (self.wait_s - t.solver_s).max(0.0);
+        Some(t)
     }
 
     fn state(&self) -> ParticleState<'_> {

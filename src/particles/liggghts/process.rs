@@ -42,6 +42,38 @@ pub struct Process {
     tail: VecDeque<String>,
     /// Set once a failure was seen, so later calls report the same one.
     failed: Option<String>,
+    /// `LIGGGHTS-PUBLIC 3.8.0`, from the log's first line.
+    pub version: Option<String>,
+    /// Sum of the `Loop time of T ...` figures in the log so far, s, and their count.
+    pub loop_time_s: f64,
+    pub loop_runs: u64,
+    /// The first ERROR line the log showed.
+    error_seen: Option<String>,
+}
+
+/// The version in LIGGGHTS's banner `LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled ...)`.
+pub fn parse_version(line: &str) -> Option<String> {
+    let rest = line.split_once("(Version ")?.1;
+    let end = rest.find([',', ')'])?;
+    Some(rest[..end].trim().to_string())
+}
+
+/// The installed LIGGGHTS's version, as it prints it on start (empty input).
+pub fn installed_version() -> Result<String> {
+    let out = Command::new(program())
+        .args(["-log", "none", "-echo", "none"])
+        .stdin(Stdio::null())
+        .output()
+        .with_context(|| {
+            format!(
+                "cannot run `{}` (scripts/setup-liggghts.sh installs it)",
+                program()
+            )
+        })?;
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .find_map(parse_version)
+        .ok_or_else(|| anyhow!("`{}` printed no `LIGGGHTS (Version ...)` banner", program()))
 }
 
 impl Process {
@@ -78,6 +110,10 @@ impl Process {
             partial: String::new(),
             tail: VecDeque::new(),
             failed: None,
+            version: None,
+            loop_time_s: 0.0,
+            loop_runs: 0,
+            error_seen: None,
         };
         p.stdin = p.child.stdin.take();
         Ok(p)
@@ -145,16 +181,16 @@ impl Process {
 
     /// Read what the log gained since the last scan; return the first ERROR line in it.
     fn scan_log(&mut self) -> Option<String> {
-        let mut found = None;
+        let mut found = self.error_seen.clone();
         let Ok(mut f) = File::open(&self.log_path) else {
-            return None;
+            return found;
         };
         if f.seek(SeekFrom::Start(self.log_offset)).is_err() {
-            return None;
+            return found;
         }
         let mut buf = Vec::new();
         if f.read_to_end(&mut buf).is_err() || buf.is_empty() {
-            return None;
+            return found;
         }
         self.log_offset += buf.len() as u64;
         self.partial.push_str(&String::from_utf8_lossy(&buf));
@@ -165,9 +201,23 @@ impl Process {
             if found.is_none() && line.contains("ERROR") {
                 found = Some(line.trim().to_string());
             }
+            if self.version.is_none() && line.starts_with("LIGGGHTS (Version") {
+                self.version = parse_version(line);
+            }
+            if line.starts_with("Loop time of ") {
+                if let Some(t) = line
+                    .split_whitespace()
+                    .nth(3)
+                    .and_then(|t| t.parse::<f64>().ok())
+                {
+                    self.loop_time_s += t;
+                    self.loop_runs += 1;
+                }
+            }
             self.push_tail(line);
         }
         self.partial = last.to_string();
+        self.error_seen = found.clone();
         found
     }
 
@@ -176,6 +226,12 @@ impl Process {
         while self.tail.len() > TAIL_LINES {
             self.tail.pop_front();
         }
+    }
+
+    /// Read what the log gained (version, loop times), ignoring errors found.
+    pub fn refresh(&mut self) {
+        // An ERROR line found here stays in `error_seen` for the next `check`.
+        let _ = self.scan_log();
     }
 
     /// The last lines LIGGGHTS wrote (log, or screen output where the log has nothing).

@@ -1,0 +1,233 @@
+//! All four backend pairs on cases/wedge-ci.toml, through the `fracseal` binary (issue 7):
+//!
+//! - every pair completes, each run in under 2 minutes of wall time;
+//! - the summary names the backends, the external programs' versions and the case hash;
+//! - openfoam+liggghts against native+native: sealed or not the same, and the seal depth and
+//!   the time-filtered maximum pressure difference within the native mean +- 5 standard
+//!   deviations over 5 seeds (`injection.seed` 1..=5, the 99 % prediction interval), or
+//!   +- 2 cells (depth) and +- 20 % (pressure) where that band is narrower.
+//!
+//! The eight runs (five native seeds, three external pairs) go two at a time, each on one
+//! thread, so the file takes about the sum of the runs over two.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn case_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/wedge-ci.toml")
+}
+
+struct Job {
+    name: String,
+    case: PathBuf,
+    fluid: &'static str,
+    particles: &'static str,
+    out: PathBuf,
+}
+
+fn start(job: &Job) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .arg("run")
+        .arg(&job.case)
+        .args(["--fluid", job.fluid, "--particles", job.particles])
+        .args(["--threads", "1", "--quiet", "--out"])
+        .arg(&job.out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("fracseal starts")
+}
+
+/// Run the jobs, `parallel` at a time; panic with stderr on a failed run.
+fn run_all(jobs: &[Job], parallel: usize) {
+    let mut pending: Vec<&Job> = jobs.iter().rev().collect();
+    let mut running: Vec<(&Job, Child, Instant)> = Vec::new();
+    while !pending.is_empty() || !running.is_empty() {
+        while running.len() < parallel {
+            let Some(j) = pending.pop() else { break };
+            running.push((j, start(j), Instant::now()));
+        }
+        let mut i = 0;
+        while i < running.len() {
+            if let Some(status) = running[i].1.try_wait().unwrap() {
+                let (j, child, t) = running.remove(i);
+                let out = child.wait_with_output().unwrap();
+                println!(
+                    "{}: {} in {:.1} s",
+                    j.name,
+                    if status.success() { "ok" } else { "FAILED" },
+                    t.elapsed().as_secs_f64()
+                );
+                assert!(
+                    status.success(),
+                    "{} failed:\n{}",
+                    j.name,
+                    String::from_utf8_lossy(&out.stderr)
+                );
+            } else {
+                i += 1;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn summary(out: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
+}
+
+fn f(s: &Value, k: &str) -> f64 {
+    s[k].as_f64().unwrap_or(f64::NAN)
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, var.sqrt())
+}
+
+#[test]
+fn four_pairs_complete_and_the_external_pair_agrees_with_the_native_spread() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(case_path()).unwrap();
+    let case = fracseal::case::Case::from_toml(&text, "wedge-ci.toml").unwrap();
+    let mut jobs = Vec::new();
+    // The external pairs first: they set the file's length.
+    for (fl, pa) in [
+        ("openfoam", "liggghts"),
+        ("native", "liggghts"),
+        ("openfoam", "native"),
+    ] {
+        jobs.push(Job {
+            name: format!("{fl}+{pa}"),
+            case: case_path(),
+            fluid: fl,
+            particles: pa,
+            out: tmp.path().join(format!("{fl}-{pa}")),
+        });
+    }
+    // Native seeds; seed 1 is the case's own (the default).
+    assert_eq!(
+        case.injection.seed, 1,
+        "the CI case uses the default seed 1"
+    );
+    for seed in 1..=5u64 {
+        let c = tmp.path().join(format!("ci-seed{seed}.toml"));
+        std::fs::write(&c, format!("{text}\n[injection]\nseed = {seed}\n")).unwrap();
+        jobs.push(Job {
+            name: format!("native+native seed {seed}"),
+            case: c,
+            fluid: "native",
+            particles: "native",
+            out: tmp.path().join(format!("native-native-{seed}")),
+        });
+    }
+    let t = Instant::now();
+    run_all(&jobs, 2);
+    println!("all eight runs: {:.0} s", t.elapsed().as_secs_f64());
+
+    let native: Vec<Value> = (1..=5)
+        .map(|s| summary(&tmp.path().join(format!("native-native-{s}"))))
+        .collect();
+    let hash = native[0]["case_hash"].as_str().unwrap().to_string();
+    for j in &jobs[..3] {
+        let s = summary(&j.out);
+        println!(
+            "{}: status {}, wall {:.1} s, sealed {}, depth {:.2} mm, max dp (filtered) {:.0} Pa, versions {} / {}\n  fluid exchange {}\n  particle exchange {}",
+            j.name,
+            s["status"],
+            f(&s, "wall_time_s"),
+            s["sealed"],
+            1e3 * f(&s, "seal_depth_m"),
+            f(&s, "max_pressure_difference_filtered_pa"),
+            s["fluid_version"],
+            s["particle_version"],
+            s["fluid_exchange"],
+            s["particle_exchange"],
+        );
+        assert_eq!(s["status"], "complete", "{}", j.name);
+        assert_eq!(s["fluid_backend"], j.fluid);
+        assert_eq!(s["particle_backend"], j.particles);
+        assert_eq!(s["case_hash"], hash.as_str(), "one case, one hash");
+        assert!(
+            f(&s, "wall_time_s") < 120.0,
+            "{} took over 2 minutes",
+            j.name
+        );
+        if j.fluid == "openfoam" {
+            let v = s["fluid_version"].as_str().unwrap_or("");
+            assert!(v.contains("v1912"), "OpenFOAM version `{v}`");
+            assert!(s["fluid_exchange"]["steps"].as_u64().unwrap() > 0);
+        } else {
+            assert!(s["fluid_version"].is_null());
+        }
+        if j.particles == "liggghts" {
+            let v = s["particle_version"].as_str().unwrap_or("");
+            assert!(v.contains("3.8.0"), "LIGGGHTS version `{v}`");
+            assert!(
+                s["particle_exchange"]["solver_per_step_s"]
+                    .as_f64()
+                    .unwrap()
+                    > 0.0
+            );
+        } else {
+            assert!(s["particle_version"].is_null());
+        }
+    }
+    for (i, s) in native.iter().enumerate() {
+        assert_eq!(s["status"], "complete");
+        assert_eq!(s["sealed"], true, "native seed {} seals", i + 1);
+        assert!(f(s, "wall_time_s") < 120.0);
+    }
+    let depths: Vec<f64> = native.iter().map(|s| f(s, "seal_depth_m")).collect();
+    let dps: Vec<f64> = native
+        .iter()
+        .map(|s| f(s, "max_pressure_difference_filtered_pa"))
+        .collect();
+    let (dm, ds) = mean_std(&depths);
+    let (pm, ps) = mean_std(&dps);
+    let cell = case.fracture.length / case.mesh.nx as f64;
+    let depth_half = (5.0 * ds).max(2.0 * cell);
+    let dp_half = (5.0 * ps).max(0.2 * pm);
+    println!(
+        "native over 5 seeds: depth {:.2} +- {:.2} mm (band +- {:.2} mm), max dp filtered {pm:.0} +- {ps:.0} Pa (band +- {dp_half:.0} Pa)",
+        1e3 * dm,
+        1e3 * ds,
+        1e3 * depth_half
+    );
+    let ext = summary(&jobs[0].out);
+    assert_eq!(ext["sealed"], native[0]["sealed"], "sealed or not");
+    let (d, p) = (
+        f(&ext, "seal_depth_m"),
+        f(&ext, "max_pressure_difference_filtered_pa"),
+    );
+    println!(
+        "openfoam+liggghts: depth {:.2} mm ({:+.2} mm from the native mean), max dp filtered {p:.0} Pa ({:+.1} %)",
+        1e3 * d,
+        1e3 * (d - dm),
+        100.0 * (p - pm) / pm
+    );
+    assert!(
+        (d - dm).abs() <= depth_half,
+        "seal depth {d} outside {dm} +- {depth_half}"
+    );
+    assert!(
+        (p - pm).abs() <= dp_half,
+        "max dp {p} outside {pm} +- {dp_half}"
+    );
+
+    // The comparison table of the two (for the record).
+    let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .arg("compare")
+        .arg(tmp.path().join("native-native-1"))
+        .arg(&jobs[0].out)
+        .arg("--figure")
+        .arg(tmp.path().join("overlay.svg"))
+        .output()
+        .unwrap();
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
