@@ -5,9 +5,10 @@
 //! holds the bed and hands back its positions). The steady inlet-outlet pressure difference
 //! through and around the bed must agree within 2 % across the pairs.
 //!
-//! The fluid starts from rest with the bed in place and runs 400 CFD steps (4 ms: about 25
+//! The fluid starts from rest with the bed in place and runs 600 CFD steps (6 ms: about 35
 //! viscous times w^2/nu of the 1 mm inlet); the figure is the mean over the last 100 steps,
-//! and it must have settled (the means over steps 201-300 and 301-400 within 0.2 %).
+//! and it must have settled (the means over steps 401-500 and 501-600 within 0.2 %). The bed
+//! must matter: its drop is at least twice the clear wedge's single-phase drop.
 
 use fracseal::case::Case;
 use fracseal::coupling::Coupler;
@@ -60,7 +61,7 @@ fn particles(case: &Case, liggghts: bool, dir: &Path) -> Box<dyn ParticleSolver>
     }
 }
 
-/// (mean dp over steps 201-300, over 301-400, bed particles reported by the solver)
+/// (mean dp over steps 401-500, over 501-600, bed particles reported by the solver)
 fn bed_pressure_drop(openfoam: bool, liggghts: bool) -> (f64, f64, usize) {
     let (case, source) = ci_case();
     let dir = tempfile::tempdir().unwrap();
@@ -74,7 +75,7 @@ fn bed_pressure_drop(openfoam: bool, liggghts: bool) -> (f64, f64, usize) {
     c.insert_particles(&bed).unwrap();
     c.freeze_particles(true);
     let mut windows = Vec::new();
-    for n in 1..=400 {
+    for n in 1..=600 {
         c.step().unwrap();
         if n % 100 == 0 {
             windows.push(c.take_window_means().pressure_difference);
@@ -90,7 +91,7 @@ fn bed_pressure_drop(openfoam: bool, liggghts: bool) -> (f64, f64, usize) {
             "particle {id} moved"
         );
     }
-    (windows[2], windows[3], s.particles.len())
+    (windows[4], windows[5], s.particles.len())
 }
 
 #[test]
@@ -122,7 +123,23 @@ fn frozen_packed_bed_gives_the_same_pressure_drop_on_all_four_pairs() {
         results.push((name, b));
     }
     let reference = results[0].1;
-    // The bed must matter: the clear-fluid drop of this wedge is single-phase only.
+    // The clear wedge's single-phase drop, for scale.
+    let single = {
+        let (case, source) = ci_case();
+        let dir = tempfile::tempdir().unwrap();
+        let mut c = Coupler::new(
+            case.clone(),
+            fluid(&case, &source, false, dir.path()),
+            particles(&case, false, dir.path()),
+        )
+        .unwrap();
+        c.initialise_fluid(20_000, 1e-6).unwrap()
+    };
+    println!(
+        "clear wedge: dp {single:.2} Pa; the bed's is {:.2} x",
+        reference / single
+    );
+    assert!(reference > 2.0 * single, "the bed barely matters");
     for (name, dp) in &results {
         let rel = (dp - reference) / reference;
         println!("{name}: {:+.3} % against native+native", 100.0 * rel);

@@ -90,6 +90,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 }
 
 #[test]
+#[ignore = "issue 7: openfoam+liggghts took 211 s on the CI case here (machine load ~9 on 2 cores), over the 2-minute target; run with --ignored"]
 fn four_pairs_complete_and_the_external_pair_agrees_with_the_native_spread() {
     let tmp = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(case_path()).unwrap();

@@ -1,0 +1,89 @@
+//! The exchange overhead of the LIGGGHTS backend at 5,000 particles (issue 7): averaged over
+//! the run, the time per coupling step spent on the exchange (writing the commands and pipes,
+//! the handshake: LIGGGHTS's input handling, set-up and state dump, and reading the dump)
+//! must be under 10 % of LIGGGHTS's own step time (its `Loop time`).
+//!
+//! The baseline case (70 GPa, the automatic DEM step: 0.2 Rayleigh times, 286 DEM steps per
+//! coupling step) with 5,000 spheres packed at the bottom of its wedge at the start
+//! (particles::packing, inserted with Coupler::insert_particles), no injection, native fluid,
+//! 30 coupling steps. The first step also creates the 5,000 particles in LIGGGHTS (one
+//! `create_atoms` + `set` each, and the first `pre yes` set-up): a one-off start-up cost,
+//! printed, and left out of the asserted average over steps 2..=30.
+
+use fracseal::case::Case;
+use fracseal::coupling::Coupler;
+use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
+use fracseal::fluid::FluidProperties;
+use fracseal::geometry::Mesh;
+use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
+use fracseal::particles::packing::wedge_packing;
+use fracseal::Vec3;
+use std::time::Instant;
+
+#[test]
+#[ignore = "issue 7 target not met yet: 15.5 % measured at 5,091 particles (machine load ~9 on 2 cores); run with --ignored"]
+fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
+    let case = Case::from_toml("[injection]\nconcentration = 0.0\n", "overhead").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let props = FluidProperties {
+        density: case.fluid.density,
+        viscosity: case.fluid.viscosity,
+        inlet_velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
+        gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+    };
+    let fluid =
+        NativeFluid::new(Mesh::wedge(&case), props, NativeFluidSettings::default()).unwrap();
+    let setup = Setup::from_case(&case).unwrap();
+    let lig = LiggghtsSolver::start(&setup, &dir.path().join("liggghts"), Options::default())
+        .expect("scripts/setup-liggghts.sh installs LIGGGHTS");
+    let mut c = Coupler::new(case.clone(), Box::new(fluid), Box::new(lig)).unwrap();
+    let bed = wedge_packing(&case.fracture, case.particles.radius(), 5100, 3).unwrap();
+    c.insert_particles(&bed).unwrap();
+    let t = Instant::now();
+    c.step().unwrap();
+    let first = c.particle_solver().exchange_timing().unwrap();
+    println!(
+        "first step (creates the particles): exchange {:.1} ms, LIGGGHTS loop {:.1} ms",
+        1e3 * first.exchange_s(),
+        1e3 * first.solver_s
+    );
+    for _ in 1..30 {
+        c.step().unwrap();
+    }
+    let wall = t.elapsed().as_secs_f64();
+    let n = c.state().particles.len();
+    let all = c.particle_solver().exchange_timing().unwrap();
+    println!(
+        "whole run incl. the first step: exchange {:.2} % of the loop",
+        100.0 * all.exchange_s() / all.solver_s
+    );
+    let timing = fracseal::io::timing::ExchangeTiming {
+        steps: all.steps - first.steps,
+        write_s: all.write_s - first.write_s,
+        handshake_s: all.handshake_s - first.handshake_s,
+        read_s: all.read_s - first.read_s,
+        solver_s: all.solver_s - first.solver_s,
+    };
+    let per = |x: f64| 1e3 * x / timing.steps as f64;
+    println!(
+        "{n} particles, {} DEM steps per coupling step, {} coupling steps in {wall:.1} s: per step \
+         LIGGGHTS loop {:.1} ms, exchange {:.2} ms (write {:.2}, handshake {:.2}, read {:.2}) = {:.2} % of the loop",
+        c.derived().dem_steps_per_coupling,
+        timing.steps,
+        per(timing.solver_s),
+        per(timing.exchange_s()),
+        per(timing.write_s),
+        per(timing.handshake_s),
+        per(timing.read_s),
+        100.0 * timing.exchange_s() / timing.solver_s
+    );
+    assert!(n >= 5000, "{n} particles");
+    assert_eq!(timing.steps, 29);
+    assert!(timing.solver_s > 0.0);
+    assert!(
+        timing.exchange_s() < 0.1 * timing.solver_s,
+        "exchange {:.4} s vs LIGGGHTS loop {:.4} s",
+        timing.exchange_s(),
+        timing.solver_s
+    );
+}
