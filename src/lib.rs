@@ -18,6 +18,7 @@ pub mod geometry;
 pub mod io;
 pub mod particles;
 pub mod physics;
+pub mod validation;
 
 /// Small 3-vectors: positions, velocities, forces (SI units).
 pub type Vec3 = nalgebra::Vector3<f64>;
