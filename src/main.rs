@@ -70,6 +70,25 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// The paper's validation: single-sphere settling and the Ergun packed bed. Prints the
+    /// tables and writes CSV and SVG figures into --out.
+    Validate {
+        /// Which part.
+        #[arg(value_enum, default_value = "all")]
+        what: cli::validate::What,
+        /// Folder for the CSV files and figures.
+        #[arg(long, default_value = "validation")]
+        out: PathBuf,
+        /// Print the tables as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Fluid backend (only native can run the validation boxes).
+        #[arg(long, value_enum, default_value = "native")]
+        fluid: cli::run::FluidBackend,
+        /// Particle backend.
+        #[arg(long, value_enum, default_value = "native")]
+        particles: cli::run::ParticleBackend,
+    },
     /// Benchmarks: print timings, not pass/fail.
     Bench {
         #[command(subcommand)]
@@ -140,6 +159,19 @@ fn main() -> ExitCode {
                 overwrite,
                 quiet,
             })
+        }),
+        Command::Validate {
+            what,
+            out,
+            json,
+            fluid,
+            particles,
+        } => cli::validate::run(cli::validate::ValidateArgs {
+            what,
+            out,
+            json,
+            fluid,
+            particles,
         }),
         Command::Bench {
             what:

@@ -5,7 +5,7 @@
 //! Decisions:
 //! - **Pour.** The spheres start on a loose jittered lattice (spacing 1.15 d) and fall under
 //!   `pour_gravity_g` times gravity (down z) onto the floor of the box; the particle solver runs
-//!   until the bed is still (the fastest sphere under 1 % of sqrt(g d)). A frozen bed is then
+//!   until the bed is still (the fastest sphere under 5 % of sqrt(g d), within 6 fall times). A frozen bed is then
 //!   turned so that its floor lies in the plane x = 0 and the flow runs along +x.
 //! - **Freeze.** [`FrozenBed`] is a particle solver that holds the spheres where they are:
 //!   the coupler computes eps, Ksl and Us from it through its production code path, and the
@@ -65,7 +65,7 @@ impl Default for ErgunSettings {
     fn default() -> Self {
         ErgunSettings {
             diameter: 1e-3,
-            particles: 2000,
+            particles: 1500,
             width_d: 10.0,
             cells_across: 3,
             particle_density: 2500.0,
@@ -240,8 +240,8 @@ pub fn pour(s: &ErgunSettings, backends: &dyn Backends) -> Result<Vec<NewParticl
     let g = case.fluid.gravity;
     let chunk = (1e-3 / dem_step).ceil() as usize;
     let fall = (2.0 * height / g).sqrt();
-    let max_chunks = ((20.0 * fall) / (chunk as f64 * dem_step)).ceil() as usize + 10;
-    let still = 0.01 * (g * d).sqrt();
+    let max_chunks = ((6.0 * fall) / (chunk as f64 * dem_step)).ceil() as usize + 10;
+    let still = 0.05 * (g * d).sqrt();
     let mut settled = false;
     for n in 0..max_chunks {
         dem.advance(dem_step, chunk).context("pouring the bed")?;

@@ -39,8 +39,8 @@ fn curve_u_star(d_star: f64, cd: fn(f64) -> f64) -> f64 {
 pub fn settling(path: &Path, rows: &[SettlingResult]) -> Result<()> {
     let root = SVGBackend::new(path, (800, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let (x0, x1) = (1e-2f64, 1e3f64);
-    let (y0, y1) = (1e-5f64, 1e1f64);
+    let (x0, x1) = (1e-2f64, 3e2f64);
+    let (y0, y1) = (1e-6f64, 1e2f64);
     let mut chart = ChartBuilder::on(&root)
         .caption(
             "Single-sphere settling (box walls' effect left out, as in the paper)",

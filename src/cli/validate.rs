@@ -1,0 +1,202 @@
+//! `fracseal validate [settling|ergun|all]`: the paper's validation (section 3.4) from one
+//! command. The set-ups live in `fracseal::validation`; this prints the tables, writes CSV and
+//! SVG figures into `--out`, and prints JSON with `--json`.
+//!
+//! Backends: the native pair by default. `--particles liggghts` runs the particle side in
+//! LIGGGHTS (closed box walls). `--fluid openfoam` is refused: the OpenFOAM backend builds the
+//! wedge fracture of a case only, not the validation boxes.
+
+use super::run::{FluidBackend, ParticleBackend};
+use anyhow::{bail, Context, Result};
+use clap::ValueEnum;
+use fracseal::case::Case;
+use fracseal::fluid::{FluidProperties, FluidSolver};
+use fracseal::geometry::Mesh;
+use fracseal::particles::ParticleSolver;
+use fracseal::physics::drag::DragLaw;
+use fracseal::validation::ergun::{self, ErgunResult, ErgunSettings};
+use fracseal::validation::settling::{self, SettlingResult, SettlingSettings};
+use fracseal::validation::{figures, Backends, NativeBackends};
+use fracseal::Vec3;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum What {
+    Settling,
+    Ergun,
+    All,
+}
+
+pub struct ValidateArgs {
+    pub what: What,
+    pub out: PathBuf,
+    pub json: bool,
+    pub fluid: FluidBackend,
+    pub particles: ParticleBackend,
+}
+
+/// The chosen pair on a box.
+struct CliBackends {
+    particles: ParticleBackend,
+    dir: PathBuf,
+}
+
+impl Backends for CliBackends {
+    fn fluid(
+        &self,
+        case: &Case,
+        mesh: Mesh,
+        props: FluidProperties,
+    ) -> Result<Box<dyn FluidSolver>> {
+        NativeBackends.fluid(case, mesh, props)
+    }
+    fn particles(
+        &self,
+        case: &Case,
+        origin: Vec3,
+        size: Vec3,
+        dem_step: f64,
+    ) -> Result<Box<dyn ParticleSolver>> {
+        match self.particles {
+            ParticleBackend::Native => NativeBackends.particles(case, origin, size, dem_step),
+            ParticleBackend::Liggghts => {
+                use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
+                let p = &case.particles;
+                let setup = Setup::closed_box(
+                    origin,
+                    size,
+                    p.material(),
+                    p.friction,
+                    p.friction,
+                    Vec3::new(0.0, 0.0, -case.fluid.gravity),
+                    dem_step,
+                    p.diameter,
+                );
+                let dir = self.dir.join("liggghts");
+                Ok(Box::new(
+                    LiggghtsSolver::start(&setup, &dir, Options::default())
+                        .context("starting LIGGGHTS (scripts/setup-liggghts.sh installs it)")?,
+                ))
+            }
+        }
+    }
+}
+
+fn settling_csv(rows: &[SettlingResult]) -> String {
+    let mut s = String::from("diameter_m,particle_density,fluid_density,viscosity_pa_s,reynolds,simulated_m_s,simulated_uncorrected_m_s,di_felice_m_s,concha_m_s,error_di_felice_pct,error_di_felice_uncorrected_pct,error_concha_pct,di_felice_vs_concha_pct,eps_at_particle,drift_pct,steps,cfd_step_s\n");
+    for r in rows {
+        let c = &r.case;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4},{:.4},{:.4},{:.4},{:.6},{:.4},{},{:.4e}",
+            c.diameter, c.particle_density, c.fluid_density, c.viscosity, r.reynolds,
+            r.corrected.velocity, r.uncorrected.velocity, r.drag_law_velocity, r.concha_velocity,
+            r.error_drag_law, r.error_drag_law_uncorrected, r.error_concha, r.drag_law_vs_concha,
+            r.corrected.eps, 100.0 * r.corrected.drift, r.corrected.steps, r.corrected.cfd_step
+        );
+    }
+    s
+}
+
+fn ergun_csv(results: &[ErgunResult]) -> String {
+    let mut s = String::from("drag_law,superficial_velocity_m_s,reynolds,mean_eps,simulated_pa_m,implied_pa_m,ergun_pa_m,error_implied_pct,error_ergun_pct,implied_vs_ergun_pct\n");
+    for r in results {
+        for p in &r.points {
+            let _ = writeln!(
+                s,
+                "{:?},{:.6e},{:.5},{:.5},{:.6e},{:.6e},{:.6e},{:.4},{:.4},{:.4}",
+                r.drag_law,
+                p.superficial_velocity,
+                p.reynolds,
+                r.mean_eps,
+                p.simulated,
+                p.di_felice_implied,
+                p.ergun,
+                p.error_implied,
+                p.error_ergun,
+                p.implied_vs_ergun
+            );
+        }
+    }
+    s
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
+
+pub fn run(args: ValidateArgs) -> Result<()> {
+    if args.fluid == FluidBackend::Openfoam {
+        bail!("--fluid openfoam cannot run the validation: the OpenFOAM backend builds the wedge fracture of a case only, not the validation boxes (settling box, packed-bed duct); use --fluid native");
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let backends = CliBackends {
+        particles: args.particles,
+        dir: args.out.clone(),
+    };
+    let mut json_out = serde_json::Map::new();
+    if matches!(args.what, What::Settling | What::All) {
+        let s = SettlingSettings::default();
+        let mut rows = Vec::new();
+        for c in settling::cases() {
+            if !args.json {
+                eprintln!("settling: {}", c.label());
+            }
+            rows.push(settling::validate(&c, &s, &backends)?);
+        }
+        write(&args.out.join("settling.csv"), &settling_csv(&rows))?;
+        figures::settling(&args.out.join("settling.svg"), &rows)?;
+        let (sim, law) = settling::mean_concha_gaps(&rows);
+        if args.json {
+            json_out.insert(
+                "settling".into(),
+                json!({
+                    "note": "the box walls' own effect on settling is left out on purpose, as in the paper",
+                    "rows": rows,
+                    "mean_abs_gap_to_concha_pct": sim,
+                    "drag_law_mean_abs_gap_to_concha_pct": law,
+                    "paper_mean_gap_to_concha_pct": settling::PAPER_MEAN_CONCHA_ERROR,
+                }),
+            );
+        } else {
+            println!("{}", settling::table(&rows));
+        }
+    }
+    if matches!(args.what, What::Ergun | What::All) {
+        let mut results = Vec::new();
+        for law in [DragLaw::DiFelice, DragLaw::Gidaspow] {
+            if !args.json {
+                eprintln!("packed bed: {law:?} drag");
+            }
+            let r = ergun::validate(
+                &ErgunSettings {
+                    drag_law: law,
+                    ..ErgunSettings::default()
+                },
+                &backends,
+            )?;
+            if !args.json {
+                println!("{}", ergun::table(&r));
+            }
+            results.push(r);
+        }
+        write(&args.out.join("ergun.csv"), &ergun_csv(&results))?;
+        figures::ergun(&args.out.join("ergun.svg"), &results[0])?;
+        figures::ergun(&args.out.join("ergun_gidaspow.svg"), &results[1])?;
+        if args.json {
+            json_out.insert(
+                "ergun".into(),
+                json!({ "beds": results, "paper": "within 10 % of Ergun" }),
+            );
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&json_out)?);
+    } else {
+        eprintln!("wrote CSV and SVG figures into {}", args.out.display());
+    }
+    Ok(())
+}
