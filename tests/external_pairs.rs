@@ -232,3 +232,82 @@ fn four_pairs_complete_and_the_external_pair_agrees_with_the_native_spread() {
     println!("{}", String::from_utf8_lossy(&o.stdout));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// The short version that CI runs: every pair completes the first fracture volume of the CI
+/// case (particles stream in, no seal yet) with the same results layout, and the pairs agree on
+/// the single-phase start and the flow they carry.
+#[test]
+fn four_pairs_complete_the_first_fracture_volume() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(case_path()).unwrap();
+    let case = dir.path().join("short.toml");
+    let short = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("fracture_volumes") {
+                "fracture_volumes = 1.0"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&case, short).unwrap();
+    let pairs = [
+        ("native", "native"),
+        ("native", "liggghts"),
+        ("openfoam", "native"),
+        ("openfoam", "liggghts"),
+    ];
+    let jobs: Vec<Job> = pairs
+        .iter()
+        .map(|(fl, pa)| Job {
+            name: format!("{fl}+{pa}"),
+            case: case.clone(),
+            fluid: fl,
+            particles: pa,
+            out: dir.path().join(format!("{fl}-{pa}")),
+        })
+        .collect();
+    run_all(&jobs, 2);
+    let base = summary(&jobs[0].out);
+    for j in &jobs {
+        let s = summary(&j.out);
+        assert_eq!(s["status"], "complete", "{}", j.name);
+        assert_eq!(s["fluid_backend"], j.fluid);
+        assert_eq!(s["particle_backend"], j.particles);
+        assert_eq!(s["case_hash"], base["case_hash"]);
+        for file in [
+            "case.toml",
+            "timeseries.csv",
+            "flow.svg",
+            "side-view.svg",
+            "vtk/particles.pvd",
+            "vtk/fluid.pvd",
+        ] {
+            assert!(j.out.join(file).is_file(), "{}: missing {file}", j.name);
+        }
+        let single = f(&s, "single_phase_pressure_difference_pa")
+            / f(&base, "single_phase_pressure_difference_pa")
+            - 1.0;
+        let loss = f(&s, "cumulative_loss_m3") / f(&base, "cumulative_loss_m3") - 1.0;
+        println!(
+            "{}: single-phase dp {:+.4} %, cumulative loss {:+.3} %, particles created {}, wall {:.1} s",
+            j.name,
+            100.0 * single,
+            100.0 * loss,
+            s["particles_created"],
+            f(&s, "wall_time_s")
+        );
+        assert!(
+            single.abs() < 1e-3,
+            "{}: single-phase dp differs by {single}",
+            j.name
+        );
+        assert!(
+            loss.abs() < 0.02,
+            "{}: cumulative loss differs by {loss}",
+            j.name
+        );
+    }
+}
