@@ -21,48 +21,7 @@ fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
 
 /// Pressure difference, outlet flow rate and cumulative loss against injected fracture volumes.
 pub fn flow_parameters(path: &Path, rows: &[Row], title: &str) -> Result<()> {
-    let root = SVGBackend::new(path, (900, 900)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(title, ("sans-serif", 20)).map_err(err)?;
-    let panels = root.split_evenly((3, 1));
-    let x_max = rows
-        .iter()
-        .map(|r| r.injected_volumes)
-        .fold(1e-12, f64::max);
-    let series: [(&str, fn(&Row) -> f64); 3] = [
-        ("pressure difference (MPa)", |r| {
-            r.pressure_difference_pa * 1e-6
-        }),
-        ("outlet flow rate (1e-5 m3/s)", |r| r.outlet_flow_m3_s * 1e5),
-        ("cumulative loss (1e-6 m3)", |r| r.cumulative_loss_m3 * 1e6),
-    ];
-    for (panel, (label, f)) in panels.iter().zip(series) {
-        let ys: Vec<f64> = rows.iter().map(f).filter(|v| v.is_finite()).collect();
-        let (lo, hi) = ys
-            .iter()
-            .fold((0.0_f64, 1e-12_f64), |(a, b), &v| (a.min(v), b.max(v)));
-        let mut chart = ChartBuilder::on(panel)
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..x_max, lo..hi * 1.05)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("injected volume / V_fracture")
-            .y_desc(label)
-            .draw()
-            .map_err(err)?;
-        chart
-            .draw_series(LineSeries::new(
-                rows.iter()
-                    .map(|r| (r.injected_volumes, f(r)))
-                    .filter(|p| p.1.is_finite()),
-                &BLUE,
-            ))
-            .map_err(err)?;
-    }
-    root.present().map_err(err)
+    draw_flow_panels(path, &[(title, rows)], Some(title))
 }
 
 /// Side views (x-z) of the particles at several moments, coloured by speed (blue slow, red
@@ -113,8 +72,17 @@ pub fn side_views(
 /// Several runs overlaid: pressure difference, outlet flow and cumulative loss against the
 /// injected volume, one colour per run.
 pub fn overlay(path: &Path, runs: &[(&str, &[Row])]) -> Result<()> {
+    draw_flow_panels(path, runs, None)
+}
+
+/// The three flow panels, one line per run; a legend when there are several runs.
+fn draw_flow_panels(path: &Path, runs: &[(&str, &[Row])], title: Option<&str>) -> Result<()> {
     let root = SVGBackend::new(path, (900, 900)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
+    let root = match title {
+        Some(t) => root.titled(t, ("sans-serif", 20)).map_err(err)?,
+        None => root,
+    };
     let panels = root.split_evenly((3, 1));
     let x_max = runs
         .iter()
@@ -157,12 +125,12 @@ pub fn overlay(path: &Path, runs: &[(&str, &[Row])]) -> Result<()> {
                     colour,
                 ))
                 .map_err(err)?;
-            if n == 0 {
+            if n == 0 && runs.len() > 1 {
                 s.label(*name)
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], colour));
             }
         }
-        if n == 0 {
+        if n == 0 && runs.len() > 1 {
             chart
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.8))
