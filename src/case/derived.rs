@@ -77,8 +77,15 @@ impl Derived {
         // inlet speed as the reference relative speed.
         let t_h = hertz_contact_time(m_eff, r_eff, mat.effective_youngs(), case.inlet.velocity);
         let eps_min = case.coupling.min_void_fraction;
-        let tau_drag = p.density * p.diameter.powi(2) * eps_min.powf(3.7 - 1.0)
-            / (17.28 * case.fluid.viscosity);
+        // m / K with the drag law's coefficient at zero slip (the Stokes limit, chi = 3.7).
+        let k_stokes = crate::physics::drag::di_felice_coefficient(
+            p.diameter,
+            eps_min,
+            case.fluid.density,
+            case.fluid.viscosity,
+            0.0,
+        );
+        let tau_drag = m / k_stokes;
         let t = &case.time;
         let (dt, limit) = match t.dem_step {
             DemStep::Fixed(dt) => (dt, "fixed"),
