@@ -85,14 +85,8 @@ impl SelfResponse {
         };
         let (lo, hi) = match mesh.shape {
             Shape::Box { origin, size } => (origin, origin + size),
-            Shape::Wedge {
-                length,
-                height,
-                inlet_width,
-                outlet_width,
-            } => {
-                let w =
-                    inlet_width + (outlet_width - inlet_width) * x.x.clamp(0.0, length) / length;
+            Shape::Wedge { length, height, .. } => {
+                let w = mesh.shape.aperture(x.x);
                 (
                     Vec3::new(0.0, -0.5 * w, 0.0),
                     Vec3::new(length, 0.5 * w, height),

@@ -76,16 +76,10 @@ pub fn divided_offsets() -> Vec<Vec3> {
 #[inline]
 fn fractions(shape: &Shape, p: &Vec3) -> [f64; 3] {
     match *shape {
-        Shape::Wedge {
-            length,
-            height,
-            inlet_width,
-            outlet_width,
-        } => {
+        Shape::Wedge { length, height, .. } => {
             // Outside [0, L] the aperture is taken as the nearest end's (the inlet channel has
             // the inlet width).
-            let x = p.x.clamp(0.0, length);
-            let w = inlet_width + (outlet_width - inlet_width) * x / length;
+            let w = shape.aperture(p.x);
             [p.x / length, p.y / w + 0.5, p.z / height]
         }
         Shape::Box { origin, size } => {
@@ -389,15 +383,8 @@ fn particle_entries(
 #[inline]
 fn half_side_scale(shape: &Shape, q: &Vec3) -> [f64; 3] {
     match *shape {
-        Shape::Wedge {
-            length,
-            height,
-            inlet_width,
-            outlet_width,
-        } => {
-            let x = q.x.clamp(0.0, length);
-            let w = inlet_width + (outlet_width - inlet_width) * x / length;
-            [1.0 / length, 1.0 / w, 1.0 / height]
+        Shape::Wedge { length, height, .. } => {
+            [1.0 / length, 1.0 / shape.aperture(q.x), 1.0 / height]
         }
         Shape::Box { size, .. } => [1.0 / size.x, 1.0 / size.y, 1.0 / size.z],
     }

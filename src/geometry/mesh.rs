@@ -52,6 +52,23 @@ pub enum Shape {
     Box { origin: Vec3, size: Vec3 },
 }
 
+impl Shape {
+    /// The aperture (extent across y) at `x`; for the wedge, x is clamped to [0, length], so
+    /// upstream of the inlet (the inlet channel) it is the inlet width.
+    #[inline]
+    pub fn aperture(&self, x: f64) -> f64 {
+        match *self {
+            Shape::Wedge {
+                length,
+                inlet_width,
+                outlet_width,
+                ..
+            } => inlet_width + (outlet_width - inlet_width) * x.clamp(0.0, length) / length,
+            Shape::Box { size, .. } => size.y,
+        }
+    }
+}
+
 /// Faces normal to one index direction, with area vectors pointing towards increasing index.
 #[derive(Debug, Clone, Default)]
 pub struct FaceSet {
@@ -332,13 +349,8 @@ impl Mesh {
     /// The cell holding point `p`, if it lies inside the mesh.
     pub fn locate(&self, p: &Vec3) -> Option<usize> {
         let (fx, fy, fz) = match self.shape {
-            Shape::Wedge {
-                length,
-                height,
-                inlet_width,
-                outlet_width,
-            } => {
-                let w = inlet_width + (outlet_width - inlet_width) * p.x / length;
+            Shape::Wedge { length, height, .. } => {
+                let w = self.shape.aperture(p.x);
                 (p.x / length, p.y / w + 0.5, p.z / height)
             }
             Shape::Box { origin, size } => {
