@@ -77,19 +77,26 @@ impl<W: Write> CsvWriter<W> {
     }
 }
 
-/// Read a time series written by [`CsvWriter`].
-pub fn read_csv(input: impl BufRead) -> anyhow::Result<Vec<Row>> {
+/// Read a time series written by [`CsvWriter`]. A last line without its newline is a row
+/// still being written (a run in progress, or one killed mid-write) and is left out; any other
+/// malformed line is an error naming its line and column.
+pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
+    let mut text = String::new();
+    input.read_to_string(&mut text)?;
+    let complete = match text.rfind('\n') {
+        Some(end) => &text[..=end],
+        None => "",
+    };
     let mut rows = Vec::new();
-    let mut lines = input.lines();
+    let mut lines = complete.lines();
     let header = lines
         .next()
-        .ok_or_else(|| anyhow::anyhow!("empty time series"))??;
+        .ok_or_else(|| anyhow::anyhow!("empty time series"))?;
     anyhow::ensure!(
         header.trim() == HEADER,
         "unexpected time-series header: {header}"
     );
     for (n, line) in lines.enumerate() {
-        let line = line?;
         if line.trim().is_empty() {
             continue;
         }
@@ -274,6 +281,13 @@ mod tests {
             assert_eq!(a.seal_front_m.is_nan(), b.seal_front_m.is_nan());
             assert_eq!(a.bridge, b.bridge);
         }
+        // A row cut off mid-write (a run in progress) is left out; a bad complete row is not.
+        let mut cut = buf.clone();
+        cut.extend_from_slice(b"0.0101,1.2,34");
+        assert_eq!(read_csv(&cut[..]).unwrap().len(), rows.len());
+        cut.push(b'\n');
+        let err = read_csv(&cut[..]).unwrap_err().to_string();
+        assert!(err.contains("line 102"), "{err}");
         let m = summarize(&back, &SealingCriteria::default(), 1e-3, None);
         assert!(m.sealed);
         assert_eq!(m.bridging_time_s, Some(40.0 * 1e-4));
