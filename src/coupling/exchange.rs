@@ -39,84 +39,40 @@
 //!   so R = mu h / C + 2 rho |w| h^2. It is an estimate for isolated particles; in a dense
 //!   packing the cell velocity is the true interstitial mean and the setting should stay off.
 
+use super::self_response::{index_coordinates, ResponseTable, SelfResponses};
 use super::void_fraction::{nearest_cell, VoidFraction};
-use crate::fluid::{CouplingFields, FluidSolver};
-use crate::geometry::mesh::{PatchKind, Shape};
+use crate::case::VoidFractionModel;
+use crate::fluid::{CouplingFields, FluidProperties, FluidSolver};
 use crate::geometry::Mesh;
 use crate::particles::{CouplingForces, ParticleState};
 use crate::physics::drag::DragLaw;
 use crate::Vec3;
+use anyhow::Result;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
-/// Cell average of a Stokeslet's velocity over a cube of side h, times mu h / F.
-pub const STOKESLET_CELL_FACTOR: f64 = 0.1263;
-
-/// Largest fraction of the slip the self-disturbance may take (K / R is capped here): the
-/// estimate is for cells several particle diameters wide, where it is about 0.3 or less.
-const MAX_SELF_FRACTION: f64 = 0.5;
+/// Largest fraction K G of the slip the self-disturbance may take: u_und = (u_cell - a v) /
+/// (1 - a) amplifies errors by 1 / (1 - a), and the lagged fluid feedback stays damped for
+/// a below 1/2. Cells several particle diameters wide give a of 0.25 or less.
+pub const MAX_SELF_FRACTION: f64 = 0.5;
 
 /// Fixed-point iterations of the undisturbed-velocity estimate (it converges in a few).
 const MAX_UNDISTURBED_ITERATIONS: usize = 30;
 
-/// What the undisturbed-velocity estimate needs about a particle's cell: its size h (0: no
-/// correction) and the wall patches around it (unit normal into the fluid, distance).
-#[derive(Debug, Clone, Copy)]
-pub struct SelfResponse {
-    pub h: f64,
-    walls: [(Vec3, f64); 6],
-    n_walls: usize,
+/// What the undisturbed-velocity estimate needs about one particle: the self-response table
+/// of its cell and its place in the cell (index coordinates).
+#[derive(Clone, Copy)]
+pub struct SelfResponse<'a> {
+    table: Option<&'a ResponseTable>,
+    zeta: [f64; 3],
 }
 
-impl SelfResponse {
-    fn none() -> Self {
+impl SelfResponse<'_> {
+    pub fn none() -> Self {
         SelfResponse {
-            h: 0.0,
-            walls: [(Vec3::zeros(), 0.0); 6],
-            n_walls: 0,
+            table: None,
+            zeta: [0.0; 3],
         }
-    }
-
-    /// For a particle at `x` whose cell is `c`: the distances to the mesh's wall sides.
-    pub fn of(mesh: &Mesh, c: usize, x: &Vec3) -> Self {
-        let mut r = SelfResponse {
-            h: mesh.cell_volumes[c].cbrt(),
-            ..SelfResponse::none()
-        };
-        let (lo, hi) = match mesh.shape {
-            Shape::Box { origin, size } => (origin, origin + size),
-            Shape::Wedge { length, height, .. } => {
-                let w = mesh.shape.aperture(x.x);
-                (
-                    Vec3::new(0.0, -0.5 * w, 0.0),
-                    Vec3::new(length, 0.5 * w, height),
-                )
-            }
-        };
-        for axis in 0..3 {
-            for (side, dist, sign) in [
-                (2 * axis, x[axis] - lo[axis], 1.0),
-                (2 * axis + 1, hi[axis] - x[axis], -1.0),
-            ] {
-                if mesh.patches[side].kind == PatchKind::Wall {
-                    let mut n = Vec3::zeros();
-                    n[axis] = sign;
-                    r.walls[r.n_walls] = (n, dist);
-                    r.n_walls += 1;
-                }
-            }
-        }
-        r
-    }
-
-    /// C of du = C F / (mu h) for a force along the unit vector `f` (module docs).
-    pub fn viscous_factor(&self, f: Vec3) -> f64 {
-        let mut c = STOKESLET_CELL_FACTOR;
-        for &(n, l) in &self.walls[..self.n_walls] {
-            let l = l.max(0.5 * self.h);
-            c -= 9.0 / 16.0 * (1.0 + f.dot(&n).powi(2)) * self.h / (6.0 * PI * l);
-        }
-        c.max(0.25 * STOKESLET_CELL_FACTOR)
     }
 }
 
@@ -149,8 +105,14 @@ pub struct Exchange {
     k_sum: Vec<f64>,
     /// Per cell: sum of K w v, scratch.
     kv_sum: Vec<Vec3>,
-    /// Per particle: K^n of step 1, scratch.
-    k_n: Vec<f64>,
+    /// Per particle: K^n of step 1 and the shift u_cell - u_und of its Us (zero with the
+    /// setting off), scratch.
+    k_n: Vec<(f64, Vec3)>,
+    /// The coupling step and void-fraction model the self-response is measured for (set by
+    /// the coupler; `None`: no correction even with the setting on).
+    self_response_for: Option<(f64, VoidFractionModel)>,
+    /// The measured self-responses (module docs of `self_response`).
+    pub self_responses: SelfResponses,
     /// Per particle: (K, u, explicit force, eps) of step 3, scratch.
     scratch: Vec<(f64, Vec3, Vec3, f64)>,
 }
@@ -189,8 +151,47 @@ impl Exchange {
             k_sum: vec![0.0; n_cells],
             kv_sum: vec![Vec3::zeros(); n_cells],
             k_n: Vec::new(),
+            self_response_for: None,
+            self_responses: SelfResponses::default(),
             scratch: Vec::new(),
         }
+    }
+
+    /// The coupling step (s) and void-fraction model the self-response is measured for.
+    pub fn configure_self_response(&mut self, cfd_step: f64, model: VoidFractionModel) {
+        self.self_response_for = Some((cfd_step, model));
+    }
+
+    /// With the setting on: measure (once per cell class) the self-response of every cell
+    /// that holds a particle centre. Call before `cell_fields` each step.
+    pub fn prepare_self_response(
+        &mut self,
+        mesh: &Mesh,
+        vf: &VoidFraction,
+        state: &ParticleState,
+    ) -> Result<()> {
+        let Some((dt, model)) = self.self_response_for else {
+            return Ok(());
+        };
+        if !self.settings.undisturbed_velocity {
+            return Ok(());
+        }
+        let props = FluidProperties {
+            density: self.settings.fluid_density,
+            viscosity: self.settings.viscosity,
+            inlet_velocity: Vec3::zeros(),
+            gravity: Vec3::zeros(),
+        };
+        for p in 0..state.len() {
+            if vf.inside_fraction[p] == 0.0 {
+                continue;
+            }
+            if let Some(c) = mesh.locate(&state.position[p]) {
+                self.self_responses
+                    .prepare(mesh, &props, dt, model, c, state.radius[p])?;
+            }
+        }
+        Ok(())
     }
 
     /// Fluid velocity and eps at particle `p` from the cell fields (module docs), and the
@@ -203,23 +204,19 @@ impl Exchange {
         state: &ParticleState,
         p: usize,
         velocity: &[Vec3],
-    ) -> (Vec3, f64, SelfResponse) {
+    ) -> (Vec3, f64, SelfResponse<'_>) {
         let sats = vf.weights(p);
         match weighted_mean(sats, |c| velocity[c]) {
             Some(u) => {
                 let eps = weighted_mean(sats, |c| vf.eps[c]).unwrap_or(1.0);
-                // The cell holding the largest share sizes the self-disturbance.
-                let c = sats
-                    .iter()
-                    .fold(
-                        (0u32, -1.0),
-                        |best, &(c, w)| if w > best.1 { (c, w) } else { best },
-                    )
-                    .0 as usize;
-                let resp = if self.settings.undisturbed_velocity {
-                    SelfResponse::of(mesh, c, &state.position[p])
-                } else {
-                    SelfResponse::none()
+                // The table of the cell holding the centre (module docs of self_response).
+                let x = &state.position[p];
+                let resp = match mesh.locate(x) {
+                    Some(c) if self.settings.undisturbed_velocity => SelfResponse {
+                        table: self.self_responses.table(mesh, c, state.radius[p]),
+                        zeta: index_coordinates(mesh, x),
+                    },
+                    _ => SelfResponse::none(),
                 };
                 (u, eps, resp)
             }
@@ -236,7 +233,10 @@ impl Exchange {
     }
 
     /// Drag coefficient and the fluid velocity the drag uses, with the undisturbed-velocity
-    /// correction where `resp` holds a cell (setting on, particle in the mesh).
+    /// correction where `resp` holds a table (setting on, particle in the mesh): the fluid
+    /// receives the particle's drag reaction K (v - u_und) (see `cell_fields`), which moves the
+    /// cell by G K (v - u_und), so u_und = (u_cell - a v) / (1 - a) with a = K G, G the
+    /// measured self-response at the slip, solved by fixed point.
     #[inline]
     fn drag(&self, d: f64, eps: f64, u_cell: Vec3, v: Vec3, resp: &SelfResponse) -> (f64, Vec3) {
         let s = &self.settings;
@@ -244,17 +244,19 @@ impl Exchange {
             s.drag_law
                 .coefficient(d, eps, s.fluid_density, s.viscosity, w)
         };
-        if resp.h == 0.0 {
+        let (Some(table), Some((dt, _))) = (resp.table, self.self_response_for) else {
             return (law((u_cell - v).norm()), u_cell);
-        }
-        let h = resp.h;
+        };
         let mut u = u_cell;
         let mut k = law((u - v).norm());
         for _ in 0..MAX_UNDISTURBED_ITERATIONS {
-            let w = (u - v).norm();
-            let r = s.viscosity * h / resp.viscous_factor((u - v) / w.max(1e-300))
-                + 2.0 * s.fluid_density * w * h * h;
-            let a = (k / r).min(MAX_SELF_FRACTION);
+            let slip = v - u;
+            let w = slip.norm();
+            if w == 0.0 {
+                break;
+            }
+            let g = table.response(resp.zeta, slip / w, w, dt);
+            let a = (k * g).clamp(0.0, MAX_SELF_FRACTION);
             let next = (u_cell - a * v) / (1.0 - a);
             let moved = (next - u).norm();
             u = next;
@@ -285,21 +287,24 @@ impl Exchange {
         self.kv_sum.iter_mut().for_each(|k| *k = Vec3::zeros());
         // K^n per particle on the threads, then the sums into cells in particle order.
         let mut k_n = std::mem::take(&mut self.k_n);
-        k_n.resize(state.len(), 0.0);
+        k_n.resize(state.len(), (0.0, Vec3::zeros()));
         {
             let this = &*self;
             k_n.par_iter_mut().enumerate().for_each(|(p, k)| {
                 *k = if vf.inside_fraction[p] == 0.0 {
-                    0.0
+                    (0.0, Vec3::zeros())
                 } else {
                     let (u, eps, resp) = this.local(mesh, vf, state, p, velocity);
-                    this.drag(2.0 * state.radius[p], eps, u, state.velocity[p], &resp)
-                        .0
+                    let (k, u_und) =
+                        this.drag(2.0 * state.radius[p], eps, u, state.velocity[p], &resp);
+                    (k, u - u_und)
                 };
             });
         }
-        for (p, &k) in k_n.iter().enumerate() {
-            let v = state.velocity[p];
+        for (p, &(k, shift)) in k_n.iter().enumerate() {
+            // With the correction the fluid receives K (v - u_und): Us carries the shift
+            // u_cell - u_und, so Ksl (Us - u) = K (v - u_und) in a steady cell.
+            let v = state.velocity[p] + shift;
             for &(c, w) in vf.weights(p) {
                 self.k_sum[c as usize] += k * w;
                 self.kv_sum[c as usize] += k * w * v;
@@ -367,52 +372,5 @@ impl Exchange {
             forces.explicit_force[p] = force;
         }
         self.scratch = out;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn settings(on: bool) -> ExchangeSettings {
-        ExchangeSettings {
-            drag_law: DragLaw::DiFelice,
-            fluid_density: 1000.0,
-            viscosity: 1e-3,
-            gravity: Vec3::new(0.0, 0.0, -9.81),
-            inlet_velocity: Vec3::x(),
-            undisturbed_velocity: on,
-        }
-    }
-
-    #[test]
-    fn undisturbed_velocity_removes_the_self_disturbance() {
-        let ex = Exchange::new(settings(true), 1);
-        let (d, eps, h) = (1e-3, 0.99, 4e-3);
-        let v = Vec3::new(0.0, 0.0, -0.1);
-        // The cell was dragged down by the particle: u_cell points along v.
-        let u_cell = Vec3::new(0.0, 0.0, -0.01);
-        // A box of 10 cells of h, the particle in the middle: walls at 5 h on x and y (the
-        // force is along z: parallel), and 2 h below on z (normal), the top an outlet.
-        let mut patches = Mesh::all_walls();
-        patches[5].kind = PatchKind::Outlet;
-        let mesh = Mesh::cuboid(Vec3::zeros(), Vec3::repeat(10.0 * h), 10, 10, 10, patches);
-        let x = Vec3::new(5.0 * h, 5.0 * h, 2.0 * h);
-        let resp = SelfResponse::of(&mesh, mesh.locate(&x).unwrap(), &x);
-        assert_eq!(resp.n_walls, 5);
-        let c = STOKESLET_CELL_FACTOR - 9.0 / 16.0 / (6.0 * PI) * (4.0 / 5.0 + 2.0 / 2.0);
-        assert!((resp.viscous_factor(Vec3::z()) - c).abs() < 1e-12);
-        let (k, u) = ex.drag(d, eps, u_cell, v, &resp);
-        // Fixed point: u_cell - u = K (v - u) / R, R = mu h / C + 2 rho |u - v| h^2.
-        let w = (u - v).norm();
-        let r = 1e-3 * h / c + 2.0 * 1000.0 * w * h * h;
-        let resid = (u_cell - u) - k * (v - u) / r;
-        assert!(resid.norm() < 1e-10 * u_cell.norm(), "{resid}");
-        // The undisturbed velocity lies beyond the cell's, away from v; K is Di Felice's at it.
-        assert!(u.z > u_cell.z && u.z < 0.0);
-        assert!((k / DragLaw::DiFelice.coefficient(d, eps, 1000.0, 1e-3, w) - 1.0).abs() < 1e-14);
-        // Off, or outside the mesh: the cell velocity as it is.
-        let off = Exchange::new(settings(false), 1);
-        assert_eq!(off.drag(d, eps, u_cell, v, &SelfResponse::none()).1, u_cell);
     }
 }

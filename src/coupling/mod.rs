@@ -31,6 +31,7 @@
 
 pub mod exchange;
 pub mod insertion;
+pub mod self_response;
 pub mod void_fraction;
 
 use crate::case::{Case, Derived};
@@ -156,7 +157,7 @@ impl Coupler {
         let cp = &case.coupling;
         let void_fraction = VoidFraction::new(cp.void_fraction, cp.min_void_fraction, n);
         let inlet_velocity = Vec3::new(case.inlet.velocity, 0.0, 0.0);
-        let exchange = Exchange::new(
+        let mut exchange = Exchange::new(
             ExchangeSettings {
                 drag_law: cp.drag_law,
                 fluid_density: case.fluid.density,
@@ -167,6 +168,7 @@ impl Coupler {
             },
             n,
         );
+        exchange.configure_self_response(case.time.cfd_step, cp.void_fraction);
         let mut lo = Vec3::repeat(f64::INFINITY);
         let mut hi = Vec3::repeat(f64::NEG_INFINITY);
         for p in &mesh.points {
@@ -288,6 +290,9 @@ impl Coupler {
         {
             let state = self.particles.state();
             self.void_fraction.compute(&self.mesh, &state);
+            self.exchange
+                .prepare_self_response(&self.mesh, &self.void_fraction, &state)
+                .context("measuring the fluid's self-response (coupling.undisturbed_velocity)")?;
             self.exchange.cell_fields(
                 &self.mesh,
                 &self.void_fraction,
