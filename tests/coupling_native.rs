@@ -4,7 +4,8 @@
 //!   against c / (1 - c) x the fluid flux, the insertion counters, the void-fraction
 //!   conservation and the continuity of every step;
 //! - single spheres settling in a box of fluid at rest against the Di Felice terminal velocity,
-//!   with and without the undisturbed-velocity correction.
+//!   with and without the undisturbed-velocity correction, the slow one both on a cell face and
+//!   at a cell centre.
 
 use fracseal::case::{Case, VoidFractionModel};
 use fracseal::coupling::void_fraction::divided_offsets;
@@ -143,7 +144,9 @@ fn non_sealing_stream_flux_counters_conservation_continuity() {
 }
 
 /// Terminal velocity of one sphere settling from rest in a 25 d x 25 d x 250 d box of fluid
-/// at rest (cells 5 d; walls, with an outlet on top that fixes the pressure level).
+/// at rest (cells 5 d; walls, with an outlet on top that fixes the pressure level), starting
+/// at height `z0_d` diameters.
+#[allow(clippy::too_many_arguments)]
 fn settle(
     d: f64,
     rho_p: f64,
@@ -152,6 +155,7 @@ fn settle(
     dt: f64,
     steps: usize,
     undisturbed: bool,
+    z0_d: f64,
 ) -> (f64, f64) {
     let mut case = Case::default();
     case.particles.diameter = d;
@@ -172,7 +176,7 @@ fn settle(
     let mut cp = coupler(&case, mesh, box_walls(Vec3::zeros(), size));
     cp.insert_particles(&[NewParticle {
         id: 0,
-        position: Vec3::new(12.5 * d, 12.5 * d, 225.0 * d),
+        position: Vec3::new(12.5 * d, 12.5 * d, z0_d * d),
         velocity: Vec3::zeros(),
         radius: 0.5 * d,
     }])
@@ -194,33 +198,39 @@ fn settle(
     (v, eps)
 }
 
+/// The slow sphere (Re 8e-6) stays where it starts: once on a cell face (225 d, split between
+/// two cells: its force and its velocity sample are shared) and once at a cell centre
+/// (227.5 d, all in one cell). The measured self-response must hold in both places.
 #[test]
 fn settling_sphere_reaches_the_di_felice_terminal_velocity() {
     let g = 9.81;
     let mut worst_on: f64 = 0.0;
-    for (d, rho_p, rho_f, mu, dt, steps) in [
-        (0.2e-3, 2700.0, 1000.0, 1.0, 1e-4, 100),
-        (1e-3, 2700.0, 1700.0, 0.01, 5e-4, 2000),
-        (3e-3, 2500.0, 1000.0, 0.001, 1e-3, 400),
+    for (d, rho_p, rho_f, mu, dt, steps, z0_d) in [
+        (0.2e-3, 2700.0, 1000.0, 1.0, 1e-4, 100, 225.0),
+        (0.2e-3, 2700.0, 1000.0, 1.0, 1e-4, 100, 227.5),
+        (1e-3, 2700.0, 1700.0, 0.01, 5e-4, 2000, 225.0),
+        (3e-3, 2500.0, 1000.0, 0.001, 1e-3, 400, 225.0),
     ] {
         let w = DragLaw::DiFelice.terminal_velocity(d, rho_p, rho_f, mu, g, 1.0);
         let re = rho_f * w * d / mu;
-        let (v_off, eps) = settle(d, rho_p, rho_f, mu, dt, steps, false);
-        let (v_on, _) = settle(d, rho_p, rho_f, mu, dt, steps, true);
+        let (v_off, eps) = settle(d, rho_p, rho_f, mu, dt, steps, false, z0_d);
+        let (v_on, _) = settle(d, rho_p, rho_f, mu, dt, steps, true, z0_d);
         let w_eps = DragLaw::DiFelice.terminal_velocity(d, rho_p, rho_f, mu, g, eps);
         let e_off = 100.0 * (v_off / w - 1.0);
         let e_on = 100.0 * (v_on / w - 1.0);
+        let e_eps = 100.0 * (v_on / w_eps - 1.0);
         println!(
-            "d {d:.1e} m, Re {re:.2e}: Di Felice (eps 1) {w:.4e} m/s, at eps {eps:.4} {w_eps:.4e}; simulated without correction {v_off:.4e} ({e_off:+.2} %), with {v_on:.4e} ({e_on:+.2} %)"
+            "d {d:.1e} m, start {z0_d} d, Re {re:.2e}: Di Felice (eps 1) {w:.4e} m/s, at eps {eps:.4} {w_eps:.4e}; simulated without correction {v_off:.4e} ({e_off:+.2} %), with {v_on:.4e} ({e_on:+.2} %, {e_eps:+.2} % against Di Felice at eps)"
         );
         worst_on = worst_on.max(e_on.abs());
         // The self-disturbance makes the uncorrected sphere fall too fast where viscosity
-        // spreads it (Re << 1); the correction removes it.
+        // spreads it (Re << 1); the correction removes it, to within 1 % of the drag law at
+        // the sphere's own eps (the measured response's residual, about -0.5 %).
         if re < 1.0 {
-            assert!(e_off > 10.0 && e_on.abs() < e_off / 5.0, "{e_off} {e_on}");
+            assert!(e_off > 10.0 && e_eps.abs() < 1.0, "{e_off} {e_eps}");
         }
     }
-    // Issue 4's bound, against Di Felice at eps = 1 (the eps effect, about -0.4 to -0.7 %,
+    // Issue 4's bound, against Di Felice at eps = 1 (the eps effect, about -0.4 to -1.1 %,
     // included).
     assert!(worst_on < 2.0, "{worst_on}");
 }

@@ -374,3 +374,101 @@ impl Exchange {
         self.scratch = out;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::mesh::{Patch, PatchKind};
+    use crate::particles::ParticleState;
+
+    fn settings(on: bool) -> ExchangeSettings {
+        ExchangeSettings {
+            drag_law: DragLaw::DiFelice,
+            fluid_density: 1000.0,
+            viscosity: 0.01,
+            gravity: Vec3::new(0.0, 0.0, -9.81),
+            inlet_velocity: Vec3::x(),
+            undisturbed_velocity: on,
+        }
+    }
+
+    #[test]
+    fn undisturbed_velocity_removes_the_measured_self_disturbance() {
+        let h = 4e-3;
+        let mut patches = Mesh::all_walls();
+        patches[5] = Patch {
+            name: "top",
+            kind: PatchKind::Outlet,
+        };
+        let mesh = Mesh::cuboid(
+            Vec3::zeros(),
+            Vec3::new(5.0 * h, 5.0 * h, 10.0 * h),
+            5,
+            5,
+            10,
+            patches,
+        );
+        let dt = 0.02 * h * h * 1000.0 / 0.01;
+        let mut ex = Exchange::new(settings(true), mesh.n_cells());
+        ex.configure_self_response(dt, VoidFractionModel::Divided);
+        let x = Vec3::new(2.5 * h, 2.5 * h, 5.5 * h);
+        let (id, r) = ([1u64], [0.4e-3]);
+        let (pos, vel) = ([x], [Vec3::new(0.0, 0.0, -0.01)]);
+        let state = ParticleState {
+            id: &id,
+            position: &pos,
+            velocity: &vel,
+            omega: &[Vec3::zeros()],
+            radius: &r,
+        };
+        let mut vf = VoidFraction::new(VoidFractionModel::Divided, 0.1, mesh.n_cells());
+        vf.compute(&mesh, &state);
+        ex.prepare_self_response(&mesh, &vf, &state).unwrap();
+        assert_eq!(ex.self_responses.classes(), 1);
+        let c = mesh.locate(&x).unwrap();
+        let resp = SelfResponse {
+            table: ex.self_responses.table(&mesh, c, r[0]),
+            zeta: super::super::self_response::index_coordinates(&mesh, &x),
+        };
+        let table = resp.table.expect("prepared");
+        let (d, eps, v) = (0.8e-3, 0.99, vel[0]);
+        // The cell was dragged down by the particle: u_cell points along v.
+        let u_cell = Vec3::new(0.0, 0.0, -0.001);
+        let (k, u) = ex.drag(d, eps, u_cell, v, &resp);
+        // Fixed point: u_cell - u = K G (v - u), G the table's at the slip.
+        let w = (v - u).norm();
+        let g = table.response(resp.zeta, (v - u) / w, w, dt);
+        let a = k * g;
+        assert!(a > 0.01 && a < MAX_SELF_FRACTION, "{a}");
+        let resid = (u_cell - u) - a * (v - u);
+        assert!(resid.norm() < 1e-10 * u_cell.norm(), "{resid}");
+        // The undisturbed velocity lies beyond the cell's, away from v; K is Di Felice's at it.
+        assert!(u.z > u_cell.z);
+        assert!((k / DragLaw::DiFelice.coefficient(d, eps, 1000.0, 0.01, w) - 1.0).abs() < 1e-14);
+        // Off, or without a table: the cell velocity as it is, and Us is the particle's.
+        let off = Exchange::new(settings(false), 1);
+        assert_eq!(off.drag(d, eps, u_cell, v, &SelfResponse::none()).1, u_cell);
+        let mut fields = CouplingFields::clear(mesh.n_cells());
+        let velocity = vec![u_cell; mesh.n_cells()];
+        let mut off = Exchange::new(settings(false), mesh.n_cells());
+        off.configure_self_response(dt, VoidFractionModel::Divided);
+        off.prepare_self_response(&mesh, &vf, &state).unwrap();
+        assert_eq!(off.self_responses.classes(), 0);
+        off.cell_fields(&mesh, &vf, &state, &velocity, &mut fields);
+        assert!((fields.us[c] - v).norm() < 1e-15);
+        // On: the fluid gets K (v - u_und): Us shifted by u_cell - u_und.
+        let u_on = {
+            let (u_c, eps_p, resp_p) = ex.local(&mesh, &vf, &state, 0, &velocity);
+            assert!(resp_p.table.is_some());
+            ex.drag(d, eps_p, u_c, v, &resp_p).1
+        };
+        ex.cell_fields(&mesh, &vf, &state, &velocity, &mut fields);
+        let kc = fields.ksl[c] * mesh.cell_volumes[c];
+        assert!(
+            (fields.us[c] - (v + u_cell - u_on)).norm() < 1e-9 * v.norm(),
+            "{}",
+            fields.us[c]
+        );
+        assert!(kc > 0.0);
+    }
+}

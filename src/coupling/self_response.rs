@@ -44,6 +44,7 @@ use crate::geometry::mesh::Shape;
 use crate::geometry::Mesh;
 use crate::Vec3;
 use anyhow::{Context, Result};
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -169,6 +170,31 @@ fn tabulate(sr: &StepResponse, model: VoidFractionModel, radius: f64) -> Respons
         let g = &sr.g[a];
         let n_speeds = SPEEDS_PER_DECADE * SPEED_DECADES + 1;
         let mut values = vec![[0.0; SPEEDS_PER_DECADE * SPEED_DECADES + 1]; PHASES];
+        // The profile on a fine grid of positions in a cell (it repeats from cell to cell).
+        const GRID: usize = 512;
+        let grid: Vec<[f64; 7]> = (0..=GRID)
+            .map(|q| {
+                let mut w = [0.0; 7];
+                profile(
+                    model,
+                    &axis_offsets,
+                    r_over_h,
+                    q as f64 / GRID as f64 * (1.0 - 1e-12),
+                    &mut w,
+                );
+                w
+            })
+            .collect();
+        let lookup = |zeta: f64, out: &mut [f64; 7]| -> i64 {
+            let base = zeta.floor();
+            let f = (zeta - base) * GRID as f64;
+            let q = (f as usize).min(GRID - 1);
+            let t = f - q as f64;
+            for (o, (a, b)) in out.iter_mut().zip(grid[q].iter().zip(&grid[q + 1])) {
+                *o = a * (1.0 - t) + b * t;
+            }
+            base as i64
+        };
         let (mut wk, mut wj) = ([0.0; 7], [0.0; 7]);
         for (p, row) in values.iter_mut().enumerate() {
             let zeta = (p as f64) / PHASES as f64;
@@ -178,13 +204,7 @@ fn tabulate(sr: &StepResponse, model: VoidFractionModel, radius: f64) -> Respons
                 let mut sum = 0.0;
                 for n in 0..sr.steps {
                     // The force of age n was applied n steps back along the motion.
-                    let bj = profile(
-                        model,
-                        &axis_offsets,
-                        r_over_h,
-                        zeta - dir * n as f64 * c,
-                        &mut wj,
-                    );
+                    let bj = lookup(zeta - dir * n as f64 * c, &mut wj);
                     let mut any = false;
                     for (k, &wkv) in wk.iter().enumerate() {
                         if wkv == 0.0 {
@@ -212,10 +232,13 @@ fn tabulate(sr: &StepResponse, model: VoidFractionModel, radius: f64) -> Respons
         }
         AxisTable { values }
     };
-    ResponseTable {
-        axes: [0, 1, 2].map(|a| [make(a, -1.0), make(a, 1.0)]),
-        h: sr.h,
-    }
+    let mut tables: Vec<AxisTable> = (0..6)
+        .into_par_iter()
+        .map(|i| make(i / 2, if i % 2 == 0 { -1.0 } else { 1.0 }))
+        .collect();
+    let mut next = || tables.remove(0);
+    let axes = std::array::from_fn(|_| [next(), next()]);
+    ResponseTable { axes, h: sr.h }
 }
 
 /// Cell size along each index direction: volume over the face area normal to it.
@@ -382,5 +405,106 @@ impl SelfResponses {
     /// Cell classes measured so far.
     pub fn classes(&self) -> usize {
         self.steps.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::mesh::{Patch, PatchKind};
+
+    /// A step response that lives in the cell alone, G_0(n) = G (1 - exp(-n / tau)).
+    fn synthetic(steps: usize, tau: f64, g_inf: f64) -> StepResponse {
+        let g = std::array::from_fn(|_| {
+            (0..=2 * OFFSETS)
+                .map(|m| {
+                    (0..=steps)
+                        .map(|n| {
+                            if m == OFFSETS {
+                                g_inf * (1.0 - (-(n as f64) / tau).exp())
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect()
+                })
+                .collect()
+        });
+        StepResponse {
+            g,
+            steps,
+            h: Vec3::repeat(1e-3),
+        }
+    }
+
+    #[test]
+    fn history_sum_of_a_synthetic_response() {
+        let (steps, tau, g_inf) = (400, 50.0, 2.0);
+        let sr = synthetic(steps, tau, g_inf);
+        let t = tabulate(&sr, VoidFractionModel::Centre, 1e-4);
+        let dt = 1e-3;
+        // At rest (the slowest speed): the whole step response, G_0(N).
+        let full = g_inf * (1.0 - (-(steps as f64) / tau).exp());
+        let at_rest = t.response([0.5; 3], Vec3::z(), 1e-12, dt);
+        assert!((at_rest / full - 1.0).abs() < 1e-6, "{at_rest} {full}");
+        // One cell per step: only the latest step's force is in the particle's cell.
+        let one = t.response([0.5; 3], -Vec3::z(), 1e-3 / dt, dt);
+        let g1 = g_inf * (1.0 - (-1.0 / tau).exp());
+        assert!((one / g1 - 1.0).abs() < 1e-9, "{one} {g1}");
+        // A tenth of a cell per step from the centre of the cell: 5 steps of force in it.
+        let tenth = t.response([0.5; 3], -Vec3::z(), 1e-4 / dt, dt);
+        let g5 = g_inf * (1.0 - (-6.0 / tau).exp());
+        let g4 = g_inf * (1.0 - (-5.0 / tau).exp());
+        assert!(tenth > 0.99 * g4 && tenth < 1.01 * g5, "{tenth} {g4} {g5}");
+        // Oblique slip: the squared components weight the axes.
+        let s = Vec3::new(0.6, 0.0, 0.8);
+        assert!((t.response([0.5; 3], s, 1e-12, dt) / full - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn measured_response_of_a_duct_cell() {
+        let mut patches = Mesh::all_walls();
+        patches[5] = Patch {
+            name: "top",
+            kind: PatchKind::Outlet,
+        };
+        let h = 1e-3;
+        let mesh = Mesh::cuboid(
+            Vec3::zeros(),
+            Vec3::new(5.0 * h, 5.0 * h, 12.0 * h),
+            5,
+            5,
+            12,
+            patches,
+        );
+        let props = FluidProperties {
+            density: 1000.0,
+            viscosity: 1.0,
+            inlet_velocity: Vec3::zeros(),
+            gravity: Vec3::zeros(),
+        };
+        let c = mesh.cell(2, 2, 5);
+        // dt = 0.01 h^2 / nu.
+        let dt = 0.01 * h * h * 1000.0;
+        let sr = measure(&mesh, &props, dt, c).unwrap();
+        assert!(sr.steps < MAX_STEPS, "steady within the cap");
+        let c_of = |a: usize, m: usize| sr.g[a][m][sr.steps] * 1.0 * h;
+        // The square duct's symmetry: x and y alike; the along-axis force z differs.
+        assert!((c_of(0, OFFSETS) / c_of(1, OFFSETS) - 1.0).abs() < 1e-6);
+        // The discrete self-response mu h G: of the order of the continuum 0.126 less the
+        // walls 2.5 cells away; the neighbours get less, and the response decays along z.
+        for a in 0..3 {
+            let g0 = c_of(a, OFFSETS);
+            assert!(g0 > 0.08 && g0 < 0.2, "axis {a}: {g0}");
+            assert!(c_of(a, OFFSETS + 1) < 0.5 * g0);
+        }
+        assert!(c_of(2, OFFSETS + 3).abs() < 0.1 * c_of(2, OFFSETS));
+        println!(
+            "mu h G: x {:.4}, z {:.4}; z neighbour {:.4}; {} steps",
+            c_of(0, OFFSETS),
+            c_of(2, OFFSETS),
+            c_of(2, OFFSETS + 1),
+            sr.steps
+        );
     }
 }

@@ -150,6 +150,10 @@ pub struct SettlingRun {
     pub duration: f64,
     /// Wall-clock time, s.
     pub seconds: f64,
+    /// Cell classes whose self-response the coupler measured, and the fluid steps it spent
+    /// on them (0 without the correction).
+    pub self_response_classes: usize,
+    pub self_response_steps: usize,
 }
 
 /// One row of the settling table.
@@ -272,6 +276,8 @@ pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &dyn Backends) -> R
         cfd_step: dt,
         duration: steps as f64 * dt,
         seconds: t0.elapsed().as_secs_f64(),
+        self_response_classes: cp.exchange.self_responses.classes(),
+        self_response_steps: cp.exchange.self_responses.measured_steps,
     })
 }
 
