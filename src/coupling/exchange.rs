@@ -21,23 +21,28 @@
 //!   weight m g is the particle solver's (as LIGGGHTS's `fix gravity`): it is not in F_i.
 //! - **Undisturbed velocity** (`coupling.undisturbed_velocity`, off by default). In unresolved
 //!   CFD-DEM a lone particle drags the fluid of its own cell along, so the cell velocity is not
-//!   the undisturbed velocity the drag law wants, and a settling particle falls too fast. With
-//!   the setting on, the coupler removes the particle's own contribution: the particle's drag
-//!   reaction K (v - u_und) on the fluid disturbs its cell by du = K (v - u_und) / R, so
-//!   u_cell = u_und + du and u_und = (u_cell - a v) / (1 - a) with a = K / R (capped at 0.5),
-//!   solved by fixed point with K = K(|u_und - v|).
-//!   R (kg/s) blends two responses of a cell of size h = V_cell^(1/3):
-//!   - viscous: the cell average of a Stokeslet, du = C F / (mu h) with C = 0.1263 unbounded
-//!     ((4/3) (1/(8 pi)) 2.3801, the last the mean of 1/r over a unit cube about its centre),
-//!     less the first reflection from each wall patch of the mesh at distance l (Lorentz's
-//!     image of a point force at a plane wall: (9/16)(1 + (f.n)^2) h / (6 pi l) for a force
-//!     along f and a wall normal n; l at least h/2, C at least C/4);
-//!   - convective: while the particle crosses its cell (time h/|w|) it feeds the momentum
-//!     F h/|w| into the cell's fluid mass rho h^3 linearly in time; the mean over the transit
-//!     is du = F / (2 rho |w| h^2);
+//!   the undisturbed velocity the drag law wants, and a settling particle falls too fast
+//!   (+15 to +26 % in the Stokes regime with cells of 5 d). With the setting on:
+//!   - the fluid receives the particle's own drag reaction K (v - u_und): Us carries the
+//!     shift u_cell - u_und of each particle (Ksl (Us - u) = K (v - u_und) in a steady cell),
+//!     so the momentum the particle loses is the momentum the fluid gains. (With the plain
+//!     Ksl (v - u_cell) the fluid would get a factor 1/(1 + a) of it.) The shift is a
+//!     coupler quantity: every fluid backend takes it through the usual Us field;
+//!   - that force moves the cell by G K (v - u_und), so u_cell = u_und + a (v - u_und) and
+//!     u_und = (u_cell - a v) / (1 - a) with a = K G (capped at [`MAX_SELF_FRACTION`]),
+//!     solved by fixed point with K = K(|u_und - v|);
+//!   - G is the fluid solver's own response at the run's coupling step, measured per cell
+//!     class and summed over the particle's path through the grid ([`super::self_response`]):
+//!     it holds the discrete operator (0.136 / (mu h) in the validation duct at dt = 0.01
+//!     h^2/nu, against the continuum's 0.126 less the walls), the step (0.165 at dt =
+//!     h^2/nu), the particle's place in its cell (on a face its force and its sample are
+//!     shared by two cells) and its motion (at Re 0.8 it crosses a cell in 0.26 h^2/nu and
+//!     sees half the steady response).
 //!
-//!   so R = mu h / C + 2 rho |w| h^2. It is an estimate for isolated particles; in a dense
-//!   packing the cell velocity is the true interstitial mean and the setting should stay off.
+//!   It is meant for isolated particles; in a dense packing the cell velocity is the true
+//!   interstitial mean and the setting should stay off. The particles' eps (their own volume
+//!   in the cell, 0.996 with cells of 5 d) is left as it is: it lowers Di Felice's terminal
+//!   velocity by 0.6-1.1 %, which the settling validation reports inside its error.
 
 use super::self_response::{index_coordinates, ResponseTable, SelfResponses};
 use super::void_fraction::{nearest_cell, VoidFraction};

@@ -17,10 +17,17 @@
 //!   last 30 % of the run; `drift` is the relative change of the mean speed between the two
 //!   halves of that window (a check that it is terminal).
 //! - **Start.** The sphere starts at rest at the centre of the cell that holds 225 d (x, y on
-//!   the box axis). Where it starts matters for slow spheres, which stay where they start: the
-//!   undisturbed-velocity estimate of the coupler (`coupling::exchange`) assumes the sphere's
-//!   force goes into one cell, and a sphere split between two cells disturbs each less. The
-//!   setting `start_on_face` puts it on the face at 225 d instead.
+//!   the box axis). Where it starts matters for slow spheres, which stay where they start,
+//!   without the correction: a sphere split between two cells disturbs each less (+15 % on a
+//!   face against +26 % at a centre, at dt = 0.1 h^2/nu). The coupler's measured
+//!   self-response (`coupling::self_response`) holds the place in the cell, so the corrected
+//!   error does not depend on it (tests/coupling_native.rs checks both places). The setting
+//!   `start_on_face` puts it on the face at 225 d instead.
+//! - **What is left** with the correction: the sphere's own volume in its cell (eps 0.996)
+//!   lowers Di Felice's terminal velocity by 0.6-1.1 %, counted in the error against the drag
+//!   law at eps = 1; the measured response's own residual is about -0.3 % in the Stokes cases.
+//! - **Cost.** The correction's measurement (one cell class: the central column) takes at
+//!   most 2000 fluid steps on the box, about 1-4 s; a run is 1000 coupling steps.
 //! - The DEM step is a tenth of the CFD step: a lone sphere has no contacts, and the native DEM
 //!   takes the drag implicitly.
 
