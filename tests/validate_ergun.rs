@@ -1,28 +1,52 @@
 //! The Ergun packed bed (issue 4, part 2), release profile:
 //! `cargo test --profile release-test --test validate_ergun -- --nocapture`.
-//! A poured, frozen bed; every velocity within 3 % of the drag law's own value for the measured
-//! eps field; the gap to Ergun printed beside the paper's "within 10 %".
+//! A poured, frozen random bed; at every velocity the simulated pressure gradient is within
+//! 3 % of the drag law's own value for the measured eps field (cell by cell, full C_d(Re_p) and
+//! chi(Re_p)); the gap to Ergun is printed beside the paper's "within 10 %".
 
 use fracseal::validation::ergun::{self, ErgunSettings};
 use fracseal::validation::NativeBackends;
 
 #[test]
-#[ignore = "issue 4 open: the pour of 1,500 spheres does not come to rest within its cap yet, so no Ergun figures exist; run with --ignored"]
 fn packed_bed_matches_the_di_felice_implied_gradient() {
-    let r = ergun::validate(&ErgunSettings::default(), &NativeBackends).unwrap();
-    println!("{}pour {:.1} s", ergun::table(&r), r.pour_seconds);
+    let t = std::time::Instant::now();
+    let s = ErgunSettings::default();
+    let r = ergun::validate(&s, &NativeBackends).unwrap();
+    println!("{}", ergun::table(&r));
+    println!(
+        "pour: {:.3} s simulated in {} DEM steps of {:.2e} s ({:.1} s wall); whole test {:.1} s",
+        r.pour.simulated_s,
+        r.pour.dem_steps,
+        r.pour.dem_step_s,
+        r.pour_seconds,
+        t.elapsed().as_secs_f64()
+    );
+    for c in &r.columns {
+        println!(
+            "  column at {:5.2} mm: eps {:.4}, simulated {:.4e} Pa/m, implied {:.4e} ({:+.2} %)",
+            c.x * 1e3,
+            c.eps,
+            c.simulated,
+            c.implied,
+            100.0 * (c.simulated / c.implied - 1.0)
+        );
+    }
     assert!(
         r.mean_eps > 0.36 && r.mean_eps < 0.5,
         "a random packed bed: eps {}",
         r.mean_eps
     );
+    assert!(r.columns.len() >= 3, "{} measured columns", r.columns.len());
+    assert!(r.pour.final_max_speed < r.pour.rest_speed);
+    assert_eq!(r.points.len(), s.velocities.len());
     for p in &r.points {
-        assert!(p.reynolds < 1.0);
+        assert!(p.reynolds < 1.0, "Re {}", p.reynolds);
         assert!(
             p.error_implied.abs() <= 3.0,
-            "U {}: {:+.2} %",
+            "U {}: {:+.2} % from the Di Felice implied value",
             p.superficial_velocity,
             p.error_implied
         );
+        assert!(p.error_ergun.is_finite() && p.implied_vs_ergun.is_finite());
     }
 }

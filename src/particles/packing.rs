@@ -9,6 +9,12 @@
 //! wedge the lattice breaks up and the acceptance test resolves the conflicts, so the result
 //! is dense (close-packed where the aperture allows) but not a perfect crystal. The gaps are
 //! nanometres: a short settle under gravity closes them into contacts.
+//!
+//! [`random_box_packing`] is the loose random start of a poured bed (the Ergun validation):
+//! random sequential addition of non-overlapping spheres in a box, uniform over the room their
+//! centres have. It is random by construction (no lattice), and at a volume fraction of 0.3 or
+//! so (the jamming limit of random sequential addition is about 0.38) it places spheres in a
+//! few attempts each, so a pour from it only has to fall a fraction of the bed's height.
 
 use crate::case::Fracture;
 use crate::geometry::walls::wedge_walls;
@@ -143,6 +149,78 @@ pub fn wedge_packing(f: &Fracture, radius: f64, n: usize, seed: u64) -> Result<V
         .collect())
 }
 
+/// `n` spheres of `radius` at random non-overlapping positions in the box [0, size] (random
+/// sequential addition, module docs), ids 1..=n, at rest, clear of the walls and of each other
+/// by 1e-3 radius. An error when they do not fit within 1000 attempts per sphere.
+pub fn random_box_packing(
+    size: Vec3,
+    radius: f64,
+    n: usize,
+    seed: u64,
+) -> Result<Vec<NewParticle>> {
+    ensure!(radius > 0.0, "radius must be positive, got {radius}");
+    let d = 2.0 * radius;
+    let clear = radius * (1.0 + 1e-3);
+    ensure!(
+        size.iter().all(|&s| s > 2.0 * clear),
+        "spheres of diameter {d} m do not fit a box of {size:?} m"
+    );
+    let min_d2 = (2.0 * clear) * (2.0 * clear);
+    let dims = size.map(|s| (s / d).ceil().max(1.0) as usize);
+    let cell = |p: &Vec3| -> [usize; 3] {
+        [0, 1, 2].map(|a| ((p[a] / d).max(0.0) as usize).min(dims[a] - 1))
+    };
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
+    let mut placed: Vec<Vec3> = Vec::with_capacity(n);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let max_attempts = 1000 * n as u64 + 1000;
+    let mut attempts = 0u64;
+    while placed.len() < n {
+        attempts += 1;
+        if attempts > max_attempts {
+            bail!(
+                "only {} of {n} spheres of radius {radius} m fit the box {size:?} m by random sequential addition (volume fraction {:.3}): make the box larger",
+                placed.len(),
+                placed.len() as f64 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
+                    / (size.x * size.y * size.z)
+            );
+        }
+        let p = Vec3::new(
+            rng.gen_range(clear..size.x - clear),
+            rng.gen_range(clear..size.y - clear),
+            rng.gen_range(clear..size.z - clear),
+        );
+        let c = cell(&p);
+        let mut free = true;
+        'search: for zz in c[2].saturating_sub(1)..(c[2] + 2).min(dims[2]) {
+            for yy in c[1].saturating_sub(1)..(c[1] + 2).min(dims[1]) {
+                for xx in c[0].saturating_sub(1)..(c[0] + 2).min(dims[0]) {
+                    for &k in &grid[xx + dims[0] * (yy + dims[1] * zz)] {
+                        if (placed[k as usize] - p).norm_squared() < min_d2 {
+                            free = false;
+                            break 'search;
+                        }
+                    }
+                }
+            }
+        }
+        if free {
+            grid[c[0] + dims[0] * (c[1] + dims[1] * c[2])].push(placed.len() as u32);
+            placed.push(p);
+        }
+    }
+    Ok(placed
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| NewParticle {
+            id: k as u64 + 1,
+            position: p,
+            velocity: Vec3::zeros(),
+            radius,
+        })
+        .collect())
+}
+
 /// Volume fraction of spheres of `radius` in the wedge below the top of the packing.
 pub fn packing_fraction(f: &Fracture, particles: &[NewParticle]) -> f64 {
     let top = particles
@@ -177,6 +255,29 @@ mod tests {
         }
         let phi = packing_fraction(&f, &a);
         assert!(phi > 0.4, "packing fraction {phi}");
+    }
+
+    #[test]
+    fn random_box_packing_is_reproducible_random_and_overlap_free() {
+        let (r, size) = (0.5e-3, Vec3::new(10e-3, 10e-3, 30e-3));
+        let a = random_box_packing(size, r, 1000, 3).unwrap();
+        assert_eq!(a, random_box_packing(size, r, 1000, 3).unwrap());
+        assert_ne!(a, random_box_packing(size, r, 1000, 4).unwrap());
+        for (i, p) in a.iter().enumerate() {
+            assert!((0..3).all(|k| p.position[k] >= r && p.position[k] <= size[k] - r));
+            for q in &a[i + 1..] {
+                assert!((p.position - q.position).norm() >= 2.0 * r);
+            }
+        }
+        // Uniform: each half of the box holds about half the spheres (binomial sd ~16).
+        let low = a.iter().filter(|p| p.position.z < 0.5 * size.z).count();
+        assert!(
+            (low as i64 - 500).abs() < 80,
+            "{low} of 1000 in the lower half"
+        );
+        // Too many for random sequential addition (fraction 0.5 > 0.38) is an error.
+        let e = random_box_packing(Vec3::new(5e-3, 5e-3, 5e-3), r, 120, 1).unwrap_err();
+        assert!(e.to_string().contains("make the box larger"), "{e}");
     }
 
     #[test]

@@ -3,26 +3,53 @@
 //! frozen; fluid is then pushed through it at several superficial velocities (Re < 1).
 //!
 //! Decisions:
-//! - **Pour.** The spheres start on a loose jittered lattice (spacing 1.15 d) and fall under
-//!   `pour_gravity_g` times gravity (down z) onto the floor of the box; the particle solver runs
-//!   until the bed is still (the fastest sphere under 5 % of sqrt(g d), within 6 fall times). A frozen bed is then
-//!   turned so that its floor lies in the plane x = 0 and the flow runs along +x.
+//! - **Pour.** The spheres start at random non-overlapping positions (random sequential
+//!   addition, `particles::packing::random_box_packing`) at a volume fraction of 0.3 in a box as
+//!   wide as the duct, and fall under `pour_gravity_g` (5) times gravity (down z) onto its
+//!   floor, through the [`Backends`] particle solver. The pour only makes a bed, so its material
+//!   is chosen for that: restitution 0.1 (strong normal damping, the contact law's own), friction
+//!   0.1 (it packs the bed to the paper's eps of 0.42; at 0.3 and 0.5 the bed is looser, 0.445
+//!   and 0.46), Young's modulus 0.1 GPa (the softest of the paper's sweep: the overlaps under the
+//!   bed's own weight at 5 g stay below 0.1 % of d, and the DEM step, 0.2 Rayleigh times with no
+//!   1e-7 s cap since there is no fluid, is 2.5 us). The bed is at rest when its fastest sphere is
+//!   below 1 % of sqrt(g d) (2.2 mm/s), after at least one fall time; a bed not at rest within 8
+//!   fall times is an error. 2,500 spheres settle in about 0.1 s of pour (about 40,000 steps).
+//!   The frozen bed is then turned so that its floor lies in the plane x = 0 and the flow runs
+//!   along +x.
 //! - **Freeze.** [`FrozenBed`] is a particle solver that holds the spheres where they are:
-//!   the coupler computes eps, Ksl and Us from it through its production code path, and the
-//!   bed does not move.
-//! - **Mesh.** A box duct with cells of width / `cells_across`; two clear cell columns upstream
-//!   of the bed (x < 0) carry the plug inlet (U there is the superficial velocity), the outlet
-//!   lies inside the bed, about 2 d below its top (spheres with their centre past it are
-//!   removed by the coupler, as in production). Walls on the four sides.
-//! - **Measurement.** dp/L between the centres of the first and the last bed column (the
-//!   columns with x > 0), from the columns' mean p_rgh, at steady state.
-//! - **Drag-law implied value.** Per bed column, the cells act as parallel channels under one
-//!   pressure gradient G: the superficial velocity U_c of each cell solves
-//!   `di_felice_bed_gradient(d, eps_c, rho, mu, U_c) = G` (full C_d(Re_p) and chi(Re_p)), and G is
-//!   the one for which the mean of U_c is U. The implied dp/L is the trapezoidal mean of G over
-//!   the same columns. It neglects viscous shear between cells and at the walls (mu / h^2 is
-//!   about 1e-3 of Ksl / eps here).
-//! - **Ergun** at the mean eps of the measured columns.
+//!   the coupler computes eps, Ksl and Us from it through its production code path (divided
+//!   void fraction, the case's drag law), and the bed does not move.
+//! - **Mesh.** A box duct with cells of width / `cells_across` (3.3 d by default, as the paper's
+//!   3-5 d); two clear cell columns upstream of the bed (x < 0) carry the plug inlet (U there is
+//!   the superficial velocity); the outlet lies inside the bed, at least 2 d below its top
+//!   (spheres wholly past it are removed by the coupler, as in production; the part inside the
+//!   mesh of those that straddle it counts in eps, as everywhere). Walls on
+//!   the four sides: their channelling is in the measured eps field, so in both the simulation
+//!   and the drag law's value.
+//! - **Measured section.** The bed columns after the first [`ENTRY_COLUMNS`] (2) up to the
+//!   outlet. At the jump from clear fluid to bed the collocated solver's cell-centred velocity
+//!   (on which the drag acts) is off: about 0.77 U in the first bed column and 1.03-1.07 U in
+//!   the second, where further in it scatters by about 2 % around U; the pour's floor also
+//!   leaves a wall-ordered layer in the first column. Those two columns are the entrance, left
+//!   out of both the simulation's and the drag law's value.
+//! - **Simulated dp/L.** Per column, the drop between its two faces over its length, with the face
+//!   pressures the finite volumes balance the drag with (the mean of the two neighbouring
+//!   columns' mean p_rgh, and p_rgh = 0 on the outlet face); dp/L is the mean over the measured
+//!   columns = (p_face_in - p_out) / L. Steady state: it changes by less than 1e-7 in 10 steps.
+//! - **Drag-law implied value, cell by cell.** Per column, the cells act as parallel channels
+//!   under one pressure gradient G: the superficial velocity U_c of each cell solves
+//!   `bed_gradient(d, eps_c, rho, mu, U_c) = G` (for Di Felice the full C_d(Re_p) and chi(Re_p),
+//!   `physics::drag::di_felice_bed_gradient`, model A: G = F / (eps V)), and G is the one for
+//!   which the mean of U_c over the column is U. The implied dp/L is the mean of G over the
+//!   measured columns. It uses the measured eps field alone, not the simulated flow. It neglects
+//!   viscous shear between cells and at the walls (mu / h^2 is about 1e-3 of Ksl / eps here), and
+//!   it lets the flow redistribute freely between columns: by the minimum-dissipation principle
+//!   that is a lower bound on the pressure drop of the eps field, so the simulation sits about
+//!   1 % above it where eps varies from cell to cell along the flow.
+//! - **Ergun** at the mean eps of the measured columns (the mean of their cells' eps). The
+//!   Gidaspow drag law (Ergun's form below eps 0.8) shows the same measurement against a law
+//!   whose implied value for a uniform bed is Ergun itself; its gap to Ergun is the eps field's
+//!   heterogeneity.
 
 use super::{fluid_properties, percent, Backends};
 use crate::case::{Case, DemStep};
@@ -30,13 +57,12 @@ use crate::coupling::Coupler;
 use crate::fluid::FluidSolver;
 use crate::geometry::mesh::{Patch, PatchKind};
 use crate::geometry::Mesh;
+use crate::particles::packing::random_box_packing;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
 use crate::physics::drag::{di_felice_bed_gradient, DragLaw};
 use crate::physics::reference::ergun_dp_dl;
 use crate::Vec3;
 use anyhow::{ensure, Context, Result};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -51,7 +77,11 @@ pub struct ErgunSettings {
     pub particle_density: f64,
     pub youngs_modulus: f64,
     pub friction: f64,
+    /// Restitution during the pour (only to make a bed: low, so that it comes to rest soon).
+    pub pour_restitution: f64,
     pub pour_gravity_g: f64,
+    /// The bed is at rest when its fastest sphere is below this fraction of sqrt(g d).
+    pub rest_fraction: f64,
     pub fluid_density: f64,
     pub viscosity: f64,
     /// Superficial velocities, m/s.
@@ -61,17 +91,20 @@ pub struct ErgunSettings {
 }
 
 impl Default for ErgunSettings {
-    /// 1 mm glass spheres in a 10 mm duct, the paper's 15 mPa s fluid, Re_p 0.07 to 0.33.
+    /// 2,500 glass spheres of 1 mm in a 10 mm duct, the paper's 15 mPa s fluid, Re 0.07 to
+    /// 0.33; the pour's material as in the module docs.
     fn default() -> Self {
         ErgunSettings {
             diameter: 1e-3,
-            particles: 1500,
+            particles: 2500,
             width_d: 10.0,
             cells_across: 3,
             particle_density: 2500.0,
-            youngs_modulus: 1e9,
-            friction: 0.5,
+            youngs_modulus: 1e8,
+            friction: 0.1,
+            pour_restitution: 0.1,
             pour_gravity_g: 5.0,
+            rest_fraction: 0.01,
             fluid_density: 1000.0,
             viscosity: 0.015,
             velocities: vec![1e-3, 2e-3, 3.5e-3, 5e-3],
@@ -100,6 +133,21 @@ pub struct ErgunPoint {
     pub steps: usize,
 }
 
+/// One measured cell column (at one velocity).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ColumnRecord {
+    /// Centre along the flow, m (the bed's floor at 0).
+    pub x: f64,
+    /// Mean eps of its cells.
+    pub eps: f64,
+    /// Simulated dp/L across the column (face to face), Pa/m.
+    pub simulated: f64,
+    /// The drag law's value for its cells' eps, Pa/m.
+    pub implied: f64,
+    /// Mean over its cells of the cell-centred superficial velocity eps u, over U.
+    pub cell_superficial: f64,
+}
+
 /// The whole bed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ErgunResult {
@@ -113,6 +161,9 @@ pub struct ErgunResult {
     /// Length over which dp/L is measured, m.
     pub measured_length: f64,
     pub pour_seconds: f64,
+    pub pour: PourRecord,
+    /// The measured columns at the highest velocity, along the flow.
+    pub columns: Vec<ColumnRecord>,
     pub points: Vec<ErgunPoint>,
 }
 
@@ -202,74 +253,93 @@ fn base_case(s: &ErgunSettings) -> Case {
     case
 }
 
+/// What the pour did.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PourRecord {
+    /// Simulated time of the pour, s.
+    pub simulated_s: f64,
+    pub dem_step_s: f64,
+    pub dem_steps: usize,
+    /// Fastest sphere at the end, m/s, and the rest threshold it had to fall below.
+    pub final_max_speed: f64,
+    pub rest_speed: f64,
+    /// Height of the loose random start and of the settled bed's top sphere centre, m.
+    pub start_height: f64,
+    pub bed_top: f64,
+}
+
+/// Volume fraction of the loose random start (random sequential addition, below its jamming
+/// limit of about 0.38 so that placement takes few attempts).
+const START_FRACTION: f64 = 0.3;
+
+/// The longest pour, in fall times sqrt(2 H / g) from the start's height H.
+const MAX_POUR_FALL_TIMES: f64 = 8.0;
+
 /// Pour and settle the bed (module docs); positions with the floor at z = 0.
-pub fn pour(s: &ErgunSettings, backends: &dyn Backends) -> Result<Vec<NewParticle>> {
+pub fn pour(s: &ErgunSettings, backends: &dyn Backends) -> Result<(Vec<NewParticle>, PourRecord)> {
     let d = s.diameter;
+    let r = 0.5 * d;
     let w = s.width_d * d;
-    let spacing = 1.15 * d;
-    let per_row = ((w - d) / spacing).floor() as usize + 1;
-    ensure!(per_row >= 2, "the duct is too narrow for the spheres");
-    let per_layer = per_row * per_row;
-    let layers = s.particles.div_ceil(per_layer);
-    let height = (layers as f64 + 2.0) * spacing;
+    ensure!(s.width_d >= 2.0, "the duct is too narrow for the spheres");
+    let v_p = PI / 6.0 * d.powi(3);
+    let height = s.particles as f64 * v_p / (START_FRACTION * w * w) + d;
+    let start = random_box_packing(Vec3::new(w, w, height), r, s.particles, s.seed)
+        .context("placing the loose random start of the bed")?;
     let mut case = base_case(s);
     case.fluid.gravity = s.pour_gravity_g * 9.81;
-    let derived = case.derived();
-    let dem_step = derived.dem_step_s;
+    case.particles.restitution = s.pour_restitution;
+    // No fluid in the pour: the step is the Rayleigh fraction alone, not the 1e-7 s cap.
+    case.time.dem_step_max = 1.0;
+    let dem_step = case.derived().dem_step_s;
     let mut dem = backends.particles(&case, Vec3::zeros(), Vec3::new(w, w, height), dem_step)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    let offset = 0.5 * (w - (per_row - 1) as f64 * spacing);
-    let mut new = Vec::with_capacity(s.particles);
-    for n in 0..s.particles {
-        let (l, r) = (n / per_layer, n % per_layer);
-        let (i, j) = (r % per_row, r / per_row);
-        let jitter = |rng: &mut ChaCha8Rng| 0.06 * d * rng.gen_range(-1.0..1.0);
-        new.push(NewParticle {
-            id: n as u64 + 1,
-            position: Vec3::new(
-                offset + i as f64 * spacing + jitter(&mut rng),
-                offset + j as f64 * spacing + jitter(&mut rng),
-                0.5 * d + 0.1 * d + l as f64 * spacing + jitter(&mut rng),
-            ),
-            velocity: Vec3::zeros(),
-            radius: 0.5 * d,
-        });
-    }
-    dem.insert(&new)?;
+    dem.insert(&start)?;
     dem.set_coupling(&CouplingForces::default())?;
     let g = case.fluid.gravity;
     let chunk = (1e-3 / dem_step).ceil() as usize;
+    let chunk_s = chunk as f64 * dem_step;
     let fall = (2.0 * height / g).sqrt();
-    let max_chunks = ((6.0 * fall) / (chunk as f64 * dem_step)).ceil() as usize + 10;
-    let still = 0.05 * (g * d).sqrt();
-    let mut settled = false;
-    for n in 0..max_chunks {
+    let max_chunks = (MAX_POUR_FALL_TIMES * fall / chunk_s).ceil() as usize;
+    let rest_speed = s.rest_fraction * (g * d).sqrt();
+    let mut vmax = f64::INFINITY;
+    let mut n = 0;
+    while n < max_chunks {
         dem.advance(dem_step, chunk).context("pouring the bed")?;
-        let vmax = dem
+        n += 1;
+        vmax = dem
             .state()
             .velocity
             .iter()
             .map(|v| v.norm())
             .fold(0.0, f64::max);
         ensure!(vmax.is_finite(), "the pour diverged");
-        if (n as f64) * chunk as f64 * dem_step > fall && vmax < still {
-            settled = true;
+        if n as f64 * chunk_s > fall && vmax < rest_speed {
             break;
         }
     }
     ensure!(
-        settled,
-        "the bed did not come to rest within {max_chunks} ms"
+        vmax < rest_speed,
+        "the bed did not come to rest within {:.0} ms ({MAX_POUR_FALL_TIMES} fall times): fastest sphere {vmax:.3e} m/s, rest below {rest_speed:.3e} m/s",
+        max_chunks as f64 * chunk_s * 1e3
     );
     let st = dem.state();
-    Ok((0..st.len())
+    let bed: Vec<NewParticle> = (0..st.len())
         .map(|i| NewParticle {
             id: st.id[i],
             position: st.position[i],
             velocity: Vec3::zeros(),
             radius: st.radius[i],
         })
-        .collect())
+        .collect();
+    let record = PourRecord {
+        simulated_s: n as f64 * chunk_s,
+        dem_step_s: dem_step,
+        dem_steps: n * chunk,
+        final_max_speed: vmax,
+        rest_speed,
+        start_height: height,
+        bed_top: bed.iter().map(|p| p.position.z).fold(0.0, f64::max),
+    };
+    Ok((bed, record))
 }
 
 /// The implied bed gradient of `law` at superficial velocity `u`.
@@ -304,16 +374,75 @@ fn invert(f: impl Fn(f64) -> f64, y: f64, mut hi: f64) -> f64 {
 /// Pour, freeze, and measure every velocity (module docs).
 pub fn validate(s: &ErgunSettings, backends: &dyn Backends) -> Result<ErgunResult> {
     let t0 = std::time::Instant::now();
-    let bed = pour(s, backends)?;
+    let (bed, pour_record) = pour(s, backends)?;
     let pour_seconds = t0.elapsed().as_secs_f64();
+    measure(s, &bed, pour_record, pour_seconds, backends)
+}
+
+/// Clear cell columns upstream of the bed (the plug inlet).
+const CLEAR_COLUMNS: usize = 2;
+
+/// Bed columns at the entry left out of the measured section (module docs).
+pub const ENTRY_COLUMNS: usize = 2;
+
+/// Mean of `f` over the cross-section cells of column `i`.
+fn column_mean(m: &Mesh, i: usize, f: impl Fn(usize) -> f64) -> f64 {
+    let mut sum = 0.0;
+    for k in 0..m.nz {
+        for j in 0..m.ny {
+            sum += f(m.cell(i, j, k));
+        }
+    }
+    sum / (m.ny * m.nz) as f64
+}
+
+/// The pressure drop per length of each measured column, from the face pressures the finite
+/// volumes balance the drag with: the linear interpolation of the column-mean p_rgh between
+/// neighbouring columns, and p_rgh = 0 on the outlet face.
+fn column_drops(m: &Mesh, pressure: &[f64], first: usize, h: f64) -> Vec<f64> {
+    let p: Vec<f64> = (0..m.nx)
+        .map(|i| column_mean(m, i, |c| pressure[c]))
+        .collect();
+    let face = |i: usize| {
+        if i == m.nx {
+            0.0
+        } else {
+            0.5 * (p[i - 1] + p[i])
+        }
+    };
+    (first..m.nx).map(|i| (face(i) - face(i + 1)) / h).collect()
+}
+
+/// The drag law's pressure gradient for the columns of a measured eps field at superficial
+/// velocity `u` (module docs: parallel cells under one gradient per column).
+fn implied_column_gradient(s: &ErgunSettings, eps: &[f64], u: f64) -> f64 {
+    let (d, rho, mu) = (s.diameter, s.fluid_density, s.viscosity);
+    let mean_u = |gr: f64| {
+        eps.iter()
+            .map(|&e| invert(|x| bed_gradient(s.drag_law, d, e, rho, mu, x), gr, u))
+            .sum::<f64>()
+            / eps.len() as f64
+    };
+    invert(mean_u, u, bed_gradient(s.drag_law, d, 0.4, rho, mu, u))
+}
+
+/// Fluid through a settled bed (floor at z = 0) at every velocity of `s` (module docs).
+pub fn measure(
+    s: &ErgunSettings,
+    bed: &[NewParticle],
+    pour_record: PourRecord,
+    pour_seconds: f64,
+    backends: &dyn Backends,
+) -> Result<ErgunResult> {
     let d = s.diameter;
     let w = s.width_d * d;
     let h = w / s.cells_across as f64;
     let top = bed.iter().map(|p| p.position.z).fold(0.0, f64::max);
     let n_bed = ((top - 2.0 * d) / h).floor() as usize;
     ensure!(
-        n_bed >= 3,
-        "the bed ({top:.3e} m) is too short for three cell columns of {h:.3e} m"
+        n_bed >= ENTRY_COLUMNS + 2,
+        "the bed ({top:.3e} m high) is too short for {} cell columns of {h:.3e} m ({ENTRY_COLUMNS} entry columns and two measured): pour more spheres",
+        ENTRY_COLUMNS + 2
     );
     // Turn the bed: floor at x = 0, flow along +x.
     let turned: Vec<NewParticle> = bed
@@ -323,9 +452,8 @@ pub fn validate(s: &ErgunSettings, backends: &dyn Backends) -> Result<ErgunResul
             ..*p
         })
         .collect();
-    let n_clear = 2;
-    let nx = n_clear + n_bed;
-    let origin = Vec3::new(-(n_clear as f64) * h, 0.0, 0.0);
+    let nx = CLEAR_COLUMNS + n_bed;
+    let origin = Vec3::new(-(CLEAR_COLUMNS as f64) * h, 0.0, 0.0);
     let size = Vec3::new(nx as f64 * h, w, w);
     let mut patches = Mesh::all_walls();
     patches[0] = Patch {
@@ -337,10 +465,13 @@ pub fn validate(s: &ErgunSettings, backends: &dyn Backends) -> Result<ErgunResul
         kind: PatchKind::Outlet,
     };
     let (rho, mu) = (s.fluid_density, s.viscosity);
+    // The measured columns: every bed column after the entry.
+    let first = CLEAR_COLUMNS + ENTRY_COLUMNS;
+    let n_measured = nx - first;
+    let measured_length = n_measured as f64 * h;
     let mut points = Vec::new();
     let mut mean_eps = 0.0;
-    let (a, b) = (n_clear, nx - 1);
-    let measured_length = (b - a) as f64 * h;
+    let mut columns = Vec::new();
     for &u in &s.velocities {
         let mut case = base_case(s);
         case.inlet.velocity = u;
@@ -351,20 +482,12 @@ pub fn validate(s: &ErgunSettings, backends: &dyn Backends) -> Result<ErgunResul
         let mesh = Mesh::cuboid(origin, size, nx, s.cells_across, s.cells_across, patches);
         let fluid: Box<dyn FluidSolver> = backends.fluid(&case, mesh, fluid_properties(&case))?;
         let mut cp = Coupler::new(case, fluid, Box::new(FrozenBed::new(&turned)))?;
-        let column_p = |cp: &Coupler| -> Vec<f64> {
+        let simulated_of = |cp: &Coupler| {
             let st = cp.state();
-            let m = st.mesh;
-            (0..m.nx)
-                .map(|i| {
-                    let mut sum = 0.0;
-                    for k in 0..m.nz {
-                        for j in 0..m.ny {
-                            sum += st.pressure[m.cell(i, j, k)];
-                        }
-                    }
-                    sum / (m.ny * m.nz) as f64
-                })
-                .collect()
+            column_drops(st.mesh, st.pressure, first, h)
+                .iter()
+                .sum::<f64>()
+                / n_measured as f64
         };
         let mut previous = f64::NAN;
         let mut steps = 0;
@@ -374,8 +497,7 @@ pub fn validate(s: &ErgunSettings, backends: &dyn Backends) -> Result<ErgunResul
                 .with_context(|| format!("packed bed at U = {u} m/s, step {}", n + 1))?;
             steps = n + 1;
             if n % 10 == 9 {
-                let p = column_p(&cp);
-                simulated = (p[a] - p[b]) / measured_length;
+                simulated = simulated_of(&cp);
                 ensure!(simulated.is_finite(), "the bed flow diverged at U = {u}");
                 if (simulated - previous).abs() <= 1e-7 * simulated.abs() {
                     break;
@@ -387,30 +509,29 @@ pub fn validate(s: &ErgunSettings, backends: &dyn Backends) -> Result<ErgunResul
             (simulated - previous).abs() <= 1e-5 * simulated.abs(),
             "the bed flow at U = {u} m/s did not reach a steady state in {steps} steps"
         );
-        // The drag law's value for the measured eps field.
+        // The drag law's value for the measured eps field, column by column.
         let st = cp.state();
         let m = st.mesh;
         let eps = &st.fields.void_fraction;
-        let mut g = Vec::new();
-        let mut eps_sum = 0.0;
-        for i in a..=b {
-            let cells: Vec<f64> = (0..m.nz)
-                .flat_map(|k| (0..m.ny).map(move |j| (j, k)))
-                .map(|(j, k)| eps[m.cell(i, j, k)])
-                .collect();
-            eps_sum += cells.iter().sum::<f64>() / cells.len() as f64;
-            let mean_u = |gr: f64| {
-                cells
-                    .iter()
-                    .map(|&e| invert(|x| bed_gradient(s.drag_law, d, e, rho, mu, x), gr, u))
-                    .sum::<f64>()
-                    / cells.len() as f64
-            };
-            let guess = bed_gradient(s.drag_law, d, 0.4, rho, mu, u);
-            g.push(invert(mean_u, u, guess));
-        }
-        mean_eps = eps_sum / g.len() as f64;
-        let implied = g.windows(2).map(|w| 0.5 * (w[0] + w[1])).sum::<f64>() / (g.len() - 1) as f64;
+        let drops = column_drops(m, st.pressure, first, h);
+        columns = (first..nx)
+            .zip(&drops)
+            .map(|(i, &sim)| {
+                let cells: Vec<f64> = (0..m.nz)
+                    .flat_map(|k| (0..m.ny).map(move |j| m.cell(i, j, k)))
+                    .map(|c| eps[c])
+                    .collect();
+                ColumnRecord {
+                    x: origin.x + (i as f64 + 0.5) * h,
+                    eps: cells.iter().sum::<f64>() / cells.len() as f64,
+                    simulated: sim,
+                    implied: implied_column_gradient(s, &cells, u),
+                    cell_superficial: column_mean(m, i, |c| eps[c] * st.velocity[c].x) / u,
+                }
+            })
+            .collect();
+        mean_eps = columns.iter().map(|c| c.eps).sum::<f64>() / n_measured as f64;
+        let implied = columns.iter().map(|c| c.implied).sum::<f64>() / n_measured as f64;
         let ergun = ergun_dp_dl(u, mean_eps, d, rho, mu);
         points.push(ErgunPoint {
             superficial_velocity: u,
@@ -433,6 +554,8 @@ pub fn validate(s: &ErgunSettings, backends: &dyn Backends) -> Result<ErgunResul
         mean_eps,
         measured_length,
         pour_seconds,
+        pour: pour_record,
+        columns,
         points,
     })
 }
