@@ -14,7 +14,7 @@ use fracseal::fluid::{FluidProperties, FluidSolver};
 use fracseal::geometry::Mesh;
 use fracseal::particles::ParticleSolver;
 use fracseal::physics::drag::DragLaw;
-use fracseal::validation::ergun::{self, ErgunResult, ErgunSettings};
+use fracseal::validation::ergun::{self, ErgunSettings};
 use fracseal::validation::settling::{self, SettlingResult, SettlingSettings};
 use fracseal::validation::{figures, Backends, NativeBackends};
 use fracseal::Vec3;
@@ -100,29 +100,6 @@ fn settling_csv(rows: &[SettlingResult]) -> String {
     s
 }
 
-fn ergun_csv(results: &[ErgunResult]) -> String {
-    let mut s = String::from("drag_law,superficial_velocity_m_s,reynolds,mean_eps,simulated_pa_m,implied_pa_m,ergun_pa_m,error_implied_pct,error_ergun_pct,implied_vs_ergun_pct\n");
-    for r in results {
-        for p in &r.points {
-            let _ = writeln!(
-                s,
-                "{:?},{:.6e},{:.5},{:.5},{:.6e},{:.6e},{:.6e},{:.4},{:.4},{:.4}",
-                r.drag_law,
-                p.superficial_velocity,
-                p.reynolds,
-                r.mean_eps,
-                p.simulated,
-                p.di_felice_implied,
-                p.ergun,
-                p.error_implied,
-                p.error_ergun,
-                p.implied_vs_ergun
-            );
-        }
-    }
-    s
-}
-
 fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
 }
@@ -166,24 +143,24 @@ pub fn run(args: ValidateArgs) -> Result<()> {
         }
     }
     if matches!(args.what, What::Ergun | What::All) {
-        let mut results = Vec::new();
-        for law in [DragLaw::DiFelice, DragLaw::Gidaspow] {
-            if !args.json {
-                eprintln!("packed bed: {law:?} drag");
-            }
-            let r = ergun::validate(
-                &ErgunSettings {
-                    drag_law: law,
-                    ..ErgunSettings::default()
-                },
-                &backends,
-            )?;
-            if !args.json {
-                println!("{}", ergun::table(&r));
-            }
-            results.push(r);
+        if !args.json {
+            eprintln!("packed bed: pouring, then Di Felice and Gidaspow drag on the same bed");
         }
-        write(&args.out.join("ergun.csv"), &ergun_csv(&results))?;
+        let results = ergun::validate_laws(
+            &ErgunSettings::default(),
+            &[DragLaw::DiFelice, DragLaw::Gidaspow],
+            &backends,
+        )?;
+        if !args.json {
+            for r in &results {
+                println!("{}", ergun::table(r));
+            }
+        }
+        write(&args.out.join("ergun.csv"), &ergun::csv(&results))?;
+        write(
+            &args.out.join("ergun_columns.csv"),
+            &ergun::columns_csv(&results),
+        )?;
         figures::ergun(&args.out.join("ergun.svg"), &results[0])?;
         figures::ergun(&args.out.join("ergun_gidaspow.svg"), &results[1])?;
         if args.json {

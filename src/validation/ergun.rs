@@ -122,7 +122,8 @@ pub struct ErgunPoint {
     pub reynolds: f64,
     /// Simulated dp/L, Pa/m.
     pub simulated: f64,
-    /// The drag law's value for the measured eps field, Pa/m.
+    /// The drag law's value for the measured eps field, Pa/m (the bed's own drag law: Di
+    /// Felice, or Gidaspow where chosen).
     pub di_felice_implied: f64,
     /// Ergun at the mean eps, Pa/m.
     pub ergun: f64,
@@ -356,7 +357,11 @@ fn bed_gradient(law: DragLaw, d: f64, eps: f64, rho: f64, mu: f64, u: f64) -> f6
 
 /// Invert a monotone increasing f: the x with f(x) = y, x in (0, hi].
 fn invert(f: impl Fn(f64) -> f64, y: f64, mut hi: f64) -> f64 {
-    while f(hi) < y {
+    // Bounded: a cell without resistance (eps = 1) takes any flow.
+    for _ in 0..2000 {
+        if f(hi) >= y || !hi.is_finite() {
+            break;
+        }
         hi *= 2.0;
     }
     let mut lo = 0.0;
@@ -434,6 +439,12 @@ pub fn measure(
     pour_seconds: f64,
     backends: &dyn Backends,
 ) -> Result<ErgunResult> {
+    ensure!(
+        !s.velocities.is_empty() && s.velocities.iter().all(|u| *u > 0.0 && u.is_finite()),
+        "the packed bed needs positive superficial velocities, got {:?}",
+        s.velocities
+    );
+    ensure!(s.cells_across >= 1, "cells_across must be at least 1");
     let d = s.diameter;
     let w = s.width_d * d;
     let h = w / s.cells_across as f64;
@@ -563,14 +574,24 @@ pub fn measure(
 /// The table as text.
 pub fn table(r: &ErgunResult) -> String {
     let mut t = format!(
-        "Packed bed ({:?} drag): {} spheres of {:.1} mm, mean eps {:.4} over {:.1} mm, mu {} Pa s\n",
+        "Packed bed ({:?} drag): {} spheres of {:.1} mm, mean eps {:.4} over {} columns ({:.1} mm), mu {} Pa s\n",
         r.drag_law,
         r.particles,
         r.diameter * 1e3,
         r.mean_eps,
+        r.columns.len(),
         r.measured_length * 1e3,
         r.viscosity
     );
+    t.push_str(&format!(
+        "pour: {:.3} s in {} DEM steps of {:.2e} s, at rest (fastest sphere {:.2e} m/s < {:.2e}), {:.1} s wall\n",
+        r.pour.simulated_s,
+        r.pour.dem_steps,
+        r.pour.dem_step_s,
+        r.pour.final_max_speed,
+        r.pour.rest_speed,
+        r.pour_seconds
+    ));
     t.push_str(&format!(
         "{:>10} {:>8} {:>12} {:>12} {:>12} {:>10} {:>10} {:>10}\n",
         "U (m/s)", "Re", "sim (Pa/m)", "implied", "Ergun", "vs impl %", "vs Ergun %", "impl-Ergun"
@@ -588,6 +609,85 @@ pub fn table(r: &ErgunResult) -> String {
             p.implied_vs_ergun
         ));
     }
-    t.push_str("the paper: within 10 % of Ergun\n");
+    let range = |f: fn(&ErgunPoint) -> f64| {
+        r.points
+            .iter()
+            .map(f)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let (s0, s1) = range(|p| p.error_ergun);
+    let (l0, l1) = range(|p| p.implied_vs_ergun);
+    t.push_str(&format!(
+        "gap to Ergun: simulated {s0:+.1} to {s1:+.1} %, of which the drag law's own {l0:+.1} to {l1:+.1} %; the paper: within 10 %\n"
+    ));
     t
+}
+
+/// Pour one bed and measure it with each drag law in `laws` (the other settings from `s`).
+pub fn validate_laws(
+    s: &ErgunSettings,
+    laws: &[DragLaw],
+    backends: &dyn Backends,
+) -> Result<Vec<ErgunResult>> {
+    let t0 = std::time::Instant::now();
+    let (bed, pour_record) = pour(s, backends)?;
+    let pour_seconds = t0.elapsed().as_secs_f64();
+    laws.iter()
+        .map(|&law| {
+            let s = ErgunSettings {
+                drag_law: law,
+                ..s.clone()
+            };
+            measure(&s, &bed, pour_record, pour_seconds, backends)
+                .with_context(|| format!("the packed bed with {law:?} drag"))
+        })
+        .collect()
+}
+
+/// The points of every bed as CSV.
+pub fn csv(results: &[ErgunResult]) -> String {
+    let mut s = String::from("drag_law,superficial_velocity_m_s,reynolds,mean_eps,simulated_pa_m,implied_pa_m,ergun_pa_m,error_implied_pct,error_ergun_pct,implied_vs_ergun_pct,steps\n");
+    for r in results {
+        for p in &r.points {
+            s.push_str(&format!(
+                "{:?},{:.6e},{:.5},{:.5},{:.6e},{:.6e},{:.6e},{:.4},{:.4},{:.4},{}\n",
+                r.drag_law,
+                p.superficial_velocity,
+                p.reynolds,
+                r.mean_eps,
+                p.simulated,
+                p.di_felice_implied,
+                p.ergun,
+                p.error_implied,
+                p.error_ergun,
+                p.implied_vs_ergun,
+                p.steps
+            ));
+        }
+    }
+    s
+}
+
+/// The measured columns of every bed (at its highest velocity) as CSV.
+pub fn columns_csv(results: &[ErgunResult]) -> String {
+    let mut s = String::from("drag_law,superficial_velocity_m_s,x_m,eps,simulated_pa_m,implied_pa_m,error_pct,cell_superficial_over_u\n");
+    for r in results {
+        let u = r.points.last().map_or(f64::NAN, |p| p.superficial_velocity);
+        for c in &r.columns {
+            s.push_str(&format!(
+                "{:?},{:.6e},{:.6e},{:.5},{:.6e},{:.6e},{:.4},{:.5}\n",
+                r.drag_law,
+                u,
+                c.x,
+                c.eps,
+                c.simulated,
+                c.implied,
+                percent(c.simulated, c.implied),
+                c.cell_superficial
+            ));
+        }
+    }
+    s
 }

@@ -133,7 +133,8 @@ pub fn ergun(path: &Path, r: &ErgunResult) -> Result<()> {
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "Packed bed: {} spheres of {:.1} mm, mean eps {:.3}",
+                "Packed bed, {:?} drag: {} spheres of {:.1} mm, mean eps {:.3}",
+                r.drag_law,
                 r.particles,
                 r.diameter * 1e3,
                 r.mean_eps
@@ -167,6 +168,29 @@ pub fn ergun(path: &Path, r: &ErgunResult) -> Result<()> {
         .map_err(err)?
         .label("Ergun (mean eps)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+    for f in [0.9, 1.1] {
+        chart
+            .draw_series(LineSeries::new(
+                line(&|u| f * r.ergun_at(u)),
+                BLACK.mix(0.4).stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+    chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+        .map_err(err)?
+        .label("Ergun +/- 10 % (the paper's band)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+    chart
+        .draw_series(LineSeries::new(
+            std::iter::once((0.0, 0.0)).chain(
+                r.points
+                    .iter()
+                    .map(|p| (p.superficial_velocity * 1e3, p.di_felice_implied * 1e-3)),
+            ),
+            BLUE.stroke_width(1),
+        ))
+        .map_err(err)?;
     chart
         .draw_series(r.points.iter().map(|p| {
             Cross::new(
@@ -176,7 +200,10 @@ pub fn ergun(path: &Path, r: &ErgunResult) -> Result<()> {
             )
         }))
         .map_err(err)?
-        .label("Di Felice implied (measured eps field)")
+        .label(format!(
+            "{:?} implied (measured eps field, cell by cell)",
+            r.drag_law
+        ))
         .legend(|(x, y)| Cross::new((x + 10, y), 5, BLUE.stroke_width(2)));
     chart
         .draw_series(r.points.iter().map(|p| {
