@@ -691,3 +691,59 @@ pub fn columns_csv(results: &[ErgunResult]) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn implied_gradient_of_a_uniform_column_is_the_drag_law_value() {
+        let s = ErgunSettings::default();
+        let (u, e) = (2e-3, 0.42);
+        let g = implied_column_gradient(&s, &[e; 9], u);
+        let own = di_felice_bed_gradient(s.diameter, e, s.fluid_density, s.viscosity, u);
+        assert!((g / own - 1.0).abs() < 1e-9, "{g} vs {own}");
+    }
+
+    #[test]
+    fn a_heterogeneous_column_lets_the_flow_channel() {
+        // Parallel cells under one gradient: the open cells carry more, so G is below the
+        // gradient at the mean eps, and the flows still average to U.
+        let s = ErgunSettings::default();
+        let u = 2e-3;
+        let eps = [0.38, 0.42, 0.46];
+        let g = implied_column_gradient(&s, &eps, u);
+        let at_mean = di_felice_bed_gradient(s.diameter, 0.42, s.fluid_density, s.viscosity, u);
+        assert!(g < at_mean, "{g} vs {at_mean}");
+        let (d, rho, mu) = (s.diameter, s.fluid_density, s.viscosity);
+        let mean_u: f64 = eps
+            .iter()
+            .map(|&e| invert(|x| di_felice_bed_gradient(d, e, rho, mu, x), g, u))
+            .sum::<f64>()
+            / 3.0;
+        assert!((mean_u / u - 1.0).abs() < 1e-9);
+        // A cell without resistance takes any flow and does not hang the inversion.
+        assert!(implied_column_gradient(&s, &[1.0, 0.42], u).is_finite());
+    }
+
+    #[test]
+    fn column_drops_use_face_pressures_and_the_outlet() {
+        // p = G (L - x) sampled at the cell centres: every column drops G, the last one to
+        // p = 0 on the outlet face.
+        let (nx, h, g) = (5, 1e-3, 1234.0);
+        let m = Mesh::cuboid(
+            Vec3::zeros(),
+            Vec3::new(nx as f64 * h, 2.0 * h, 2.0 * h),
+            nx,
+            2,
+            2,
+            Mesh::all_walls(),
+        );
+        let p: Vec<f64> = (0..m.n_cells())
+            .map(|c| g * (nx as f64 - (c % nx) as f64 - 0.5) * h)
+            .collect();
+        for drop in column_drops(&m, &p, 2, h) {
+            assert!((drop / g - 1.0).abs() < 1e-9, "{drop}");
+        }
+    }
+}
