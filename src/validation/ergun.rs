@@ -27,11 +27,16 @@
 //!   the four sides: their channelling is in the measured eps field, so in both the simulation
 //!   and the drag law's value.
 //! - **Measured section.** The bed columns after the first [`ENTRY_COLUMNS`] (2) up to the
-//!   outlet. At the jump from clear fluid to bed the collocated solver's cell-centred velocity
-//!   (on which the drag acts) is off: about 0.77 U in the first bed column and 1.03-1.07 U in
-//!   the second, where further in it scatters by about 2 % around U; the pour's floor also
-//!   leaves a wall-ordered layer in the first column. Those two columns are the entrance, left
-//!   out of both the simulation's and the drag law's value.
+//!   outlet. The drag acts on the collocated solver's cell-centred velocity, which answers the
+//!   central pressure gradient (the mean of the cell's two face gradients), not the face flux:
+//!   where the resistance changes from one column to the next, a column's cell velocity is off
+//!   by about the change (eps 0.414 against 0.422 is 11 % in resistance, and the columns' cell
+//!   velocities were 0.95 and 1.04 U). At the jump from clear fluid to bed it is about 0.77 U in
+//!   the first bed column and 1.03-1.07 U in the second; the pour's floor also leaves a
+//!   wall-ordered layer in the first. Those two columns are the entrance, left out of both the
+//!   simulation's and the drag law's value. Inside the section the columns' own drops scatter by
+//!   up to 5 % about the drag law's (the column CSV), but these errors alternate and cancel in
+//!   the section's mean.
 //! - **Simulated dp/L.** Per column, the drop between its two faces over its length, with the face
 //!   pressures the finite volumes balance the drag with (the mean of the two neighbouring
 //!   columns' mean p_rgh, and p_rgh = 0 on the outlet face); dp/L is the mean over the measured
