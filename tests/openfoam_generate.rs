@@ -87,3 +87,121 @@ fn openfoam_generate_reports_a_bad_case() {
     assert!(err.contains("fluid.viscosity"), "{err}");
     assert!(!dir.path().join("out/openfoam").exists());
 }
+
+/// The validation boxes: a box mesh with per-side patch kinds (the settling box: walls and an
+/// outlet on top; the Ergun duct: inlet at x min, outlet at x max, off the origin) generates a
+/// case that blockMesh and checkMesh pass, with OpenFOAM's cell centres and volumes equal to
+/// the native mesh's, cell by cell in the same order, and the patches of the sides' kinds.
+#[test]
+fn openfoam_generate_boxes_match_native_geometry() {
+    use fracseal::fluid::openfoam::case::write_mesh_case;
+    use fracseal::geometry::mesh::{Patch, PatchKind};
+    use fracseal::validation::fluid_properties;
+    use fracseal::Vec3;
+    require_openfoam();
+    let d = 1e-3;
+    let mut settling = Mesh::all_walls();
+    settling[5] = Patch {
+        name: "top",
+        kind: PatchKind::Outlet,
+    };
+    let mut duct = Mesh::all_walls();
+    duct[0] = Patch {
+        name: "inlet",
+        kind: PatchKind::Inlet,
+    };
+    duct[1] = Patch {
+        name: "outlet",
+        kind: PatchKind::Outlet,
+    };
+    let h = 10.0 * d / 3.0;
+    let boxes = [
+        (
+            "settling",
+            Mesh::cuboid(
+                Vec3::zeros(),
+                Vec3::new(25.0 * d, 25.0 * d, 250.0 * d),
+                5,
+                5,
+                50,
+                settling,
+            ),
+            vec![
+                ("outlet", "patch", 25usize),
+                ("walls", "wall", 25 + 4 * 250),
+            ],
+        ),
+        (
+            "duct",
+            Mesh::cuboid(
+                Vec3::new(-2.0 * h, 0.0, 0.0),
+                Vec3::new(9.0 * h, 3.0 * h, 3.0 * h),
+                9,
+                3,
+                3,
+                duct,
+            ),
+            vec![
+                ("inlet", "patch", 9),
+                ("outlet", "patch", 9),
+                ("walls", "wall", 4 * 27),
+            ],
+        ),
+    ];
+    for (name, mesh, patches) in boxes {
+        let dir = tempfile::tempdir().unwrap();
+        let of = dir.path().join("openfoam");
+        let case = Case::default();
+        write_mesh_case(&case, &mesh, &fluid_properties(&case), name, &of)
+            .unwrap_or_else(|e| panic!("{e:#}"));
+        run_utility("blockMesh", &[], &of).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+        let log = run_utility("checkMesh", &[], &of).unwrap_or_else(|e| panic!("{e:#}"));
+        assert!(log.contains("Mesh OK."), "{name}: checkMesh:\n{log}");
+        // constant/polyMesh/boundary: each patch with its type and face count.
+        let boundary = std::fs::read_to_string(of.join("constant/polyMesh/boundary")).unwrap();
+        let n_patches = boundary.matches("nFaces").count();
+        assert_eq!(n_patches, patches.len(), "{name}: {boundary}");
+        for (patch, kind, faces) in &patches {
+            let at = boundary
+                .find(&format!("    {patch}\n"))
+                .unwrap_or_else(|| panic!("{name}: no patch {patch} in {boundary}"));
+            let entry = &boundary[at..at + boundary[at..].find('}').unwrap()];
+            assert!(
+                entry.contains(&format!("type            {kind};")),
+                "{entry}"
+            );
+            assert!(
+                entry.contains(&format!("nFaces          {faces};")),
+                "{entry}"
+            );
+        }
+        run_utility("postProcess", &["-func", "writeCellCentres"], &of)
+            .unwrap_or_else(|e| panic!("{e:#}"));
+        run_utility("postProcess", &["-func", "writeCellVolumes"], &of)
+            .unwrap_or_else(|e| panic!("{e:#}"));
+        let n = mesh.n_cells();
+        let c = read_vector_field(&of.join("0/C"), n).unwrap_or_else(|e| panic!("{e:#}"));
+        let v = read_scalar_field(&of.join("0/V"), n).unwrap_or_else(|e| panic!("{e:#}"));
+        let fracseal::geometry::mesh::Shape::Box { size, .. } = mesh.shape else {
+            panic!("not a box")
+        };
+        let (mut worst_c, mut worst_v) = (0.0f64, 0.0f64);
+        for i in 0..n {
+            for d in 0..3 {
+                worst_c = worst_c.max((c[i][d] - mesh.cell_centres[i][d]).abs() / size[d]);
+            }
+            worst_v = worst_v.max((v[i] / mesh.cell_volumes[i] - 1.0).abs());
+        }
+        println!(
+            "{name} ({n} cells): cell centres max relative difference {worst_c:.2e}; volumes {worst_v:.2e}"
+        );
+        assert!(
+            worst_c < 1e-12,
+            "{name}: cell centres differ by {worst_c:e}"
+        );
+        assert!(
+            worst_v < 1e-12,
+            "{name}: cell volumes differ by {worst_v:e}"
+        );
+    }
+}

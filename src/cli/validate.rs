@@ -2,22 +2,17 @@
 //! command. The set-ups live in `fracseal::validation`; this prints the tables, writes CSV and
 //! SVG figures into `--out`, and prints JSON with `--json`.
 //!
-//! Backends: the native pair by default. `--particles liggghts` runs the particle side in
-//! LIGGGHTS (closed box walls). `--fluid openfoam` is refused: the OpenFOAM backend builds the
-//! wedge fracture of a case only, not the validation boxes.
+//! Backends: the native pair by default. `--fluid openfoam` runs the fluid in fracsealFoam on
+//! the same box mesh (generated case in OUT/openfoam), `--particles liggghts` the particle side
+//! in LIGGGHTS (closed box walls, OUT/liggghts): `fracseal::validation::SelectedBackends`.
 
 use super::run::{FluidBackend, ParticleBackend};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::ValueEnum;
-use fracseal::case::Case;
-use fracseal::fluid::{FluidProperties, FluidSolver};
-use fracseal::geometry::Mesh;
-use fracseal::particles::ParticleSolver;
 use fracseal::physics::drag::DragLaw;
 use fracseal::validation::ergun::{self, ErgunResult, ErgunSettings};
 use fracseal::validation::settling::{self, SettlingResult, SettlingSettings};
-use fracseal::validation::{figures, Backends, NativeBackends};
-use fracseal::Vec3;
+use fracseal::validation::{figures, SelectedBackends};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -35,53 +30,6 @@ pub struct ValidateArgs {
     pub json: bool,
     pub fluid: FluidBackend,
     pub particles: ParticleBackend,
-}
-
-/// The chosen pair on a box.
-struct CliBackends {
-    particles: ParticleBackend,
-    dir: PathBuf,
-}
-
-impl Backends for CliBackends {
-    fn fluid(
-        &self,
-        case: &Case,
-        mesh: Mesh,
-        props: FluidProperties,
-    ) -> Result<Box<dyn FluidSolver>> {
-        NativeBackends.fluid(case, mesh, props)
-    }
-    fn particles(
-        &self,
-        case: &Case,
-        origin: Vec3,
-        size: Vec3,
-        dem_step: f64,
-    ) -> Result<Box<dyn ParticleSolver>> {
-        match self.particles {
-            ParticleBackend::Native => NativeBackends.particles(case, origin, size, dem_step),
-            ParticleBackend::Liggghts => {
-                use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
-                let p = &case.particles;
-                let setup = Setup::closed_box(
-                    origin,
-                    size,
-                    p.material(),
-                    p.friction,
-                    p.friction,
-                    Vec3::new(0.0, 0.0, -case.fluid.gravity),
-                    dem_step,
-                    p.diameter,
-                );
-                let dir = self.dir.join("liggghts");
-                Ok(Box::new(
-                    LiggghtsSolver::start(&setup, &dir, Options::default())
-                        .context("starting LIGGGHTS (scripts/setup-liggghts.sh installs it)")?,
-                ))
-            }
-        }
-    }
 }
 
 fn settling_csv(rows: &[SettlingResult]) -> String {
@@ -128,13 +76,11 @@ fn write(path: &Path, text: &str) -> Result<()> {
 }
 
 pub fn run(args: ValidateArgs) -> Result<()> {
-    if args.fluid == FluidBackend::Openfoam {
-        bail!("--fluid openfoam cannot run the validation: the OpenFOAM backend builds the wedge fracture of a case only, not the validation boxes (settling box, packed-bed duct); use --fluid native");
-    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let backends = CliBackends {
-        particles: args.particles,
+    let backends = SelectedBackends {
+        openfoam: args.fluid == FluidBackend::Openfoam,
+        liggghts: args.particles == ParticleBackend::Liggghts,
         dir: args.out.clone(),
     };
     let mut json_out = serde_json::Map::new();

@@ -7,7 +7,8 @@
 //! - [`figures`]: the paper's Figs. 3 and 4 (simulated points on the reference curves).
 //!
 //! The set-ups take their backends from a [`Backends`] so that the command line can swap in
-//! the external programs; [`NativeBackends`] is the built-in pair.
+//! the external programs; [`NativeBackends`] is the built-in pair, [`SelectedBackends`] any pair
+//! (`fracseal validate --fluid openfoam --particles liggghts`).
 
 pub mod ergun;
 pub mod figures;
@@ -21,7 +22,8 @@ use crate::geometry::Mesh;
 use crate::particles::native::{NativeDem, NativeDemSettings};
 use crate::particles::ParticleSolver;
 use crate::Vec3;
-use anyhow::Result;
+use anyhow::{Context, Result};
+use std::path::PathBuf;
 
 /// Builds the two solvers of a validation run on a box.
 pub trait Backends {
@@ -70,6 +72,81 @@ impl Backends for NativeBackends {
         let mut s = NativeDemSettings::from_case(case);
         s.walls = box_walls(origin, size);
         Ok(Box::new(NativeDem::new(s)?))
+    }
+}
+
+/// Any pair: the native fluid or OpenFOAM's fracsealFoam, the native DEM or LIGGGHTS (closed
+/// box walls). The external programs run in `dir/openfoam` and `dir/liggghts`, one run at a
+/// time: each new run replaces the previous run's folder (the set-ups drop a run's solvers
+/// before they build the next).
+#[derive(Debug, Clone)]
+pub struct SelectedBackends {
+    pub openfoam: bool,
+    pub liggghts: bool,
+    pub dir: PathBuf,
+}
+
+/// The output interval of the validation's OpenFOAM cases: they read nothing but the exchange
+/// fields, so no full-field folders are written before the end.
+const NO_FIELD_OUTPUT: f64 = 1e30;
+
+impl Backends for SelectedBackends {
+    fn fluid(
+        &self,
+        case: &Case,
+        mesh: Mesh,
+        props: FluidProperties,
+    ) -> Result<Box<dyn FluidSolver>> {
+        if !self.openfoam {
+            return NativeBackends.fluid(case, mesh, props);
+        }
+        use crate::fluid::openfoam::{OpenFoamFluid, Timeouts};
+        let of = self.dir.join("openfoam");
+        if of.exists() {
+            std::fs::remove_dir_all(&of)
+                .with_context(|| format!("cannot remove the previous run's {}", of.display()))?;
+        }
+        let mut case = case.clone();
+        case.output.field_interval = NO_FIELD_OUTPUT;
+        let fluid = OpenFoamFluid::on_mesh(
+            &case,
+            mesh,
+            props,
+            "fracseal validate",
+            &self.dir,
+            Timeouts::uniform(case.external.timeout_s),
+        )
+        .context("starting the openfoam fluid backend (scripts/setup-openfoam.sh installs it)")?;
+        Ok(Box::new(fluid))
+    }
+
+    fn particles(
+        &self,
+        case: &Case,
+        origin: Vec3,
+        size: Vec3,
+        dem_step: f64,
+    ) -> Result<Box<dyn ParticleSolver>> {
+        if !self.liggghts {
+            return NativeBackends.particles(case, origin, size, dem_step);
+        }
+        use crate::particles::liggghts::{LiggghtsSolver, Options, Setup};
+        let p = &case.particles;
+        let setup = Setup::closed_box(
+            origin,
+            size,
+            p.material(),
+            p.friction,
+            p.friction,
+            Vec3::new(0.0, 0.0, -case.fluid.gravity),
+            dem_step,
+            p.diameter,
+        );
+        let dir = self.dir.join("liggghts");
+        Ok(Box::new(
+            LiggghtsSolver::start(&setup, &dir, Options::default())
+                .context("starting LIGGGHTS (scripts/setup-liggghts.sh installs it)")?,
+        ))
     }
 }
 

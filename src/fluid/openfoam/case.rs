@@ -2,21 +2,39 @@
 //!
 //! The templates are compiled into the binary, so `fracseal generate` works from any folder.
 //! Every number is written in Rust's shortest round-trip form, so blockMesh sees exactly the
-//! vertices of [`Mesh::wedge`](crate::geometry::Mesh::wedge) and the OpenFOAM cell centres and
-//! volumes equal the native mesh's to rounding.
+//! corner vertices of the native [`Mesh`] and the OpenFOAM cell centres and volumes equal the
+//! native mesh's to rounding.
+//!
+//! Any mesh the native side builds works ([`write_mesh_case`]): the wedge of a case
+//! ([`Mesh::wedge`], what [`write_case`] writes) and the validation boxes ([`Mesh::cuboid`]).
+//! Both are one straight-edged block whose points are the trilinear interpolation of its eight
+//! corners, which is what blockMesh makes of a `hex` with uniform grading.
 //!
 //! Decisions:
-//! - the block's vertices are the wedge's eight corners in blockMesh order (0-3 at z = 0:
-//!   inlet -y, outlet -y, outlet +y, inlet +y; 4-7 the same at z = height), so its cells are
+//! - the block's vertices are the mesh's eight corners in blockMesh order (0-3 at k = 0:
+//!   (i, j) = (0, 0), (nx, 0), (nx, ny), (0, ny); 4-7 the same at k = nz), so its cells are
 //!   numbered i + nx (j + ny k) like the native mesh;
-//! - patches: `inlet` (x = 0), `outlet` (x = length) and one `walls` patch for both fracture
-//!   faces, the bottom and the top (all no-slip);
+//! - patches: the six sides grouped by their kind ([`PatchKind`]), one OpenFOAM patch per kind,
+//!   named `inlet`, `outlet` and `walls` (the names the solver's flow report looks for), in
+//!   that order, each listing its sides in [`Side`] order. For the wedge that is `inlet`
+//!   (x = 0), `outlet` (x = length) and one `walls` patch for both fracture faces, the bottom
+//!   and the top;
+//! - boundary conditions per kind, as the native solver sets them (src/fluid/native/mod.rs):
+//!   inlet: U fixedValue (the fluid properties' inlet velocity), p_rgh zeroGradient; outlet:
+//!   p_rgh fixedValue 0, U inletOutlet (0 where fluid enters); walls: U noSlip, p_rgh
+//!   zeroGradient; the coupling fields zeroGradient everywhere;
+//! - gravity `constant/g` is the fluid properties' gravity vector: it drops out of the fluid
+//!   equations (p_rgh) and only sets the post-processing field p = p_rgh + g.x;
 //! - convection `Gauss upwind`, gradients `Gauss linear`, laplacians `Gauss linear
 //!   uncorrected`, Euler in time, and the solver settings (PCG/DIC to 1e-10, PBiCGStab/DILU to
 //!   1e-9, 2 PISO correctors): the ones the native solver documents (src/fluid/native/mod.rs).
 
 use crate::case::Case;
-use anyhow::{Context, Result};
+use crate::fluid::FluidProperties;
+use crate::geometry::mesh::{PatchKind, Side};
+use crate::geometry::Mesh;
+use crate::Vec3;
+use anyhow::{bail, Context, Result};
 use minijinja::{context, Environment, UndefinedBehavior};
 use std::path::{Path, PathBuf};
 
@@ -81,28 +99,125 @@ fn num(v: f64) -> String {
     format!("{v:?}")
 }
 
-/// The eight block vertices of the wedge, in blockMesh order.
-pub fn block_vertices(case: &Case) -> [[f64; 3]; 8] {
-    let f = &case.fracture;
-    let (l, h) = (f.length, f.height);
-    // The same arithmetic as Mesh::wedge_from at i = nx: w_in + (w_out - w_in) x / L.
-    let w_out = f.inlet_width + (f.outlet_width - f.inlet_width) * l / l;
-    let (a, b) = (0.5 * f.inlet_width, 0.5 * w_out);
+/// endTime of a case without a natural end (no inflow: the validation boxes). endTime only
+/// bounds a run by hand; the coupler steps the solver and ends it.
+const NO_END: f64 = 1e30;
+
+/// The eight corners of a mesh, in blockMesh order.
+pub fn block_vertices(mesh: &Mesh) -> [Vec3; 8] {
+    let (nx, ny, nz) = (mesh.nx, mesh.ny, mesh.nz);
+    let p = |i: usize, j: usize, k: usize| mesh.points[i + (nx + 1) * (j + (ny + 1) * k)];
     [
-        [0.0, -a, 0.0],
-        [l, -b, 0.0],
-        [l, b, 0.0],
-        [0.0, a, 0.0],
-        [0.0, -a, h],
-        [l, -b, h],
-        [l, b, h],
-        [0.0, a, h],
+        p(0, 0, 0),
+        p(nx, 0, 0),
+        p(nx, ny, 0),
+        p(0, ny, 0),
+        p(0, 0, nz),
+        p(nx, 0, nz),
+        p(nx, ny, nz),
+        p(0, ny, nz),
     ]
 }
 
-/// Write the OpenFOAM case of `case` into `dir` (created if needed) and return `dir`.
+/// The block face of a side, as blockMesh vertex numbers (pointing out of the block).
+fn side_face(side: Side) -> [usize; 4] {
+    match side {
+        Side::XMin => [0, 4, 7, 3],
+        Side::XMax => [1, 2, 6, 5],
+        Side::YMin => [0, 1, 5, 4],
+        Side::YMax => [3, 7, 6, 2],
+        Side::ZMin => [0, 3, 2, 1],
+        Side::ZMax => [4, 5, 6, 7],
+    }
+}
+
+const SIDES: [Side; 6] = [
+    Side::XMin,
+    Side::XMax,
+    Side::YMin,
+    Side::YMax,
+    Side::ZMin,
+    Side::ZMax,
+];
+
+/// One OpenFOAM patch: every side of one kind.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FoamPatch {
+    /// `inlet`, `outlet` or `walls`.
+    pub name: &'static str,
+    /// blockMesh's patch type: `patch` or `wall`.
+    #[serde(rename = "type")]
+    pub patch_type: &'static str,
+    /// `inlet`, `outlet` or `wall`: selects the boundary conditions in the templates.
+    pub kind: &'static str,
+    /// The block faces, each as four vertex numbers.
+    pub faces: Vec<String>,
+}
+
+/// The mesh's sides grouped into OpenFOAM patches (module docs). An error when no side is an
+/// outlet: the outlet fixes the pressure level.
+pub fn foam_patches(mesh: &Mesh) -> Result<Vec<FoamPatch>> {
+    let mut out = Vec::new();
+    for (kind, name, patch_type, kind_name) in [
+        (PatchKind::Inlet, "inlet", "patch", "inlet"),
+        (PatchKind::Outlet, "outlet", "patch", "outlet"),
+        (PatchKind::Wall, "walls", "wall", "wall"),
+    ] {
+        let faces: Vec<String> = SIDES
+            .iter()
+            .filter(|s| mesh.patch(**s).kind == kind)
+            .map(|s| {
+                let f = side_face(*s);
+                format!("{} {} {} {}", f[0], f[1], f[2], f[3])
+            })
+            .collect();
+        if !faces.is_empty() {
+            out.push(FoamPatch {
+                name,
+                patch_type,
+                kind: kind_name,
+                faces,
+            });
+        }
+    }
+    if !out.iter().any(|p| p.kind == "outlet") {
+        bail!("the OpenFOAM case needs an outlet patch (it fixes the pressure level); the mesh has none");
+    }
+    Ok(out)
+}
+
+/// The fluid properties of a case's wedge run: inlet velocity along x, gravity down z.
+pub fn wedge_properties(case: &Case) -> FluidProperties {
+    FluidProperties {
+        density: case.fluid.density,
+        viscosity: case.fluid.viscosity,
+        inlet_velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
+        gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+    }
+}
+
+/// Write the OpenFOAM case of `case`'s wedge into `dir` (created if needed) and return `dir`.
 /// `source` names the case file in the generated files' banners.
 pub fn write_case(case: &Case, source: &str, dir: &Path) -> Result<PathBuf> {
+    write_mesh_case(
+        case,
+        &Mesh::wedge(case),
+        &wedge_properties(case),
+        source,
+        dir,
+    )
+}
+
+/// Write the OpenFOAM case of `mesh` (any mesh the native side builds: one block, sides with
+/// patch kinds) with the fluid `props` into `dir`. The times (CFD step, end, output
+/// interval) come from `case`.
+pub fn write_mesh_case(
+    case: &Case,
+    mesh: &Mesh,
+    props: &FluidProperties,
+    source: &str,
+    dir: &Path,
+) -> Result<PathBuf> {
     let mut env = Environment::new();
     env.set_undefined_behavior(UndefinedBehavior::Strict);
     env.set_keep_trailing_newline(true);
@@ -110,26 +225,33 @@ pub fn write_case(case: &Case, source: &str, dir: &Path) -> Result<PathBuf> {
         env.add_template(name, text)
             .with_context(|| format!("template {name} does not parse"))?;
     }
-    let vertices: Vec<Vec<String>> = block_vertices(case)
+    let vertices: Vec<Vec<String>> = block_vertices(mesh)
         .iter()
         .map(|v| v.iter().map(|x| num(*x)).collect())
         .collect();
-    let fl = &case.fluid;
+    let vector = |v: &Vec3| format!("({} {} {})", num(v.x), num(v.y), num(v.z));
+    let end = case.derived().end_time_s;
+    let end_time = if end.is_finite() && end > 0.0 {
+        end
+    } else {
+        NO_END
+    };
     let ctx = context! {
         case_file => source,
         vertices => vertices,
-        nx => case.mesh.nx,
-        ny => case.mesh.ny,
-        nz => case.mesh.nz,
-        end_time => num(case.derived().end_time_s),
+        nx => mesh.nx,
+        ny => mesh.ny,
+        nz => mesh.nz,
+        patches => foam_patches(mesh)?,
+        end_time => num(end_time),
         delta_t => num(case.time.cfd_step),
         write_interval => num(case.output.field_interval),
         keep_times => KEEP_TIMES,
         convection => CONVECTION,
-        nu => num(fl.viscosity / fl.density),
-        rho => num(fl.density),
-        g => vec![num(0.0), num(0.0), num(-fl.gravity)],
-        u_in => num(case.inlet.velocity),
+        nu => num(props.viscosity / props.density),
+        rho => num(props.density),
+        g => vector(&props.gravity),
+        u_in => vector(&props.inlet_velocity),
     };
     for (name, _) in TEMPLATES {
         let text = env
@@ -152,26 +274,60 @@ mod tests {
     use crate::geometry::Mesh;
 
     #[test]
-    fn vertices_are_the_native_mesh_corners() {
+    fn vertices_are_the_wedge_corners() {
         let case = Case::default();
-        let m = Mesh::wedge(&case);
-        let (nx, ny, nz) = (m.nx, m.ny, m.nz);
-        let p = |i: usize, j: usize, k: usize| m.points[i + (nx + 1) * (j + (ny + 1) * k)];
-        let corners = [
-            p(0, 0, 0),
-            p(nx, 0, 0),
-            p(nx, ny, 0),
-            p(0, ny, 0),
-            p(0, 0, nz),
-            p(nx, 0, nz),
-            p(nx, ny, nz),
-            p(0, ny, nz),
+        let f = &case.fracture;
+        let (l, h, a, b) = (
+            f.length,
+            f.height,
+            0.5 * f.inlet_width,
+            0.5 * f.outlet_width,
+        );
+        let expected = [
+            [0.0, -a, 0.0],
+            [l, -b, 0.0],
+            [l, b, 0.0],
+            [0.0, a, 0.0],
+            [0.0, -a, h],
+            [l, -b, h],
+            [l, b, h],
+            [0.0, a, h],
         ];
-        for (v, c) in block_vertices(&case).iter().zip(corners) {
+        for (v, e) in block_vertices(&Mesh::wedge(&case)).iter().zip(expected) {
             for d in 0..3 {
-                assert_eq!(v[d], c[d], "{v:?} vs {c:?}");
+                assert!((v[d] - e[d]).abs() <= 1e-15 * l, "{v:?} vs {e:?}");
             }
         }
+    }
+
+    #[test]
+    fn patches_group_the_sides_by_kind() {
+        let wedge = foam_patches(&Mesh::wedge(&Case::default())).unwrap();
+        let names: Vec<&str> = wedge.iter().map(|p| p.name).collect();
+        assert_eq!(names, ["inlet", "outlet", "walls"]);
+        assert_eq!(wedge[0].faces, ["0 4 7 3"]);
+        assert_eq!(wedge[1].faces, ["1 2 6 5"]);
+        assert_eq!(wedge[2].faces, ["0 1 5 4", "3 7 6 2", "0 3 2 1", "4 5 6 7"]);
+        // The settling box: walls and an outlet on top, no inlet.
+        let mut patches = Mesh::all_walls();
+        patches[Side::ZMax as usize].kind = PatchKind::Outlet;
+        let settling = Mesh::cuboid(Vec3::zeros(), Vec3::new(1.0, 1.0, 10.0), 2, 2, 20, patches);
+        let p = foam_patches(&settling).unwrap();
+        let names: Vec<&str> = p.iter().map(|p| p.name).collect();
+        assert_eq!(names, ["outlet", "walls"]);
+        assert_eq!(p[0].faces, ["4 5 6 7"]);
+        assert_eq!(p[1].faces.len(), 5);
+        // No outlet: refused, naming the reason.
+        let closed = Mesh::cuboid(
+            Vec3::zeros(),
+            Vec3::new(1.0, 1.0, 1.0),
+            1,
+            1,
+            1,
+            Mesh::all_walls(),
+        );
+        let e = foam_patches(&closed).unwrap_err().to_string();
+        assert!(e.contains("outlet"), "{e}");
     }
 
     #[test]

@@ -244,17 +244,32 @@ impl OpenFoamFluid {
         dir: &Path,
         timeouts: Timeouts,
     ) -> Result<OpenFoamFluid> {
+        OpenFoamFluid::on_mesh(
+            case,
+            Mesh::wedge(case),
+            case::wedge_properties(case),
+            source,
+            dir,
+            timeouts,
+        )
+    }
+
+    /// The solver on any mesh the native side builds (the wedge, a validation box: sides with
+    /// patch kinds, [`case::write_mesh_case`]) with the fluid `props`; the times come from
+    /// `case`. The case is generated in `dir/openfoam`, meshed with blockMesh, and the solver
+    /// started.
+    pub fn on_mesh(
+        case: &Case,
+        mesh: Mesh,
+        props: FluidProperties,
+        source: &str,
+        dir: &Path,
+        timeouts: Timeouts,
+    ) -> Result<OpenFoamFluid> {
         let solver = solver_path()?;
         let dir = dir.join("openfoam");
-        case::write_case(case, source, &dir)?;
+        case::write_mesh_case(case, &mesh, &props, source, &dir)?;
         run_utility("blockMesh", &[], &dir)?;
-        let mesh = Mesh::wedge(case);
-        let props = FluidProperties {
-            density: case.fluid.density,
-            viscosity: case.fluid.viscosity,
-            inlet_velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
-            gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
-        };
         let log = dir.join(format!("log.{SOLVER_NAME}"));
         let mut process = SolverProcess::start(foam_command(&solver, &dir), SOLVER_NAME, &log)?;
         let time_name = process.expect("ready", timeouts.start)?.trim().to_string();
@@ -269,7 +284,8 @@ impl OpenFoamFluid {
             process,
             timeouts,
             time_name,
-            velocity: vec![Vec3::new(case.inlet.velocity, 0.0, 0.0); n],
+            // The case's initial field (0/U): the inlet velocity everywhere.
+            velocity: vec![props.inlet_velocity; n],
             pressure: vec![0.0; n],
             pressure_gradient: vec![Vec3::zeros(); n],
             div_tau: vec![Vec3::zeros(); n],
