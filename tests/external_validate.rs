@@ -1,0 +1,110 @@
+//! Issue 7, "validation on the external pair": single-sphere settling (issue 4's set-up,
+//! `fracseal::validation::settling`) on openfoam + liggghts against the native pair, with the
+//! same case, settings and coupler. In every one of the six cases, the external run's error
+//! against the drag law's own terminal velocity lies within 1 percentage point of the native
+//! run's.
+//!
+//! Release profile: `cargo test --profile release-test --test external_validate -- --nocapture`.
+//! Needs scripts/setup-openfoam.sh and scripts/setup-liggghts.sh (fails, saying so, without).
+//!
+//! Each run is the production setting (the undisturbed-velocity correction on), about 1000
+//! coupling steps; an external run takes about 4 ms a step here (measured: 3.5-5.5 s a case on
+//! a quiet 2-core machine). The two tests split the cases at Re 1 so that they run side by
+//! side. The figures measured (differences below 1e-3 pp) are in the lead's note.
+
+mod liggghts_common;
+mod openfoam_support;
+
+use fracseal::validation::settling::{self, SettlingCase, SettlingSettings};
+use fracseal::validation::{percent, Backends, NativeBackends, SelectedBackends};
+use std::path::Path;
+
+/// The error against the drag law, %, and the wall time, s.
+fn error(c: &SettlingCase, backends: &dyn Backends) -> (f64, f64) {
+    let r = settling::run(c, &SettlingSettings::default(), backends)
+        .unwrap_or_else(|e| panic!("{}: {e:#}", c.label()));
+    (percent(r.velocity, c.drag_law_velocity()), r.seconds)
+}
+
+/// The external programs ran in `dir`: their logs are there and the solver answered steps.
+fn assert_ran(dir: &Path, openfoam: bool, liggghts: bool) {
+    let of = std::fs::read_to_string(dir.join("openfoam/log.fracsealFoam"));
+    if openfoam {
+        let log = of.unwrap();
+        assert!(log.contains("FRACSEAL done"), "fracsealFoam log:\n{log}");
+    }
+    let lig = std::fs::read_to_string(dir.join("liggghts/log.liggghts"));
+    if liggghts {
+        let log = lig.unwrap();
+        assert!(log.contains("LIGGGHTS"), "LIGGGHTS log:\n{log}");
+    }
+}
+
+fn check(keep: impl Fn(&SettlingCase) -> bool, also_openfoam_native: bool) {
+    openfoam_support::require_openfoam();
+    liggghts_common::require_liggghts();
+    let cases: Vec<SettlingCase> = settling::cases().into_iter().filter(|c| keep(c)).collect();
+    assert_eq!(cases.len(), 3);
+    let mut failures = Vec::new();
+    for (n, c) in cases.iter().enumerate() {
+        let dir = tempfile::tempdir().unwrap();
+        let external = SelectedBackends {
+            openfoam: true,
+            liggghts: true,
+            dir: dir.path().to_path_buf(),
+        };
+        let (native, t_native) = error(c, &NativeBackends);
+        let (ext, t_ext) = error(c, &external);
+        assert_ran(dir.path(), true, true);
+        println!(
+            "{} (Re {:.2e}): native+native {native:+.5} % ({t_native:.1} s), \
+             openfoam+liggghts {ext:+.5} % ({t_ext:.1} s): {:+.2e} pp",
+            c.label(),
+            c.reynolds(c.drag_law_velocity()),
+            ext - native
+        );
+        if (ext - native).abs() > 1.0 {
+            failures.push(format!(
+                "{}: openfoam+liggghts {ext:+.3} % against native {native:+.3} %",
+                c.label()
+            ));
+        }
+        if also_openfoam_native && n == 0 {
+            // The fluid alone on the external side.
+            let dir = tempfile::tempdir().unwrap();
+            let of_native = SelectedBackends {
+                openfoam: true,
+                liggghts: false,
+                dir: dir.path().to_path_buf(),
+            };
+            let (e, t) = error(c, &of_native);
+            assert_ran(dir.path(), true, false);
+            println!(
+                "{}: openfoam+native {e:+.5} % ({t:.1} s): {:+.2e} pp",
+                c.label(),
+                e - native
+            );
+            if (e - native).abs() > 1.0 {
+                failures.push(format!(
+                    "{}: openfoam+native {e:+.3} % against native {native:+.3} %",
+                    c.label()
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The three cases below Re 1 (7.7e-6, 9.6e-4, 0.78), where the self-induced velocity and its
+/// correction matter most; the first also on openfoam + native.
+#[test]
+fn external_settling_below_re_1_within_1_pp_of_native() {
+    check(|c| c.reynolds(c.drag_law_velocity()) < 1.0, true);
+}
+
+/// The three cases above Re 1 (5.6, 134, 924), where inertia and LIGGGHTS's explicit drag
+/// matter most.
+#[test]
+fn external_settling_above_re_1_within_1_pp_of_native() {
+    check(|c| c.reynolds(c.drag_law_velocity()) > 1.0, false);
+}
