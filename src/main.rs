@@ -82,10 +82,10 @@ enum Command {
         /// Print the tables as JSON.
         #[arg(long)]
         json: bool,
-        /// Fluid backend (only native can run the validation boxes).
+        /// Fluid backend (openfoam: fracsealFoam on the same box meshes, in OUT/openfoam).
         #[arg(long, value_enum, default_value = "native")]
         fluid: cli::run::FluidBackend,
-        /// Particle backend.
+        /// Particle backend (liggghts: closed box walls, in OUT/liggghts).
         #[arg(long, value_enum, default_value = "native")]
         particles: cli::run::ParticleBackend,
     },

@@ -83,15 +83,38 @@ pub fn run(args: ValidateArgs) -> Result<()> {
         liggghts: args.particles == ParticleBackend::Liggghts,
         dir: args.out.clone(),
     };
+    let pair = format!(
+        "{}+{}",
+        if backends.openfoam {
+            "openfoam"
+        } else {
+            "native"
+        },
+        if backends.liggghts {
+            "liggghts"
+        } else {
+            "native"
+        }
+    );
     let mut json_out = serde_json::Map::new();
+    json_out.insert("backends".into(), json!(pair));
     if matches!(args.what, What::Settling | What::All) {
         let s = SettlingSettings::default();
         let mut rows = Vec::new();
         for c in settling::cases() {
             if !args.json {
-                eprintln!("settling: {}", c.label());
+                eprintln!("settling: {} ({pair})", c.label());
             }
-            rows.push(settling::validate(&c, &s, &backends)?);
+            let r = settling::validate(&c, &s, &backends)?;
+            if !args.json {
+                eprintln!(
+                    "  {:.1} s wall for {} + {} coupling steps",
+                    r.corrected.seconds + r.uncorrected.seconds,
+                    r.corrected.steps,
+                    r.uncorrected.steps
+                );
+            }
+            rows.push(r);
         }
         write(&args.out.join("settling.csv"), &settling_csv(&rows))?;
         figures::settling(&args.out.join("settling.svg"), &rows)?;
