@@ -8,9 +8,10 @@
 //! Needs scripts/setup-openfoam.sh and scripts/setup-liggghts.sh (fails, saying so, without).
 //!
 //! Each run is the production setting (the undisturbed-velocity correction on), about 1000
-//! coupling steps; an external run takes about 4 ms a step here (measured: 3.5-5.5 s a case on
-//! a quiet 2-core machine). The two tests split the cases at Re 1 so that they run side by
-//! side. The figures measured (differences below 1e-3 pp) are in the lead's note.
+//! coupling steps; an external run takes 4-10 ms a step on this 2-core machine (3.6-11.7 s a
+//! case, about 50 s for the file with both tests side by side, split at Re 1). Measured: every
+//! difference below 3e-3 pp (the fluids agree to 1e-14 in the settling box,
+//! tests/openfoam_box_flow.rs; what is left is LIGGGHTS's explicit drag and dump precision).
 
 mod liggghts_common;
 mod openfoam_support;
