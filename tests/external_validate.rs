@@ -11,7 +11,8 @@
 //! coupling steps; an external run takes 4-10 ms a step on this 2-core machine (3.6-11.7 s a
 //! case, about 50 s for the file with both tests side by side, split at Re 1). Measured: every
 //! difference below 3e-3 pp (the fluids agree to 1e-14 in the settling box,
-//! tests/openfoam_box_flow.rs; what is left is LIGGGHTS's explicit drag and dump precision).
+//! tests/openfoam_box_flow.rs, and openfoam + native differs by 0 pp: what is left comes from
+//! the particle side, LIGGGHTS against the native DEM).
 
 mod liggghts_common;
 mod openfoam_support;
