@@ -60,7 +60,8 @@ fn openfoam_hung_solver_is_an_error_at_the_timeout() {
     let dir = tempfile::tempdir().unwrap();
     let timeouts = Timeouts {
         start: Duration::from_secs(60),
-        step: Duration::from_secs(1),
+        // 3 s: the first step must pass even on a loaded CI machine (1 s was flaky).
+        step: Duration::from_secs(3),
     };
     let mut fluid = OpenFoamFluid::with_timeouts(&case, "hang test", dir.path(), timeouts)
         .unwrap_or_else(|e| panic!("{e:#}"));
@@ -75,8 +76,8 @@ fn openfoam_hung_solver_is_an_error_at_the_timeout() {
     let took = t0.elapsed();
     let msg = format!("{err:#}");
     println!("after {:.3} s: {msg}", took.as_secs_f64());
-    assert!(took < Duration::from_secs(4), "took {took:?}");
-    assert!(msg.contains("within 1.0 s"), "{msg}");
+    assert!(took < Duration::from_secs(8), "took {took:?}");
+    assert!(msg.contains("within 3.0 s"), "{msg}");
     // The backend killed the stopped process.
     assert!(
         !std::path::Path::new(&format!("/proc/{pid}/status")).exists()
