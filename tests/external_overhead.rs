@@ -9,6 +9,11 @@
 //! 30 coupling steps. The first step also creates the 5,000 particles in LIGGGHTS (one
 //! `create_atoms` + `set` each, and the first `pre yes` set-up): a one-off start-up cost,
 //! printed, and left out of the asserted average over steps 2..=30.
+//!
+//! Then, for information (printed, not asserted), 6 more steps of which every other one
+//! inserts a particle in the inlet channel, as an injecting run does: creating an atom needs
+//! LIGGGHTS's `pre yes` set-up (neighbour lists, including the mesh walls' bin lists), which
+//! the handshake carries.
 
 use fracseal::case::Case;
 use fracseal::coupling::Coupler;
@@ -17,11 +22,11 @@ use fracseal::fluid::FluidProperties;
 use fracseal::geometry::Mesh;
 use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
 use fracseal::particles::packing::wedge_packing;
+use fracseal::particles::NewParticle;
 use fracseal::Vec3;
 use std::time::Instant;
 
 #[test]
-#[ignore = "issue 7 target not met yet: 15.5 % measured at 5,091 particles (machine load ~9 on 2 cores); run with --ignored"]
 fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
     let case = Case::from_toml("[injection]\nconcentration = 0.0\n", "overhead").unwrap();
     let dir = tempfile::tempdir().unwrap();
@@ -77,6 +82,50 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
         per(timing.read_s),
         100.0 * timing.exchange_s() / timing.solver_s
     );
+    println!(
+        "{} particles inserted, {} left the LIGGGHTS box",
+        bed.len(),
+        bed.len() - n
+    );
+
+    // Insertion steps, for information: every other step creates one particle upstream.
+    let r = case.particles.radius();
+    let mut ins = fracseal::io::timing::ExchangeTiming::default();
+    let mut plain = ins;
+    for k in 0..6u64 {
+        let t0 = c.particle_solver().exchange_timing().unwrap();
+        let insert = k % 2 == 0;
+        if insert {
+            c.insert_particles(&[NewParticle {
+                id: 1_000_000 + k,
+                position: Vec3::new(-1.5e-3, 0.0, 1e-3 + k as f64 * 0.5e-3),
+                velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
+                radius: r,
+            }])
+            .unwrap();
+        }
+        c.step().unwrap();
+        let t1 = c.particle_solver().exchange_timing().unwrap();
+        let sum = if insert { &mut ins } else { &mut plain };
+        sum.steps += 1;
+        sum.write_s += t1.write_s - t0.write_s;
+        sum.handshake_s += t1.handshake_s - t0.handshake_s;
+        sum.read_s += t1.read_s - t0.read_s;
+        sum.solver_s += t1.solver_s - t0.solver_s;
+    }
+    for (what, t) in [("with an insertion", ins), ("without", plain)] {
+        let per = |x: f64| 1e3 * x / t.steps as f64;
+        println!(
+            "steps {what}: LIGGGHTS loop {:.1} ms, exchange {:.2} ms (write {:.2}, handshake {:.2}, read {:.2}) = {:.2} % of the loop",
+            per(t.solver_s),
+            per(t.exchange_s()),
+            per(t.write_s),
+            per(t.handshake_s),
+            per(t.read_s),
+            100.0 * t.exchange_s() / t.solver_s
+        );
+    }
+
     assert!(n >= 5000, "{n} particles");
     assert_eq!(timing.steps, 29);
     assert!(timing.solver_s > 0.0);

@@ -224,3 +224,72 @@ fn advancing_with_no_particles_is_fine() {
     s.advance(1e-9, 100).unwrap();
     assert_eq!(s.state().id, &[2]);
 }
+
+#[test]
+fn coupling_data_reach_liggghts_bit_for_bit() {
+    // K and G = K u + F as LIGGGHTS holds them after the run (its atomfile variables, dumped
+    // in binary) are the doubles fracseal computed, for awkward values: thirds, tiny and
+    // large magnitudes, negative zero's neighbour, a subnormal.
+    use fracseal::particles::CouplingForces;
+    let (mut s, _dir) = liggghts_on(&quiet_box());
+    s.insert(&[
+        particle(3, Vec3::new(-1e-3, 0.0, 0.0), Vec3::zeros(), R),
+        particle(8, Vec3::new(1e-3, 0.0, 0.0), Vec3::zeros(), R),
+    ])
+    .unwrap();
+    s.advance(1e-9, 1).unwrap();
+    let k = [1.0 / 3.0 * 1e-6, 7.0e-5 / 9.0];
+    let u = [
+        Vec3::new(1.0 / 7.0, -2.0 / 3.0, 5e-300),
+        Vec3::new(-1e-3 / 3.0, 123.456789012345678, -f64::MIN_POSITIVE / 8.0),
+    ];
+    let f = [
+        Vec3::new(-1e-9 / 3.0, std::f64::consts::PI * 1e-8, 2.0e-7 / 11.0),
+        Vec3::new(1e-12, -1e-20 / 7.0, 0.1 + 0.2),
+    ];
+    s.set_coupling(&CouplingForces {
+        drag_coefficient: k.to_vec(),
+        fluid_velocity: u.to_vec(),
+        explicit_force: f.to_vec(),
+    })
+    .unwrap();
+    s.advance(1e-9, 1).unwrap();
+    let out = s.dir().join("check.bin");
+    s.command("write_dump all custom check.tmp.bin id v_K v_Gx v_Gy v_Gz\nshell mv check.tmp.bin check.bin")
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !out.exists() {
+        assert!(
+            t0.elapsed().as_secs() < 30,
+            "LIGGGHTS wrote no {}",
+            out.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    // Binary dump: 100-byte header (5 values per atom at byte 92), one chunk: i32 count, doubles.
+    let b = std::fs::read(&out).unwrap();
+    let i32_at = |at: usize| i32::from_ne_bytes(b[at..at + 4].try_into().unwrap());
+    assert_eq!(i32_at(92), 5, "values per atom");
+    let n = i32_at(100) as usize;
+    assert_eq!(n, 2 * 5);
+    let vals: Vec<f64> = b[104..104 + 8 * n]
+        .chunks_exact(8)
+        .map(|c| f64::from_ne_bytes(c.try_into().unwrap()))
+        .collect();
+    for row in vals.chunks_exact(5) {
+        // LIGGGHTS tags in creation order: id 3 is tag 1, id 8 tag 2.
+        let i = row[0] as usize - 1;
+        let tag = row[0];
+        let g = k[i] * u[i] + f[i];
+        assert_eq!(row[1].to_bits(), k[i].to_bits(), "K of tag {tag}");
+        for c in 0..3 {
+            assert_eq!(
+                row[2 + c].to_bits(),
+                g[c].to_bits(),
+                "G[{c}] of tag {tag}: {} vs {}",
+                row[2 + c],
+                g[c]
+            );
+        }
+    }
+}

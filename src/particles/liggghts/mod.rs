@@ -10,19 +10,20 @@
 //! 2. deletions: `group del id ...` + `delete_atoms group del compress no`;
 //! 3. creations: `create_atoms 1 single x y z units box` + `set atom TAG diameter D density
 //!    RHO vx .. vy .. vz ..`, one pair per particle;
-//! 4. `next K ux uy uz Fx Fy Fz`, while the pipes are written;
+//! 4. `next K Gx Gy Gz`, while the pipes are written;
 //! 5. `run N pre yes|no post no`: `pre yes` on the first run and whenever particles were
-//!    created or deleted or the step changed (LIGGGHTS must rebuild its neighbour lists then),
+//!    created or deleted or the step changed (LIGGGHTS must rebuild its neighbour lists then:
+//!    it has no other way to learn of a new atom, and deletion reshuffles atom indices),
 //!    `pre no` otherwise;
-//! 6. `write_dump all custom exchange/state.tmp ...` and `shell mv exchange/state.tmp
-//!    exchange/state.dat`.
+//! 6. `write_dump all custom exchange/state.bin ...`, into the state pipe.
 //!
 //! While LIGGGHTS holds no particle, `advance` sends only the deletions and runs nothing
-//! (LIGGGHTS refuses to run without atoms). fracseal waits for `state.dat` (so LIGGGHTS has read the pipes and finished the run before
-//! anything is rewritten), reads it and deletes it. Every wait polls the process and the log:
-//! a LIGGGHTS that exits, is killed, or writes `ERROR` makes the call fail within
-//! milliseconds with the log's last lines; a run that exceeds its time limit
-//! ([`Options::timeout`]) fails too. Stale exchange files are removed at start.
+//! (LIGGGHTS refuses to run without atoms). fracseal reads the state dump as it comes (so
+//! LIGGGHTS has read the coupling pipes and finished the run before anything is rewritten).
+//! Every wait is a `poll` on a pipe that wakes at least every 20 ms to check the process and
+//! the log: a LIGGGHTS that exits, is killed, or writes `ERROR` makes the call fail with the
+//! log's last lines; a run that exceeds its time limit ([`Options::timeout`]) fails too.
+//! Stale exchange files are removed at start.
 //!
 //! # Ids
 //! LIGGGHTS numbers atoms itself: `create_atoms` gives the new atom the largest existing tag
@@ -32,22 +33,28 @@
 //! silently skip it). Particles that leave the box during a run are dropped by LIGGGHTS
 //! (`thermo_modify lost ignore`) and listed by [`LiggghtsSolver::lost`].
 //!
-//! # The exchange files (folder `exchange/` of the LIGGGHTS folder)
-//! - **In: `K.pipe`, `ux.pipe`, `uy.pipe`, `uz.pipe`, `Fx.pipe`, `Fy.pipe`, `Fz.pipe`.**
-//!   Named pipes read by LIGGGHTS atomfile variables, one block per coupling step, written in
-//!   that order after the `next` that reads them. A block is the particle count on one line,
-//!   then one `TAG VALUE` line per particle (LIGGGHTS tag, ascending). Values are SI: the drag
-//!   coefficient K in kg/s, the fluid velocity at the particle u in m/s, the explicit force
-//!   (pressure gradient and viscous) F in N, written in Rust's shortest round-trip form, so
-//!   LIGGGHTS parses the exact doubles. Particles missing from a block get 0. LIGGGHTS applies
-//!   `K (u - v) + F` with the particle's current velocity v at every sub-step (`fix coupling
-//!   all addforce v_cfx v_cfy v_cfz`, `variable cfx atom v_K*(v_ux-vx)+v_Fx`). Pipes leave
-//!   nothing on disk and pace the writer by the reader, so no block is ever overwritten
-//!   before it is read.
-//! - **Out: `state.dat`.** A LIGGGHTS `custom` dump (header: timestep, atom count, box), then
-//!   one row per particle sorted by tag: `id x y z vx vy vz omegax omegay omegaz radius`
-//!   (m, m/s, rad/s, m), each with `%.17g`, which round-trips doubles. Written as
-//!   `state.tmp` and renamed, so it appears complete.
+//! # The exchange files (folder `exchange/` of the LIGGGHTS folder, all named pipes)
+//! - **In: `K.pipe`, `Gx.pipe`, `Gy.pipe`, `Gz.pipe`.** Read by LIGGGHTS atomfile variables,
+//!   one block per coupling step, written after the `next` that reads them. A block is the
+//!   particle count on one line, then one `TAG VALUE` line per particle (LIGGGHTS tag,
+//!   ascending). Values are SI: the drag coefficient K in kg/s and G = K u + F in N, where u
+//!   is the fluid velocity at the particle and F the explicit force (pressure gradient and
+//!   viscous); written in Rust's shortest round-trip form (`{:e}`), so LIGGGHTS's `%lg`
+//!   parses the exact doubles. Particles missing from a block get 0. LIGGGHTS applies
+//!   `G - K v = K (u - v) + F` with the particle's current velocity v at every sub-step
+//!   (`fix coupling all addforce v_cfx v_cfy v_cfz`, `variable cfx atom v_Gx-v_K*vx`).
+//!   Four values per particle instead of seven (K, u, F): LIGGGHTS's `sscanf` of the lines
+//!   is the largest part of the exchange, and the per-sub-step variable evaluation reads
+//!   three atomfile values instead of six. The pipe buffers are grown to 1 MiB, so a block of
+//!   up to about 35,000 particles is written at once, and LIGGGHTS parses one block while
+//!   the next is formatted. Pipes leave nothing on disk and pace the writer by the reader, so
+//!   no block is ever overwritten before it is read.
+//! - **Out: `state.bin`.** A LIGGGHTS binary `custom` dump (the `.bin` ending selects binary;
+//!   layout in [`exchange::parse_dump`]): `id x y z vx vy vz omegax omegay omegaz radius` per
+//!   particle (m, m/s, rad/s, m) as raw doubles, so the state is exact with no formatting on
+//!   either side (the `%.17g` text dump cost LIGGGHTS about 25 ms at 5,000 particles).
+//!   fracseal holds this pipe open for reading and writing, reads each dump as LIGGGHTS
+//!   writes it, and knows where it ends from its header.
 //!
 //! # Coupling data
 //! [`ParticleSolver::set_coupling`] takes arrays in the order of the last `state()` and keys
@@ -72,7 +79,7 @@ use crate::io::timing::ExchangeTiming;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
 use crate::Vec3;
 use anyhow::{bail, Context, Result};
-use exchange::{DumpRow, Pipes, DUMP_COLUMNS, PIPES, STATE_FILE, STATE_TMP};
+use exchange::{DumpRow, Pipes, StatePipe, DUMP_COLUMNS, PIPES, STATE_PIPE};
 use generate::{num, EXCHANGE_DIR};
 use process::Process;
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -102,20 +109,20 @@ impl Default for Options {
     }
 }
 
-/// Per-particle coupling data for the next run: K, u, F.
+/// Per-particle coupling data for the next run: K and G = K u + F, so that LIGGGHTS applies
+/// G - K v = K (u - v) + F.
 #[derive(Debug, Clone, Copy)]
 struct Coupling {
     k: f64,
-    u: Vec3,
-    f: Vec3,
+    g: Vec3,
 }
 
 /// The LIGGGHTS backend (see the module docs).
 pub struct LiggghtsSolver {
     proc: Process,
     pipes: Pipes,
+    state_pipe: StatePipe,
     dir: PathBuf,
-    exchange: PathBuf,
     options: Options,
     density: f64,
     setup: Setup,
@@ -159,12 +166,13 @@ impl LiggghtsSolver {
         std::fs::create_dir_all(&exchange)
             .with_context(|| format!("cannot create {}", exchange.display()))?;
         let pipes = Pipes::create(&exchange)?;
+        let state_pipe = StatePipe::create(&exchange.join(STATE_PIPE))?;
         let proc = Process::spawn(dir)?;
         let mut s = LiggghtsSolver {
             proc,
             pipes,
+            state_pipe,
             dir: dir.to_path_buf(),
-            exchange,
             options,
             density: setup.material.density,
             setup: setup.clone(),
@@ -189,9 +197,9 @@ impl LiggghtsSolver {
         };
         s.proc.send("include in.setup\ninclude in.coupling")?;
         // The variable definitions read one (empty) block each.
-        let empty = vec![b"0\n".to_vec(); PIPES.len()];
         let timeout = s.options.timeout;
-        s.pipes.write_blocks(&empty, &mut s.proc, timeout)?;
+        s.pipes
+            .write_blocks(|_| b"0\n".to_vec(), &mut s.proc, timeout)?;
         s.proc.send("print \"FRACSEAL READY\"")?;
         Ok(s)
     }
@@ -231,35 +239,17 @@ impl LiggghtsSolver {
         self.id.binary_search(&id).ok()
     }
 
-    fn pipe_blocks(&self) -> Vec<Vec<u8>> {
-        let rows: Vec<(u64, Coupling)> = self
-            .id_of
+    /// The coupling data of the particles in LIGGGHTS, by ascending tag.
+    fn coupling_rows(&self) -> Vec<(u64, Coupling)> {
+        self.id_of
             .iter()
             .filter_map(|(&tag, id)| self.coupling.get(id).map(|c| (tag, *c)))
-            .collect();
-        let comp: [fn(&Coupling) -> f64; 7] = [
-            |c| c.k,
-            |c| c.u.x,
-            |c| c.u.y,
-            |c| c.u.z,
-            |c| c.f.x,
-            |c| c.f.y,
-            |c| c.f.z,
-        ];
-        comp.iter()
-            .map(|get| exchange::atomfile_block(rows.iter().map(|(t, c)| (*t, get(c)))))
             .collect()
     }
 
-    /// Replace the local state by the dump.
-    fn read_state(&mut self) -> Result<()> {
-        let path = self.exchange.join(STATE_FILE);
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
-        let rows = exchange::parse_dump(&text, &path)?;
+    /// Replace the local state by the dump's rows.
+    fn read_state(&mut self, rows: Vec<DumpRow>) -> Result<()> {
         let mut by_id: Vec<(u64, DumpRow)> = Vec::with_capacity(rows.len());
-        let mut seen = HashSet::with_capacity(rows.len());
         for row in rows {
             let Some(&id) = self.id_of.get(&row.tag) else {
                 bail!(
@@ -267,16 +257,21 @@ impl LiggghtsSolver {
                     row.tag
                 );
             };
-            seen.insert(row.tag);
             by_id.push((id, row));
         }
-        // Tags missing from the dump left the box.
-        let gone: Vec<u64> = self
-            .id_of
-            .keys()
-            .filter(|t| !seen.contains(t))
-            .copied()
-            .collect();
+        // Tags missing from the dump left the box (a dump lists each tag once, so equal
+        // counts mean none is missing).
+        let mut gone: Vec<u64> = Vec::new();
+        if by_id.len() != self.id_of.len() {
+            let mut seen: Vec<u64> = by_id.iter().map(|(_, r)| r.tag).collect();
+            seen.sort_unstable();
+            gone = self
+                .id_of
+                .keys()
+                .filter(|t| seen.binary_search(t).is_err())
+                .copied()
+                .collect();
+        }
         for tag in gone {
             let id = self.id_of.remove(&tag).expect("listed");
             self.tag_of.remove(&id);
@@ -416,13 +411,20 @@ impl ParticleSolver for LiggghtsSolver {
         }
         self.coupling.clear();
         for i in 0..n {
-            let c = Coupling {
-                k: forces.drag_coefficient[i],
-                u: forces.fluid_velocity[i],
-                f: forces.explicit_force[i],
-            };
-            if !(c.k.is_finite() && c.u.iter().chain(c.f.iter()).all(|x| x.is_finite())) {
+            let (k, u, f) = (
+                forces.drag_coefficient[i],
+                forces.fluid_velocity[i],
+                forces.explicit_force[i],
+            );
+            if !(k.is_finite() && u.iter().chain(f.iter()).all(|x| x.is_finite())) {
                 bail!("coupling forces of particle {} are not finite", self.id[i]);
+            }
+            let c = Coupling { k, g: k * u + f };
+            if !c.g.iter().all(|x| x.is_finite()) {
+                bail!(
+                    "coupling force K u + F of particle {} overflows",
+                    self.id[i]
+                );
             }
             self.coupling.insert(self.id[i], c);
         }
@@ -493,26 +495,33 @@ impl ParticleSolver for LiggghtsSolver {
             "run {steps} pre {} post no",
             if pre { "yes" } else { "no" }
         );
-        let fmt = ["%.17g"; 10].join(" ");
+        // Binary (the name ends in .bin): raw doubles, exact, and no formatting on either
+        // side. Unsorted: read_state orders by id itself. Into the state pipe, which
+        // fracseal reads as LIGGGHTS writes.
         let _ = writeln!(
             cmd,
-            "write_dump all custom {EXCHANGE_DIR}/{STATE_TMP} {DUMP_COLUMNS} modify sort id format \"%d {fmt}\"\n\
-             shell mv {EXCHANGE_DIR}/{STATE_TMP} {EXCHANGE_DIR}/{STATE_FILE}"
+            "write_dump all custom {EXCHANGE_DIR}/{STATE_PIPE} {DUMP_COLUMNS}"
         );
-        let blocks = self.pipe_blocks();
         self.proc.send(&cmd)?;
+        let rows = self.coupling_rows();
+        let comp: [fn(&Coupling) -> f64; PIPES.len()] = [|c| c.k, |c| c.g.x, |c| c.g.y, |c| c.g.z];
+        let block = |i: usize| {
+            let get = comp[i];
+            exchange::atomfile_block(rows.iter().map(|(t, c)| (*t, get(c))))
+        };
         let timeout = self.options.timeout;
-        self.pipes.write_blocks(&blocks, &mut self.proc, timeout)?;
+        self.pipes.write_blocks(block, &mut self.proc, timeout)?;
         let t1 = Instant::now();
         let work = steps as f64 * (self.tag_of.len().max(1)) as f64;
         let limit =
             timeout + Duration::from_secs_f64(work * self.options.seconds_per_particle_step);
-        let path = self.exchange.join(STATE_FILE);
-        self.proc.wait_for_file(&path, limit, "finish the run")?;
+        self.state_pipe
+            .wait(&mut self.proc, limit, "finish the run")?;
         let t2 = Instant::now();
         self.first_run = false;
         self.runs += 1;
-        self.read_state()?;
+        let rows = self.state_pipe.finish(&mut self.proc, timeout)?;
+        self.read_state(rows)?;
         self.proc.refresh();
         self.timing.steps += 1;
         self.timing.write_s += (t1 - t0).as_secs_f64();

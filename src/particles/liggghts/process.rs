@@ -140,15 +140,22 @@ impl Process {
             None => Err(std::io::Error::other("stdin closed")),
         };
         if let Err(e) = res {
-            // Most likely it died: give it a moment to be reaped, then report its log.
-            let deadline = Instant::now() + Duration::from_secs(2);
-            while Instant::now() < deadline {
-                self.check()?;
-                std::thread::sleep(Duration::from_millis(5));
-            }
-            return Err(self.failure(&format!("cannot write to LIGGGHTS's stdin: {e}")));
+            return Err(self.broken(&format!("cannot write to LIGGGHTS's stdin: {e}")));
         }
         Ok(())
+    }
+
+    /// The error for a pipe to LIGGGHTS that broke (`what`). Most likely it died: give it a
+    /// moment to be reaped, so the error says how it ended, then report its log.
+    pub fn broken(&mut self, what: &str) -> anyhow::Error {
+        let deadline = Instant::now() + Duration::from_secs(2);
+        while Instant::now() < deadline {
+            if let Err(e) = self.check() {
+                return e;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        self.failure(what)
     }
 
     /// Ok while LIGGGHTS runs and its log shows no ERROR.
@@ -267,27 +274,6 @@ impl Process {
         };
         self.kill();
         anyhow!("{msg}")
-    }
-
-    /// Wait until `path` exists, or fail on a LIGGGHTS error, or after `timeout`.
-    pub fn wait_for_file(&mut self, path: &Path, timeout: Duration, what: &str) -> Result<()> {
-        let start = Instant::now();
-        let mut pause = Duration::from_micros(20);
-        loop {
-            if path.exists() {
-                return Ok(());
-            }
-            self.check()?;
-            if start.elapsed() > timeout {
-                return Err(self.failure(&format!(
-                    "LIGGGHTS did not {what} within {:.0} s (no {} appeared)",
-                    timeout.as_secs_f64(),
-                    path.display()
-                )));
-            }
-            std::thread::sleep(pause);
-            pause = (pause * 2).min(Duration::from_millis(2));
-        }
     }
 
     fn kill(&mut self) {
