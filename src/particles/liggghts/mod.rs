@@ -10,12 +10,23 @@
 //! 2. deletions: `group del id ...` + `delete_atoms group del compress no`;
 //! 3. creations: `create_atoms 1 single x y z units box` + `set atom TAG diameter D density
 //!    RHO vx .. vy .. vz ..`, one pair per particle;
-//! 4. `next K Gx Gy Gz`, while the pipes are written;
-//! 5. `run N pre yes|no post no`: `pre yes` on the first run and whenever particles were
+//! 4. `neigh_modify binsize B` where a created particle is larger than any before: bins as
+//!    wide as the neighbour cut-off B = 2 r_max + skin, twice LIGGGHTS's default (half the
+//!    cut-off). Every `pre yes` set-up rebuilds the mesh walls' bin lists
+//!    (`FixNeighlistMesh::generate_bin_list`, over every bin a wall triangle's box touches):
+//!    with default bins that was about 60 % of a 17 ms set-up at 5,000 particles in the
+//!    baseline wedge; with bins 8 times larger it is a few ms. Measured in
+//!    tests/external_overhead.rs: the exchange of a step that inserts fell from about 14 % to
+//!    7-8 % of the loop, a step without from 5.5 % to 4.8 %, and LIGGGHTS's loop time did
+//!    not change measurably (190-215 ms per step either way), so the coarser pair binning
+//!    costs nothing visible. Bins only shape LIGGGHTS's search, never which contacts it
+//!    finds;
+//! 5. `next K Gx Gy Gz`, while the pipes are written;
+//! 6. `run N pre yes|no post no`: `pre yes` on the first run and whenever particles were
 //!    created or deleted or the step changed (LIGGGHTS must rebuild its neighbour lists then:
 //!    it has no other way to learn of a new atom, and deletion reshuffles atom indices),
 //!    `pre no` otherwise;
-//! 6. `write_dump all custom exchange/state.bin ...`, into the state pipe.
+//! 7. `write_dump all custom exchange/state.bin ...`, into the state pipe.
 //!
 //! While LIGGGHTS holds no particle, `advance` sends only the deletions and runs nothing
 //! (LIGGGHTS refuses to run without atoms). fracseal reads the state dump as it comes (so
@@ -147,6 +158,8 @@ pub struct LiggghtsSolver {
     omega: Vec<Vec3>,
     radius: Vec<f64>,
     runs: usize,
+    /// Largest particle radius LIGGGHTS's neighbour bins were sized for (0: default bins).
+    binned_radius: f64,
     /// Exchange timing: write (commands and pipes, until LIGGGHTS has read them), wait (for
     /// the state dump: LIGGGHTS's set-up, run and dump), read (the dump).
     timing: ExchangeTiming,
@@ -192,6 +205,7 @@ impl LiggghtsSolver {
             omega: Vec::new(),
             radius: Vec::new(),
             runs: 0,
+            binned_radius: 0.0,
             timing: ExchangeTiming::default(),
             wait_s: 0.0,
         };
@@ -453,6 +467,7 @@ impl ParticleSolver for LiggghtsSolver {
             cmd.push_str("\ndelete_atoms group del compress no\n");
             pre = true;
         }
+        let mut resize_bins = false;
         for (id, p) in std::mem::take(&mut self.pending_create) {
             let tag = self.next_tag();
             self.tag_of.insert(id, tag);
@@ -471,6 +486,18 @@ impl ParticleSolver for LiggghtsSolver {
                 num(v.z)
             );
             pre = true;
+            if p.radius > self.binned_radius {
+                self.binned_radius = p.radius;
+                resize_bins = true;
+            }
+        }
+        if resize_bins {
+            // Bins as wide as the neighbour cut-off, twice LIGGGHTS's default (module docs).
+            let _ = writeln!(
+                cmd,
+                "neigh_modify binsize {}",
+                num(2.0 * self.binned_radius + self.setup.skin)
+            );
         }
         if self.tag_of.is_empty() {
             // LIGGGHTS cannot run without atoms ("Atom sorting has bin size = 0.0"), and
