@@ -123,6 +123,23 @@ enum BenchWhat {
         #[arg(long)]
         positions: Option<PathBuf>,
     },
+    /// The LIGGGHTS backend's exchange overhead: per coupling step, the time spent writing
+    /// the coupling data, in the handshake and reading the state, against LIGGGHTS's own loop,
+    /// on a packed bed in the baseline wedge (native fluid), without and with insertions.
+    Exchange {
+        /// Spheres packed at the bottom of the wedge.
+        #[arg(long, default_value_t = 5100)]
+        count: usize,
+        /// Coupling steps timed without insertion (after the first, which creates the bed).
+        #[arg(long, default_value_t = 29)]
+        steps: usize,
+        /// Coupling steps timed that each insert one particle in the inlet channel.
+        #[arg(long, default_value_t = 10)]
+        insert_steps: usize,
+        /// Print the figures as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// Size rayon's global pool once, before any work.
@@ -192,6 +209,20 @@ fn main() -> ExitCode {
             seed,
             json,
             positions,
+        }),
+        Command::Bench {
+            what:
+                BenchWhat::Exchange {
+                    count,
+                    steps,
+                    insert_steps,
+                    json,
+                },
+        } => cli::bench::run_exchange(&cli::bench::ExchangeBenchArgs {
+            count,
+            steps,
+            insert_steps,
+            json,
         }),
     };
     match result {

@@ -324,3 +324,197 @@ fn bench_liggghts(
     );
     Ok(t)
 }
+
+/// `fracseal bench exchange`: the LIGGGHTS backend's exchange overhead (issue 7) on the
+/// baseline wedge, as tests/external_overhead.rs measures it.
+#[derive(Debug, Clone)]
+pub struct ExchangeBenchArgs {
+    /// Spheres packed at the bottom of the wedge.
+    pub count: usize,
+    /// Coupling steps timed without insertion (after the first, which creates the bed).
+    pub steps: usize,
+    /// Coupling steps timed that each insert one particle in the inlet channel.
+    pub insert_steps: usize,
+    pub json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct ExchangeFigures {
+    steps: u64,
+    liggghts_loop_ms: f64,
+    write_ms: f64,
+    handshake_ms: f64,
+    read_ms: f64,
+    exchange_ms: f64,
+    exchange_over_loop: f64,
+}
+
+impl ExchangeFigures {
+    fn new(t: &fracseal::io::timing::ExchangeTiming) -> Self {
+        let per = |x: f64| 1e3 * x / t.steps.max(1) as f64;
+        ExchangeFigures {
+            steps: t.steps,
+            liggghts_loop_ms: per(t.solver_s),
+            write_ms: per(t.write_s),
+            handshake_ms: per(t.handshake_s),
+            read_ms: per(t.read_s),
+            exchange_ms: per(t.exchange_s()),
+            exchange_over_loop: t.exchange_s() / t.solver_s,
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct ExchangeReport {
+    particles: usize,
+    dem_steps_per_coupling_step: usize,
+    /// The first step, which creates the bed in LIGGGHTS (one-off).
+    first_step: ExchangeFigures,
+    without_insertion: ExchangeFigures,
+    with_insertion: ExchangeFigures,
+    liggghts_version: Option<String>,
+    cpu: String,
+    logical_cpus: usize,
+}
+
+/// The difference `b - a` of two timing sums.
+fn timing_between(
+    a: &fracseal::io::timing::ExchangeTiming,
+    b: &fracseal::io::timing::ExchangeTiming,
+) -> fracseal::io::timing::ExchangeTiming {
+    fracseal::io::timing::ExchangeTiming {
+        steps: b.steps - a.steps,
+        write_s: b.write_s - a.write_s,
+        handshake_s: b.handshake_s - a.handshake_s,
+        read_s: b.read_s - a.read_s,
+        solver_s: b.solver_s - a.solver_s,
+    }
+}
+
+pub fn run_exchange(args: &ExchangeBenchArgs) -> Result<()> {
+    use fracseal::coupling::Coupler;
+    use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
+    use fracseal::fluid::FluidProperties;
+    use fracseal::geometry::Mesh;
+    use fracseal::particles::liggghts::{LiggghtsSolver, Options};
+    anyhow::ensure!(args.count > 0, "--count must be at least 1");
+    anyhow::ensure!(
+        args.steps > 0 && args.insert_steps > 0,
+        "--steps and --insert-steps must be at least 1"
+    );
+    // The baseline case without injection: the bed is the only source of particles.
+    let case = Case::from_toml("[injection]\nconcentration = 0.0\n", "bench exchange")?;
+    let props = FluidProperties {
+        density: case.fluid.density,
+        viscosity: case.fluid.viscosity,
+        inlet_velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
+        gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+    };
+    let fluid = NativeFluid::new(Mesh::wedge(&case), props, NativeFluidSettings::default())?;
+    let setup = Setup::from_case(&case)?;
+    let dir = std::env::temp_dir().join(format!("fracseal-bench-exchange-{}", std::process::id()));
+    let result = (|| {
+        let lig = LiggghtsSolver::start(&setup, &dir, Options::default())?;
+        let c = Coupler::new(case.clone(), Box::new(fluid), Box::new(lig))?;
+        measure_exchange(c, &case, args)
+    })();
+    let _ = std::fs::remove_dir_all(&dir);
+    let report = result?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    print_exchange(&report);
+    Ok(())
+}
+
+/// Run the bed's first step, `args.steps` plain ones, then `args.insert_steps` inserting ones.
+fn measure_exchange(
+    mut c: fracseal::coupling::Coupler,
+    case: &Case,
+    args: &ExchangeBenchArgs,
+) -> Result<ExchangeReport> {
+    use fracseal::coupling::Coupler;
+    use fracseal::particles::NewParticle;
+    let r = case.particles.radius();
+    let bed = wedge_packing(&case.fracture, r, args.count, 3)?;
+    c.insert_particles(&bed)?;
+    let timing = |c: &Coupler| {
+        c.particle_solver()
+            .exchange_timing()
+            .context("the LIGGGHTS backend reports no exchange timing")
+    };
+    let zero = fracseal::io::timing::ExchangeTiming::default();
+    c.step()?;
+    let first = timing(&c)?;
+    for _ in 0..args.steps {
+        c.step()?;
+    }
+    let plain = timing(&c)?;
+    // Insertions in the inlet channel (DEM-only, upstream of the bed), one per step, on a
+    // column of slots 0.5 mm apart that the previous ones have left by the time it wraps.
+    let slots = ((case.fracture.height - 2.0 * r) / 0.5e-3).floor().max(1.0) as u64;
+    for k in 0..args.insert_steps as u64 {
+        c.insert_particles(&[NewParticle {
+            id: 1 << 40 | k,
+            position: Vec3::new(
+                -0.75 * case.fracture.inlet_channel_length,
+                0.0,
+                r + (k % slots) as f64 * 0.5e-3,
+            ),
+            velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
+            radius: r,
+        }])?;
+        c.step()?;
+    }
+    let inserting = timing(&c)?;
+    Ok(ExchangeReport {
+        particles: c.state().particles.len(),
+        dem_steps_per_coupling_step: c.derived().dem_steps_per_coupling,
+        first_step: ExchangeFigures::new(&timing_between(&zero, &first)),
+        without_insertion: ExchangeFigures::new(&timing_between(&first, &plain)),
+        with_insertion: ExchangeFigures::new(&timing_between(&plain, &inserting)),
+        liggghts_version: c.particle_solver().version(),
+        cpu: cpu_model(),
+        logical_cpus: std::thread::available_parallelism().map_or(1, |n| n.get()),
+    })
+}
+
+fn print_exchange(report: &ExchangeReport) {
+    println!(
+        "LIGGGHTS exchange overhead: {} particles in the baseline wedge, {} DEM steps per coupling step ({}; {}, {} logical CPUs)",
+        report.particles,
+        report.dem_steps_per_coupling_step,
+        report.liggghts_version.as_deref().unwrap_or("LIGGGHTS"),
+        report.cpu,
+        report.logical_cpus
+    );
+    println!(
+        "{:<28} {:>6} {:>10} {:>9} {:>10} {:>8} {:>10} {:>9}",
+        "per coupling step (ms)",
+        "steps",
+        "loop",
+        "write",
+        "handshake",
+        "read",
+        "exchange",
+        "of loop"
+    );
+    for (what, f) in [
+        ("first (creates the bed)", &report.first_step),
+        ("without insertion", &report.without_insertion),
+        ("with one insertion", &report.with_insertion),
+    ] {
+        println!(
+            "{:<28} {:>6} {:>10.1} {:>9.2} {:>10.2} {:>8.2} {:>10.2} {:>8.2} %",
+            what,
+            f.steps,
+            f.liggghts_loop_ms,
+            f.write_ms,
+            f.handshake_ms,
+            f.read_ms,
+            f.exchange_ms,
+            100.0 * f.exchange_over_loop
+        );
+    }
+}
