@@ -1,6 +1,6 @@
-//! The exchange files between fracseal and LIGGGHTS (format documented in the module docs of
-//! [`super`]): the per-particle coupling data going in through named pipes, the particle
-//! state coming out as an id-sorted dump.
+//! The exchange between fracseal and LIGGGHTS (format documented in the module docs of
+//! [`super`]): the per-particle coupling data going in through named pipes (text atomfile
+//! blocks), the particle state coming out through another as a binary dump.
 
 use super::process::Process;
 use crate::Vec3;
@@ -246,6 +246,8 @@ impl StatePipe {
         loop {
             if let Some(total) = dump_size(&self.buf) {
                 if self.buf.len() > total {
+                    // A bad header names itself; otherwise something else wrote here.
+                    parse_dump(&self.buf, &self.path)?;
                     bail!(
                         "{}: {} bytes where a dump of {total} was due (a second writer?)",
                         self.path.display(),

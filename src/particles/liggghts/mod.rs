@@ -160,8 +160,10 @@ pub struct LiggghtsSolver {
     runs: usize,
     /// Largest particle radius LIGGGHTS's neighbour bins were sized for (0: default bins).
     binned_radius: f64,
-    /// Exchange timing: write (commands and pipes, until LIGGGHTS has read them), wait (for
-    /// the state dump: LIGGGHTS's set-up, run and dump), read (the dump).
+    /// Exchange timing: write (commands, formatting and writing the pipe blocks: until they
+    /// are all in the pipes, or read where a pipe's buffer is too small), wait (until the
+    /// state dump starts: LIGGGHTS parsing the blocks, its set-up and run), read (the dump,
+    /// as LIGGGHTS writes it, and the bookkeeping).
     timing: ExchangeTiming,
     wait_s: f64,
 }
