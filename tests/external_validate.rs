@@ -110,3 +110,36 @@ fn external_settling_below_re_1_within_1_pp_of_native() {
 fn external_settling_above_re_1_within_1_pp_of_native() {
     check(|c| c.reynolds(c.drag_law_velocity()) > 1.0, false);
 }
+
+/// Issue 4's Ergun packed bed on the external pair: the bed poured in LIGGGHTS (a different
+/// random bed from the native one: another DEM), frozen, and the flow through it on OpenFOAM.
+/// At every velocity the simulated gradient is within 3 % of the Di Felice value implied by
+/// that bed's own eps field, as on the native pair (measured: +0.9 %, about 30 s).
+#[test]
+fn external_ergun_bed_matches_the_di_felice_implied_gradient() {
+    use fracseal::validation::ergun::{self, ErgunSettings};
+    openfoam_support::require_openfoam();
+    liggghts_common::require_liggghts();
+    let dir = tempfile::tempdir().unwrap();
+    let external = SelectedBackends {
+        openfoam: true,
+        liggghts: true,
+        dir: dir.path().to_path_buf(),
+    };
+    let s = ErgunSettings::default();
+    let r = ergun::validate(&s, &external).unwrap_or_else(|e| panic!("{e:#}"));
+    println!("{}", ergun::table(&r));
+    assert_ran(dir.path(), true, true);
+    assert!(r.pour.final_max_speed < r.pour.rest_speed);
+    assert!(r.mean_eps > 0.36 && r.mean_eps < 0.5, "eps {}", r.mean_eps);
+    assert_eq!(r.points.len(), s.velocities.len());
+    for p in &r.points {
+        assert!(p.reynolds < 1.0, "Re {}", p.reynolds);
+        assert!(
+            p.error_implied.abs() <= 3.0,
+            "U {}: {:+.2} % from the Di Felice implied value",
+            p.superficial_velocity,
+            p.error_implied
+        );
+    }
+}
