@@ -137,16 +137,7 @@ pub fn wedge_packing(f: &Fracture, radius: f64, n: usize, seed: u64) -> Result<V
         }
         row += 1;
     }
-    Ok(placed
-        .into_iter()
-        .enumerate()
-        .map(|(k, p)| NewParticle {
-            id: k as u64 + 1,
-            position: p,
-            velocity: Vec3::zeros(),
-            radius,
-        })
-        .collect())
+    Ok(at_rest(placed, radius))
 }
 
 /// `n` spheres of `radius` at random non-overlapping positions in the box [0, size] (random
@@ -209,16 +200,7 @@ pub fn random_box_packing(
             placed.push(p);
         }
     }
-    Ok(placed
-        .into_iter()
-        .enumerate()
-        .map(|(k, p)| NewParticle {
-            id: k as u64 + 1,
-            position: p,
-            velocity: Vec3::zeros(),
-            radius,
-        })
-        .collect())
+    Ok(at_rest(placed, radius))
 }
 
 /// Volume fraction of spheres of `radius` in the wedge below the top of the packing.
@@ -232,6 +214,20 @@ pub fn packing_fraction(f: &Fracture, particles: &[NewParticle]) -> f64 {
         .map(|p| 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3))
         .sum();
     v / (f.length * top * 0.5 * (f.inlet_width + f.outlet_width))
+}
+
+/// Spheres at rest at `positions`, numbered from 1.
+fn at_rest(positions: Vec<Vec3>, radius: f64) -> Vec<NewParticle> {
+    positions
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| NewParticle {
+            id: k as u64 + 1,
+            position: p,
+            velocity: Vec3::zeros(),
+            radius,
+        })
+        .collect()
 }
 
 #[cfg(test)]
