@@ -12,7 +12,6 @@ use fracseal::coupling::void_fraction::divided_offsets;
 use fracseal::coupling::Coupler;
 use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
 use fracseal::fluid::FluidProperties;
-use fracseal::geometry::mesh::{Patch, PatchKind};
 use fracseal::geometry::walls::{box_walls, wedge_walls, Plane};
 use fracseal::geometry::Mesh;
 use fracseal::particles::native::{NativeDem, NativeDemSettings};
@@ -167,11 +166,7 @@ fn settle(
     case.injection.concentration = 0.0;
     case.coupling.undisturbed_velocity = undisturbed;
     let size = Vec3::new(25.0 * d, 25.0 * d, 250.0 * d);
-    let mut patches = Mesh::all_walls();
-    patches[5] = Patch {
-        name: "top",
-        kind: PatchKind::Outlet,
-    };
+    let patches = Mesh::walls_with_outlet_on_top();
     let mesh = Mesh::cuboid(Vec3::zeros(), size, 5, 5, 50, patches);
     let mut cp = coupler(&case, mesh, box_walls(Vec3::zeros(), size));
     cp.insert_particles(&[NewParticle {

@@ -162,11 +162,7 @@ fn openfoam_settling_box_stirred_from_rest_equals_native() {
     require_openfoam();
     // The settling box of a 1 mm sphere on 5 x 5 x 50 cells of 5 mm, water.
     let d = 1e-3;
-    let mut patches = Mesh::all_walls();
-    patches[5] = Patch {
-        name: "top",
-        kind: PatchKind::Outlet,
-    };
+    let patches = Mesh::walls_with_outlet_on_top();
     let mesh = Mesh::cuboid(
         Vec3::zeros(),
         Vec3::new(25.0 * d, 25.0 * d, 250.0 * d),

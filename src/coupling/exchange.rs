@@ -383,7 +383,6 @@ impl Exchange {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::mesh::{Patch, PatchKind};
     use crate::particles::ParticleState;
 
     fn settings(on: bool) -> ExchangeSettings {
@@ -400,11 +399,7 @@ mod tests {
     #[test]
     fn undisturbed_velocity_removes_the_measured_self_disturbance() {
         let h = 4e-3;
-        let mut patches = Mesh::all_walls();
-        patches[5] = Patch {
-            name: "top",
-            kind: PatchKind::Outlet,
-        };
+        let patches = Mesh::walls_with_outlet_on_top();
         let mesh = Mesh::cuboid(
             Vec3::zeros(),
             Vec3::new(5.0 * h, 5.0 * h, 10.0 * h),

@@ -411,7 +411,6 @@ impl SelfResponses {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::mesh::{Patch, PatchKind};
 
     /// A step response that lives in the cell alone, G_0(n) = G (1 - exp(-n / tau)).
     fn synthetic(steps: usize, tau: f64, g_inf: f64) -> StepResponse {
@@ -463,11 +462,7 @@ mod tests {
 
     #[test]
     fn measured_response_of_a_duct_cell() {
-        let mut patches = Mesh::all_walls();
-        patches[5] = Patch {
-            name: "top",
-            kind: PatchKind::Outlet,
-        };
+        let patches = Mesh::walls_with_outlet_on_top();
         let h = 1e-3;
         let mesh = Mesh::cuboid(
             Vec3::zeros(),

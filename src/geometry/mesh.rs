@@ -198,6 +198,17 @@ impl Mesh {
         }; 6]
     }
 
+    /// The settling box's patches: walls, and an outlet on top (z max) that fixes the
+    /// pressure level.
+    pub fn walls_with_outlet_on_top() -> [Patch; 6] {
+        let mut patches = Mesh::all_walls();
+        patches[Side::ZMax as usize] = Patch {
+            name: "top",
+            kind: PatchKind::Outlet,
+        };
+        patches
+    }
+
     fn from_points(
         nx: usize,
         ny: usize,

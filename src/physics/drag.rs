@@ -88,9 +88,7 @@ pub fn di_felice_bed_gradient(
     viscosity: f64,
     superficial: f64,
 ) -> f64 {
-    let u = superficial / eps;
-    let v_p = PI / 6.0 * diameter.powi(3);
-    (1.0 - eps) / v_p * di_felice_coefficient(diameter, eps, density, viscosity, u.abs()) * u / eps
+    DragLaw::DiFelice.bed_gradient(diameter, eps, density, viscosity, superficial)
 }
 
 /// Gidaspow drag coefficient K (kg/s), drag = K (u - v); finite at zero slip.
@@ -136,6 +134,21 @@ impl DragLaw {
                 gidaspow_coefficient(diameter, eps, density, viscosity, slip_speed)
             }
         }
+    }
+
+    /// Pressure gradient (Pa/m) this law implies in a fixed bed of porosity `eps` at
+    /// superficial velocity `superficial` (see [`di_felice_bed_gradient`]).
+    pub fn bed_gradient(
+        self,
+        diameter: f64,
+        eps: f64,
+        density: f64,
+        viscosity: f64,
+        superficial: f64,
+    ) -> f64 {
+        let u = superficial / eps;
+        let v_p = PI / 6.0 * diameter.powi(3);
+        (1.0 - eps) / v_p * self.coefficient(diameter, eps, density, viscosity, u.abs()) * u / eps
     }
 
     /// Terminal settling speed (m/s) of one sphere in fluid at rest at void fraction `eps`:

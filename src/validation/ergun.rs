@@ -43,7 +43,7 @@
 //!   columns = (p_face_in - p_out) / L. Steady state: it changes by less than 1e-7 in 10 steps.
 //! - **Drag-law implied value, cell by cell.** Per column, the cells act as parallel channels
 //!   under one pressure gradient G: the superficial velocity U_c of each cell solves
-//!   `bed_gradient(d, eps_c, rho, mu, U_c) = G` (for Di Felice the full C_d(Re_p) and chi(Re_p),
+//!   `DragLaw::bed_gradient(d, eps_c, rho, mu, U_c) = G` (for Di Felice the full C_d(Re_p) and chi(Re_p),
 //!   `physics::drag::di_felice_bed_gradient`, model A: G = F / (eps V)), and G is the one for
 //!   which the mean of U_c over the column is U. The implied dp/L is the mean of G over the
 //!   measured columns. It uses the measured eps field alone, not the simulated flow. It neglects
@@ -64,7 +64,7 @@ use crate::geometry::mesh::{Patch, PatchKind};
 use crate::geometry::Mesh;
 use crate::particles::packing::random_box_packing;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
-use crate::physics::drag::{di_felice_bed_gradient, DragLaw};
+use crate::physics::drag::DragLaw;
 use crate::physics::reference::ergun_dp_dl;
 use crate::Vec3;
 use anyhow::{ensure, Context, Result};
@@ -348,18 +348,6 @@ pub fn pour(s: &ErgunSettings, backends: &dyn Backends) -> Result<(Vec<NewPartic
     Ok((bed, record))
 }
 
-/// The implied bed gradient of `law` at superficial velocity `u`.
-fn bed_gradient(law: DragLaw, d: f64, eps: f64, rho: f64, mu: f64, u: f64) -> f64 {
-    match law {
-        DragLaw::DiFelice => di_felice_bed_gradient(d, eps, rho, mu, u),
-        _ => {
-            let v_p = PI / 6.0 * d.powi(3);
-            let ui = u / eps;
-            (1.0 - eps) / v_p * law.coefficient(d, eps, rho, mu, ui.abs()) * ui / eps
-        }
-    }
-}
-
 /// Invert a monotone increasing f: the x with f(x) = y, x in (0, hi].
 fn invert(f: impl Fn(f64) -> f64, y: f64, mut hi: f64) -> f64 {
     // Bounded: a cell without resistance (eps = 1) takes any flow.
@@ -429,11 +417,11 @@ fn implied_column_gradient(s: &ErgunSettings, eps: &[f64], u: f64) -> f64 {
     let (d, rho, mu) = (s.diameter, s.fluid_density, s.viscosity);
     let mean_u = |gr: f64| {
         eps.iter()
-            .map(|&e| invert(|x| bed_gradient(s.drag_law, d, e, rho, mu, x), gr, u))
+            .map(|&e| invert(|x| s.drag_law.bed_gradient(d, e, rho, mu, x), gr, u))
             .sum::<f64>()
             / eps.len() as f64
     };
-    invert(mean_u, u, bed_gradient(s.drag_law, d, 0.4, rho, mu, u))
+    invert(mean_u, u, s.drag_law.bed_gradient(d, 0.4, rho, mu, u))
 }
 
 /// Fluid through a settled bed (floor at z = 0) at every velocity of `s` (module docs).
@@ -700,6 +688,7 @@ pub fn columns_csv(results: &[ErgunResult]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::drag::di_felice_bed_gradient;
 
     #[test]
     fn implied_gradient_of_a_uniform_column_is_the_drag_law_value() {

@@ -34,7 +34,6 @@
 use super::{fluid_properties, percent, Backends};
 use crate::case::{Case, DemStep};
 use crate::coupling::Coupler;
-use crate::geometry::mesh::{Patch, PatchKind};
 use crate::geometry::Mesh;
 use crate::particles::NewParticle;
 use crate::physics::drag::di_felice_cd;
@@ -216,11 +215,7 @@ pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &dyn Backends) -> R
     let steps = (duration / dt).ceil() as usize;
     let case = settling_case(c, dt, s.undisturbed_velocity);
     let size = Vec3::new(25.0 * d, 25.0 * d, 250.0 * d);
-    let mut patches = Mesh::all_walls();
-    patches[5] = Patch {
-        name: "top",
-        kind: PatchKind::Outlet,
-    };
+    let patches = Mesh::walls_with_outlet_on_top();
     let mesh = Mesh::cuboid(
         Vec3::zeros(),
         size,

@@ -309,8 +309,7 @@ mod tests {
         assert_eq!(wedge[1].faces, ["1 2 6 5"]);
         assert_eq!(wedge[2].faces, ["0 1 5 4", "3 7 6 2", "0 3 2 1", "4 5 6 7"]);
         // The settling box: walls and an outlet on top, no inlet.
-        let mut patches = Mesh::all_walls();
-        patches[Side::ZMax as usize].kind = PatchKind::Outlet;
+        let patches = Mesh::walls_with_outlet_on_top();
         let settling = Mesh::cuboid(Vec3::zeros(), Vec3::new(1.0, 1.0, 10.0), 2, 2, 20, patches);
         let p = foam_patches(&settling).unwrap();
         let names: Vec<&str> = p.iter().map(|p| p.name).collect();
