@@ -1,6 +1,6 @@
 // Exploration: cargo run --profile release-test --example settle_probe -- CASE CELL_D VISC_TIMES STEPS
 use fracseal::validation::settling::{self, SettlingSettings};
-use fracseal::validation::NativeBackends;
+use fracseal::run::Backends;
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let i: usize = a[1].parse().unwrap();
@@ -12,7 +12,7 @@ fn main() {
         start_on_face: a[6] == "face",
     };
     let c = settling::cases()[i];
-    let r = settling::run(&c, &s, &NativeBackends).unwrap();
+    let r = settling::run(&c, &s, &Backends::native()).unwrap();
     let w = c.drag_law_velocity();
     println!(
         "{} {:?}: err {:+.3} % drift {:+.3} % eps {:.4} dt {:.2e} T {:.3e}",

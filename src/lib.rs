@@ -1,14 +1,17 @@
 //! fracseal: unresolved CFD-DEM of lost-circulation material (LCM) sealing a drilling fracture.
 //!
-//! The layers point one way (see DESIGN.md in the shared folder):
+//! The layers point one way (DESIGN.md section 1), bottom up:
+//! - [`physics`]: closure laws shared by every backend (contact, drag, reference formulas);
+//!   [`timing`]: the exchange counters of the external backends;
 //! - [`case`]: the case file, its defaults (the paper's baseline) and derived quantities;
 //! - [`geometry`]: the wedge fracture and validation boxes as structured hex meshes, and the walls;
-//! - [`physics`]: closure laws shared by every backend (contact, drag, reference formulas);
-//! - [`fluid`]: the `FluidSolver` trait and its backends;
-//! - [`particles`]: the `ParticleSolver` trait and its backends;
-//! - [`coupling`]: the one coupler over both traits (void fraction, exchange, insertion, loop).
-//! - [`io`]: files exchanged with external programs (OpenFOAM fields, ...);
-//! - [`particles`]: the `ParticleSolver` trait and its backends.
+//! - [`io`]: file formats only (OpenFOAM fields, VTK, atomic writes);
+//! - [`fluid`] and [`particles`]: the two solver traits and their backends;
+//! - [`analysis`]: the sealing monitor and the time series (below the coupler), figures and
+//!   comparisons of results folders;
+//! - [`coupling`]: the one coupler over both traits (void fraction, exchange, insertion);
+//! - [`run`]: the run loop, the backend factory, the results folder;
+//! - [`validation`]: the paper's validation cases, on the same factory.
 
 pub mod analysis;
 pub mod case;
@@ -18,6 +21,8 @@ pub mod geometry;
 pub mod io;
 pub mod particles;
 pub mod physics;
+pub mod run;
+pub mod timing;
 pub mod validation;
 
 /// Small 3-vectors: positions, velocities, forces (SI units).

@@ -1,10 +1,16 @@
 //! The `fracseal` command line.
 
 use anyhow::Result;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
+use cli::Exit;
+use fracseal::run::StopToken;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
+#[macro_use]
 mod cli;
 
 /// Unresolved CFD-DEM of lost-circulation material sealing a drilling fracture.
@@ -56,17 +62,17 @@ enum Command {
         out: Option<PathBuf>,
         /// Fluid backend.
         #[arg(long, value_enum, default_value = "native")]
-        fluid: cli::run::FluidBackend,
+        fluid: fracseal::run::FluidBackend,
         /// Particle backend.
         #[arg(long, value_enum, default_value = "native")]
-        particles: cli::run::ParticleBackend,
+        particles: fracseal::run::ParticleBackend,
         /// Replace an existing results folder.
         #[arg(long)]
         overwrite: bool,
-        /// Worker threads [default: all cores].
+        /// Worker threads, at most the CPUs available [default: all cores].
         #[arg(long)]
         threads: Option<usize>,
-        /// No progress bar and no summary on stdout.
+        /// No progress bar and nothing on stdout (the summary is in the results folder).
         #[arg(long, short)]
         quiet: bool,
     },
@@ -84,16 +90,23 @@ enum Command {
         json: bool,
         /// Fluid backend (openfoam: fracsealFoam on the same box meshes, in OUT/openfoam).
         #[arg(long, value_enum, default_value = "native")]
-        fluid: cli::run::FluidBackend,
+        fluid: fracseal::run::FluidBackend,
         /// Particle backend (liggghts: closed box walls, in OUT/liggghts).
         #[arg(long, value_enum, default_value = "native")]
-        particles: cli::run::ParticleBackend,
+        particles: fracseal::run::ParticleBackend,
     },
     /// Benchmarks: print timings, not pass/fail.
     Bench {
         #[command(subcommand)]
         what: BenchWhat,
     },
+    /// Print a shell completion script (e.g. `fracseal completions bash > /etc/bash_completion.d/fracseal`).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff), e.g. `fracseal man | man -l -`.
+    Man,
 }
 
 #[derive(Subcommand)]
@@ -142,23 +155,51 @@ enum BenchWhat {
     },
 }
 
-/// Size rayon's global pool once, before any work.
-fn set_threads(threads: Option<usize>) -> Result<()> {
-    if let Some(n) = threads {
-        anyhow::ensure!(n > 0, "--threads must be at least 1");
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()?;
+/// SIGINT, SIGTERM and SIGHUP stop a run through `stop` (it records which signal): the run
+/// ends at the next step with a true results folder. A second signal while the first is being
+/// handled ends the process at once (exit 128 + the signal).
+fn install_signal_handlers(stop: &StopToken) -> Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let signalled = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM, SIGHUP] {
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, signalled.clone())?;
+        signal_hook::flag::register(sig, signalled.clone())?;
+        signal_hook::flag::register_usize(sig, stop.cell(), sig as usize)?;
     }
     Ok(())
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result: Result<()> = match cli.command {
-        Command::Check { case, json } => cli::check::run(&case, json),
-        Command::Generate { case, out } => cli::generate::run(&case, &out),
-        Command::Compare { runs, figure, json } => cli::compare::run(&runs, &figure, json),
+    let stop = StopToken::new();
+    if let Err(e) = install_signal_handlers(&stop) {
+        eprintln!("error: installing the signal handlers: {e:#}");
+        return ExitCode::FAILURE;
+    }
+    let result = dispatch(cli, &stop);
+    match result {
+        Ok(Exit::Success) => ExitCode::SUCCESS,
+        Ok(Exit::Failure) => ExitCode::FAILURE,
+        Ok(Exit::Signal(s)) => ExitCode::from((128 + s).clamp(0, 255) as u8),
+        // A closed pipe on stdout (`fracseal check CASE | head -1`): the reader has what it
+        // wanted.
+        Err(e) if cli::is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            match stop.signal() {
+                Some(s) => ExitCode::from((128 + s).clamp(0, 255) as u8),
+                None => ExitCode::FAILURE,
+            }
+        }
+    }
+}
+
+fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
+    let done = |r: Result<()>| r.map(|_| Exit::Success);
+    match cli.command {
+        Command::Check { case, json } => done(cli::check::run(&case, json)),
+        Command::Generate { case, out } => done(cli::generate::run(&case, &out)),
+        Command::Compare { runs, figure, json } => done(cli::compare::run(&runs, &figure, json)),
         Command::Run {
             case,
             out,
@@ -167,29 +208,31 @@ fn main() -> ExitCode {
             overwrite,
             threads,
             quiet,
-        } => set_threads(threads).and_then(|_| {
-            cli::run::run(cli::run::RunArgs {
+        } => cli::run::run(
+            cli::run::RunArgs {
                 case,
                 out,
                 fluid,
                 particles,
                 overwrite,
+                threads,
                 quiet,
-            })
-        }),
+            },
+            stop,
+        ),
         Command::Validate {
             what,
             out,
             json,
             fluid,
             particles,
-        } => cli::validate::run(cli::validate::ValidateArgs {
+        } => done(cli::validate::run(cli::validate::ValidateArgs {
             what,
             out,
             json,
             fluid,
             particles,
-        }),
+        })),
         Command::Bench {
             what:
                 BenchWhat::Dem {
@@ -201,7 +244,7 @@ fn main() -> ExitCode {
                     json,
                     positions,
                 },
-        } => cli::bench::run_dem(&cli::bench::DemBenchArgs {
+        } => done(cli::bench::run_dem(&cli::bench::DemBenchArgs {
             count,
             backend: particles,
             steps,
@@ -209,7 +252,7 @@ fn main() -> ExitCode {
             seed,
             json,
             positions,
-        }),
+        })),
         Command::Bench {
             what:
                 BenchWhat::Exchange {
@@ -218,18 +261,23 @@ fn main() -> ExitCode {
                     insert_steps,
                     json,
                 },
-        } => cli::bench::run_exchange(&cli::bench::ExchangeBenchArgs {
+        } => done(cli::bench::run_exchange(&cli::bench::ExchangeBenchArgs {
             count,
             steps,
             insert_steps,
             json,
-        }),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+        })),
+        Command::Completions { shell } => {
+            let mut out = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "fracseal", &mut out);
+            std::io::stdout().write_all(&out)?;
+            Ok(Exit::Success)
+        }
+        Command::Man => {
+            let mut out = Vec::new();
+            clap_mangen::Man::new(Cli::command()).render(&mut out)?;
+            std::io::stdout().write_all(&out)?;
+            Ok(Exit::Success)
         }
     }
 }

@@ -186,7 +186,7 @@ fn insertion_counters_flux_and_continuity() {
     let mesh = Mesh::wedge(&case);
     let fluid = UniformFluid::new(mesh, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros());
     let dem = Ballistic::new(case.particles.density, Vec3::zeros());
-    let mut cp = Coupler::new(case.clone(), Box::new(fluid), Box::new(dem)).unwrap();
+    let mut cp = Coupler::new(case.clone(), Box::new(fluid), Box::new(dem), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap();
     let c = case.injection.concentration;
     let mut start = None;
     let mut last = None;
@@ -240,7 +240,7 @@ fn full_channel_queues_instead_of_dropping() {
     let fluid = UniformFluid::new(mesh, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros());
     let mut dem = Ballistic::new(case.particles.density, Vec3::zeros());
     dem.frozen = true;
-    let mut cp = Coupler::new(case, Box::new(fluid), Box::new(dem)).unwrap();
+    let mut cp = Coupler::new(case, Box::new(fluid), Box::new(dem), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap();
     let mut rec = *cp.last_record();
     for _ in 0..300 {
         rec = cp.step().unwrap();
@@ -282,7 +282,7 @@ fn settling_force_balance_reaches_terminal_velocity() {
         let fluid = UniformFluid::new(mesh, Vec3::zeros(), Vec3::zeros());
         let g = Vec3::new(0.0, 0.0, -case.fluid.gravity);
         let dem = Ballistic::new(rho_p, g);
-        let mut cp = Coupler::new(case.clone(), Box::new(fluid), Box::new(dem)).unwrap();
+        let mut cp = Coupler::new(case.clone(), Box::new(fluid), Box::new(dem), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap();
         cp.insert_particles(&[NewParticle {
             id: 0,
             position: Vec3::new(12.5 * d, 12.5 * d, 240.0 * d),

@@ -41,7 +41,7 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
     let setup = Setup::from_case(&case).unwrap();
     let lig = LiggghtsSolver::start(&setup, &dir.path().join("liggghts"), Options::default())
         .expect("scripts/setup-liggghts.sh installs LIGGGHTS");
-    let mut c = Coupler::new(case.clone(), Box::new(fluid), Box::new(lig)).unwrap();
+    let mut c = Coupler::new(case.clone(), Box::new(fluid), Box::new(lig), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap();
     let bed = wedge_packing(&case.fracture, case.particles.radius(), 5100, 3).unwrap();
     c.insert_particles(&bed).unwrap();
     let t = Instant::now();
@@ -62,7 +62,7 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
         "whole run incl. the first step: exchange {:.2} % of the loop",
         100.0 * all.exchange_s() / all.solver_s
     );
-    let timing = fracseal::io::timing::ExchangeTiming {
+    let timing = fracseal::timing::ExchangeTiming {
         steps: all.steps - first.steps,
         write_s: all.write_s - first.write_s,
         handshake_s: all.handshake_s - first.handshake_s,
@@ -90,7 +90,7 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
 
     // Insertion steps, for information: every other step creates one particle upstream.
     let r = case.particles.radius();
-    let mut ins = fracseal::io::timing::ExchangeTiming::default();
+    let mut ins = fracseal::timing::ExchangeTiming::default();
     let mut plain = ins;
     for k in 0..6u64 {
         let t0 = c.particle_solver().exchange_timing().unwrap();

@@ -69,7 +69,7 @@ fn bed_pressure_drop(openfoam: bool, liggghts: bool) -> (f64, f64, usize) {
     let mut c = Coupler::new(
         case.clone(),
         fluid(&case, &source, openfoam, dir.path()),
-        particles(&case, liggghts, dir.path()),
+        particles(&case, liggghts, dir.path()), std::sync::Arc::new(fracseal::fluid::native::NativeProbe),
     )
     .unwrap();
     c.insert_particles(&bed).unwrap();
@@ -130,7 +130,7 @@ fn frozen_packed_bed_gives_the_same_pressure_drop_on_all_four_pairs() {
         let mut c = Coupler::new(
             case.clone(),
             fluid(&case, &source, false, dir.path()),
-            particles(&case, false, dir.path()),
+            particles(&case, false, dir.path()), std::sync::Arc::new(fracseal::fluid::native::NativeProbe),
         )
         .unwrap();
         c.initialise_fluid(20_000, 1e-6).unwrap()

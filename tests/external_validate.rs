@@ -18,11 +18,12 @@ mod liggghts_common;
 mod openfoam_support;
 
 use fracseal::validation::settling::{self, SettlingCase, SettlingSettings};
-use fracseal::validation::{percent, Backends, NativeBackends, SelectedBackends};
+use fracseal::run::{Backends, FluidBackend, ParticleBackend};
+use fracseal::validation::percent;
 use std::path::Path;
 
 /// The error against the drag law, %, and the wall time, s.
-fn error(c: &SettlingCase, backends: &dyn Backends) -> (f64, f64) {
+fn error(c: &SettlingCase, backends: &Backends) -> (f64, f64) {
     let r = settling::run(c, &SettlingSettings::default(), backends)
         .unwrap_or_else(|e| panic!("{}: {e:#}", c.label()));
     (percent(r.velocity, c.drag_law_velocity()), r.seconds)
@@ -50,12 +51,8 @@ fn check(keep: impl Fn(&SettlingCase) -> bool, also_openfoam_native: bool) {
     let mut failures = Vec::new();
     for (n, c) in cases.iter().enumerate() {
         let dir = tempfile::tempdir().unwrap();
-        let external = SelectedBackends {
-            openfoam: true,
-            liggghts: true,
-            dir: dir.path().to_path_buf(),
-        };
-        let (native, t_native) = error(c, &NativeBackends);
+        let external = Backends::new(FluidBackend::Openfoam, ParticleBackend::Liggghts, dir.path());
+        let (native, t_native) = error(c, &Backends::native());
         let (ext, t_ext) = error(c, &external);
         assert_ran(dir.path(), true, true);
         println!(
@@ -74,11 +71,7 @@ fn check(keep: impl Fn(&SettlingCase) -> bool, also_openfoam_native: bool) {
         if also_openfoam_native && n == 0 {
             // The fluid alone on the external side.
             let dir = tempfile::tempdir().unwrap();
-            let of_native = SelectedBackends {
-                openfoam: true,
-                liggghts: false,
-                dir: dir.path().to_path_buf(),
-            };
+            let of_native = Backends::new(FluidBackend::Openfoam, ParticleBackend::Native, dir.path());
             let (e, t) = error(c, &of_native);
             assert_ran(dir.path(), true, false);
             println!(
@@ -121,11 +114,7 @@ fn external_ergun_bed_matches_the_di_felice_implied_gradient() {
     openfoam_support::require_openfoam();
     liggghts_common::require_liggghts();
     let dir = tempfile::tempdir().unwrap();
-    let external = SelectedBackends {
-        openfoam: true,
-        liggghts: true,
-        dir: dir.path().to_path_buf(),
-    };
+    let external = Backends::new(FluidBackend::Openfoam, ParticleBackend::Liggghts, dir.path());
     let s = ErgunSettings::default();
     let r = ergun::validate(&s, &external).unwrap_or_else(|e| panic!("{e:#}"));
     println!("{}", ergun::table(&r));

@@ -13,7 +13,7 @@ use liggghts_common::*;
 
 use fracseal::case::Case;
 use fracseal::geometry::walls::wedge_walls;
-use fracseal::particles::liggghts::Setup;
+use fracseal::particles::liggghts::{Friction, Setup};
 use fracseal::particles::ParticleSolver;
 use fracseal::physics::contact::{hertz_contact_time, pair_effective, Material};
 use fracseal::Vec3;
@@ -22,16 +22,9 @@ const DT: f64 = 1e-9;
 
 fn box_setup(mat: Material, mu: f64) -> Setup {
     let size = 4e-3;
-    Setup::closed_box(
-        Vec3::repeat(-0.5 * size),
-        Vec3::repeat(size),
-        mat,
-        mu,
-        mu,
-        Vec3::zeros(),
-        DT,
-        2.0 * R,
-    )
+    Setup::closed_box(Vec3::repeat(-0.5 * size), Vec3::repeat(size), mat, DT, 2.0 * R)
+        .with_friction(Friction { particle: mu, wall: mu })
+        .with_gravity(Vec3::zeros())
 }
 
 fn pct(a: f64, b: f64) -> f64 {

@@ -4,21 +4,14 @@
 mod liggghts_common;
 use liggghts_common::*;
 
-use fracseal::particles::liggghts::Setup;
+use fracseal::particles::liggghts::{Friction, Setup};
 use fracseal::particles::ParticleSolver;
 use fracseal::Vec3;
 
 fn quiet_box() -> Setup {
-    Setup::closed_box(
-        Vec3::repeat(-2e-3),
-        Vec3::repeat(4e-3),
-        baseline(),
-        0.6,
-        0.6,
-        Vec3::zeros(),
-        1e-9,
-        2.0 * R,
-    )
+    Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), baseline(), 1e-9, 2.0 * R)
+        .with_friction(Friction { particle: 0.6, wall: 0.6 })
+        .with_gravity(Vec3::zeros())
 }
 
 #[test]

@@ -4,22 +4,15 @@
 mod liggghts_common;
 use liggghts_common::*;
 
-use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
+use fracseal::particles::liggghts::{Friction, LiggghtsSolver, Options, Setup};
 use fracseal::particles::ParticleSolver;
 use fracseal::Vec3;
 use std::time::{Duration, Instant};
 
 fn small_box() -> Setup {
-    Setup::closed_box(
-        Vec3::repeat(-2e-3),
-        Vec3::repeat(4e-3),
-        baseline(),
-        0.6,
-        0.6,
-        Vec3::new(0.0, 0.0, -9.81),
-        1e-8,
-        2.0 * R,
-    )
+    Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), baseline(), 1e-8, 2.0 * R)
+        .with_friction(Friction { particle: 0.6, wall: 0.6 })
+        .with_gravity(Vec3::new(0.0, 0.0, -9.81))
 }
 
 #[test]

@@ -96,7 +96,7 @@ fn openfoam_generate_reports_a_bad_case() {
 fn openfoam_generate_boxes_match_native_geometry() {
     use fracseal::fluid::openfoam::case::write_mesh_case;
     use fracseal::geometry::mesh::{Patch, PatchKind};
-    use fracseal::validation::fluid_properties;
+    use fracseal::fluid::FluidProperties;
     use fracseal::Vec3;
     require_openfoam();
     let d = 1e-3;
@@ -152,7 +152,7 @@ fn openfoam_generate_boxes_match_native_geometry() {
         let dir = tempfile::tempdir().unwrap();
         let of = dir.path().join("openfoam");
         let case = Case::default();
-        write_mesh_case(&case, &mesh, &fluid_properties(&case), name, &of)
+        write_mesh_case(&case, &mesh, &FluidProperties::of_case(&case), name, &of)
             .unwrap_or_else(|e| panic!("{e:#}"));
         run_utility("blockMesh", &[], &of).unwrap_or_else(|e| panic!("{name}: {e:#}"));
         let log = run_utility("checkMesh", &[], &of).unwrap_or_else(|e| panic!("{e:#}"));

@@ -1,5 +1,6 @@
 //! `fracseal run` end to end on the native backends (issue 3): the CI case seals, friction 0
-//! does not, runs are deterministic, bad cases leave no results, Ctrl-C leaves a partial folder.
+//! does not, runs are deterministic, bad cases leave no results, SIGINT, SIGTERM and SIGHUP
+//! leave a partial folder and exit 128 + the signal; stdout is the summary JSON alone.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -48,9 +49,21 @@ fn ci_case_seals_and_friction_zero_does_not() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ci");
     let t = Instant::now();
-    let (ok, err) = run(&case_path("wedge-ci.toml"), &out, &[]);
-    assert!(ok, "{err}");
+    // Without --quiet: stdout is the summary JSON alone, the same as summary.json.
+    let o = bin()
+        .arg("run")
+        .arg(case_path("wedge-ci.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let printed: serde_json::Value =
+        serde_json::from_slice(&o.stdout).expect("stdout of `run` is one JSON document");
     let s = summary(&out);
+    assert_eq!(printed, s, "stdout is summary.json");
+    assert!(err.contains("results: "), "the results folder is named on stderr: {err}");
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let single = f("single_phase_pressure_difference_pa");
     let final_dp = f("final_pressure_difference_pa");
@@ -188,8 +201,9 @@ fn concentration_zero_is_a_single_phase_run() {
     );
 }
 
-#[test]
-fn sigint_leaves_a_partial_readable_folder() {
+/// Start the CI case, wait until rows are on disk, send `signal`, and check the folder and
+/// the exit code (128 + the signal's number).
+fn signal_leaves_a_partial_readable_folder(signal: &str, number: i32) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("int");
     let mut child = bin()
@@ -208,23 +222,28 @@ fn sigint_leaves_a_partial_readable_folder() {
         .unwrap_or(true)
     {
         assert!(
-            start.elapsed() < Duration::from_secs(60),
+            start.elapsed() < Duration::from_secs(120),
             "the run did not start"
         );
         std::thread::sleep(Duration::from_millis(100));
     }
     let t = Instant::now();
-    unsafe_sigint(child.id());
+    let ok = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(ok.success());
     let status = child.wait().unwrap();
     println!(
-        "stopped {:.2} s after SIGINT, exit {status}",
+        "stopped {:.2} s after SIG{signal}, exit {status}",
         t.elapsed().as_secs_f64()
     );
-    assert!(!status.success());
+    assert_eq!(status.code(), Some(128 + number), "exit 128 + SIG{signal}");
     assert!(t.elapsed() < Duration::from_secs(10));
     let s = summary(&out);
     assert_eq!(s["status"], "partial");
-    assert_eq!(s["reason"], "interrupted");
+    assert_eq!(s["reason"], format!("interrupted (SIG{signal})"));
     let rows = fracseal::analysis::timeseries::read_csv(std::io::BufReader::new(
         std::fs::File::open(out.join("timeseries.csv")).unwrap(),
     ))
@@ -232,11 +251,17 @@ fn sigint_leaves_a_partial_readable_folder() {
     assert!(!rows.is_empty());
 }
 
-fn unsafe_sigint(pid: u32) {
-    let ok = Command::new("kill")
-        .arg("-INT")
-        .arg(pid.to_string())
-        .status()
-        .unwrap();
-    assert!(ok.success());
+#[test]
+fn sigint_leaves_a_partial_readable_folder_and_exits_130() {
+    signal_leaves_a_partial_readable_folder("INT", 2);
+}
+
+#[test]
+fn sigterm_leaves_a_partial_readable_folder_and_exits_143() {
+    signal_leaves_a_partial_readable_folder("TERM", 15);
+}
+
+#[test]
+fn sighup_leaves_a_partial_readable_folder_and_exits_129() {
+    signal_leaves_a_partial_readable_folder("HUP", 1);
 }

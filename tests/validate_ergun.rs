@@ -5,13 +5,13 @@
 //! chi(Re_p)); the gap to Ergun is printed beside the paper's "within 10 %".
 
 use fracseal::validation::ergun::{self, ErgunSettings};
-use fracseal::validation::NativeBackends;
+use fracseal::run::Backends;
 
 #[test]
 fn packed_bed_matches_the_di_felice_implied_gradient() {
     let t = std::time::Instant::now();
     let s = ErgunSettings::default();
-    let r = ergun::validate(&s, &NativeBackends).unwrap();
+    let r = ergun::validate(&s, &Backends::native()).unwrap();
     println!("{}", ergun::table(&r));
     println!(
         "pour: {:.3} s simulated in {} DEM steps of {:.2e} s ({:.1} s wall); whole test {:.1} s",

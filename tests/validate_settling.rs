@@ -4,14 +4,14 @@
 //! correction; the gaps to Concha per case and as a mean beside the paper's 7.30 %.
 
 use fracseal::validation::settling::{self, SettlingSettings};
-use fracseal::validation::NativeBackends;
+use fracseal::run::Backends;
 
 fn run_cases(keep: impl Fn(&settling::SettlingCase) -> bool) -> Vec<settling::SettlingResult> {
     let s = SettlingSettings::default();
     let rows: Vec<_> = settling::cases()
         .iter()
         .filter(|c| keep(c))
-        .map(|c| settling::validate(c, &s, &NativeBackends).unwrap())
+        .map(|c| settling::validate(c, &s, &Backends::native()).unwrap())
         .collect();
     println!("{}", settling::table(&rows));
     for r in &rows {

@@ -129,6 +129,12 @@ impl SealingMonitor {
         &self.criteria
     }
 
+    /// The immobile flag of every particle at the last sample, in the order of the state it
+    /// was given: the one definition of "immobile" (slow, held for the hold time).
+    pub fn immobile(&self) -> &[bool] {
+        &self.immobile_now
+    }
+
     /// Aperture at x, with the straight channel upstream of the inlet.
     fn aperture(&self, x: f64) -> f64 {
         if x < 0.0 {

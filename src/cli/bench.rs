@@ -178,34 +178,34 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
         native_over_liggghts,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
-    println!("native DEM benchmark: dense wedge packing, Hertz-Mindlin with tangential history");
-    println!(
+    outln!("native DEM benchmark: dense wedge packing, Hertz-Mindlin with tangential history");
+    outln!(
         "  cpu                   {} ({} logical)",
         report.cpu, report.logical_cpus
     );
-    println!(
+    outln!(
         "  particles             {} of {:.2} mm, packing fraction {:.3}",
         n,
         1e3 * report.diameter_m,
         report.packing_fraction
     );
-    println!(
+    outln!(
         "  contacts / particle   {:.2} particle + {:.2} wall; {:.1} neighbours in the list",
         report.contacts_per_particle,
         report.wall_contacts_per_particle,
         report.neighbours_per_particle
     );
-    println!(
+    outln!(
         "  DEM step              {:.3e} s, skin {:.2} mm, {} steps timed",
         dt,
         1e3 * report.skin_m,
         args.steps
     );
     for r in &report.runs {
-        println!(
+        outln!(
             "  {} thread(s)          {:.3} s wall, {:.3} M particle-steps/s; {:.3} s CPU, {:.3} M per CPU second ({} neighbour builds)",
             r.threads,
             r.seconds,
@@ -215,12 +215,12 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
             r.neighbour_builds
         );
     }
-    println!(
+    outln!(
         "  speedup               {:.2}x; results identical across thread counts: {}",
         report.speedup, report.identical_across_thread_counts
     );
     if let Some(l) = &report.liggghts {
-        println!(
+        outln!(
             "  LIGGGHTS 3.8.0        {:.3} s loop, {:.3} M particle-steps/s ({:.3} M with the dump and exchange, {:.3} s), 1 process",
             l.loop_seconds,
             1e-6 * l.particle_steps_per_second,
@@ -228,13 +228,13 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
             l.seconds
         );
         for (r, ratio) in report.runs.iter().zip(&report.native_over_liggghts) {
-            println!(
+            outln!(
                 "  native / LIGGGHTS     {ratio:.2}x ({} thread(s), wall-clock figures)",
                 r.threads
             );
         }
     }
-    println!(
+    outln!(
         "  memory / particle     {:.0} B ({:.0} B arrays + {:.0} B neighbour lists and histories)",
         report.bytes_per_particle,
         report.bytes_per_particle_arrays,
@@ -350,7 +350,7 @@ struct ExchangeFigures {
 }
 
 impl ExchangeFigures {
-    fn new(t: &fracseal::io::timing::ExchangeTiming) -> Self {
+    fn new(t: &fracseal::timing::ExchangeTiming) -> Self {
         let per = |x: f64| 1e3 * x / t.steps.max(1) as f64;
         ExchangeFigures {
             steps: t.steps,
@@ -379,10 +379,10 @@ struct ExchangeReport {
 
 /// The difference `b - a` of two timing sums.
 fn timing_between(
-    a: &fracseal::io::timing::ExchangeTiming,
-    b: &fracseal::io::timing::ExchangeTiming,
-) -> fracseal::io::timing::ExchangeTiming {
-    fracseal::io::timing::ExchangeTiming {
+    a: &fracseal::timing::ExchangeTiming,
+    b: &fracseal::timing::ExchangeTiming,
+) -> fracseal::timing::ExchangeTiming {
+    fracseal::timing::ExchangeTiming {
         steps: b.steps - a.steps,
         write_s: b.write_s - a.write_s,
         handshake_s: b.handshake_s - a.handshake_s,
@@ -393,7 +393,8 @@ fn timing_between(
 
 pub fn run_exchange(args: &ExchangeBenchArgs) -> Result<()> {
     use fracseal::coupling::Coupler;
-    use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
+    use fracseal::fluid::native::{NativeFluid, NativeFluidSettings, NativeProbe};
+    use std::sync::Arc;
     use fracseal::fluid::FluidProperties;
     use fracseal::geometry::Mesh;
     use fracseal::particles::liggghts::{LiggghtsSolver, Options};
@@ -404,28 +405,25 @@ pub fn run_exchange(args: &ExchangeBenchArgs) -> Result<()> {
     );
     // The baseline case without injection: the bed is the only source of particles.
     let case = Case::from_toml("[injection]\nconcentration = 0.0\n", "bench exchange")?;
-    let props = FluidProperties {
-        density: case.fluid.density,
-        viscosity: case.fluid.viscosity,
-        inlet_velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
-        gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
-    };
-    let fluid = NativeFluid::new(Mesh::wedge(&case), props, NativeFluidSettings::default())?;
+    let fluid = NativeFluid::new(
+        Mesh::wedge(&case),
+        FluidProperties::of_case(&case),
+        NativeFluidSettings::default(),
+    )?;
     let setup = Setup::from_case(&case)?;
     let dir = std::env::temp_dir().join(format!("fracseal-bench-exchange-{}", std::process::id()));
     let result = (|| {
         let lig = LiggghtsSolver::start(&setup, &dir, Options::default())?;
-        let c = Coupler::new(case.clone(), Box::new(fluid), Box::new(lig))?;
+        let c = Coupler::new(case.clone(), Box::new(fluid), Box::new(lig), Arc::new(NativeProbe))?;
         measure_exchange(c, &case, args)
     })();
     let _ = std::fs::remove_dir_all(&dir);
     let report = result?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
-    print_exchange(&report);
-    Ok(())
+    print_exchange(&report)
 }
 
 /// Run the bed's first step, `args.steps` plain ones, then `args.insert_steps` inserting ones.
@@ -444,7 +442,7 @@ fn measure_exchange(
             .exchange_timing()
             .context("the LIGGGHTS backend reports no exchange timing")
     };
-    let zero = fracseal::io::timing::ExchangeTiming::default();
+    let zero = fracseal::timing::ExchangeTiming::default();
     c.step()?;
     let first = timing(&c)?;
     for _ in 0..args.steps {
@@ -480,8 +478,8 @@ fn measure_exchange(
     })
 }
 
-fn print_exchange(report: &ExchangeReport) {
-    println!(
+fn print_exchange(report: &ExchangeReport) -> Result<()> {
+    outln!(
         "LIGGGHTS exchange overhead: {} particles in the baseline wedge, {} DEM steps per coupling step ({}; {}, {} logical CPUs)",
         report.particles,
         report.dem_steps_per_coupling_step,
@@ -489,7 +487,7 @@ fn print_exchange(report: &ExchangeReport) {
         report.cpu,
         report.logical_cpus
     );
-    println!(
+    outln!(
         "{:<28} {:>6} {:>10} {:>9} {:>10} {:>8} {:>10} {:>9}",
         "per coupling step (ms)",
         "steps",
@@ -505,7 +503,7 @@ fn print_exchange(report: &ExchangeReport) {
         ("without insertion", &report.without_insertion),
         ("with one insertion", &report.with_insertion),
     ] {
-        println!(
+        outln!(
             "{:<28} {:>6} {:>10.1} {:>9.2} {:>10.2} {:>8.2} {:>10.2} {:>8.2} %",
             what,
             f.steps,
@@ -517,4 +515,5 @@ fn print_exchange(report: &ExchangeReport) {
             100.0 * f.exchange_over_loop
         );
     }
+    Ok(())
 }

@@ -9,12 +9,12 @@ pub fn run(path: &Path, json: bool) -> Result<()> {
     let d = case.derived();
     if json {
         let out = serde_json::json!({ "case": case, "derived": d });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!("# resolved case ({})", path.display());
-    println!("{}", case.to_toml());
-    println!("# derived quantities");
+    outln!("# resolved case ({})", path.display());
+    outln!("{}", case.to_toml());
+    outln!("# derived quantities");
     let rows: Vec<(&str, String)> = vec![
         (
             "fracture volume",
@@ -81,10 +81,10 @@ pub fn run(path: &Path, json: bool) -> Result<()> {
         ),
     ];
     for (k, v) in rows {
-        println!("{k:<36} {v}");
+        outln!("{k:<36} {v}");
     }
     for w in &d.warnings {
-        println!("warning: `{}`: {}", w.key, w.message);
+        outln!("warning: `{}`: {}", w.key, w.message);
     }
     Ok(())
 }

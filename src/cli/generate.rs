@@ -16,7 +16,7 @@
 use anyhow::{Context, Result};
 use fracseal::case::Case;
 use fracseal::fluid::openfoam::case::write_case;
-use fracseal::io::vtk::write_atomic;
+use fracseal::io::write_atomic;
 use minijinja::{context, Environment};
 use std::path::Path;
 
@@ -38,14 +38,14 @@ pub fn run(case_path: &Path, out: &Path) -> Result<()> {
         &case_path.display().to_string(),
         &out.join("openfoam"),
     )?;
-    println!("wrote the OpenFOAM case {}", dir.display());
-    println!(
+    outln!("wrote the OpenFOAM case {}", dir.display());
+    outln!(
         "  mesh it: WM_PROJECT_DIR=/usr/share/openfoam blockMesh -case {}",
         dir.display()
     );
     let lig = fracseal::particles::liggghts::generate(&case, out)?;
-    println!("wrote the LIGGGHTS inputs {}", lig.display());
-    println!(
+    outln!("wrote the LIGGGHTS inputs {}", lig.display());
+    outln!(
         "  DEM-only run: cd {} && liggghts -in in.standalone",
         lig.display()
     );
@@ -71,7 +71,7 @@ pub fn run(case_path: &Path, out: &Path) -> Result<()> {
         title => escape(&case.title),
         fracseal_version => env!("CARGO_PKG_VERSION"),
         case_file => escape(&case_path.display().to_string()),
-        case_hash => super::run::case_hash(&case),
+        case_hash => fracseal::run::case_hash(&case),
         openfoam_version => escape(&openfoam),
         liggghts_version => escape(&liggghts),
         job_name => format!("fracseal-{job_name}"),
@@ -96,11 +96,11 @@ pub fn run(case_path: &Path, out: &Path) -> Result<()> {
         std::fs::set_permissions(&job, std::fs::Permissions::from_mode(0o755))
             .with_context(|| format!("cannot make {} executable", job.display()))?;
     }
-    println!(
+    outln!(
         "wrote the SLURM job {} and {} (OpenFOAM: {openfoam}; LIGGGHTS: {liggghts})",
         out.join("job.slurm").display(),
         out.join("manifest.toml").display()
     );
-    println!("  on a cluster: cd {} && sbatch job.slurm", out.display());
+    outln!("  on a cluster: cd {} && sbatch job.slurm", out.display());
     Ok(())
 }

@@ -4,15 +4,15 @@
 //!
 //! Backends: the native pair by default. `--fluid openfoam` runs the fluid in fracsealFoam on
 //! the same box mesh (generated case in OUT/openfoam), `--particles liggghts` the particle side
-//! in LIGGGHTS (closed box walls, OUT/liggghts): `fracseal::validation::SelectedBackends`.
+//! in LIGGGHTS (closed box walls, OUT/liggghts): the one factory, `fracseal::run::Backends`.
 
-use super::run::{FluidBackend, ParticleBackend};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use fracseal::physics::drag::DragLaw;
 use fracseal::validation::ergun::{self, ErgunSettings};
 use fracseal::validation::settling::{self, SettlingResult, SettlingSettings};
-use fracseal::validation::{figures, SelectedBackends};
+use fracseal::run::{Backends, FluidBackend, ParticleBackend};
+use fracseal::validation::figures;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -55,24 +55,8 @@ fn write(path: &Path, text: &str) -> Result<()> {
 pub fn run(args: ValidateArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let backends = SelectedBackends {
-        openfoam: args.fluid == FluidBackend::Openfoam,
-        liggghts: args.particles == ParticleBackend::Liggghts,
-        dir: args.out.clone(),
-    };
-    let pair = format!(
-        "{}+{}",
-        if backends.openfoam {
-            "openfoam"
-        } else {
-            "native"
-        },
-        if backends.liggghts {
-            "liggghts"
-        } else {
-            "native"
-        }
-    );
+    let backends = Backends::new(args.fluid, args.particles, &args.out);
+    let pair = format!("{}+{}", args.fluid.name(), args.particles.name());
     let mut json_out = serde_json::Map::new();
     json_out.insert("backends".into(), json!(pair));
     if matches!(args.what, What::Settling | What::All) {
@@ -108,7 +92,7 @@ pub fn run(args: ValidateArgs) -> Result<()> {
                 }),
             );
         } else {
-            println!("{}", settling::table(&rows));
+            outln!("{}", settling::table(&rows));
         }
     }
     if matches!(args.what, What::Ergun | What::All) {
@@ -122,7 +106,7 @@ pub fn run(args: ValidateArgs) -> Result<()> {
         )?;
         if !args.json {
             for r in &results {
-                println!("{}", ergun::table(r));
+                outln!("{}", ergun::table(r));
             }
         }
         write(&args.out.join("ergun.csv"), &ergun::csv(&results))?;
@@ -140,7 +124,7 @@ pub fn run(args: ValidateArgs) -> Result<()> {
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&json_out)?);
+        super::print_json(&serde_json::Value::Object(json_out))?;
     } else {
         eprintln!("wrote CSV and SVG figures into {}", args.out.display());
     }

@@ -47,7 +47,7 @@
 use super::self_response::{index_coordinates, ResponseTable, SelfResponses};
 use super::void_fraction::{nearest_cell, VoidFraction};
 use crate::case::VoidFractionModel;
-use crate::fluid::{CouplingFields, FluidProperties, FluidSolver};
+use crate::fluid::{CouplingFields, FluidProbe, FluidProperties, FluidSolver};
 use crate::geometry::Mesh;
 use crate::particles::{CouplingForces, ParticleState};
 use crate::physics::drag::DragLaw;
@@ -55,6 +55,7 @@ use crate::Vec3;
 use anyhow::Result;
 use rayon::prelude::*;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Largest fraction K G of the slip the self-disturbance may take: u_und = (u_cell - a v) /
 /// (1 - a) amplifies errors by 1 / (1 - a), and the lagged fluid feedback stays damped for
@@ -102,10 +103,6 @@ pub struct Exchange {
     pub settings: ExchangeSettings,
     /// Per particle (order of the last state): eps at the particle.
     pub eps_p: Vec<f64>,
-    /// Per particle: the fluid velocity used in the drag, m/s.
-    pub u_p: Vec<Vec3>,
-    /// Per particle: the drag coefficient K_i, kg/s.
-    pub k_p: Vec<f64>,
     /// Per cell: sum of K w (kg/s), scratch.
     k_sum: Vec<f64>,
     /// Per cell: sum of K w v, scratch.
@@ -113,9 +110,10 @@ pub struct Exchange {
     /// Per particle: K^n of step 1 and the shift u_cell - u_und of its Us (zero with the
     /// setting off), scratch.
     k_n: Vec<(f64, Vec3)>,
-    /// The coupling step and void-fraction model the self-response is measured for (set by
-    /// the coupler; `None`: no correction even with the setting on).
-    self_response_for: Option<(f64, VoidFractionModel)>,
+    /// The coupling step and void-fraction model the self-response is measured for, and the
+    /// probe that measures it (set by the coupler; `None`: no correction even with the
+    /// setting on).
+    self_response_for: Option<(f64, VoidFractionModel, Arc<dyn FluidProbe>)>,
     /// The measured self-responses (module docs of `self_response`).
     pub self_responses: SelfResponses,
     /// Per particle: (K, u, explicit force, eps) of step 3, scratch.
@@ -151,8 +149,6 @@ impl Exchange {
         Exchange {
             settings,
             eps_p: Vec::new(),
-            u_p: Vec::new(),
-            k_p: Vec::new(),
             k_sum: vec![0.0; n_cells],
             kv_sum: vec![Vec3::zeros(); n_cells],
             k_n: Vec::new(),
@@ -163,8 +159,13 @@ impl Exchange {
     }
 
     /// The coupling step (s) and void-fraction model the self-response is measured for.
-    pub fn configure_self_response(&mut self, cfd_step: f64, model: VoidFractionModel) {
-        self.self_response_for = Some((cfd_step, model));
+    pub fn configure_self_response(
+        &mut self,
+        cfd_step: f64,
+        model: VoidFractionModel,
+        probe: Arc<dyn FluidProbe>,
+    ) {
+        self.self_response_for = Some((cfd_step, model, probe));
     }
 
     /// With the setting on: measure (once per cell class) the self-response of every cell
@@ -175,7 +176,7 @@ impl Exchange {
         vf: &VoidFraction,
         state: &ParticleState,
     ) -> Result<()> {
-        let Some((dt, model)) = self.self_response_for else {
+        let Some((dt, model, probe)) = self.self_response_for.clone() else {
             return Ok(());
         };
         if !self.settings.undisturbed_velocity {
@@ -193,7 +194,7 @@ impl Exchange {
             }
             if let Some(c) = mesh.locate(&state.position[p]) {
                 self.self_responses
-                    .prepare(mesh, &props, dt, model, c, state.radius[p])?;
+                    .prepare(probe.as_ref(), mesh, &props, dt, model, c, state.radius[p])?;
             }
         }
         Ok(())
@@ -249,7 +250,7 @@ impl Exchange {
             s.drag_law
                 .coefficient(d, eps, s.fluid_density, s.viscosity, w)
         };
-        let (Some(table), Some((dt, _))) = (resp.table, self.self_response_for) else {
+        let (Some(table), Some((dt, _, _))) = (resp.table, &self.self_response_for) else {
             return (law((u_cell - v).norm()), u_cell);
         };
         let mut u = u_cell;
@@ -260,7 +261,7 @@ impl Exchange {
             if w == 0.0 {
                 break;
             }
-            let g = table.response(resp.zeta, slip / w, w, dt);
+            let g = table.response(resp.zeta, slip / w, w, *dt);
             let a = (k * g).clamp(0.0, MAX_SELF_FRACTION);
             let next = (u_cell - a * v) / (1.0 - a);
             let moved = (next - u).norm();
@@ -342,8 +343,6 @@ impl Exchange {
         forces.fluid_velocity.resize(np, Vec3::zeros());
         forces.explicit_force.resize(np, Vec3::zeros());
         self.eps_p.resize(np, 1.0);
-        self.u_p.resize(np, Vec3::zeros());
-        self.k_p.resize(np, 0.0);
         let velocity = fluid.velocity();
         let grad_p = fluid.pressure_gradient();
         let div_tau = fluid.viscous_stress_divergence();
@@ -357,21 +356,19 @@ impl Exchange {
                 let (u_cell, eps, resp) = this.local(mesh, vf, state, p, velocity);
                 let (k, u) = this.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
                 let sats = vf.weights(p);
-                let (gp, dt) = match weighted_mean(sats, |c| grad_p[c]) {
+                let (gp, div_tau_p) = match weighted_mean(sats, |c| grad_p[c]) {
                     Some(g) => (g, weighted_mean(sats, |c| div_tau[c]).unwrap_or_default()),
                     None => (
                         grad_p[nearest_cell(mesh, &state.position[p])],
                         Vec3::zeros(),
                     ),
                 };
-                let force = -v_p * (gp + s.fluid_density * s.gravity) + v_p * dt;
+                let force = -v_p * (gp + s.fluid_density * s.gravity) + v_p * div_tau_p;
                 *o = (k, u, force, eps);
             });
         }
         for (p, &(k, u, force, eps)) in out.iter().enumerate() {
             self.eps_p[p] = eps;
-            self.u_p[p] = u;
-            self.k_p[p] = k;
             forces.drag_coefficient[p] = k;
             forces.fluid_velocity[p] = u;
             forces.explicit_force[p] = force;
@@ -384,6 +381,7 @@ impl Exchange {
 mod tests {
     use super::*;
     use crate::particles::ParticleState;
+    use crate::fluid::native::NativeProbe;
 
     fn settings(on: bool) -> ExchangeSettings {
         ExchangeSettings {
@@ -410,7 +408,7 @@ mod tests {
         );
         let dt = 0.02 * h * h * 1000.0 / 0.01;
         let mut ex = Exchange::new(settings(true), mesh.n_cells());
-        ex.configure_self_response(dt, VoidFractionModel::Divided);
+        ex.configure_self_response(dt, VoidFractionModel::Divided, Arc::new(NativeProbe));
         let x = Vec3::new(2.5 * h, 2.5 * h, 5.5 * h);
         let (id, r) = ([1u64], [0.4e-3]);
         let (pos, vel) = ([x], [Vec3::new(0.0, 0.0, -0.01)]);
@@ -451,7 +449,7 @@ mod tests {
         let mut fields = CouplingFields::clear(mesh.n_cells());
         let velocity = vec![u_cell; mesh.n_cells()];
         let mut off = Exchange::new(settings(false), mesh.n_cells());
-        off.configure_self_response(dt, VoidFractionModel::Divided);
+        off.configure_self_response(dt, VoidFractionModel::Divided, Arc::new(NativeProbe));
         off.prepare_self_response(&mesh, &vf, &state).unwrap();
         assert_eq!(off.self_responses.classes(), 0);
         off.cell_fields(&mesh, &vf, &state, &velocity, &mut fields);

@@ -35,7 +35,7 @@ pub mod self_response;
 pub mod void_fraction;
 
 use crate::case::{Case, Derived};
-use crate::fluid::{CouplingFields, FluidSolver, FluidStepReport};
+use crate::fluid::{CouplingFields, FluidProbe, FluidSolver, FluidStepReport};
 use crate::geometry::mesh::PatchKind;
 use crate::geometry::{Mesh, Side};
 use crate::particles::{CouplingForces, ParticleSolver, ParticleState};
@@ -44,6 +44,7 @@ use anyhow::Context;
 use exchange::{Exchange, ExchangeSettings};
 use insertion::{Insertion, InsertionSettings};
 use serde::Serialize;
+use std::sync::Arc;
 use void_fraction::VoidFraction;
 
 /// What one coupling step reports (SI units).
@@ -145,11 +146,13 @@ pub struct Coupler {
 
 impl Coupler {
     /// A coupler over two backends for a (validated) case. The fluid backend's mesh is the one
-    /// the coupler uses.
+    /// the coupler uses; `probe` makes the fresh fluid solvers the self-response is measured
+    /// on (the backend factory, `run::Backends`, picks it).
     pub fn new(
         case: Case,
         fluid: Box<dyn FluidSolver>,
         particles: Box<dyn ParticleSolver>,
+        probe: Arc<dyn FluidProbe>,
     ) -> anyhow::Result<Coupler> {
         let mesh = fluid.mesh().clone();
         let n = mesh.n_cells();
@@ -168,7 +171,7 @@ impl Coupler {
             },
             n,
         );
-        exchange.configure_self_response(case.time.cfd_step, cp.void_fraction);
+        exchange.configure_self_response(case.time.cfd_step, cp.void_fraction, probe);
         let mut lo = Vec3::repeat(f64::INFINITY);
         let mut hi = Vec3::repeat(f64::NEG_INFINITY);
         for p in &mesh.points {
@@ -430,10 +433,24 @@ impl Coupler {
     /// by less than `tol` (relative) over 10 steps; simulated time does not advance. Returns
     /// the steady single-phase pressure difference, Pa.
     pub fn initialise_fluid(&mut self, max_steps: usize, tol: f64) -> anyhow::Result<f64> {
+        self.initialise_fluid_until(max_steps, tol, &|| false)
+    }
+
+    /// [`Coupler::initialise_fluid`] that gives up with an error as soon as `stop()` says so
+    /// (a run interrupted during its start-up).
+    pub fn initialise_fluid_until(
+        &mut self,
+        max_steps: usize,
+        tol: f64,
+        stop: &dyn Fn() -> bool,
+    ) -> anyhow::Result<f64> {
         let dt = self.case.time.cfd_step;
         let clear = CouplingFields::clear(self.mesh.n_cells());
         let mut previous = f64::NAN;
         for n in 0..max_steps {
+            if stop() {
+                anyhow::bail!("interrupted during the single-phase start-up (step {n})");
+            }
             self.fluid
                 .step(dt, &clear)
                 .with_context(|| format!("single-phase start-up step {}", n + 1))?;

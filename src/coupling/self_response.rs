@@ -10,7 +10,8 @@
 //! so G also depends on its speed in cells per step and on where it sits in its cell.
 //!
 //! Decisions:
-//! - **Measured, not modelled.** For a cell the coupler runs the native solver (the same
+//! - **Measured, not modelled.** For a cell the coupler runs a fresh solver from the
+//!   [`FluidProbe`] the backend factory hands it (the native solver for every pair: the same
 //!   discretisation every fluid backend implements, so this holds for the OpenFOAM backend
 //!   too, which needs nothing new) on the coupler's mesh at the coupling step: fluid at rest,
 //!   a constant force (1, 1, 1) K in the cell through a tiny Ksl (K G ~ 1e-7, so the force
@@ -38,8 +39,7 @@
 
 use super::void_fraction::divided_offsets;
 use crate::case::VoidFractionModel;
-use crate::fluid::native::{NativeFluid, NativeFluidSettings};
-use crate::fluid::{CouplingFields, FluidProperties, FluidSolver};
+use crate::fluid::{CouplingFields, FluidProbe, FluidProperties};
 use crate::geometry::mesh::Shape;
 use crate::geometry::Mesh;
 use crate::Vec3;
@@ -272,13 +272,20 @@ pub fn index_coordinates(mesh: &Mesh, p: &Vec3) -> [f64; 3] {
 }
 
 /// Measure the step response of cell `c` (module docs).
-pub fn measure(mesh: &Mesh, props: &FluidProperties, dt: f64, c: usize) -> Result<StepResponse> {
+pub fn measure(
+    probe: &dyn FluidProbe,
+    mesh: &Mesh,
+    props: &FluidProperties,
+    dt: f64,
+    c: usize,
+) -> Result<StepResponse> {
     let props = FluidProperties {
         inlet_velocity: Vec3::zeros(),
         gravity: Vec3::zeros(),
         ..*props
     };
-    let mut fluid = NativeFluid::new(mesh.clone(), props, NativeFluidSettings::default())
+    let mut fluid = probe
+        .fresh(mesh.clone(), props)
         .context("the self-response measurement's fluid solver")?;
     let h = cell_size(mesh, c);
     let hmin = h.min();
@@ -369,6 +376,7 @@ impl SelfResponses {
     #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
+        probe: &dyn FluidProbe,
         mesh: &Mesh,
         props: &FluidProperties,
         dt: f64,
@@ -384,7 +392,7 @@ impl SelfResponses {
         let sr = match self.steps.get(&key) {
             Some(sr) => sr.clone(),
             None => {
-                let sr = Arc::new(measure(mesh, props, dt, c)?);
+                let sr = Arc::new(measure(probe, mesh, props, dt, c)?);
                 self.measured_steps += sr.steps;
                 self.steps.insert(key, sr.clone());
                 sr
@@ -481,7 +489,7 @@ mod tests {
         let c = mesh.cell(2, 2, 5);
         // dt = 0.01 h^2 / nu.
         let dt = 0.01 * h * h * 1000.0;
-        let sr = measure(&mesh, &props, dt, c).unwrap();
+        let sr = measure(&crate::fluid::native::NativeProbe, &mesh, &props, dt, c).unwrap();
         assert!(sr.steps < MAX_STEPS, "steady within the cap");
         let c_of = |a: usize, m: usize| sr.g[a][m][sr.steps] * 1.0 * h;
         // The square duct's symmetry: x and y alike; the along-axis force z differs.

@@ -14,6 +14,7 @@
 pub mod native;
 pub mod openfoam;
 
+use crate::case::Case;
 use crate::geometry::Mesh;
 use crate::Vec3;
 
@@ -53,6 +54,27 @@ pub struct FluidProperties {
     pub gravity: Vec3,
 }
 
+impl FluidProperties {
+    /// The fluid of a case: its density and viscosity, the inlet velocity along x, gravity
+    /// down z.
+    pub fn of_case(case: &Case) -> Self {
+        FluidProperties {
+            density: case.fluid.density,
+            viscosity: case.fluid.viscosity,
+            inlet_velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
+            gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+        }
+    }
+}
+
+/// Makes fresh fluid solvers for the coupler's side measurements (the self-response of a
+/// cell, `coupling/self_response.rs`). The backend factory chooses which solver answers; the
+/// coupler names none.
+pub trait FluidProbe: Send + Sync + std::fmt::Debug {
+    /// A new solver on `mesh` with `props`, at rest.
+    fn fresh(&self, mesh: Mesh, props: FluidProperties) -> anyhow::Result<Box<dyn FluidSolver>>;
+}
+
 /// What one fluid step reports.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FluidStepReport {
@@ -87,7 +109,7 @@ pub trait FluidSolver {
         None
     }
     /// Time spent on the exchange with an external program (None for the native solver).
-    fn exchange_timing(&self) -> Option<crate::io::timing::ExchangeTiming> {
+    fn exchange_timing(&self) -> Option<crate::timing::ExchangeTiming> {
         None
     }
 }

@@ -18,9 +18,9 @@
 //! `N{value}` (OpenFOAM's short form for a uniform list in ASCII), comments. It reads the
 //! header, `dimensions` and `internalField` and ignores the boundary field.
 
+use super::write_atomic;
 use crate::Vec3;
 use anyhow::{anyhow, bail, Context, Result};
-use std::io::Write;
 use std::path::Path;
 
 /// How the list of values is stored.
@@ -354,21 +354,6 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
         uniform: false,
         values,
     })
-}
-
-/// Write `bytes` to `path` through a temporary file in the same folder and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| anyhow!("{} is not a file path", path.display()))?;
-    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    f.write_all(bytes)
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    drop(f);
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
 }
 
 const BOUNDARY: &str =

@@ -2,10 +2,9 @@
 //! (.vtu), and a .pvd collection per series so ParaView animates them.
 
 use crate::geometry::Mesh;
-use crate::particles::ParticleState;
 use crate::Vec3;
 use anyhow::{Context, Result};
-use std::io::Write;
+use super::write_atomic;
 use std::path::{Path, PathBuf};
 use vtkio::model::*;
 
@@ -23,26 +22,35 @@ fn vtk(title: &str, data: DataSet) -> Vtk {
     }
 }
 
-/// Particles: points with velocity, speed, angular velocity, radius and id.
-pub fn write_particles(path: &Path, p: &ParticleState) -> Result<()> {
-    let n = p.len() as u64;
+/// A named array of a VTK file: one value or vector per point (particles) or per cell
+/// (fluid): float64 scalars or 3-vectors, or unsigned 64-bit integers (ids).
+pub enum Array<'a> {
+    Scalars(&'a str, Vec<f64>),
+    Vectors(&'a str, &'a [Vec3]),
+    Ids(&'a str, &'a [u64]),
+}
+
+impl Array<'_> {
+    fn attribute(self) -> Attribute {
+        match self {
+            Array::Scalars(name, v) => Attribute::DataArray(DataArray::scalars(name, 1).with_data(v)),
+            Array::Vectors(name, v) => Attribute::DataArray(DataArray::vectors(name).with_data(flat(v))),
+            Array::Ids(name, v) => Attribute::DataArray(DataArray::scalars(name, 1).with_data(v.to_vec())),
+        }
+    }
+}
+
+/// A point cloud (.vtp): one vertex per position, with per-point arrays.
+pub fn write_points(path: &Path, position: &[Vec3], arrays: Vec<Array>) -> Result<()> {
+    let n = position.len() as u64;
     let piece = PolyDataPiece {
-        points: flat(p.position).into(),
+        points: flat(position).into(),
         verts: Some(VertexNumbers::XML {
             connectivity: (0..n).collect(),
             offsets: (1..=n).collect(),
         }),
         data: Attributes {
-            point: vec![
-                Attribute::DataArray(DataArray::vectors("velocity").with_data(flat(p.velocity))),
-                Attribute::DataArray(
-                    DataArray::scalars("speed", 1)
-                        .with_data(p.velocity.iter().map(|v| v.norm()).collect::<Vec<f64>>()),
-                ),
-                Attribute::DataArray(DataArray::vectors("omega").with_data(flat(p.omega))),
-                Attribute::DataArray(DataArray::scalars("radius", 1).with_data(p.radius.to_vec())),
-                Attribute::DataArray(DataArray::scalars("id", 1).with_data(p.id.to_vec())),
-            ],
+            point: arrays.into_iter().map(Array::attribute).collect(),
             cell: vec![],
         },
         ..Default::default()
@@ -52,8 +60,8 @@ pub fn write_particles(path: &Path, p: &ParticleState) -> Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
-/// Fluid cells: hexahedra with void fraction, velocity and dynamic pressure p_rgh (Pa).
-pub fn write_fluid(path: &Path, mesh: &Mesh, eps: &[f64], u: &[Vec3], p: &[f64]) -> Result<()> {
+/// The mesh's cells as hexahedra (.vtu), with per-cell arrays.
+pub fn write_cells(path: &Path, mesh: &Mesh, arrays: Vec<Array>) -> Result<()> {
     let (nx, ny) = (mesh.nx, mesh.ny);
     let pt = |i: usize, j: usize, k: usize| (i + (nx + 1) * (j + (ny + 1) * k)) as u64;
     let mut connectivity = Vec::with_capacity(8 * mesh.n_cells());
@@ -85,11 +93,7 @@ pub fn write_fluid(path: &Path, mesh: &Mesh, eps: &[f64], u: &[Vec3], p: &[f64])
         },
         data: Attributes {
             point: vec![],
-            cell: vec![
-                Attribute::DataArray(DataArray::scalars("voidfraction", 1).with_data(eps.to_vec())),
-                Attribute::DataArray(DataArray::vectors("U").with_data(flat(u))),
-                Attribute::DataArray(DataArray::scalars("p_rgh", 1).with_data(p.to_vec())),
-            ],
+            cell: arrays.into_iter().map(Array::attribute).collect(),
         },
     };
     vtk("fracseal fluid", DataSet::inline(piece))
@@ -122,60 +126,5 @@ impl PvdSeries {
         }
         s.push_str("  </Collection>\n</VTKFile>\n");
         write_atomic(&self.path, s.as_bytes())
-    }
-}
-
-/// Write a file through a temporary sibling and a rename, so readers never see half a file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-    f.write_all(bytes)?;
-    f.sync_all().ok();
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::case::Case;
-
-    #[test]
-    fn writes_readable_files() {
-        let dir = tempfile::tempdir().unwrap();
-        let mesh = Mesh::wedge(&Case::default());
-        let n = mesh.n_cells();
-        write_fluid(
-            &dir.path().join("f.vtu"),
-            &mesh,
-            &vec![1.0; n],
-            &vec![Vec3::x(); n],
-            &vec![0.0; n],
-        )
-        .unwrap();
-        let x = vec![Vec3::new(0.01, 0.0, 0.01); 3];
-        let st = ParticleState {
-            id: &[1, 2, 3],
-            position: &x,
-            velocity: &x,
-            omega: &x,
-            radius: &[1e-4; 3],
-        };
-        write_particles(&dir.path().join("p.vtp"), &st).unwrap();
-        let back = Vtk::import(dir.path().join("f.vtu")).unwrap();
-        match back.data {
-            DataSet::UnstructuredGrid { pieces, .. } => assert_eq!(pieces.len(), 1),
-            other => panic!("unexpected {other:?}"),
-        }
-        Vtk::import(dir.path().join("p.vtp")).unwrap();
-        let mut pvd = PvdSeries::new(dir.path().join("s.pvd"));
-        pvd.add(0.0, "p.vtp").unwrap();
-        assert!(std::fs::read_to_string(dir.path().join("s.pvd"))
-            .unwrap()
-            .contains("p.vtp"));
     }
 }

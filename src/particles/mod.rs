@@ -72,7 +72,7 @@ pub trait ParticleSolver {
         None
     }
     /// Time spent on the exchange with an external program (None for the native DEM).
-    fn exchange_timing(&self) -> Option<crate::io::timing::ExchangeTiming> {
+    fn exchange_timing(&self) -> Option<crate::timing::ExchangeTiming> {
         None
     }
 }

@@ -6,7 +6,7 @@
 //! - **Pour.** The spheres start at random non-overlapping positions (random sequential
 //!   addition, `particles::packing::random_box_packing`) at a volume fraction of 0.3 in a box as
 //!   wide as the duct, and fall under `pour_gravity_g` (5) times gravity (down z) onto its
-//!   floor, through the [`Backends`] particle solver. The pour only makes a bed, so its material
+//!   floor, through the [`Backends`](crate::run::Backends) particle solver. The pour only makes a bed, so its material
 //!   is chosen for that: restitution 0.1 (strong normal damping, the contact law's own), friction
 //!   0.1 (it packs the bed to the paper's eps of 0.42; at 0.3 and 0.5 the bed is looser, 0.445
 //!   and 0.46), Young's modulus 0.1 GPa (the softest of the paper's sweep: the overlaps under the
@@ -56,7 +56,9 @@
 //!   whose implied value for a uniform bed is Ergun itself; its gap to Ergun is the eps field's
 //!   heterogeneity.
 
-use super::{fluid_properties, percent, Backends};
+use super::percent;
+use crate::fluid::FluidProperties;
+use crate::run::Backends;
 use crate::case::{Case, DemStep};
 use crate::coupling::Coupler;
 use crate::fluid::FluidSolver;
@@ -282,7 +284,7 @@ const START_FRACTION: f64 = 0.3;
 const MAX_POUR_FALL_TIMES: f64 = 8.0;
 
 /// Pour and settle the bed (module docs); positions with the floor at z = 0.
-pub fn pour(s: &ErgunSettings, backends: &dyn Backends) -> Result<(Vec<NewParticle>, PourRecord)> {
+pub fn pour(s: &ErgunSettings, backends: &Backends) -> Result<(Vec<NewParticle>, PourRecord)> {
     let d = s.diameter;
     let r = 0.5 * d;
     let w = s.width_d * d;
@@ -297,7 +299,7 @@ pub fn pour(s: &ErgunSettings, backends: &dyn Backends) -> Result<(Vec<NewPartic
     // No fluid in the pour: the step is the Rayleigh fraction alone, not the 1e-7 s cap.
     case.time.dem_step_max = 1.0;
     let dem_step = case.derived().dem_step_s;
-    let mut dem = backends.particles(&case, Vec3::zeros(), Vec3::new(w, w, height), dem_step)?;
+    let mut dem = backends.box_particles(&case, Vec3::zeros(), Vec3::new(w, w, height), dem_step)?;
     dem.insert(&start)?;
     dem.set_coupling(&CouplingForces::default())?;
     let g = case.fluid.gravity;
@@ -370,7 +372,7 @@ fn invert(f: impl Fn(f64) -> f64, y: f64, mut hi: f64) -> f64 {
 }
 
 /// Pour, freeze, and measure every velocity (module docs).
-pub fn validate(s: &ErgunSettings, backends: &dyn Backends) -> Result<ErgunResult> {
+pub fn validate(s: &ErgunSettings, backends: &Backends) -> Result<ErgunResult> {
     let t0 = std::time::Instant::now();
     let (bed, pour_record) = pour(s, backends)?;
     let pour_seconds = t0.elapsed().as_secs_f64();
@@ -430,7 +432,7 @@ pub fn measure(
     bed: &[NewParticle],
     pour_record: PourRecord,
     pour_seconds: f64,
-    backends: &dyn Backends,
+    backends: &Backends,
 ) -> Result<ErgunResult> {
     ensure!(
         !s.velocities.is_empty() && s.velocities.iter().all(|u| *u > 0.0 && u.is_finite()),
@@ -484,8 +486,8 @@ pub fn measure(
         case.time.cfd_step = dt;
         case.time.dem_step = DemStep::Fixed(dt);
         let mesh = Mesh::cuboid(origin, size, nx, s.cells_across, s.cells_across, patches);
-        let fluid: Box<dyn FluidSolver> = backends.fluid(&case, mesh, fluid_properties(&case))?;
-        let mut cp = Coupler::new(case, fluid, Box::new(FrozenBed::new(&turned)))?;
+        let fluid: Box<dyn FluidSolver> = backends.box_fluid(&case, mesh, FluidProperties::of_case(&case))?;
+        let mut cp = Coupler::new(case, fluid, Box::new(FrozenBed::new(&turned)), backends.probe())?;
         let simulated_of = |cp: &Coupler| {
             let st = cp.state();
             column_drops(st.mesh, st.pressure, first, h)
@@ -622,7 +624,7 @@ pub fn table(r: &ErgunResult) -> String {
 pub fn validate_laws(
     s: &ErgunSettings,
     laws: &[DragLaw],
-    backends: &dyn Backends,
+    backends: &Backends,
 ) -> Result<Vec<ErgunResult>> {
     let t0 = std::time::Instant::now();
     let (bed, pour_record) = pour(s, backends)?;

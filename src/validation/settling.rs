@@ -31,7 +31,9 @@
 //! - The DEM step is a tenth of the CFD step: a lone sphere has no contacts, and the native DEM
 //!   takes the drag implicitly.
 
-use super::{fluid_properties, percent, Backends};
+use super::percent;
+use crate::fluid::FluidProperties;
+use crate::run::Backends;
 use crate::case::{Case, DemStep};
 use crate::coupling::Coupler;
 use crate::geometry::Mesh;
@@ -202,7 +204,7 @@ fn settling_case(c: &SettlingCase, dt: f64, undisturbed: bool) -> Case {
 }
 
 /// Run one sphere (module docs).
-pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &dyn Backends) -> Result<SettlingRun> {
+pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &Backends) -> Result<SettlingRun> {
     let t0 = std::time::Instant::now();
     let d = c.diameter;
     let n_across = (25.0 / s.cell_size_d).round().max(1.0) as usize;
@@ -224,9 +226,9 @@ pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &dyn Backends) -> R
         10 * n_across,
         patches,
     );
-    let fluid = backends.fluid(&case, mesh, fluid_properties(&case))?;
-    let particles = backends.particles(&case, Vec3::zeros(), size, 0.1 * dt)?;
-    let mut cp = Coupler::new(case, fluid, particles)?;
+    let fluid = backends.box_fluid(&case, mesh, FluidProperties::of_case(&case))?;
+    let particles = backends.box_particles(&case, Vec3::zeros(), size, 0.1 * dt)?;
+    let mut cp = Coupler::new(case, fluid, particles, backends.probe())?;
     let z0 = if s.start_on_face {
         225.0 * d
     } else {
@@ -287,7 +289,7 @@ pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &dyn Backends) -> R
 pub fn validate(
     c: &SettlingCase,
     s: &SettlingSettings,
-    backends: &dyn Backends,
+    backends: &Backends,
 ) -> Result<SettlingResult> {
     let on = run(
         c,

@@ -92,7 +92,7 @@ pub mod linear;
 mod p_eqn;
 mod u_eqn;
 
-use crate::fluid::{CouplingFields, FluidProperties, FluidSolver, FluidStepReport};
+use crate::fluid::{CouplingFields, FluidProbe, FluidProperties, FluidSolver, FluidStepReport};
 use crate::geometry::mesh::PatchKind;
 use crate::geometry::Mesh;
 use crate::Vec3;
@@ -153,6 +153,16 @@ pub struct NativeFluid {
     p_matrix: Matrix7,
     ws: Workspace,
     last_change: f64,
+}
+
+/// The native solver with default settings as the coupler's [`FluidProbe`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NativeProbe;
+
+impl FluidProbe for NativeProbe {
+    fn fresh(&self, mesh: Mesh, props: FluidProperties) -> Result<Box<dyn FluidSolver>> {
+        Ok(Box::new(NativeFluid::new(mesh, props, NativeFluidSettings::default())?))
+    }
 }
 
 /// Outcome of [`NativeFluid::run_to_steady`].

@@ -186,23 +186,13 @@ pub fn foam_patches(mesh: &Mesh) -> Result<Vec<FoamPatch>> {
     Ok(out)
 }
 
-/// The fluid properties of a case's wedge run: inlet velocity along x, gravity down z.
-pub fn wedge_properties(case: &Case) -> FluidProperties {
-    FluidProperties {
-        density: case.fluid.density,
-        viscosity: case.fluid.viscosity,
-        inlet_velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
-        gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
-    }
-}
-
 /// Write the OpenFOAM case of `case`'s wedge into `dir` (created if needed) and return `dir`.
 /// `source` names the case file in the generated files' banners.
 pub fn write_case(case: &Case, source: &str, dir: &Path) -> Result<PathBuf> {
     write_mesh_case(
         case,
         &Mesh::wedge(case),
-        &wedge_properties(case),
+        &FluidProperties::of_case(case),
         source,
         dir,
     )

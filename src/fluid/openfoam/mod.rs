@@ -59,7 +59,7 @@ use crate::case::Case;
 use crate::fluid::{CouplingFields, FluidProperties, FluidSolver, FluidStepReport};
 use crate::geometry::Mesh;
 use crate::io::foam::{self, dims, Format};
-use crate::io::timing::ExchangeTiming;
+use crate::timing::ExchangeTiming;
 use crate::Vec3;
 use anyhow::{anyhow, bail, Context, Result};
 use process::SolverProcess;
@@ -249,7 +249,7 @@ impl OpenFoamFluid {
         OpenFoamFluid::on_mesh(
             case,
             Mesh::wedge(case),
-            case::wedge_properties(case),
+            FluidProperties::of_case(case),
             source,
             dir,
             timeouts,

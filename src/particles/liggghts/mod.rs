@@ -84,9 +84,9 @@ pub mod process;
 pub mod setup;
 
 pub use generate::generate;
-pub use setup::{Setup, Standalone, Wall};
+pub use setup::{Friction, Setup, Standalone, Wall};
 
-use crate::io::timing::ExchangeTiming;
+use crate::timing::ExchangeTiming;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
 use crate::Vec3;
 use anyhow::{bail, Context, Result};

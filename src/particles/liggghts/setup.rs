@@ -65,6 +65,15 @@ pub struct Setup {
 /// Default neighbour skin as a fraction of the particle diameter (about 0.1 mm at the baseline).
 pub const SKIN_PER_DIAMETER: f64 = 0.3;
 
+/// Coulomb friction coefficients, named so the particle and wall values cannot be swapped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Friction {
+    /// Particle-particle.
+    pub particle: f64,
+    /// Particle-wall.
+    pub wall: f64,
+}
+
 impl Setup {
     /// The wedge fracture of a case with its inlet channel: bottom and top as primitive planes;
     /// on each side the channel wall (x <= 0) and the fracture face (x >= 0) as one STL mesh
@@ -127,18 +136,11 @@ impl Setup {
         Ok(setup)
     }
 
-    /// A closed axis-aligned box (all six walls as primitives), for validation runs.
-    #[allow(clippy::too_many_arguments)]
-    pub fn closed_box(
-        origin: Vec3,
-        size: Vec3,
-        material: Material,
-        friction: f64,
-        wall_friction: f64,
-        gravity: Vec3,
-        dt: f64,
-        diameter: f64,
-    ) -> Setup {
+    /// A closed axis-aligned box (all six walls as primitives), for validation runs: no
+    /// friction and no gravity until [`Setup::with_friction`] and [`Setup::with_gravity`]
+    /// set them.
+    pub fn closed_box(origin: Vec3, size: Vec3, material: Material, dt: f64, diameter: f64) -> Setup {
+        let (friction, wall_friction, gravity) = (0.0, 0.0, Vec3::zeros());
         // The LIGGGHTS box sits slightly outside the walls so that a particle touching a wall
         // stays inside it.
         let margin = 0.5 * diameter;
@@ -164,6 +166,19 @@ impl Setup {
             skin: SKIN_PER_DIAMETER * diameter,
             standalone: None,
         }
+    }
+
+    /// The particle-particle and particle-wall friction coefficients.
+    pub fn with_friction(mut self, friction: Friction) -> Setup {
+        self.friction = friction.particle;
+        self.wall_friction = friction.wall;
+        self
+    }
+
+    /// The gravity vector, m/s2.
+    pub fn with_gravity(mut self, gravity: Vec3) -> Setup {
+        self.gravity = gravity;
+        self
     }
 
     /// Refuse what LIGGGHTS would reject or misread.

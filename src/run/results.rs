@@ -13,10 +13,9 @@ use crate::analysis::plots::{self, SideView};
 use crate::analysis::sealing::SealingCriteria;
 use crate::analysis::timeseries::{summarize, CsvWriter, Row};
 use crate::case::Case;
-use crate::geometry::Mesh;
-use crate::io::vtk::{self, write_atomic, PvdSeries};
-use crate::particles::ParticleState;
-use crate::Vec3;
+use crate::coupling::CouplerState;
+use crate::io::vtk::{self, Array, PvdSeries};
+use crate::io::write_atomic;
 use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
 use std::fs::File;
@@ -93,22 +92,34 @@ impl ResultsFolder {
         Ok(())
     }
 
-    /// Write a VTK snapshot of the particles and the fluid.
-    pub fn snapshot(
-        &mut self,
-        t: f64,
-        p: &ParticleState,
-        mesh: &Mesh,
-        eps: &[f64],
-        u: &[Vec3],
-        pr: &[f64],
-    ) -> Result<()> {
+    /// Write a VTK snapshot of the particles (velocity, speed, omega, radius, id) and the
+    /// fluid (voidfraction, U interstitial, p_rgh in Pa).
+    pub fn snapshot(&mut self, t: f64, s: &CouplerState<'_>) -> Result<()> {
         let n = self.snapshots;
         self.snapshots += 1;
         let pf = format!("particles_{n:05}.vtp");
         let ff = format!("fluid_{n:05}.vtu");
-        vtk::write_particles(&self.dir.join("vtk").join(&pf), p)?;
-        vtk::write_fluid(&self.dir.join("vtk").join(&ff), mesh, eps, u, pr)?;
+        let p = &s.particles;
+        vtk::write_points(
+            &self.dir.join("vtk").join(&pf),
+            p.position,
+            vec![
+                Array::Vectors("velocity", p.velocity),
+                Array::Scalars("speed", p.velocity.iter().map(|v| v.norm()).collect()),
+                Array::Vectors("omega", p.omega),
+                Array::Scalars("radius", p.radius.to_vec()),
+                Array::Ids("id", p.id),
+            ],
+        )?;
+        vtk::write_cells(
+            &self.dir.join("vtk").join(&ff),
+            s.mesh,
+            vec![
+                Array::Scalars("voidfraction", s.fields.void_fraction.clone()),
+                Array::Vectors("U", s.velocity),
+                Array::Scalars("p_rgh", s.pressure.to_vec()),
+            ],
+        )?;
         self.particles_pvd.add(t, &pf)?;
         self.fluid_pvd.add(t, &ff)?;
         self.csv.flush()?;

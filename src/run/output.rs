@@ -1,0 +1,71 @@
+//! The results folder's writer as an observer of the loop: a time-series row per sample, VTK
+//! snapshots every `output.vtk_interval` (and at the first and last step), and the side views
+//! of the figure at `output.side_views` evenly spaced moments of injection.
+
+use super::observer::{Observer, Sample, Step};
+use super::results::ResultsFolder;
+use crate::analysis::plots::SideView;
+use crate::case::Case;
+use anyhow::Result;
+
+pub struct Output {
+    pub folder: ResultsFolder,
+    vtk_every: u64,
+    n_views: usize,
+    next_view: usize,
+    fracture_volumes: f64,
+}
+
+impl Output {
+    pub fn new(folder: ResultsFolder, case: &Case) -> Output {
+        let vtk_every = if case.output.vtk_interval > 0.0 {
+            (case.output.vtk_interval / case.time.cfd_step)
+                .round()
+                .max(1.0) as u64
+        } else {
+            u64::MAX
+        };
+        Output {
+            folder,
+            vtk_every,
+            n_views: case.output.side_views.max(1),
+            next_view: 1,
+            fracture_volumes: case.time.fracture_volumes,
+        }
+    }
+
+    /// The snapshot at t = 0, before the first step.
+    pub fn initial_snapshot(&mut self, state: &crate::coupling::CouplerState<'_>) -> Result<()> {
+        self.folder.snapshot(0.0, state)
+    }
+}
+
+impl Observer for Output {
+    fn step(&mut self, s: &Step<'_>) -> Result<()> {
+        if s.steps % self.vtk_every == 0 || s.last {
+            self.folder.snapshot(s.record.time, &s.state)?;
+        }
+        Ok(())
+    }
+
+    fn sample(&mut self, s: &Sample<'_>) -> Result<()> {
+        self.folder.record(s.row.clone())?;
+        let rec = s.step.record;
+        let frac = rec.injected_volumes / self.fracture_volumes;
+        if frac >= self.next_view as f64 / self.n_views as f64 || s.step.last {
+            let p = &s.step.state.particles;
+            self.folder.add_side_view(SideView {
+                time_s: rec.time,
+                injected_volumes: rec.injected_volumes,
+                particles: (0..p.len())
+                    .map(|n| {
+                        let (x, v) = (p.position[n], p.velocity[n]);
+                        (x.x, x.z, v.norm(), s.immobile[n])
+                    })
+                    .collect(),
+            });
+            self.next_view += 1;
+        }
+        Ok(())
+    }
+}

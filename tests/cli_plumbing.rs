@@ -1,0 +1,65 @@
+//! Unix plumbing: no command panics when its stdout is a closed pipe (`fracseal check CASE |
+//! head -1`); shell completions and the man page are generated.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_fracseal"))
+}
+
+fn case_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("cases")
+        .join(name)
+}
+
+/// Run `args` with stdout a pipe whose reading end is closed before the command writes: every
+/// write to stdout fails with EPIPE. The command must end without a panic and exit 0 (the
+/// reader has what it wanted, as `head` would).
+fn closed_pipe(args: &[&str]) {
+    let mut child = bin()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let mut err = String::new();
+    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    let status = child.wait().unwrap();
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert!(status.success(), "{args:?}: exit {status}, {err}");
+}
+
+#[test]
+fn no_command_panics_on_a_closed_pipe() {
+    let case = case_path("wedge-ci.toml");
+    let case = case.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let gen = dir.path().join("gen");
+    closed_pipe(&["check", case]);
+    closed_pipe(&["check", "--json", case]);
+    closed_pipe(&["generate", case, "--out", gen.to_str().unwrap()]);
+    closed_pipe(&["completions", "bash"]);
+    closed_pipe(&["man"]);
+    closed_pipe(&["--help"]);
+}
+
+#[test]
+fn completions_and_man_page_name_every_command() {
+    for shell in ["bash", "zsh", "fish"] {
+        let o = bin().args(["completions", shell]).output().unwrap();
+        assert!(o.status.success());
+        let text = String::from_utf8(o.stdout).unwrap();
+        for cmd in ["check", "run", "compare", "generate", "validate", "bench"] {
+            assert!(text.contains(cmd), "{shell} completions lack {cmd}");
+        }
+    }
+    let o = bin().arg("man").output().unwrap();
+    assert!(o.status.success());
+    let man = String::from_utf8(o.stdout).unwrap();
+    assert!(man.starts_with(".ie") || man.contains(".TH"), "roff: {}", &man[..80.min(man.len())]);
+    assert!(man.contains("fracseal"));
+}
