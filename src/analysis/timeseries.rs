@@ -5,27 +5,43 @@ use super::sealing::{BridgeType, SealState, SealingCriteria};
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, Write};
 
-/// One sample of a run. Pressures in Pa, flows in m3/s, lengths in m.
+/// One sample of a run: one line of timeseries.csv, whose header is the field names. Pressures
+/// in Pa, flows in m3/s, lengths in m. Reals are written in Rust's `{:e}` form (the shortest
+/// that reads back to the same double).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
+    #[serde(serialize_with = "sci")]
     pub time_s: f64,
     /// Slurry (fluid + particles) injected, in fracture volumes.
+    #[serde(serialize_with = "sci")]
     pub injected_volumes: f64,
     /// Inlet minus outlet pressure (area-weighted patch means of p_rgh), Pa.
+    #[serde(serialize_with = "sci")]
     pub pressure_difference_pa: f64,
+    #[serde(serialize_with = "sci")]
     pub inlet_flow_m3_s: f64,
+    #[serde(serialize_with = "sci")]
     pub outlet_flow_m3_s: f64,
     /// Fluid out of the outlet since the start, m3.
+    #[serde(serialize_with = "sci")]
     pub cumulative_loss_m3: f64,
     /// Particles with centres inside the fracture (0 <= x <= L).
     pub particles_in_fracture: usize,
     pub immobile: usize,
     pub closed_slices: usize,
     /// Sealing zone ends (NaN: no zone).
+    #[serde(serialize_with = "sci")]
     pub seal_start_m: f64,
+    #[serde(serialize_with = "sci")]
     pub seal_front_m: f64,
+    #[serde(serialize_with = "sci")]
     pub seal_porosity: f64,
     pub bridge: String,
+}
+
+/// A real in `{:e}` form (1e-3, NaN), as the time series has always been written.
+fn sci<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(&format_args!("{v:e}"))
 }
 
 impl Row {
@@ -41,45 +57,73 @@ impl Row {
     }
 }
 
-const HEADER: &str = "time_s,injected_volumes,pressure_difference_pa,inlet_flow_m3_s,outlet_flow_m3_s,cumulative_loss_m3,particles_in_fracture,immobile,closed_slices,seal_start_m,seal_front_m,seal_porosity,bridge";
-
-/// Writes rows as CSV with full double precision (`{:e}` is the shortest round-trip form).
+/// Writes rows as CSV (the `csv` crate, serde field names as the header). Each row reaches
+/// the writer whole, in one write: a reader of a live or killed run never sees half a row
+/// from this writer (give it an unbuffered `File`).
 pub struct CsvWriter<W: Write> {
     out: W,
 }
 
 impl<W: Write> CsvWriter<W> {
-    pub fn new(mut out: W) -> std::io::Result<Self> {
-        writeln!(out, "{HEADER}")?;
+    /// Start a series: the header line.
+    pub fn new(mut out: W) -> anyhow::Result<Self> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(&header())?;
+        out.write_all(&w.into_inner().map_err(|e| e.into_error())?)?;
         Ok(CsvWriter { out })
     }
-    pub fn write(&mut self, r: &Row) -> std::io::Result<()> {
-        writeln!(
-            self.out,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{},{},{},{:e},{:e},{:e},{}",
-            r.time_s,
-            r.injected_volumes,
-            r.pressure_difference_pa,
-            r.inlet_flow_m3_s,
-            r.outlet_flow_m3_s,
-            r.cumulative_loss_m3,
-            r.particles_in_fracture,
-            r.immobile,
-            r.closed_slices,
-            r.seal_start_m,
-            r.seal_front_m,
-            r.seal_porosity,
-            r.bridge
-        )
+
+    /// Continue a series already on disk (no header).
+    pub fn append(out: W) -> Self {
+        CsvWriter { out }
     }
+
+    pub fn write(&mut self, r: &Row) -> anyhow::Result<()> {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(Vec::new());
+        w.serialize(r)?;
+        self.out.write_all(&w.into_inner().map_err(|e| e.into_error())?)?;
+        Ok(())
+    }
+
     pub fn flush(&mut self) -> std::io::Result<()> {
         self.out.flush()
     }
 }
 
+/// The header of timeseries.csv: the field names of [`Row`], as serde gives them (the csv
+/// crate writes them before the first record; an empty row is serialised to get them).
+pub fn header() -> Vec<String> {
+    let blank = Row {
+        time_s: 0.0,
+        injected_volumes: 0.0,
+        pressure_difference_pa: 0.0,
+        inlet_flow_m3_s: 0.0,
+        outlet_flow_m3_s: 0.0,
+        cumulative_loss_m3: 0.0,
+        particles_in_fracture: 0,
+        immobile: 0,
+        closed_slices: 0,
+        seal_start_m: 0.0,
+        seal_front_m: 0.0,
+        seal_porosity: 0.0,
+        bridge: String::new(),
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.serialize(&blank).expect("a row serialises");
+    let bytes = w.into_inner().expect("writing to memory");
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    r.headers()
+        .expect("the header just written")
+        .iter()
+        .map(str::to_string)
+        .collect()
+}
+
 /// Read a time series written by [`CsvWriter`]. A last line without its newline is a row
 /// still being written (a run in progress, or one killed mid-write) and is left out; any other
-/// malformed line is an error naming its line and column.
+/// malformed line is an error naming its line.
 pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
     let mut text = String::new();
     input.read_to_string(&mut text)?;
@@ -87,49 +131,20 @@ pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
         Some(end) => &text[..=end],
         None => "",
     };
-    let mut rows = Vec::new();
-    let mut lines = complete.lines();
-    let header = lines
-        .next()
-        .ok_or_else(|| anyhow::anyhow!("empty time series"))?;
+    let mut reader = csv::Reader::from_reader(complete.as_bytes());
+    let found: Vec<String> = reader.headers()?.iter().map(str::to_string).collect();
+    anyhow::ensure!(!found.is_empty(), "empty time series");
     anyhow::ensure!(
-        header.trim() == HEADER,
-        "unexpected time-series header: {header}"
+        found == header(),
+        "unexpected time-series header: {}",
+        found.join(",")
     );
-    for (n, line) in lines.enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').collect();
-        anyhow::ensure!(
-            f.len() == 13,
-            "line {}: expected 13 columns, got {}",
-            n + 2,
-            f.len()
-        );
-        let num = |i: usize| -> anyhow::Result<f64> {
-            f[i].parse::<f64>()
-                .map_err(|e| anyhow::anyhow!("line {}, column {}: {e}", n + 2, i + 1))
-        };
-        let int = |i: usize| -> anyhow::Result<usize> {
-            f[i].parse::<usize>()
-                .map_err(|e| anyhow::anyhow!("line {}, column {}: {e}", n + 2, i + 1))
-        };
-        rows.push(Row {
-            time_s: num(0)?,
-            injected_volumes: num(1)?,
-            pressure_difference_pa: num(2)?,
-            inlet_flow_m3_s: num(3)?,
-            outlet_flow_m3_s: num(4)?,
-            cumulative_loss_m3: num(5)?,
-            particles_in_fracture: int(6)?,
-            immobile: int(7)?,
-            closed_slices: int(8)?,
-            seal_start_m: num(9)?,
-            seal_front_m: num(10)?,
-            seal_porosity: num(11)?,
-            bridge: f[12].to_string(),
-        });
+    let mut rows = Vec::new();
+    for r in reader.deserialize() {
+        rows.push(r.map_err(|e| match e.position() {
+            Some(p) => anyhow::anyhow!("time series, line {}: {e}", p.line()),
+            None => anyhow::anyhow!("time series: {e}"),
+        })?);
     }
     Ok(rows)
 }

@@ -19,7 +19,6 @@ use crate::io::write_atomic;
 use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
 use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 /// How a run ended.
@@ -33,7 +32,7 @@ pub enum Status {
 /// An open results folder.
 pub struct ResultsFolder {
     dir: PathBuf,
-    csv: CsvWriter<BufWriter<File>>,
+    csv: CsvWriter<File>,
     rows: Vec<Row>,
     particles_pvd: PvdSeries,
     fluid_pvd: PvdSeries,
@@ -66,7 +65,7 @@ impl ResultsFolder {
             File::create(dir.join("timeseries.csv")).context("creating timeseries.csv")?;
         let folder = ResultsFolder {
             dir: dir.to_path_buf(),
-            csv: CsvWriter::new(BufWriter::new(csv_file))?,
+            csv: CsvWriter::new(csv_file)?,
             rows: Vec::new(),
             particles_pvd: PvdSeries::new(dir.join("vtk/particles.pvd")),
             fluid_pvd: PvdSeries::new(dir.join("vtk/fluid.pvd")),
