@@ -35,9 +35,12 @@ enum Command {
     Generate {
         /// The case file (TOML).
         case: PathBuf,
-        /// The folder to write into.
+        /// The folder to write into (new or empty).
         #[arg(long)]
         out: PathBuf,
+        /// Replace the folder if an earlier `fracseal generate` or `run` made it.
+        #[arg(long)]
+        overwrite: bool,
     },
     /// Compare results folders: sealing metrics side by side, differences over time against
     /// the first, the spread over all (e.g. several seeds), and an overlay figure.
@@ -66,7 +69,8 @@ enum Command {
         /// Particle backend.
         #[arg(long, value_enum, default_value = "native")]
         particles: fracseal::run::ParticleBackend,
-        /// Replace an existing results folder.
+        /// Replace the results folder if fracseal made it (never the case file's, the current
+        /// or the home folder).
         #[arg(long)]
         overwrite: bool,
         /// Worker threads, at most the CPUs available [default: all cores].
@@ -198,7 +202,11 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
     let done = |r: Result<()>| r.map(|_| Exit::Success);
     match cli.command {
         Command::Check { case, json } => done(cli::check::run(&case, json)),
-        Command::Generate { case, out } => done(cli::generate::run(&case, &out)),
+        Command::Generate {
+            case,
+            out,
+            overwrite,
+        } => done(cli::generate::run(&case, &out, overwrite)),
         Command::Compare { runs, figure, json } => done(cli::compare::run(&runs, &figure, json)),
         Command::Run {
             case,

@@ -265,3 +265,86 @@ fn sigterm_leaves_a_partial_readable_folder_and_exits_143() {
 fn sighup_leaves_a_partial_readable_folder_and_exits_129() {
     signal_leaves_a_partial_readable_folder("HUP", 1);
 }
+
+/// `--overwrite` removes only a folder fracseal made, never the case file's, the current or
+/// the home folder; each refusal names the folder and leaves every file in place.
+#[test]
+fn overwrite_never_removes_a_folder_fracseal_did_not_make() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = ci_variant(dir.path(), "case.toml", |t| t);
+    let note = dir.path().join("notes.txt");
+    std::fs::write(&note, "mine").unwrap();
+    // The case file's folder (also the current folder here).
+    for out in [dir.path().to_path_buf(), PathBuf::from(".")] {
+        let o = bin()
+            .current_dir(dir.path())
+            .arg("run")
+            .arg(&case)
+            .arg("--out")
+            .arg(&out)
+            .args(["--overwrite", "--quiet"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success());
+        assert!(err.contains("--overwrite refuses to remove"), "{err}");
+        assert!(note.exists() && case.exists(), "nothing removed");
+    }
+    // A folder of someone else's files.
+    let other = dir.path().join("other");
+    std::fs::create_dir(&other).unwrap();
+    std::fs::write(other.join("data.csv"), "1,2").unwrap();
+    let (ok, err) = run(&case, &other, &["--overwrite"]);
+    assert!(!ok);
+    assert!(err.contains("fracseal did not make it"), "{err}");
+    assert!(other.join("data.csv").exists());
+    // The same for generate.
+    let o = bin()
+        .args(["generate"])
+        .arg(&case)
+        .arg("--out")
+        .arg(&other)
+        .arg("--overwrite")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(other.join("data.csv").exists());
+    // A folder fracseal made is replaced.
+    let gen = dir.path().join("gen");
+    for _ in 0..2 {
+        let o = bin()
+            .args(["generate"])
+            .arg(&case)
+            .arg("--out")
+            .arg(&gen)
+            .arg("--overwrite")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(gen.join(".fracseal").is_file());
+}
+
+/// summary.json tells a dead run from a live one and says where the numbers came from.
+#[test]
+fn summary_carries_provenance_and_the_run_log_exists() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = ci_variant(dir.path(), "short.toml", |t| {
+        t.replace("fracture_volumes = 6.0", "fracture_volumes = 0.05")
+    });
+    let out = dir.path().join("short");
+    let (ok, err) = run(&case, &out, &[]);
+    assert!(ok, "{err}");
+    let s = summary(&out);
+    assert!(s["pid"].as_u64().is_some());
+    assert!(s["host"].as_str().is_some_and(|h| !h.is_empty()));
+    for k in ["started_utc", "heartbeat_utc"] {
+        let t = s[k].as_str().unwrap_or_default();
+        assert!(t.len() == 20 && t.ends_with('Z'), "{k}: {t}");
+    }
+    assert_eq!(s["fracseal_version"], env!("CARGO_PKG_VERSION"));
+    let log = std::fs::read_to_string(out.join("run.log")).unwrap();
+    assert!(log.contains("single-phase pressure difference"), "{log}");
+    assert!(log.lines().last().unwrap().contains("complete after"), "{log}");
+    assert!(out.join(".fracseal").is_file());
+}

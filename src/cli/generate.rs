@@ -30,9 +30,9 @@ fn escape(s: &str) -> String {
         .replace(['\n', '\r'], " ")
 }
 
-pub fn run(case_path: &Path, out: &Path) -> Result<()> {
+pub fn run(case_path: &Path, out: &Path, overwrite: bool) -> Result<()> {
     let case = Case::load(case_path)?;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    fracseal::run::results::claim_folder(out, overwrite, Some(case_path))?;
     let dir = write_case(
         &case,
         &case_path.display().to_string(),

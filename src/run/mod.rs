@@ -131,9 +131,31 @@ fn run_on_current_pool(
         "dem_steps_per_coupling": derived.dem_steps_per_coupling,
         "cfd_step_s": case.time.cfd_step,
         "threads": rayon::current_num_threads(),
+        "pid": std::process::id(),
+        "host": results::host_name(),
+        "started_utc": results::utc_now(),
+        "git_commit": option_env!("FRACSEAL_GIT_COMMIT"),
     });
-    let results = ResultsFolder::create(&spec.out, case, spec.overwrite, info)?;
+    let results =
+        ResultsFolder::create(&spec.out, case, Some(&spec.case_file), spec.overwrite, info)?;
     let started = Instant::now();
+    results.log(&format!(
+        "fracseal {} run of {} ({} fluid, {} particles, {} threads)",
+        env!("CARGO_PKG_VERSION"),
+        spec.case_file.display(),
+        spec.fluid.name(),
+        spec.particles.name(),
+        rayon::current_num_threads()
+    ))?;
+    for w in &derived.warnings {
+        results.log(&format!("warning: `{}`: {}", w.key, w.message))?;
+    }
+    if spec.fluid == FluidBackend::Openfoam {
+        results.log("OpenFOAM's case and logs: openfoam/ (log.fracsealFoam)")?;
+    }
+    if spec.particles == ParticleBackend::Liggghts {
+        results.log("LIGGGHTS's inputs and log: liggghts/ (log.liggghts)")?;
+    }
     // The external backends write their cases inside the results folder.
     let backends = Backends::new(spec.fluid, spec.particles, &spec.out);
     let source = spec.case_file.display().to_string();
@@ -151,6 +173,7 @@ fn run_on_current_pool(
             } else {
                 format!("failed to start: {e:#}")
             };
+            results.log(&format!("partial: {reason}"))?;
             results.finish(Status::Partial(reason.clone()), &case.sealing, None, json!({}), case)?;
             if stop.is_stopped() {
                 let summary = read_summary(&spec.out)?;
@@ -166,6 +189,9 @@ fn run_on_current_pool(
         }
     };
 
+    results.log(&format!(
+        "single-phase pressure difference {single_phase_dp:.6e} Pa; coupling starts"
+    ))?;
     let mut output = Output::new(results, case);
     let (steps, failure) = time_loop(&mut coupler, case, stop, &mut output, observers);
     for o in observers.iter_mut() {
@@ -193,6 +219,10 @@ fn run_on_current_pool(
         "particles_at_end": rec.particles,
         "wall_time_per_step_s": wall / steps.max(1) as f64,
     });
+    output.folder.log(&match &status {
+        Status::Complete => format!("complete after {steps} coupling steps, {wall:.1} s"),
+        Status::Partial(r) => format!("partial after {steps} coupling steps, {wall:.1} s: {r}"),
+    })?;
     let summary = output.folder.finish(
         status.clone(),
         &case.sealing,

@@ -45,7 +45,7 @@ impl Observer for Output {
         if s.steps % self.vtk_every == 0 || s.last {
             self.folder.snapshot(s.record.time, &s.state)?;
         }
-        Ok(())
+        self.folder.heartbeat()
     }
 
     fn sample(&mut self, s: &Sample<'_>) -> Result<()> {

@@ -16,10 +16,11 @@ use crate::case::Case;
 use crate::coupling::CouplerState;
 use crate::io::vtk::{self, Array, PvdSeries};
 use crate::io::write_atomic;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, ensure, Context, Result};
 use serde_json::{json, Value};
 use std::fs::File;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,25 +40,112 @@ pub struct ResultsFolder {
     snapshots: usize,
     side_views: Vec<SideView>,
     info: Value,
+    /// When the running summary's heartbeat was last written.
+    beat: Instant,
+}
+
+/// The summary's keys that differ between two identical runs (wall times and timings, the
+/// process, the machine, when, from which build, where): every identity check (resume, a
+/// sweep against its SLURM array, refactors) compares the rest. README "Results of a run"
+/// lists them.
+pub const VOLATILE_KEYS: &[&str] = &[
+    "wall_time_s",
+    "wall_time_per_step_s",
+    "fluid_exchange",
+    "particle_exchange",
+    "threads",
+    "pid",
+    "host",
+    "heartbeat_utc",
+    "started_utc",
+    "git_commit",
+    "case_file",
+];
+
+/// How often a running summary's `heartbeat_utc` is refreshed, s of wall time.
+pub const HEARTBEAT_S: f64 = 10.0;
+
+/// Now, as RFC 3339 UTC to the second.
+pub fn utc_now() -> String {
+    humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string()
+}
+
+/// This machine's host name ("unknown" where it cannot be read).
+pub fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|h| h.trim().to_string())
+        .ok()
+        .filter(|h| !h.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// The file that says fracseal made a folder: `--overwrite` removes no folder without it.
+pub const MARKER: &str = ".fracseal";
+
+/// Make `dir` ready to be written by fracseal: create it, or accept it empty; a non-empty
+/// folder is removed only with `overwrite` and only if fracseal made it (it holds [`MARKER`])
+/// and it is none of the folders that hold a user's files: the folder of `keep` (the case
+/// file), the current folder, the home folder, `/`. Then write the marker.
+pub fn claim_folder(dir: &Path, overwrite: bool, keep: Option<&Path>) -> Result<()> {
+    if dir.exists() {
+        ensure!(dir.is_dir(), "{} exists and is not a folder", dir.display());
+        let empty = dir
+            .read_dir()
+            .with_context(|| format!("reading {}", dir.display()))?
+            .next()
+            .is_none();
+        if !empty {
+            ensure!(
+                overwrite,
+                "the folder {} exists and is not empty; choose another --out or pass --overwrite",
+                dir.display()
+            );
+            let real = dir
+                .canonicalize()
+                .with_context(|| format!("resolving {}", dir.display()))?;
+            let mut protected: Vec<PathBuf> = vec![PathBuf::from("/")];
+            protected.extend(std::env::current_dir().ok());
+            protected.extend(std::env::var_os("HOME").map(PathBuf::from));
+            if let Some(k) = keep.and_then(|k| k.canonicalize().ok()) {
+                protected.extend(k.parent().map(Path::to_path_buf));
+            }
+            for p in protected {
+                if p.canonicalize().is_ok_and(|p| p == real || p.starts_with(&real)) {
+                    bail!(
+                        "--overwrite refuses to remove {}: it holds {} (the current, home or case file's folder); choose another --out",
+                        dir.display(),
+                        p.display()
+                    );
+                }
+            }
+            ensure!(
+                dir.join(MARKER).is_file(),
+                "--overwrite refuses to remove {}: fracseal did not make it (no {MARKER} file in it); remove it yourself or choose another --out",
+                dir.display()
+            );
+            std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
+        }
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    write_atomic(
+        &dir.join(MARKER),
+        b"This folder was written by fracseal; `--overwrite` may remove it whole.\n",
+    )
 }
 
 impl ResultsFolder {
-    /// Create `dir` (it must not exist or be empty unless `overwrite`) and write the resolved
-    /// case. `info` goes into the summary as is (backends, versions, case hash...).
-    pub fn create(dir: &Path, case: &Case, overwrite: bool, info: Value) -> Result<Self> {
-        if dir.exists() {
-            let empty = dir
-                .read_dir()
-                .map(|mut d| d.next().is_none())
-                .unwrap_or(false);
-            if !empty && !overwrite {
-                bail!("the results folder {} exists and is not empty; choose another --out or pass --overwrite", dir.display());
-            }
-            if !empty {
-                std::fs::remove_dir_all(dir)
-                    .with_context(|| format!("clearing {}", dir.display()))?;
-            }
-        }
+    /// Create `dir` (see [`claim_folder`]; `case_file`'s folder is never removed) and write
+    /// the resolved case. `info` goes into the summary as is (backends, versions, case
+    /// hash...).
+    pub fn create(
+        dir: &Path,
+        case: &Case,
+        case_file: Option<&Path>,
+        overwrite: bool,
+        info: Value,
+    ) -> Result<Self> {
+        claim_folder(dir, overwrite, case_file)?;
         std::fs::create_dir_all(dir.join("vtk"))
             .with_context(|| format!("creating {}", dir.display()))?;
         write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
@@ -72,6 +160,7 @@ impl ResultsFolder {
             snapshots: 0,
             side_views: Vec::new(),
             info,
+            beat: Instant::now(),
         };
         folder.write_summary("running", None, None)?;
         Ok(folder)
@@ -82,6 +171,29 @@ impl ResultsFolder {
     }
     pub fn rows(&self) -> &[Row] {
         &self.rows
+    }
+
+    /// Append a line to run.log (what the run reported: start, warnings, backends and their
+    /// logs, the end and its reason).
+    pub fn log(&self, line: &str) -> Result<()> {
+        use std::io::Write as _;
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(self.dir.join("run.log"))
+            .context("writing run.log")?;
+        f.write_all(format!("{} {line}\n", utc_now()).as_bytes())
+            .context("writing run.log")
+    }
+
+    /// Refresh the running summary's heartbeat if [`HEARTBEAT_S`] have passed: a "running"
+    /// folder whose heartbeat is old belongs to a dead run.
+    pub fn heartbeat(&mut self) -> Result<()> {
+        if self.beat.elapsed().as_secs_f64() >= HEARTBEAT_S {
+            self.beat = Instant::now();
+            self.write_summary("running", None, None)?;
+        }
+        Ok(())
     }
 
     /// Append a time-series row.
@@ -136,7 +248,7 @@ impl ResultsFolder {
         reason: Option<&str>,
         metrics: Option<Value>,
     ) -> Result<()> {
-        let mut s = json!({ "status": status });
+        let mut s = json!({ "status": status, "heartbeat_utc": utc_now() });
         if let Some(r) = reason {
             s["reason"] = json!(r);
         }
