@@ -104,6 +104,15 @@ enum Command {
         #[command(subcommand)]
         what: BenchWhat,
     },
+    /// What each output of a run means: every column of timeseries.csv, key of summary.json
+    /// and VTK array, with its unit.
+    Explain {
+        /// One output's name (e.g. seal_depth_m); all of them without.
+        name: Option<String>,
+        /// Print the README's Markdown table.
+        #[arg(long)]
+        markdown: bool,
+    },
     /// Print a shell completion script (e.g. `fracseal completions bash > /etc/bash_completion.d/fracseal`).
     Completions {
         /// The shell.
@@ -275,6 +284,7 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
             insert_steps,
             json,
         })),
+        Command::Explain { name, markdown } => done(cli::explain::run(name.as_deref(), markdown)),
         Command::Completions { shell } => {
             let mut out = Vec::new();
             clap_complete::generate(shell, &mut Cli::command(), "fracseal", &mut out);

@@ -76,7 +76,7 @@ fn ci_case_seals_and_friction_zero_does_not() {
         t.elapsed().as_secs_f64(),
         s["sealed"],
         f("bridging_time_s"),
-        f("injected_volumes_at_bridging"),
+        f("injected_fracture_volumes_at_bridging"),
         1e3 * f("seal_depth_m"),
         1e3 * f("seal_length_m"),
         s["bridge_type"],
@@ -343,6 +343,33 @@ fn summary_carries_provenance_and_the_run_log_exists() {
         assert!(t.len() == 20 && t.ends_with('Z'), "{k}: {t}");
     }
     assert_eq!(s["fracseal_version"], env!("CARGO_PKG_VERSION"));
+    // Every key, column and VTK array the run wrote is in the table of outputs.
+    use fracseal::run::outputs::{lookup, File};
+    let documented = |file: File, name: &str| lookup(name).iter().any(|o| o.file == file);
+    for k in s.as_object().unwrap().keys() {
+        assert!(documented(File::Summary, k), "summary.json key `{k}` is undocumented");
+    }
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    for c in csv.lines().next().unwrap().split(',') {
+        assert!(documented(File::Timeseries, c), "column `{c}` is undocumented");
+    }
+    for (file, first) in [
+        (File::ParticlesVtk, "vtk/particles_00001.vtp"),
+        (File::FluidVtk, "vtk/fluid_00001.vtu"),
+    ] {
+        let xml = std::fs::read_to_string(out.join(first)).unwrap();
+        // The data arrays: those inside PointData (particles) or CellData (fluid).
+        let tag = if file == File::ParticlesVtk { "PointData" } else { "CellData" };
+        let start = xml.find(&format!("<{tag}")).expect("a data section");
+        let end = xml.find(&format!("</{tag}>")).expect("a data section");
+        let mut names = 0;
+        for part in xml[start..end].split("Name=\"").skip(1) {
+            let name = &part[..part.find('"').unwrap()];
+            assert!(documented(file, name), "{first}: array `{name}` is undocumented");
+            names += 1;
+        }
+        assert!(names >= 5, "{first}: {names} arrays");
+    }
     let log = std::fs::read_to_string(out.join("run.log")).unwrap();
     assert!(log.contains("single-phase pressure difference"), "{log}");
     assert!(log.lines().last().unwrap().contains("complete after"), "{log}");

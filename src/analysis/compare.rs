@@ -120,8 +120,8 @@ pub fn metric_values(m: &SealingMetrics) -> Vec<(&'static str, f64)> {
         ("sealed", if m.sealed { 1.0 } else { 0.0 }),
         ("bridging_time_s", o(m.bridging_time_s)),
         (
-            "injected_volumes_at_bridging",
-            o(m.injected_volumes_at_bridging),
+            "injected_fracture_volumes_at_bridging",
+            o(m.injected_fracture_volumes_at_bridging),
         ),
         ("seal_depth_m", o(m.seal_depth_m)),
         ("seal_length_m", o(m.seal_length_m)),
@@ -187,16 +187,16 @@ mod tests {
                 let t = i as f64 * 1e-3;
                 Row {
                     time_s: t,
-                    injected_volumes: t,
+                    injected_fracture_volumes: t,
                     pressure_difference_pa: f(t),
                     inlet_flow_m3_s: 0.0,
                     outlet_flow_m3_s: 0.0,
                     cumulative_loss_m3: 0.0,
                     particles_in_fracture: 0,
-                    immobile: 0,
+                    immobile_in_fracture: 0,
                     closed_slices: 0,
                     seal_start_m: f64::NAN,
-                    seal_front_m: f64::NAN,
+                    seal_depth_m: f64::NAN,
                     seal_porosity: f64::NAN,
                     bridge: "none".into(),
                 }

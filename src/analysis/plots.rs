@@ -87,7 +87,7 @@ fn draw_flow_panels(path: &Path, runs: &[(&str, &[Row])], title: Option<&str>) -
     let x_max = runs
         .iter()
         .flat_map(|r| r.1.iter())
-        .map(|r| r.injected_volumes)
+        .map(|r| r.injected_fracture_volumes)
         .fold(1e-12, f64::max);
     let series: [(&str, fn(&Row) -> f64); 3] = [
         ("pressure difference (MPa)", |r| {
@@ -120,7 +120,7 @@ fn draw_flow_panels(path: &Path, runs: &[(&str, &[Row])], title: Option<&str>) -
             let s = chart
                 .draw_series(LineSeries::new(
                     rows.iter()
-                        .map(|r| (r.injected_volumes, f(r)))
+                        .map(|r| (r.injected_fracture_volumes, f(r)))
                         .filter(|p| p.1.is_finite()),
                     colour,
                 ))

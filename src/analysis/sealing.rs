@@ -58,8 +58,11 @@ impl BridgeType {
 /// The seal at one moment.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SealState {
-    /// Immobile particles.
+    /// Immobile particles (inlet channel and fracture).
     pub immobile: usize,
+    /// Immobile particles with centres inside the fracture, 0 <= x <= L (the time series'
+    /// count, like its `particles_in_fracture`).
+    pub immobile_in_fracture: usize,
     /// Closed slices.
     pub closed_slices: usize,
     /// Upstream and downstream ends of the sealing zone, m from the inlet (None: no zone).
@@ -177,6 +180,12 @@ impl SealingMonitor {
             }
         }
         let immobile = self.by_x.len();
+        let length = self.fracture.length;
+        let immobile_in_fracture = self
+            .by_x
+            .iter()
+            .filter(|(x, _)| (0.0..=length).contains(x))
+            .count();
         self.by_x.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut first = None;
         let mut last = None;
@@ -194,6 +203,7 @@ impl SealingMonitor {
         }
         let mut state = SealState {
             immobile,
+            immobile_in_fracture,
             closed_slices: closed,
             zone: None,
             porosity: f64::NAN,

@@ -13,8 +13,8 @@ pub struct Row {
     #[serde(serialize_with = "sci")]
     pub time_s: f64,
     /// Slurry (fluid + particles) injected, in fracture volumes.
-    #[serde(serialize_with = "sci")]
-    pub injected_volumes: f64,
+    #[serde(serialize_with = "sci", alias = "injected_volumes")]
+    pub injected_fracture_volumes: f64,
     /// Inlet minus outlet pressure (area-weighted patch means of p_rgh), Pa.
     #[serde(serialize_with = "sci")]
     pub pressure_difference_pa: f64,
@@ -27,13 +27,18 @@ pub struct Row {
     pub cumulative_loss_m3: f64,
     /// Particles with centres inside the fracture (0 <= x <= L).
     pub particles_in_fracture: usize,
-    pub immobile: usize,
+    /// Immobile particles with centres inside the fracture (0 <= x <= L), like
+    /// `particles_in_fracture`.
+    #[serde(alias = "immobile")]
+    pub immobile_in_fracture: usize,
+    /// Closed slices, in the inlet channel and the fracture.
     pub closed_slices: usize,
-    /// Sealing zone ends (NaN: no zone).
+    /// Sealing zone ends from the inlet (negative in the inlet channel; NaN: no zone):
+    /// upstream end, and the downstream end (the depth).
     #[serde(serialize_with = "sci")]
     pub seal_start_m: f64,
-    #[serde(serialize_with = "sci")]
-    pub seal_front_m: f64,
+    #[serde(serialize_with = "sci", alias = "seal_depth_m")]
+    pub seal_depth_m: f64,
     #[serde(serialize_with = "sci")]
     pub seal_porosity: f64,
     pub bridge: String,
@@ -47,11 +52,11 @@ fn sci<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
 impl Row {
     /// Fill the seal columns from a monitor sample.
     pub fn set_seal(&mut self, s: &SealState) {
-        self.immobile = s.immobile;
+        self.immobile_in_fracture = s.immobile_in_fracture;
         self.closed_slices = s.closed_slices;
         let (a, b) = s.zone.unwrap_or((f64::NAN, f64::NAN));
         self.seal_start_m = a;
-        self.seal_front_m = b;
+        self.seal_depth_m = b;
         self.seal_porosity = s.porosity;
         self.bridge = s.bridge.unwrap_or(BridgeType::None).as_str().into();
     }
@@ -97,16 +102,16 @@ impl<W: Write> CsvWriter<W> {
 pub fn header() -> Vec<String> {
     let blank = Row {
         time_s: 0.0,
-        injected_volumes: 0.0,
+        injected_fracture_volumes: 0.0,
         pressure_difference_pa: 0.0,
         inlet_flow_m3_s: 0.0,
         outlet_flow_m3_s: 0.0,
         cumulative_loss_m3: 0.0,
         particles_in_fracture: 0,
-        immobile: 0,
+        immobile_in_fracture: 0,
         closed_slices: 0,
         seal_start_m: 0.0,
-        seal_front_m: 0.0,
+        seal_depth_m: 0.0,
         seal_porosity: 0.0,
         bridge: String::new(),
     };
@@ -134,8 +139,18 @@ pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
     let mut reader = csv::Reader::from_reader(complete.as_bytes());
     let found: Vec<String> = reader.headers()?.iter().map(str::to_string).collect();
     anyhow::ensure!(!found.is_empty(), "empty time series");
+    // Today's header, or the same columns under their names before the renames of 0.2.
+    let legacy = header()
+        .iter()
+        .map(|h| match h.as_str() {
+            "injected_fracture_volumes" => "injected_volumes".to_string(),
+            "immobile_in_fracture" => "immobile".to_string(),
+            "seal_depth_m" => "seal_depth_m".to_string(),
+            h => h.to_string(),
+        })
+        .collect::<Vec<_>>();
     anyhow::ensure!(
-        found == header(),
+        found == header() || found == legacy,
         "unexpected time-series header: {}",
         found.join(",")
     );
@@ -155,7 +170,8 @@ pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
 pub struct SealingMetrics {
     pub sealed: bool,
     pub bridging_time_s: Option<f64>,
-    pub injected_volumes_at_bridging: Option<f64>,
+    #[serde(alias = "injected_volumes_at_bridging")]
+    pub injected_fracture_volumes_at_bridging: Option<f64>,
     pub seal_depth_m: Option<f64>,
     pub seal_length_m: Option<f64>,
     pub seal_porosity: Option<f64>,
@@ -225,9 +241,9 @@ pub fn summarize(
     SealingMetrics {
         sealed,
         bridging_time_s: bridging.map(|i| rows[i].time_s),
-        injected_volumes_at_bridging: bridging.map(|i| rows[i].injected_volumes),
-        seal_depth_m: at_end(|r| r.seal_front_m),
-        seal_length_m: last.and_then(|r| finite(r.seal_front_m - r.seal_start_m)),
+        injected_fracture_volumes_at_bridging: bridging.map(|i| rows[i].injected_fracture_volumes),
+        seal_depth_m: at_end(|r| r.seal_depth_m),
+        seal_length_m: last.and_then(|r| finite(r.seal_depth_m - r.seal_start_m)),
         seal_porosity: at_end(|r| r.seal_porosity),
         max_pressure_difference_pa: rows
             .iter()
@@ -256,16 +272,16 @@ mod tests {
     fn row(t: f64, dp: f64, closed: usize) -> Row {
         Row {
             time_s: t,
-            injected_volumes: t * 10.0,
+            injected_fracture_volumes: t * 10.0,
             pressure_difference_pa: dp,
             inlet_flow_m3_s: 2.5e-5,
             outlet_flow_m3_s: 2.4e-5,
             cumulative_loss_m3: t * 2.4e-5,
             particles_in_fracture: 10,
-            immobile: closed * 5,
+            immobile_in_fracture: closed * 5,
             closed_slices: closed,
             seal_start_m: if closed > 0 { 0.01 } else { f64::NAN },
-            seal_front_m: if closed > 0 { 0.02 } else { f64::NAN },
+            seal_depth_m: if closed > 0 { 0.02 } else { f64::NAN },
             seal_porosity: if closed > 0 { 0.45 } else { f64::NAN },
             bridge: if closed > 0 {
                 "dual".into()
@@ -293,7 +309,7 @@ mod tests {
         assert_eq!(back.len(), rows.len());
         for (a, b) in back.iter().zip(&rows) {
             assert_eq!(a.time_s, b.time_s);
-            assert_eq!(a.seal_front_m.is_nan(), b.seal_front_m.is_nan());
+            assert_eq!(a.seal_depth_m.is_nan(), b.seal_depth_m.is_nan());
             assert_eq!(a.bridge, b.bridge);
         }
         // A row cut off mid-write (a run in progress) is left out; a bad complete row is not.

@@ -23,6 +23,7 @@ macro_rules! out {
 pub mod bench;
 pub mod check;
 pub mod compare;
+pub mod explain;
 pub mod generate;
 pub mod run;
 pub mod validate;

@@ -13,6 +13,7 @@
 pub mod backends;
 pub mod observer;
 pub mod output;
+pub mod outputs;
 pub mod results;
 pub mod stop;
 
@@ -212,7 +213,7 @@ fn run_on_current_pool(
         "wall_time_s": wall,
         "coupling_steps": steps,
         "simulated_time_s": rec.time,
-        "injected_volumes": rec.injected_volumes,
+        "injected_fracture_volumes": rec.injected_volumes,
         "particles_created": rec.created,
         "particles_queued": rec.queued,
         "particles_removed": rec.removed,
@@ -281,16 +282,16 @@ fn time_loop(
                 let seal = monitor.sample(record.time, &step.state.particles);
                 let mut row = Row {
                     time_s: record.time,
-                    injected_volumes: record.injected_volumes,
+                    injected_fracture_volumes: record.injected_volumes,
                     pressure_difference_pa: means.pressure_difference,
                     inlet_flow_m3_s: means.inlet_flow,
                     outlet_flow_m3_s: means.outlet_flow,
                     cumulative_loss_m3: record.cumulative_loss,
                     particles_in_fracture: record.particles_in_fracture,
-                    immobile: 0,
+                    immobile_in_fracture: 0,
                     closed_slices: 0,
                     seal_start_m: f64::NAN,
-                    seal_front_m: f64::NAN,
+                    seal_depth_m: f64::NAN,
                     seal_porosity: f64::NAN,
                     bridge: String::new(),
                 };

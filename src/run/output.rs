@@ -7,9 +7,12 @@ use super::results::ResultsFolder;
 use crate::analysis::plots::SideView;
 use crate::case::Case;
 use anyhow::Result;
+use std::collections::HashSet;
 
 pub struct Output {
     pub folder: ResultsFolder,
+    /// Ids the sealing monitor called immobile at its last sample (the snapshots' flag).
+    immobile: HashSet<u64>,
     vtk_every: u64,
     n_views: usize,
     next_view: usize,
@@ -27,6 +30,7 @@ impl Output {
         };
         Output {
             folder,
+            immobile: HashSet::new(),
             vtk_every,
             n_views: case.output.side_views.max(1),
             next_view: 1,
@@ -36,20 +40,24 @@ impl Output {
 
     /// The snapshot at t = 0, before the first step.
     pub fn initial_snapshot(&mut self, state: &crate::coupling::CouplerState<'_>) -> Result<()> {
-        self.folder.snapshot(0.0, state)
+        self.folder.snapshot(0.0, state, &self.immobile)
     }
 }
 
 impl Observer for Output {
     fn step(&mut self, s: &Step<'_>) -> Result<()> {
         if s.steps % self.vtk_every == 0 || s.last {
-            self.folder.snapshot(s.record.time, &s.state)?;
+            self.folder.snapshot(s.record.time, &s.state, &self.immobile)?;
         }
         self.folder.heartbeat()
     }
 
     fn sample(&mut self, s: &Sample<'_>) -> Result<()> {
         self.folder.record(s.row.clone())?;
+        let ids = s.step.state.particles.id;
+        self.immobile.clear();
+        self.immobile
+            .extend(ids.iter().zip(s.immobile).filter(|(_, &i)| i).map(|(&id, _)| id));
         let rec = s.step.record;
         let frac = rec.injected_volumes / self.fracture_volumes;
         if frac >= self.next_view as f64 / self.n_views as f64 || s.step.last {

@@ -203,14 +203,22 @@ impl ResultsFolder {
         Ok(())
     }
 
-    /// Write a VTK snapshot of the particles (velocity, speed, omega, radius, id) and the
-    /// fluid (voidfraction, U interstitial, p_rgh in Pa).
-    pub fn snapshot(&mut self, t: f64, s: &CouplerState<'_>) -> Result<()> {
+    /// Write a VTK snapshot (the README's table of outputs lists every array): particles with
+    /// velocity, speed, omega, radius, id and the immobile flag (`immobile`: 1 for the ids the
+    /// sealing monitor called immobile at its last sample); cells with the void fraction, the
+    /// interstitial velocity, p_rgh in Pa, and the coupling fields Us and Ksl.
+    pub fn snapshot(
+        &mut self,
+        t: f64,
+        s: &CouplerState<'_>,
+        immobile: &std::collections::HashSet<u64>,
+    ) -> Result<()> {
         let n = self.snapshots;
         self.snapshots += 1;
         let pf = format!("particles_{n:05}.vtp");
         let ff = format!("fluid_{n:05}.vtu");
         let p = &s.particles;
+        let flag = |id: &u64| if immobile.contains(id) { 1.0 } else { 0.0 };
         vtk::write_points(
             &self.dir.join("vtk").join(&pf),
             p.position,
@@ -220,6 +228,7 @@ impl ResultsFolder {
                 Array::Vectors("omega", p.omega),
                 Array::Scalars("radius", p.radius.to_vec()),
                 Array::Ids("id", p.id),
+                Array::Scalars("immobile", p.id.iter().map(flag).collect()),
             ],
         )?;
         vtk::write_cells(
@@ -227,8 +236,10 @@ impl ResultsFolder {
             s.mesh,
             vec![
                 Array::Scalars("voidfraction", s.fields.void_fraction.clone()),
-                Array::Vectors("U", s.velocity),
-                Array::Scalars("p_rgh", s.pressure.to_vec()),
+                Array::Vectors("U_interstitial", s.velocity),
+                Array::Scalars("p_rgh_Pa", s.pressure.to_vec()),
+                Array::Vectors("Us", &s.fields.us),
+                Array::Scalars("Ksl", s.fields.ksl.clone()),
             ],
         )?;
         self.particles_pvd.add(t, &pf)?;

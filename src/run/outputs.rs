@@ -1,0 +1,180 @@
+//! Every output of a run, defined once: each column of timeseries.csv, each key of
+//! summary.json and each VTK array, with its unit and meaning. The README's table is
+//! generated from this list (`fracseal explain --markdown`), `fracseal explain NAME` prints
+//! one entry, and a test checks that a run emits nothing that is not here.
+
+/// Where an output lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum File {
+    Timeseries,
+    Summary,
+    ParticlesVtk,
+    FluidVtk,
+}
+
+impl File {
+    pub fn name(self) -> &'static str {
+        match self {
+            File::Timeseries => "timeseries.csv",
+            File::Summary => "summary.json",
+            File::ParticlesVtk => "vtk/particles_*.vtp",
+            File::FluidVtk => "vtk/fluid_*.vtu",
+        }
+    }
+}
+
+/// One output: its file, name, unit ("-" for none) and meaning.
+#[derive(Debug, Clone, Copy)]
+pub struct Output {
+    pub file: File,
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub meaning: &'static str,
+}
+
+const fn o(file: File, name: &'static str, unit: &'static str, meaning: &'static str) -> Output {
+    Output {
+        file,
+        name,
+        unit,
+        meaning,
+    }
+}
+
+use File::{FluidVtk as F, ParticlesVtk as P, Summary as S, Timeseries as T};
+
+/// Every output of a run.
+pub const OUTPUTS: &[Output] = &[
+    o(T, "time_s", "s", "simulated time"),
+    o(T, "injected_fracture_volumes", "V_frac", "slurry (fluid + particles) entered, in fracture volumes"),
+    o(T, "pressure_difference_pa", "Pa", "inlet minus outlet p_rgh (area-weighted patch means), mean over the sample interval"),
+    o(T, "inlet_flow_m3_s", "m3/s", "fluid flux in through the inlet, eps U A (falls as the inlet packs), mean over the sample interval"),
+    o(T, "outlet_flow_m3_s", "m3/s", "fluid flux out through the outlet, mean over the sample interval"),
+    o(T, "cumulative_loss_m3", "m3", "fluid out of the outlet since the start"),
+    o(T, "particles_in_fracture", "-", "particles with centres inside the fracture, 0 <= x <= L"),
+    o(T, "immobile_in_fracture", "-", "immobile particles (README: sealing definitions) inside the fracture, 0 <= x <= L"),
+    o(T, "closed_slices", "-", "closed cross-sections, inlet channel and fracture"),
+    o(T, "seal_start_m", "m", "upstream end of the sealing zone from the inlet (negative: in the inlet channel; NaN: no zone)"),
+    o(T, "seal_depth_m", "m", "downstream end of the sealing zone from the inlet: its depth (NaN: no zone)"),
+    o(T, "seal_porosity", "-", "porosity of the sealing zone (NaN: no zone)"),
+    o(T, "bridge", "-", "bridge type in the most downstream closed slice: single, dual, multiple, or empty"),
+    o(S, "status", "-", "running, complete or partial"),
+    o(S, "reason", "-", "why a partial run stopped (absent when complete)"),
+    o(S, "sealed", "bool", "a closed cross-section at the end and a final pressure difference at least the rise factor times the single-phase one"),
+    o(S, "bridging_time_s", "s", "first time a closed cross-section exists (null: none)"),
+    o(S, "injected_fracture_volumes_at_bridging", "V_frac", "injected volume at the bridging time (null: none)"),
+    o(S, "seal_depth_m", "m", "depth of the sealing zone at the end (null: none)"),
+    o(S, "seal_length_m", "m", "length of the sealing zone at the end (null: none)"),
+    o(S, "seal_porosity", "-", "porosity of the sealing zone at the end (null: none)"),
+    o(S, "max_pressure_difference_pa", "Pa", "largest sampled pressure difference"),
+    o(S, "max_pressure_difference_filtered_pa", "Pa", "largest sliding mean of the pressure difference over filter_window_s"),
+    o(S, "filter_window_s", "s", "the sliding-mean window of the filtered maximum and of the final values"),
+    o(S, "final_pressure_difference_pa", "Pa", "mean pressure difference over the last filter_window_s"),
+    o(S, "single_phase_pressure_difference_pa", "Pa", "steady single-phase pressure difference the run started from"),
+    o(S, "final_outlet_flow_m3_s", "m3/s", "mean outlet flow over the last filter_window_s"),
+    o(S, "cumulative_loss_m3", "m3", "fluid out of the outlet over the run"),
+    o(S, "loss_before_seal_m3", "m3", "fluid out of the outlet until the bridging time (the whole loss without one)"),
+    o(S, "bridge_type", "-", "bridge type at the bridging time: single, dual, multiple or none"),
+    o(S, "seal_bed_estimate_pa", "Pa", "Di Felice bed estimate of the final seal's pressure drop (zone, porosity, final outlet flow); absent without a zone"),
+    o(S, "fluid_backend", "-", "native or openfoam"),
+    o(S, "particle_backend", "-", "native or liggghts"),
+    o(S, "fluid_version", "-", "the external fluid program's version (null: native)"),
+    o(S, "particle_version", "-", "the external particle program's version (null: native)"),
+    o(S, "fluid_exchange", "s", "per-step means of the OpenFOAM exchange phases (write, handshake, read, solver; null: native)"),
+    o(S, "particle_exchange", "s", "per-step means of the LIGGGHTS exchange phases (null: native)"),
+    o(S, "fracseal_version", "-", "fracseal's version"),
+    o(S, "git_commit", "-", "the commit fracseal was built from (-dirty: with uncommitted changes; null: not built from a checkout)"),
+    o(S, "case_file", "-", "the case file's path as given"),
+    o(S, "case_hash", "-", "FNV-1a 64 of the resolved case (case.toml)"),
+    o(S, "dem_step_s", "s", "the DEM step used"),
+    o(S, "dem_steps_per_coupling", "-", "DEM sub-steps per coupling (CFD) step"),
+    o(S, "cfd_step_s", "s", "the CFD (coupling) step"),
+    o(S, "threads", "-", "worker threads of the native solvers"),
+    o(S, "pid", "-", "the process id of the run"),
+    o(S, "host", "-", "the machine the run ran on"),
+    o(S, "started_utc", "UTC", "when the run started (RFC 3339)"),
+    o(S, "heartbeat_utc", "UTC", "last refresh of the summary; a running summary refreshes every 10 s, so an old one belongs to a dead run"),
+    o(S, "wall_time_s", "s", "wall time from the backends' start to the end"),
+    o(S, "wall_time_per_step_s", "s", "wall time per coupling step"),
+    o(S, "coupling_steps", "-", "coupling steps taken"),
+    o(S, "simulated_time_s", "s", "simulated time at the end"),
+    o(S, "injected_fracture_volumes", "V_frac", "slurry entered by the end, in fracture volumes"),
+    o(S, "particles_created", "-", "particles inserted"),
+    o(S, "particles_queued", "-", "particles waiting for room in the inlet channel at the end (not yet inserted)"),
+    o(S, "particles_removed", "-", "particles removed past the outlet"),
+    o(S, "particles_at_end", "-", "particles in the DEM at the end"),
+    o(P, "velocity", "m/s", "particle velocity"),
+    o(P, "speed", "m/s", "|velocity|"),
+    o(P, "omega", "rad/s", "angular velocity"),
+    o(P, "radius", "m", "particle radius"),
+    o(P, "id", "-", "particle id (insertion order)"),
+    o(P, "immobile", "-", "1 where the sealing monitor called the particle immobile at its last sample"),
+    o(F, "voidfraction", "-", "void fraction eps handed to the fluid (CFDEM's name)"),
+    o(F, "U_interstitial", "m/s", "interstitial fluid velocity (the superficial velocity is eps U)"),
+    o(F, "p_rgh_Pa", "Pa", "dynamic pressure p - rho g.x in Pa (OpenFOAM's own p_rgh is kinematic, m2/s2)"),
+    o(F, "Us", "m/s", "drag-weighted mean particle velocity in the cell"),
+    o(F, "Ksl", "kg m^-3 s^-1", "momentum exchange coefficient: the drag per unit volume on the fluid is Ksl (u - Us)"),
+];
+
+/// The entries named `name` (a name may live in two files, as `seal_depth_m`).
+pub fn lookup(name: &str) -> Vec<&'static Output> {
+    OUTPUTS.iter().filter(|o| o.name == name).collect()
+}
+
+/// The README's table of outputs (Markdown), one row per output.
+pub fn markdown() -> String {
+    let mut s = String::from("| file | name | unit | meaning |\n|---|---|---|---|\n");
+    for o in OUTPUTS {
+        s.push_str(&format!(
+            "| {} | `{}` | {} | {} |\n",
+            o.file.name(),
+            o.name,
+            o.unit,
+            o.meaning
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_timeseries_column_is_documented_in_order() {
+        let documented: Vec<&str> = OUTPUTS
+            .iter()
+            .filter(|o| o.file == File::Timeseries)
+            .map(|o| o.name)
+            .collect();
+        assert_eq!(crate::analysis::timeseries::header(), documented);
+    }
+
+    #[test]
+    fn names_are_unique_within_a_file() {
+        for (i, a) in OUTPUTS.iter().enumerate() {
+            for b in &OUTPUTS[i + 1..] {
+                assert!(!(a.file == b.file && a.name == b.name), "{} twice", a.name);
+            }
+        }
+    }
+
+    #[test]
+    fn every_volatile_key_is_a_summary_key() {
+        for k in super::super::results::VOLATILE_KEYS {
+            assert!(
+                lookup(k).iter().any(|o| o.file == File::Summary),
+                "{k} undocumented"
+            );
+        }
+    }
+
+    #[test]
+    fn the_readme_holds_the_generated_table() {
+        let readme = include_str!("../../README.md");
+        assert!(
+            readme.contains(&markdown()),
+            "README.md's table of outputs is stale: regenerate it with `fracseal explain --markdown`"
+        );
+    }
+}
