@@ -411,10 +411,11 @@ impl Case {
 
     /// Check ranges and consistency. `text` is the file the case came from (for line numbers).
     pub fn validate(&self, text: &str, file: &str) -> Result<(), CaseError> {
+        let keys = locate::KeyMap::of(text).unwrap_or_else(|_| locate::KeyMap::lines(text));
         let err = |key: &str, message: String| CaseError {
             file: file.to_string(),
             key: key.to_string(),
-            line: locate::line_of(text, key),
+            line: keys.line_of(key),
             message,
         };
         let positive = |key: &str, v: f64| -> Result<(), CaseError> {
@@ -586,38 +587,26 @@ impl Case {
     }
 }
 
+/// A parser error as a [`CaseError`]: the key and line from the parser's spans (see `locate`).
 fn parse_error(e: toml::de::Error, text: &str, file: &str) -> CaseError {
-    let line = e
-        .span()
-        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-    // The parser's message names the key ("unknown field `viscosty`, expected one of ...").
-    let message = e.message().to_string();
-    let key = message
-        .split('`')
-        .nth(1)
-        .map(str::to_string)
-        .or_else(|| {
-            line.and_then(|l| text.lines().nth(l - 1))
-                .map(|s| s.split('=').next().unwrap_or("").trim().to_string())
-        })
-        .unwrap_or_default();
-    // Prefix the table the key sits in: `particles.diameterr`.
-    let section = line.and_then(|l| {
-        text.lines()
-            .take(l)
-            .filter_map(|t| t.trim().strip_prefix('[')?.split(']').next())
-            .last()
-            .map(str::trim)
-    });
-    let key = match section {
-        Some(s) if !key.is_empty() && !key.contains('.') => format!("{s}.{key}"),
-        _ => key,
+    let offset = e.span().map(|s| s.start.min(text.len()));
+    let (key, line) = match locate::KeyMap::of(text) {
+        // The text is TOML: a key or value the case does not take.
+        Ok(map) => (
+            offset.and_then(|o| map.key_at(o)).map(str::to_string),
+            offset.map(|o| map.line_at(o)),
+        ),
+        // A syntax error: no document, so the line's own key.
+        Err(_) => (
+            offset.and_then(|o| locate::syntax_error_key(text, o)),
+            offset.map(|o| locate::KeyMap::lines(text).line_at(o)),
+        ),
     };
     CaseError {
         file: file.to_string(),
-        key,
+        key: key.unwrap_or_else(|| "(case)".into()),
         line,
-        message,
+        message: e.message().trim().to_string(),
     }
 }
 
@@ -681,6 +670,27 @@ mod tests {
         assert_eq!(e.line, Some(2));
         let ok = Case::from_toml("[external]\ntimeout_s = 5\n", "t").unwrap();
         assert_eq!(ok.external.timeout_s, 5.0);
+    }
+
+    #[test]
+    fn negative_seed_names_injection_seed() {
+        let e = Case::from_toml("[injection]\nconcentration = 0.1\nseed = -1\n", "t").unwrap_err();
+        assert_eq!(e.key, "injection.seed", "{e}");
+        assert_eq!(e.line, Some(3));
+    }
+
+    #[test]
+    fn dotted_and_inline_keys_are_located() {
+        let e = Case::from_toml("title = \"x\"\nfluid.viscosity = -1\n", "t").unwrap_err();
+        assert_eq!((e.key.as_str(), e.line), ("fluid.viscosity", Some(2)), "{e}");
+        let e = Case::from_toml("\n\nmesh = { nx = 5, nq = 3 }\n", "t").unwrap_err();
+        assert_eq!((e.key.as_str(), e.line), ("mesh.nq", Some(3)), "{e}");
+    }
+
+    #[test]
+    fn syntax_error_names_the_line_key() {
+        let e = Case::from_toml("[fluid]\ndensity = 1700\nviscosity = 0.01 0.02\n", "t").unwrap_err();
+        assert_eq!((e.key.as_str(), e.line), ("fluid.viscosity", Some(3)), "{e}");
     }
 
     #[test]
