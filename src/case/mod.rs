@@ -7,6 +7,7 @@
 
 mod derived;
 mod locate;
+mod validate;
 
 pub use derived::{Derived, Warning};
 
@@ -409,176 +410,10 @@ impl Case {
         toml::to_string_pretty(self).expect("a case always serialises")
     }
 
-    /// Check ranges and consistency. `text` is the file the case came from (for line numbers).
+    /// Check ranges and consistency, section by section (see `case/validate.rs`). `text` is
+    /// the file the case came from (for line numbers; "" for a case built in code).
     pub fn validate(&self, text: &str, file: &str) -> Result<(), CaseError> {
-        let keys = locate::KeyMap::of(text).unwrap_or_else(|_| locate::KeyMap::lines(text));
-        let err = |key: &str, message: String| CaseError {
-            file: file.to_string(),
-            key: key.to_string(),
-            line: keys.line_of(key),
-            message,
-        };
-        let positive = |key: &str, v: f64| -> Result<(), CaseError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(err(key, format!("must be a positive number, got {v}")))
-            }
-        };
-        let f = &self.fracture;
-        positive("fracture.length", f.length)?;
-        positive("fracture.height", f.height)?;
-        positive("fracture.inlet_width", f.inlet_width)?;
-        positive("fracture.outlet_width", f.outlet_width)?;
-        if !(f.inlet_channel_length.is_finite() && f.inlet_channel_length >= 0.0) {
-            return Err(err(
-                "fracture.inlet_channel_length",
-                "must be zero or positive".into(),
-            ));
-        }
-        if f.outlet_width > f.inlet_width {
-            return Err(err(
-                "fracture.outlet_width",
-                format!(
-                    "the wedge narrows towards the outlet: outlet_width {} must not exceed inlet_width {}",
-                    f.outlet_width, f.inlet_width
-                ),
-            ));
-        }
-        for (key, n) in [
-            ("mesh.nx", self.mesh.nx),
-            ("mesh.ny", self.mesh.ny),
-            ("mesh.nz", self.mesh.nz),
-        ] {
-            if n == 0 || n > 4096 {
-                return Err(err(
-                    key,
-                    format!("must be between 1 and 4096 cells, got {n}"),
-                ));
-            }
-        }
-        positive("fluid.density", self.fluid.density)?;
-        positive("fluid.viscosity", self.fluid.viscosity)?;
-        if !(self.fluid.gravity.is_finite() && self.fluid.gravity >= 0.0) {
-            return Err(err(
-                "fluid.gravity",
-                "must be zero or positive (it points down -z)".into(),
-            ));
-        }
-        positive("inlet.velocity", self.inlet.velocity)?;
-        let p = &self.particles;
-        positive("particles.density", p.density)?;
-        positive("particles.diameter", p.diameter)?;
-        positive("particles.youngs_modulus", p.youngs_modulus)?;
-        if !(p.poisson_ratio > 0.0 && p.poisson_ratio < 0.5) {
-            return Err(err(
-                "particles.poisson_ratio",
-                format!("must lie in (0, 0.5), got {}", p.poisson_ratio),
-            ));
-        }
-        if !(p.restitution > 0.0 && p.restitution <= 1.0) {
-            return Err(err(
-                "particles.restitution",
-                format!("must lie in (0, 1], got {}", p.restitution),
-            ));
-        }
-        for (key, mu) in [
-            ("particles.friction", p.friction),
-            ("particles.wall_friction", p.wall_friction),
-            ("particles.rolling_friction", p.rolling_friction),
-        ] {
-            if !(mu.is_finite() && mu >= 0.0) {
-                return Err(err(key, format!("must be zero or positive, got {mu}")));
-            }
-        }
-        if p.diameter > f.inlet_width {
-            return Err(err(
-                "particles.diameter",
-                format!(
-                    "a particle of {} m does not fit the inlet channel of aperture {} m (fracture.inlet_width)",
-                    p.diameter, f.inlet_width
-                ),
-            ));
-        }
-        let c = self.injection.concentration;
-        if !(c.is_finite() && (0.0..0.6).contains(&c)) {
-            return Err(err(
-                "injection.concentration",
-                format!("must lie in [0, 0.6), got {c}"),
-            ));
-        }
-        let t = &self.time;
-        positive("time.cfd_step", t.cfd_step)?;
-        positive("time.dem_step_max", t.dem_step_max)?;
-        if !(t.rayleigh_fraction > 0.0 && t.rayleigh_fraction <= 1.0) {
-            return Err(err(
-                "time.rayleigh_fraction",
-                format!("must lie in (0, 1], got {}", t.rayleigh_fraction),
-            ));
-        }
-        positive("time.fracture_volumes", t.fracture_volumes)?;
-        if let DemStep::Fixed(dt) = t.dem_step {
-            positive("time.dem_step", dt)?;
-            let t_r = p.material().rayleigh_time(p.radius());
-            if dt > t_r {
-                return Err(err(
-                    "time.dem_step",
-                    format!(
-                        "{dt} s is {:.0} % of the Rayleigh time {t_r:.3e} s; a step above 100 % is unstable",
-                        100.0 * dt / t_r
-                    ),
-                ));
-            }
-            if dt > t.cfd_step {
-                return Err(err(
-                    "time.dem_step",
-                    format!("{dt} s exceeds the CFD step {} s", t.cfd_step),
-                ));
-            }
-        }
-        let s = &self.sealing;
-        for (key, v, hi) in [
-            (
-                "sealing.immobile_speed_fraction",
-                s.immobile_speed_fraction,
-                1.0,
-            ),
-            ("sealing.closed_coverage", s.closed_coverage, 1.0),
-        ] {
-            if !(v > 0.0 && v <= hi) {
-                return Err(err(key, format!("must lie in (0, {hi}], got {v}")));
-            }
-        }
-        if !(s.immobile_hold_time.is_finite() && s.immobile_hold_time >= 0.0) {
-            return Err(err(
-                "sealing.immobile_hold_time",
-                "must be zero or positive".into(),
-            ));
-        }
-        positive("sealing.pressure_rise_factor", s.pressure_rise_factor)?;
-        positive("output.sample_interval", self.output.sample_interval)?;
-        if !(self.output.vtk_interval.is_finite() && self.output.vtk_interval >= 0.0) {
-            return Err(err(
-                "output.vtk_interval",
-                "must be zero or positive".into(),
-            ));
-        }
-        let cp = &self.coupling;
-        if !(cp.min_void_fraction > 0.0 && cp.min_void_fraction < 1.0) {
-            return Err(err(
-                "coupling.min_void_fraction",
-                format!("must lie in (0, 1), got {}", cp.min_void_fraction),
-            ));
-        }
-        positive("output.field_interval", self.output.field_interval)?;
-        let t = self.external.timeout_s;
-        if !(t.is_finite() && (0.1..=86_400.0).contains(&t)) {
-            return Err(err(
-                "external.timeout_s",
-                format!("must lie between 0.1 s and 86400 s, got {t}"),
-            ));
-        }
-        Ok(())
+        validate::validate(self, &validate::Checker::new(text, file))
     }
 
     /// Derived quantities (volumes, rates, time scales, size ratios) and warnings.
