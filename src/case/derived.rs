@@ -5,6 +5,45 @@ use super::{Case, DemStep};
 use crate::physics::contact::{hertz_contact_time, pair_effective};
 use serde::Serialize;
 
+/// Bytes the run holds per fluid cell, at least: the native solver's cell fields (velocity,
+/// pressure and its gradient, old-time fields, face fluxes, matrix coefficients) and the
+/// coupling fields (eps, Ksl, Us) come to some 25 doubles. A lower bound, so that the memory
+/// check refuses only what cannot run.
+pub const BYTES_PER_CELL: f64 = 200.0;
+/// Bytes the run holds per particle, at least: state, forces and torques, the neighbour list
+/// with its shear histories (a lower bound, as [`BYTES_PER_CELL`]).
+pub const BYTES_PER_PARTICLE: f64 = 300.0;
+/// Random close packing: the most particles the fracture and channel hold at once.
+pub const CLOSE_PACKING: f64 = 0.64;
+/// Warn above this many cells (the native solver's work grows with them; the baseline has 650).
+pub const WARN_CELLS: f64 = 1e6;
+/// Warn above this many particles per fracture volume (Table 3's d = 0.1 mm: about 330,000).
+pub const WARN_PARTICLES_PER_FRACTURE_VOLUME: f64 = 1e6;
+/// Warn above this many DEM steps per coupling step (Table 3's d = 0.1 mm at 100 GPa: about
+/// 1,100).
+pub const WARN_DEM_STEPS_PER_COUPLING: f64 = 1e4;
+/// Warn above this many coupling steps in the run (the baseline: about 60,000).
+pub const WARN_COUPLING_STEPS: f64 = 1e7;
+/// Warn above this many time-series rows or VTK snapshots (output that outgrows a disk).
+pub const WARN_TIMESERIES_ROWS: f64 = 1e7;
+pub const WARN_VTK_SNAPSHOTS: f64 = 1e4;
+/// CFDEM's `checkCouplingInterval`: warn when the coupling interval exceeds this fraction of
+/// the particle relaxation time rho_p d^2 / (18 mu) (the acceleration number).
+pub const WARN_ACCELERATION_NUMBER: f64 = 0.1;
+/// CFDEM's `minAllowedVcellByVparcel`: warn when the smallest cell holds fewer particle volumes.
+pub const WARN_CELL_PER_PARTICLE_VOLUME: f64 = 10.0;
+/// Warn when the inlet channel is shorter than this many diameters: the insertion zone is then
+/// shorter than its full 2 d.
+pub const WARN_CHANNEL_DIAMETERS: f64 = 3.0;
+
+/// Total memory of this machine (`MemTotal` of /proc/meminfo), bytes; None where unreadable.
+pub fn machine_memory_bytes() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
 /// A choice outside the models' range. Runs go on; `fracseal check` prints these.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Warning {
@@ -56,6 +95,35 @@ pub struct Derived {
     pub d_over_outlet_width: f64,
     /// Particle diameter over the inlet width W_fi.
     pub d_over_inlet_width: f64,
+    /// Largest Courant number U dt / dx along the fracture: the inlet velocity scaled by
+    /// W_fi / w_out at the outlet.
+    pub courant_number: f64,
+    /// Coupling (CFD) steps per fracture volume of slurry injected.
+    pub coupling_steps_per_fracture_volume: f64,
+    /// Coupling steps of the run.
+    pub coupling_steps: f64,
+    /// DEM steps of the run (coupling steps x DEM steps per coupling step).
+    pub dem_steps: f64,
+    /// DEM steps per coupling step before rounding to an integer (can exceed any integer).
+    pub dem_steps_per_coupling_exact: f64,
+    /// Fluid cells nx ny nz.
+    pub cells: f64,
+    /// The most particles the fracture and inlet channel hold at once (random close packing).
+    pub max_particles_present: f64,
+    /// Memory the run needs at least: cells x BYTES_PER_CELL + max_particles_present x
+    /// BYTES_PER_PARTICLE, bytes.
+    pub memory_estimate_bytes: f64,
+    /// This machine's memory (MemTotal), bytes, where known.
+    pub machine_memory_bytes: Option<f64>,
+    /// CFDEM's acceleration number: coupling interval over the particle relaxation time
+    /// rho_p d^2 / (18 mu).
+    pub acceleration_number: f64,
+    /// Volume of the smallest (outlet) cell over the particle volume.
+    pub cell_per_particle_volume: f64,
+    /// Time-series rows the run writes.
+    pub timeseries_rows: f64,
+    /// VTK snapshots the run writes (the first and last, and one per vtk_interval).
+    pub vtk_snapshots: f64,
     pub warnings: Vec<Warning>,
 }
 
@@ -102,7 +170,8 @@ impl Derived {
             }
         };
         // Whole sub-steps per coupling step: round the step down so they tile the CFD step.
-        let n_sub = (t.cfd_step / dt * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        let n_sub_exact = (t.cfd_step / dt * (1.0 - 1e-12)).ceil().max(1.0);
+        let n_sub = n_sub_exact as usize;
         let dt = t.cfd_step / n_sub as f64;
         let dx = f.length / case.mesh.nx as f64;
         let dz = f.height / case.mesh.nz as f64;
@@ -145,7 +214,22 @@ impl Derived {
         if case.mesh.ny > 1 && p.diameter > 0.5 * dy_in {
             warn("mesh.ny", "cells across the aperture are narrower than two particle diameters: the void fraction will be noisy".into());
         }
+        let w = Work::of(case, n_sub_exact, v_frac / slurry);
+        w.warn(case, &mut warn);
         Derived {
+            courant_number: w.courant,
+            coupling_steps_per_fracture_volume: w.steps_per_volume,
+            coupling_steps: w.coupling_steps,
+            dem_steps: w.coupling_steps * n_sub_exact,
+            dem_steps_per_coupling_exact: n_sub_exact,
+            cells: w.cells,
+            max_particles_present: w.max_particles,
+            memory_estimate_bytes: w.memory,
+            machine_memory_bytes: w.machine_memory,
+            acceleration_number: w.acceleration,
+            cell_per_particle_volume: w.cell_per_particle,
+            timeseries_rows: w.rows,
+            vtk_snapshots: w.snapshots,
             fracture_volume_m3: v_frac,
             fluid_inflow_m3_s: q_f,
             slurry_rate_m3_s: slurry,
@@ -167,6 +251,119 @@ impl Derived {
             d_over_outlet_width: p.diameter / f.outlet_width,
             d_over_inlet_width: p.diameter / f.inlet_width,
             warnings,
+        }
+    }
+}
+
+/// The work and memory estimates of a run, and the warnings above their stated sizes.
+struct Work {
+    courant: f64,
+    steps_per_volume: f64,
+    coupling_steps: f64,
+    dem_steps_per_coupling: f64,
+    cells: f64,
+    max_particles: f64,
+    memory: f64,
+    machine_memory: Option<f64>,
+    acceleration: f64,
+    cell_per_particle: f64,
+    rows: f64,
+    snapshots: f64,
+}
+
+impl Work {
+    /// `time_per_volume`: seconds to inject one fracture volume of slurry.
+    fn of(case: &Case, dem_steps_per_coupling: f64, time_per_volume: f64) -> Work {
+        let (f, m, p, t) = (&case.fracture, &case.mesh, &case.particles, &case.time);
+        let dx = f.length / m.nx as f64;
+        let dz = f.height / m.nz as f64;
+        let v_p = p.volume();
+        let end = t.fracture_volumes * time_per_volume;
+        let cells = m.nx as f64 * m.ny as f64 * m.nz as f64;
+        let held = f.volume() + f.inlet_channel_length * f.inlet_area();
+        let max_particles = CLOSE_PACKING * held / v_p;
+        let tau_p = p.density * p.diameter * p.diameter / (18.0 * case.fluid.viscosity);
+        let o = &case.output;
+        Work {
+            courant: case.inlet.velocity * (f.inlet_width / f.outlet_width) * t.cfd_step / dx,
+            steps_per_volume: time_per_volume / t.cfd_step,
+            coupling_steps: end / t.cfd_step,
+            dem_steps_per_coupling,
+            cells,
+            max_particles,
+            memory: cells * BYTES_PER_CELL + max_particles * BYTES_PER_PARTICLE,
+            machine_memory: machine_memory_bytes(),
+            acceleration: t.cfd_step / tau_p,
+            cell_per_particle: dx * (f.outlet_width / m.ny as f64) * dz / v_p,
+            rows: end / o.sample_interval,
+            snapshots: if o.vtk_interval > 0.0 {
+                end / o.vtk_interval + 2.0
+            } else {
+                2.0
+            },
+        }
+    }
+
+    fn warn(&self, case: &Case, warn: &mut impl FnMut(&str, String)) {
+        let per_volume =
+            case.injection.concentration * case.fracture.volume() / case.particles.volume();
+        let above = |v: f64, limit: f64| v > limit;
+        if above(self.cells, WARN_CELLS) {
+            warn(
+                "mesh",
+                format!(
+                    "{:.3e} cells (above {WARN_CELLS:e}): a long run",
+                    self.cells
+                ),
+            );
+        }
+        if above(per_volume, WARN_PARTICLES_PER_FRACTURE_VOLUME) {
+            warn("particles.diameter", format!("{per_volume:.3e} particles per fracture volume (above {WARN_PARTICLES_PER_FRACTURE_VOLUME:e}): a long run"));
+        }
+        if above(self.dem_steps_per_coupling, WARN_DEM_STEPS_PER_COUPLING) {
+            warn("time.dem_step", format!("{:.3e} DEM steps per coupling step (above {WARN_DEM_STEPS_PER_COUPLING:e}): a long run", self.dem_steps_per_coupling));
+        }
+        if above(self.coupling_steps, WARN_COUPLING_STEPS) {
+            warn(
+                "time.cfd_step",
+                format!(
+                    "{:.3e} coupling steps (above {WARN_COUPLING_STEPS:e}): a long run",
+                    self.coupling_steps
+                ),
+            );
+        }
+        if let Some(total) = self.machine_memory {
+            if above(self.memory, 0.5 * total) {
+                warn("mesh", format!("the run needs at least {:.3e} bytes, over half of this machine's {total:.3e}", self.memory));
+            }
+        }
+        if above(self.rows, WARN_TIMESERIES_ROWS) {
+            warn(
+                "output.sample_interval",
+                format!(
+                    "{:.3e} time-series rows (above {WARN_TIMESERIES_ROWS:e})",
+                    self.rows
+                ),
+            );
+        }
+        if above(self.snapshots, WARN_VTK_SNAPSHOTS) {
+            warn(
+                "output.vtk_interval",
+                format!(
+                    "{:.3e} VTK snapshots (above {WARN_VTK_SNAPSHOTS:e})",
+                    self.snapshots
+                ),
+            );
+        }
+        if above(self.acceleration, WARN_ACCELERATION_NUMBER) {
+            warn("time.cfd_step", format!("acceleration number {:.3} (coupling interval / particle relaxation time) above CFDEM's {WARN_ACCELERATION_NUMBER}: use a smaller coupling interval", self.acceleration));
+        }
+        if self.cell_per_particle < WARN_CELL_PER_PARTICLE_VOLUME {
+            warn("mesh", format!("the smallest cell holds {:.2} particle volumes, below {WARN_CELL_PER_PARTICLE_VOLUME} (CFDEM's minAllowedVcellByVparcel): the void fraction is coarse", self.cell_per_particle));
+        }
+        let channel_d = case.fracture.inlet_channel_length / case.particles.diameter;
+        if channel_d < WARN_CHANNEL_DIAMETERS {
+            warn("fracture.inlet_channel_length", format!("the inlet channel is {channel_d:.2} particle diameters long, below {WARN_CHANNEL_DIAMETERS}: the insertion zone is shorter than 2 d"));
         }
     }
 }

@@ -55,7 +55,13 @@ impl KeyMap {
         }
     }
 
-    fn push(&mut self, key: String, k: Option<&Key>, item_span: Option<Range<usize>>, header: bool) {
+    fn push(
+        &mut self,
+        key: String,
+        k: Option<&Key>,
+        item_span: Option<Range<usize>>,
+        header: bool,
+    ) {
         self.entries.push(Entry {
             key,
             key_span: k.and_then(Key::span),
@@ -155,14 +161,21 @@ pub fn syntax_error_key(text: &str, offset: usize) -> Option<String> {
     let line = &text[start..end];
     // The document without the broken line: its headers say which table the line is in.
     let mut blanked = text[..start].to_string();
-    blanked.extend(line.chars().flat_map(|c| std::iter::repeat(' ').take(c.len_utf8())));
+    blanked.extend(
+        line.chars()
+            .flat_map(|c| std::iter::repeat(' ').take(c.len_utf8())),
+    );
     blanked.push_str(&text[end..]);
     let section = KeyMap::of(&blanked)
         .ok()
         .and_then(|m| m.table_before(start).map(str::to_string));
     let code = line.split('#').next().unwrap_or("").trim();
     if let Some(header) = code.strip_prefix('[') {
-        let name = header.trim_start_matches('[').split(']').next().unwrap_or("");
+        let name = header
+            .trim_start_matches('[')
+            .split(']')
+            .next()
+            .unwrap_or("");
         return parse_key(name).or(section);
     }
     let name = code.split_once('=').map_or(code, |(k, _)| k);
@@ -215,6 +228,9 @@ mod tests {
             Some("fluid.viscosity")
         );
         let t = "[fluid]\ndensity = 1\n[mesh\nnx = 2\n";
-        assert_eq!(syntax_error_key(t, t.find("[mesh").unwrap()).as_deref(), Some("mesh"));
+        assert_eq!(
+            syntax_error_key(t, t.find("[mesh").unwrap()).as_deref(),
+            Some("mesh")
+        );
     }
 }
