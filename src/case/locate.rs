@@ -178,8 +178,10 @@ pub fn syntax_error_key(text: &str, offset: usize) -> Option<String> {
             .unwrap_or("");
         return parse_key(name).or(section);
     }
+    // The text before `=`; without one (`nx 50`), the first word.
     let name = code.split_once('=').map_or(code, |(k, _)| k);
-    match (section, parse_key(name)) {
+    let key = parse_key(name).or_else(|| parse_key(name.split_whitespace().next()?));
+    match (section, key) {
         (Some(s), Some(k)) => Some(join(&s, &k)),
         (s, k) => k.or(s),
     }
