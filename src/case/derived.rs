@@ -255,6 +255,45 @@ impl Derived {
     }
 }
 
+impl Derived {
+    /// The work and memory estimates as (label, value) rows, for `fracseal check`'s text output
+    /// (its `--json` carries them as fields already).
+    pub fn estimate_rows(&self) -> Vec<(&'static str, String)> {
+        let mem = match self.machine_memory_bytes {
+            Some(m) => format!("{:.3e} B (machine {m:.3e} B)", self.memory_estimate_bytes),
+            None => format!("{:.3e} B", self.memory_estimate_bytes),
+        };
+        vec![
+            (
+                "Courant number (outlet)",
+                format!("{:.4}", self.courant_number),
+            ),
+            (
+                "coupling steps per fracture volume",
+                format!("{:.0}", self.coupling_steps_per_fracture_volume),
+            ),
+            ("coupling steps", format!("{:.4e}", self.coupling_steps)),
+            ("DEM steps", format!("{:.4e}", self.dem_steps)),
+            ("cells", format!("{:.0}", self.cells)),
+            (
+                "particles held at most (packing 0.64)",
+                format!("{:.4e}", self.max_particles_present),
+            ),
+            ("memory at least", mem),
+            (
+                "acceleration number (CFDEM)",
+                format!("{:.4}", self.acceleration_number),
+            ),
+            (
+                "smallest cell / particle volume",
+                format!("{:.2}", self.cell_per_particle_volume),
+            ),
+            ("time-series rows", format!("{:.0}", self.timeseries_rows)),
+            ("VTK snapshots", format!("{:.0}", self.vtk_snapshots)),
+        ]
+    }
+}
+
 /// The work and memory estimates of a run, and the warnings above their stated sizes.
 struct Work {
     courant: f64,
@@ -389,6 +428,13 @@ mod tests {
             1e-5 * (d.dem_steps_per_coupling as f64 * d.dem_step_s / 1e-5)
         );
         assert!((d.dem_steps_per_coupling as f64 * d.dem_step_s - 1e-5).abs() < 1e-18);
+    }
+
+    #[test]
+    fn estimates_have_rows_for_check() {
+        let rows = Case::default().derived().estimate_rows();
+        assert_eq!(rows.len(), 11);
+        assert!(rows.iter().any(|(k, v)| *k == "cells" && v == "650"));
     }
 
     #[test]
