@@ -176,7 +176,8 @@ fn line_in_baseline(keys: &[KeyLine], key: &str) -> Option<usize> {
     keys.iter().find(|k| k.key == key).map(|k| k.line)
 }
 
-fn check(keys: &[KeyLine], k: &KeyLine, m: &Mutation) -> Result<(), String> {
+/// Ok(true): accepted and valid; Ok(false): refused naming the key and its line.
+fn check(keys: &[KeyLine], k: &KeyLine, m: &Mutation) -> Result<bool, String> {
     let (text, key) = apply(k, m);
     match Case::from_toml(&text, "fuzz.toml") {
         Ok(case) => {
@@ -209,7 +210,7 @@ fn check(keys: &[KeyLine], k: &KeyLine, m: &Mutation) -> Result<(), String> {
             if back != case {
                 return Err("accepted, but the round trip differs".into());
             }
-            Ok(())
+            Ok(true)
         }
         Err(e) => {
             let mut lines = vec![k.line];
@@ -223,7 +224,7 @@ fn check(keys: &[KeyLine], k: &KeyLine, m: &Mutation) -> Result<(), String> {
                     || e.message.contains(&format!("`{key}` (line {l})"))
             });
             if named {
-                Ok(())
+                Ok(false)
             } else {
                 Err(format!(
                     "expected `{key}` at line {}, got {e}\n--- line: {:?}",
@@ -242,19 +243,55 @@ fn cases() -> u32 {
         .unwrap_or(2000)
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+/// Outcomes per mutation kind: [accepted, refused].
+#[derive(Debug, Default)]
+struct Tally([[u64; 2]; 4]);
 
-    #[test]
-    fn one_mutated_key_is_named_with_its_line_or_the_case_is_valid(
-        index in 0usize..64,
-        m in mutation(),
-    ) {
-        let keys = key_lines();
-        let k = &keys[index % keys.len()];
-        if let Err(msg) = check(&keys, k, &m) {
-            return Err(TestCaseError::fail(format!("{} ({m:?}): {msg}", k.key)));
+impl Tally {
+    fn add(&mut self, m: &Mutation, accepted: bool) {
+        let kind = match m {
+            Mutation::Value(_) => 0,
+            Mutation::Type(_) => 1,
+            Mutation::Name(_) => 2,
+            Mutation::Syntax(_) => 3,
+        };
+        self.0[kind][usize::from(!accepted)] += 1;
+    }
+}
+
+#[test]
+fn one_mutated_key_is_named_with_its_line_or_the_case_is_valid() {
+    use proptest::test_runner::{Config, TestRunner};
+    let keys = key_lines();
+    let tally = std::cell::RefCell::new(Tally::default());
+    let mut runner = TestRunner::new(Config {
+        cases: cases(),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let start = std::time::Instant::now();
+    let result = runner.run(&(0..keys.len(), mutation()), |(index, m)| {
+        let k = &keys[index];
+        match check(&keys, k, &m) {
+            Ok(accepted) => {
+                tally.borrow_mut().add(&m, accepted);
+                Ok(())
+            }
+            Err(msg) => Err(TestCaseError::fail(format!("{} ({m:?}): {msg}", k.key))),
         }
+    });
+    let t = tally.into_inner().0;
+    println!(
+        "{} cases in {:.1} s; accepted/refused: value {:?}, type {:?}, name {:?}, syntax {:?}",
+        cases(),
+        start.elapsed().as_secs_f64(),
+        t[0],
+        t[1],
+        t[2],
+        t[3]
+    );
+    if let Err(e) = result {
+        panic!("{e}");
     }
 }
 
@@ -266,8 +303,10 @@ fn the_baseline_has_every_key_on_its_own_line() {
     for k in &keys {
         // Every syntax breakage of every line names it.
         for i in 0..SYNTAX {
-            if let Err(msg) = check(&keys, k, &Mutation::Syntax(i)) {
-                panic!("{} (syntax {i}): {msg}", k.key);
+            match check(&keys, k, &Mutation::Syntax(i)) {
+                Ok(false) => {}
+                Ok(true) => panic!("{} (syntax {i}): a broken line was accepted", k.key),
+                Err(msg) => panic!("{} (syntax {i}): {msg}", k.key),
             }
         }
     }
