@@ -5,13 +5,12 @@ use super::{Case, DemStep};
 use crate::physics::contact::{hertz_contact_time, pair_effective};
 use serde::Serialize;
 
-/// Bytes the run holds per fluid cell, at least: the native solver's cell fields (velocity,
-/// pressure and its gradient, old-time fields, face fluxes, matrix coefficients) and the
-/// coupling fields (eps, Ksl, Us) come to some 25 doubles. A lower bound, so that the memory
-/// check refuses only what cannot run.
-pub const BYTES_PER_CELL: f64 = 200.0;
+/// Bytes the run holds per fluid cell, at least. Measured on the native pair (single phase,
+/// one thread, peak RSS of 100 x 1 x 100 and 200 x 1 x 200 cells: 20.5 and 61.9 MB): about
+/// 1,380 B per cell; rounded down so that the memory check refuses only what cannot run.
+pub const BYTES_PER_CELL: f64 = 1000.0;
 /// Bytes the run holds per particle, at least: state, forces and torques, the neighbour list
-/// with its shear histories (a lower bound, as [`BYTES_PER_CELL`]).
+/// with its shear histories (some 40 doubles; a lower bound, not measured).
 pub const BYTES_PER_PARTICLE: f64 = 300.0;
 /// Random close packing: the most particles the fracture and channel hold at once.
 pub const CLOSE_PACKING: f64 = 0.64;
