@@ -47,8 +47,8 @@ impl<'a> Checker<'a> {
             .join(", ")
     }
 
-    /// `lo <= v <= hi`, finite; `why` says what the range is.
-    fn range(&self, key: &str, v: f64, lo: f64, hi: f64, unit: &str, why: &str) -> Check {
+    /// `lo <= v <= hi`, finite.
+    fn within(&self, key: &str, v: f64, (lo, hi, unit, why): Limit) -> Check {
         if v.is_finite() && (lo..=hi).contains(&v) {
             Ok(())
         } else {
@@ -80,10 +80,61 @@ pub(super) fn validate(case: &Case, ck: &Checker) -> Check {
     steps(&derived, ck)
 }
 
-/// Lengths of a fracture (lab cores to field fractures), m.
-const LENGTH_RANGE: (f64, f64) = (1e-4, 100.0);
-/// Apertures, m: 10 um to 10 cm.
-const APERTURE_RANGE: (f64, f64) = (1e-5, 0.1);
+/// A physical range: lowest, highest, unit, what the range is.
+type Limit = (f64, f64, &'static str, &'static str);
+
+// The physical range of every property: no 1e-300, no 1e308, no NaN or infinity.
+const FRACTURE_LENGTH: Limit = (
+    1e-4,
+    100.0,
+    " m",
+    "a fracture: lab cores to field fractures",
+);
+const FRACTURE_HEIGHT: Limit = (
+    1e-4,
+    100.0,
+    " m",
+    "a fracture: lab cores to field fractures",
+);
+const FRACTURE_INLET_WIDTH: Limit = (1e-5, 0.1, " m", "an aperture: 10 um to 10 cm");
+const FRACTURE_OUTLET_WIDTH: Limit = (1e-5, 0.1, " m", "an aperture: 10 um to 10 cm");
+const FRACTURE_INLET_CHANNEL_LENGTH: Limit = (0.0, 100.0, " m", "a channel");
+const FLUID_DENSITY: Limit = (0.1, 3e4, " kg/m3", "gases to the densest liquids");
+const FLUID_VISCOSITY: Limit = (1e-6, 1e3, " Pa s", "gases to pastes");
+const FLUID_GRAVITY: Limit = (0.0, 100.0, " m/s2", "it points down -z");
+const INLET_VELOCITY: Limit = (1e-6, 100.0, " m/s", "an injection velocity");
+const PARTICLES_DENSITY: Limit = (10.0, 3e4, " kg/m3", "hollow beads to tungsten");
+const PARTICLES_DIAMETER: Limit = (1e-6, 0.1, " m", "a particle");
+const PARTICLES_YOUNGS_MODULUS: Limit = (1e4, 1.2e12, " Pa", "soft gels to diamond");
+// Hertz-Mindlin (physics::contact) is finite over [0, 0.5]; 0.5 is incompressible.
+const PARTICLES_POISSON_RATIO: Limit = (0.0, 0.5, "", "Hertz-Mindlin's range");
+const PARTICLES_RESTITUTION: Limit = (1e-3, 1.0, "", "a restitution coefficient");
+const PARTICLES_FRICTION: Limit = (0.0, 5.0, "", "a friction coefficient");
+const PARTICLES_WALL_FRICTION: Limit = (0.0, 5.0, "", "a friction coefficient");
+const PARTICLES_ROLLING_FRICTION: Limit = (0.0, 1.0, "", "a rolling friction coefficient");
+// The most the insertion delivers: random positions in the inlet channel, 30 tries each
+// (tests/case_insertion_bound.rs).
+const INJECTION_CONCENTRATION: Limit = (0.0, MAX_CONCENTRATION, "", "what the insertion delivers");
+const TIME_CFD_STEP: Limit = (1e-9, 1.0, " s", "a CFD step");
+const TIME_DEM_STEP_MAX: Limit = (1e-12, 1e-3, " s", "a DEM step");
+const TIME_RAYLEIGH_FRACTION: Limit = (1e-3, 1.0, "", "a fraction of the Rayleigh time");
+const TIME_FRACTURE_VOLUMES: Limit = (1e-3, 1e4, "", "fracture volumes injected");
+const TIME_DEM_STEP: Limit = (1e-12, 1e-3, " s", "a DEM step");
+const COUPLING_MIN_VOID_FRACTION: Limit = (1e-3, 0.99, "", "a void-fraction clamp");
+const SEALING_IMMOBILE_SPEED_FRACTION: Limit = (1e-6, 1.0, "", "a fraction of the inlet velocity");
+const SEALING_CLOSED_COVERAGE: Limit = (1e-3, 1.0, "", "a covered fraction");
+const SEALING_IMMOBILE_HOLD_TIME: Limit = (0.0, 1e3, " s", "a hold time");
+const SEALING_PRESSURE_RISE_FACTOR: Limit = (
+    1e-3,
+    1e6,
+    "",
+    "a multiple of the single-phase pressure difference",
+);
+const OUTPUT_SAMPLE_INTERVAL: Limit = (1e-9, 1e6, " s", "an interval");
+const OUTPUT_VTK_INTERVAL: Limit = (0.0, 1e6, " s", "an interval; 0 = first and last");
+const OUTPUT_FIELD_INTERVAL: Limit = (1e-9, 1e6, " s", "an interval");
+const EXTERNAL_TIMEOUT_S: Limit = (0.1, 86_400.0, " s", "a wait for an external program");
+
 /// Cells along one axis: the product is bounded by the memory check.
 const MAX_CELLS_PER_AXIS: usize = 1 << 20;
 /// The shortest inlet channel, in particle diameters: the insertion zone
@@ -105,33 +156,18 @@ const UNKNOWN_MACHINE_MEMORY: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0;
 
 fn fracture(case: &Case, ck: &Checker) -> Check {
     let f = &case.fracture;
-    let (lo, hi) = LENGTH_RANGE;
-    ck.range("fracture.length", f.length, lo, hi, " m", "a fracture")?;
-    ck.range("fracture.height", f.height, lo, hi, " m", "a fracture")?;
-    let (lo, hi) = APERTURE_RANGE;
-    ck.range(
-        "fracture.inlet_width",
-        f.inlet_width,
-        lo,
-        hi,
-        " m",
-        "an aperture",
-    )?;
-    ck.range(
+    ck.within("fracture.length", f.length, FRACTURE_LENGTH)?;
+    ck.within("fracture.height", f.height, FRACTURE_HEIGHT)?;
+    ck.within("fracture.inlet_width", f.inlet_width, FRACTURE_INLET_WIDTH)?;
+    ck.within(
         "fracture.outlet_width",
         f.outlet_width,
-        lo,
-        hi,
-        " m",
-        "an aperture",
+        FRACTURE_OUTLET_WIDTH,
     )?;
-    ck.range(
+    ck.within(
         "fracture.inlet_channel_length",
         f.inlet_channel_length,
-        0.0,
-        LENGTH_RANGE.1,
-        " m",
-        "a channel",
+        FRACTURE_INLET_CHANNEL_LENGTH,
     )?;
     if f.outlet_width > f.inlet_width {
         return Err(ck.error(
@@ -160,147 +196,68 @@ fn mesh(case: &Case, ck: &Checker) -> Check {
 
 fn fluid(case: &Case, ck: &Checker) -> Check {
     let fl = &case.fluid;
-    ck.range(
-        "fluid.density",
-        fl.density,
-        0.1,
-        3e4,
-        " kg/m3",
-        "gases to the densest liquids",
-    )?;
-    ck.range(
-        "fluid.viscosity",
-        fl.viscosity,
-        1e-6,
-        1e3,
-        " Pa s",
-        "gases to pastes",
-    )?;
-    ck.range(
-        "fluid.gravity",
-        fl.gravity,
-        0.0,
-        100.0,
-        " m/s2",
-        "it points down -z",
-    )
+    ck.within("fluid.density", fl.density, FLUID_DENSITY)?;
+    ck.within("fluid.viscosity", fl.viscosity, FLUID_VISCOSITY)?;
+    ck.within("fluid.gravity", fl.gravity, FLUID_GRAVITY)
 }
 
 fn inlet(case: &Case, ck: &Checker) -> Check {
-    ck.range(
-        "inlet.velocity",
-        case.inlet.velocity,
-        1e-6,
-        100.0,
-        " m/s",
-        "an injection velocity",
-    )
+    ck.within("inlet.velocity", case.inlet.velocity, INLET_VELOCITY)
 }
 
 fn particles(case: &Case, ck: &Checker) -> Check {
     let p = &case.particles;
-    ck.range(
-        "particles.density",
-        p.density,
-        10.0,
-        3e4,
-        " kg/m3",
-        "hollow beads to tungsten",
-    )?;
-    ck.range(
-        "particles.diameter",
-        p.diameter,
-        1e-6,
-        APERTURE_RANGE.1,
-        " m",
-        "a particle",
-    )?;
-    ck.range(
+    ck.within("particles.density", p.density, PARTICLES_DENSITY)?;
+    ck.within("particles.diameter", p.diameter, PARTICLES_DIAMETER)?;
+    ck.within(
         "particles.youngs_modulus",
         p.youngs_modulus,
-        1e4,
-        1.2e12,
-        " Pa",
-        "soft gels to diamond",
+        PARTICLES_YOUNGS_MODULUS,
     )?;
-    // Hertz-Mindlin (physics::contact) is finite over [0, 0.5]: 0.5 is incompressible.
-    ck.range(
+    ck.within(
         "particles.poisson_ratio",
         p.poisson_ratio,
-        0.0,
-        0.5,
-        "",
-        "Hertz-Mindlin's range",
+        PARTICLES_POISSON_RATIO,
     )?;
-    ck.range(
+    ck.within(
         "particles.restitution",
         p.restitution,
-        1e-3,
-        1.0,
-        "",
-        "a restitution coefficient",
+        PARTICLES_RESTITUTION,
     )?;
-    ck.range(
-        "particles.friction",
-        p.friction,
-        0.0,
-        5.0,
-        "",
-        "a friction coefficient",
-    )?;
-    ck.range(
+    ck.within("particles.friction", p.friction, PARTICLES_FRICTION)?;
+    ck.within(
         "particles.wall_friction",
         p.wall_friction,
-        0.0,
-        5.0,
-        "",
-        "a friction coefficient",
+        PARTICLES_WALL_FRICTION,
     )?;
-    ck.range(
+    ck.within(
         "particles.rolling_friction",
         p.rolling_friction,
-        0.0,
-        1.0,
-        "",
-        "a rolling friction coefficient",
+        PARTICLES_ROLLING_FRICTION,
     )
 }
 
 fn injection(case: &Case, ck: &Checker) -> Check {
-    ck.range(
+    ck.within(
         "injection.concentration",
         case.injection.concentration,
-        0.0,
-        MAX_CONCENTRATION,
-        "",
-        "the most the insertion delivers: random positions in the inlet channel, 30 tries each",
+        INJECTION_CONCENTRATION,
     )
 }
 
 fn time(case: &Case, ck: &Checker) -> Check {
     let t = &case.time;
-    ck.range("time.cfd_step", t.cfd_step, 1e-9, 1.0, " s", "a CFD step")?;
-    ck.range(
-        "time.dem_step_max",
-        t.dem_step_max,
-        1e-12,
-        1e-3,
-        " s",
-        "a DEM step",
+    ck.within("time.cfd_step", t.cfd_step, TIME_CFD_STEP)?;
+    ck.within("time.dem_step_max", t.dem_step_max, TIME_DEM_STEP_MAX)?;
+    ck.within(
+        "time.rayleigh_fraction",
+        t.rayleigh_fraction,
+        TIME_RAYLEIGH_FRACTION,
     )?;
-    if !(t.rayleigh_fraction > 0.0 && t.rayleigh_fraction <= 1.0) {
-        return Err(ck.error(
-            "time.rayleigh_fraction",
-            format!("must lie in (0, 1], got {}", t.rayleigh_fraction),
-        ));
-    }
-    ck.range(
+    ck.within(
         "time.fracture_volumes",
         t.fracture_volumes,
-        1e-3,
-        1e4,
-        "",
-        "fracture volumes injected",
+        TIME_FRACTURE_VOLUMES,
     )?;
     if let DemStep::Fixed(dt) = t.dem_step {
         fixed_dem_step(case, ck, dt)?;
@@ -310,7 +267,7 @@ fn time(case: &Case, ck: &Checker) -> Check {
 
 /// An explicit DEM step: below the Rayleigh time and the CFD step.
 fn fixed_dem_step(case: &Case, ck: &Checker, dt: f64) -> Check {
-    ck.range("time.dem_step", dt, 1e-12, 1e-3, " s", "a DEM step")?;
+    ck.within("time.dem_step", dt, TIME_DEM_STEP)?;
     let p = &case.particles;
     let t_r = p.material().rayleigh_time(p.radius());
     if dt > t_r {
@@ -338,77 +295,49 @@ fn fixed_dem_step(case: &Case, ck: &Checker, dt: f64) -> Check {
 
 fn coupling(case: &Case, ck: &Checker) -> Check {
     let eps = case.coupling.min_void_fraction;
-    ck.range(
+    ck.within(
         "coupling.min_void_fraction",
         eps,
-        1e-3,
-        0.99,
-        "",
-        "a void-fraction clamp",
+        COUPLING_MIN_VOID_FRACTION,
     )
 }
 
 fn sealing(case: &Case, ck: &Checker) -> Check {
     let s = &case.sealing;
-    ck.range(
+    ck.within(
         "sealing.immobile_speed_fraction",
         s.immobile_speed_fraction,
-        1e-6,
-        1.0,
-        "",
-        "a fraction of the inlet velocity",
+        SEALING_IMMOBILE_SPEED_FRACTION,
     )?;
-    ck.range(
+    ck.within(
         "sealing.closed_coverage",
         s.closed_coverage,
-        1e-3,
-        1.0,
-        "",
-        "a covered fraction",
+        SEALING_CLOSED_COVERAGE,
     )?;
-    ck.range(
+    ck.within(
         "sealing.immobile_hold_time",
         s.immobile_hold_time,
-        0.0,
-        1e3,
-        " s",
-        "a hold time",
+        SEALING_IMMOBILE_HOLD_TIME,
     )?;
-    ck.range(
+    ck.within(
         "sealing.pressure_rise_factor",
         s.pressure_rise_factor,
-        1e-3,
-        1e6,
-        "",
-        "a multiple of the single-phase pressure difference",
+        SEALING_PRESSURE_RISE_FACTOR,
     )
 }
 
 fn output(case: &Case, ck: &Checker) -> Check {
     let o = &case.output;
-    ck.range(
+    ck.within(
         "output.sample_interval",
         o.sample_interval,
-        1e-9,
-        1e6,
-        " s",
-        "an interval",
+        OUTPUT_SAMPLE_INTERVAL,
     )?;
-    ck.range(
-        "output.vtk_interval",
-        o.vtk_interval,
-        0.0,
-        1e6,
-        " s",
-        "an interval; 0 = first and last",
-    )?;
-    ck.range(
+    ck.within("output.vtk_interval", o.vtk_interval, OUTPUT_VTK_INTERVAL)?;
+    ck.within(
         "output.field_interval",
         o.field_interval,
-        1e-9,
-        1e6,
-        " s",
-        "an interval",
+        OUTPUT_FIELD_INTERVAL,
     )?;
     if o.side_views > 1000 {
         return Err(ck.error(
@@ -420,13 +349,10 @@ fn output(case: &Case, ck: &Checker) -> Check {
 }
 
 fn external(case: &Case, ck: &Checker) -> Check {
-    ck.range(
+    ck.within(
         "external.timeout_s",
         case.external.timeout_s,
-        0.1,
-        86_400.0,
-        " s",
-        "a wait for an external program",
+        EXTERNAL_TIMEOUT_S,
     )
 }
 
