@@ -1,0 +1,471 @@
+//! [`Case::validate`], one function per section of the case file. Each check names its key;
+//! the line comes from the parser's spans ([`KeyMap`]).
+
+use super::locate::KeyMap;
+use super::{Case, CaseError, DemStep, Derived, MAX_CONCENTRATION};
+
+type Check = Result<(), CaseError>;
+
+/// Builds the errors of one case file.
+pub(super) struct Checker<'a> {
+    file: &'a str,
+    keys: KeyMap,
+}
+
+impl<'a> Checker<'a> {
+    pub(super) fn new(text: &str, file: &'a str) -> Self {
+        Checker {
+            file,
+            keys: KeyMap::of(text).unwrap_or_else(|_| KeyMap::lines(text)),
+        }
+    }
+
+    /// An error at `key`, on its line where the file sets it.
+    pub(super) fn error(&self, key: &str, message: String) -> CaseError {
+        CaseError {
+            file: self.file.to_string(),
+            key: key.to_string(),
+            line: self.keys.line_of(key),
+            message,
+        }
+    }
+
+    /// `` `key` (line N)`` where the file sets `key`, else `` `key` ``: the other keys an
+    /// error across keys depends on.
+    pub(super) fn at(&self, key: &str) -> String {
+        match self.keys.line_of(key) {
+            Some(l) => format!("`{key}` (line {l})"),
+            None => format!("`{key}`"),
+        }
+    }
+
+    /// [`Checker::at`] of several keys, comma-separated.
+    fn refs(&self, keys: &[&str]) -> String {
+        keys.iter()
+            .map(|k| self.at(k))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// `lo <= v <= hi`, finite.
+    fn within(&self, key: &str, v: f64, (lo, hi, unit, why): Limit) -> Check {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(self.error(
+                key,
+                format!("must lie between {lo:e} and {hi:e}{unit} ({why}), got {v:e}"),
+            ))
+        }
+    }
+}
+
+/// Every section's checks, in the file's order, then those across sections: the particle in
+/// the fracture, the memory the run needs, and its steps.
+pub(super) fn validate(case: &Case, ck: &Checker) -> Check {
+    fracture(case, ck)?;
+    mesh(case, ck)?;
+    fluid(case, ck)?;
+    inlet(case, ck)?;
+    particles(case, ck)?;
+    injection(case, ck)?;
+    time(case, ck)?;
+    coupling(case, ck)?;
+    sealing(case, ck)?;
+    output(case, ck)?;
+    external(case, ck)?;
+    particle_fits(case, ck)?;
+    let derived = case.derived();
+    work(case, &derived, ck)?;
+    steps(&derived, ck)
+}
+
+/// A physical range: lowest, highest, unit, what the range is.
+type Limit = (f64, f64, &'static str, &'static str);
+
+// The physical range of every property: no 1e-300, no 1e308, no NaN or infinity.
+const FRACTURE_LENGTH: Limit = (
+    1e-4,
+    100.0,
+    " m",
+    "a fracture: lab cores to field fractures",
+);
+const FRACTURE_HEIGHT: Limit = (
+    1e-4,
+    100.0,
+    " m",
+    "a fracture: lab cores to field fractures",
+);
+const FRACTURE_INLET_WIDTH: Limit = (1e-5, 0.1, " m", "an aperture: 10 um to 10 cm");
+const FRACTURE_OUTLET_WIDTH: Limit = (1e-5, 0.1, " m", "an aperture: 10 um to 10 cm");
+const FRACTURE_INLET_CHANNEL_LENGTH: Limit = (0.0, 100.0, " m", "a channel");
+const FLUID_DENSITY: Limit = (0.1, 3e4, " kg/m3", "gases to the densest liquids");
+const FLUID_VISCOSITY: Limit = (1e-6, 1e3, " Pa s", "gases to pastes");
+const FLUID_GRAVITY: Limit = (0.0, 100.0, " m/s2", "it points down -z");
+const INLET_VELOCITY: Limit = (1e-6, 100.0, " m/s", "an injection velocity");
+const PARTICLES_DENSITY: Limit = (10.0, 3e4, " kg/m3", "hollow beads to tungsten");
+const PARTICLES_DIAMETER: Limit = (1e-6, 0.1, " m", "a particle");
+const PARTICLES_YOUNGS_MODULUS: Limit = (1e4, 1.2e12, " Pa", "soft gels to diamond");
+// Hertz-Mindlin (physics::contact) is finite over [0, 0.5]; 0.5 is incompressible.
+const PARTICLES_POISSON_RATIO: Limit = (0.0, 0.5, "", "Hertz-Mindlin's range");
+const PARTICLES_RESTITUTION: Limit = (1e-3, 1.0, "", "a restitution coefficient");
+const PARTICLES_FRICTION: Limit = (0.0, 5.0, "", "a friction coefficient");
+const PARTICLES_WALL_FRICTION: Limit = (0.0, 5.0, "", "a friction coefficient");
+const PARTICLES_ROLLING_FRICTION: Limit = (0.0, 1.0, "", "a rolling friction coefficient");
+// The most the insertion delivers: random positions in the inlet channel, 30 tries each
+// (tests/case_insertion_bound.rs).
+const INJECTION_CONCENTRATION: Limit = (0.0, MAX_CONCENTRATION, "", "what the insertion delivers");
+const TIME_CFD_STEP: Limit = (1e-9, 1.0, " s", "a CFD step");
+const TIME_DEM_STEP_MAX: Limit = (1e-12, 1e-3, " s", "a DEM step");
+const TIME_RAYLEIGH_FRACTION: Limit = (1e-3, 1.0, "", "a fraction of the Rayleigh time");
+const TIME_FRACTURE_VOLUMES: Limit = (1e-3, 1e4, "", "fracture volumes injected");
+const TIME_DEM_STEP: Limit = (1e-12, 1e-3, " s", "a DEM step");
+const COUPLING_MIN_VOID_FRACTION: Limit = (1e-3, 0.99, "", "a void-fraction clamp");
+const SEALING_IMMOBILE_SPEED_FRACTION: Limit = (1e-6, 1.0, "", "a fraction of the inlet velocity");
+const SEALING_CLOSED_COVERAGE: Limit = (1e-3, 1.0, "", "a covered fraction");
+const SEALING_IMMOBILE_HOLD_TIME: Limit = (0.0, 1e3, " s", "a hold time");
+const SEALING_PRESSURE_RISE_FACTOR: Limit = (
+    1e-3,
+    1e6,
+    "",
+    "a multiple of the single-phase pressure difference",
+);
+const OUTPUT_SAMPLE_INTERVAL: Limit = (1e-9, 1e6, " s", "an interval");
+const OUTPUT_VTK_INTERVAL: Limit = (0.0, 1e6, " s", "an interval; 0 = first and last");
+const OUTPUT_FIELD_INTERVAL: Limit = (1e-9, 1e6, " s", "an interval");
+const EXTERNAL_TIMEOUT_S: Limit = (0.1, 86_400.0, " s", "a wait for an external program");
+
+/// Cells along one axis: the product is bounded by the memory check.
+const MAX_CELLS_PER_AXIS: usize = 1 << 20;
+/// The shortest inlet channel, in particle diameters: the insertion zone
+/// (`coupling::insertion`) is then at least one diameter long and a new particle lies wholly
+/// in the channel. Shorter, the particles straddle the inlet and each insertion is a volume
+/// source in the first cells (the pressure swings of issue 14).
+pub const MIN_CHANNEL_DIAMETERS: f64 = 2.0;
+/// At least this many coupling steps per fracture volume injected: the run's end (a whole
+/// step) then overshoots its fracture volumes by at most 1 % of one.
+pub const MIN_STEPS_PER_FRACTURE_VOLUME: f64 = 100.0;
+/// The largest Courant number U dt / dx (at the outlet, where the wedge is narrowest): PISO and
+/// the explicit exchange are only accurate below 1.
+pub const MAX_COURANT: f64 = 1.0;
+/// The most steps a run may count (2^53): beyond it f64 step arithmetic is no longer exact, and
+/// at 1e8 steps a second the run would take years.
+pub const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
+/// The memory assumed where /proc/meminfo cannot be read (4 TiB, more than one machine has).
+const UNKNOWN_MACHINE_MEMORY: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0;
+
+fn fracture(case: &Case, ck: &Checker) -> Check {
+    let f = &case.fracture;
+    ck.within("fracture.length", f.length, FRACTURE_LENGTH)?;
+    ck.within("fracture.height", f.height, FRACTURE_HEIGHT)?;
+    ck.within("fracture.inlet_width", f.inlet_width, FRACTURE_INLET_WIDTH)?;
+    ck.within(
+        "fracture.outlet_width",
+        f.outlet_width,
+        FRACTURE_OUTLET_WIDTH,
+    )?;
+    ck.within(
+        "fracture.inlet_channel_length",
+        f.inlet_channel_length,
+        FRACTURE_INLET_CHANNEL_LENGTH,
+    )?;
+    if f.outlet_width > f.inlet_width {
+        return Err(ck.error(
+            "fracture.outlet_width",
+            format!(
+                "the wedge narrows towards the outlet: outlet_width {} must not exceed inlet_width {} ({})",
+                f.outlet_width, f.inlet_width, ck.at("fracture.inlet_width")
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn mesh(case: &Case, ck: &Checker) -> Check {
+    let m = &case.mesh;
+    for (key, n) in [("mesh.nx", m.nx), ("mesh.ny", m.ny), ("mesh.nz", m.nz)] {
+        if n == 0 || n > MAX_CELLS_PER_AXIS {
+            return Err(ck.error(
+                key,
+                format!("must be between 1 and {MAX_CELLS_PER_AXIS} cells, got {n}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn fluid(case: &Case, ck: &Checker) -> Check {
+    let fl = &case.fluid;
+    ck.within("fluid.density", fl.density, FLUID_DENSITY)?;
+    ck.within("fluid.viscosity", fl.viscosity, FLUID_VISCOSITY)?;
+    ck.within("fluid.gravity", fl.gravity, FLUID_GRAVITY)
+}
+
+fn inlet(case: &Case, ck: &Checker) -> Check {
+    ck.within("inlet.velocity", case.inlet.velocity, INLET_VELOCITY)
+}
+
+fn particles(case: &Case, ck: &Checker) -> Check {
+    let p = &case.particles;
+    ck.within("particles.density", p.density, PARTICLES_DENSITY)?;
+    ck.within("particles.diameter", p.diameter, PARTICLES_DIAMETER)?;
+    ck.within(
+        "particles.youngs_modulus",
+        p.youngs_modulus,
+        PARTICLES_YOUNGS_MODULUS,
+    )?;
+    ck.within(
+        "particles.poisson_ratio",
+        p.poisson_ratio,
+        PARTICLES_POISSON_RATIO,
+    )?;
+    ck.within(
+        "particles.restitution",
+        p.restitution,
+        PARTICLES_RESTITUTION,
+    )?;
+    ck.within("particles.friction", p.friction, PARTICLES_FRICTION)?;
+    ck.within(
+        "particles.wall_friction",
+        p.wall_friction,
+        PARTICLES_WALL_FRICTION,
+    )?;
+    ck.within(
+        "particles.rolling_friction",
+        p.rolling_friction,
+        PARTICLES_ROLLING_FRICTION,
+    )
+}
+
+fn injection(case: &Case, ck: &Checker) -> Check {
+    ck.within(
+        "injection.concentration",
+        case.injection.concentration,
+        INJECTION_CONCENTRATION,
+    )
+}
+
+fn time(case: &Case, ck: &Checker) -> Check {
+    let t = &case.time;
+    ck.within("time.cfd_step", t.cfd_step, TIME_CFD_STEP)?;
+    ck.within("time.dem_step_max", t.dem_step_max, TIME_DEM_STEP_MAX)?;
+    ck.within(
+        "time.rayleigh_fraction",
+        t.rayleigh_fraction,
+        TIME_RAYLEIGH_FRACTION,
+    )?;
+    ck.within(
+        "time.fracture_volumes",
+        t.fracture_volumes,
+        TIME_FRACTURE_VOLUMES,
+    )?;
+    if let DemStep::Fixed(dt) = t.dem_step {
+        fixed_dem_step(case, ck, dt)?;
+    }
+    Ok(())
+}
+
+/// An explicit DEM step: below the Rayleigh time and the CFD step.
+fn fixed_dem_step(case: &Case, ck: &Checker, dt: f64) -> Check {
+    ck.within("time.dem_step", dt, TIME_DEM_STEP)?;
+    let p = &case.particles;
+    let t_r = p.material().rayleigh_time(p.radius());
+    if dt > t_r {
+        return Err(ck.error(
+            "time.dem_step",
+            format!(
+                "{dt} s is {:.0} % of the Rayleigh time {t_r:.3e} s ({}); a step above 100 % is unstable",
+                100.0 * dt / t_r,
+                ck.refs(&["particles.diameter", "particles.youngs_modulus", "particles.density", "particles.poisson_ratio"])
+            ),
+        ));
+    }
+    if dt > case.time.cfd_step {
+        return Err(ck.error(
+            "time.dem_step",
+            format!(
+                "{dt} s exceeds the CFD step {} s ({})",
+                case.time.cfd_step,
+                ck.at("time.cfd_step")
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn coupling(case: &Case, ck: &Checker) -> Check {
+    let eps = case.coupling.min_void_fraction;
+    ck.within(
+        "coupling.min_void_fraction",
+        eps,
+        COUPLING_MIN_VOID_FRACTION,
+    )
+}
+
+fn sealing(case: &Case, ck: &Checker) -> Check {
+    let s = &case.sealing;
+    ck.within(
+        "sealing.immobile_speed_fraction",
+        s.immobile_speed_fraction,
+        SEALING_IMMOBILE_SPEED_FRACTION,
+    )?;
+    ck.within(
+        "sealing.closed_coverage",
+        s.closed_coverage,
+        SEALING_CLOSED_COVERAGE,
+    )?;
+    ck.within(
+        "sealing.immobile_hold_time",
+        s.immobile_hold_time,
+        SEALING_IMMOBILE_HOLD_TIME,
+    )?;
+    ck.within(
+        "sealing.pressure_rise_factor",
+        s.pressure_rise_factor,
+        SEALING_PRESSURE_RISE_FACTOR,
+    )
+}
+
+fn output(case: &Case, ck: &Checker) -> Check {
+    let o = &case.output;
+    ck.within(
+        "output.sample_interval",
+        o.sample_interval,
+        OUTPUT_SAMPLE_INTERVAL,
+    )?;
+    ck.within("output.vtk_interval", o.vtk_interval, OUTPUT_VTK_INTERVAL)?;
+    ck.within(
+        "output.field_interval",
+        o.field_interval,
+        OUTPUT_FIELD_INTERVAL,
+    )?;
+    if o.side_views > 1000 {
+        return Err(ck.error(
+            "output.side_views",
+            format!("must be at most 1000, got {}", o.side_views),
+        ));
+    }
+    Ok(())
+}
+
+fn external(case: &Case, ck: &Checker) -> Check {
+    ck.within(
+        "external.timeout_s",
+        case.external.timeout_s,
+        EXTERNAL_TIMEOUT_S,
+    )
+}
+
+/// The particle fits the inlet channel: its aperture, the fracture height, the channel length.
+fn particle_fits(case: &Case, ck: &Checker) -> Check {
+    let (f, d) = (&case.fracture, case.particles.diameter);
+    if d > f.inlet_width {
+        return Err(ck.error(
+            "particles.diameter",
+            format!(
+                "a particle of {d} m does not fit the inlet channel of aperture {} m ({})",
+                f.inlet_width,
+                ck.at("fracture.inlet_width")
+            ),
+        ));
+    }
+    if d >= f.height {
+        return Err(ck.error(
+            "particles.diameter",
+            format!("a particle of {d} m is not below the fracture height {} m ({}): none can be inserted", f.height, ck.at("fracture.height")),
+        ));
+    }
+    if f.inlet_channel_length < MIN_CHANNEL_DIAMETERS * d {
+        return Err(ck.error(
+            "fracture.inlet_channel_length",
+            format!(
+                "{} m is {:.2} particle diameters ({}); the insertion needs at least {MIN_CHANNEL_DIAMETERS}, or each insertion is a volume source in the first cells",
+                f.inlet_channel_length, f.inlet_channel_length / d, ck.at("particles.diameter")
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The CFD step against the mesh's Courant number and the fracture volume; step counts that fit.
+fn steps(d: &Derived, ck: &Checker) -> Check {
+    let flow = [
+        "inlet.velocity",
+        "fracture.length",
+        "fracture.height",
+        "fracture.inlet_width",
+        "fracture.outlet_width",
+        "injection.concentration",
+    ];
+    if !(d.courant_number <= MAX_COURANT) {
+        return Err(ck.error(
+            "time.cfd_step",
+            format!(
+                "the Courant number at the outlet is {:.3e}, above {MAX_COURANT} ({}, {}, {})",
+                d.courant_number,
+                ck.at("mesh.nx"),
+                ck.refs(&flow[..2]),
+                ck.refs(&flow[3..5])
+            ),
+        ));
+    }
+    if !(d.coupling_steps_per_fracture_volume >= MIN_STEPS_PER_FRACTURE_VOLUME) {
+        return Err(ck.error(
+            "time.cfd_step",
+            format!(
+                "{:.3e} coupling steps per fracture volume, below {MIN_STEPS_PER_FRACTURE_VOLUME} ({})",
+                d.coupling_steps_per_fracture_volume, ck.refs(&flow)
+            ),
+        ));
+    }
+    if !(d.coupling_steps <= MAX_STEPS) {
+        return Err(ck.error(
+            "time.fracture_volumes",
+            format!(
+                "{:.3e} coupling steps overflow the step count ({MAX_STEPS:e}) ({}, {})",
+                d.coupling_steps,
+                ck.at("time.cfd_step"),
+                ck.refs(&flow)
+            ),
+        ));
+    }
+    if !(d.dem_steps <= MAX_STEPS) {
+        return Err(ck.error(
+            "time.dem_step",
+            format!(
+                "{:.3e} DEM steps ({:.3e} per coupling step) overflow the step count ({MAX_STEPS:e}) ({})",
+                d.dem_steps, d.dem_steps_per_coupling_exact,
+                ck.refs(&["time.dem_step_max", "time.rayleigh_fraction", "time.fracture_volumes", "time.cfd_step", "particles.diameter", "particles.youngs_modulus", "particles.density", "fluid.viscosity", "coupling.min_void_fraction"])
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The memory the run needs at least against this machine's (/proc/meminfo).
+fn work(case: &Case, d: &Derived, ck: &Checker) -> Check {
+    let total = d.machine_memory_bytes.unwrap_or(UNKNOWN_MACHINE_MEMORY);
+    if d.memory_estimate_bytes <= total {
+        return Ok(());
+    }
+    let cells = d.cells * super::derived::BYTES_PER_CELL;
+    let m = &case.mesh;
+    let key = if cells * 2.0 >= d.memory_estimate_bytes {
+        // The largest axis is the one to shrink.
+        let axes = [("mesh.nx", m.nx), ("mesh.ny", m.ny), ("mesh.nz", m.nz)];
+        axes.into_iter()
+            .fold(axes[0], |a, b| if b.1 > a.1 { b } else { a })
+            .0
+    } else {
+        "particles.diameter"
+    };
+    Err(ck.error(
+        key,
+        format!(
+            "{} x {} x {} = {:.3e} cells and up to {:.3e} particles need at least {:.3e} bytes; this machine has {total:.3e} ({}, {})",
+            m.nx, m.ny, m.nz, d.cells, d.max_particles_present, d.memory_estimate_bytes,
+            ck.refs(&["mesh.nx", "mesh.ny", "mesh.nz", "particles.diameter"]),
+            ck.refs(&["fracture.length", "fracture.height", "fracture.inlet_width", "fracture.outlet_width", "fracture.inlet_channel_length"])
+        ),
+    ))
+}
