@@ -47,6 +47,9 @@ struct Timing {
     /// Particle-steps per CPU second: the figure a loaded, shared machine distorts least.
     particle_steps_per_cpu_second: f64,
     neighbour_builds: u64,
+    /// FNV-1a hash of the final state's bits (id, position, velocity, angular velocity, by id):
+    /// equal hashes mean bitwise-equal results, across thread counts and across builds.
+    state_hash: String,
 }
 
 #[derive(Debug, Serialize)]
@@ -133,6 +136,7 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
             particle_steps_per_second: (n * args.steps) as f64 / seconds,
             particle_steps_per_cpu_second: (n * args.steps) as f64 / cpu_seconds,
             neighbour_builds: copy.neighbour_builds() - builds0,
+            state_hash: format!("{:016x}", state_hash(&copy)),
         });
         finals.push(copy.state().position.to_vec());
         if all == 1 {
@@ -206,13 +210,14 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     );
     for r in &report.runs {
         println!(
-            "  {} thread(s)          {:.3} s wall, {:.3} M particle-steps/s; {:.3} s CPU, {:.3} M per CPU second ({} neighbour builds)",
+            "  {} thread(s)          {:.3} s wall, {:.3} M particle-steps/s; {:.3} s CPU, {:.3} M per CPU second ({} neighbour builds; state {})",
             r.threads,
             r.seconds,
             1e-6 * r.particle_steps_per_second,
             r.cpu_seconds,
             1e-6 * r.particle_steps_per_cpu_second,
-            r.neighbour_builds
+            r.neighbour_builds,
+            r.state_hash
         );
     }
     println!(
@@ -241,6 +246,30 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
         report.bytes_per_particle_neighbours
     );
     Ok(())
+}
+
+/// FNV-1a over the bits of every particle's id, position, velocity and angular velocity, in id
+/// order (so the solver's internal order does not enter).
+fn state_hash(dem: &NativeDem) -> u64 {
+    let st = dem.state();
+    let mut order: Vec<usize> = (0..st.len()).collect();
+    order.sort_by_key(|&i| st.id[i]);
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |w: u64| {
+        for b in w.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for i in order {
+        eat(st.id[i]);
+        for v in [&st.position[i], &st.velocity[i], &st.omega[i]] {
+            for c in v.iter() {
+                eat(c.to_bits());
+            }
+        }
+    }
+    h
 }
 
 fn write_positions(path: &Path, dem: &NativeDem) -> Result<()> {
