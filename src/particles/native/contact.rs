@@ -12,12 +12,16 @@
 //!   beyond it the spring is rescaled to mu |F_n| and the damping is dropped (sliding);
 //! - the torque on this particle is -r_i en x F_t.
 //!
-//! Each particle evaluates its own side of every contact (full neighbour list). The
-//! arithmetic is written so that the two sides are exact mirror images in floating point
-//! (every expression either commutes or changes sign exactly), so the two copies of a pair's
-//! history stay bitwise opposite and Newton's third law holds exactly.
+//! Each pair is computed once (half neighbour list), from its lower index i, into a per-pair
+//! buffer: the force on i, `en x F_t`, and the rolling torque. Particle i's side and
+//! particle j's are exact mirror images in floating point (every expression either commutes or
+//! changes sign exactly under i <-> j: d, en, vr, vt, vtr, F and the shear change sign; dn, R*,
+//! m*, r_i w_i + r_j w_j, vn, F_n, |shear| and en x F_t do not), so j's force is exactly minus
+//! i's and its torque is -(en x F_t) r_j: the very numbers j would compute for itself.
+//! Then every particle sums its contacts in a fixed order (neighbours.rs), then its walls in
+//! wall order, so the results do not depend on the thread count.
 
-use super::neighbours::NeighbourList;
+use super::neighbours::{NeighbourList, SECOND};
 use super::state::Particles;
 use crate::geometry::Plane;
 use crate::physics::contact::{pair_effective, HertzMindlin};
@@ -78,10 +82,12 @@ pub(crate) struct Other {
     pub m_eff: f64,
 }
 
-/// Force and torque on particle i from one contact; updates the pair's shear history by
+/// One contact seen from particle i: the force on i, `en x F_t` (i's torque is
+/// `-(en x F_t) r_i`), and the rolling-friction term `w_rel |...|` that i's torque loses (zero
+/// without rolling friction or at zero relative spin). Updates the shear history by
 /// `dt_shear` (0 for a pass that must not advance the history).
 #[inline(always)]
-pub(crate) fn hertz_history(
+pub(crate) fn hertz_core(
     law: &ContactLaw,
     vi: &Vec3,
     omega_i: &Vec3,
@@ -89,7 +95,7 @@ pub(crate) fn hertz_history(
     o: &Other,
     shear: &mut Vec3,
     dt_shear: f64,
-) -> (Vec3, Vec3) {
+) -> (Vec3, Vec3, Vec3) {
     let c = law.coefficients(o.dn, o.r_eff, o.m_eff);
     let en = o.en;
     let vr = vi - o.v;
@@ -121,14 +127,35 @@ pub(crate) fn hertz_history(
         -(*shear) * c.kt - vtr * c.gamma_t
     };
     let force = en * fn_ + ft;
-    let mut torque = -(en.cross(&ft)) * ri;
+    let cross = en.cross(&ft);
+    let mut roll = Vec3::zeros();
     if law.mu_roll > 0.0 {
         // Constant-torque rolling resistance (LIGGGHTS `rolling_friction cdt`).
         let w_rel = omega_i - o.omega;
         let w_mag = w_rel.norm();
         if w_mag > 0.0 {
-            torque -= w_rel * (law.mu_roll * fn_.abs() * o.r_eff / w_mag);
+            roll = w_rel * (law.mu_roll * fn_.abs() * o.r_eff / w_mag);
         }
+    }
+    (force, cross, roll)
+}
+
+/// Force and torque on particle i from one contact (a wall); see [`hertz_core`].
+#[inline(always)]
+pub(crate) fn hertz_history(
+    law: &ContactLaw,
+    vi: &Vec3,
+    omega_i: &Vec3,
+    ri: f64,
+    o: &Other,
+    shear: &mut Vec3,
+    dt_shear: f64,
+) -> (Vec3, Vec3) {
+    let (force, cross, roll) = hertz_core(law, vi, omega_i, ri, o, shear, dt_shear);
+    let mut torque = -cross * ri;
+    if law.mu_roll > 0.0 {
+        // Subtracting +0 (no rolling term) leaves any value as it is.
+        torque -= roll;
     }
     (force, torque)
 }
@@ -141,66 +168,143 @@ const SHADOW_COS: f64 = 0.866;
 /// The most walls a solver takes (the wedge has six).
 pub(crate) const MAX_WALLS: usize = 8;
 
-/// A raw pointer that rayon tasks share; each task writes only its own particle's entries.
+/// The walls and, per wall, the mask of the walls that can shadow it (computed once).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Walls {
+    pub planes: Vec<Plane>,
+    shadow: [u8; MAX_WALLS],
+}
+
+impl Walls {
+    pub fn new(planes: &[Plane]) -> Walls {
+        debug_assert!(planes.len() <= MAX_WALLS);
+        let mut shadow = [0u8; MAX_WALLS];
+        for (w, a) in planes.iter().enumerate() {
+            for (m, b) in planes.iter().enumerate() {
+                if m != w && b.normal.dot(&a.normal) > SHADOW_COS {
+                    shadow[w] |= 1 << m;
+                }
+            }
+        }
+        Walls {
+            planes: planes.to_vec(),
+            shadow,
+        }
+    }
+}
+
+/// A raw pointer that rayon tasks share; each task writes only its own entries.
 #[derive(Clone, Copy)]
-struct SyncPtr<T>(*mut T);
+pub(crate) struct SyncPtr<T>(pub *mut T);
 unsafe impl<T> Send for SyncPtr<T> {}
 unsafe impl<T> Sync for SyncPtr<T> {}
 impl<T> SyncPtr<T> {
     /// A method (not the field) so closures capture the whole Sync wrapper.
     #[inline(always)]
-    fn get(self) -> *mut T {
+    pub fn get(self) -> *mut T {
         self.0
     }
 }
 
-/// Contact and wall forces and torques of every particle, into `p.force` and `p.torque`.
-/// Each particle sums its own contacts in neighbour-list order, then its walls in wall
-/// order, so the result does not depend on the thread count.
-pub(crate) fn compute_forces(
-    p: &mut Particles,
+/// One pair's result, seen from its lower index: the force on it and `en x F_t`.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct PairOut {
+    pub force: Vec3,
+    pub cross: Vec3,
+}
+
+/// The per-pair results of a contact pass (sized at each neighbour build). A pair out of
+/// contact holds zeros, which leave any sum as it is (a sum that starts at +0 is never -0, and
+/// x + 0 = x), so the gather adds every pair without a branch.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PairBuffer {
+    pub out: Vec<PairOut>,
+    /// Rolling-friction term per pair (only with rolling friction).
+    pub roll: Vec<Vec3>,
+}
+
+impl PairBuffer {
+    pub fn resize(&mut self, pairs: usize, rolling: bool) {
+        self.out.resize(pairs, PairOut::default());
+        self.roll
+            .resize(if rolling { pairs } else { 0 }, Vec3::zeros());
+    }
+
+    pub fn bytes(&self) -> usize {
+        self.out.capacity() * std::mem::size_of::<PairOut>()
+            + self.roll.capacity() * std::mem::size_of::<Vec3>()
+    }
+}
+
+/// Pairs a contact pass screens at a time before it computes the touching ones.
+const SCREEN: usize = 32;
+
+/// Particles per rayon task, at least.
+pub(crate) const MIN_LEN: usize = 512;
+
+/// The particle-particle contacts, each pair once, into `buf`; advances the histories by
+/// `dt_shear`.
+pub(crate) fn pair_pass(
+    p: &Particles,
     nl: &mut NeighbourList,
-    walls: &[Plane],
-    pair_law: &ContactLaw,
-    wall_law: &ContactLaw,
+    buf: &mut PairBuffer,
+    law: &ContactLaw,
     dt_shear: f64,
+    parallel: bool,
 ) {
-    let nw = walls.len();
-    debug_assert!(nw <= MAX_WALLS && p.n_walls == nw);
-    debug_assert_eq!(nl.start.len(), p.len() + 1);
+    let n = p.len();
+    debug_assert_eq!(nl.start.len(), n + 1);
+    debug_assert_eq!(buf.out.len(), nl.j.len());
     let shear = SyncPtr(nl.shear.as_mut_ptr());
-    let wall_shear = SyncPtr(p.wall_shear.as_mut_ptr());
+    let out = SyncPtr(buf.out.as_mut_ptr());
+    let roll = SyncPtr(buf.roll.as_mut_ptr());
+    let rolling = law.mu_roll > 0.0;
     let (x, v, omega, radius, mass) = (&p.x, &p.v, &p.omega, &p.radius, &p.mass);
-    let (start, nbr, wall_mask) = (&nl.start, &nl.j, &nl.wall_mask);
-    p.force
-        .par_iter_mut()
-        .zip(p.torque.par_iter_mut())
-        .enumerate()
-        .with_min_len(256)
-        .for_each(|(i, (f_out, t_out))| {
-            let xi = x[i];
-            let vi = v[i];
-            let wi = omega[i];
-            let ri = radius[i];
-            let mi = mass[i];
-            let mut f = Vec3::zeros();
-            let mut t = Vec3::zeros();
-            let (s, e) = (start[i] as usize, start[i + 1] as usize);
-            for (k, &j) in nbr[s..e].iter().enumerate() {
-                let j = j as usize;
-                // SAFETY: entries s..e belong to particle i alone, and k < e - s.
-                let sh = unsafe { &mut *shear.get().add(s + k) };
+    let (start, nbr) = (&nl.start, &nl.j);
+    let row = |i: usize| {
+        let xi = x[i];
+        let vi = v[i];
+        let wi = omega[i];
+        let ri = radius[i];
+        let mi = mass[i];
+        let (s, e) = (start[i] as usize, start[i + 1] as usize);
+        // Screen the pairs first, without a branch on the outcome (in a dense bed about half
+        // the neighbours touch, a coin toss for the branch predictor), then compute the
+        // touching ones.
+        let mut touching = [0u32; SCREEN];
+        let mut b0 = s;
+        while b0 < e {
+            let b1 = (b0 + SCREEN).min(e);
+            let mut nt = 0;
+            for k in b0..b1 {
+                let j = nbr[k] as usize;
+                let rsum = ri + radius[j];
+                let touch = (xi - x[j]).norm_squared() < rsum * rsum;
+                touching[nt] = k as u32;
+                nt += touch as usize;
+                // SAFETY: pairs s..e belong to particle i alone.
+                unsafe {
+                    *out.get().add(k) = PairOut::default();
+                    if rolling {
+                        *roll.get().add(k) = Vec3::zeros();
+                    }
+                    let sh = &mut *shear.get().add(k);
+                    // Contact over (or never begun): LIGGGHTS forgets the history.
+                    let nonzero = sh.x != 0.0 || sh.y != 0.0 || sh.z != 0.0;
+                    if !touch & nonzero {
+                        *sh = Vec3::zeros();
+                    }
+                }
+            }
+            for &k in &touching[..nt] {
+                let k = k as usize;
+                let j = nbr[k] as usize;
+                // SAFETY: as above.
+                let sh = unsafe { &mut *shear.get().add(k) };
                 let d = xi - x[j];
                 let rj = radius[j];
                 let rsum = ri + rj;
                 let dist2 = d.norm_squared();
-                if dist2 >= rsum * rsum {
-                    // Contact over (or never begun): LIGGGHTS forgets the history.
-                    if sh.x != 0.0 || sh.y != 0.0 || sh.z != 0.0 {
-                        *sh = Vec3::zeros();
-                    }
-                    continue;
-                }
                 let dist = dist2.sqrt();
                 let (r_eff, m_eff) = pair_effective(ri, rj, mi, mass[j]);
                 let other = Other {
@@ -212,56 +316,115 @@ pub(crate) fn compute_forces(
                     r_eff,
                     m_eff,
                 };
-                let (df, dt) = hertz_history(pair_law, &vi, &wi, ri, &other, sh, dt_shear);
-                f += df;
-                t += dt;
-            }
-            let mask = wall_mask[i];
-            if mask != 0 {
-                let mut overlap = [0.0; MAX_WALLS];
-                for (w, plane) in walls.iter().enumerate() {
-                    if mask & (1 << w) != 0 {
-                        overlap[w] = ri - plane.distance(&xi);
+                let (force, cross, rl) = hertz_core(law, &vi, &wi, ri, &other, sh, dt_shear);
+                // SAFETY: as above.
+                unsafe {
+                    *out.get().add(k) = PairOut { force, cross };
+                    if rolling {
+                        *roll.get().add(k) = rl;
                     }
                 }
-                for (w, plane) in walls.iter().enumerate() {
-                    if mask & (1 << w) == 0 {
-                        continue;
-                    }
-                    // SAFETY: wall entries i*nw..(i+1)*nw belong to particle i alone.
-                    let sh = unsafe { &mut *wall_shear.get().add(i * nw + w) };
-                    let ov = overlap[w];
-                    if ov <= 0.0 {
-                        *sh = Vec3::zeros();
-                        continue;
-                    }
-                    let shadowed = (0..nw).any(|m| {
-                        m != w
-                            && overlap[m] > 0.0
-                            && walls[m].normal.dot(&plane.normal) > SHADOW_COS
-                            && (overlap[m] > ov || (overlap[m] == ov && m < w))
-                    });
-                    if shadowed {
-                        *sh = Vec3::zeros();
-                        continue;
-                    }
-                    let other = Other {
-                        en: plane.normal,
-                        dn: ov,
-                        v: Vec3::zeros(),
-                        r_omega: Vec3::zeros(),
-                        omega: Vec3::zeros(),
-                        r_eff: ri,
-                        m_eff: mi,
-                    };
-                    let (df, dt) = hertz_history(wall_law, &vi, &wi, ri, &other, sh, dt_shear);
-                    f += df;
-                    t += dt;
+            }
+            b0 = b1;
+        }
+    };
+    if parallel {
+        (0..n).into_par_iter().with_min_len(MIN_LEN).for_each(row);
+    } else {
+        (0..n).for_each(row);
+    }
+}
+
+/// The contact force and torque on particle i: its pairs in gather order, then its walls in
+/// wall order (advancing the wall histories by `dt_shear`).
+///
+/// # Safety
+/// `wall_shear` points at the particles' wall histories, `n_walls` per particle, and no other
+/// thread touches particle i's.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn particle_forces(
+    i: usize,
+    xi: &Vec3,
+    vi: &Vec3,
+    wi: &Vec3,
+    ri: f64,
+    mi: f64,
+    nl: &NeighbourList,
+    buf: &PairBuffer,
+    pair_rolling: bool,
+    walls: &Walls,
+    wall_law: &ContactLaw,
+    wall_shear: SyncPtr<Vec3>,
+    dt_shear: f64,
+) -> (Vec3, Vec3) {
+    let mut f = Vec3::zeros();
+    let mut t = Vec3::zeros();
+    let (s, e) = (nl.gather_start[i] as usize, nl.gather_start[i + 1] as usize);
+    for &g in &nl.gather[s..e] {
+        let k = (g & !SECOND) as usize;
+        // +1 for the lower index, -1 for the upper: the upper index's side is the exact
+        // mirror image (x * -1 = -x, and a + (-b) = a - b, exactly).
+        let sign = f64::from_bits(1.0f64.to_bits() | (((g & SECOND) as u64) << 32));
+        let o = &buf.out[k];
+        f += o.force * sign;
+        let mut dt = -o.cross * ri;
+        if pair_rolling {
+            dt -= buf.roll[k] * sign;
+        }
+        t += dt;
+    }
+    let mask = nl.wall_mask[i];
+    if mask != 0 {
+        let planes = &walls.planes;
+        let nw = planes.len();
+        let mut overlap = [0.0; MAX_WALLS];
+        for (w, plane) in planes.iter().enumerate() {
+            if mask & (1 << w) != 0 {
+                overlap[w] = ri - plane.distance(xi);
+            }
+        }
+        for (w, plane) in planes.iter().enumerate() {
+            if mask & (1 << w) == 0 {
+                continue;
+            }
+            // SAFETY: wall entries i*nw..(i+1)*nw belong to particle i alone.
+            let sh = &mut *wall_shear.get().add(i * nw + w);
+            let ov = overlap[w];
+            if ov <= 0.0 {
+                *sh = Vec3::zeros();
+                continue;
+            }
+            // Only walls in the mask have an overlap (the others are 0).
+            let mut rivals = mask & walls.shadow[w];
+            let mut shadowed = false;
+            while rivals != 0 {
+                let m = rivals.trailing_zeros() as usize;
+                rivals &= rivals - 1;
+                if overlap[m] > 0.0 && (overlap[m] > ov || (overlap[m] == ov && m < w)) {
+                    shadowed = true;
+                    break;
                 }
             }
-            *f_out = f;
-            *t_out = t;
-        });
+            if shadowed {
+                *sh = Vec3::zeros();
+                continue;
+            }
+            let other = Other {
+                en: plane.normal,
+                dn: ov,
+                v: Vec3::zeros(),
+                r_omega: Vec3::zeros(),
+                omega: Vec3::zeros(),
+                r_eff: ri,
+                m_eff: mi,
+            };
+            let (df, dt) = hertz_history(wall_law, vi, wi, ri, &other, sh, dt_shear);
+            f += df;
+            t += dt;
+        }
+    }
+    (f, t)
 }
 
 #[cfg(test)]

@@ -13,11 +13,14 @@
 //! - **Step.** Velocity Verlet (LIGGGHTS `nve/sphere`). The contact forces are kept from the
 //!   end of one advance to the start of the next; after an insert or remove they are recomputed
 //!   without advancing the tangential history.
-//! - **Neighbours.** Full Verlet lists with a skin, rebuilt when a particle has moved more than
-//!   skin/2 since the last build (neighbours.rs).
-//! - **Threads.** Every pass runs on the current rayon pool (install a pool with
-//!   `num_threads` to choose). Each particle sums its own forces in a fixed order, so the
-//!   results are bitwise the same for any thread count.
+//! - **Neighbours.** Half Verlet lists (each pair once) with a skin, rebuilt when a particle
+//!   has moved more than skin/2 since the last build (neighbours.rs).
+//! - **Threads.** A sub-step is two passes (the pairs, then the particles: contact gather,
+//!   walls and integration, integrate.rs), each on the current rayon pool (install a pool with
+//!   `num_threads` to choose), or serial below [`PARALLEL_MIN`] particles, where waking the
+//!   other threads costs more than it gives. Each pair is computed once into a per-pair buffer
+//!   and each particle sums its own contacts from it in a fixed order, so the results are
+//!   bitwise the same for any thread count (and the same as the full list gave: contact.rs).
 //! - **Walls** are infinite planes; the particle-wall contact uses E* = E / (2 (1 - nu^2)),
 //!   R* = R, m* = m, the wall friction coefficient, and one tangential history per
 //!   particle-wall pair. Where two nearly parallel walls meet (the inlet channel and the wedge
@@ -41,10 +44,56 @@ use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleStat
 use crate::physics::contact::Material;
 use crate::Vec3;
 use anyhow::{bail, ensure, Result};
-use contact::{ContactLaw, MAX_WALLS};
+use contact::{ContactLaw, PairBuffer, Walls, MAX_WALLS};
+use integrate::{Kick, StepCtx, Then};
 use neighbours::NeighbourList;
 use state::Particles;
 use std::collections::HashSet;
+use std::time::Instant;
+
+/// Below this many particles every pass runs serially on the calling thread.
+pub const PARALLEL_MIN: usize = 2048;
+
+/// Wall-clock time spent in each phase of the native DEM since it was created (see
+/// [`NativeDem::phase_times`]). One `Instant` pair per phase per sub-step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Particle-particle contacts: the pair pass (each pair once), s.
+    pub contacts_s: f64,
+    /// The per-particle pass: gathering each particle's contact forces, its wall contacts and
+    /// the integration (half kicks and drift), fused in one pass, s.
+    pub walls_and_integration_s: f64,
+    /// Neighbour-list builds (with the re-sort by cell), s.
+    pub neighbours_s: f64,
+    /// Everything else inside `advance` (the first half kick of each advance, the force pass
+    /// after an insert or remove), s.
+    pub other_s: f64,
+    /// DEM steps and neighbour builds these times cover.
+    pub steps: u64,
+    pub neighbour_builds: u64,
+}
+
+impl PhaseTimes {
+    /// The sum of the phases, s.
+    pub fn total_s(&self) -> f64 {
+        self.contacts_s + self.walls_and_integration_s + self.neighbours_s + self.other_s
+    }
+}
+
+impl std::ops::Sub for PhaseTimes {
+    type Output = PhaseTimes;
+    /// The times between two readings (`later - earlier`).
+    fn sub(self, o: PhaseTimes) -> PhaseTimes {
+        PhaseTimes {
+            contacts_s: self.contacts_s - o.contacts_s,
+            walls_and_integration_s: self.walls_and_integration_s - o.walls_and_integration_s,
+            neighbours_s: self.neighbours_s - o.neighbours_s,
+            other_s: self.other_s - o.other_s,
+            steps: self.steps - o.steps,
+            neighbour_builds: self.neighbour_builds - o.neighbour_builds,
+        }
+    }
+}
 
 /// Settings of the native DEM.
 #[derive(Debug, Clone, PartialEq)]
@@ -151,9 +200,13 @@ pub struct NativeDem {
     settings: NativeDemSettings,
     pair_law: ContactLaw,
     wall_law: ContactLaw,
+    walls: Walls,
     p: Particles,
     nl: NeighbourList,
+    buf: PairBuffer,
+    kick: Kick,
     live: HashSet<u64>,
+    times: PhaseTimes,
     /// Particles inserted or removed since the last neighbour build.
     dirty: bool,
     steps: u64,
@@ -179,12 +232,16 @@ impl NativeDem {
             ..Default::default()
         };
         Ok(NativeDem {
+            walls: Walls::new(&settings.walls),
             settings,
             pair_law,
             wall_law,
             p,
             nl: NeighbourList::default(),
+            buf: PairBuffer::default(),
+            kick: Kick::default(),
             live: HashSet::new(),
+            times: PhaseTimes::default(),
             dirty: true,
             steps: 0,
         })
@@ -209,9 +266,20 @@ impl NativeDem {
         self.nl.builds
     }
 
-    /// Neighbour-list entries (each pair twice).
+    /// Neighbour-list entries, each pair counted twice (as a full list holds them; the list
+    /// itself holds each pair once).
     pub fn neighbour_entries(&self) -> usize {
         self.nl.entries()
+    }
+
+    /// Wall-clock time in each phase since the solver was created (subtract two readings for
+    /// an interval). Cheap enough to be always on.
+    pub fn phase_times(&self) -> PhaseTimes {
+        PhaseTimes {
+            steps: self.steps,
+            neighbour_builds: self.nl.builds,
+            ..self.times
+        }
     }
 
     /// Particle-particle pairs in contact now (overlap > 0), and particle-wall contacts.
@@ -224,7 +292,7 @@ impl NativeDem {
                 let (s, e) = (self.nl.start[i] as usize, self.nl.start[i + 1] as usize);
                 for &j in &self.nl.j[s..e] {
                     let j = j as usize;
-                    if j > i && (p.x[i] - p.x[j]).norm() < p.radius[i] + p.radius[j] {
+                    if (p.x[i] - p.x[j]).norm() < p.radius[i] + p.radius[j] {
                         pairs += 1;
                     }
                 }
@@ -244,18 +312,66 @@ impl NativeDem {
 
     /// Bytes of the particle arrays and of the neighbour lists with their histories.
     pub fn memory_bytes(&self) -> (usize, usize) {
-        (self.p.bytes(), self.nl.bytes())
+        (
+            self.p.bytes() + self.kick.bytes(),
+            self.nl.bytes() + self.buf.bytes(),
+        )
     }
 
-    fn compute_forces(&mut self, dt_shear: f64) {
-        contact::compute_forces(
-            &mut self.p,
+    /// Whether the passes run on the pool (enough particles and more than one thread).
+    fn parallel(&self) -> bool {
+        self.p.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1
+    }
+
+    /// Rebuild the neighbour list (re-sorting the particles), size the pair buffer, and
+    /// re-gather the kick factors for step `dt`.
+    fn build(&mut self, dt: f64) -> Result<()> {
+        let t0 = Instant::now();
+        self.nl
+            .build(&mut self.p, self.settings.skin, &self.settings.walls)?;
+        self.buf
+            .resize(self.nl.pairs(), self.pair_law.mu_roll > 0.0);
+        self.prepare_kick(dt);
+        self.times.neighbours_s += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn prepare_kick(&mut self, dt: f64) {
+        let s = &self.settings;
+        self.kick
+            .prepare(&self.p, 0.5 * dt, s.gravity, s.lock_rotation);
+    }
+
+    /// The contact pass; returns the pass's seconds.
+    fn pairs(&mut self, dt_shear: f64, parallel: bool) -> f64 {
+        let t0 = Instant::now();
+        contact::pair_pass(
+            &self.p,
             &mut self.nl,
-            &self.settings.walls,
+            &mut self.buf,
             &self.pair_law,
-            &self.wall_law,
             dt_shear,
+            parallel,
         );
+        t0.elapsed().as_secs_f64()
+    }
+
+    /// The per-particle pass (see [`integrate::particle_pass`]); returns the largest squared
+    /// displacement since the last build (after a drift) and the pass's seconds.
+    fn particles(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> (f64, f64) {
+        let t0 = Instant::now();
+        let ctx = StepCtx {
+            nl: &self.nl,
+            buf: &self.buf,
+            pair_rolling: self.pair_law.mu_roll > 0.0,
+            walls: &self.walls,
+            wall_law: &self.wall_law,
+            dt_shear,
+            kick: &self.kick,
+            dt,
+        };
+        let d2 = integrate::particle_pass(&mut self.p, &ctx, then, parallel);
+        (d2, t0.elapsed().as_secs_f64())
     }
 }
 
@@ -383,22 +499,40 @@ impl ParticleSolver for NativeDem {
             return Ok(());
         }
         let skin = self.settings.skin;
+        let parallel = self.parallel();
         if self.dirty {
-            self.nl.build(&mut self.p, skin, &self.settings.walls)?;
-            self.compute_forces(0.0);
+            // Forces of the current state without advancing any history.
+            self.build(dt)?;
+            let t = self.pairs(0.0, parallel);
+            let (_, u) = self.particles(0.0, dt, Then::Nothing, parallel);
+            self.times.other_s += t + u;
             self.dirty = false;
         }
-        let h = 0.5 * dt;
-        let g = self.settings.gravity;
-        let lock = self.settings.lock_rotation;
+        if steps == 0 {
+            return Ok(());
+        }
         let half_skin2 = 0.25 * skin * skin;
-        for _ in 0..steps {
-            let d2 = integrate::kick_drift(&mut self.p, h, dt, g, lock);
+        // Each step: half kick and drift (done by the previous step's particle pass, or here
+        // for the first), a rebuild where a particle has moved half the skin, the contacts,
+        // then the forces and the second half kick (with the next step's first half kick and
+        // drift, unless this is the last).
+        let t0 = Instant::now();
+        self.prepare_kick(dt);
+        let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
+        self.times.other_s += t0.elapsed().as_secs_f64();
+        for s in 0..steps {
             if d2 > half_skin2 {
-                self.nl.build(&mut self.p, skin, &self.settings.walls)?;
+                self.build(dt)?;
             }
-            self.compute_forces(dt);
-            integrate::kick(&mut self.p, h, g, lock);
+            self.times.contacts_s += self.pairs(dt, parallel);
+            let then = if s + 1 == steps {
+                Then::Kick
+            } else {
+                Then::KickDrift
+            };
+            let (m, t) = self.particles(dt, dt, then, parallel);
+            self.times.walls_and_integration_s += t;
+            d2 = m;
             self.steps += 1;
         }
         Ok(())
@@ -470,7 +604,7 @@ mod tests {
     }
 
     #[test]
-    fn momentum_is_conserved_exactly_by_the_full_list() {
+    fn momentum_is_conserved_exactly_by_the_pair_buffer() {
         let mut dem = cluster(0.02e-3, 200);
         let momentum = |d: &NativeDem| -> Vec3 {
             let st = d.state();

@@ -1,11 +1,16 @@
 //! Cell lists and Verlet neighbour lists with a skin.
 //!
 //! Decisions:
-//! - The list is *full*: particle i lists every j within r_i + r_j + skin, and j lists i. Each
-//!   particle then sums only its own forces, so the force pass needs no atomics or per-thread
-//!   buffers, and its results are bitwise independent of the thread count.
-//! - The tangential history lives beside the list entry (`shear[k]` for `j[k]`); both copies
-//!   of a pair evolve as exact mirror images (see contact.rs).
+//! - The list is *half*: each pair within r_i + r_j + skin is stored once, under its lower
+//!   index i (`j[k] > i` for k in `start[i]..start[i+1]`), so the contact pass computes each
+//!   contact once. Its results go to a per-pair buffer (contact.rs), and every particle then
+//!   gathers its contacts in a fixed order, the *gather list* (`gather_start`, `gather`): for
+//!   particle i, every pair it belongs to, in the order a full list would hold them (the cell
+//!   scan below), each entry the pair index with [`SECOND`] set where i is the pair's upper
+//!   index. So the sums do not depend on the thread count, and they are the sums the full
+//!   list formed before (each particle's own side of a contact is an exact mirror of the
+//!   other: contact.rs).
+//! - The tangential history lives beside the pair (`shear[k]`), seen from the lower index.
 //! - The grid spans the particles' bounding box (recomputed at each build, so particles that
 //!   leave the walls cannot blow it up), with cells at least 2 r_max + skin wide and at most
 //!   about 2 n + 64 cells in all.
@@ -19,12 +24,20 @@ use super::state::{Particles, Scratch, NONE};
 use crate::geometry::Plane;
 use crate::Vec3;
 
+/// Bit of a gather entry: this particle is the pair's upper index (its force is minus the
+/// pair's).
+pub(crate) const SECOND: u32 = 1 << 31;
+
 #[derive(Debug, Default, Clone)]
 pub(crate) struct NeighbourList {
-    /// Entries of particle i are `start[i]..start[i+1]`.
+    /// Pairs of lower index i are `start[i]..start[i+1]`; `j[k]` is the upper index.
     pub start: Vec<u32>,
     pub j: Vec<u32>,
+    /// Tangential history of pair k, seen from its lower index.
     pub shear: Vec<Vec3>,
+    /// Contacts of particle i, in full-list order, are `gather[gather_start[i]..gather_start[i+1]]`.
+    pub gather_start: Vec<u32>,
+    pub gather: Vec<u32>,
     /// Per particle, bit w set when wall w lies within r + skin (the walls to test).
     pub wall_mask: Vec<u8>,
     old_start: Vec<u32>,
@@ -59,9 +72,12 @@ impl NeighbourList {
         self.start.clear();
         self.j.clear();
         self.shear.clear();
+        self.gather_start.clear();
+        self.gather.clear();
         self.wall_mask.clear();
         if n == 0 {
             self.start.push(0);
+            self.gather_start.push(0);
             return Ok(());
         }
 
@@ -126,8 +142,10 @@ impl NeighbourList {
             self.cell_of[i] = (c[0] + d[0] * (c[1] + d[1] * c[2])) as u32;
         }
 
-        // Neighbour search over the 27 surrounding cells.
+        // Neighbour search over the 27 surrounding cells, in the order a full list holds them.
+        // A pair is stored when its lower index is reached; the upper index finds it there.
         self.start.push(0);
+        self.gather_start.push(0);
         for i in 0..n {
             let xi = p.x[i];
             let ri = p.radius[i];
@@ -151,14 +169,28 @@ impl NeighbourList {
                         }
                         let cut = ri + p.radius[jj] + skin;
                         if (p.x[jj] - xi).norm_squared() < cut * cut {
-                            self.j.push(jj as u32);
-                            self.shear.push(self.old_history(old_i, p.list_index[jj]));
+                            if jj > i {
+                                self.gather.push(self.j.len() as u32);
+                                self.j.push(jj as u32);
+                                self.shear.push(self.old_history(old_i, p.list_index[jj]));
+                            } else {
+                                // The pair (jj, i), stored when jj was reached (the search
+                                // is symmetric: jj found i).
+                                let (a, b) = (self.start[jj] as usize, self.start[jj + 1] as usize);
+                                let k = a + self.j[a..b]
+                                    .iter()
+                                    .position(|&m| m as usize == i)
+                                    .expect("neighbour search is symmetric");
+                                self.gather.push(k as u32 | SECOND);
+                            }
                         }
                     }
                 }
             }
             self.start.push(self.j.len() as u32);
+            self.gather_start.push(self.gather.len() as u32);
         }
+        anyhow::ensure!(self.j.len() < SECOND as usize, "too many neighbour pairs");
         debug_assert!(walls.len() <= 8);
         self.wall_mask
             .extend(p.x.iter().zip(&p.radius).map(|(x, &r)| {
@@ -175,16 +207,29 @@ impl NeighbourList {
         Ok(())
     }
 
-    /// The shear history of the pair (old_i, old_j) in the old list, or zero.
+    /// The shear history of the pair (old_i, old_j) in the old list, seen from old_i, or zero.
     fn old_history(&self, old_i: u32, old_j: u32) -> Vec3 {
-        if old_i == NONE || old_j == NONE || old_i as usize + 1 >= self.old_start.len() {
+        if old_i == NONE || old_j == NONE {
             return Vec3::zeros();
         }
-        let s = self.old_start[old_i as usize] as usize;
-        let e = self.old_start[old_i as usize + 1] as usize;
+        let (lo, hi, sign) = if old_i < old_j {
+            (old_i, old_j, 1.0)
+        } else {
+            (old_j, old_i, -1.0)
+        };
+        if lo as usize + 1 >= self.old_start.len() {
+            return Vec3::zeros();
+        }
+        let s = self.old_start[lo as usize] as usize;
+        let e = self.old_start[lo as usize + 1] as usize;
         for k in s..e {
-            if self.old_j[k] == old_j {
-                return self.old_shear[k];
+            if self.old_j[k] == hi {
+                // Negation is exact: the upper index's side is the mirror image.
+                return if sign > 0.0 {
+                    self.old_shear[k]
+                } else {
+                    -self.old_shear[k]
+                };
             }
         }
         Vec3::zeros()
@@ -195,6 +240,8 @@ impl NeighbourList {
         use std::mem::size_of;
         (self.start.capacity()
             + self.j.capacity()
+            + self.gather_start.capacity()
+            + self.gather.capacity()
             + self.old_start.capacity()
             + self.old_j.capacity()
             + self.cell_of.capacity()
@@ -205,8 +252,13 @@ impl NeighbourList {
             + (self.shear.capacity() + self.old_shear.capacity()) * size_of::<Vec3>()
     }
 
-    /// Entries in the list (each pair counted twice).
-    pub fn entries(&self) -> usize {
+    /// Pairs in the list (each once).
+    pub fn pairs(&self) -> usize {
         self.j.len()
+    }
+
+    /// Entries a full list would hold (each pair twice).
+    pub fn entries(&self) -> usize {
+        self.gather.len()
     }
 }
