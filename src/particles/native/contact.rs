@@ -242,10 +242,121 @@ const SCREEN: usize = 32;
 /// Particles per rayon task, at least.
 pub(crate) const MIN_LEN: usize = 512;
 
+/// Raw views of the arrays a contact pass reads and writes. The fused sweep (integrate.rs)
+/// integrates some particles while other threads still read others, so every access to the
+/// particle state goes through these pointers, never through a slice of the whole array.
+#[derive(Clone, Copy)]
+pub(crate) struct Raw {
+    pub x: SyncPtr<Vec3>,
+    pub v: SyncPtr<Vec3>,
+    pub omega: SyncPtr<Vec3>,
+    pub shear: SyncPtr<Vec3>,
+    pub out: SyncPtr<PairOut>,
+    pub roll: SyncPtr<Vec3>,
+    pub wall_shear: SyncPtr<Vec3>,
+    pub force: SyncPtr<Vec3>,
+    pub torque: SyncPtr<Vec3>,
+}
+
+impl Raw {
+    pub fn new(p: &mut Particles, nl: &mut NeighbourList, buf: &mut PairBuffer) -> Raw {
+        Raw {
+            x: SyncPtr(p.x.as_mut_ptr()),
+            v: SyncPtr(p.v.as_mut_ptr()),
+            omega: SyncPtr(p.omega.as_mut_ptr()),
+            shear: SyncPtr(nl.shear.as_mut_ptr()),
+            out: SyncPtr(buf.out.as_mut_ptr()),
+            roll: SyncPtr(buf.roll.as_mut_ptr()),
+            wall_shear: SyncPtr(p.wall_shear.as_mut_ptr()),
+            force: SyncPtr(p.force.as_mut_ptr()),
+            torque: SyncPtr(p.torque.as_mut_ptr()),
+        }
+    }
+}
+
+/// The contacts of particle i's pairs (those it is the lower index of) into the pair buffer,
+/// advancing their histories by `dt_shear`.
+///
+/// # Safety
+/// `r` points at live arrays of the right lengths; no other thread writes particle i's pairs,
+/// or the state of i and of its partners, during the call.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn pair_row(
+    i: usize,
+    r: Raw,
+    radius: &[f64],
+    mass: &[f64],
+    start: &[u32],
+    nbr: &[u32],
+    law: &ContactLaw,
+    dt_shear: f64,
+) {
+    let rolling = law.mu_roll > 0.0;
+    let xi = *r.x.get().add(i);
+    let vi = *r.v.get().add(i);
+    let wi = *r.omega.get().add(i);
+    let ri = radius[i];
+    let mi = mass[i];
+    let (s, e) = (start[i] as usize, start[i + 1] as usize);
+    // Screen the pairs first, without a branch on the outcome (in a dense bed about half the
+    // neighbours touch, a coin toss for the branch predictor), then compute the touching ones.
+    let mut touching = [0u32; SCREEN];
+    let mut b0 = s;
+    while b0 < e {
+        let b1 = (b0 + SCREEN).min(e);
+        let mut nt = 0;
+        for k in b0..b1 {
+            let j = nbr[k] as usize;
+            let rsum = ri + radius[j];
+            let touch = (xi - *r.x.get().add(j)).norm_squared() < rsum * rsum;
+            touching[nt] = k as u32;
+            nt += touch as usize;
+            *r.out.get().add(k) = PairOut::default();
+            if rolling {
+                *r.roll.get().add(k) = Vec3::zeros();
+            }
+            let sh = &mut *r.shear.get().add(k);
+            // Contact over (or never begun): LIGGGHTS forgets the history.
+            let nonzero = sh.x != 0.0 || sh.y != 0.0 || sh.z != 0.0;
+            if !touch & nonzero {
+                *sh = Vec3::zeros();
+            }
+        }
+        for &k in &touching[..nt] {
+            let k = k as usize;
+            let j = nbr[k] as usize;
+            let sh = &mut *r.shear.get().add(k);
+            let d = xi - *r.x.get().add(j);
+            let rj = radius[j];
+            let rsum = ri + rj;
+            let dist2 = d.norm_squared();
+            let dist = dist2.sqrt();
+            let (r_eff, m_eff) = pair_effective(ri, rj, mi, mass[j]);
+            let wj = *r.omega.get().add(j);
+            let other = Other {
+                en: d / dist,
+                dn: rsum - dist,
+                v: *r.v.get().add(j),
+                r_omega: wj * rj,
+                omega: wj,
+                r_eff,
+                m_eff,
+            };
+            let (force, cross, rl) = hertz_core(law, &vi, &wi, ri, &other, sh, dt_shear);
+            *r.out.get().add(k) = PairOut { force, cross };
+            if rolling {
+                *r.roll.get().add(k) = rl;
+            }
+        }
+        b0 = b1;
+    }
+}
+
 /// The particle-particle contacts, each pair once, into `buf`; advances the histories by
-/// `dt_shear`.
+/// `dt_shear` (a pass of its own: the timed, split form of a step).
 pub(crate) fn pair_pass(
-    p: &Particles,
+    p: &mut Particles,
     nl: &mut NeighbourList,
     buf: &mut PairBuffer,
     law: &ContactLaw,
@@ -255,79 +366,10 @@ pub(crate) fn pair_pass(
     let n = p.len();
     debug_assert_eq!(nl.start.len(), n + 1);
     debug_assert_eq!(buf.out.len(), nl.j.len());
-    let shear = SyncPtr(nl.shear.as_mut_ptr());
-    let out = SyncPtr(buf.out.as_mut_ptr());
-    let roll = SyncPtr(buf.roll.as_mut_ptr());
-    let rolling = law.mu_roll > 0.0;
-    let (x, v, omega, radius, mass) = (&p.x, &p.v, &p.omega, &p.radius, &p.mass);
-    let (start, nbr) = (&nl.start, &nl.j);
-    let row = |i: usize| {
-        let xi = x[i];
-        let vi = v[i];
-        let wi = omega[i];
-        let ri = radius[i];
-        let mi = mass[i];
-        let (s, e) = (start[i] as usize, start[i + 1] as usize);
-        // Screen the pairs first, without a branch on the outcome (in a dense bed about half
-        // the neighbours touch, a coin toss for the branch predictor), then compute the
-        // touching ones.
-        let mut touching = [0u32; SCREEN];
-        let mut b0 = s;
-        while b0 < e {
-            let b1 = (b0 + SCREEN).min(e);
-            let mut nt = 0;
-            for k in b0..b1 {
-                let j = nbr[k] as usize;
-                let rsum = ri + radius[j];
-                let touch = (xi - x[j]).norm_squared() < rsum * rsum;
-                touching[nt] = k as u32;
-                nt += touch as usize;
-                // SAFETY: pairs s..e belong to particle i alone.
-                unsafe {
-                    *out.get().add(k) = PairOut::default();
-                    if rolling {
-                        *roll.get().add(k) = Vec3::zeros();
-                    }
-                    let sh = &mut *shear.get().add(k);
-                    // Contact over (or never begun): LIGGGHTS forgets the history.
-                    let nonzero = sh.x != 0.0 || sh.y != 0.0 || sh.z != 0.0;
-                    if !touch & nonzero {
-                        *sh = Vec3::zeros();
-                    }
-                }
-            }
-            for &k in &touching[..nt] {
-                let k = k as usize;
-                let j = nbr[k] as usize;
-                // SAFETY: as above.
-                let sh = unsafe { &mut *shear.get().add(k) };
-                let d = xi - x[j];
-                let rj = radius[j];
-                let rsum = ri + rj;
-                let dist2 = d.norm_squared();
-                let dist = dist2.sqrt();
-                let (r_eff, m_eff) = pair_effective(ri, rj, mi, mass[j]);
-                let other = Other {
-                    en: d / dist,
-                    dn: rsum - dist,
-                    v: v[j],
-                    r_omega: omega[j] * rj,
-                    omega: omega[j],
-                    r_eff,
-                    m_eff,
-                };
-                let (force, cross, rl) = hertz_core(law, &vi, &wi, ri, &other, sh, dt_shear);
-                // SAFETY: as above.
-                unsafe {
-                    *out.get().add(k) = PairOut { force, cross };
-                    if rolling {
-                        *roll.get().add(k) = rl;
-                    }
-                }
-            }
-            b0 = b1;
-        }
-    };
+    let r = Raw::new(p, nl, buf);
+    let (radius, mass, start, nbr) = (&p.radius, &p.mass, &nl.start, &nl.j);
+    // SAFETY: row i writes only pair entries of i and reads the state (written by no one).
+    let row = |i: usize| unsafe { pair_row(i, r, radius, mass, start, nbr, law, dt_shear) };
     if parallel {
         (0..n).into_par_iter().with_min_len(MIN_LEN).for_each(row);
     } else {
@@ -339,8 +381,8 @@ pub(crate) fn pair_pass(
 /// wall order (advancing the wall histories by `dt_shear`).
 ///
 /// # Safety
-/// `wall_shear` points at the particles' wall histories, `n_walls` per particle, and no other
-/// thread touches particle i's.
+/// `r` points at live arrays; every pair of i is computed and no thread writes it, and no
+/// other thread touches particle i's wall histories.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) unsafe fn particle_forces(
@@ -351,11 +393,10 @@ pub(crate) unsafe fn particle_forces(
     ri: f64,
     mi: f64,
     nl: &NeighbourList,
-    buf: &PairBuffer,
+    r: Raw,
     pair_rolling: bool,
     walls: &Walls,
     wall_law: &ContactLaw,
-    wall_shear: SyncPtr<Vec3>,
     dt_shear: f64,
 ) -> (Vec3, Vec3) {
     let mut f = Vec3::zeros();
@@ -366,11 +407,11 @@ pub(crate) unsafe fn particle_forces(
         // +1 for the lower index, -1 for the upper: the upper index's side is the exact
         // mirror image (x * -1 = -x, and a + (-b) = a - b, exactly).
         let sign = f64::from_bits(1.0f64.to_bits() | (((g & SECOND) as u64) << 32));
-        let o = &buf.out[k];
+        let o = &*r.out.get().add(k);
         f += o.force * sign;
         let mut dt = -o.cross * ri;
         if pair_rolling {
-            dt -= buf.roll[k] * sign;
+            dt -= *r.roll.get().add(k) * sign;
         }
         t += dt;
     }
@@ -388,8 +429,8 @@ pub(crate) unsafe fn particle_forces(
             if mask & (1 << w) == 0 {
                 continue;
             }
-            // SAFETY: wall entries i*nw..(i+1)*nw belong to particle i alone.
-            let sh = &mut *wall_shear.get().add(i * nw + w);
+            // Wall entries i*nw..(i+1)*nw belong to particle i alone.
+            let sh = &mut *r.wall_shear.get().add(i * nw + w);
             let ov = overlap[w];
             if ov <= 0.0 {
                 *sh = Vec3::zeros();

@@ -12,7 +12,7 @@
 //! the drift of the next: the same operations in the same order as separate passes, with one
 //! parallel region instead of three.
 
-use super::contact::{particle_forces, ContactLaw, PairBuffer, SyncPtr, Walls, MIN_LEN};
+use super::contact::{pair_row, particle_forces, ContactLaw, PairBuffer, Raw, Walls, MIN_LEN};
 use super::neighbours::NeighbourList;
 use super::state::Particles;
 use crate::Vec3;
@@ -124,11 +124,9 @@ pub(crate) enum Then {
     KickDrift,
 }
 
-/// Everything a step needs besides the particles.
+/// Everything a step needs besides the particles, the list and the pair buffer.
 pub(crate) struct StepCtx<'a> {
-    pub nl: &'a NeighbourList,
-    pub buf: &'a PairBuffer,
-    pub pair_rolling: bool,
+    pub pair_law: &'a ContactLaw,
     pub walls: &'a Walls,
     pub wall_law: &'a ContactLaw,
     pub dt_shear: f64,
@@ -136,57 +134,59 @@ pub(crate) struct StepCtx<'a> {
     pub dt: f64,
 }
 
-/// The per-particle pass: contact force (gathered from the pair buffer) and walls into
-/// `p.force`/`p.torque`, then what `then` says. Returns the largest squared displacement since
-/// the last neighbour build after a drift (0 without one).
-pub(crate) fn particle_pass(p: &mut Particles, c: &StepCtx, then: Then, parallel: bool) -> f64 {
+/// Particle i's forces from the pair buffer and its walls into `force`/`torque`, then what
+/// `then` says; returns its squared displacement since the last build after a drift (else 0).
+///
+/// # Safety
+/// Every pair of i is computed, and no other thread reads or writes particle i's state.
+#[inline(always)]
+unsafe fn finish(
+    i: usize,
+    r: Raw,
+    p: (&[f64], &[f64], &[Vec3], &[Vec3]),
+    nl: &NeighbourList,
+    c: &StepCtx,
+    then: Then,
+) -> f64 {
+    let (radius, mass, fx, xr) = p;
+    let x = &mut *r.x.get().add(i);
+    let v = &mut *r.v.get().add(i);
+    let w = &mut *r.omega.get().add(i);
+    let rolling = c.pair_law.mu_roll > 0.0;
+    let (f, t) = particle_forces(
+        i, x, v, w, radius[i], mass[i], nl, r, rolling, c.walls, c.wall_law, c.dt_shear,
+    );
+    *r.force.get().add(i) = f;
+    *r.torque.get().add(i) = t;
+    if then == Then::Nothing {
+        return 0.0;
+    }
+    c.kick.apply(i, v, w, &f, &t, &fx[i]);
+    if then == Then::Kick {
+        return 0.0;
+    }
+    c.kick.apply(i, v, w, &f, &t, &fx[i]);
+    *x += *v * c.dt;
+    moved2(x, &xr[i])
+}
+
+/// The per-particle pass on its own (after [`super::contact::pair_pass`]): the timed, split
+/// form of a step.
+pub(crate) fn particle_pass(
+    p: &mut Particles,
+    nl: &mut NeighbourList,
+    buf: &mut PairBuffer,
+    c: &StepCtx,
+    then: Then,
+    parallel: bool,
+) -> f64 {
     let n = p.len();
-    let nw = c.walls.planes.len();
-    debug_assert_eq!(p.wall_shear.len(), n * nw);
-    let wall_shear = SyncPtr(p.wall_shear.as_mut_ptr());
-    let xs = SyncPtr(p.x.as_mut_ptr());
-    let vs = SyncPtr(p.v.as_mut_ptr());
-    let ws = SyncPtr(p.omega.as_mut_ptr());
-    let fs = SyncPtr(p.force.as_mut_ptr());
-    let ts = SyncPtr(p.torque.as_mut_ptr());
-    let (radius, mass, fx, xr) = (&p.radius, &p.mass, &p.f_ext, &p.x_ref);
-    let one = |i: usize| -> f64 {
-        // SAFETY: task i reads and writes particle i's entries only (the pair buffer and the
-        // neighbour list are read-only here).
-        unsafe {
-            let x = &mut *xs.get().add(i);
-            let v = &mut *vs.get().add(i);
-            let w = &mut *ws.get().add(i);
-            let ri = radius[i];
-            let (f, t) = particle_forces(
-                i,
-                x,
-                v,
-                w,
-                ri,
-                mass[i],
-                c.nl,
-                c.buf,
-                c.pair_rolling,
-                c.walls,
-                c.wall_law,
-                wall_shear,
-                c.dt_shear,
-            );
-            *fs.get().add(i) = f;
-            *ts.get().add(i) = t;
-            if then == Then::Nothing {
-                return 0.0;
-            }
-            c.kick.apply(i, v, w, &f, &t, &fx[i]);
-            if then == Then::Kick {
-                return 0.0;
-            }
-            c.kick.apply(i, v, w, &f, &t, &fx[i]);
-            *x += *v * c.dt;
-            moved2(x, &xr[i])
-        }
-    };
+    debug_assert_eq!(p.wall_shear.len(), n * c.walls.planes.len());
+    let r = Raw::new(p, nl, buf);
+    let ro = (&p.radius[..], &p.mass[..], &p.f_ext[..], &p.x_ref[..]);
+    let nl = &*nl;
+    // SAFETY: task i touches particle i's state only; the pair buffer is read-only here.
+    let one = |i: usize| unsafe { finish(i, r, ro, nl, c, then) };
     if parallel {
         (0..n)
             .into_par_iter()
@@ -195,5 +195,112 @@ pub(crate) fn particle_pass(p: &mut Particles, c: &StepCtx, then: Then, parallel
             .reduce(|| 0.0, f64::max)
     } else {
         (0..n).map(one).fold(0.0, f64::max)
+    }
+}
+
+/// A whole step in one sweep per block of particles (plus a short second pass where blocks
+/// meet): for each particle in index order, its pairs, then its forces, walls and kicks.
+///
+/// A particle's state is read by its own pairs and by the pairs of lower indices it belongs
+/// to (`NeighbourList::low`); once those are computed nobody needs it in this step, so it can
+/// be integrated at once. Within a block that holds for every particle whose lowest partner
+/// lies in the block; the others (the first layer or so of each block after the first) wait
+/// for the second pass. Every pair is computed from the state at the start of the step and
+/// every particle gathers in the same order, so the result is the same for any number of
+/// blocks (any thread count) and the same as the separate passes.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sweep(
+    p: &mut Particles,
+    nl: &mut NeighbourList,
+    buf: &mut PairBuffer,
+    c: &StepCtx,
+    then: Then,
+    blocks: &mut [(f64, usize)],
+) -> f64 {
+    let n = p.len();
+    debug_assert_eq!(p.wall_shear.len(), n * c.walls.planes.len());
+    let r = Raw::new(p, nl, buf);
+    let ro = (&p.radius[..], &p.mass[..], &p.f_ext[..], &p.x_ref[..]);
+    let nl = &*nl;
+    let (radius, mass) = (&p.radius[..], &p.mass[..]);
+    let (start, nbr, low) = (&nl.start[..], &nl.j[..], &nl.low[..]);
+    let nb = blocks.len().clamp(1, n.max(1));
+    let bounds = |b: usize| (b * n / nb, (b + 1) * n / nb);
+    // SAFETY (both passes): see the function's notes; a block's first pass integrates only
+    // particles whose every reader is in the block and already done, and the second pass
+    // runs after every first pass.
+    let first = |b: usize| -> (f64, usize) {
+        let (s, e) = bounds(b);
+        let mut d2: f64 = 0.0;
+        let mut last_waiting = s;
+        for i in s..e {
+            unsafe { pair_row(i, r, radius, mass, start, nbr, c.pair_law, c.dt_shear) };
+            if (low[i] as usize) < s {
+                last_waiting = i + 1;
+            } else {
+                d2 = d2.max(unsafe { finish(i, r, ro, nl, c, then) });
+            }
+        }
+        (d2, last_waiting)
+    };
+    if nb == 1 {
+        return first(0).0;
+    }
+    let firsts = &mut blocks[..nb];
+    firsts
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(b, out)| *out = first(b));
+    let mut d2 = firsts.iter().map(|f| f.0).fold(0.0, f64::max);
+    for (b, &(_, last)) in firsts.iter().enumerate().skip(1) {
+        let s = bounds(b).0;
+        let rest = (s..last)
+            .into_par_iter()
+            .with_min_len(MIN_LEN / 2)
+            .filter(|&i| (low[i] as usize) < s)
+            .map(|i| unsafe { finish(i, r, ro, nl, c, then) })
+            .reduce(|| 0.0, f64::max);
+        d2 = d2.max(rest);
+    }
+    d2
+}
+
+/// The kicks and drift of [`Then`] on their own (the split form of a step), from the forces in
+/// `p.force`/`p.torque`; returns the largest squared displacement after a drift (else 0).
+pub(crate) fn kick_pass(
+    p: &mut Particles,
+    kick: &Kick,
+    dt: f64,
+    then: Then,
+    parallel: bool,
+) -> f64 {
+    let (f, t, fx, xr) = (&p.force, &p.torque, &p.f_ext, &p.x_ref);
+    let one = |(i, ((v, w), x)): (usize, ((&mut Vec3, &mut Vec3), &mut Vec3))| {
+        if then == Then::Nothing {
+            return 0.0;
+        }
+        kick.apply(i, v, w, &f[i], &t[i], &fx[i]);
+        if then == Then::Kick {
+            return 0.0;
+        }
+        kick.apply(i, v, w, &f[i], &t[i], &fx[i]);
+        *x += *v * dt;
+        moved2(x, &xr[i])
+    };
+    if parallel {
+        p.v.par_iter_mut()
+            .zip(p.omega.par_iter_mut())
+            .zip(p.x.par_iter_mut())
+            .enumerate()
+            .with_min_len(MIN_LEN)
+            .map(one)
+            .reduce(|| 0.0, f64::max)
+    } else {
+        p.v.iter_mut()
+            .zip(p.omega.iter_mut())
+            .zip(p.x.iter_mut())
+            .enumerate()
+            .map(one)
+            .fold(0.0, f64::max)
     }
 }

@@ -55,18 +55,25 @@ use std::time::Instant;
 pub const PARALLEL_MIN: usize = 2048;
 
 /// Wall-clock time spent in each phase of the native DEM since it was created (see
-/// [`NativeDem::phase_times`]). One `Instant` pair per phase per sub-step.
+/// [`NativeDem::phase_times`]): one `Instant` pair per pass.
+///
+/// A step normally runs as one fused sweep (contacts, walls and integration particle by
+/// particle: `fused_s`); with [`NativeDem::set_split_phases`] it runs as separate passes,
+/// timed as `contacts_s`, `walls_s` and `integration_s`, with bitwise the same results.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhaseTimes {
-    /// Particle-particle contacts: the pair pass (each pair once), s.
+    /// Fused steps: contacts, walls and integration in one sweep, s.
+    pub fused_s: f64,
+    /// Split steps: the particle-particle contacts (each pair once), s.
     pub contacts_s: f64,
-    /// The per-particle pass: gathering each particle's contact forces, its wall contacts and
-    /// the integration (half kicks and drift), fused in one pass, s.
-    pub walls_and_integration_s: f64,
+    /// Split steps: gathering each particle's contact forces, and its wall contacts, s.
+    pub walls_s: f64,
+    /// Split steps: the half kicks and the drift, s.
+    pub integration_s: f64,
     /// Neighbour-list builds (with the re-sort by cell), s.
     pub neighbours_s: f64,
-    /// Everything else inside `advance` (the first half kick of each advance, the force pass
-    /// after an insert or remove), s.
+    /// The rest of `advance`: the first half kick of each advance, and the force pass after an
+    /// insert or remove, s.
     pub other_s: f64,
     /// DEM steps and neighbour builds these times cover.
     pub steps: u64,
@@ -76,7 +83,12 @@ pub struct PhaseTimes {
 impl PhaseTimes {
     /// The sum of the phases, s.
     pub fn total_s(&self) -> f64 {
-        self.contacts_s + self.walls_and_integration_s + self.neighbours_s + self.other_s
+        self.fused_s
+            + self.contacts_s
+            + self.walls_s
+            + self.integration_s
+            + self.neighbours_s
+            + self.other_s
     }
 }
 
@@ -85,8 +97,10 @@ impl std::ops::Sub for PhaseTimes {
     /// The times between two readings (`later - earlier`).
     fn sub(self, o: PhaseTimes) -> PhaseTimes {
         PhaseTimes {
+            fused_s: self.fused_s - o.fused_s,
             contacts_s: self.contacts_s - o.contacts_s,
-            walls_and_integration_s: self.walls_and_integration_s - o.walls_and_integration_s,
+            walls_s: self.walls_s - o.walls_s,
+            integration_s: self.integration_s - o.integration_s,
             neighbours_s: self.neighbours_s - o.neighbours_s,
             other_s: self.other_s - o.other_s,
             steps: self.steps - o.steps,
@@ -205,6 +219,10 @@ pub struct NativeDem {
     nl: NeighbourList,
     buf: PairBuffer,
     kick: Kick,
+    /// Per-block results of a fused sweep (one block per thread).
+    blocks: Vec<(f64, usize)>,
+    /// Run each step as separate timed passes (contacts, walls, integration).
+    split_phases: bool,
     live: HashSet<u64>,
     times: PhaseTimes,
     /// Particles inserted or removed since the last neighbour build.
@@ -240,6 +258,8 @@ impl NativeDem {
             nl: NeighbourList::default(),
             buf: PairBuffer::default(),
             kick: Kick::default(),
+            blocks: Vec::new(),
+            split_phases: false,
             live: HashSet::new(),
             times: PhaseTimes::default(),
             dirty: true,
@@ -272,8 +292,15 @@ impl NativeDem {
         self.nl.entries()
     }
 
+    /// Run each step as separate passes (contacts; contact gather and walls; integration), so
+    /// that [`NativeDem::phase_times`] can tell them apart. The results are bitwise the same;
+    /// the fused sweep (the default) is faster.
+    pub fn set_split_phases(&mut self, split: bool) {
+        self.split_phases = split;
+    }
+
     /// Wall-clock time in each phase since the solver was created (subtract two readings for
-    /// an interval). Cheap enough to be always on.
+    /// an interval). Cheap enough to be always on: a few `Instant`s per step.
     pub fn phase_times(&self) -> PhaseTimes {
         PhaseTimes {
             steps: self.steps,
@@ -342,36 +369,63 @@ impl NativeDem {
             .prepare(&self.p, 0.5 * dt, s.gravity, s.lock_rotation);
     }
 
-    /// The contact pass; returns the pass's seconds.
-    fn pairs(&mut self, dt_shear: f64, parallel: bool) -> f64 {
-        let t0 = Instant::now();
-        contact::pair_pass(
-            &self.p,
-            &mut self.nl,
-            &mut self.buf,
-            &self.pair_law,
-            dt_shear,
-            parallel,
-        );
-        t0.elapsed().as_secs_f64()
-    }
-
-    /// The per-particle pass (see [`integrate::particle_pass`]); returns the largest squared
-    /// displacement since the last build (after a drift) and the pass's seconds.
-    fn particles(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> (f64, f64) {
-        let t0 = Instant::now();
+    /// One step's contacts, forces and kicks (`then`), fused or split; returns the largest
+    /// squared displacement since the last build after a drift.
+    fn step_passes(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
         let ctx = StepCtx {
-            nl: &self.nl,
-            buf: &self.buf,
-            pair_rolling: self.pair_law.mu_roll > 0.0,
+            pair_law: &self.pair_law,
             walls: &self.walls,
             wall_law: &self.wall_law,
             dt_shear,
             kick: &self.kick,
             dt,
         };
-        let d2 = integrate::particle_pass(&mut self.p, &ctx, then, parallel);
-        (d2, t0.elapsed().as_secs_f64())
+        let t0 = Instant::now();
+        if !self.split_phases {
+            let nb = if parallel {
+                rayon::current_num_threads()
+            } else {
+                1
+            };
+            if self.blocks.len() != nb {
+                // Only when the thread count changes.
+                self.blocks.resize(nb, (0.0, 0));
+            }
+            let d2 = integrate::sweep(
+                &mut self.p,
+                &mut self.nl,
+                &mut self.buf,
+                &ctx,
+                then,
+                &mut self.blocks,
+            );
+            self.times.fused_s += t0.elapsed().as_secs_f64();
+            return d2;
+        }
+        contact::pair_pass(
+            &mut self.p,
+            &mut self.nl,
+            &mut self.buf,
+            &self.pair_law,
+            dt_shear,
+            parallel,
+        );
+        let t1 = Instant::now();
+        integrate::particle_pass(
+            &mut self.p,
+            &mut self.nl,
+            &mut self.buf,
+            &ctx,
+            Then::Nothing,
+            parallel,
+        );
+        let t2 = Instant::now();
+        let d2 = integrate::kick_pass(&mut self.p, &self.kick, dt, then, parallel);
+        let t3 = Instant::now();
+        self.times.contacts_s += (t1 - t0).as_secs_f64();
+        self.times.walls_s += (t2 - t1).as_secs_f64();
+        self.times.integration_s += (t3 - t2).as_secs_f64();
+        d2
     }
 }
 
@@ -503,19 +557,22 @@ impl ParticleSolver for NativeDem {
         if self.dirty {
             // Forces of the current state without advancing any history.
             self.build(dt)?;
-            let t = self.pairs(0.0, parallel);
-            let (_, u) = self.particles(0.0, dt, Then::Nothing, parallel);
-            self.times.other_s += t + u;
+            let t0 = Instant::now();
+            let split = std::mem::replace(&mut self.split_phases, false);
+            self.step_passes(0.0, dt, Then::Nothing, parallel);
+            self.split_phases = split;
+            self.times.fused_s -= t0.elapsed().as_secs_f64();
+            self.times.other_s += t0.elapsed().as_secs_f64();
             self.dirty = false;
         }
         if steps == 0 {
             return Ok(());
         }
         let half_skin2 = 0.25 * skin * skin;
-        // Each step: half kick and drift (done by the previous step's particle pass, or here
-        // for the first), a rebuild where a particle has moved half the skin, the contacts,
-        // then the forces and the second half kick (with the next step's first half kick and
-        // drift, unless this is the last).
+        // Each step: half kick and drift (done by the previous step's last pass, or here for
+        // the first), a rebuild where a particle has moved half the skin, the contacts, then
+        // the forces and the second half kick (with the next step's first half kick and drift,
+        // unless this is the last).
         let t0 = Instant::now();
         self.prepare_kick(dt);
         let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
@@ -524,15 +581,12 @@ impl ParticleSolver for NativeDem {
             if d2 > half_skin2 {
                 self.build(dt)?;
             }
-            self.times.contacts_s += self.pairs(dt, parallel);
             let then = if s + 1 == steps {
                 Then::Kick
             } else {
                 Then::KickDrift
             };
-            let (m, t) = self.particles(dt, dt, then, parallel);
-            self.times.walls_and_integration_s += t;
-            d2 = m;
+            d2 = self.step_passes(dt, dt, then, parallel);
             self.steps += 1;
         }
         Ok(())

@@ -38,6 +38,9 @@ pub(crate) struct NeighbourList {
     /// Contacts of particle i, in full-list order, are `gather[gather_start[i]..gather_start[i+1]]`.
     pub gather_start: Vec<u32>,
     pub gather: Vec<u32>,
+    /// The lowest index particle i shares a pair with (i itself if none lower): the pairs that
+    /// read i's state are those of `low[i]..=i`.
+    pub low: Vec<u32>,
     /// Per particle, bit w set when wall w lies within r + skin (the walls to test).
     pub wall_mask: Vec<u8>,
     old_start: Vec<u32>,
@@ -74,6 +77,7 @@ impl NeighbourList {
         self.shear.clear();
         self.gather_start.clear();
         self.gather.clear();
+        self.low.clear();
         self.wall_mask.clear();
         if n == 0 {
             self.start.push(0);
@@ -154,6 +158,7 @@ impl NeighbourList {
             let cy = (c / d[0]) % d[1];
             let cz = c / (d[0] * d[1]);
             let old_i = p.list_index[i];
+            let mut low = i;
             for z in cz.saturating_sub(1)..(cz + 2).min(d[2]) {
                 for y in cy.saturating_sub(1)..(cy + 2).min(d[1]) {
                     let row = d[0] * (y + d[1] * z);
@@ -182,6 +187,7 @@ impl NeighbourList {
                                     .position(|&m| m as usize == i)
                                     .expect("neighbour search is symmetric");
                                 self.gather.push(k as u32 | SECOND);
+                                low = low.min(jj);
                             }
                         }
                     }
@@ -189,6 +195,7 @@ impl NeighbourList {
             }
             self.start.push(self.j.len() as u32);
             self.gather_start.push(self.gather.len() as u32);
+            self.low.push(low as u32);
         }
         anyhow::ensure!(self.j.len() < SECOND as usize, "too many neighbour pairs");
         debug_assert!(walls.len() <= 8);
@@ -242,6 +249,7 @@ impl NeighbourList {
             + self.j.capacity()
             + self.gather_start.capacity()
             + self.gather.capacity()
+            + self.low.capacity()
             + self.old_start.capacity()
             + self.old_j.capacity()
             + self.cell_of.capacity()
