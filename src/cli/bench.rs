@@ -78,6 +78,31 @@ struct Report {
     /// Native particle-steps/s (1 thread, then all threads) over LIGGGHTS's.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     native_over_liggghts: Vec<f64>,
+    /// CPU time of the LIGGGHTS process over its whole life (start, set-up, timed run), s, and
+    /// its wall time, s: their ratio is the share of a CPU it got on a shared machine.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    liggghts_process_cpu_seconds: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    liggghts_process_wall_seconds: Option<f64>,
+    /// Native particle-steps per CPU second (1 thread, then all threads) over LIGGGHTS's loop
+    /// per CPU second, the loop's CPU time estimated as its wall time times the process's CPU
+    /// share: the load-independent comparison.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    native_over_liggghts_per_cpu_second: Vec<f64>,
+    /// One more 1-thread run of the timed steps as separate timed passes (bitwise the same
+    /// results), for the phase shares.
+    phases_1_thread: PhaseShares,
+}
+
+#[derive(Debug, Serialize)]
+struct PhaseShares {
+    seconds: f64,
+    contacts: f64,
+    contact_gather_and_walls: f64,
+    integration: f64,
+    neighbour_builds: f64,
+    other: f64,
+    state_hash: String,
 }
 
 pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
@@ -143,11 +168,47 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
             break;
         }
     }
+    // The phase shares: the same steps as separate timed passes, on one thread.
+    let phases_1_thread = {
+        let mut copy = dem.clone();
+        copy.set_split_phases(true);
+        let t0 = copy.phase_times();
+        pool(1)?.install(|| copy.advance(dt, args.steps))?;
+        let t = copy.phase_times() - t0;
+        let total = t.total_s();
+        PhaseShares {
+            seconds: total,
+            contacts: t.contacts_s / total,
+            contact_gather_and_walls: t.walls_s / total,
+            integration: t.integration_s / total,
+            neighbour_builds: t.neighbours_s / total,
+            other: (t.other_s + t.fused_s) / total,
+            state_hash: format!("{:016x}", state_hash(&copy)),
+        }
+    };
     let identical = finals.windows(2).all(|w| w[0] == w[1]);
     let (arrays, lists) = dem.memory_bytes();
+    let (c0, t0) = (children_cpu_seconds(), Instant::now());
     let liggghts = match args.backend {
         ParticleBackend::Native => None,
         ParticleBackend::Liggghts => Some(bench_liggghts(&case, &dem, dt, args)?),
+    };
+    let (lig_cpu, lig_wall) = match liggghts {
+        Some(_) => (
+            Some(children_cpu_seconds() - c0),
+            Some(t0.elapsed().as_secs_f64()),
+        ),
+        None => (None, None),
+    };
+    let native_over_liggghts_per_cpu_second = match (&liggghts, lig_cpu, lig_wall) {
+        (Some(l), Some(cpu), Some(wall)) if cpu > 0.0 => {
+            let loop_cpu = l.loop_seconds * (cpu / wall).min(1.0);
+            let lig = (l.particles * l.steps) as f64 / loop_cpu;
+            runs.iter()
+                .map(|r| r.particle_steps_per_cpu_second / lig)
+                .collect()
+        }
+        _ => Vec::new(),
     };
     let native_over_liggghts = liggghts
         .as_ref()
@@ -180,6 +241,10 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
             .unwrap_or(1),
         liggghts,
         native_over_liggghts,
+        liggghts_process_cpu_seconds: lig_cpu,
+        liggghts_process_wall_seconds: lig_wall,
+        native_over_liggghts_per_cpu_second,
+        phases_1_thread,
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -238,7 +303,37 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
                 r.threads
             );
         }
+        if let (Some(cpu), Some(wall)) = (
+            report.liggghts_process_cpu_seconds,
+            report.liggghts_process_wall_seconds,
+        ) {
+            println!(
+                "  LIGGGHTS process      {cpu:.3} s CPU in {wall:.3} s wall ({:.0} % of a CPU)",
+                100.0 * cpu / wall
+            );
+        }
+        for (r, ratio) in report
+            .runs
+            .iter()
+            .zip(&report.native_over_liggghts_per_cpu_second)
+        {
+            println!(
+                "  native / LIGGGHTS     {ratio:.2}x per CPU second ({} thread(s); LIGGGHTS's loop at its process's CPU share)",
+                r.threads
+            );
+        }
     }
+    let ph = &report.phases_1_thread;
+    println!(
+        "  phases, 1 thread      contacts {:.1} %, contact gather + walls {:.1} %, integration {:.1} %, neighbour builds {:.1} %, other {:.1} % of {:.3} s (split passes; state {})",
+        100.0 * ph.contacts,
+        100.0 * ph.contact_gather_and_walls,
+        100.0 * ph.integration,
+        100.0 * ph.neighbour_builds,
+        100.0 * ph.other,
+        ph.seconds,
+        ph.state_hash
+    );
     println!(
         "  memory / particle     {:.0} B ({:.0} B arrays + {:.0} B neighbour lists and histories)",
         report.bytes_per_particle,
@@ -315,6 +410,21 @@ fn process_cpu_seconds() -> f64 {
     let f: Vec<&str> = rest.split_whitespace().collect();
     // utime and stime are fields 14 and 15 of the whole line, 12 and 13 after the name.
     let ticks: f64 = [11, 12]
+        .iter()
+        .filter_map(|&k| f.get(k).and_then(|v| v.parse::<f64>().ok()))
+        .sum();
+    ticks / 100.0
+}
+
+/// User + system CPU time of this process's waited-for children, s (0 where unavailable).
+fn children_cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    let rest = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // cutime and cstime are fields 16 and 17 of the whole line, 14 and 15 after the name.
+    let ticks: f64 = [13, 14]
         .iter()
         .filter_map(|&k| f.get(k).and_then(|v| v.parse::<f64>().ok()))
         .sum();

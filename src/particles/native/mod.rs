@@ -223,6 +223,8 @@ pub struct NativeDem {
     blocks: Vec<(f64, usize)>,
     /// Run each step as separate timed passes (contacts, walls, integration).
     split_phases: bool,
+    /// Serial below this many particles ([`PARALLEL_MIN`] unless set).
+    parallel_min: usize,
     live: HashSet<u64>,
     times: PhaseTimes,
     /// Particles inserted or removed since the last neighbour build.
@@ -260,6 +262,7 @@ impl NativeDem {
             kick: Kick::default(),
             blocks: Vec::new(),
             split_phases: false,
+            parallel_min: PARALLEL_MIN,
             live: HashSet::new(),
             times: PhaseTimes::default(),
             dirty: true,
@@ -297,6 +300,13 @@ impl NativeDem {
     /// the fused sweep (the default) is faster.
     pub fn set_split_phases(&mut self, split: bool) {
         self.split_phases = split;
+    }
+
+    /// Run the passes on the rayon pool from this many particles up ([`PARALLEL_MIN`] by
+    /// default; 0 = always, on a pool of more than one thread). The results do not depend on
+    /// it.
+    pub fn set_parallel_min(&mut self, n: usize) {
+        self.parallel_min = n;
     }
 
     /// Wall-clock time in each phase since the solver was created (subtract two readings for
@@ -347,7 +357,7 @@ impl NativeDem {
 
     /// Whether the passes run on the pool (enough particles and more than one thread).
     fn parallel(&self) -> bool {
-        self.p.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1
+        self.p.len() >= self.parallel_min && rayon::current_num_threads() > 1
     }
 
     /// Rebuild the neighbour list (re-sorting the particles), size the pair buffer, and
@@ -678,18 +688,56 @@ mod tests {
         assert!((p1 - p0).norm() < 1e-12 * scale, "{p0} -> {p1}");
     }
 
+    fn run_on(dem: &mut NativeDem, threads: usize, steps: usize) {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| dem.advance(2e-8, steps).unwrap());
+    }
+
     #[test]
     fn bitwise_identical_for_any_thread_count() {
-        let run = |threads: usize| {
+        // Parallel from any size, so the small cluster runs on 1, 2 and 3 blocks, fused and
+        // split, with neighbour rebuilds.
+        let run = |threads: usize, split: bool| {
             let mut dem = cluster(0.02e-3, 300);
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| dem.advance(2e-8, 1000).unwrap());
+            dem.set_parallel_min(0);
+            dem.set_split_phases(split);
+            run_on(&mut dem, threads, 1000);
+            assert!(dem.neighbour_builds() > 1, "no rebuild while stepping");
             by_id(&dem)
         };
-        assert_eq!(run(1), run(3));
+        let one = run(1, false);
+        assert_eq!(one, run(3, false));
+        assert_eq!(one, run(2, false));
+        assert_eq!(one, run(2, true));
+        assert_eq!(one, run(1, true));
+    }
+
+    #[test]
+    fn bitwise_identical_for_any_thread_count_above_the_serial_size() {
+        let run = |threads: usize| {
+            let mut dem = cluster(0.02e-3, PARALLEL_MIN + 500);
+            run_on(&mut dem, threads, 150);
+            by_id(&dem)
+        };
+        assert_eq!(run(1), run(2));
+    }
+
+    #[test]
+    fn phase_times_cover_the_steps() {
+        let mut dem = cluster(0.02e-3, 200);
+        run_on(&mut dem, 1, 100);
+        let a = dem.phase_times();
+        assert_eq!(a.steps, 100);
+        assert!(a.fused_s > 0.0 && a.contacts_s == 0.0);
+        dem.set_split_phases(true);
+        run_on(&mut dem, 1, 100);
+        let b = dem.phase_times() - a;
+        assert_eq!(b.steps, 100);
+        assert!(b.contacts_s > 0.0 && b.walls_s > 0.0 && b.integration_s > 0.0);
+        assert_eq!(b.fused_s, 0.0);
     }
 
     #[test]
