@@ -213,19 +213,22 @@ pub(crate) struct PairOut {
     pub cross: Vec3,
 }
 
-/// The per-pair results of a contact pass (sized at each neighbour build). A pair out of
-/// contact holds zeros, which leave any sum as it is (a sum that starts at +0 is never -0, and
-/// x + 0 = x), so the gather adds every pair without a branch.
+/// The per-pair results of a contact pass (sized at each neighbour build). `out` and `roll`
+/// are current only where `touching` is 1; the gather reads only those (skipping a pair out of
+/// contact is what the full list's `continue` did).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct PairBuffer {
     pub out: Vec<PairOut>,
     /// Rolling-friction term per pair (only with rolling friction).
     pub roll: Vec<Vec3>,
+    /// 1 where the pair is in contact.
+    pub touching: Vec<u8>,
 }
 
 impl PairBuffer {
     pub fn resize(&mut self, pairs: usize, rolling: bool) {
         self.out.resize(pairs, PairOut::default());
+        self.touching.resize(pairs, 0);
         self.roll
             .resize(if rolling { pairs } else { 0 }, Vec3::zeros());
     }
@@ -233,6 +236,7 @@ impl PairBuffer {
     pub fn bytes(&self) -> usize {
         self.out.capacity() * std::mem::size_of::<PairOut>()
             + self.roll.capacity() * std::mem::size_of::<Vec3>()
+            + self.touching.capacity()
     }
 }
 
@@ -253,6 +257,7 @@ pub(crate) struct Raw {
     pub shear: SyncPtr<Vec3>,
     pub out: SyncPtr<PairOut>,
     pub roll: SyncPtr<Vec3>,
+    pub touching: SyncPtr<u8>,
     pub wall_shear: SyncPtr<Vec3>,
     pub force: SyncPtr<Vec3>,
     pub torque: SyncPtr<Vec3>,
@@ -267,6 +272,7 @@ impl Raw {
             shear: SyncPtr(nl.shear.as_mut_ptr()),
             out: SyncPtr(buf.out.as_mut_ptr()),
             roll: SyncPtr(buf.roll.as_mut_ptr()),
+            touching: SyncPtr(buf.touching.as_mut_ptr()),
             wall_shear: SyncPtr(p.wall_shear.as_mut_ptr()),
             force: SyncPtr(p.force.as_mut_ptr()),
             torque: SyncPtr(p.torque.as_mut_ptr()),
@@ -312,10 +318,7 @@ pub(crate) unsafe fn pair_row(
             let touch = (xi - *r.x.get().add(j)).norm_squared() < rsum * rsum;
             touching[nt] = k as u32;
             nt += touch as usize;
-            *r.out.get().add(k) = PairOut::default();
-            if rolling {
-                *r.roll.get().add(k) = Vec3::zeros();
-            }
+            *r.touching.get().add(k) = touch as u8;
             let sh = &mut *r.shear.get().add(k);
             // Contact over (or never begun): LIGGGHTS forgets the history.
             let nonzero = sh.x != 0.0 || sh.y != 0.0 || sh.z != 0.0;
@@ -402,18 +405,28 @@ pub(crate) unsafe fn particle_forces(
     let mut f = Vec3::zeros();
     let mut t = Vec3::zeros();
     let (s, e) = (nl.gather_start[i] as usize, nl.gather_start[i + 1] as usize);
-    for &g in &nl.gather[s..e] {
-        let k = (g & !SECOND) as usize;
-        // +1 for the lower index, -1 for the upper: the upper index's side is the exact
-        // mirror image (x * -1 = -x, and a + (-b) = a - b, exactly).
-        let sign = f64::from_bits(1.0f64.to_bits() | (((g & SECOND) as u64) << 32));
-        let o = &*r.out.get().add(k);
-        f += o.force * sign;
-        let mut dt = -o.cross * ri;
-        if pair_rolling {
-            dt -= *r.roll.get().add(k) * sign;
+    // Pick the touching entries first without a branch on each (about half touch in a
+    // dense bed), then add them in order.
+    let mut hits = [0u32; SCREEN];
+    for chunk in nl.gather[s..e].chunks(SCREEN) {
+        let mut nh = 0;
+        for &g in chunk {
+            hits[nh] = g;
+            nh += *r.touching.get().add((g & !SECOND) as usize) as usize;
         }
-        t += dt;
+        for &g in &hits[..nh] {
+            let k = (g & !SECOND) as usize;
+            // +1 for the lower index, -1 for the upper: the upper index's side is the exact
+            // mirror image (x * -1 = -x, and a + (-b) = a - b, exactly).
+            let sign = f64::from_bits(1.0f64.to_bits() | (((g & SECOND) as u64) << 32));
+            let o = &*r.out.get().add(k);
+            f += o.force * sign;
+            let mut dt = -o.cross * ri;
+            if pair_rolling {
+                dt -= *r.roll.get().add(k) * sign;
+            }
+            t += dt;
+        }
     }
     let mask = nl.wall_mask[i];
     if mask != 0 {
