@@ -6,11 +6,11 @@
 //! It is backward Euler on the drag, so it is stable for any K and relaxes monotonically to u
 //! even when dt >> m/K; for dt << m/K its relaxation rate is K/m (1 - dt K / (4 m) + ...).
 //!
-//! A sub-step is two passes: the pair contacts (contact.rs), then one pass over the particles
-//! that gathers each particle's contact force, adds its walls, and applies the second half
-//! kick of this step and (unless it is the last step of the advance) the first half kick and
-//! the drift of the next: the same operations in the same order as separate passes, with one
-//! parallel region instead of three.
+//! A sub-step is one sweep ([`sweep`]): particle by particle, its pair contacts (contact.rs),
+//! then its contact force gathered from the pair buffer, its walls, the second half kick of
+//! this step and (unless it is the last step of the advance) the first half kick and the drift
+//! of the next: the same operations in the same order as separate passes (which
+//! `NativeDem::set_split_phases` runs, timed one by one).
 
 use super::contact::{pair_row, particle_forces, ContactLaw, PairBuffer, Raw, Walls, MIN_LEN};
 use super::neighbours::NeighbourList;

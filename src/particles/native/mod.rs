@@ -15,12 +15,13 @@
 //!   without advancing the tangential history.
 //! - **Neighbours.** Half Verlet lists (each pair once) with a skin, rebuilt when a particle
 //!   has moved more than skin/2 since the last build (neighbours.rs).
-//! - **Threads.** A sub-step is two passes (the pairs, then the particles: contact gather,
-//!   walls and integration, integrate.rs), each on the current rayon pool (install a pool with
-//!   `num_threads` to choose), or serial below [`PARALLEL_MIN`] particles, where waking the
-//!   other threads costs more than it gives. Each pair is computed once into a per-pair buffer
-//!   and each particle sums its own contacts from it in a fixed order, so the results are
-//!   bitwise the same for any thread count (and the same as the full list gave: contact.rs).
+//! - **Threads.** A sub-step is one sweep over the particles (each particle's pairs, then its
+//!   contact gather, walls and integration: integrate.rs), cut into one block per thread of
+//!   the current rayon pool (install a pool with `num_threads` to choose) with a short second
+//!   pass where blocks meet, or serial below [`PARALLEL_MIN`] particles, where waking the other
+//!   threads costs more than it gives. Each pair is computed once into a per-pair buffer and
+//!   each particle sums its own contacts from it in a fixed order, so the results are bitwise
+//!   the same for any thread count (and the same as the full list gave: contact.rs).
 //! - **Walls** are infinite planes; the particle-wall contact uses E* = E / (2 (1 - nu^2)),
 //!   R* = R, m* = m, the wall friction coefficient, and one tangential history per
 //!   particle-wall pair. Where two nearly parallel walls meet (the inlet channel and the wedge
