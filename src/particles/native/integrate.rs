@@ -5,106 +5,303 @@
 //! v' = (v + h (F + K u)/m) / (1 + h K/m), with h = dt/2 and F = contact + explicit + m g.
 //! It is backward Euler on the drag, so it is stable for any K and relaxes monotonically to u
 //! even when dt >> m/K; for dt << m/K its relaxation rate is K/m (1 - dt K / (4 m) + ...).
+//!
+//! A sub-step is one sweep ([`sweep`]): particle by particle, its pair contacts (contact.rs),
+//! then its contact force gathered from the pair buffer, its walls, the second half kick of
+//! this step and (unless it is the last step of the advance) the first half kick and the drift
+//! of the next: the same operations in the same order as separate passes (which
+//! `NativeDem::set_split_phases` runs, timed one by one).
 
+use super::contact::{pair_row, particle_forces, ContactLaw, PairBuffer, Raw, Walls, MIN_LEN};
+use super::neighbours::NeighbourList;
 use super::state::Particles;
 use crate::Vec3;
 use rayon::prelude::*;
 
-const MIN_LEN: usize = 512;
-
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn kick_one(
-    v: &mut Vec3,
-    w: &mut Vec3,
-    f: &Vec3,
-    t: &Vec3,
-    (inv_m, inv_i, k, u, f_ext): (f64, f64, f64, &Vec3, &Vec3),
-    h: f64,
-    gravity: &Vec3,
+/// The per-particle factors of a half kick, fixed over an advance (the coupling forces and the
+/// step do not change inside it), computed once per advance and after each neighbour build
+/// (which re-sorts the particles): the same numbers the kick would compute each time.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Kick {
+    /// h / m.
+    a: Vec<f64>,
+    /// 1 / (1 + h K / m): the implicit drag.
+    damp: Vec<f64>,
+    /// h / I.
+    b: Vec<f64>,
+    /// K u.
+    ku: Vec<Vec3>,
+    /// g h.
+    gh: Vec3,
     lock_rotation: bool,
-) {
-    let a = h * inv_m;
-    *v = (*v + (f + f_ext + u * k) * a + gravity * h) * (1.0 / (1.0 + a * k));
-    if lock_rotation {
-        *w = Vec3::zeros();
+}
+
+impl Kick {
+    pub fn prepare(&mut self, p: &Particles, h: f64, gravity: Vec3, lock_rotation: bool) {
+        self.a.clear();
+        self.a.extend(p.inv_mass.iter().map(|&im| h * im));
+        self.damp.clear();
+        self.damp.extend(
+            self.a
+                .iter()
+                .zip(&p.drag_k)
+                .map(|(&a, &k)| 1.0 / (1.0 + a * k)),
+        );
+        self.b.clear();
+        self.b.extend(p.inv_inertia.iter().map(|&ii| h * ii));
+        self.ku.clear();
+        self.ku
+            .extend(p.fluid_u.iter().zip(&p.drag_k).map(|(u, &k)| u * k));
+        self.gh = gravity * h;
+        self.lock_rotation = lock_rotation;
+    }
+
+    pub fn bytes(&self) -> usize {
+        (self.a.capacity() + self.damp.capacity() + self.b.capacity()) * 8
+            + self.ku.capacity() * std::mem::size_of::<Vec3>()
+    }
+
+    /// One half kick of particle i: v' = (v + h (F + F_ext + K u) / m + g h) / (1 + h K / m).
+    #[inline(always)]
+    fn apply(&self, i: usize, v: &mut Vec3, w: &mut Vec3, f: &Vec3, t: &Vec3, f_ext: &Vec3) {
+        let a = self.a[i];
+        *v = (*v + (f + f_ext + self.ku[i]) * a + self.gh) * self.damp[i];
+        if self.lock_rotation {
+            *w = Vec3::zeros();
+        } else {
+            *w += t * self.b[i];
+        }
+    }
+}
+
+/// Squared displacement since the last build, NaN propagated as infinity so that a blown-up
+/// particle forces a (failing) rebuild.
+#[inline(always)]
+fn moved2(x: &Vec3, x_ref: &Vec3) -> f64 {
+    let d2 = (x - x_ref).norm_squared();
+    if d2.is_nan() {
+        f64::INFINITY
     } else {
-        *w += t * (h * inv_i);
+        d2
     }
 }
 
 /// The first half of a step: half kick, then drift by `dt`. Returns the largest squared
-/// displacement since the last neighbour build (NaN if a position went bad).
-pub(crate) fn kick_drift(
-    p: &mut Particles,
-    h: f64,
-    dt: f64,
-    gravity: Vec3,
-    lock_rotation: bool,
-) -> f64 {
-    let (f, t, inv_m, inv_i, k, u, fx, xr) = (
-        &p.force,
-        &p.torque,
-        &p.inv_mass,
-        &p.inv_inertia,
-        &p.drag_k,
-        &p.fluid_u,
-        &p.f_ext,
-        &p.x_ref,
-    );
-    p.v.par_iter_mut()
-        .zip(p.omega.par_iter_mut())
-        .zip(p.x.par_iter_mut())
-        .enumerate()
-        .with_min_len(MIN_LEN)
-        .map(|(i, ((v, w), x))| {
-            kick_one(
-                v,
-                w,
-                &f[i],
-                &t[i],
-                (inv_m[i], inv_i[i], k[i], &u[i], &fx[i]),
-                h,
-                &gravity,
-                lock_rotation,
-            );
-            *x += *v * dt;
-            let d2 = (*x - xr[i]).norm_squared();
-            // Propagate NaN so a blown-up particle forces a (failing) rebuild.
-            if d2.is_nan() {
-                f64::INFINITY
-            } else {
-                d2
-            }
-        })
-        .reduce(|| 0.0, f64::max)
+/// displacement since the last neighbour build (infinite if a position went bad).
+pub(crate) fn kick_drift(p: &mut Particles, kick: &Kick, dt: f64, parallel: bool) -> f64 {
+    let (f, t, fx, xr) = (&p.force, &p.torque, &p.f_ext, &p.x_ref);
+    let one = |(i, ((v, w), x)): (usize, ((&mut Vec3, &mut Vec3), &mut Vec3))| {
+        kick.apply(i, v, w, &f[i], &t[i], &fx[i]);
+        *x += *v * dt;
+        moved2(x, &xr[i])
+    };
+    if parallel {
+        p.v.par_iter_mut()
+            .zip(p.omega.par_iter_mut())
+            .zip(p.x.par_iter_mut())
+            .enumerate()
+            .with_min_len(MIN_LEN)
+            .map(one)
+            .reduce(|| 0.0, f64::max)
+    } else {
+        p.v.iter_mut()
+            .zip(p.omega.iter_mut())
+            .zip(p.x.iter_mut())
+            .enumerate()
+            .map(one)
+            .fold(0.0, f64::max)
+    }
 }
 
-/// The second half kick of a step.
-pub(crate) fn kick(p: &mut Particles, h: f64, gravity: Vec3, lock_rotation: bool) {
-    let (f, t, inv_m, inv_i, k, u, fx) = (
-        &p.force,
-        &p.torque,
-        &p.inv_mass,
-        &p.inv_inertia,
-        &p.drag_k,
-        &p.fluid_u,
-        &p.f_ext,
+/// What the per-particle pass does after gathering the forces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Then {
+    /// Nothing (forces only, at the start of a run or after an insert or remove).
+    Nothing,
+    /// The second half kick (the last step of an advance).
+    Kick,
+    /// The second half kick, then the next step's first half kick and drift.
+    KickDrift,
+}
+
+/// Everything a step needs besides the particles, the list and the pair buffer.
+pub(crate) struct StepCtx<'a> {
+    pub pair_law: &'a ContactLaw,
+    pub walls: &'a Walls,
+    pub wall_law: &'a ContactLaw,
+    pub dt_shear: f64,
+    pub kick: &'a Kick,
+    pub dt: f64,
+}
+
+/// Particle i's forces from the pair buffer and its walls into `force`/`torque`, then what
+/// `then` says; returns its squared displacement since the last build after a drift (else 0).
+///
+/// # Safety
+/// Every pair of i is computed, and no other thread reads or writes particle i's state.
+#[inline(always)]
+unsafe fn finish(
+    i: usize,
+    r: Raw,
+    p: (&[f64], &[f64], &[Vec3], &[Vec3]),
+    nl: &NeighbourList,
+    c: &StepCtx,
+    then: Then,
+) -> f64 {
+    let (radius, mass, fx, xr) = p;
+    let x = &mut *r.x.get().add(i);
+    let v = &mut *r.v.get().add(i);
+    let w = &mut *r.omega.get().add(i);
+    let rolling = c.pair_law.mu_roll > 0.0;
+    let (f, t) = particle_forces(
+        i, x, v, w, radius[i], mass[i], nl, r, rolling, c.walls, c.wall_law, c.dt_shear,
     );
-    p.v.par_iter_mut()
-        .zip(p.omega.par_iter_mut())
+    *r.force.get().add(i) = f;
+    *r.torque.get().add(i) = t;
+    if then == Then::Nothing {
+        return 0.0;
+    }
+    c.kick.apply(i, v, w, &f, &t, &fx[i]);
+    if then == Then::Kick {
+        return 0.0;
+    }
+    c.kick.apply(i, v, w, &f, &t, &fx[i]);
+    *x += *v * c.dt;
+    moved2(x, &xr[i])
+}
+
+/// The per-particle pass on its own (after [`super::contact::pair_pass`]): the timed, split
+/// form of a step.
+pub(crate) fn particle_pass(
+    p: &mut Particles,
+    nl: &mut NeighbourList,
+    buf: &mut PairBuffer,
+    c: &StepCtx,
+    then: Then,
+    parallel: bool,
+) -> f64 {
+    let n = p.len();
+    debug_assert_eq!(p.wall_shear.len(), n * c.walls.planes.len());
+    let r = Raw::new(p, nl, buf);
+    let ro = (&p.radius[..], &p.mass[..], &p.f_ext[..], &p.x_ref[..]);
+    let nl = &*nl;
+    // SAFETY: task i touches particle i's state only; the pair buffer is read-only here.
+    let one = |i: usize| unsafe { finish(i, r, ro, nl, c, then) };
+    if parallel {
+        (0..n)
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .map(one)
+            .reduce(|| 0.0, f64::max)
+    } else {
+        (0..n).map(one).fold(0.0, f64::max)
+    }
+}
+
+/// A whole step in one sweep per block of particles (plus a short second pass where blocks
+/// meet): for each particle in index order, its pairs, then its forces, walls and kicks.
+///
+/// A particle's state is read by its own pairs and by the pairs of lower indices it belongs
+/// to (`NeighbourList::low`); once those are computed nobody needs it in this step, so it can
+/// be integrated at once. Within a block that holds for every particle whose lowest partner
+/// lies in the block; the others (the first layer or so of each block after the first) wait
+/// for the second pass. Every pair is computed from the state at the start of the step and
+/// every particle gathers in the same order, so the result is the same for any number of
+/// blocks (any thread count) and the same as the separate passes.
+#[allow(clippy::too_many_arguments)]
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn sweep(
+    p: &mut Particles,
+    nl: &mut NeighbourList,
+    buf: &mut PairBuffer,
+    c: &StepCtx,
+    then: Then,
+    blocks: &mut [(f64, usize)],
+) -> f64 {
+    let n = p.len();
+    debug_assert_eq!(p.wall_shear.len(), n * c.walls.planes.len());
+    let r = Raw::new(p, nl, buf);
+    let ro = (&p.radius[..], &p.mass[..], &p.f_ext[..], &p.x_ref[..]);
+    let nl = &*nl;
+    let (radius, mass) = (&p.radius[..], &p.mass[..]);
+    let (start, nbr, low) = (&nl.start[..], &nl.j[..], &nl.low[..]);
+    let nb = blocks.len().clamp(1, n.max(1));
+    let bounds = |b: usize| (b * n / nb, (b + 1) * n / nb);
+    // SAFETY (both passes): see the function's notes; a block's first pass integrates only
+    // particles whose every reader is in the block and already done, and the second pass
+    // runs after every first pass.
+    let first = |b: usize| -> (f64, usize) {
+        let (s, e) = bounds(b);
+        let mut d2: f64 = 0.0;
+        let mut last_waiting = s;
+        for i in s..e {
+            unsafe { pair_row(i, r, radius, mass, start, nbr, c.pair_law, c.dt_shear) };
+            if (low[i] as usize) < s {
+                last_waiting = i + 1;
+            } else {
+                d2 = d2.max(unsafe { finish(i, r, ro, nl, c, then) });
+            }
+        }
+        (d2, last_waiting)
+    };
+    if nb == 1 {
+        return first(0).0;
+    }
+    let firsts = &mut blocks[..nb];
+    firsts
+        .par_iter_mut()
         .enumerate()
-        .with_min_len(MIN_LEN)
-        .for_each(|(i, (v, w))| {
-            kick_one(
-                v,
-                w,
-                &f[i],
-                &t[i],
-                (inv_m[i], inv_i[i], k[i], &u[i], &fx[i]),
-                h,
-                &gravity,
-                lock_rotation,
-            );
-        });
+        .for_each(|(b, out)| *out = first(b));
+    let mut d2 = firsts.iter().map(|f| f.0).fold(0.0, f64::max);
+    for (b, &(_, last)) in firsts.iter().enumerate().skip(1) {
+        let s = bounds(b).0;
+        let rest = (s..last)
+            .into_par_iter()
+            .with_min_len(MIN_LEN / 2)
+            .filter(|&i| (low[i] as usize) < s)
+            .map(|i| unsafe { finish(i, r, ro, nl, c, then) })
+            .reduce(|| 0.0, f64::max);
+        d2 = d2.max(rest);
+    }
+    d2
+}
+
+/// The kicks and drift of [`Then`] on their own (the split form of a step), from the forces in
+/// `p.force`/`p.torque`; returns the largest squared displacement after a drift (else 0).
+pub(crate) fn kick_pass(
+    p: &mut Particles,
+    kick: &Kick,
+    dt: f64,
+    then: Then,
+    parallel: bool,
+) -> f64 {
+    let (f, t, fx, xr) = (&p.force, &p.torque, &p.f_ext, &p.x_ref);
+    let one = |(i, ((v, w), x)): (usize, ((&mut Vec3, &mut Vec3), &mut Vec3))| {
+        if then == Then::Nothing {
+            return 0.0;
+        }
+        kick.apply(i, v, w, &f[i], &t[i], &fx[i]);
+        if then == Then::Kick {
+            return 0.0;
+        }
+        kick.apply(i, v, w, &f[i], &t[i], &fx[i]);
+        *x += *v * dt;
+        moved2(x, &xr[i])
+    };
+    if parallel {
+        p.v.par_iter_mut()
+            .zip(p.omega.par_iter_mut())
+            .zip(p.x.par_iter_mut())
+            .enumerate()
+            .with_min_len(MIN_LEN)
+            .map(one)
+            .reduce(|| 0.0, f64::max)
+    } else {
+        p.v.iter_mut()
+            .zip(p.omega.iter_mut())
+            .zip(p.x.iter_mut())
+            .enumerate()
+            .map(one)
+            .fold(0.0, f64::max)
+    }
 }

@@ -13,11 +13,15 @@
 //! - **Step.** Velocity Verlet (LIGGGHTS `nve/sphere`). The contact forces are kept from the
 //!   end of one advance to the start of the next; after an insert or remove they are recomputed
 //!   without advancing the tangential history.
-//! - **Neighbours.** Full Verlet lists with a skin, rebuilt when a particle has moved more than
-//!   skin/2 since the last build (neighbours.rs).
-//! - **Threads.** Every pass runs on the current rayon pool (install a pool with
-//!   `num_threads` to choose). Each particle sums its own forces in a fixed order, so the
-//!   results are bitwise the same for any thread count.
+//! - **Neighbours.** Half Verlet lists (each pair once) with a skin, rebuilt when a particle
+//!   has moved more than skin/2 since the last build (neighbours.rs).
+//! - **Threads.** A sub-step is one sweep over the particles (each particle's pairs, then its
+//!   contact gather, walls and integration: integrate.rs), cut into one block per thread of
+//!   the current rayon pool (install a pool with `num_threads` to choose) with a short second
+//!   pass where blocks meet, or serial below [`PARALLEL_MIN`] particles, where waking the other
+//!   threads costs more than it gives. Each pair is computed once into a per-pair buffer and
+//!   each particle sums its own contacts from it in a fixed order, so the results are bitwise
+//!   the same for any thread count (and the same as the full list gave: contact.rs).
 //! - **Walls** are infinite planes; the particle-wall contact uses E* = E / (2 (1 - nu^2)),
 //!   R* = R, m* = m, the wall friction coefficient, and one tangential history per
 //!   particle-wall pair. Where two nearly parallel walls meet (the inlet channel and the wedge
@@ -41,10 +45,70 @@ use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleStat
 use crate::physics::contact::Material;
 use crate::Vec3;
 use anyhow::{bail, ensure, Result};
-use contact::{ContactLaw, MAX_WALLS};
+use contact::{ContactLaw, PairBuffer, Walls, MAX_WALLS};
+use integrate::{Kick, StepCtx, Then};
 use neighbours::NeighbourList;
 use state::Particles;
 use std::collections::HashSet;
+use std::time::Instant;
+
+/// Below this many particles every pass runs serially on the calling thread.
+pub const PARALLEL_MIN: usize = 2048;
+
+/// Wall-clock time spent in each phase of the native DEM since it was created (see
+/// [`NativeDem::phase_times`]): one `Instant` pair per pass.
+///
+/// A step normally runs as one fused sweep (contacts, walls and integration particle by
+/// particle: `fused_s`); with [`NativeDem::set_split_phases`] it runs as separate passes,
+/// timed as `contacts_s`, `walls_s` and `integration_s`, with bitwise the same results.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Fused steps: contacts, walls and integration in one sweep, s.
+    pub fused_s: f64,
+    /// Split steps: the particle-particle contacts (each pair once), s.
+    pub contacts_s: f64,
+    /// Split steps: gathering each particle's contact forces, and its wall contacts, s.
+    pub walls_s: f64,
+    /// Split steps: the half kicks and the drift, s.
+    pub integration_s: f64,
+    /// Neighbour-list builds (with the re-sort by cell), s.
+    pub neighbours_s: f64,
+    /// The rest of `advance`: the first half kick of each advance, and the force pass after an
+    /// insert or remove, s.
+    pub other_s: f64,
+    /// DEM steps and neighbour builds these times cover.
+    pub steps: u64,
+    pub neighbour_builds: u64,
+}
+
+impl PhaseTimes {
+    /// The sum of the phases, s.
+    pub fn total_s(&self) -> f64 {
+        self.fused_s
+            + self.contacts_s
+            + self.walls_s
+            + self.integration_s
+            + self.neighbours_s
+            + self.other_s
+    }
+}
+
+impl std::ops::Sub for PhaseTimes {
+    type Output = PhaseTimes;
+    /// The times between two readings (`later - earlier`).
+    fn sub(self, o: PhaseTimes) -> PhaseTimes {
+        PhaseTimes {
+            fused_s: self.fused_s - o.fused_s,
+            contacts_s: self.contacts_s - o.contacts_s,
+            walls_s: self.walls_s - o.walls_s,
+            integration_s: self.integration_s - o.integration_s,
+            neighbours_s: self.neighbours_s - o.neighbours_s,
+            other_s: self.other_s - o.other_s,
+            steps: self.steps - o.steps,
+            neighbour_builds: self.neighbour_builds - o.neighbour_builds,
+        }
+    }
+}
 
 /// Settings of the native DEM.
 #[derive(Debug, Clone, PartialEq)]
@@ -151,9 +215,19 @@ pub struct NativeDem {
     settings: NativeDemSettings,
     pair_law: ContactLaw,
     wall_law: ContactLaw,
+    walls: Walls,
     p: Particles,
     nl: NeighbourList,
+    buf: PairBuffer,
+    kick: Kick,
+    /// Per-block results of a fused sweep (one block per thread).
+    blocks: Vec<(f64, usize)>,
+    /// Run each step as separate timed passes (contacts, walls, integration).
+    split_phases: bool,
+    /// Serial below this many particles ([`PARALLEL_MIN`] unless set).
+    parallel_min: usize,
     live: HashSet<u64>,
+    times: PhaseTimes,
     /// Particles inserted or removed since the last neighbour build.
     dirty: bool,
     steps: u64,
@@ -179,12 +253,19 @@ impl NativeDem {
             ..Default::default()
         };
         Ok(NativeDem {
+            walls: Walls::new(&settings.walls),
             settings,
             pair_law,
             wall_law,
             p,
             nl: NeighbourList::default(),
+            buf: PairBuffer::default(),
+            kick: Kick::default(),
+            blocks: Vec::new(),
+            split_phases: false,
+            parallel_min: PARALLEL_MIN,
             live: HashSet::new(),
+            times: PhaseTimes::default(),
             dirty: true,
             steps: 0,
         })
@@ -209,9 +290,34 @@ impl NativeDem {
         self.nl.builds
     }
 
-    /// Neighbour-list entries (each pair twice).
+    /// Neighbour-list entries, each pair counted twice (as a full list holds them; the list
+    /// itself holds each pair once).
     pub fn neighbour_entries(&self) -> usize {
         self.nl.entries()
+    }
+
+    /// Run each step as separate passes (contacts; contact gather and walls; integration), so
+    /// that [`NativeDem::phase_times`] can tell them apart. The results are bitwise the same;
+    /// the fused sweep (the default) is faster.
+    pub fn set_split_phases(&mut self, split: bool) {
+        self.split_phases = split;
+    }
+
+    /// Run the passes on the rayon pool from this many particles up ([`PARALLEL_MIN`] by
+    /// default; 0 = always, on a pool of more than one thread). The results do not depend on
+    /// it.
+    pub fn set_parallel_min(&mut self, n: usize) {
+        self.parallel_min = n;
+    }
+
+    /// Wall-clock time in each phase since the solver was created (subtract two readings for
+    /// an interval). Cheap enough to be always on: a few `Instant`s per step.
+    pub fn phase_times(&self) -> PhaseTimes {
+        PhaseTimes {
+            steps: self.steps,
+            neighbour_builds: self.nl.builds,
+            ..self.times
+        }
     }
 
     /// Particle-particle pairs in contact now (overlap > 0), and particle-wall contacts.
@@ -224,7 +330,7 @@ impl NativeDem {
                 let (s, e) = (self.nl.start[i] as usize, self.nl.start[i + 1] as usize);
                 for &j in &self.nl.j[s..e] {
                     let j = j as usize;
-                    if j > i && (p.x[i] - p.x[j]).norm() < p.radius[i] + p.radius[j] {
+                    if (p.x[i] - p.x[j]).norm() < p.radius[i] + p.radius[j] {
                         pairs += 1;
                     }
                 }
@@ -244,18 +350,93 @@ impl NativeDem {
 
     /// Bytes of the particle arrays and of the neighbour lists with their histories.
     pub fn memory_bytes(&self) -> (usize, usize) {
-        (self.p.bytes(), self.nl.bytes())
+        (
+            self.p.bytes() + self.kick.bytes(),
+            self.nl.bytes() + self.buf.bytes(),
+        )
     }
 
-    fn compute_forces(&mut self, dt_shear: f64) {
-        contact::compute_forces(
+    /// Whether the passes run on the pool (enough particles and more than one thread).
+    fn parallel(&self) -> bool {
+        self.p.len() >= self.parallel_min && rayon::current_num_threads() > 1
+    }
+
+    /// Rebuild the neighbour list (re-sorting the particles), size the pair buffer, and
+    /// re-gather the kick factors for step `dt`.
+    fn build(&mut self, dt: f64) -> Result<()> {
+        let t0 = Instant::now();
+        self.nl
+            .build(&mut self.p, self.settings.skin, &self.settings.walls)?;
+        self.buf
+            .resize(self.nl.pairs(), self.pair_law.mu_roll > 0.0);
+        self.prepare_kick(dt);
+        self.times.neighbours_s += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn prepare_kick(&mut self, dt: f64) {
+        let s = &self.settings;
+        self.kick
+            .prepare(&self.p, 0.5 * dt, s.gravity, s.lock_rotation);
+    }
+
+    /// One step's contacts, forces and kicks (`then`), fused or split; returns the largest
+    /// squared displacement since the last build after a drift.
+    fn step_passes(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
+        let ctx = StepCtx {
+            pair_law: &self.pair_law,
+            walls: &self.walls,
+            wall_law: &self.wall_law,
+            dt_shear,
+            kick: &self.kick,
+            dt,
+        };
+        let t0 = Instant::now();
+        if !self.split_phases {
+            let nb = if parallel {
+                rayon::current_num_threads()
+            } else {
+                1
+            };
+            if self.blocks.len() != nb {
+                // Only when the thread count changes.
+                self.blocks.resize(nb, (0.0, 0));
+            }
+            let d2 = integrate::sweep(
+                &mut self.p,
+                &mut self.nl,
+                &mut self.buf,
+                &ctx,
+                then,
+                &mut self.blocks,
+            );
+            self.times.fused_s += t0.elapsed().as_secs_f64();
+            return d2;
+        }
+        contact::pair_pass(
             &mut self.p,
             &mut self.nl,
-            &self.settings.walls,
+            &mut self.buf,
             &self.pair_law,
-            &self.wall_law,
             dt_shear,
+            parallel,
         );
+        let t1 = Instant::now();
+        integrate::particle_pass(
+            &mut self.p,
+            &mut self.nl,
+            &mut self.buf,
+            &ctx,
+            Then::Nothing,
+            parallel,
+        );
+        let t2 = Instant::now();
+        let d2 = integrate::kick_pass(&mut self.p, &self.kick, dt, then, parallel);
+        let t3 = Instant::now();
+        self.times.contacts_s += (t1 - t0).as_secs_f64();
+        self.times.walls_s += (t2 - t1).as_secs_f64();
+        self.times.integration_s += (t3 - t2).as_secs_f64();
+        d2
     }
 }
 
@@ -383,22 +564,40 @@ impl ParticleSolver for NativeDem {
             return Ok(());
         }
         let skin = self.settings.skin;
+        let parallel = self.parallel();
         if self.dirty {
-            self.nl.build(&mut self.p, skin, &self.settings.walls)?;
-            self.compute_forces(0.0);
+            // Forces of the current state without advancing any history.
+            self.build(dt)?;
+            let t0 = Instant::now();
+            let split = std::mem::replace(&mut self.split_phases, false);
+            self.step_passes(0.0, dt, Then::Nothing, parallel);
+            self.split_phases = split;
+            self.times.fused_s -= t0.elapsed().as_secs_f64();
+            self.times.other_s += t0.elapsed().as_secs_f64();
             self.dirty = false;
         }
-        let h = 0.5 * dt;
-        let g = self.settings.gravity;
-        let lock = self.settings.lock_rotation;
+        if steps == 0 {
+            return Ok(());
+        }
         let half_skin2 = 0.25 * skin * skin;
-        for _ in 0..steps {
-            let d2 = integrate::kick_drift(&mut self.p, h, dt, g, lock);
+        // Each step: half kick and drift (done by the previous step's last pass, or here for
+        // the first), a rebuild where a particle has moved half the skin, the contacts, then
+        // the forces and the second half kick (with the next step's first half kick and drift,
+        // unless this is the last).
+        let t0 = Instant::now();
+        self.prepare_kick(dt);
+        let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
+        self.times.other_s += t0.elapsed().as_secs_f64();
+        for s in 0..steps {
             if d2 > half_skin2 {
-                self.nl.build(&mut self.p, skin, &self.settings.walls)?;
+                self.build(dt)?;
             }
-            self.compute_forces(dt);
-            integrate::kick(&mut self.p, h, g, lock);
+            let then = if s + 1 == steps {
+                Then::Kick
+            } else {
+                Then::KickDrift
+            };
+            d2 = self.step_passes(dt, dt, then, parallel);
             self.steps += 1;
         }
         Ok(())
@@ -470,7 +669,7 @@ mod tests {
     }
 
     #[test]
-    fn momentum_is_conserved_exactly_by_the_full_list() {
+    fn momentum_is_conserved_exactly_by_the_pair_buffer() {
         let mut dem = cluster(0.02e-3, 200);
         let momentum = |d: &NativeDem| -> Vec3 {
             let st = d.state();
@@ -490,18 +689,56 @@ mod tests {
         assert!((p1 - p0).norm() < 1e-12 * scale, "{p0} -> {p1}");
     }
 
+    fn run_on(dem: &mut NativeDem, threads: usize, steps: usize) {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| dem.advance(2e-8, steps).unwrap());
+    }
+
     #[test]
     fn bitwise_identical_for_any_thread_count() {
-        let run = |threads: usize| {
+        // Parallel from any size, so the small cluster runs on 1, 2 and 3 blocks, fused and
+        // split, with neighbour rebuilds.
+        let run = |threads: usize, split: bool| {
             let mut dem = cluster(0.02e-3, 300);
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| dem.advance(2e-8, 1000).unwrap());
+            dem.set_parallel_min(0);
+            dem.set_split_phases(split);
+            run_on(&mut dem, threads, 1000);
+            assert!(dem.neighbour_builds() > 1, "no rebuild while stepping");
             by_id(&dem)
         };
-        assert_eq!(run(1), run(3));
+        let one = run(1, false);
+        assert_eq!(one, run(3, false));
+        assert_eq!(one, run(2, false));
+        assert_eq!(one, run(2, true));
+        assert_eq!(one, run(1, true));
+    }
+
+    #[test]
+    fn bitwise_identical_for_any_thread_count_above_the_serial_size() {
+        let run = |threads: usize| {
+            let mut dem = cluster(0.02e-3, PARALLEL_MIN + 500);
+            run_on(&mut dem, threads, 150);
+            by_id(&dem)
+        };
+        assert_eq!(run(1), run(2));
+    }
+
+    #[test]
+    fn phase_times_cover_the_steps() {
+        let mut dem = cluster(0.02e-3, 200);
+        run_on(&mut dem, 1, 100);
+        let a = dem.phase_times();
+        assert_eq!(a.steps, 100);
+        assert!(a.fused_s > 0.0 && a.contacts_s == 0.0);
+        dem.set_split_phases(true);
+        run_on(&mut dem, 1, 100);
+        let b = dem.phase_times() - a;
+        assert_eq!(b.steps, 100);
+        assert!(b.contacts_s > 0.0 && b.walls_s > 0.0 && b.integration_s > 0.0);
+        assert_eq!(b.fused_s, 0.0);
     }
 
     #[test]
