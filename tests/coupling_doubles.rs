@@ -12,14 +12,11 @@ use fracseal::coupling::Coupler;
 use fracseal::geometry::Mesh;
 use fracseal::particles::{NewParticle, ParticleState};
 use fracseal::physics::drag::DragLaw;
+use fracseal::physics::sphere_volume;
 use fracseal::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
-
-fn sphere_volume(r: f64) -> f64 {
-    4.0 / 3.0 * PI * r * r * r
-}
 
 /// The particle volume the divided model counts in a wedge of length `l`, computed here
 /// independently of the mesh: each of the 29 satellites carries V_p / 29 as a cube of side

@@ -23,7 +23,7 @@ use std::f64::consts::PI;
 /// The particle volume the divided model counts in a wedge of length `l`, independently of
 /// the mesh: each satellite's cube (V_p / 29) counts by its part with 0 <= x <= l.
 fn inside_volume(x: &Vec3, r: f64, l: f64) -> f64 {
-    let v = 4.0 / 3.0 * PI * r.powi(3) / 29.0;
+    let v = fracseal::physics::sphere_volume(r) / 29.0;
     let s = v.cbrt();
     divided_offsets()
         .iter()

@@ -26,7 +26,7 @@ fn pour_settles_to_the_same_random_packing_on_both_backends() {
     assert!(vl < 5e-3, "not settled: mean speed {vl}");
     assert!(pl > 0.50 && pl < 0.64, "packing fraction {pl}");
     // The surface matches the packing: N V_p = phi A h (within the wall-layer slack).
-    let vp = 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3);
+    let vp = fracseal::physics::sphere_volume(p.radius);
     let h = p.particles.len() as f64 * vp / (pl * p.size.x * p.size.y);
     assert!((sl / h - 1.0).abs() < 0.1, "surface {sl} vs {h}");
 

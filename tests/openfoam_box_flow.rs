@@ -181,7 +181,7 @@ fn openfoam_settling_box_stirred_from_rest_equals_native() {
     // pulling the fluid down at 0.15 m/s.
     let mut fields = CouplingFields::clear(mesh.n_cells());
     let c = mesh.cell(2, 2, 44);
-    let v_p = std::f64::consts::PI / 6.0 * d.powi(3);
+    let v_p = fracseal::physics::sphere_volume(0.5 * d);
     fields.void_fraction[c] = 1.0 - v_p / mesh.cell_volumes[c];
     let k_sphere = 3.0 * std::f64::consts::PI * props.viscosity * d * 3.0;
     fields.ksl[c] = k_sphere / mesh.cell_volumes[c];

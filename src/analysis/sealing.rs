@@ -30,7 +30,6 @@
 use crate::case::Fracture;
 use crate::particles::ParticleState;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 
 pub use crate::case::SealingCriteria;
 
@@ -204,7 +203,7 @@ impl SealingMonitor {
             let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
             let solid: f64 = (0..p.len())
                 .filter(|&n| (xa..xb).contains(&p.position[n].x))
-                .map(|n| PI / 6.0 * (2.0 * p.radius[n]).powi(3))
+                .map(|n| crate::physics::sphere_volume(p.radius[n]))
                 .sum();
             state.zone = Some((xa, xb));
             state.porosity = 1.0 - solid / self.zone_volume(xa, xb);

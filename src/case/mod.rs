@@ -190,7 +190,7 @@ impl Particles {
     }
     /// Particle volume pi d^3 / 6.
     pub fn volume(&self) -> f64 {
-        std::f64::consts::PI / 6.0 * self.diameter.powi(3)
+        crate::physics::sphere_volume(self.radius())
     }
     pub fn material(&self) -> crate::physics::contact::Material {
         crate::physics::contact::Material {

@@ -54,7 +54,6 @@ use crate::physics::drag::DragLaw;
 use crate::Vec3;
 use anyhow::Result;
 use rayon::prelude::*;
-use std::f64::consts::PI;
 use std::sync::Arc;
 
 /// Largest fraction K G of the slip the self-disturbance may take: u_und = (u_cell - a v) /
@@ -352,7 +351,7 @@ impl Exchange {
             let this = &*self;
             out.par_iter_mut().enumerate().for_each(|(p, o)| {
                 let r = state.radius[p];
-                let v_p = 4.0 / 3.0 * PI * r * r * r;
+                let v_p = crate::physics::sphere_volume(r);
                 let (u_cell, eps, resp) = this.local(mesh, vf, state, p, velocity);
                 let (k, u) = this.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
                 let sats = vf.weights(p);

@@ -107,7 +107,7 @@ impl Insertion {
 
     /// Volume of one particle, m3.
     pub fn particle_volume(&self) -> f64 {
-        4.0 / 3.0 * std::f64::consts::PI * self.settings.radius.powi(3)
+        crate::physics::sphere_volume(self.settings.radius)
     }
 
     /// Add the particles that `fluid_inflow` (m3/s) over `dt` carries.
@@ -139,7 +139,7 @@ impl Insertion {
             if x.x > s.outlet_x + r && x.iter().all(|v| v.is_finite()) {
                 self.remove_ids.push(state.id[p]);
                 self.removed += 1;
-                self.removed_volume += 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+                self.removed_volume += crate::physics::sphere_volume(r);
             } else if !x.iter().all(|v| v.is_finite())
                 || (0..3).any(|a| x[a] < s.bounds_lo[a] - d || x[a] > s.bounds_hi[a] + d)
             {
@@ -258,7 +258,7 @@ mod tests {
         // Baseline: Q = 2.54e-5 m3/s, V_p = 1.8817e-11 m3, c/(1-c) = 1/9:
         // 1.5e5 particles/s, 1.4998 per 1e-5 s step.
         ins.schedule(2.54e-5, 1e-5);
-        let vp = 4.0 / 3.0 * std::f64::consts::PI * 0.165e-3f64.powi(3);
+        let vp = crate::physics::sphere_volume(0.165e-3);
         assert!((ins.scheduled - 2.54e-5 * 1e-5 / 9.0 / vp).abs() < 1e-12);
         assert!((ins.scheduled - 1.4998).abs() < 1e-3, "{}", ins.scheduled);
         assert_eq!(ins.queued(), 1);

@@ -391,7 +391,7 @@ impl Coupler {
                 in_fracture += 1;
             }
             if x >= 0.0 {
-                volume_in += 4.0 / 3.0 * std::f64::consts::PI * state.radius[p].powi(3);
+                volume_in += crate::physics::sphere_volume(state.radius[p]);
             }
         }
         let c = self.case.injection.concentration;

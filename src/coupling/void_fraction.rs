@@ -287,7 +287,7 @@ impl VoidFraction {
         for (ci, chunk) in self.chunks.iter().enumerate() {
             for l in 0..chunk.start.len() - 1 {
                 let r = state.radius[ci * CHUNK + l];
-                let v_p = std::f64::consts::PI * 4.0 / 3.0 * r * r * r;
+                let v_p = crate::physics::sphere_volume(r);
                 for &(c, w) in &chunk.entries[chunk.start[l]..chunk.start[l + 1]] {
                     self.solid_volume[c as usize] += w * v_p;
                 }
@@ -321,7 +321,7 @@ fn particle_entries(
     let walls = [(wall(0), wall(1)), (wall(2), wall(3)), (wall(4), wall(5))];
     let n = [mesh.nx, mesh.ny, mesh.nz];
     let mut parts = [[(0usize, 0.0f64); 8]; 3];
-    let v_p = std::f64::consts::PI * 4.0 / 3.0 * r * r * r;
+    let v_p = crate::physics::sphere_volume(r);
     // Half side of a satellite cube (0: a point, the centre model).
     let half = match model {
         VoidFractionModel::Centre => 0.0,
@@ -485,7 +485,7 @@ mod tests {
             prev = Some(vf.eps.clone());
         }
         // Bound: the 29 cubes' faces sweep at most 29 s^2 dx of volume, s^2 = (V_p/29)^(2/3).
-        let v_p = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        let v_p = crate::physics::sphere_volume(r);
         let bound = 29.0 * (v_p / 29.0).powf(2.0 / 3.0) * dx;
         assert!(max_jump <= bound * (1.0 + 1e-9), "{max_jump} {bound}");
         // That is about 1 % of V_p per 1 um; a point satellite moves V_p / 29 = 3.4 % of V_p

@@ -172,7 +172,7 @@ pub fn random_box_packing(
             bail!(
                 "only {} of {n} spheres of radius {radius} m fit the box {size:?} m by random sequential addition (volume fraction {:.3}): make the box larger",
                 placed.len(),
-                placed.len() as f64 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
+                placed.len() as f64 * crate::physics::sphere_volume(radius)
                     / (size.x * size.y * size.z)
             );
         }
@@ -211,7 +211,7 @@ pub fn packing_fraction(f: &Fracture, particles: &[NewParticle]) -> f64 {
         .fold(0.0, f64::max);
     let v: f64 = particles
         .iter()
-        .map(|p| 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3))
+        .map(|p| crate::physics::sphere_volume(p.radius))
         .sum();
     v / (f.length * top * 0.5 * (f.inlet_width + f.outlet_width))
 }

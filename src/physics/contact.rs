@@ -45,7 +45,7 @@ impl Material {
 
     /// Mass of a sphere of this material.
     pub fn sphere_mass(&self, radius: f64) -> f64 {
-        self.density * 4.0 / 3.0 * PI * radius.powi(3)
+        super::sphere_mass(self.density, radius)
     }
 
     /// Rayleigh time pi R sqrt(rho/G) / (0.1631 nu + 0.8766).

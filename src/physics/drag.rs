@@ -100,7 +100,7 @@ pub fn gidaspow_coefficient(
     slip_speed: f64,
 ) -> f64 {
     let d = diameter;
-    let v_p = PI / 6.0 * d.powi(3);
+    let v_p = super::sphere_volume(0.5 * d);
     if eps < 0.8 {
         v_p * (150.0 * (1.0 - eps) * viscosity / (eps * d * d) + 1.75 * density * slip_speed / d)
     } else {
@@ -147,7 +147,7 @@ impl DragLaw {
         superficial: f64,
     ) -> f64 {
         let u = superficial / eps;
-        let v_p = PI / 6.0 * diameter.powi(3);
+        let v_p = super::sphere_volume(0.5 * diameter);
         (1.0 - eps) / v_p * self.coefficient(diameter, eps, density, viscosity, u.abs()) * u / eps
     }
 
@@ -163,26 +163,16 @@ impl DragLaw {
         gravity: f64,
         eps: f64,
     ) -> f64 {
-        let weight = PI / 6.0 * diameter.powi(3) * (particle_density - fluid_density) * gravity;
+        let weight = super::sphere_volume(0.5 * diameter) * (particle_density - fluid_density) * gravity;
         let force = |w: f64| self.coefficient(diameter, eps, fluid_density, viscosity, w) * w;
         // Upper bound: every law's K is at least its zero-slip value.
         let mut hi = weight / self.coefficient(diameter, eps, fluid_density, viscosity, 0.0);
         while force(hi) < weight {
             hi *= 2.0;
         }
-        let mut lo = 0.0;
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if force(mid) < weight {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-            if hi - lo <= 1e-14 * hi {
-                break;
-            }
-        }
-        0.5 * (lo + hi)
+        super::bisect(0.0, hi, super::Midpoint::Arithmetic, 1e-14, 200, |w| {
+            force(w) < weight
+        })
     }
 }
 
@@ -265,7 +255,7 @@ mod tests {
         // Model A bed: eps grad p = Ksl u with Ksl = K (1 - eps) / V_p; U = eps u superficial.
         // Ergun: dP/L = 150 mu U (1-eps)^2 / (eps^3 d^2) + 1.75 rho U^2 (1-eps) / (eps^3 d).
         let (d, eps, rho, mu, u) = (1e-3, 0.42, 1000.0, 1e-3, 0.01);
-        let v_p = PI / 6.0 * d * d * d;
+        let v_p = crate::physics::sphere_volume(0.5 * d);
         let k = gidaspow_coefficient(d, eps, rho, mu, u);
         let dpdx = k * (1.0 - eps) / v_p * u / eps;
         let uu = eps * u;
@@ -282,14 +272,14 @@ mod tests {
         // w (1 + 0.13125 sqrt(Re))^2 = weight / (2.88 pi mu d) (4 % above Stokes's speed).
         let (d, rp, rf, mu, g) = (0.2e-3, 2700.0, 1000.0, 1.0, 9.81);
         let w = DragLaw::DiFelice.terminal_velocity(d, rp, rf, mu, g, 1.0);
-        let weight = PI / 6.0 * d.powi(3) * (rp - rf) * g;
+        let weight = crate::physics::sphere_volume(0.5 * d) * (rp - rf) * g;
         let re = reynolds(1.0, rf, d, w, mu);
         let a = 0.63 * re.sqrt() / 4.8;
         assert!(rel(w * (1.0 + a).powi(2), weight / (2.88 * PI * mu * d)) < 1e-10);
         // Re ~ 300: check the balance directly.
         let w = DragLaw::DiFelice.terminal_velocity(3e-3, 2500.0, 1000.0, 1e-3, g, 1.0);
         let f = di_felice_coefficient(3e-3, 1.0, 1000.0, 1e-3, w) * w;
-        let weight = PI / 6.0 * (3e-3f64).powi(3) * 1500.0 * g;
+        let weight = crate::physics::sphere_volume(1.5e-3) * 1500.0 * g;
         assert!(rel(f, weight) < 1e-10);
         assert!(w > 0.2 && w < 0.5, "{w}");
     }

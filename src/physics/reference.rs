@@ -21,25 +21,16 @@ pub fn terminal_velocity(
     g: f64,
     cd: impl Fn(f64) -> f64,
 ) -> f64 {
-    let weight = PI / 6.0 * d.powi(3) * (rho_p - rho_f).abs() * g;
+    let weight = super::sphere_volume(0.5 * d) * (rho_p - rho_f).abs() * g;
     let residual = |u: f64| {
         let re = rho_f * u * d / mu;
         cd(re) * PI / 8.0 * rho_f * d * d * u * u - weight
     };
-    let (mut lo, mut hi) = (1e-14_f64, 1e3_f64);
+    let (lo, hi) = (1e-14_f64, 1e3_f64);
     debug_assert!(residual(lo) < 0.0 && residual(hi) > 0.0);
-    for _ in 0..200 {
-        let mid = (lo * hi).sqrt();
-        if residual(mid) > 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-        if hi / lo - 1.0 < 1e-13 {
-            break;
-        }
-    }
-    (lo * hi).sqrt()
+    super::bisect(lo, hi, super::Midpoint::Geometric, 1e-13, 200, |u| {
+        !(residual(u) > 0.0)
+    })
 }
 
 /// Concha's closed form for the terminal velocity:

@@ -68,10 +68,10 @@ use crate::particles::packing::random_box_packing;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
 use crate::physics::drag::DragLaw;
 use crate::physics::reference::ergun_dp_dl;
+use crate::physics::{bisect, Midpoint};
 use crate::Vec3;
 use anyhow::{ensure, Context, Result};
 use serde::Serialize;
-use std::f64::consts::PI;
 
 /// Settings of the packed-bed validation (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -289,7 +289,7 @@ pub fn pour(s: &ErgunSettings, backends: &Backends) -> Result<(Vec<NewParticle>,
     let r = 0.5 * d;
     let w = s.width_d * d;
     ensure!(s.width_d >= 2.0, "the duct is too narrow for the spheres");
-    let v_p = PI / 6.0 * d.powi(3);
+    let v_p = crate::physics::sphere_volume(r);
     let height = s.particles as f64 * v_p / (START_FRACTION * w * w) + d;
     let start = random_box_packing(Vec3::new(w, w, height), r, s.particles, s.seed)
         .context("placing the loose random start of the bed")?;
@@ -359,16 +359,7 @@ fn invert(f: impl Fn(f64) -> f64, y: f64, mut hi: f64) -> f64 {
         }
         hi *= 2.0;
     }
-    let mut lo = 0.0;
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) < y {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    0.5 * (lo + hi)
+    bisect(0.0, hi, Midpoint::Arithmetic, 0.0, 100, |x| f(x) < y)
 }
 
 /// Pour, freeze, and measure every velocity (module docs).

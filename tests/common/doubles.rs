@@ -174,7 +174,7 @@ impl ParticleSolver for Ballistic {
         }
         for _ in 0..steps {
             for i in 0..self.id.len() {
-                let m = self.density * 4.0 / 3.0 * std::f64::consts::PI * self.r[i].powi(3);
+                let m = fracseal::physics::sphere_mass(self.density, self.r[i]);
                 let k = self.forces.drag_coefficient[i];
                 let f = self.forces.explicit_force[i] + m * self.gravity;
                 let u = self.forces.fluid_velocity[i];

@@ -59,7 +59,7 @@ impl Particles {
 
     /// Append one particle at rest force-wise, with no coupling and no history.
     pub fn push(&mut self, id: u64, x: Vec3, v: Vec3, radius: f64, density: f64) {
-        let m = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let m = crate::physics::sphere_mass(density, radius);
         self.id.push(id);
         self.x.push(x);
         self.v.push(v);
