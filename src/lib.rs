@@ -2,7 +2,8 @@
 //!
 //! The layers point one way (DESIGN.md section 1), bottom up:
 //! - [`physics`]: closure laws shared by every backend (contact, drag, reference formulas);
-//!   [`timing`]: the exchange counters of the external backends;
+//!   [`timing`]: the exchange counters of the external backends; [`steady`]: the one
+//!   run-to-steady loop;
 //! - [`case`]: the case file, its defaults (the paper's baseline) and derived quantities;
 //! - [`geometry`]: the wedge fracture and validation boxes as structured hex meshes, and the walls;
 //! - [`io`]: file formats only (OpenFOAM fields, VTK, atomic writes);
@@ -22,6 +23,7 @@ pub mod io;
 pub mod particles;
 pub mod physics;
 pub mod run;
+pub mod steady;
 pub mod timing;
 pub mod validation;
 

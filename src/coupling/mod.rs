@@ -286,25 +286,39 @@ impl Coupler {
         self.particles.insert(p).context("inserting particles")
     }
 
-    /// One coupling step (module docs).
+    /// One coupling step (module docs): the phases in their order.
     pub fn step(&mut self) -> anyhow::Result<StepRecord> {
         let dt = self.case.time.cfd_step;
-        // 1. eps, Ksl, Us from the particles at the coupling time and the previous fluid field.
-        {
-            let state = self.particles.state();
-            self.void_fraction.compute(&self.mesh, &state);
-            self.exchange
-                .prepare_self_response(&self.mesh, &self.void_fraction, &state)
-                .context("measuring the fluid's self-response (coupling.undisturbed_velocity)")?;
-            self.exchange.cell_fields(
-                &self.mesh,
-                &self.void_fraction,
-                &state,
-                self.fluid.velocity(),
-                &mut self.fields,
-            );
+        self.prepare_cell_fields()?;
+        let report = self.advance_fluid(dt)?;
+        self.hand_forces_to_particles()?;
+        self.advance_particles()?;
+        if !self.frozen {
+            self.remove_and_insert(report.inlet_flow, dt)?;
         }
-        // 2. The fluid step.
+        Ok(self.record(&report, dt))
+    }
+
+    /// Phase 1: eps, Ksl, Us from the particles at the coupling time and the previous fluid
+    /// field.
+    fn prepare_cell_fields(&mut self) -> anyhow::Result<()> {
+        let state = self.particles.state();
+        self.void_fraction.compute(&self.mesh, &state);
+        self.exchange
+            .prepare_self_response(&self.mesh, &self.void_fraction, &state)
+            .context("measuring the fluid's self-response (coupling.undisturbed_velocity)")?;
+        self.exchange.cell_fields(
+            &self.mesh,
+            &self.void_fraction,
+            &state,
+            self.fluid.velocity(),
+            &mut self.fields,
+        );
+        Ok(())
+    }
+
+    /// Phase 2: the fluid step on those fields; its flows must be finite.
+    fn advance_fluid(&mut self, dt: f64) -> anyhow::Result<FluidStepReport> {
         let report: FluidStepReport = self
             .fluid
             .step(dt, &self.fields)
@@ -316,7 +330,11 @@ impl Coupler {
                 self.step + 1
             );
         }
-        // 3. Per-particle forces from the new fluid field.
+        Ok(report)
+    }
+
+    /// Phase 3: per-particle forces from the new fluid field, handed to the particle solver.
+    fn hand_forces_to_particles(&mut self) -> anyhow::Result<()> {
         {
             let state = self.particles.state();
             self.exchange.particle_forces(
@@ -329,8 +347,11 @@ impl Coupler {
         }
         self.particles
             .set_coupling(&self.forces)
-            .context("handing the coupling forces to the particle solver")?;
-        // 4. DEM sub-steps.
+            .context("handing the coupling forces to the particle solver")
+    }
+
+    /// Phase 4: the DEM sub-steps (none while the particles are frozen).
+    fn advance_particles(&mut self) -> anyhow::Result<()> {
         let sub_steps = if self.frozen {
             0
         } else {
@@ -338,29 +359,31 @@ impl Coupler {
         };
         self.particles
             .advance(self.derived.dem_step_s, sub_steps)
-            .with_context(|| format!("DEM sub-steps of coupling step {}", self.step + 1))?;
-        // 5. Removal and insertion.
-        if !self.frozen {
-            self.insertion.schedule(report.inlet_flow, dt);
-        }
-        if !self.frozen {
-            self.insertion.plan_removals(&self.particles.state());
-        }
-        if !self.frozen && !self.insertion.remove_ids.is_empty() {
+            .with_context(|| format!("DEM sub-steps of coupling step {}", self.step + 1))
+    }
+
+    /// Phase 5: schedule insertion from the inlet flow, remove the particles that left, insert
+    /// the new ones.
+    fn remove_and_insert(&mut self, inlet_flow: f64, dt: f64) -> anyhow::Result<()> {
+        self.insertion.schedule(inlet_flow, dt);
+        self.insertion.plan_removals(&self.particles.state());
+        if !self.insertion.remove_ids.is_empty() {
             self.particles
                 .remove(&self.insertion.remove_ids)
                 .context("removing particles")?;
         }
-        if !self.frozen {
-            self.insertion.plan_insertions(&self.particles.state());
-        }
-        if !self.frozen && !self.insertion.new_particles.is_empty() {
+        self.insertion.plan_insertions(&self.particles.state());
+        if !self.insertion.new_particles.is_empty() {
             self.particles
                 .insert(&self.insertion.new_particles)
                 .context("inserting particles")?;
         }
+        Ok(())
+    }
 
-        // Bookkeeping.
+    /// Bookkeeping after the step: time, cumulative flows, the continuity balance, the
+    /// particle counts, the step record and the window means.
+    fn record(&mut self, report: &FluidStepReport, dt: f64) -> StepRecord {
         self.step += 1;
         self.time = self.step as f64 * dt;
         self.cumulative_in += report.inlet_flow * dt;
@@ -423,7 +446,8 @@ impl Coupler {
         w.pressure_difference += self.last.pressure_difference * dt;
         w.inlet_flow += report.inlet_flow * dt;
         w.outlet_flow += report.outlet_flow * dt;
-        Ok(self.last)
+        self.last
+
     }
 
     /// Bring the fluid to its single-phase steady state before the run: the fracture already
@@ -446,28 +470,35 @@ impl Coupler {
     ) -> anyhow::Result<f64> {
         let dt = self.case.time.cfd_step;
         let clear = CouplingFields::clear(self.mesh.n_cells());
-        let mut previous = f64::NAN;
-        for n in 0..max_steps {
-            if stop() {
-                anyhow::bail!("interrupted during the single-phase start-up (step {n})");
-            }
-            self.fluid
-                .step(dt, &clear)
-                .with_context(|| format!("single-phase start-up step {}", n + 1))?;
-            if n % 10 == 9 {
-                let dp = self.pressure_difference();
+        let steady = crate::steady::run_to_steady(
+            self,
+            max_steps,
+            10,
+            |cp, n| {
+                if stop() {
+                    anyhow::bail!("interrupted during the single-phase start-up (step {n})");
+                }
+                cp.fluid
+                    .step(dt, &clear)
+                    .with_context(|| format!("single-phase start-up step {}", n + 1))?;
+                Ok(())
+            },
+            |cp| {
+                let dp = cp.pressure_difference();
                 anyhow::ensure!(
                     dp.is_finite(),
                     "the single-phase start-up diverged (pressure difference {dp})"
                 );
-                if (dp - previous).abs() <= tol * dp.abs() {
-                    return Ok(dp);
-                }
-                previous = dp;
-            }
+                Ok(dp)
+            },
+            crate::steady::relative_change_within(tol),
+        )?;
+        if steady.settled {
+            return Ok(steady.value);
         }
         anyhow::bail!(
-            "the single-phase flow did not settle within {max_steps} steps of {dt} s (last pressure difference {previous:.6e} Pa)"
+            "the single-phase flow did not settle within {max_steps} steps of {dt} s (last pressure difference {:.6e} Pa)",
+            steady.previous
         )
     }
 

@@ -69,6 +69,7 @@ use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleStat
 use crate::physics::drag::DragLaw;
 use crate::physics::reference::ergun_dp_dl;
 use crate::physics::{bisect, Midpoint};
+use crate::steady::{relative_change_within, run_to_steady};
 use crate::Vec3;
 use anyhow::{ensure, Context, Result};
 use serde::Serialize;
@@ -486,22 +487,23 @@ pub fn measure(
                 .sum::<f64>()
                 / n_measured as f64
         };
-        let mut previous = f64::NAN;
-        let mut steps = 0;
-        let mut simulated = f64::NAN;
-        for n in 0..5000 {
-            cp.step()
-                .with_context(|| format!("packed bed at U = {u} m/s, step {}", n + 1))?;
-            steps = n + 1;
-            if n % 10 == 9 {
-                simulated = simulated_of(&cp);
+        let steady = run_to_steady(
+            &mut cp,
+            5000,
+            10,
+            |cp, n| {
+                cp.step()
+                    .with_context(|| format!("packed bed at U = {u} m/s, step {}", n + 1))?;
+                Ok(())
+            },
+            |cp| {
+                let simulated = simulated_of(cp);
                 ensure!(simulated.is_finite(), "the bed flow diverged at U = {u}");
-                if (simulated - previous).abs() <= 1e-7 * simulated.abs() {
-                    break;
-                }
-                previous = simulated;
-            }
-        }
+                Ok(simulated)
+            },
+            relative_change_within(1e-7),
+        )?;
+        let (simulated, previous, steps) = (steady.value, steady.previous, steady.steps);
         ensure!(
             (simulated - previous).abs() <= 1e-5 * simulated.abs(),
             "the bed flow at U = {u} m/s did not reach a steady state in {steps} steps"

@@ -275,15 +275,24 @@ impl NativeFluid {
         tol: f64,
         max_steps: usize,
     ) -> Result<SteadyReport> {
-        for steps in 1..=max_steps {
-            let last = self.step(dt, fields)?;
-            if self.last_change < tol {
-                return Ok(SteadyReport {
-                    steps,
-                    change: self.last_change,
-                    last,
-                });
-            }
+        let mut last = FluidStepReport::default();
+        let steady = crate::steady::run_to_steady(
+            self,
+            max_steps,
+            1,
+            |fluid, _| {
+                last = fluid.step(dt, fields)?;
+                Ok(())
+            },
+            |fluid| Ok(fluid.last_change),
+            |change, _| change < tol,
+        )?;
+        if steady.settled {
+            return Ok(SteadyReport {
+                steps: steady.steps,
+                change: steady.value,
+                last,
+            });
         }
         bail!(
             "no steady state after {max_steps} steps of {dt} s: relative velocity change {:.3e} \
