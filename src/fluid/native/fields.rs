@@ -37,6 +37,19 @@ pub struct BoundaryFace {
 }
 
 /// Internal and boundary faces of a mesh.
+/// What one PISO step reads and never changes: the mesh and its faces, the fluid, the solver
+/// settings, the step and the coupling fields. The momentum assembly and every pressure
+/// corrector take it as one argument.
+#[derive(Clone, Copy)]
+pub struct StepInputs<'a> {
+    pub mesh: &'a Mesh,
+    pub faces: &'a Faces,
+    pub props: &'a crate::fluid::FluidProperties,
+    pub settings: &'a super::NativeFluidSettings,
+    pub dt: f64,
+    pub fields: &'a crate::fluid::CouplingFields,
+}
+
 #[derive(Debug, Clone)]
 pub struct Faces {
     pub internal: Vec<InternalFace>,

@@ -389,16 +389,15 @@ impl FluidSolver for NativeFluid {
             self.st.eps_old = Some(fields.void_fraction.clone());
         }
         let mesh = &self.mesh;
-        u_eqn::assemble(
+        let inputs = fields::StepInputs {
             mesh,
-            &self.faces,
-            &self.props,
-            &self.settings,
+            faces: &self.faces,
+            props: &self.props,
+            settings: &self.settings,
             dt,
             fields,
-            &mut self.st,
-            &mut self.u_matrix,
-        );
+        };
+        u_eqn::assemble(&inputs, &mut self.st, &mut self.u_matrix);
         u_eqn::predict(
             mesh,
             &self.settings,
@@ -410,12 +409,7 @@ impl FluidSolver for NativeFluid {
         let mut iterations = 0;
         for corr in 0..self.settings.n_correctors {
             iterations += p_eqn::correct(
-                mesh,
-                &self.faces,
-                &self.props,
-                &self.settings,
-                dt,
-                fields,
+                &inputs,
                 &mut self.st,
                 &self.u_matrix,
                 &mut self.p_matrix,

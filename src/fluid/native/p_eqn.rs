@@ -7,30 +7,29 @@
 //! phi = eps_f phiHbyA - pEqn.flux();  U = HbyA - eps rAU grad(p).
 //! No ddtCorr term: the face flux is the interpolated HbyA alone (documented in mod.rs).
 
-use super::fields::{pressure_gradient, Faces, State};
+use super::fields::{pressure_gradient, State, StepInputs};
 use super::linear::{Matrix7, Workspace};
-use super::NativeFluidSettings;
-use crate::fluid::{CouplingFields, FluidProperties};
 use crate::geometry::mesh::PatchKind;
-use crate::geometry::Mesh;
 use anyhow::{Context, Result};
 
 /// One corrector. `m` is the momentum matrix (unchanged), `pm` the pressure matrix (rebuilt).
 /// Returns the pressure solver's iterations.
-#[allow(clippy::too_many_arguments)]
 pub fn correct(
-    mesh: &Mesh,
-    faces: &Faces,
-    props: &FluidProperties,
-    settings: &NativeFluidSettings,
-    dt: f64,
-    fields: &CouplingFields,
+    inputs: &StepInputs,
     st: &mut State,
     m: &Matrix7,
     pm: &mut Matrix7,
     ws: &mut Workspace,
     final_corrector: bool,
 ) -> Result<usize> {
+    let StepInputs {
+        mesh,
+        faces,
+        props,
+        settings,
+        dt,
+        fields,
+    } = *inputs;
     let eps = &fields.void_fraction;
     let eps_old = st.eps_old.as_deref().unwrap_or(eps);
     let n_cells = mesh.n_cells();

@@ -9,27 +9,29 @@
 //! eps^n V / dt, and with upwind the convective diagonal is the sum of the face inflows.
 //! Ksl/rho Us is part of the matrix source, so HbyA carries it (see p_eqn).
 
-use super::fields::{Faces, State};
+use super::fields::{State, StepInputs};
 use super::linear::{Matrix7, Workspace};
 use super::{ConvectionScheme, NativeFluidSettings};
-use crate::fluid::{CouplingFields, FluidProperties};
+use crate::fluid::CouplingFields;
 use crate::geometry::mesh::PatchKind;
 use crate::geometry::Mesh;
 use anyhow::{Context, Result};
 
 /// Assemble the momentum matrix and its source (without the pressure gradient) into `m` and
 /// `st.source`.
-#[allow(clippy::too_many_arguments)]
 pub fn assemble(
-    mesh: &Mesh,
-    faces: &Faces,
-    props: &FluidProperties,
-    settings: &NativeFluidSettings,
-    dt: f64,
-    fields: &CouplingFields,
+    inputs: &StepInputs,
     st: &mut State,
     m: &mut Matrix7,
 ) {
+    let StepInputs {
+        mesh,
+        faces,
+        props,
+        settings,
+        dt,
+        fields,
+    } = *inputs;
     let nu = props.viscosity / props.density;
     let rho = props.density;
     let eps = &fields.void_fraction;
