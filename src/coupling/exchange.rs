@@ -44,7 +44,7 @@
 //!   in the cell, 0.996 with cells of 5 d) is left as it is: it lowers Di Felice's terminal
 //!   velocity by 0.6-1.1 %, which the settling validation reports inside its error.
 
-use super::self_response::{index_coordinates, ResponseTable, SelfResponses};
+use super::self_response::{ResponseTable, SelfResponses};
 use super::void_fraction::{nearest_cell, VoidFraction};
 use crate::case::VoidFractionModel;
 use crate::fluid::{CouplingFields, FluidProbe, FluidProperties, FluidSolver};
@@ -219,7 +219,7 @@ impl Exchange {
                 let resp = match mesh.locate(x) {
                     Some(c) if self.settings.undisturbed_velocity => SelfResponse {
                         table: self.self_responses.table(mesh, c, state.radius[p]),
-                        zeta: index_coordinates(mesh, x),
+                        zeta: mesh.index_coordinates(x),
                     },
                     _ => SelfResponse::none(),
                 };
@@ -425,7 +425,7 @@ mod tests {
         let c = mesh.locate(&x).unwrap();
         let resp = SelfResponse {
             table: ex.self_responses.table(&mesh, c, r[0]),
-            zeta: super::super::self_response::index_coordinates(&mesh, &x),
+            zeta: mesh.index_coordinates(&x),
         };
         let table = resp.table.expect("prepared");
         let (d, eps, v) = (0.8e-3, 0.99, vel[0]);

@@ -40,7 +40,6 @@
 use super::void_fraction::divided_offsets;
 use crate::case::VoidFractionModel;
 use crate::fluid::{CouplingFields, FluidProbe, FluidProperties};
-use crate::geometry::mesh::Shape;
 use crate::geometry::Mesh;
 use crate::Vec3;
 use anyhow::{Context, Result};
@@ -71,13 +70,6 @@ pub struct StepResponse {
     pub steps: usize,
     /// Cell size along each axis, m.
     pub h: Vec3,
-}
-
-impl StepResponse {
-    /// The steady self-response along axis a, m/s per N.
-    pub fn steady(&self, a: usize) -> f64 {
-        self.g[a][OFFSETS][self.steps]
-    }
 }
 
 /// G(zeta, c) of one axis and direction of motion.
@@ -250,25 +242,6 @@ fn cell_size(mesh: &Mesh, c: usize) -> Vec3 {
         v / mesh.faces_y.area[mesh.face_y(i, j, k)].norm(),
         v / mesh.faces_z.area[mesh.face_z(i, j, k)].norm(),
     )
-}
-
-/// The particle centre's index coordinates (cells along each axis, from the mesh's start).
-pub fn index_coordinates(mesh: &Mesh, p: &Vec3) -> [f64; 3] {
-    let f = match mesh.shape {
-        Shape::Wedge { length, height, .. } => {
-            let w = mesh.shape.aperture(p.x);
-            [p.x / length, p.y / w + 0.5, p.z / height]
-        }
-        Shape::Box { origin, size } => {
-            let d = p - origin;
-            [d.x / size.x, d.y / size.y, d.z / size.z]
-        }
-    };
-    [
-        f[0] * mesh.nx as f64,
-        f[1] * mesh.ny as f64,
-        f[2] * mesh.nz as f64,
-    ]
 }
 
 /// Measure the step response of cell `c` (module docs).

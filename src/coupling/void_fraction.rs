@@ -31,7 +31,7 @@
 //!   The unclamped solid volume is kept in `solid_volume`.
 
 use crate::case::VoidFractionModel;
-use crate::geometry::mesh::{PatchKind, Shape};
+use crate::geometry::mesh::PatchKind;
 use crate::geometry::Mesh;
 use crate::particles::ParticleState;
 use crate::Vec3;
@@ -72,23 +72,6 @@ pub fn divided_offsets() -> Vec<Vec3> {
     pts
 }
 
-/// Fractional coordinates (0..1 along each index direction) of a point in a mesh's shape.
-#[inline]
-fn fractions(shape: &Shape, p: &Vec3) -> [f64; 3] {
-    match *shape {
-        Shape::Wedge { length, height, .. } => {
-            // Outside [0, L] the aperture is taken as the nearest end's (the inlet channel has
-            // the inlet width).
-            let w = shape.aperture(p.x);
-            [p.x / length, p.y / w + 0.5, p.z / height]
-        }
-        Shape::Box { origin, size } => {
-            let d = p - origin;
-            [d.x / size.x, d.y / size.y, d.z / size.z]
-        }
-    }
-}
-
 /// Cell index from clamped fractions.
 #[inline]
 fn cell_of(mesh: &Mesh, f: [f64; 3]) -> usize {
@@ -96,30 +79,10 @@ fn cell_of(mesh: &Mesh, f: [f64; 3]) -> usize {
     mesh.cell(idx(f[0], mesh.nx), idx(f[1], mesh.ny), idx(f[2], mesh.nz))
 }
 
-/// The cell that counts point `p` (module docs): beyond a wall -> clamped into the nearest
-/// cell; beyond an inlet or outlet patch -> `None`.
-#[inline]
-pub fn locate_counted(mesh: &Mesh, p: &Vec3) -> Option<usize> {
-    let f = fractions(&mesh.shape, p);
-    for (axis, &fa) in f.iter().enumerate() {
-        let side = if fa < 0.0 {
-            2 * axis
-        } else if fa > 1.0 {
-            2 * axis + 1
-        } else {
-            continue;
-        };
-        if mesh.patches[side].kind != PatchKind::Wall || !fa.is_finite() {
-            return None;
-        }
-    }
-    Some(cell_of(mesh, f))
-}
-
 /// The nearest cell to `p`, clamping every direction (for particles wholly outside the mesh).
 #[inline]
 pub fn nearest_cell(mesh: &Mesh, p: &Vec3) -> usize {
-    let f = fractions(&mesh.shape, p);
+    let f = mesh.shape.fractions(p);
     cell_of(mesh, f.map(|v| if v.is_finite() { v } else { 0.0 }))
 }
 
@@ -236,12 +199,6 @@ impl VoidFraction {
         }
     }
 
-    /// Satellites per particle.
-    #[inline]
-    pub fn n_satellites(&self) -> usize {
-        self.offsets.len()
-    }
-
     /// The (cell, fraction of the particle's volume) entries of particle `p`; the fractions
     /// sum to its `inside_fraction`. A cell may appear more than once.
     #[inline]
@@ -330,8 +287,8 @@ fn particle_entries(
     // Along each direction: does the whole particle (every satellite cube) fall in one
     // cell? Most particles sit inside a cell along most directions; that direction's
     // split is then trivial, and a particle inside one cell is one entry.
-    let fc = fractions(&mesh.shape, x);
-    let sc = half_side_scale(&mesh.shape, x);
+    let fc = mesh.shape.fractions(x);
+    let sc = mesh.shape.fractions_per_length(x);
     let mut whole = [None; 3];
     for a in 0..3 {
         // 1 % margin: the wedge's index scale 1 / w(x) varies over the particle.
@@ -346,9 +303,9 @@ fn particle_entries(
     let mut inside = 0.0;
     for off in offsets {
         let q = x + r * off;
-        let f = fractions(&mesh.shape, &q);
+        let f = mesh.shape.fractions(&q);
         // Half side in index units along each direction.
-        let scale = half_side_scale(&mesh.shape, &q);
+        let scale = mesh.shape.fractions_per_length(&q);
         let mut k = [0usize; 3];
         for a in 0..3 {
             k[a] = match whole[a] {
@@ -379,17 +336,6 @@ fn particle_entries(
     inside
 }
 
-/// Per unit length along x, y, z: the change of the index fraction (1 / extent), at `q`.
-#[inline]
-fn half_side_scale(shape: &Shape, q: &Vec3) -> [f64; 3] {
-    match *shape {
-        Shape::Wedge { length, height, .. } => {
-            [1.0 / length, 1.0 / shape.aperture(q.x), 1.0 / height]
-        }
-        Shape::Box { size, .. } => [1.0 / size.x, 1.0 / size.y, 1.0 / size.z],
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -415,20 +361,9 @@ mod tests {
     }
 
     #[test]
-    fn walls_clamp_open_patches_drop() {
+    fn nearest_cell_clamps_points_outside_the_mesh() {
         let m = Mesh::wedge(&Case::default());
-        // Beyond a fracture face (y) at x = 5 cm: clamped into the edge cell.
-        let c = locate_counted(&m, &Vec3::new(0.05, 1e-3, 0.01)).unwrap();
-        assert_eq!(m.ijk(c).0, 25);
-        // Below the bottom: clamped.
-        assert_eq!(
-            m.ijk(locate_counted(&m, &Vec3::new(0.05, 0.0, -1e-4)).unwrap())
-                .2,
-            0
-        );
-        // In the inlet channel or past the outlet: not in the mesh.
-        assert_eq!(locate_counted(&m, &Vec3::new(-1e-5, 0.0, 0.01)), None);
-        assert_eq!(locate_counted(&m, &Vec3::new(0.10001, 0.0, 0.01)), None);
+        assert_eq!(m.ijk(nearest_cell(&m, &Vec3::new(0.05, 1e-3, 0.01))).0, 25);
         assert_eq!(m.ijk(nearest_cell(&m, &Vec3::new(-1e-3, 0.0, 0.01))).0, 0);
     }
 

@@ -67,6 +67,36 @@ impl Shape {
             Shape::Box { size, .. } => size.y,
         }
     }
+
+    /// Fractional coordinates of `p` (0..1 along each index direction from the block's start;
+    /// outside the block below 0 or above 1). The one point-to-mesh mapping: [`Mesh::locate`],
+    /// [`Mesh::index_coordinates`] and the void-fraction kernels use it. In the wedge the
+    /// y fraction is taken across the aperture at the clamped x (the inlet channel has the
+    /// inlet width).
+    #[inline]
+    pub fn fractions(&self, p: &Vec3) -> [f64; 3] {
+        match *self {
+            Shape::Wedge { length, height, .. } => {
+                let w = self.aperture(p.x);
+                [p.x / length, p.y / w + 0.5, p.z / height]
+            }
+            Shape::Box { origin, size } => {
+                let d = p - origin;
+                [d.x / size.x, d.y / size.y, d.z / size.z]
+            }
+        }
+    }
+
+    /// Per unit length along x, y, z: the change of the index fraction at `q` (1 / extent).
+    #[inline]
+    pub fn fractions_per_length(&self, q: &Vec3) -> [f64; 3] {
+        match *self {
+            Shape::Wedge { length, height, .. } => {
+                [1.0 / length, 1.0 / self.aperture(q.x), 1.0 / height]
+            }
+            Shape::Box { size, .. } => [1.0 / size.x, 1.0 / size.y, 1.0 / size.z],
+        }
+    }
 }
 
 /// Faces normal to one index direction, with area vectors pointing towards increasing index.
@@ -357,18 +387,20 @@ impl Mesh {
         self.cell_volumes.iter().sum()
     }
 
+    /// The index coordinates of `p`: cells along each axis from the mesh's start
+    /// ([`Shape::fractions`] times the cell counts).
+    pub fn index_coordinates(&self, p: &Vec3) -> [f64; 3] {
+        let f = self.shape.fractions(p);
+        [
+            f[0] * self.nx as f64,
+            f[1] * self.ny as f64,
+            f[2] * self.nz as f64,
+        ]
+    }
+
     /// The cell holding point `p`, if it lies inside the mesh.
     pub fn locate(&self, p: &Vec3) -> Option<usize> {
-        let (fx, fy, fz) = match self.shape {
-            Shape::Wedge { length, height, .. } => {
-                let w = self.shape.aperture(p.x);
-                (p.x / length, p.y / w + 0.5, p.z / height)
-            }
-            Shape::Box { origin, size } => {
-                let d = p - origin;
-                (d.x / size.x, d.y / size.y, d.z / size.z)
-            }
-        };
+        let [fx, fy, fz] = self.shape.fractions(p);
         let idx = |f: f64, n: usize| -> Option<usize> {
             if (0.0..=1.0).contains(&f) {
                 Some(((f * n as f64) as usize).min(n - 1))
