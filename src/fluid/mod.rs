@@ -31,6 +31,34 @@ pub struct CouplingFields {
 }
 
 impl CouplingFields {
+    /// The one check of the fields a fluid backend is handed: one value per cell of each
+    /// field, eps in (0, 1], Ksl finite and non-negative, Us finite. Every backend calls it
+    /// before its step.
+    pub fn check(&self, n_cells: usize) -> anyhow::Result<()> {
+        let n = n_cells;
+        for (name, len) in [
+            ("void fraction", self.void_fraction.len()),
+            ("Ksl", self.ksl.len()),
+            ("Us", self.us.len()),
+        ] {
+            anyhow::ensure!(len == n, "the {name} field has {len} values, the mesh has {n} cells");
+        }
+        if let Some(c) = self
+            .void_fraction
+            .iter()
+            .position(|e| !(e.is_finite() && *e > 0.0 && *e <= 1.0))
+        {
+            anyhow::bail!("void fraction {} in cell {c} is outside (0, 1]", self.void_fraction[c]);
+        }
+        if let Some(c) = self.ksl.iter().position(|k| !(k.is_finite() && *k >= 0.0)) {
+            anyhow::bail!("Ksl {} in cell {c} is negative or not finite", self.ksl[c]);
+        }
+        if let Some(c) = self.us.iter().position(|u| !u.iter().all(|x| x.is_finite())) {
+            anyhow::bail!("particle velocity Us in cell {c} is not finite");
+        }
+        Ok(())
+    }
+
     /// Clear fluid: eps = 1, no particles.
     pub fn clear(n_cells: usize) -> Self {
         CouplingFields {

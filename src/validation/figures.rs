@@ -127,7 +127,7 @@ pub fn ergun(path: &Path, r: &ErgunResult) -> Result<()> {
     let y_max = r
         .points
         .iter()
-        .flat_map(|p| [p.simulated, p.ergun, p.di_felice_implied])
+        .flat_map(|p| [p.simulated, p.ergun, p.law_implied])
         .fold(1e-12, f64::max)
         * 1.1;
     let mut chart = ChartBuilder::on(&root)
@@ -186,7 +186,7 @@ pub fn ergun(path: &Path, r: &ErgunResult) -> Result<()> {
             std::iter::once((0.0, 0.0)).chain(
                 r.points
                     .iter()
-                    .map(|p| (p.superficial_velocity * 1e3, p.di_felice_implied * 1e-3)),
+                    .map(|p| (p.superficial_velocity * 1e3, p.law_implied * 1e-3)),
             ),
             BLUE.stroke_width(1),
         ))
@@ -194,7 +194,7 @@ pub fn ergun(path: &Path, r: &ErgunResult) -> Result<()> {
     chart
         .draw_series(r.points.iter().map(|p| {
             Cross::new(
-                (p.superficial_velocity * 1e3, p.di_felice_implied * 1e-3),
+                (p.superficial_velocity * 1e3, p.law_implied * 1e-3),
                 7,
                 BLUE.stroke_width(2),
             )

@@ -302,47 +302,11 @@ impl NativeFluid {
     }
 
     fn check_fields(&self, dt: f64, fields: &CouplingFields) -> Result<()> {
-        let n = self.mesh.n_cells();
         ensure!(
             dt.is_finite() && dt > 0.0,
             "time step must be positive, got {dt}"
         );
-        ensure!(
-            fields.void_fraction.len() == n && fields.ksl.len() == n && fields.us.len() == n,
-            "coupling fields have {} / {} / {} values for {} cells",
-            fields.void_fraction.len(),
-            fields.ksl.len(),
-            fields.us.len(),
-            n
-        );
-        if let Some(c) = fields
-            .void_fraction
-            .iter()
-            .position(|e| !(e.is_finite() && *e > 0.0 && *e <= 1.0))
-        {
-            bail!(
-                "void fraction {} in cell {c} is outside (0, 1]",
-                fields.void_fraction[c]
-            );
-        }
-        if let Some(c) = fields
-            .ksl
-            .iter()
-            .position(|k| !(k.is_finite() && *k >= 0.0))
-        {
-            bail!(
-                "Ksl {} in cell {c} is negative or not finite",
-                fields.ksl[c]
-            );
-        }
-        if let Some(c) = fields
-            .us
-            .iter()
-            .position(|u| !u.iter().all(|x| x.is_finite()))
-        {
-            bail!("particle velocity Us in cell {c} is not finite");
-        }
-        Ok(())
+        fields.check(self.mesh.n_cells())
     }
 
     /// Explicit fvc::laplacian(mu, U) with the momentum equation's face coefficients, N/m3.

@@ -327,17 +327,7 @@ impl OpenFoamFluid {
     }
 
     fn check_fields(&self, fields: &CouplingFields) -> Result<()> {
-        let n = self.mesh.n_cells();
-        for (name, len) in [
-            ("void fraction", fields.void_fraction.len()),
-            ("Ksl", fields.ksl.len()),
-            ("Us", fields.us.len()),
-        ] {
-            if len != n {
-                bail!("the {name} field has {len} values, the mesh has {n} cells");
-            }
-        }
-        Ok(())
+        fields.check(self.mesh.n_cells())
     }
 }
 

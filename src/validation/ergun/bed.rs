@@ -238,7 +238,7 @@ pub fn measure(
             superficial_velocity: u,
             reynolds: rho * u * d / mu,
             simulated,
-            di_felice_implied: implied,
+            law_implied: implied,
             ergun,
             error_implied: percent(simulated, implied),
             error_ergun: percent(simulated, ergun),

@@ -140,8 +140,10 @@ pub struct ErgunPoint {
     /// Simulated dp/L, Pa/m.
     pub simulated: f64,
     /// The drag law's value for the measured eps field, Pa/m (the bed's own drag law: Di
-    /// Felice, or Gidaspow where chosen).
-    pub di_felice_implied: f64,
+    /// Felice, or Gidaspow where chosen). Named `law_implied` (it holds Gidaspow's values on a
+    /// Gidaspow bed); the JSON key stays `di_felice_implied` so that results files compare.
+    #[serde(rename = "di_felice_implied")]
+    pub law_implied: f64,
     /// Ergun at the mean eps, Pa/m.
     pub ergun: f64,
     pub error_implied: f64,
