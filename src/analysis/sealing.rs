@@ -136,11 +136,7 @@ impl SealingMonitor {
 
     /// Aperture at x, with the straight channel upstream of the inlet.
     fn aperture(&self, x: f64) -> f64 {
-        if x < 0.0 {
-            self.fracture.inlet_width
-        } else {
-            self.fracture.aperture(x.min(self.fracture.length))
-        }
+        crate::geometry::aperture_along(&self.fracture, x)
     }
 
     /// Zone volume between x_a and x_b: the integral of aperture x height.
@@ -316,11 +312,7 @@ pub fn seal_bed_estimate(
     (0..n)
         .map(|i| {
             let x = zone.0 + (i as f64 + 0.5) * dx;
-            let w = if x < 0.0 {
-                f.inlet_width
-            } else {
-                f.aperture(x.min(f.length))
-            };
+            let w = crate::geometry::aperture_along(f, x);
             crate::physics::drag::di_felice_bed_gradient(
                 diameter,
                 porosity,

@@ -60,10 +60,19 @@ impl Shape {
         match *self {
             Shape::Wedge {
                 length,
+                height,
                 inlet_width,
                 outlet_width,
-                ..
-            } => inlet_width + (outlet_width - inlet_width) * x.clamp(0.0, length) / length,
+            } => super::aperture_along(
+                &crate::case::Fracture {
+                    length,
+                    height,
+                    inlet_width,
+                    outlet_width,
+                    inlet_channel_length: 0.0,
+                },
+                x,
+            ),
             Shape::Box { size, .. } => size.y,
         }
     }
