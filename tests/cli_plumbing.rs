@@ -2,18 +2,10 @@
 //! head -1`); shell completions and the man page are generated.
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_fracseal"))
-}
-
-fn case_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("cases")
-        .join(name)
-}
+mod support;
+use support::results::{bin, case_path};
 
 /// Run `args` with stdout a pipe whose reading end is closed before the command writes: every
 /// write to stdout fails with EPIPE. The command must end without a panic and exit 0 (the

@@ -3,9 +3,9 @@
 //! the continuity bookkeeping, and the force assembly of a settling particle.
 //! Run with `cargo test --profile release-test --test coupling_doubles`.
 
-mod common;
+mod support;
 
-use common::doubles::{Ballistic, UniformFluid};
+use support::doubles::{Ballistic, UniformFluid};
 use fracseal::case::{Case, VoidFractionModel};
 use fracseal::coupling::void_fraction::{divided_offsets, VoidFraction};
 use fracseal::coupling::Coupler;
@@ -16,7 +16,6 @@ use fracseal::physics::sphere_volume;
 use fracseal::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::f64::consts::PI;
 
 /// The particle volume the divided model counts in a wedge of length `l`, computed here
 /// independently of the mesh: each of the 29 satellites carries V_p / 29 as a cube of side
@@ -191,8 +190,10 @@ fn insertion_counters_flux_and_continuity() {
     let t0 = std::time::Instant::now();
     for n in 0..3000 {
         let rec = cp.step().unwrap();
-        // created + queued = floor(scheduled), within one particle of scheduled.
-        assert_eq!(rec.created + rec.queued, rec.scheduled.floor() as u64);
+        // The counters balance the particle solver's own count: every created particle is
+        // in the solver until it is removed (none is lost here).
+        assert_eq!(rec.particles as u64, rec.created - rec.removed, "{rec:?}");
+        // created + queued is within one particle of scheduled.
         assert!(rec.scheduled - (rec.created + rec.queued) as f64 >= 0.0);
         assert!(rec.scheduled - ((rec.created + rec.queued) as f64) < 1.0);
         assert_eq!(rec.lost, 0);
@@ -241,7 +242,9 @@ fn full_channel_queues_instead_of_dropping() {
     let mut rec = *cp.last_record();
     for _ in 0..300 {
         rec = cp.step().unwrap();
-        assert_eq!(rec.created + rec.queued, rec.scheduled.floor() as u64);
+        // Frozen and never removed: every created particle stays in the solver.
+        assert_eq!(rec.particles as u64, rec.created, "{rec:?}");
+        assert!(rec.scheduled - ((rec.created + rec.queued) as f64) < 1.0);
     }
     println!(
         "scheduled {:.2}, created {}, queued {}",
@@ -301,54 +304,4 @@ fn settling_force_balance_reaches_terminal_velocity() {
         );
         assert!(err < 2e-3, "{err}");
     }
-}
-
-/// Not a timing assertion: prints the cost of the coupler's per-particle work (the void
-/// fraction and the exchange) per particle, for the record.
-#[test]
-fn coupler_work_per_particle() {
-    let case = Case::default();
-    let mesh = Mesh::wedge(&case);
-    let (pos, rad) = wedge_particles(&case, 20000, 0);
-    let n = pos.len();
-    let id: Vec<u64> = (0..n as u64).collect();
-    let vel = vec![Vec3::new(0.5, 0.0, 0.0); n];
-    let st = state(&id, &pos, &vel, &rad);
-    let mut vf = VoidFraction::new(VoidFractionModel::Divided, 0.1, mesh.n_cells());
-    let t = std::time::Instant::now();
-    let reps = 20;
-    for _ in 0..reps {
-        vf.compute(&mesh, &st);
-    }
-    let per = t.elapsed().as_secs_f64() / (reps * n) as f64;
-    let fluid = UniformFluid::new(mesh.clone(), Vec3::new(1.0, 0.0, 0.0), Vec3::zeros());
-    let mut ex = fracseal::coupling::exchange::Exchange::new(
-        fracseal::coupling::exchange::ExchangeSettings {
-            drag_law: DragLaw::DiFelice,
-            fluid_density: 1700.0,
-            viscosity: 0.01,
-            gravity: Vec3::new(0.0, 0.0, -9.81),
-            inlet_velocity: Vec3::x(),
-            undisturbed_velocity: false,
-        },
-        mesh.n_cells(),
-    );
-    let mut fields = fracseal::fluid::CouplingFields::clear(mesh.n_cells());
-    let mut forces = fracseal::particles::CouplingForces::default();
-    let t = std::time::Instant::now();
-    for _ in 0..reps {
-        ex.cell_fields(&mesh, &vf, &st, &fluid.u, &mut fields);
-        ex.particle_forces(&mesh, &vf, &st, &fluid, &mut forces);
-    }
-    let per_ex = t.elapsed().as_secs_f64() / (reps * n) as f64;
-    println!(
-        "void fraction {:.0} ns, exchange {:.0} ns per particle and coupling step ({} entries per particle)",
-        per * 1e9,
-        per_ex * 1e9,
-        (0..n).map(|p| vf.weights(p).len()).sum::<usize>() as f64 / n as f64
-    );
-    assert!(forces
-        .drag_coefficient
-        .iter()
-        .all(|k| k.is_finite() && *k > 0.0));
 }

@@ -18,7 +18,6 @@ use fracseal::particles::native::{NativeDem, NativeDemSettings};
 use fracseal::particles::NewParticle;
 use fracseal::physics::drag::DragLaw;
 use fracseal::Vec3;
-use std::f64::consts::PI;
 
 /// The particle volume the divided model counts in a wedge of length `l`, independently of
 /// the mesh: each satellite's cube (V_p / 29) counts by its part with 0 <= x <= l.

@@ -12,17 +12,13 @@ use fracseal::particles::{NewParticle, ParticleSolver};
 use fracseal::physics::contact::{hertz_contact_time, pair_effective, Material};
 use fracseal::Vec3;
 
-const R: f64 = 0.165e-3;
+mod support;
+use support::R;
 /// Duration factor of the damped contact at e = 0.5 relative to Hertz's elastic one.
 const DAMPED_FACTOR_E05: f64 = 1.0934;
 
 fn material(e: f64) -> Material {
-    Material {
-        youngs_modulus: 70e9,
-        poisson_ratio: 0.3,
-        restitution: e,
-        density: 2700.0,
-    }
+    support::baseline_with_restitution(e)
 }
 
 #[derive(Debug, Clone, Copy)]

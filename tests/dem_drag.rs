@@ -6,18 +6,13 @@
 
 use fracseal::particles::native::{NativeDem, NativeDemSettings};
 use fracseal::particles::{CouplingForces, NewParticle, ParticleSolver};
-use fracseal::physics::contact::Material;
 use fracseal::Vec3;
 
-const R: f64 = 0.165e-3;
+mod support;
+use support::R;
 
 fn particle(k: f64, u: Vec3, f: Vec3) -> (NativeDem, f64) {
-    let mat = Material {
-        youngs_modulus: 70e9,
-        poisson_ratio: 0.3,
-        restitution: 0.5,
-        density: 2700.0,
-    };
+    let mat = support::baseline();
     let mut dem = NativeDem::new(NativeDemSettings::new(mat)).unwrap();
     dem.insert(&[NewParticle {
         id: 3,

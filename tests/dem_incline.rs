@@ -10,18 +10,14 @@ use fracseal::particles::{NewParticle, ParticleSolver};
 use fracseal::physics::contact::Material;
 use fracseal::Vec3;
 
-const R: f64 = 0.165e-3;
+mod support;
+use support::R;
 const G: f64 = 9.81;
 const MU: f64 = 0.6;
 const DT: f64 = 1e-7;
 
 fn material() -> Material {
-    Material {
-        youngs_modulus: 70e9,
-        poisson_ratio: 0.3,
-        restitution: 0.5,
-        density: 2700.0,
-    }
+    support::baseline()
 }
 
 /// A sphere resting at its static overlap on the wall z = 0 under gravity tilted by `a`.

@@ -12,20 +12,16 @@
 use fracseal::geometry::Plane;
 use fracseal::particles::native::{NativeDem, NativeDemSettings};
 use fracseal::particles::{NewParticle, ParticleSolver};
-use fracseal::physics::contact::{HertzMindlin, Material};
+use fracseal::physics::contact::HertzMindlin;
 use fracseal::Vec3;
 use std::f64::consts::PI;
 
-const R: f64 = 0.165e-3;
+mod support;
+use support::R;
 const G: f64 = 9.81;
 
 fn run(e: f64, v0: f64, dt: f64) -> (f64, f64, f64, f64) {
-    let mat = Material {
-        youngs_modulus: 70e9,
-        poisson_ratio: 0.3,
-        restitution: e,
-        density: 2700.0,
-    };
+    let mat = support::baseline_with_restitution(e);
     let m = mat.sphere_mass(R);
     let mut s = NativeDemSettings::new(mat);
     s.wall_friction = 0.6;

@@ -16,6 +16,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod support;
+
 fn case_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/wedge-ci.toml")
 }
@@ -279,16 +281,7 @@ fn four_pairs_complete_the_first_fracture_volume() {
         assert_eq!(s["fluid_backend"], j.fluid);
         assert_eq!(s["particle_backend"], j.particles);
         assert_eq!(s["case_hash"], base["case_hash"]);
-        for file in [
-            "case.toml",
-            "timeseries.csv",
-            "flow.svg",
-            "side-view.svg",
-            "vtk/particles.pvd",
-            "vtk/fluid.pvd",
-        ] {
-            assert!(j.out.join(file).is_file(), "{}: missing {file}", j.name);
-        }
+        support::results::assert_results_files(&j.out, &j.name);
         let single = f(&s, "single_phase_pressure_difference_pa")
             / f(&base, "single_phase_pressure_difference_pa")
             - 1.0;

@@ -14,8 +14,7 @@
 //! tests/openfoam_box_flow.rs, and openfoam + native differs by 0 pp: what is left comes from
 //! the particle side, LIGGGHTS against the native DEM).
 
-mod liggghts_common;
-mod openfoam_support;
+mod support;
 
 use fracseal::validation::settling::{self, SettlingCase, SettlingSettings};
 use fracseal::run::{Backends, FluidBackend, ParticleBackend};
@@ -44,8 +43,8 @@ fn assert_ran(dir: &Path, openfoam: bool, liggghts: bool) {
 }
 
 fn check(keep: impl Fn(&SettlingCase) -> bool, also_openfoam_native: bool) {
-    openfoam_support::require_openfoam();
-    liggghts_common::require_liggghts();
+    support::openfoam::require_openfoam();
+    support::liggghts::require_liggghts();
     let cases: Vec<SettlingCase> = settling::cases().into_iter().filter(|c| keep(c)).collect();
     assert_eq!(cases.len(), 3);
     let mut failures = Vec::new();
@@ -111,8 +110,8 @@ fn external_settling_above_re_1_within_1_pp_of_native() {
 #[test]
 fn external_ergun_bed_matches_the_di_felice_implied_gradient() {
     use fracseal::validation::ergun::{self, ErgunSettings};
-    openfoam_support::require_openfoam();
-    liggghts_common::require_liggghts();
+    support::openfoam::require_openfoam();
+    support::liggghts::require_liggghts();
     let dir = tempfile::tempdir().unwrap();
     let external = Backends::new(FluidBackend::Openfoam, ParticleBackend::Liggghts, dir.path());
     let s = ErgunSettings::default();

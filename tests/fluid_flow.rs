@@ -3,8 +3,8 @@
 //! resolved wedge against lubrication + side walls + inertia, and the production one-cell-thick
 //! wedge against its own analytic value. Run with `cargo test --profile release-test`.
 
-mod fluid_support;
-use fluid_support::*;
+mod support;
+use support::fluid::*;
 
 #[test]
 fn slot_matches_rectangular_duct_series() {
@@ -12,15 +12,7 @@ fn slot_matches_rectangular_duct_series() {
     let (w, nyc, nzc, nx) = (1.0e-3, 20, 56, 28);
     let (h, length) = (25.0 * w, 28.0 * w);
     let (rho, mu, u) = (1000.0, 0.02, 0.01);
-    let mut patches = Mesh::all_walls();
-    patches[0] = Patch {
-        name: "inlet",
-        kind: PatchKind::Inlet,
-    };
-    patches[1] = Patch {
-        name: "outlet",
-        kind: PatchKind::Outlet,
-    };
+    let patches = Mesh::duct_patches();
     let mesh = Mesh::cuboid(
         Vec3::zeros(),
         Vec3::new(length, w, h),

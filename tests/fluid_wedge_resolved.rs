@@ -2,8 +2,8 @@
 //! side walls + inertia (src/physics/flow_reference.rs), and its ratio to the one-cell mesh.
 //! A file of its own: it is the slowest fluid test. Run with `cargo test --profile release-test`.
 
-mod fluid_support;
-use fluid_support::*;
+mod support;
+use support::fluid::*;
 
 #[test]
 fn resolved_wedge_matches_lubrication_side_walls_and_inertia() {

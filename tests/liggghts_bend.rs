@@ -2,8 +2,8 @@
 //! particle touching the face must feel one wall contact, not one from the face and one from
 //! the channel wall's extension.
 
-mod liggghts_common;
-use liggghts_common::*;
+mod support;
+use support::liggghts::*;
 
 use fracseal::case::Case;
 use fracseal::geometry::walls::wedge_walls;

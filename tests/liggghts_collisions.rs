@@ -8,8 +8,8 @@
 //! - oblique wall impacts: at 45 degrees, angular momentum about the contact point is kept
 //!   (v_t' + (2/5) R w' = v_t); past the sliding angle the tangential impulse is mu (1 + e) m v_n.
 
-mod liggghts_common;
-use liggghts_common::*;
+mod support;
+use support::liggghts::*;
 
 use fracseal::case::Case;
 use fracseal::geometry::walls::wedge_walls;

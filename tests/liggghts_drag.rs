@@ -2,8 +2,8 @@
 //! constant fluid velocity u relaxes as v(t) = u (1 - exp(-t K / m)), applied by LIGGGHTS as
 //! K (u - v) + F at every sub-step.
 
-mod liggghts_common;
-use liggghts_common::*;
+mod support;
+use support::liggghts::*;
 
 use fracseal::particles::liggghts::{Friction, Setup};
 use fracseal::particles::{CouplingForces, ParticleSolver};

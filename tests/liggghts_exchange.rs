@@ -1,8 +1,8 @@
 //! The exchange itself: doubles round-trip exactly, ids survive LIGGGHTS's tag reuse, and
 //! particles created or deleted between runs take part (or not) in the next run.
 
-mod liggghts_common;
-use liggghts_common::*;
+mod support;
+use support::liggghts::*;
 
 use fracseal::particles::liggghts::{Friction, Setup};
 use fracseal::particles::ParticleSolver;

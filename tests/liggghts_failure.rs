@@ -1,8 +1,8 @@
 //! A LIGGGHTS that fails must make the backend return an error quickly (within 5 s), carrying
 //! LIGGGHTS's last log lines; it must never hang.
 
-mod liggghts_common;
-use liggghts_common::*;
+mod support;
+use support::liggghts::*;
 
 use fracseal::particles::liggghts::{Friction, LiggghtsSolver, Options, Setup};
 use fracseal::particles::ParticleSolver;

@@ -1,8 +1,8 @@
 //! `generate`: DIR/liggghts/ for the baseline wedge, with meshes inside the box, and a
 //! standalone input that Debian's LIGGGHTS runs as it is (`liggghts -in in.standalone`).
 
-mod liggghts_common;
-use liggghts_common::*;
+mod support;
+use support::liggghts::*;
 
 use fracseal::case::Case;
 use fracseal::geometry::walls::wedge_walls;

@@ -4,8 +4,8 @@
 //! lies between random loose and random close packing, lowered a little by the walls of a box
 //! ten diameters wide; the two backends must agree within 2 %.
 
-mod liggghts_common;
-use liggghts_common::*;
+mod support;
+use support::liggghts::*;
 
 use fracseal::particles::liggghts::{Friction, Setup};
 use fracseal::Vec3;

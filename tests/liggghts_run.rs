@@ -1,8 +1,8 @@
 //! `fracseal run --particles liggghts`: a short coupled run of the baseline wedge (native
 //! fluid, the coupler's particle stream) completes on LIGGGHTS and agrees with the native DEM.
 
-mod liggghts_common;
-use liggghts_common::*;
+mod support;
+use support::liggghts::*;
 
 use std::process::Command;
 

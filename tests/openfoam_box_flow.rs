@@ -11,16 +11,15 @@
 //! Both solvers converge each solve to 1e-10 (pressure) and 1e-9 (momentum) normalised
 //! residuals, which bounds their difference far below 1e-6.
 
-mod openfoam_support;
+mod support;
 
 use fracseal::case::Case;
 use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
 use fracseal::fluid::openfoam::{OpenFoamFluid, Timeouts};
 use fracseal::fluid::{CouplingFields, FluidProperties, FluidSolver};
-use fracseal::geometry::mesh::{Patch, PatchKind};
 use fracseal::geometry::Mesh;
 use fracseal::Vec3;
-use openfoam_support::require_openfoam;
+use support::openfoam::require_openfoam;
 
 fn both(
     mesh: &Mesh,
@@ -76,15 +75,7 @@ fn openfoam_duct_through_a_packed_stretch_equals_native() {
     // 1 mm square duct, 12 cells of 0.25 mm along x from x = -0.5 mm.
     let h = 0.25e-3;
     let (nx, n) = (12, 4);
-    let mut patches = Mesh::all_walls();
-    patches[0] = Patch {
-        name: "inlet",
-        kind: PatchKind::Inlet,
-    };
-    patches[1] = Patch {
-        name: "outlet",
-        kind: PatchKind::Outlet,
-    };
+    let patches = Mesh::duct_patches();
     let mesh = Mesh::cuboid(
         Vec3::new(-2.0 * h, 0.0, 0.0),
         Vec3::new(nx as f64 * h, n as f64 * h, n as f64 * h),

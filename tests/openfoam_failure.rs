@@ -2,14 +2,14 @@
 //! last log lines; a solver that stops answering fails at the step timeout; the solver
 //! itself ends with an error on a missing coupling file or a closed stdin.
 
-mod openfoam_support;
+mod support;
 
 use fracseal::case::Case;
 use fracseal::fluid::openfoam::{
     case::write_case, foam_command, run_utility, solver_path, OpenFoamFluid, Timeouts,
 };
 use fracseal::fluid::{CouplingFields, FluidSolver};
-use openfoam_support::require_openfoam;
+use support::openfoam::require_openfoam;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 

@@ -2,13 +2,13 @@
 //! DIR/openfoam pass, and OpenFOAM's cell centres and volumes (postProcess -func
 //! writeCellCentres / writeCellVolumes) equal the native mesh's, cell by cell in the same order.
 
-mod openfoam_support;
+mod support;
 
 use fracseal::case::Case;
 use fracseal::fluid::openfoam::run_utility;
 use fracseal::geometry::Mesh;
 use fracseal::io::foam::{read_scalar_field, read_vector_field};
-use openfoam_support::require_openfoam;
+use support::openfoam::require_openfoam;
 use std::process::Command;
 
 #[test]
@@ -95,25 +95,12 @@ fn openfoam_generate_reports_a_bad_case() {
 #[test]
 fn openfoam_generate_boxes_match_native_geometry() {
     use fracseal::fluid::openfoam::case::write_mesh_case;
-    use fracseal::geometry::mesh::{Patch, PatchKind};
     use fracseal::fluid::FluidProperties;
     use fracseal::Vec3;
     require_openfoam();
     let d = 1e-3;
-    let mut settling = Mesh::all_walls();
-    settling[5] = Patch {
-        name: "top",
-        kind: PatchKind::Outlet,
-    };
-    let mut duct = Mesh::all_walls();
-    duct[0] = Patch {
-        name: "inlet",
-        kind: PatchKind::Inlet,
-    };
-    duct[1] = Patch {
-        name: "outlet",
-        kind: PatchKind::Outlet,
-    };
+    let settling = Mesh::walls_with_outlet_on_top();
+    let duct = Mesh::duct_patches();
     let h = 10.0 * d / 3.0;
     let boxes = [
         (

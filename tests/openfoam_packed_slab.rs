@@ -3,13 +3,13 @@
 //! native and the openfoam backends agree within 2 % cell by cell wherever |p| is at least
 //! 2 % of max |p|, and the velocities within 2 % of the inlet velocity's scale.
 
-mod openfoam_support;
+mod support;
 
 use fracseal::case::Case;
 use fracseal::fluid::openfoam::OpenFoamFluid;
 use fracseal::fluid::{CouplingFields, FluidSolver};
 use fracseal::Vec3;
-use openfoam_support::*;
+use support::openfoam::*;
 
 #[test]
 fn openfoam_packed_slab_matches_native_cell_by_cell() {

@@ -1,14 +1,14 @@
 //! A binary field file written by fracseal, read and written again by OpenFOAM
 //! (foamFormatConvert, binary and ASCII at 17 digits), reads back bit-identical.
 
-mod openfoam_support;
+mod support;
 
 use fracseal::case::Case;
 use fracseal::fluid::openfoam::{case::write_case, run_utility};
 use fracseal::geometry::Mesh;
 use fracseal::io::foam::{self, dims, Format};
 use fracseal::Vec3;
-use openfoam_support::{foam_set, require_openfoam};
+use support::openfoam::{foam_set, require_openfoam};
 
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()

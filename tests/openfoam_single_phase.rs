@@ -12,13 +12,13 @@
 //! so the comparison runs at dt = 1e-4 s, which reaches the steady state in a few hundred
 //! steps.
 
-mod openfoam_support;
+mod support;
 
 use fracseal::case::Case;
 use fracseal::fluid::openfoam::OpenFoamFluid;
 use fracseal::fluid::{CouplingFields, FluidSolver};
 use fracseal::geometry::Mesh;
-use openfoam_support::*;
+use support::openfoam::*;
 use std::time::Instant;
 
 const DT: f64 = 1e-4;

@@ -6,15 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_fracseal"))
-}
-
-fn case_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("cases")
-        .join(name)
-}
+mod support;
+use support::results::{bin, case_path};
 
 /// The CI case with extra TOML lines appended to its sections.
 fn ci_variant(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
@@ -98,16 +91,7 @@ fn ci_case_seals_and_friction_zero_does_not() {
         (0.36..=0.60).contains(&porosity),
         "seal porosity {porosity}"
     );
-    for file in [
-        "case.toml",
-        "timeseries.csv",
-        "flow.svg",
-        "side-view.svg",
-        "vtk/particles.pvd",
-        "vtk/fluid.pvd",
-    ] {
-        assert!(out.join(file).is_file(), "missing {file}");
-    }
+    support::results::assert_results_files(&out, "the CI run");
 
     let frictionless = ci_variant(dir.path(), "f0.toml", |t| {
         t.replace(

@@ -248,6 +248,21 @@ impl Mesh {
         patches
     }
 
+    /// A duct's patches along x: inlet at x min, outlet at x max, walls on the four sides
+    /// (the packed bed and the duct-flow tests).
+    pub fn duct_patches() -> [Patch; 6] {
+        let mut patches = Mesh::all_walls();
+        patches[Side::XMin as usize] = Patch {
+            name: "inlet",
+            kind: PatchKind::Inlet,
+        };
+        patches[Side::XMax as usize] = Patch {
+            name: "outlet",
+            kind: PatchKind::Outlet,
+        };
+        patches
+    }
+
     fn from_points(
         nx: usize,
         ny: usize,

@@ -12,8 +12,8 @@
 //!
 //! # The exchange
 //!
-//! One process per run, started by [`OpenFoamFluid::new`] (starting costs 30-50 ms; a step
-//! 2-5 ms). Lines on its stdin and stdout; fields as files in the case's time folders.
+//! One process per run, started by [`OpenFoamFluid::new`] (its start and step costs are in
+//! BENCHMARKS.md). Lines on its stdin and stdout; fields as files in the case's time folders.
 //! A coupling step (the coupler's steps 1 and 2, DESIGN.md section 3) goes:
 //!
 //! 1. fracseal sends `step <dt>`; the solver advances its time and answers `want <time>`

@@ -14,13 +14,10 @@
 //!    wide as the neighbour cut-off B = 2 r_max + skin, twice LIGGGHTS's default (half the
 //!    cut-off). Every `pre yes` set-up rebuilds the mesh walls' bin lists
 //!    (`FixNeighlistMesh::generate_bin_list`, over every bin a wall triangle's box touches):
-//!    with default bins that was about 60 % of a 17 ms set-up at 5,000 particles in the
-//!    baseline wedge; with bins 8 times larger it is a few ms. Measured in
-//!    tests/external_overhead.rs: the exchange of a step that inserts fell from about 14 % to
-//!    7-8 % of the loop, a step without from 5.5 % to 4.8 %, and LIGGGHTS's loop time did
-//!    not change measurably (190-215 ms per step either way), so the coarser pair binning
-//!    costs nothing visible. Bins only shape LIGGGHTS's search, never which contacts it
-//!    finds;
+//!    with default bins that was most of a set-up; with bins 8 times larger it is small, and
+//!    the coarser pair binning costs nothing visible in LIGGGHTS's loop (the measurements, from
+//!    tests/external_overhead.rs, are in BENCHMARKS.md). Bins only shape LIGGGHTS's search,
+//!    never which contacts it finds;
 //! 5. `next K Gx Gy Gz`, while the pipes are written;
 //! 6. `run N pre yes|no post no`: `pre yes` on the first run and whenever particles were
 //!    created or deleted or the step changed (LIGGGHTS must rebuild its neighbour lists then:
@@ -63,7 +60,7 @@
 //! - **Out: `state.bin`.** A LIGGGHTS binary `custom` dump (the `.bin` ending selects binary;
 //!   layout in [`exchange::parse_dump`]): `id x y z vx vy vz omegax omegay omegaz radius` per
 //!   particle (m, m/s, rad/s, m) as raw doubles, so the state is exact with no formatting on
-//!   either side (the `%.17g` text dump cost LIGGGHTS about 25 ms at 5,000 particles).
+//!   either side (the `%.17g` text dump it replaced was slow: BENCHMARKS.md).
 //!   fracseal holds this pipe open for reading and writing, reads each dump as LIGGGHTS
 //!   writes it, and knows where it ends from its header.
 //!

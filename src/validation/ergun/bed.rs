@@ -155,15 +155,7 @@ pub fn measure(
     let nx = CLEAR_COLUMNS + n_bed;
     let origin = Vec3::new(-(CLEAR_COLUMNS as f64) * h, 0.0, 0.0);
     let size = Vec3::new(nx as f64 * h, w, w);
-    let mut patches = Mesh::all_walls();
-    patches[0] = Patch {
-        name: "inlet",
-        kind: PatchKind::Inlet,
-    };
-    patches[1] = Patch {
-        name: "outlet",
-        kind: PatchKind::Outlet,
-    };
+    let patches = Mesh::duct_patches();
     let (rho, mu) = (s.fluid_density, s.viscosity);
     // The measured columns: every bed column after the entry.
     let first = CLEAR_COLUMNS + ENTRY_COLUMNS;

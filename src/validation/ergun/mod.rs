@@ -62,7 +62,6 @@ use crate::run::Backends;
 use crate::case::{Case, DemStep};
 use crate::coupling::Coupler;
 use crate::fluid::FluidSolver;
-use crate::geometry::mesh::{Patch, PatchKind};
 use crate::geometry::Mesh;
 use crate::particles::packing::random_box_packing;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};

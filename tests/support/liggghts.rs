@@ -17,17 +17,7 @@ pub fn require_liggghts() {
     );
 }
 
-pub fn baseline() -> Material {
-    Material {
-        youngs_modulus: 70e9,
-        poisson_ratio: 0.3,
-        restitution: 0.5,
-        density: 2700.0,
-    }
-}
-
-/// Baseline particle radius, m (d = 0.33 mm).
-pub const R: f64 = 0.165e-3;
+pub use super::{baseline, R};
 
 /// LIGGGHTS on a closed box, running in a fresh temporary folder (kept alive by the return).
 pub fn liggghts_on(setup: &Setup) -> (LiggghtsSolver, tempfile::TempDir) {
