@@ -120,14 +120,5 @@ fn external_ergun_bed_matches_the_di_felice_implied_gradient() {
     assert_ran(dir.path(), true, true);
     assert!(r.pour.final_max_speed < r.pour.rest_speed);
     assert!(r.mean_eps > 0.36 && r.mean_eps < 0.5, "eps {}", r.mean_eps);
-    assert_eq!(r.points.len(), s.velocities.len());
-    for p in &r.points {
-        assert!(p.reynolds < 1.0, "Re {}", p.reynolds);
-        assert!(
-            p.error_implied.abs() <= 3.0,
-            "U {}: {:+.2} % from the Di Felice implied value",
-            p.superficial_velocity,
-            p.error_implied
-        );
-    }
+    support::assert_bed_points(&r, s.velocities.len());
 }

@@ -4,6 +4,8 @@
 //! 3 % of the drag law's own value for the measured eps field (cell by cell, full C_d(Re_p) and
 //! chi(Re_p)); the gap to Ergun is printed beside the paper's "within 10 %".
 
+mod support;
+
 use fracseal::validation::ergun::{self, ErgunSettings};
 use fracseal::run::Backends;
 
@@ -38,15 +40,5 @@ fn packed_bed_matches_the_di_felice_implied_gradient() {
     );
     assert!(r.columns.len() >= 3, "{} measured columns", r.columns.len());
     assert!(r.pour.final_max_speed < r.pour.rest_speed);
-    assert_eq!(r.points.len(), s.velocities.len());
-    for p in &r.points {
-        assert!(p.reynolds < 1.0, "Re {}", p.reynolds);
-        assert!(
-            p.error_implied.abs() <= 3.0,
-            "U {}: {:+.2} % from the Di Felice implied value",
-            p.superficial_velocity,
-            p.error_implied
-        );
-        assert!(p.error_ergun.is_finite() && p.implied_vs_ergun.is_finite());
-    }
+    support::assert_bed_points(&r, s.velocities.len());
 }

@@ -30,3 +30,19 @@ pub fn baseline_with_restitution(restitution: f64) -> Material {
 
 /// Baseline particle radius, m (d = 0.33 mm; `Particles::default().radius()`).
 pub const R: f64 = 0.165e-3;
+
+/// The packed bed's points: one per velocity, Re < 1, the simulated dp/L within 3 % of the
+/// drag law's own value for the measured eps field, the comparisons with Ergun finite.
+pub fn assert_bed_points(r: &fracseal::validation::ergun::ErgunResult, velocities: usize) {
+    assert_eq!(r.points.len(), velocities);
+    for p in &r.points {
+        assert!(p.reynolds < 1.0, "Re {}", p.reynolds);
+        assert!(
+            p.error_implied.abs() <= 3.0,
+            "U {}: {:+.2} % from the drag law's implied value",
+            p.superficial_velocity,
+            p.error_implied
+        );
+        assert!(p.error_ergun.is_finite() && p.implied_vs_ergun.is_finite());
+    }
+}

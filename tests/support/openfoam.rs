@@ -127,18 +127,7 @@ pub fn simple_foam(case: &Case, dir: &Path) -> Vec<f64> {
     let of = dir.join("openfoam");
     fracseal::fluid::openfoam::case::write_case(case, "test", &of).unwrap();
     run_utility("blockMesh", &[], &of).unwrap_or_else(|e| panic!("{e:#}"));
-    let set = |file: &str, entry: &str, value: &str| {
-        let out = std::process::Command::new("foamDictionary")
-            .env("WM_PROJECT_DIR", "/usr/share/openfoam")
-            .arg(of.join(file))
-            .args(["-entry", entry, "-set", value])
-            .output()
-            .expect("foamDictionary runs");
-        assert!(
-            out.status.success(),
-            "foamDictionary {file} {entry}: {out:?}"
-        );
-    };
+    let set = |file: &str, entry: &str, value: &str| foam_set(&of, file, entry, value);
     set("system/fvSchemes", "ddtSchemes/default", "steadyState");
     set("system/controlDict", "application", "simpleFoam");
     set("system/controlDict", "deltaT", "1");

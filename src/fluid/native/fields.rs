@@ -50,6 +50,24 @@ pub struct StepInputs<'a> {
     pub fields: &'a crate::fluid::CouplingFields,
 }
 
+impl<'a> StepInputs<'a> {
+    /// All six, in the order of the fields, for a `let (mesh, faces, ...) =` at the top of a
+    /// kernel.
+    #[allow(clippy::type_complexity)]
+    pub fn parts(
+        &self,
+    ) -> (
+        &'a Mesh,
+        &'a Faces,
+        &'a crate::fluid::FluidProperties,
+        &'a super::NativeFluidSettings,
+        f64,
+        &'a crate::fluid::CouplingFields,
+    ) {
+        (self.mesh, self.faces, self.props, self.settings, self.dt, self.fields)
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Faces {
     pub internal: Vec<InternalFace>,

@@ -22,14 +22,7 @@ pub fn correct(
     ws: &mut Workspace,
     final_corrector: bool,
 ) -> Result<usize> {
-    let StepInputs {
-        mesh,
-        faces,
-        props,
-        settings,
-        dt,
-        fields,
-    } = *inputs;
+    let (mesh, faces, props, settings, dt, fields) = inputs.parts();
     let eps = &fields.void_fraction;
     let eps_old = st.eps_old.as_deref().unwrap_or(eps);
     let n_cells = mesh.n_cells();

@@ -24,14 +24,7 @@ pub fn assemble(
     st: &mut State,
     m: &mut Matrix7,
 ) {
-    let StepInputs {
-        mesh,
-        faces,
-        props,
-        settings,
-        dt,
-        fields,
-    } = *inputs;
+    let (mesh, faces, props, settings, dt, fields) = inputs.parts();
     let nu = props.viscosity / props.density;
     let rho = props.density;
     let eps = &fields.void_fraction;
