@@ -351,7 +351,7 @@ impl Exchange {
             let this = &*self;
             out.par_iter_mut().enumerate().for_each(|(p, o)| {
                 let r = state.radius[p];
-                let v_p = crate::physics::sphere_volume(r);
+                let v_p = crate::physics::sphere_volume_stepwise(r);
                 let (u_cell, eps, resp) = this.local(mesh, vf, state, p, velocity);
                 let (k, u) = this.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
                 let sats = vf.weights(p);

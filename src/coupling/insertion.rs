@@ -139,7 +139,7 @@ impl Insertion {
             if x.x > s.outlet_x + r && x.iter().all(|v| v.is_finite()) {
                 self.remove_ids.push(state.id[p]);
                 self.removed += 1;
-                self.removed_volume += crate::physics::sphere_volume(r);
+                self.removed_volume += crate::physics::sphere_volume_stepwise(r);
             } else if !x.iter().all(|v| v.is_finite())
                 || (0..3).any(|a| x[a] < s.bounds_lo[a] - d || x[a] > s.bounds_hi[a] + d)
             {

@@ -244,7 +244,7 @@ impl VoidFraction {
         for (ci, chunk) in self.chunks.iter().enumerate() {
             for l in 0..chunk.start.len() - 1 {
                 let r = state.radius[ci * CHUNK + l];
-                let v_p = crate::physics::sphere_volume(r);
+                let v_p = crate::physics::sphere_volume_stepwise(r);
                 for &(c, w) in &chunk.entries[chunk.start[l]..chunk.start[l + 1]] {
                     self.solid_volume[c as usize] += w * v_p;
                 }
@@ -278,7 +278,7 @@ fn particle_entries(
     let walls = [(wall(0), wall(1)), (wall(2), wall(3)), (wall(4), wall(5))];
     let n = [mesh.nx, mesh.ny, mesh.nz];
     let mut parts = [[(0usize, 0.0f64); 8]; 3];
-    let v_p = crate::physics::sphere_volume(r);
+    let v_p = crate::physics::sphere_volume_stepwise(r);
     // Half side of a satellite cube (0: a point, the centre model).
     let half = match model {
         VoidFractionModel::Centre => 0.0,

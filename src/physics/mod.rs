@@ -17,6 +17,16 @@ pub fn sphere_volume(radius: f64) -> f64 {
     4.0 / 3.0 * PI * radius.powi(3)
 }
 
+/// The same volume multiplied out left to right, ((4/3 pi) r) r r: the order the coupling
+/// kernels (the void fraction, the exchange forces, the removed volume) have always used. It
+/// can differ from [`sphere_volume`] in the last bit (for r = 0.05 mm and 0.1 mm, not for the
+/// baseline 0.165 mm), and the settling validation's results depend on it bit for bit, so
+/// both orders stay until a change of results is accepted; no other caller should use this.
+#[inline]
+pub fn sphere_volume_stepwise(radius: f64) -> f64 {
+    4.0 / 3.0 * PI * radius * radius * radius
+}
+
 /// Mass of a sphere of `density` and `radius`: rho 4/3 pi r^3.
 ///
 /// Evaluated left to right as rho * 4 / 3 * pi * r^3 (not rho times [`sphere_volume`], which
