@@ -83,49 +83,31 @@ fn impact_at(e: f64, v: f64, dt: f64, wall: bool, phase: f64) -> Impact {
         let (re, me) = pair_effective(R, R, m, m);
         (v_rel, r_eff, m_eff) = (2.0 * v, re, me);
     }
-    // Overlap and relative normal speed (positive when separating), whatever the order.
-    let probe = |dem: &NativeDem| -> (f64, f64) {
-        let st = dem.state();
+    // The gap (negative in contact), whatever the order of the state.
+    let gap = move |s: &dyn ParticleSolver| -> f64 {
+        let st = s.state();
         if wall {
-            (R - st.position[0].z, st.velocity[0].z)
+            st.position[0].z - R
         } else {
             let (a, b) = if st.id[0] == 1 { (0, 1) } else { (1, 0) };
-            let d = st.position[b].x - st.position[a].x;
-            (2.0 * R - d, st.velocity[b].x - st.velocity[a].x)
+            st.position[b].x - st.position[a].x - 2.0 * R
         }
     };
-    let (mut s_prev, _) = probe(&dem);
-    let mut t = 0.0;
-    let (mut t_start, mut t_end) = (None, None);
-    let mut v_out = 0.0;
     let max_steps = (20.0 * hertz_contact_time(m_eff, r_eff, mat.effective_youngs(), v_rel) / dt)
         as usize
         + 100;
-    for _ in 0..max_steps {
-        dem.advance(dt, 1).unwrap();
-        t += dt;
-        let (s_now, vn) = probe(&dem);
-        if t_start.is_none() && s_prev <= 0.0 && s_now > 0.0 {
-            t_start = Some(t - dt + dt * (-s_prev) / (s_now - s_prev));
-        }
-        if t_start.is_some() && s_prev > 0.0 && s_now <= 0.0 {
-            t_end = Some(t - dt + dt * s_prev / (s_prev - s_now));
-        }
-        if t_end.is_some() {
-            // Free flight after the contact: the velocity no longer changes.
-            v_out = vn;
-            break;
-        }
-        s_prev = s_now;
-    }
-    let (t0, t1) = (
-        t_start.expect("contact began"),
-        t_end.expect("contact ended"),
-    );
+    // One step at a time; the state after the step that ends the contact is free flight.
+    let i = support::liggghts::measure_impact(&mut dem, dt, 1, max_steps, &gap);
+    // Relative normal speed after the contact (positive when separating).
+    let v_out = if wall {
+        i.velocity[0].z
+    } else {
+        i.velocity[1].x - i.velocity[0].x
+    };
     let elastic = hertz_contact_time(m_eff, r_eff, mat.effective_youngs(), v_rel);
     Impact {
         restitution: v_out / v_rel,
-        duration: t1 - t0,
+        duration: i.contact_time,
         expected_duration: if e < 1.0 {
             assert_eq!(e, 0.5, "the damped factor is for e = 0.5");
             DAMPED_FACTOR_E05 * elastic
