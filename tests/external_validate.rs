@@ -14,8 +14,7 @@
 //! tests/openfoam_box_flow.rs, and openfoam + native differs by 0 pp: what is left comes from
 //! the particle side, LIGGGHTS against the native DEM).
 
-mod liggghts_common;
-mod openfoam_support;
+mod support;
 
 use fracseal::validation::settling::{self, SettlingCase, SettlingSettings};
 use fracseal::run::{Backends, FluidBackend, ParticleBackend};
@@ -44,8 +43,8 @@ fn assert_ran(dir: &Path, openfoam: bool, liggghts: bool) {
 }
 
 fn check(keep: impl Fn(&SettlingCase) -> bool, also_openfoam_native: bool) {
-    openfoam_support::require_openfoam();
-    liggghts_common::require_liggghts();
+    support::openfoam::require_openfoam();
+    support::liggghts::require_liggghts();
     let cases: Vec<SettlingCase> = settling::cases().into_iter().filter(|c| keep(c)).collect();
     assert_eq!(cases.len(), 3);
     let mut failures = Vec::new();
@@ -111,8 +110,8 @@ fn external_settling_above_re_1_within_1_pp_of_native() {
 #[test]
 fn external_ergun_bed_matches_the_di_felice_implied_gradient() {
     use fracseal::validation::ergun::{self, ErgunSettings};
-    openfoam_support::require_openfoam();
-    liggghts_common::require_liggghts();
+    support::openfoam::require_openfoam();
+    support::liggghts::require_liggghts();
     let dir = tempfile::tempdir().unwrap();
     let external = Backends::new(FluidBackend::Openfoam, ParticleBackend::Liggghts, dir.path());
     let s = ErgunSettings::default();
@@ -121,14 +120,5 @@ fn external_ergun_bed_matches_the_di_felice_implied_gradient() {
     assert_ran(dir.path(), true, true);
     assert!(r.pour.final_max_speed < r.pour.rest_speed);
     assert!(r.mean_eps > 0.36 && r.mean_eps < 0.5, "eps {}", r.mean_eps);
-    assert_eq!(r.points.len(), s.velocities.len());
-    for p in &r.points {
-        assert!(p.reynolds < 1.0, "Re {}", p.reynolds);
-        assert!(
-            p.error_implied.abs() <= 3.0,
-            "U {}: {:+.2} % from the Di Felice implied value",
-            p.superficial_velocity,
-            p.error_implied
-        );
-    }
+    support::assert_bed_points(&r, s.velocities.len());
 }

@@ -11,16 +11,15 @@
 //! Both solvers converge each solve to 1e-10 (pressure) and 1e-9 (momentum) normalised
 //! residuals, which bounds their difference far below 1e-6.
 
-mod openfoam_support;
+mod support;
 
 use fracseal::case::Case;
 use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
 use fracseal::fluid::openfoam::{OpenFoamFluid, Timeouts};
 use fracseal::fluid::{CouplingFields, FluidProperties, FluidSolver};
-use fracseal::geometry::mesh::{Patch, PatchKind};
 use fracseal::geometry::Mesh;
 use fracseal::Vec3;
-use openfoam_support::require_openfoam;
+use support::openfoam::require_openfoam;
 
 fn both(
     mesh: &Mesh,
@@ -76,15 +75,7 @@ fn openfoam_duct_through_a_packed_stretch_equals_native() {
     // 1 mm square duct, 12 cells of 0.25 mm along x from x = -0.5 mm.
     let h = 0.25e-3;
     let (nx, n) = (12, 4);
-    let mut patches = Mesh::all_walls();
-    patches[0] = Patch {
-        name: "inlet",
-        kind: PatchKind::Inlet,
-    };
-    patches[1] = Patch {
-        name: "outlet",
-        kind: PatchKind::Outlet,
-    };
+    let patches = Mesh::duct_patches();
     let mesh = Mesh::cuboid(
         Vec3::new(-2.0 * h, 0.0, 0.0),
         Vec3::new(nx as f64 * h, n as f64 * h, n as f64 * h),
@@ -181,7 +172,7 @@ fn openfoam_settling_box_stirred_from_rest_equals_native() {
     // pulling the fluid down at 0.15 m/s.
     let mut fields = CouplingFields::clear(mesh.n_cells());
     let c = mesh.cell(2, 2, 44);
-    let v_p = std::f64::consts::PI / 6.0 * d.powi(3);
+    let v_p = fracseal::physics::sphere_volume(0.5 * d);
     fields.void_fraction[c] = 1.0 - v_p / mesh.cell_volumes[c];
     let k_sphere = 3.0 * std::f64::consts::PI * props.viscosity * d * 3.0;
     fields.ksl[c] = k_sphere / mesh.cell_volumes[c];

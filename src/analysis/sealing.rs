@@ -30,7 +30,6 @@
 use crate::case::Fracture;
 use crate::particles::ParticleState;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 
 pub use crate::case::SealingCriteria;
 
@@ -140,11 +139,7 @@ impl SealingMonitor {
 
     /// Aperture at x, with the straight channel upstream of the inlet.
     fn aperture(&self, x: f64) -> f64 {
-        if x < 0.0 {
-            self.fracture.inlet_width
-        } else {
-            self.fracture.aperture(x.min(self.fracture.length))
-        }
+        crate::geometry::aperture_along(&self.fracture, x)
     }
 
     /// Zone volume between x_a and x_b: the integral of aperture x height.
@@ -214,7 +209,7 @@ impl SealingMonitor {
             let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
             let solid: f64 = (0..p.len())
                 .filter(|&n| (xa..xb).contains(&p.position[n].x))
-                .map(|n| PI / 6.0 * (2.0 * p.radius[n]).powi(3))
+                .map(|n| crate::physics::sphere_volume(p.radius[n]))
                 .sum();
             state.zone = Some((xa, xb));
             state.porosity = 1.0 - solid / self.zone_volume(xa, xb);
@@ -327,11 +322,7 @@ pub fn seal_bed_estimate(
     (0..n)
         .map(|i| {
             let x = zone.0 + (i as f64 + 0.5) * dx;
-            let w = if x < 0.0 {
-                f.inlet_width
-            } else {
-                f.aperture(x.min(f.length))
-            };
+            let w = crate::geometry::aperture_along(f, x);
             crate::physics::drag::di_felice_bed_gradient(
                 diameter,
                 porosity,

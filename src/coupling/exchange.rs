@@ -44,7 +44,7 @@
 //!   in the cell, 0.996 with cells of 5 d) is left as it is: it lowers Di Felice's terminal
 //!   velocity by 0.6-1.1 %, which the settling validation reports inside its error.
 
-use super::self_response::{index_coordinates, ResponseTable, SelfResponses};
+use super::self_response::{ResponseTable, SelfResponses};
 use super::void_fraction::{nearest_cell, VoidFraction};
 use crate::case::VoidFractionModel;
 use crate::fluid::{CouplingFields, FluidProbe, FluidProperties, FluidSolver};
@@ -54,7 +54,6 @@ use crate::physics::drag::DragLaw;
 use crate::Vec3;
 use anyhow::Result;
 use rayon::prelude::*;
-use std::f64::consts::PI;
 use std::sync::Arc;
 
 /// Largest fraction K G of the slip the self-disturbance may take: u_und = (u_cell - a v) /
@@ -220,7 +219,7 @@ impl Exchange {
                 let resp = match mesh.locate(x) {
                     Some(c) if self.settings.undisturbed_velocity => SelfResponse {
                         table: self.self_responses.table(mesh, c, state.radius[p]),
-                        zeta: index_coordinates(mesh, x),
+                        zeta: mesh.index_coordinates(x),
                     },
                     _ => SelfResponse::none(),
                 };
@@ -352,7 +351,7 @@ impl Exchange {
             let this = &*self;
             out.par_iter_mut().enumerate().for_each(|(p, o)| {
                 let r = state.radius[p];
-                let v_p = 4.0 / 3.0 * PI * r * r * r;
+                let v_p = crate::physics::sphere_volume_stepwise(r);
                 let (u_cell, eps, resp) = this.local(mesh, vf, state, p, velocity);
                 let (k, u) = this.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
                 let sats = vf.weights(p);
@@ -426,7 +425,7 @@ mod tests {
         let c = mesh.locate(&x).unwrap();
         let resp = SelfResponse {
             table: ex.self_responses.table(&mesh, c, r[0]),
-            zeta: super::super::self_response::index_coordinates(&mesh, &x),
+            zeta: mesh.index_coordinates(&x),
         };
         let table = resp.table.expect("prepared");
         let (d, eps, v) = (0.8e-3, 0.99, vel[0]);

@@ -60,11 +60,50 @@ impl Shape {
         match *self {
             Shape::Wedge {
                 length,
+                height,
                 inlet_width,
                 outlet_width,
-                ..
-            } => inlet_width + (outlet_width - inlet_width) * x.clamp(0.0, length) / length,
+            } => super::aperture_along(
+                &crate::case::Fracture {
+                    length,
+                    height,
+                    inlet_width,
+                    outlet_width,
+                    inlet_channel_length: 0.0,
+                },
+                x,
+            ),
             Shape::Box { size, .. } => size.y,
+        }
+    }
+
+    /// Fractional coordinates of `p` (0..1 along each index direction from the block's start;
+    /// outside the block below 0 or above 1). The one point-to-mesh mapping: [`Mesh::locate`],
+    /// [`Mesh::index_coordinates`] and the void-fraction kernels use it. In the wedge the
+    /// y fraction is taken across the aperture at the clamped x (the inlet channel has the
+    /// inlet width).
+    #[inline]
+    pub fn fractions(&self, p: &Vec3) -> [f64; 3] {
+        match *self {
+            Shape::Wedge { length, height, .. } => {
+                let w = self.aperture(p.x);
+                [p.x / length, p.y / w + 0.5, p.z / height]
+            }
+            Shape::Box { origin, size } => {
+                let d = p - origin;
+                [d.x / size.x, d.y / size.y, d.z / size.z]
+            }
+        }
+    }
+
+    /// Per unit length along x, y, z: the change of the index fraction at `q` (1 / extent).
+    #[inline]
+    pub fn fractions_per_length(&self, q: &Vec3) -> [f64; 3] {
+        match *self {
+            Shape::Wedge { length, height, .. } => {
+                [1.0 / length, 1.0 / self.aperture(q.x), 1.0 / height]
+            }
+            Shape::Box { size, .. } => [1.0 / size.x, 1.0 / size.y, 1.0 / size.z],
         }
     }
 }
@@ -204,6 +243,21 @@ impl Mesh {
         let mut patches = Mesh::all_walls();
         patches[Side::ZMax as usize] = Patch {
             name: "top",
+            kind: PatchKind::Outlet,
+        };
+        patches
+    }
+
+    /// A duct's patches along x: inlet at x min, outlet at x max, walls on the four sides
+    /// (the packed bed and the duct-flow tests).
+    pub fn duct_patches() -> [Patch; 6] {
+        let mut patches = Mesh::all_walls();
+        patches[Side::XMin as usize] = Patch {
+            name: "inlet",
+            kind: PatchKind::Inlet,
+        };
+        patches[Side::XMax as usize] = Patch {
+            name: "outlet",
             kind: PatchKind::Outlet,
         };
         patches
@@ -357,18 +411,20 @@ impl Mesh {
         self.cell_volumes.iter().sum()
     }
 
+    /// The index coordinates of `p`: cells along each axis from the mesh's start
+    /// ([`Shape::fractions`] times the cell counts).
+    pub fn index_coordinates(&self, p: &Vec3) -> [f64; 3] {
+        let f = self.shape.fractions(p);
+        [
+            f[0] * self.nx as f64,
+            f[1] * self.ny as f64,
+            f[2] * self.nz as f64,
+        ]
+    }
+
     /// The cell holding point `p`, if it lies inside the mesh.
     pub fn locate(&self, p: &Vec3) -> Option<usize> {
-        let (fx, fy, fz) = match self.shape {
-            Shape::Wedge { length, height, .. } => {
-                let w = self.shape.aperture(p.x);
-                (p.x / length, p.y / w + 0.5, p.z / height)
-            }
-            Shape::Box { origin, size } => {
-                let d = p - origin;
-                (d.x / size.x, d.y / size.y, d.z / size.z)
-            }
-        };
+        let [fx, fy, fz] = self.shape.fractions(p);
         let idx = |f: f64, n: usize| -> Option<usize> {
             if (0.0..=1.0).contains(&f) {
                 Some(((f * n as f64) as usize).min(n - 1))

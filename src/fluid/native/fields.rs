@@ -37,6 +37,37 @@ pub struct BoundaryFace {
 }
 
 /// Internal and boundary faces of a mesh.
+/// What one PISO step reads and never changes: the mesh and its faces, the fluid, the solver
+/// settings, the step and the coupling fields. The momentum assembly and every pressure
+/// corrector take it as one argument.
+#[derive(Clone, Copy)]
+pub struct StepInputs<'a> {
+    pub mesh: &'a Mesh,
+    pub faces: &'a Faces,
+    pub props: &'a crate::fluid::FluidProperties,
+    pub settings: &'a super::NativeFluidSettings,
+    pub dt: f64,
+    pub fields: &'a crate::fluid::CouplingFields,
+}
+
+impl<'a> StepInputs<'a> {
+    /// All six, in the order of the fields, for a `let (mesh, faces, ...) =` at the top of a
+    /// kernel.
+    #[allow(clippy::type_complexity)]
+    pub fn parts(
+        &self,
+    ) -> (
+        &'a Mesh,
+        &'a Faces,
+        &'a crate::fluid::FluidProperties,
+        &'a super::NativeFluidSettings,
+        f64,
+        &'a crate::fluid::CouplingFields,
+    ) {
+        (self.mesh, self.faces, self.props, self.settings, self.dt, self.fields)
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Faces {
     pub internal: Vec<InternalFace>,

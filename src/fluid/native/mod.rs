@@ -275,15 +275,24 @@ impl NativeFluid {
         tol: f64,
         max_steps: usize,
     ) -> Result<SteadyReport> {
-        for steps in 1..=max_steps {
-            let last = self.step(dt, fields)?;
-            if self.last_change < tol {
-                return Ok(SteadyReport {
-                    steps,
-                    change: self.last_change,
-                    last,
-                });
-            }
+        let mut last = FluidStepReport::default();
+        let steady = crate::steady::run_to_steady(
+            self,
+            max_steps,
+            1,
+            |fluid, _| {
+                last = fluid.step(dt, fields)?;
+                Ok(())
+            },
+            |fluid| Ok(fluid.last_change),
+            |change, _| change < tol,
+        )?;
+        if steady.settled {
+            return Ok(SteadyReport {
+                steps: steady.steps,
+                change: steady.value,
+                last,
+            });
         }
         bail!(
             "no steady state after {max_steps} steps of {dt} s: relative velocity change {:.3e} \
@@ -293,47 +302,11 @@ impl NativeFluid {
     }
 
     fn check_fields(&self, dt: f64, fields: &CouplingFields) -> Result<()> {
-        let n = self.mesh.n_cells();
         ensure!(
             dt.is_finite() && dt > 0.0,
             "time step must be positive, got {dt}"
         );
-        ensure!(
-            fields.void_fraction.len() == n && fields.ksl.len() == n && fields.us.len() == n,
-            "coupling fields have {} / {} / {} values for {} cells",
-            fields.void_fraction.len(),
-            fields.ksl.len(),
-            fields.us.len(),
-            n
-        );
-        if let Some(c) = fields
-            .void_fraction
-            .iter()
-            .position(|e| !(e.is_finite() && *e > 0.0 && *e <= 1.0))
-        {
-            bail!(
-                "void fraction {} in cell {c} is outside (0, 1]",
-                fields.void_fraction[c]
-            );
-        }
-        if let Some(c) = fields
-            .ksl
-            .iter()
-            .position(|k| !(k.is_finite() && *k >= 0.0))
-        {
-            bail!(
-                "Ksl {} in cell {c} is negative or not finite",
-                fields.ksl[c]
-            );
-        }
-        if let Some(c) = fields
-            .us
-            .iter()
-            .position(|u| !u.iter().all(|x| x.is_finite()))
-        {
-            bail!("particle velocity Us in cell {c} is not finite");
-        }
-        Ok(())
+        fields.check(self.mesh.n_cells())
     }
 
     /// Explicit fvc::laplacian(mu, U) with the momentum equation's face coefficients, N/m3.
@@ -380,16 +353,15 @@ impl FluidSolver for NativeFluid {
             self.st.eps_old = Some(fields.void_fraction.clone());
         }
         let mesh = &self.mesh;
-        u_eqn::assemble(
+        let inputs = fields::StepInputs {
             mesh,
-            &self.faces,
-            &self.props,
-            &self.settings,
+            faces: &self.faces,
+            props: &self.props,
+            settings: &self.settings,
             dt,
             fields,
-            &mut self.st,
-            &mut self.u_matrix,
-        );
+        };
+        u_eqn::assemble(&inputs, &mut self.st, &mut self.u_matrix);
         u_eqn::predict(
             mesh,
             &self.settings,
@@ -401,12 +373,7 @@ impl FluidSolver for NativeFluid {
         let mut iterations = 0;
         for corr in 0..self.settings.n_correctors {
             iterations += p_eqn::correct(
-                mesh,
-                &self.faces,
-                &self.props,
-                &self.settings,
-                dt,
-                fields,
+                &inputs,
                 &mut self.st,
                 &self.u_matrix,
                 &mut self.p_matrix,

@@ -12,8 +12,8 @@
 //!
 //! # The exchange
 //!
-//! One process per run, started by [`OpenFoamFluid::new`] (starting costs 30-50 ms; a step
-//! 2-5 ms). Lines on its stdin and stdout; fields as files in the case's time folders.
+//! One process per run, started by [`OpenFoamFluid::new`] (its start and step costs are in
+//! BENCHMARKS.md). Lines on its stdin and stdout; fields as files in the case's time folders.
 //! A coupling step (the coupler's steps 1 and 2, DESIGN.md section 3) goes:
 //!
 //! 1. fracseal sends `step <dt>`; the solver advances its time and answers `want <time>`
@@ -327,17 +327,7 @@ impl OpenFoamFluid {
     }
 
     fn check_fields(&self, fields: &CouplingFields) -> Result<()> {
-        let n = self.mesh.n_cells();
-        for (name, len) in [
-            ("void fraction", fields.void_fraction.len()),
-            ("Ksl", fields.ksl.len()),
-            ("Us", fields.us.len()),
-        ] {
-            if len != n {
-                bail!("the {name} field has {len} values, the mesh has {n} cells");
-            }
-        }
-        Ok(())
+        fields.check(self.mesh.n_cells())
     }
 }
 

@@ -1,0 +1,48 @@
+//! The one home of the integration tests' helpers (`mod support;` in a test file):
+//! - here: the baseline particle material and radius;
+//! - [`doubles`]: test doubles of the two solver traits;
+//! - [`fluid`]: the native fluid tests' set-up;
+//! - [`liggghts`]: starting LIGGGHTS, the impact and pour harnesses (against the trait);
+//! - [`openfoam`]: the OpenFOAM tests' set-up;
+//! - [`results`]: the `fracseal` binary and the cases folder for the CLI tests.
+#![allow(dead_code, unused_imports)]
+
+pub mod doubles;
+pub mod fluid;
+pub mod liggghts;
+pub mod openfoam;
+pub mod results;
+
+use fracseal::physics::contact::Material;
+
+/// The baseline material (the case file's defaults, the paper's Table 3).
+pub fn baseline() -> Material {
+    fracseal::case::Particles::default().material()
+}
+
+/// The baseline material with another restitution coefficient.
+pub fn baseline_with_restitution(restitution: f64) -> Material {
+    Material {
+        restitution,
+        ..baseline()
+    }
+}
+
+/// Baseline particle radius, m (d = 0.33 mm; `Particles::default().radius()`).
+pub const R: f64 = 0.165e-3;
+
+/// The packed bed's points: one per velocity, Re < 1, the simulated dp/L within 3 % of the
+/// drag law's own value for the measured eps field, the comparisons with Ergun finite.
+pub fn assert_bed_points(r: &fracseal::validation::ergun::ErgunResult, velocities: usize) {
+    assert_eq!(r.points.len(), velocities);
+    for p in &r.points {
+        assert!(p.reynolds < 1.0, "Re {}", p.reynolds);
+        assert!(
+            p.error_implied.abs() <= 3.0,
+            "U {}: {:+.2} % from the drag law's implied value",
+            p.superficial_velocity,
+            p.error_implied
+        );
+        assert!(p.error_ergun.is_finite() && p.implied_vs_ergun.is_finite());
+    }
+}
