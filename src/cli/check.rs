@@ -80,7 +80,7 @@ pub fn run(path: &Path, json: bool) -> Result<()> {
             format!("{:.3}", d.d_over_outlet_width),
         ),
     ];
-    for (k, v) in rows {
+    for (k, v) in rows.into_iter().chain(d.estimate_rows()) {
         outln!("{k:<36} {v}");
     }
     for w in &d.warnings {

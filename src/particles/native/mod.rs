@@ -170,8 +170,8 @@ impl NativeDemSettings {
             m.youngs_modulus
         );
         ensure!(
-            m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5,
-            "Poisson's ratio must lie in (-1, 0.5), got {}",
+            m.poisson_ratio > -1.0 && m.poisson_ratio <= 0.5,
+            "Poisson's ratio must lie in (-1, 0.5], got {}",
             m.poisson_ratio
         );
         ensure!(
