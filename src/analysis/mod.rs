@@ -2,6 +2,7 @@
 //! time series of a run, and figures.
 
 pub mod compare;
+pub mod contacts;
 pub mod plots;
 pub mod sealing;
 pub mod timeseries;

@@ -120,6 +120,9 @@ pub struct CouplerState<'a> {
     /// Per-particle coupling forces of the last step, in the order of `particles` only until
     /// the next insertion or removal (use them before calling `step` again).
     pub forces: &'a CouplingForces,
+    /// The particle backend, for what only some backends expose (contact and fluid forces
+    /// per particle, in the order of `particles`).
+    pub solver: &'a dyn ParticleSolver,
 }
 
 /// The coupler: owns both backends and the case.
@@ -272,6 +275,7 @@ impl Coupler {
             pressure: self.fluid.pressure(),
             fields: &self.fields,
             forces: &self.forces,
+            solver: self.particles.as_ref(),
         }
     }
 

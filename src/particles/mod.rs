@@ -67,6 +67,16 @@ pub trait ParticleSolver {
     /// Advance `steps` DEM steps of `dt` seconds.
     fn advance(&mut self, dt: f64, steps: usize) -> anyhow::Result<()>;
     fn state(&self) -> ParticleState<'_>;
+    /// Per particle, in the order of `state()`: the contact and wall force of the last force
+    /// evaluation, N (None where the backend does not expose it: LIGGGHTS).
+    fn contact_force(&self) -> Option<&[Vec3]> {
+        None
+    }
+    /// Per particle: the fluid's force at the particle's current velocity, K (u - v) + F, N,
+    /// from the coupling forces last set (None where the backend does not expose it).
+    fn fluid_force(&self) -> Option<Vec<Vec3>> {
+        None
+    }
     /// The external program's version as it reports it (None for the native DEM).
     fn version(&self) -> Option<String> {
         None

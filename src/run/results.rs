@@ -13,6 +13,7 @@ use crate::analysis::plots::{self, SideView};
 use crate::analysis::sealing::SealingCriteria;
 use crate::analysis::timeseries::{summarize, CsvWriter, Row};
 use crate::case::Case;
+use crate::analysis::contacts::coordination_numbers;
 use crate::coupling::CouplerState;
 use crate::io::vtk::{self, Array, PvdSeries};
 use crate::io::write_atomic;
@@ -219,18 +220,31 @@ impl ResultsFolder {
         let ff = format!("fluid_{n:05}.vtu");
         let p = &s.particles;
         let flag = |id: &u64| if immobile.contains(id) { 1.0 } else { 0.0 };
-        vtk::write_points(
-            &self.dir.join("vtk").join(&pf),
-            p.position,
-            vec![
-                Array::Vectors("velocity", p.velocity),
-                Array::Scalars("speed", p.velocity.iter().map(|v| v.norm()).collect()),
-                Array::Vectors("omega", p.omega),
-                Array::Scalars("radius", p.radius.to_vec()),
-                Array::Ids("id", p.id),
-                Array::Scalars("immobile", p.id.iter().map(flag).collect()),
-            ],
-        )?;
+        let coordination = coordination_numbers(p);
+        let contact = s.solver.contact_force().filter(|f| f.len() == p.len());
+        let fluid = s.solver.fluid_force().filter(|f| f.len() == p.len());
+        let mut arrays = vec![
+            Array::Vectors("velocity", p.velocity),
+            Array::Scalars("speed", p.velocity.iter().map(|v| v.norm()).collect()),
+            Array::Vectors("omega", p.omega),
+            Array::Scalars("radius", p.radius.to_vec()),
+            Array::Ids("id", p.id),
+            Array::Scalars("immobile", p.id.iter().map(flag).collect()),
+            Array::Scalars(
+                "coordination",
+                coordination.iter().map(|&c| c as f64).collect(),
+            ),
+        ];
+        if let Some(f) = contact {
+            arrays.push(Array::Scalars(
+                "contact_force",
+                f.iter().map(|f| f.norm()).collect(),
+            ));
+        }
+        if let Some(f) = &fluid {
+            arrays.push(Array::Vectors("fluid_force", f));
+        }
+        vtk::write_points(&self.dir.join("vtk").join(&pf), p.position, arrays)?;
         vtk::write_cells(
             &self.dir.join("vtk").join(&ff),
             s.mesh,

@@ -612,6 +612,19 @@ impl ParticleSolver for NativeDem {
             radius: &self.p.radius,
         }
     }
+
+    fn contact_force(&self) -> Option<&[Vec3]> {
+        Some(&self.p.force)
+    }
+
+    fn fluid_force(&self) -> Option<Vec<Vec3>> {
+        let p = &self.p;
+        Some(
+            (0..p.len())
+                .map(|i| p.drag_k[i] * (p.fluid_u[i] - p.v[i]) + p.f_ext[i])
+                .collect(),
+        )
+    }
 }
 
 #[cfg(test)]
