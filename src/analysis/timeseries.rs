@@ -195,6 +195,24 @@ fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
+/// The filter of the sealing metrics (and of the figures): at each row, the mean of `f` over
+/// the rows of the trailing window `window_s` (rows with `t_row - t <= window_s`), O(n) with a
+/// running sum.
+pub fn sliding_mean(rows: &[Row], window_s: f64, f: fn(&Row) -> f64) -> Vec<f64> {
+    let (mut sum, mut start) = (0.0, 0);
+    rows.iter()
+        .enumerate()
+        .map(|(n, r)| {
+            sum += f(r);
+            while r.time_s - rows[start].time_s > window_s {
+                sum -= f(&rows[start]);
+                start += 1;
+            }
+            sum / (n + 1 - start) as f64
+        })
+        .collect()
+}
+
 /// Summarise a time series. `filter_window_s` sets the sliding mean for the filtered maximum;
 /// `single_phase_dp` is the steady single-phase pressure difference the run started from
 /// (the first row's where not known).
@@ -226,17 +244,9 @@ pub fn summarize(
     let sealed = last.is_some_and(|r| r.closed_slices > 0)
         && single.is_finite()
         && final_dp >= criteria.pressure_rise_factor * single.abs();
-    // Sliding mean over the window, O(n) with a running sum.
-    let mut max_filtered = f64::NEG_INFINITY;
-    let (mut sum, mut start) = (0.0, 0);
-    for (n, r) in rows.iter().enumerate() {
-        sum += r.pressure_difference_pa;
-        while r.time_s - rows[start].time_s > filter_window_s {
-            sum -= rows[start].pressure_difference_pa;
-            start += 1;
-        }
-        max_filtered = max_filtered.max(sum / (n + 1 - start) as f64);
-    }
+    let max_filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa)
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max);
     let at_end = |f: fn(&Row) -> f64| last.and_then(|r| finite(f(r)));
     SealingMetrics {
         sealed,
@@ -329,6 +339,16 @@ mod tests {
         assert!((m.loss_before_seal_m3 - 40e-4 * 2.4e-5).abs() < 1e-18);
         // Filtered maximum: the window holds 11 samples, all at 1000 Pa by the end.
         assert_eq!(m.max_pressure_difference_filtered_pa, 1000.0);
+    }
+
+    #[test]
+    fn sliding_mean_over_the_trailing_window() {
+        let rows: Vec<Row> = (0..5).map(|i| row(i as f64, i as f64, 0)).collect();
+        // Window 1 s: the row itself and the one before.
+        assert_eq!(
+            sliding_mean(&rows, 1.0, |r| r.pressure_difference_pa),
+            vec![0.0, 0.5, 1.5, 2.5, 3.5]
+        );
     }
 
     #[test]
