@@ -4,4 +4,5 @@
 pub mod compare;
 pub mod plots;
 pub mod sealing;
+pub mod style;
 pub mod timeseries;

@@ -1,143 +1,563 @@
-//! Figures a user reads without ParaView (SVG, plotters): the flow parameters against the
-//! injected volume (the paper's Fig. 7 (a)-(c)) and side views of the particles (Figs. 5, 6, 8).
+//! Figures a user reads without ParaView (SVG, plotters, in the one style of
+//! [`super::style`]): the flow parameters against the injected volume (the paper's Fig. 7
+//! (a)-(c)), side views of the particles (Figs. 5, 6, 8) and the overlay of several runs that
+//! `compare` draws.
 
-use super::timeseries::Row;
-use anyhow::{anyhow, Result};
+use super::compare::RunData;
+use super::style::{self, err, font, Mark};
+use super::timeseries::{sliding_mean, Row, SealingMetrics};
+use crate::case::Fracture;
+use crate::geometry::mesh::Shape;
+use anyhow::Result;
 use plotters::prelude::*;
+use plotters::style::text_anchor;
 use std::path::Path;
 
-/// Particles seen from the side (x-z) at one moment.
+/// One particle in a side view: centre (m), radius (m), speed (m/s) and whether it is
+/// immobile (the caller's definition; the run uses the sealing monitor's).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ViewParticle {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub radius: f64,
+    pub speed: f64,
+    pub immobile: bool,
+}
+
+/// The particles at one moment, drawn from the side (x-z) and from above (x-y).
 #[derive(Debug, Clone, Default)]
 pub struct SideView {
     pub time_s: f64,
     pub injected_volumes: f64,
-    /// (x, z, speed, immobile)
-    pub particles: Vec<(f64, f64, f64, bool)>,
+    pub particles: Vec<ViewParticle>,
 }
 
-fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow!("drawing a figure: {e:?}")
-}
-
-/// Pressure difference, outlet flow rate and cumulative loss against injected fracture volumes.
-pub fn flow_parameters(path: &Path, rows: &[Row], title: &str) -> Result<()> {
-    draw_flow_panels(path, &[(title, rows)], Some(title))
-}
-
-/// Side views (x-z) of the particles at several moments, coloured by speed (blue slow, red
-/// fast, relative to `v_ref`), immobile particles in black.
-pub fn side_views(
-    path: &Path,
-    views: &[SideView],
-    x_range: (f64, f64),
-    height: f64,
-    v_ref: f64,
-) -> Result<()> {
-    let n = views.len().max(1);
-    let root = SVGBackend::new(path, (1000, 230 * n as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    for (panel, v) in root.split_evenly((n, 1)).iter().zip(views) {
-        let caption = format!(
-            "t = {:.4} s, {:.2} V_fracture injected (black: immobile)",
-            v.time_s, v.injected_volumes
-        );
-        let mut chart = ChartBuilder::on(panel)
-            .caption(caption, ("sans-serif", 14))
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(45)
-            .build_cartesian_2d(x_range.0 * 1e3..x_range.1 * 1e3, 0.0..height * 1e3)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (mm)")
-            .y_desc("z (mm)")
-            .draw()
-            .map_err(err)?;
-        chart
-            .draw_series(v.particles.iter().map(|&(x, z, s, immobile)| {
-                let c = if immobile {
-                    BLACK
-                } else {
-                    let f = (s / v_ref).clamp(0.0, 1.0);
-                    RGBColor((255.0 * f) as u8, 40, (255.0 * (1.0 - f)) as u8)
-                };
-                Circle::new((x * 1e3, z * 1e3), 1, c.filled())
-            }))
-            .map_err(err)?;
+/// Injected volumes at time `t` (linear between rows; None outside the series).
+fn volumes_at(rows: &[Row], t: f64) -> Option<f64> {
+    let i = rows.partition_point(|r| r.time_s < t);
+    let b = rows.get(i)?;
+    if i == 0 {
+        return Some(b.injected_fracture_volumes);
     }
-    root.present().map_err(err)
+    let a = &rows[i - 1];
+    let w = (t - a.time_s) / (b.time_s - a.time_s);
+    Some(
+        a.injected_fracture_volumes
+            + w * (b.injected_fracture_volumes - a.injected_fracture_volumes),
+    )
 }
 
-/// Several runs overlaid: pressure difference, outlet flow and cumulative loss against the
-/// injected volume, one colour per run.
-pub fn overlay(path: &Path, runs: &[(&str, &[Row])]) -> Result<()> {
-    draw_flow_panels(path, runs, None)
-}
-
-/// The three flow panels, one line per run; a legend when there are several runs.
-fn draw_flow_panels(path: &Path, runs: &[(&str, &[Row])], title: Option<&str>) -> Result<()> {
-    let root = SVGBackend::new(path, (900, 900)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let root = match title {
-        Some(t) => root.titled(t, ("sans-serif", 20)).map_err(err)?,
-        None => root,
+/// flow.svg: against injected fracture volumes, (1) the pressure difference raw and filtered
+/// (the sealing metrics' sliding mean over `metrics.filter_window_s`) with the single-phase
+/// value, (2) the inlet and outlet flow, (3) the cumulative loss; the bridging time and each
+/// time in `seal_losses_s` (a seal lost) marked on every panel. Legends beside the panels.
+pub fn flow_parameters(
+    path: &Path,
+    rows: &[Row],
+    title: &str,
+    metrics: &SealingMetrics,
+    seal_losses_s: &[f64],
+) -> Result<()> {
+    let run = FlowRun {
+        label: String::new(),
+        rows,
+        metrics,
+        seal_losses_s,
     };
-    let panels = root.split_evenly((3, 1));
+    draw_flow_panels(path, &[run], title, None)
+}
+
+/// Several runs overlaid (`compare`): the three panels of [`flow_parameters`], one colour
+/// per run, labelled with `RunData::label`; `legend_title` heads the legend of runs (what
+/// the runs share, for example).
+pub fn overlay(path: &Path, runs: &[RunData], title: &str, legend_title: &str) -> Result<()> {
+    let runs: Vec<FlowRun> = runs
+        .iter()
+        .map(|r| FlowRun {
+            label: r.label.clone(),
+            rows: &r.rows,
+            metrics: &r.metrics,
+            seal_losses_s: &[],
+        })
+        .collect();
+    draw_flow_panels(path, &runs, title, Some(legend_title))
+}
+
+struct FlowRun<'a> {
+    label: String,
+    rows: &'a [Row],
+    metrics: &'a SealingMetrics,
+    seal_losses_s: &'a [f64],
+}
+
+/// Rows to (x, f) points, non-finite values left out.
+fn points(rows: &[Row], f: impl Fn(&Row) -> f64) -> Vec<(f64, f64)> {
+    rows.iter()
+        .map(|r| (r.injected_fracture_volumes, f(r)))
+        .filter(|p| p.1.is_finite())
+        .collect()
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((0.0_f64, 0.0_f64), |(a, b), v| (a.min(v), b.max(v)));
+    let pad = 0.05 * (hi - lo).max(1e-30);
+    (if lo < 0.0 { lo - pad } else { lo }, hi + pad)
+}
+
+fn draw_flow_panels(
+    path: &Path,
+    runs: &[FlowRun],
+    title: &str,
+    legend_title: Option<&str>,
+) -> Result<()> {
+    let root = SVGBackend::new(path, (style::WIDTH, 1000)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (head, body) = root.split_vertically(40);
+    head.draw(&Text::new(
+        title.to_string(),
+        (style::WIDTH as i32 / 2, 10),
+        font(style::TITLE_SIZE).pos(text_anchor::Pos::new(
+            text_anchor::HPos::Center,
+            text_anchor::VPos::Top,
+        )),
+    ))
+    .map_err(err)?;
+    let (charts, legends) = body.split_horizontally(style::WIDTH - style::LEGEND_WIDTH);
+    let panels = charts.split_evenly((3, 1));
+    let legend_areas = legends.split_evenly((3, 1));
     let x_max = runs
         .iter()
-        .flat_map(|r| r.1.iter())
+        .flat_map(|r| r.rows.iter())
         .map(|r| r.injected_fracture_volumes)
         .fold(1e-12, f64::max);
-    let series: [(&str, fn(&Row) -> f64); 3] = [
-        ("pressure difference (MPa)", |r| {
-            r.pressure_difference_pa * 1e-6
-        }),
-        ("outlet flow rate (1e-5 m3/s)", |r| r.outlet_flow_m3_s * 1e5),
-        ("cumulative loss (1e-6 m3)", |r| r.cumulative_loss_m3 * 1e6),
-    ];
-    for (n, (panel, (label, f))) in panels.iter().zip(series).enumerate() {
-        let (lo, hi) = runs
+    let single = runs.len() == 1;
+    // Events per run: (injected volumes, is_bridging).
+    let events: Vec<Vec<(f64, bool)>> = runs
+        .iter()
+        .map(|r| {
+            r.metrics
+                .injected_fracture_volumes_at_bridging
+                .map(|v| (v, true))
+                .into_iter()
+                .chain(
+                    r.seal_losses_s
+                        .iter()
+                        .filter_map(|&t| volumes_at(r.rows, t))
+                        .map(|v| (v, false)),
+                )
+                .collect()
+        })
+        .collect();
+    let x_desc = "injected volume / V_fracture";
+
+    // (1) Pressure difference, kPa.
+    {
+        let filtered: Vec<Vec<f64>> = runs
             .iter()
-            .flat_map(|r| r.1.iter())
-            .map(f)
-            .filter(|v| v.is_finite())
-            .fold((0.0_f64, 1e-12_f64), |(a, b), v| (a.min(v), b.max(v)));
-        let mut chart = ChartBuilder::on(panel)
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..x_max, lo..hi * 1.05)
+            .map(|r| {
+                sliding_mean(r.rows, r.metrics.filter_window_s, |r| {
+                    r.pressure_difference_pa
+                })
+            })
+            .collect();
+        let (lo, hi) = range(
+            runs.iter()
+                .flat_map(|r| r.rows.iter().map(|r| r.pressure_difference_pa))
+                .chain(
+                    runs.iter()
+                        .map(|r| r.metrics.single_phase_pressure_difference_pa),
+                )
+                .map(|v| v * 1e-3),
+        );
+        let mut chart = style::chart(&panels[0])
+            .build_cartesian_2d(0.0..x_max, lo..hi)
             .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("injected volume / V_fracture")
-            .y_desc(label)
-            .draw()
-            .map_err(err)?;
-        for (k, (name, rows)) in runs.iter().enumerate() {
-            let colour = Palette99::pick(k).to_rgba();
-            let s = chart
+        style::mesh(&mut chart, x_desc, "pressure difference (kPa)")?;
+        for (k, (r, filt)) in runs.iter().zip(&filtered).enumerate() {
+            let c = if single {
+                style::colour(0)
+            } else {
+                style::colour(k)
+            };
+            chart
                 .draw_series(LineSeries::new(
-                    rows.iter()
-                        .map(|r| (r.injected_fracture_volumes, f(r)))
-                        .filter(|p| p.1.is_finite()),
-                    colour,
+                    points(r.rows, |r| r.pressure_difference_pa * 1e-3),
+                    c.mix(0.3).stroke_width(1),
                 ))
                 .map_err(err)?;
-            if n == 0 && runs.len() > 1 {
-                s.label(*name)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], colour));
+            chart
+                .draw_series(LineSeries::new(
+                    r.rows
+                        .iter()
+                        .zip(filt)
+                        .map(|(r, f)| (r.injected_fracture_volumes, f * 1e-3))
+                        .filter(|p| p.1.is_finite()),
+                    c.stroke_width(2),
+                ))
+                .map_err(err)?;
+            let sp = r.metrics.single_phase_pressure_difference_pa * 1e-3;
+            if sp.is_finite() {
+                let ref_colour = if single { style::REFERENCE } else { c };
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(0.0, sp), (x_max, sp)],
+                        8,
+                        5,
+                        ref_colour.stroke_width(2),
+                    ))
+                    .map_err(err)?;
             }
         }
-        if n == 0 && runs.len() > 1 {
+        draw_events(&mut chart, &events, single, (lo, hi))?;
+        let window_ms = runs[0].metrics.filter_window_s * 1e3;
+        let mut entries = vec![
+            (
+                Mark::Faint(style::colour(0)),
+                "raw (mean over each sample interval)".to_string(),
+            ),
+            (
+                Mark::Line(style::colour(0), 2),
+                format!("filtered: sliding mean over {window_ms:.2} ms"),
+            ),
+            (
+                Mark::Dashed(if single {
+                    style::REFERENCE
+                } else {
+                    style::colour(0)
+                }),
+                match runs[0].metrics.single_phase_pressure_difference_pa {
+                    v if single && v.is_finite() => {
+                        format!("single phase (no particles): {:.3} kPa", v * 1e-3)
+                    }
+                    _ => "single phase (no particles)".to_string(),
+                },
+            ),
+        ];
+        if !single {
+            for e in entries.iter_mut() {
+                e.0 = match e.0 {
+                    Mark::Faint(_) => Mark::Faint(style::INK),
+                    Mark::Line(_, w) => Mark::Line(style::INK, w),
+                    Mark::Dashed(_) => Mark::Dashed(style::INK),
+                    m => m,
+                };
+            }
+        }
+        entries.extend(event_entries(runs, single));
+        if !single {
+            // The runs first: what a reader of an overlay looks up.
+            let mut all: Vec<(Mark, String)> = runs
+                .iter()
+                .enumerate()
+                .map(|(k, r)| (Mark::Line(style::colour(k), 3), r.label.clone()))
+                .collect();
+            all.extend(entries);
+            entries = all;
+        }
+        style::legend(&legend_areas[0], legend_title, &entries)?;
+    }
+
+    // (2) Inlet and outlet flow, mL/s (1 mL/s = 1e-6 m3/s).
+    {
+        let (lo, hi) = range(
+            runs.iter()
+                .flat_map(|r| r.rows.iter())
+                .flat_map(|r| [r.inlet_flow_m3_s, r.outlet_flow_m3_s])
+                .map(|v| v * 1e6),
+        );
+        let mut chart = style::chart(&panels[1])
+            .build_cartesian_2d(0.0..x_max, lo..hi)
+            .map_err(err)?;
+        style::mesh(&mut chart, x_desc, "flow rate (mL/s)")?;
+        for (k, r) in runs.iter().enumerate() {
+            let (ci, co) = if single {
+                (style::colour(1), style::colour(0))
+            } else {
+                (style::colour(k), style::colour(k))
+            };
             chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
+                .draw_series(DashedLineSeries::new(
+                    points(r.rows, |r| r.inlet_flow_m3_s * 1e6),
+                    6,
+                    4,
+                    ci.stroke_width(2),
+                ))
                 .map_err(err)?;
+            chart
+                .draw_series(LineSeries::new(
+                    points(r.rows, |r| r.outlet_flow_m3_s * 1e6),
+                    co.stroke_width(1),
+                ))
+                .map_err(err)?;
+        }
+        draw_events(&mut chart, &events, single, (lo, hi))?;
+        let (ci, co) = if single {
+            (style::colour(1), style::colour(0))
+        } else {
+            (style::INK, style::INK)
+        };
+        let entries = vec![
+            (
+                Mark::Dashed(ci),
+                "inlet (eps U A: falls as the inlet region packs)".to_string(),
+            ),
+            (Mark::Line(co, 1), "outlet (the fluid lost)".to_string()),
+        ];
+        style::legend(&legend_areas[1], None, &entries)?;
+    }
+
+    // (3) Cumulative loss, mL.
+    {
+        let (lo, hi) = range(
+            runs.iter()
+                .flat_map(|r| r.rows.iter())
+                .map(|r| r.cumulative_loss_m3 * 1e6),
+        );
+        let mut chart = style::chart(&panels[2])
+            .build_cartesian_2d(0.0..x_max, lo..hi)
+            .map_err(err)?;
+        style::mesh(&mut chart, x_desc, "cumulative loss (mL)")?;
+        for (k, r) in runs.iter().enumerate() {
+            chart
+                .draw_series(LineSeries::new(
+                    points(r.rows, |r| r.cumulative_loss_m3 * 1e6),
+                    style::colour(k).stroke_width(2),
+                ))
+                .map_err(err)?;
+        }
+        draw_events(&mut chart, &events, single, (lo, hi))?;
+        let c = if single { style::colour(0) } else { style::INK };
+        style::legend(
+            &legend_areas[2],
+            None,
+            &[(Mark::Line(c, 2), "fluid out of the outlet".into())],
+        )?;
+    }
+    root.present().map_err(err)
+}
+
+/// Vertical marks: bridging solid, seal losses dashed (the event colour for one run, each
+/// run's colour for several).
+fn draw_events<DB: DrawingBackend>(
+    chart: &mut style::Chart2d<'_, DB>,
+    events: &[Vec<(f64, bool)>],
+    single: bool,
+    (lo, hi): (f64, f64),
+) -> Result<()> {
+    for (k, ev) in events.iter().enumerate() {
+        let c = if single {
+            style::EVENT
+        } else {
+            style::colour(k)
+        };
+        for &(x, bridging) in ev {
+            if bridging {
+                chart
+                    .draw_series(LineSeries::new([(x, lo), (x, hi)], c.stroke_width(2)))
+                    .map_err(err)?;
+            } else {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(x, lo), (x, hi)],
+                        4,
+                        4,
+                        c.stroke_width(2),
+                    ))
+                    .map_err(err)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn event_entries(runs: &[FlowRun], single: bool) -> Vec<(Mark, String)> {
+    let c = if single { style::EVENT } else { style::INK };
+    let mut e = vec![];
+    match (single, runs[0].metrics.bridging_time_s) {
+        (true, Some(t)) => e.push((Mark::Event(c), format!("bridging, t = {t:.4} s"))),
+        (true, None) => e.push((Mark::Event(style::WALL), "no bridge formed".into())),
+        (false, _) => e.push((Mark::Event(c), "bridging (each run's colour)".into())),
+    }
+    if runs.iter().any(|r| !r.seal_losses_s.is_empty()) {
+        e.push((Mark::Dashed(c), "seal lost".into()));
+    }
+    e
+}
+
+/// side-view.svg: for each view, the particles from the side (x-z, true aspect, discs of the
+/// particle radius) above a view from the top (x-y, between the fracture walls at +-w(x)/2;
+/// stretched across y by the factor its axis label states where the aperture would be thinner
+/// than 60 px, with a 1 mm scale bar in each direction). Colour: speed over `v_ref` (the
+/// inlet velocity) on the colour bar; immobile particles black.
+pub fn side_views(path: &Path, views: &[SideView], fracture: &Fracture, v_ref: f64) -> Result<()> {
+    let shape = Shape::Wedge {
+        length: fracture.length,
+        height: fracture.height,
+        inlet_width: fracture.inlet_width,
+        outlet_width: fracture.outlet_width,
+    };
+    let (x0, x1) = (-fracture.inlet_channel_length, fracture.length);
+    let bar_w = 120u32;
+    let chart_w = style::WIDTH - bar_w;
+    let plot_w = (chart_w - style::Y_LABEL_AREA - style::MARGIN_LEFT - style::MARGIN_RIGHT) as f64;
+    let px_per_m = plot_w / (x1 - x0);
+    let frame = style::MARGIN_TOP + style::MARGIN_BOTTOM + style::X_LABEL_AREA;
+    let xz_plot_h = (fracture.height * px_per_m).round().max(40.0);
+    // The x-y view: the aperture at the inlet plus a margin of rock on both sides.
+    let y_half = 0.75 * fracture.inlet_width.max(fracture.outlet_width);
+    let true_h = 2.0 * y_half * px_per_m;
+    let stretch = (60.0 / true_h).ceil().max(1.0);
+    let xy_plot_h = (true_h * stretch).round();
+    let caption_h = 30u32;
+    let view_h = caption_h + 2 * frame + xz_plot_h as u32 + xy_plot_h as u32 + 10;
+    let n = views.len().max(1) as u32;
+    let root = SVGBackend::new(path, (style::WIDTH, view_h * n)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (left, bar) = root.split_horizontally(chart_w);
+    style::speed_colour_bar(&bar.margin(20, 0, 0, 0), "speed / inlet velocity")?;
+    let z_mm = fracture.height * 1e3;
+    for (k, v) in views.iter().enumerate() {
+        let area = left.margin(k as u32 * view_h, 0, 0, 0);
+        let (cap, rest) = area.split_vertically(caption_h);
+        let immobile = v.particles.iter().filter(|p| p.immobile).count();
+        cap.draw(&Text::new(
+            format!(
+                "t = {:.4} s, {:.2} V_fracture injected: {} particles, {} immobile",
+                v.time_s,
+                v.injected_volumes,
+                v.particles.len(),
+                immobile
+            ),
+            (style::Y_LABEL_AREA as i32 + style::MARGIN_LEFT as i32, 8),
+            font(style::CAPTION_SIZE),
+        ))
+        .map_err(err)?;
+        let (xz, rest) = rest.split_vertically(frame + xz_plot_h as u32);
+        let (xy, _) = rest.split_vertically(frame + xy_plot_h as u32);
+
+        // Side (x-z), true aspect.
+        let mut chart = style::chart(&xz)
+            .build_cartesian_2d(x0 * 1e3..x1 * 1e3, 0.0..z_mm)
+            .map_err(err)?;
+        style::mesh(
+            &mut chart,
+            "x (mm), along the fracture from its entrance",
+            "z (mm)",
+        )?;
+        // The inlet channel shaded, the entrance and the outlet dashed.
+        chart
+            .draw_series([Rectangle::new(
+                [(x0 * 1e3, 0.0), (0.0, z_mm)],
+                style::WALL.mix(0.12).filled(),
+            )])
+            .map_err(err)?;
+        let scale = chart.plotting_area().get_pixel_range().0;
+        let px_mm = (scale.end - scale.start) as f64 / ((x1 - x0) * 1e3);
+        let mut sorted: Vec<&ViewParticle> = v.particles.iter().collect();
+        // Immobile last, so the seal is seen over the moving particles behind it.
+        sorted.sort_by_key(|p| p.immobile);
+        chart
+            .draw_series(sorted.iter().map(|p| {
+                let c = particle_colour(p, v_ref);
+                let r_px = (p.radius * 1e3 * px_mm).round().max(1.0) as i32;
+                Circle::new((p.x * 1e3, p.z * 1e3), r_px, c.filled())
+            }))
+            .map_err(err)?;
+        for x in [0.0, x1 * 1e3] {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(x, 0.0), (x, z_mm)],
+                    6,
+                    4,
+                    style::WALL.stroke_width(2),
+                ))
+                .map_err(err)?;
+        }
+        // Top and bottom walls.
+        for z in [0.0, z_mm] {
+            chart
+                .draw_series(LineSeries::new(
+                    [(x0 * 1e3, z), (x1 * 1e3, z)],
+                    style::WALL.stroke_width(3),
+                ))
+                .map_err(err)?;
+        }
+
+        // Top (x-y) between the walls.
+        let ym = y_half * 1e3;
+        let y_desc = if stretch > 1.0 {
+            format!("y (mm), x{stretch:.0}")
+        } else {
+            "y (mm)".to_string()
+        };
+        let mut chart = style::chart(&xy)
+            .build_cartesian_2d(x0 * 1e3..x1 * 1e3, -ym..ym)
+            .map_err(err)?;
+        style::mesh(&mut chart, "x (mm), seen from above", &y_desc)?;
+        let xs: Vec<f64> = (0..=200)
+            .map(|i| x0 + (x1 - x0) * i as f64 / 200.0)
+            .collect();
+        for side in [1.0, -1.0] {
+            let mut rock: Vec<(f64, f64)> = xs
+                .iter()
+                .map(|&x| (x * 1e3, side * 0.5 * shape.aperture(x) * 1e3))
+                .collect();
+            rock.push((x1 * 1e3, side * ym));
+            rock.push((x0 * 1e3, side * ym));
+            chart
+                .draw_series([Polygon::new(rock, style::WALL.mix(0.45).filled())])
+                .map_err(err)?;
+        }
+        chart
+            .draw_series(sorted.iter().map(|p| {
+                let c = particle_colour(p, v_ref);
+                let pts: Vec<(f64, f64)> = (0..10)
+                    .map(|i| {
+                        let a = std::f64::consts::TAU * i as f64 / 10.0;
+                        (
+                            (p.x + p.radius * a.cos()) * 1e3,
+                            (p.y + p.radius * a.sin()) * 1e3,
+                        )
+                    })
+                    .collect();
+                Polygon::new(pts, c.filled())
+            }))
+            .map_err(err)?;
+        if stretch > 1.0 {
+            // 1 mm in x and in y (the y bar `stretch` times longer on the page).
+            let (bx, by) = (x1 * 1e3 - 1.3, -ym + 0.1 * ym);
+            let bar_style = style::INK.stroke_width(2);
+            chart
+                .draw_series([
+                    PathElement::new(vec![(bx, by), (bx + 1.0, by)], bar_style),
+                    PathElement::new(vec![(bx, by), (bx, by + 1.0)], bar_style),
+                ])
+                .map_err(err)?;
+            let anchor = chart.backend_coord(&(bx, by));
+            xy.draw(&Text::new(
+                "1 mm",
+                (
+                    anchor.0 - xy.get_base_pixel().0 - 4,
+                    anchor.1 - xy.get_base_pixel().1 - 2,
+                ),
+                font(style::TICK_SIZE).pos(text_anchor::Pos::new(
+                    text_anchor::HPos::Right,
+                    text_anchor::VPos::Bottom,
+                )),
+            ))
+            .map_err(err)?;
         }
     }
     root.present().map_err(err)
+}
+
+fn particle_colour(p: &ViewParticle, v_ref: f64) -> RGBColor {
+    if p.immobile {
+        style::IMMOBILE
+    } else {
+        style::speed_colour(p.speed / v_ref)
+    }
 }

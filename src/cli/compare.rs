@@ -24,11 +24,7 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
         })
         .collect();
     let spreads = spread(&runs);
-    let labelled: Vec<(&str, &[fracseal::analysis::timeseries::Row])> = runs
-        .iter()
-        .map(|r| (r.label.as_str(), r.rows.as_slice()))
-        .collect();
-    plots::overlay(figure, &labelled)?;
+    plots::overlay(figure, &runs, "compare", "runs")?;
     if json_out {
         let out = json!({
             "runs": runs.iter().map(|r| json!({"dir": r.dir, "label": r.label, "status": r.summary["status"], "wall_time_s": r.summary["wall_time_s"], "metrics": r.metrics})).collect::<Vec<_>>(),

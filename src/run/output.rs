@@ -4,7 +4,7 @@
 
 use super::observer::{Observer, Sample, Step};
 use super::results::ResultsFolder;
-use crate::analysis::plots::SideView;
+use crate::analysis::plots::{SideView, ViewParticle};
 use crate::case::Case;
 use anyhow::Result;
 use std::collections::HashSet;
@@ -68,7 +68,14 @@ impl Observer for Output {
                 particles: (0..p.len())
                     .map(|n| {
                         let (x, v) = (p.position[n], p.velocity[n]);
-                        (x.x, x.z, v.norm(), s.immobile[n])
+                        ViewParticle {
+                            x: x.x,
+                            y: x.y,
+                            z: x.z,
+                            radius: p.radius[n],
+                            speed: v.norm(),
+                            immobile: s.immobile[n],
+                        }
                     })
                     .collect(),
             });

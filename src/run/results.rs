@@ -316,15 +316,19 @@ impl ResultsFolder {
             case.title.clone()
         };
         if !self.rows.is_empty() {
-            plots::flow_parameters(&self.dir.join("flow.svg"), &self.rows, &title)?;
+            plots::flow_parameters(
+                &self.dir.join("flow.svg"),
+                &self.rows,
+                &title,
+                &metrics,
+                &[],
+            )?;
         }
         if !self.side_views.is_empty() {
-            let f = &case.fracture;
             plots::side_views(
                 &self.dir.join("side-view.svg"),
                 &self.side_views,
-                (-f.inlet_channel_length, f.length),
-                f.height,
+                &case.fracture,
                 case.inlet.velocity,
             )?;
         }

@@ -1,0 +1,472 @@
+//! The one style of every figure fracseal draws (plotters, SVG backend): fonts, colours,
+//! margins, the axis mesh, legends drawn beside the data (never on it), the speed colour map
+//! and its bar. `analysis::plots` (flow, side views, compare) and `validation::figures`
+//! (settling, Ergun) draw through these alone.
+//!
+//! Also the check that every text element of a figure lies inside its view box
+//! ([`text_outside_view_box`]), which the figure tests run on every kind of figure.
+
+use anyhow::{anyhow, Result};
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor;
+
+/// Font family of every text.
+pub const FONT: &str = "sans-serif";
+/// Font sizes in plotters' units (the SVG `font-size` is these over 1.24).
+pub const TITLE_SIZE: f64 = 22.0;
+pub const CAPTION_SIZE: f64 = 17.0;
+pub const LABEL_SIZE: f64 = 16.0;
+pub const TICK_SIZE: f64 = 14.0;
+pub const NOTE_SIZE: f64 = 14.0;
+
+/// Figure width, px.
+pub const WIDTH: u32 = 1000;
+/// Space around a chart, px: the right margin holds half of the last x tick label.
+pub const MARGIN_TOP: u32 = 10;
+pub const MARGIN_RIGHT: u32 = 28;
+pub const MARGIN_LEFT: u32 = 8;
+pub const MARGIN_BOTTOM: u32 = 6;
+/// Label areas: tick labels plus the axis description, px.
+pub const X_LABEL_AREA: u32 = 48;
+pub const Y_LABEL_AREA: u32 = 82;
+/// Width of the legend strip right of the charts, px.
+pub const LEGEND_WIDTH: u32 = 230;
+
+/// Text and axes.
+pub const INK: RGBColor = RGBColor(20, 20, 20);
+/// Okabe-Ito colours (readable with the common colour-vision deficiencies), one per series or
+/// run in this order.
+pub const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),   // blue
+    RGBColor(213, 94, 0),    // vermillion
+    RGBColor(0, 158, 115),   // bluish green
+    RGBColor(204, 121, 167), // reddish purple
+    RGBColor(230, 159, 0),   // orange
+    RGBColor(86, 180, 233),  // sky blue
+    RGBColor(120, 120, 120), // grey
+];
+/// Reference lines (single-phase values, the drag law's curve).
+pub const REFERENCE: RGBColor = RGBColor(60, 60, 60);
+/// Marks of events (bridging, seal losses).
+pub const EVENT: RGBColor = RGBColor(200, 30, 30);
+/// Fracture walls (the rock).
+pub const WALL: RGBColor = RGBColor(150, 150, 150);
+/// Immobile particles.
+pub const IMMOBILE: RGBColor = RGBColor(0, 0, 0);
+
+pub fn colour(k: usize) -> RGBColor {
+    PALETTE[k % PALETTE.len()]
+}
+
+pub fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("drawing a figure: {e:?}")
+}
+
+pub fn font(size: f64) -> TextStyle<'static> {
+    (FONT, size).into_font().color(&INK)
+}
+
+/// A chart builder with the shared margins and label areas.
+pub fn chart<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = ChartBuilder::on(area);
+    b.margin_top(MARGIN_TOP)
+        .margin_right(MARGIN_RIGHT)
+        .margin_left(MARGIN_LEFT)
+        .margin_bottom(MARGIN_BOTTOM)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA);
+    b
+}
+
+/// The axis mesh in the shared style: light grid, tick labels and axis descriptions.
+pub fn mesh<DB, X, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<()>
+where
+    DB: DrawingBackend,
+    X: Ranged + ValueFormatter<X::ValueType>,
+    Y: Ranged + ValueFormatter<Y::ValueType>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(font(TICK_SIZE))
+        .axis_desc_style(font(LABEL_SIZE))
+        .axis_style(INK)
+        .bold_line_style(INK.mix(0.12))
+        .light_line_style(INK.mix(0.04))
+        .x_labels(8)
+        .y_labels(6)
+        .draw()
+        .map_err(err)
+}
+
+/// What a legend entry shows beside its label.
+#[derive(Debug, Clone, Copy)]
+pub enum Mark {
+    Line(RGBColor, u32),
+    Dashed(RGBColor),
+    /// A faint line (the raw signal under its filtered mean).
+    Faint(RGBColor),
+    Dot(RGBColor),
+    Triangle(RGBColor),
+    Cross(RGBColor),
+    /// A vertical mark (an event).
+    Event(RGBColor),
+}
+
+/// A legend in its own area (beside the charts, never on the data): one entry per line, long
+/// labels broken at spaces to the area's width.
+pub fn legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: Option<&str>,
+    entries: &[(Mark, String)],
+) -> Result<()> {
+    let (w, _) = area.dim_in_pixel();
+    let line_h = (NOTE_SIZE * 1.1) as i32;
+    // Characters per line (the text-box estimate of `text_outside_view_box`, 0.6 em each).
+    let max_chars = (((w as f64 - 44.0) / (0.6 * NOTE_SIZE / 1.24)) as usize).max(8);
+    let mut y = MARGIN_TOP as i32 + 6;
+    if let Some(t) = title {
+        for l in wrap(t, max_chars + 4) {
+            area.draw(&Text::new(l, (6, y), font(NOTE_SIZE)))
+                .map_err(err)?;
+            y += line_h;
+        }
+        y += line_h / 3;
+    }
+    for (mark, label) in entries {
+        let cy = y + line_h / 2 - 1;
+        let (x0, x1) = (6, 34);
+        match *mark {
+            Mark::Line(c, width) => area
+                .draw(&PathElement::new(
+                    vec![(x0, cy), (x1, cy)],
+                    c.stroke_width(width),
+                ))
+                .map_err(err)?,
+            Mark::Faint(c) => area
+                .draw(&PathElement::new(vec![(x0, cy), (x1, cy)], c.mix(0.35)))
+                .map_err(err)?,
+            Mark::Dashed(c) => {
+                for k in 0..3 {
+                    let a = x0 + 11 * k;
+                    area.draw(&PathElement::new(
+                        vec![(a, cy), (a + 6, cy)],
+                        c.stroke_width(2),
+                    ))
+                    .map_err(err)?;
+                }
+            }
+            Mark::Dot(c) => area
+                .draw(&Circle::new((20, cy), 5, c.filled()))
+                .map_err(err)?,
+            Mark::Triangle(c) => area
+                .draw(&TriangleMarker::new((20, cy), 6, c.stroke_width(2)))
+                .map_err(err)?,
+            Mark::Cross(c) => area
+                .draw(&Cross::new((20, cy), 5, c.stroke_width(2)))
+                .map_err(err)?,
+            Mark::Event(c) => area
+                .draw(&PathElement::new(
+                    vec![(20, cy - 7), (20, cy + 7)],
+                    c.stroke_width(2),
+                ))
+                .map_err(err)?,
+        }
+        let lines = wrap(label, max_chars);
+        for (i, l) in lines.iter().enumerate() {
+            area.draw(&Text::new(
+                l.clone(),
+                (42, y + i as i32 * line_h + 2),
+                font(NOTE_SIZE),
+            ))
+            .map_err(err)?;
+        }
+        y += lines.len() as i32 * line_h + 6;
+    }
+    Ok(())
+}
+
+/// Break a text at spaces into lines of at most `width` characters (longer words alone).
+pub fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() || lines.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// The speed colour map, as in the paper's snapshots: blue slow to red fast. `f` is the speed
+/// over the reference speed, clamped to [0, 1].
+pub fn speed_colour(f: f64) -> RGBColor {
+    // RdYlBu reversed, five stops.
+    const STOPS: [(u8, u8, u8); 5] = [
+        (49, 54, 149),
+        (116, 173, 209),
+        (254, 224, 144),
+        (244, 109, 67),
+        (165, 0, 38),
+    ];
+    let f = if f.is_finite() {
+        f.clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    let s = f * (STOPS.len() - 1) as f64;
+    let i = (s.floor() as usize).min(STOPS.len() - 2);
+    let w = s - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let mix = |p: u8, q: u8| (p as f64 + w * (q as f64 - p as f64)).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// A vertical colour bar of [`speed_colour`] in `area`, labelled from 0 to `1` (the reference
+/// speed), with a swatch for immobile particles under it.
+pub fn speed_colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    label: &str,
+) -> Result<()> {
+    let (_, h) = area.dim_in_pixel();
+    let (x0, x1) = (12, 32);
+    let top = MARGIN_TOP as i32 + 44;
+    let bottom = (h as i32 - 60).clamp(top + 120, top + 400);
+    for (i, l) in wrap(label, 14).into_iter().enumerate() {
+        area.draw(&Text::new(
+            l,
+            (6, MARGIN_TOP as i32 + i as i32 * 17),
+            font(NOTE_SIZE),
+        ))
+        .map_err(err)?;
+    }
+    let n = (bottom - top).max(1);
+    for k in 0..n {
+        let f = 1.0 - k as f64 / n as f64;
+        area.draw(&Rectangle::new(
+            [(x0, top + k), (x1, top + k + 1)],
+            speed_colour(f).filled(),
+        ))
+        .map_err(err)?;
+    }
+    area.draw(&Rectangle::new(
+        [(x0, top), (x1, bottom)],
+        INK.stroke_width(1),
+    ))
+    .map_err(err)?;
+    for (f, text) in [(1.0, ">= 1"), (0.5, "0.5"), (0.0, "0")] {
+        let y = bottom - (f * n as f64) as i32;
+        area.draw(&PathElement::new(vec![(x1, y), (x1 + 5, y)], INK))
+            .map_err(err)?;
+        area.draw(&Text::new(
+            text,
+            (x1 + 8, y),
+            font(TICK_SIZE).pos(text_anchor::Pos::new(
+                text_anchor::HPos::Left,
+                text_anchor::VPos::Center,
+            )),
+        ))
+        .map_err(err)?;
+    }
+    let sy = bottom + 22;
+    area.draw(&Circle::new((x0 + 10, sy), 6, IMMOBILE.filled()))
+        .map_err(err)?;
+    area.draw(&Text::new(
+        "immobile",
+        (x1 + 8, sy),
+        font(TICK_SIZE).pos(text_anchor::Pos::new(
+            text_anchor::HPos::Left,
+            text_anchor::VPos::Center,
+        )),
+    ))
+    .map_err(err)?;
+    Ok(())
+}
+
+/// A chart on f64 x f64 axes (the type most figures use).
+pub type Chart2d<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Text elements of an SVG (as plotters writes them) whose estimated box is not inside the
+/// view box, described one per entry (empty: all inside).
+///
+/// The box of a text is estimated from its font size `s` (the SVG `font-size`) and its
+/// character count `n` (an entity such as `&amp;` counts once): `0.6 n s` wide and `s` tall,
+/// from `0.8 s` above the baseline to `0.2 s` below. A sans-serif font's characters average
+/// about 0.5-0.55 em (digits 0.56, capitals up to 0.72 em), so 0.6 em over-estimates a label
+/// of mixed characters a little; plotters' own layout estimate is 0.565 em. The baseline
+/// follows the anchor plotters writes in `dy` (`0.76em` top, `0.5ex` centre, `-0.5ex` bottom,
+/// taking 1 ex = 0.5 em), `text-anchor` places the box horizontally, and a `rotate(a, x, y)`
+/// transform turns the box's corners about (x, y).
+pub fn text_outside_view_box(svg: &str) -> Vec<String> {
+    let attr = |tag: &str, name: &str| -> Option<String> {
+        let key = format!(" {name}=\"");
+        let i = tag.find(&key)? + key.len();
+        let j = tag[i..].find('"')? + i;
+        Some(tag[i..j].to_string())
+    };
+    let mut out = Vec::new();
+    let Some(start) = svg.find("<svg") else {
+        return vec!["no <svg> element".into()];
+    };
+    let head = &svg[start..start + svg[start..].find('>').unwrap_or(0)];
+    let vb: Vec<f64> = attr(head, "viewBox")
+        .unwrap_or_default()
+        .split_whitespace()
+        .filter_map(|v| v.parse().ok())
+        .collect();
+    if vb.len() != 4 {
+        return vec![format!("no viewBox in {head}")];
+    }
+    let (vx0, vy0, vx1, vy1) = (vb[0], vb[1], vb[0] + vb[2], vb[1] + vb[3]);
+    let mut rest = &svg[start..];
+    while let Some(i) = rest.find("<text") {
+        rest = &rest[i..];
+        let Some(close) = rest.find('>') else { break };
+        let tag = &rest[..close];
+        let Some(end) = rest.find("</text>") else {
+            out.push("a <text> without its end".into());
+            break;
+        };
+        let content = rest[close + 1..end].trim();
+        rest = &rest[end..];
+        let n = count_chars(content) as f64;
+        let num = |name: &str| attr(tag, name).and_then(|v| v.parse::<f64>().ok());
+        let (Some(x), Some(y), Some(s)) = (num("x"), num("y"), num("font-size")) else {
+            out.push(format!("text without x, y or font-size: {tag}"));
+            continue;
+        };
+        let baseline = y + match attr(tag, "dy").as_deref() {
+            Some("0.76em") => 0.76 * s,
+            Some("0.5ex") => 0.25 * s,
+            Some("-0.5ex") => -0.25 * s,
+            Some(other) => other
+                .strip_suffix("em")
+                .and_then(|v| v.parse::<f64>().ok())
+                .map(|v| v * s)
+                .unwrap_or(0.0),
+            None => 0.0,
+        };
+        let w = 0.6 * n * s;
+        let left = match attr(tag, "text-anchor").as_deref() {
+            Some("middle") => x - w / 2.0,
+            Some("end") => x - w,
+            _ => x,
+        };
+        let mut corners = [
+            (left, baseline - 0.8 * s),
+            (left + w, baseline - 0.8 * s),
+            (left, baseline + 0.2 * s),
+            (left + w, baseline + 0.2 * s),
+        ];
+        if let Some(t) = attr(tag, "transform") {
+            let args: Vec<f64> = t
+                .trim_start_matches("rotate(")
+                .trim_end_matches(')')
+                .split(',')
+                .filter_map(|v| v.trim().parse().ok())
+                .collect();
+            if let [a, cx, cy] = args[..] {
+                let (sin, cos) = a.to_radians().sin_cos();
+                for c in corners.iter_mut() {
+                    let (dx, dy) = (c.0 - cx, c.1 - cy);
+                    *c = (cx + dx * cos - dy * sin, cy + dx * sin + dy * cos);
+                }
+            } else {
+                out.push(format!("unknown transform {t}"));
+            }
+        }
+        let eps = 0.5;
+        let inside = corners.iter().all(|&(cx, cy)| {
+            cx >= vx0 - eps && cx <= vx1 + eps && cy >= vy0 - eps && cy <= vy1 + eps
+        });
+        if !inside {
+            let (xs, ys): (Vec<f64>, Vec<f64>) = corners.iter().copied().unzip();
+            let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            out.push(format!(
+                "{content:?}: box x {:.0}..{:.0}, y {:.0}..{:.0} outside the view box {vx0}..{vx1} x {vy0}..{vy1}",
+                lo(&xs),
+                hi(&xs),
+                lo(&ys),
+                hi(&ys)
+            ));
+        }
+    }
+    out
+}
+
+/// Characters of SVG text content, an entity (`&amp;`, `&#955;`) counting once.
+fn count_chars(s: &str) -> usize {
+    let mut n = 0;
+    let mut chars = s.chars();
+    while let Some(c) = chars.next() {
+        if c == '&' {
+            for d in chars.by_ref() {
+                if d == ';' {
+                    break;
+                }
+            }
+        }
+        n += 1;
+    }
+    n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_box_estimate_catches_a_clipped_label() {
+        let svg = r##"<svg width="200" height="100" viewBox="0 0 200 100" xmlns="http://www.w3.org/2000/svg">
+<text x="100" y="50" dy="0.5ex" text-anchor="middle" font-family="sans-serif" font-size="10" opacity="1" fill="#000000">
+ten chars!
+</text>
+<text x="195" y="50" dy="0.5ex" text-anchor="middle" font-family="sans-serif" font-size="10" opacity="1" fill="#000000">
+10.0
+</text>
+<text x="5" y="50" dy="0.76em" text-anchor="middle" font-family="sans-serif" font-size="10" opacity="1" fill="#000000" transform="rotate(270, 5, 50)">
+a &amp; b
+</text>
+</svg>"##;
+        let bad = text_outside_view_box(svg);
+        // "10.0" centred at x = 195: 4 chars of 6 px, 183..207 > 200. The rotated label's box
+        // (5 chars, 30 px along y, 7.6 px to the right of x = 5 after rotation) fits.
+        assert_eq!(bad.len(), 1, "{bad:?}");
+        assert!(bad[0].contains("10.0"), "{bad:?}");
+        assert_eq!(count_chars("a &amp; b"), 5);
+    }
+
+    #[test]
+    fn wrap_breaks_at_spaces() {
+        assert_eq!(
+            wrap("particles.friction = 0.2", 12),
+            vec!["particles.friction", "= 0.2"]
+        );
+        assert_eq!(wrap("", 5), vec![""]);
+    }
+
+    #[test]
+    fn speed_colours_run_blue_to_red() {
+        assert_eq!(speed_colour(0.0), RGBColor(49, 54, 149));
+        assert_eq!(speed_colour(1.0), RGBColor(165, 0, 38));
+        assert_eq!(speed_colour(7.0), speed_colour(1.0));
+    }
+}
