@@ -7,6 +7,7 @@ use super::timeseries::{read_csv, summarize, Row, SealingMetrics};
 use crate::case::Case;
 use anyhow::{Context, Result};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// One run read back from its folder.
@@ -18,6 +19,77 @@ pub struct RunData {
     pub metrics: SealingMetrics,
     /// summary.json as written (backends, status, wall time).
     pub summary: serde_json::Value,
+    /// The resolved case (case.toml) flattened to dotted keys (`particles.friction`) with
+    /// their TOML values, and the backends (`backends.fluid`, `backends.particles`).
+    pub settings: BTreeMap<String, String>,
+}
+
+/// A TOML table flattened to dotted keys and TOML-written values.
+fn flatten(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, String>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&key, v, out);
+            }
+        }
+        other => {
+            out.insert(prefix.to_string(), other.to_string());
+        }
+    }
+}
+
+/// The settings whose values differ between the runs (a key missing in a run differs from
+/// any value), the title left out.
+pub fn differing_settings(runs: &[RunData]) -> Vec<String> {
+    let mut keys: Vec<&String> = runs.iter().flat_map(|r| r.settings.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .filter(|k| k.as_str() != "title")
+        .filter(|k| {
+            let first = runs[0].settings.get(*k);
+            runs.iter().any(|r| r.settings.get(*k) != first)
+        })
+        .cloned()
+        .collect()
+}
+
+/// Label each run by what differs between the runs' cases (`particles.friction = 0.2`),
+/// the folder's name where nothing differs or two runs would read the same. Returns the
+/// differing keys.
+pub fn label_by_differences(runs: &mut [RunData]) -> Vec<String> {
+    let keys = differing_settings(runs);
+    let labels: Vec<String> = runs
+        .iter()
+        .map(|r| {
+            keys.iter()
+                .map(|k| {
+                    let v = r.settings.get(k).map(String::as_str).unwrap_or("(unset)");
+                    format!("{k} = {v}")
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .collect();
+    for (i, r) in runs.iter_mut().enumerate() {
+        let name = r
+            .dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| r.dir.display().to_string());
+        let unique = labels.iter().filter(|l| **l == labels[i]).count() == 1;
+        r.label = match (labels[i].is_empty(), unique) {
+            (false, true) => labels[i].clone(),
+            (false, false) => format!("{} ({name})", labels[i]),
+            (true, _) => name,
+        };
+    }
+    keys
 }
 
 /// Read a results folder and recompute its metrics with the case's own criteria.
@@ -50,12 +122,27 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
         (Some(f), Some(p)) => format!("{} ({f}+{p})", dir.display()),
         _ => dir.display().to_string(),
     };
+    let mut settings = BTreeMap::new();
+    let text = std::fs::read_to_string(dir.join("case.toml"))
+        .with_context(|| format!("{}: reading case.toml", dir.display()))?;
+    let value: toml::Value =
+        toml::from_str(&text).with_context(|| format!("{}: parsing case.toml", dir.display()))?;
+    flatten("", &value, &mut settings);
+    for (key, field) in [
+        ("backends.fluid", "fluid_backend"),
+        ("backends.particles", "particle_backend"),
+    ] {
+        if let Some(b) = summary[field].as_str() {
+            settings.insert(key.to_string(), b.to_string());
+        }
+    }
     Ok(RunData {
         dir: dir.to_path_buf(),
         label,
         rows,
         metrics,
         summary,
+        settings,
     })
 }
 
@@ -141,6 +228,43 @@ pub fn metric_values(m: &SealingMetrics) -> Vec<(&'static str, f64)> {
     ]
 }
 
+/// A metric as the table prints it: a boolean as a boolean, a missing value as missing.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MetricValue {
+    Bool(bool),
+    Number(Option<f64>),
+    Text(String),
+}
+
+impl std::fmt::Display for MetricValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MetricValue::Bool(b) => write!(f, "{b}"),
+            MetricValue::Number(Some(v)) if v.is_finite() => write!(f, "{v:.5e}"),
+            MetricValue::Number(_) => write!(f, "-"),
+            MetricValue::Text(t) => write!(f, "{t}"),
+        }
+    }
+}
+
+/// The metrics side by side as `compare` prints them (name, value), the same rows as
+/// [`metric_values`] (which holds `sealed` as 1 or 0 for the spread) plus the bridge type.
+pub fn metric_table(m: &SealingMetrics) -> Vec<(&'static str, MetricValue)> {
+    let mut rows: Vec<(&'static str, MetricValue)> = metric_values(m)
+        .into_iter()
+        .map(|(name, v)| {
+            let value = if name == "sealed" {
+                MetricValue::Bool(m.sealed)
+            } else {
+                MetricValue::Number(v.is_finite().then_some(v))
+            };
+            (name, value)
+        })
+        .collect();
+    rows.push(("bridge_type", MetricValue::Text(m.bridge_type.clone())));
+    rows
+}
+
 /// Mean and sample standard deviation of each metric over several runs.
 #[derive(Debug, Clone, Serialize)]
 pub struct Spread {
@@ -202,6 +326,76 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    #[test]
+    fn the_table_prints_booleans_as_booleans_and_missing_values_as_missing() {
+        let m = crate::analysis::timeseries::summarize(
+            &rows(|_| 100.0),
+            &Default::default(),
+            1e-3,
+            None,
+        );
+        let t = metric_table(&m);
+        let get = |name: &str| t.iter().find(|r| r.0 == name).unwrap().1.to_string();
+        assert_eq!(get("sealed"), "false");
+        assert_eq!(get("bridging_time_s"), "-");
+        assert_eq!(get("max_pressure_difference_pa"), "1.00000e2");
+        assert_eq!(get("bridge_type"), "none");
+        assert_eq!(MetricValue::Bool(true).to_string(), "true");
+    }
+
+    #[test]
+    fn runs_are_labelled_by_what_differs() {
+        let run = |dir: &str, settings: &[(&str, &str)]| RunData {
+            dir: PathBuf::from("/results").join(dir),
+            label: String::new(),
+            rows: rows(|_| 0.0),
+            metrics: crate::analysis::timeseries::summarize(
+                &rows(|_| 0.0),
+                &Default::default(),
+                1e-3,
+                None,
+            ),
+            summary: serde_json::Value::Null,
+            settings: settings
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect(),
+        };
+        let mut runs = vec![
+            run(
+                "a",
+                &[
+                    ("title", "\"x\""),
+                    ("particles.friction", "0.6"),
+                    ("fluid.viscosity", "0.01"),
+                ],
+            ),
+            run(
+                "b",
+                &[
+                    ("title", "\"y\""),
+                    ("particles.friction", "0.2"),
+                    ("fluid.viscosity", "0.01"),
+                ],
+            ),
+            run(
+                "c",
+                &[
+                    ("title", "\"z\""),
+                    ("particles.friction", "0.2"),
+                    ("fluid.viscosity", "0.01"),
+                ],
+            ),
+        ];
+        assert_eq!(label_by_differences(&mut runs), vec!["particles.friction"]);
+        assert_eq!(runs[0].label, "particles.friction = 0.6");
+        // Two runs alike in their cases (seeds of one case, say) keep their folder names.
+        assert_eq!(runs[1].label, "particles.friction = 0.2 (b)");
+        let mut same = vec![run("a", &[("k", "1")]), run("b", &[("k", "1")])];
+        assert!(label_by_differences(&mut same).is_empty());
+        assert_eq!((same[0].label.as_str(), same[1].label.as_str()), ("a", "b"));
     }
 
     #[test]

@@ -1,17 +1,38 @@
 //! `fracseal compare RUN_A RUN_B [RUN...]`: sealing metrics side by side, differences over time
-//! against the first run, the spread over all runs, and an overlay figure.
+//! against the first run, the spread over all runs, and an overlay figure. Runs are labelled by
+//! what differs between their resolved cases (`particles.friction = 0.2`).
 
 use anyhow::{bail, Result};
-use fracseal::analysis::compare::{difference, load_run, metric_values, spread, RunData, SERIES};
+use comfy_table::{presets, CellAlignment, Table};
+use fracseal::analysis::compare::{
+    difference, label_by_differences, load_run, metric_table, spread, RunData, SERIES,
+};
 use fracseal::analysis::plots;
 use serde_json::json;
 use std::path::{Path, PathBuf};
+
+fn table(header: Vec<String>) -> Table {
+    let mut t = Table::new();
+    t.load_style(presets::ASCII_MARKDOWN).set_header(header);
+    t
+}
+
+/// Right-align the columns from `first` on (names left, numbers right).
+fn align_numbers(t: &mut Table, first: usize) {
+    let n = t.column_count();
+    for c in first..n {
+        if let Some(col) = t.column_mut(c) {
+            col.set_cell_alignment(CellAlignment::Right);
+        }
+    }
+}
 
 pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
     if dirs.len() < 2 {
         bail!("compare needs at least two results folders");
     }
-    let runs: Vec<RunData> = dirs.iter().map(|d| load_run(d)).collect::<Result<_>>()?;
+    let mut runs: Vec<RunData> = dirs.iter().map(|d| load_run(d)).collect::<Result<_>>()?;
+    let differing = label_by_differences(&mut runs);
     let base = &runs[0];
     let diffs: Vec<_> = runs[1..]
         .iter()
@@ -24,10 +45,22 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
         })
         .collect();
     let spreads = spread(&runs);
-    plots::overlay(figure, &runs, "compare", "runs")?;
+    let legend_title = if differing.is_empty() {
+        "the same case in every run".to_string()
+    } else {
+        format!("runs differ in: {}", differing.join(", "))
+    };
+    let title = match base.settings.get("title") {
+        Some(t) if runs.iter().all(|r| r.settings.get("title") == Some(t)) => {
+            format!("compare: {}", t.trim_matches('"'))
+        }
+        _ => format!("compare: {} runs", runs.len()),
+    };
+    plots::overlay(figure, &runs, &title, &legend_title)?;
     if json_out {
         let out = json!({
             "runs": runs.iter().map(|r| json!({"dir": r.dir, "label": r.label, "status": r.summary["status"], "wall_time_s": r.summary["wall_time_s"], "metrics": r.metrics})).collect::<Vec<_>>(),
+            "differing_settings": differing,
             "differences_against_first": diffs.iter().map(|(r, per)| json!({"run": r.dir, "series": per.iter().map(|(n, d)| json!({"series": n, "max_abs": d.max_abs, "rms": d.rms, "max_relative": d.max_relative})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
             "spread": spreads,
             "figure": figure,
@@ -35,68 +68,73 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!(
-        "{:<38} {}",
-        "metric",
-        runs.iter()
-            .enumerate()
-            .map(|(i, _)| format!("{:>14}", format!("run {}", i + 1)))
-            .collect::<String>()
-    );
-    let tables: Vec<_> = runs.iter().map(|r| metric_values(&r.metrics)).collect();
-    for k in 0..tables[0].len() {
-        print!("{:<38}", tables[0][k].0);
-        for t in &tables {
-            print!(" {:>13.5e}", t[k].1);
-        }
-        println!();
-    }
-    print!("{:<38}", "bridge_type");
-    runs.iter()
-        .for_each(|r| print!(" {:>13}", r.metrics.bridge_type));
-    println!();
-    print!("{:<38}", "wall_time_s");
-    runs.iter().for_each(|r| {
-        print!(
-            " {:>13}",
-            r.summary["wall_time_s"]
-                .as_f64()
-                .map(|v| format!("{v:.1}"))
-                .unwrap_or("-".into())
-        )
-    });
-    println!();
+
+    let mut runs_table = table(vec!["run".into(), "label".into(), "folder".into()]);
     for (i, r) in runs.iter().enumerate() {
-        println!("run {}: {}", i + 1, r.label);
+        runs_table.add_row(vec![
+            format!("run {}", i + 1),
+            r.label.clone(),
+            r.dir.display().to_string(),
+        ]);
     }
-    println!("\ndifferences over time against run 1 (B interpolated on A's times)");
-    println!(
-        "{:<10} {:<26} {:>13} {:>13} {:>10}",
-        "run", "series", "max |diff|", "rms", "max rel"
+    println!("{runs_table}\n");
+
+    let mut header = vec!["metric".to_string()];
+    header.extend((1..=runs.len()).map(|i| format!("run {i}")));
+    let mut metrics = table(header);
+    let tables: Vec<_> = runs.iter().map(|r| metric_table(&r.metrics)).collect();
+    for k in 0..tables[0].len() {
+        let mut row = vec![tables[0][k].0.to_string()];
+        row.extend(tables.iter().map(|t| t[k].1.to_string()));
+        metrics.add_row(row);
+    }
+    let mut wall = vec!["wall_time_s".to_string()];
+    wall.extend(runs.iter().map(|r| {
+        r.summary["wall_time_s"]
+            .as_f64()
+            .map(|v| format!("{v:.1}"))
+            .unwrap_or("-".into())
+    }));
+    metrics.add_row(wall);
+    align_numbers(&mut metrics, 1);
+    println!("{metrics}\n");
+
+    println!("differences over time against run 1 (B interpolated on A's times)\n");
+    let mut d_table = table(
+        ["run", "series", "max abs diff", "rms", "max rel"]
+            .map(String::from)
+            .to_vec(),
     );
     for (i, (_, per)) in diffs.iter().enumerate() {
         for (name, d) in per {
-            println!(
-                "{:<10} {:<26} {:>13.5e} {:>13.5e} {:>9.2}%",
+            d_table.add_row(vec![
                 format!("run {}", i + 2),
-                name,
-                d.max_abs,
-                d.rms,
-                100.0 * d.max_relative
-            );
+                name.to_string(),
+                format!("{:.5e}", d.max_abs),
+                format!("{:.5e}", d.rms),
+                format!("{:.2} %", 100.0 * d.max_relative),
+            ]);
         }
     }
+    align_numbers(&mut d_table, 2);
+    println!("{d_table}");
+
     if runs.len() > 2 {
         println!(
-            "\nspread over {} runs (mean, sample standard deviation)",
+            "\nspread over {} runs (mean, sample standard deviation; sealed: the fraction sealed)\n",
             runs.len()
         );
+        let mut s_table = table(["metric", "mean", "std", "n"].map(String::from).to_vec());
         for s in &spreads {
-            println!(
-                "{:<38} {:>13.5e} {:>13.5e} (n = {})",
-                s.metric, s.mean, s.std, s.n
-            );
+            s_table.add_row(vec![
+                s.metric.to_string(),
+                format!("{:.5e}", s.mean),
+                format!("{:.5e}", s.std),
+                s.n.to_string(),
+            ]);
         }
+        align_numbers(&mut s_table, 1);
+        println!("{s_table}");
     }
     println!("\nfigure: {}", figure.display());
     Ok(())
