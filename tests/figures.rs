@@ -1,0 +1,301 @@
+//! Every kind of figure fracseal draws (flow.svg, side-view.svg, the compare overlay, the
+//! settling and Ergun validation figures), drawn from made-up data: every text element's
+//! estimated box lies inside the figure's view box (the estimate is documented on
+//! `analysis::style::text_outside_view_box`: 0.6 em per character, 1 em tall), and each
+//! figure carries what a reader of the paper looks for.
+
+use fracseal::analysis::compare::{label_by_differences, RunData};
+use fracseal::analysis::plots::{self, SideView, ViewParticle};
+use fracseal::analysis::style::text_outside_view_box;
+use fracseal::analysis::timeseries::{summarize, Row, SealingMetrics};
+use fracseal::case::{Case, Fracture};
+use fracseal::physics::drag::DragLaw;
+use fracseal::validation::ergun::{ColumnRecord, ErgunPoint, ErgunResult, PourRecord};
+use fracseal::validation::figures;
+use fracseal::validation::settling::{SettlingCase, SettlingResult, SettlingRun};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A run that bridges at 3 fracture volumes and then seals: dp rises tenfold with noise (raw
+/// values below zero too), the inlet and outlet flow fall together.
+fn rows() -> Vec<Row> {
+    (0..600)
+        .map(|i| {
+            let t = i as f64 * 5e-5;
+            let v = t * 200.0;
+            let sealed = v > 3.0;
+            let noise = 8e3 * ((i * 7919 % 101) as f64 / 50.0 - 1.0);
+            let q = if sealed { 2.5e-6 } else { 5e-6 };
+            Row {
+                time_s: t,
+                injected_fracture_volumes: v,
+                pressure_difference_pa: if sealed { 1.4e5 } else { 1.2e4 } + noise,
+                inlet_flow_m3_s: q,
+                outlet_flow_m3_s: q * 1.01,
+                cumulative_loss_m3: t * 4e-6,
+                particles_in_fracture: i,
+                immobile_in_fracture: if sealed { i / 2 } else { 0 },
+                closed_slices: sealed as usize * 5,
+                seal_start_m: if sealed { 1e-3 } else { f64::NAN },
+                seal_depth_m: if sealed { 6e-3 } else { f64::NAN },
+                seal_porosity: if sealed { 0.5 } else { f64::NAN },
+                bridge: if sealed { "dual" } else { "none" }.into(),
+            }
+        })
+        .collect()
+}
+
+fn metrics(rows: &[Row]) -> SealingMetrics {
+    summarize(rows, &Case::default().sealing, 0.5e-3, Some(1.2e4))
+}
+
+fn check(path: &Path, must_contain: &[&str]) -> String {
+    let svg = std::fs::read_to_string(path).unwrap();
+    let bad = text_outside_view_box(&svg);
+    assert!(
+        bad.is_empty(),
+        "{}: text outside the view box:\n{}",
+        path.display(),
+        bad.join("\n")
+    );
+    assert!(
+        svg.matches("<text").count() > 5,
+        "{}: no text",
+        path.display()
+    );
+    for s in must_contain {
+        assert!(svg.contains(s), "{}: no {s:?}", path.display());
+    }
+    svg
+}
+
+#[test]
+fn flow_figure_text_inside_and_marks_present() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = rows();
+    let m = metrics(&rows);
+    let path = dir.path().join("flow.svg");
+    plots::flow_parameters(
+        &path,
+        &rows,
+        "a made-up run with a long title, 0.33 W_fi",
+        &m,
+        &[0.025],
+    )
+    .unwrap();
+    check(
+        &path,
+        &[
+            "inlet",
+            "outlet",
+            "single phase",
+            "filtered",
+            "bridging",
+            "seal lost",
+        ],
+    );
+    // No bridge: the legend says so.
+    let calm: Vec<Row> = rows
+        .iter()
+        .cloned()
+        .map(|mut r| {
+            r.closed_slices = 0;
+            r
+        })
+        .collect();
+    plots::flow_parameters(&path, &calm, "no bridge", &metrics(&calm), &[]).unwrap();
+    check(&path, &["no bridge formed"]);
+}
+
+fn run_data(dir: &Path, name: &str, friction: &str, rows: Vec<Row>) -> RunData {
+    let m = metrics(&rows);
+    let mut settings = BTreeMap::new();
+    settings.insert("title".to_string(), "\"CI\"".to_string());
+    settings.insert("particles.friction".to_string(), friction.to_string());
+    settings.insert("particles.diameter".to_string(), "0.00033".to_string());
+    RunData {
+        dir: dir.join(name),
+        label: name.into(),
+        rows,
+        metrics: m,
+        summary: serde_json::Value::Null,
+        settings,
+    }
+}
+
+#[test]
+fn overlay_labels_by_differences_and_keeps_text_inside() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = rows();
+    let other: Vec<Row> = base
+        .iter()
+        .cloned()
+        .map(|mut r| {
+            r.pressure_difference_pa *= 0.3;
+            r.closed_slices = 0;
+            r
+        })
+        .collect();
+    let mut runs = vec![
+        run_data(dir.path(), "a", "0.5", base),
+        run_data(dir.path(), "b", "0.2", other),
+    ];
+    let keys = label_by_differences(&mut runs);
+    assert_eq!(keys, vec!["particles.friction".to_string()]);
+    assert_eq!(runs[1].label, "particles.friction = 0.2");
+    let path: PathBuf = dir.path().join("overlay.svg");
+    plots::overlay(
+        &path,
+        &runs,
+        "compare: CI",
+        "runs differ in: particles.friction",
+    )
+    .unwrap();
+    check(&path, &["particles.friction = 0.2", "runs differ in"]);
+}
+
+#[test]
+fn side_views_text_inside_walls_and_colour_bar() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, fracture) in [
+        (
+            "short",
+            Fracture {
+                length: 0.01,
+                height: 0.005,
+                ..Default::default()
+            },
+        ),
+        // The paper's 100 mm fracture: the top view is stretched across y, with a scale bar.
+        ("baseline", Fracture::default()),
+    ] {
+        let views: Vec<SideView> = (0..3)
+            .map(|k| SideView {
+                time_s: k as f64 * 0.01,
+                injected_volumes: k as f64 * 2.0,
+                particles: (0..200)
+                    .map(|i| {
+                        let s = i as f64 / 200.0;
+                        ViewParticle {
+                            x: -fracture.inlet_channel_length
+                                + s * (fracture.length + fracture.inlet_channel_length),
+                            y: 0.2e-3 * (s * 40.0).sin(),
+                            z: fracture.height * (s * 17.0).fract(),
+                            radius: 0.165e-3,
+                            speed: s * 1.2,
+                            immobile: i % 3 == k,
+                        }
+                    })
+                    .collect(),
+            })
+            .collect();
+        let path = dir.path().join(format!("{name}.svg"));
+        plots::side_views(&path, &views, &fracture, 1.0).unwrap();
+        let svg = check(&path, &["speed / inlet", "immobile", "seen from above"]);
+        if name == "baseline" {
+            assert!(
+                svg.contains("1 mm") && svg.contains("y (mm), x"),
+                "no stretch note"
+            );
+        } else {
+            assert!(!svg.contains("1 mm"), "the short fracture needs no stretch");
+        }
+    }
+}
+
+fn settling_result(d: f64, mu: f64) -> SettlingResult {
+    let run = SettlingRun {
+        velocity: 0.01,
+        eps: 0.99,
+        drift: 0.0,
+        steps: 10,
+        cfd_step: 1e-4,
+        duration: 1.0,
+        seconds: 1.0,
+        self_response_classes: 0,
+        self_response_steps: 0,
+    };
+    SettlingResult {
+        case: SettlingCase {
+            diameter: d,
+            particle_density: 2700.0,
+            fluid_density: 1000.0,
+            viscosity: mu,
+        },
+        reynolds: 1.0,
+        drag_law_velocity: 0.01,
+        concha_velocity: 0.0101,
+        corrected: run,
+        uncorrected: SettlingRun {
+            velocity: 0.0098,
+            ..run
+        },
+        error_drag_law: 0.5,
+        error_drag_law_uncorrected: -2.0,
+        error_concha: -1.0,
+        drag_law_vs_concha: -1.5,
+    }
+}
+
+#[test]
+fn validation_figures_text_inside_with_error_panel_and_definitions() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows: Vec<SettlingResult> = [(0.2e-3, 1.0), (1e-3, 0.01), (1e-3, 0.001)]
+        .iter()
+        .map(|&(d, mu)| settling_result(d, mu))
+        .collect();
+    let path = dir.path().join("settling.svg");
+    figures::settling(&path, &rows).unwrap();
+    check(&path, &["error (%)", "d* = d", "u* = u", "Concha"]);
+
+    let point = ErgunPoint {
+        superficial_velocity: 1e-3,
+        reynolds: 0.1,
+        simulated: 1e4,
+        di_felice_implied: 1.05e4,
+        ergun: 1e4,
+        error_implied: 1.0,
+        error_ergun: 1.0,
+        implied_vs_ergun: 1.0,
+        steps: 10,
+    };
+    let r = ErgunResult {
+        drag_law: DragLaw::default(),
+        particles: 1000,
+        diameter: 1e-3,
+        fluid_density: 1000.0,
+        viscosity: 1e-3,
+        mean_eps: 0.4,
+        measured_length: 0.01,
+        pour_seconds: 1.0,
+        pour: PourRecord {
+            simulated_s: 1.0,
+            dem_step_s: 1e-6,
+            dem_steps: 1,
+            final_max_speed: 0.0,
+            rest_speed: 1e-3,
+            start_height: 0.02,
+            bed_top: 0.01,
+        },
+        columns: vec![ColumnRecord {
+            x: 0.0,
+            eps: 0.4,
+            simulated: 1e4,
+            implied: 1e4,
+            cell_superficial: 1.0,
+        }],
+        points: vec![
+            point,
+            ErgunPoint {
+                superficial_velocity: 2e-3,
+                simulated: 2e4,
+                di_felice_implied: 2.1e4,
+                ergun: 2e4,
+                ..point
+            },
+        ],
+    };
+    let path = dir.path().join("ergun.svg");
+    figures::ergun(&path, &r).unwrap();
+    check(&path, &["Ergun", "simulated"]);
+}
