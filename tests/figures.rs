@@ -103,8 +103,10 @@ fn flow_figure_text_inside_and_marks_present() {
             r
         })
         .collect();
-    plots::flow_parameters(&path, &calm, "no bridge", &metrics(&calm), &[]).unwrap();
-    check(&path, &["no bridge formed"]);
+    let mut m = metrics(&calm);
+    m.single_phase_pressure_difference_pa = f64::NAN;
+    plots::flow_parameters(&path, &calm, "no bridge", &m, &[]).unwrap();
+    check(&path, &["no bridge formed", "not known"]);
 }
 
 fn run_data(dir: &Path, name: &str, friction: &str, rows: Vec<Row>) -> RunData {
@@ -192,6 +194,27 @@ fn side_views_text_inside_walls_and_colour_bar() {
         let path = dir.path().join(format!("{name}.svg"));
         plots::side_views(&path, &views, &fracture, 1.0).unwrap();
         let svg = check(&path, &["speed / inlet", "immobile", "seen from above"]);
+        // True aspect in the side (x-z) view: mm per pixel along x (ticks 0 and 10 mm) and
+        // along z (ticks 0 and 5 mm) of the first view agree within a pixel's rounding.
+        if name == "short" {
+            // The first tick label of that text and anchor (the first view's x-z axes).
+            let tick = |label: &str, anchor: &str, coord: &str| -> f64 {
+                let tag = svg
+                    .match_indices(&format!(">\n{label}\n</text>"))
+                    .map(|(i, _)| &svg[svg[..i].rfind("<text").unwrap()..i])
+                    .find(|tag| tag.contains(&format!("text-anchor=\"{anchor}\"")))
+                    .unwrap_or_else(|| panic!("no tick {label}"));
+                let key = format!(" {coord}=\"");
+                let i = tag.find(&key).unwrap() + key.len();
+                tag[i..i + tag[i..].find('"').unwrap()].parse().unwrap()
+            };
+            let px_per_mm_x = (tick("10.0", "middle", "x") - tick("0.0", "middle", "x")) / 10.0;
+            let px_per_mm_z = (tick("0.0", "end", "y") - tick("5.0", "end", "y")) / 5.0;
+            assert!(
+                (px_per_mm_x - px_per_mm_z).abs() * 5.0 <= 1.0,
+                "x {px_per_mm_x} px/mm, z {px_per_mm_z} px/mm"
+            );
+        }
         if name == "baseline" {
             assert!(
                 svg.contains("1 mm") && svg.contains("y (mm), x"),

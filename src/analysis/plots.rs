@@ -232,6 +232,7 @@ fn draw_flow_panels(
                     v if single && v.is_finite() => {
                         format!("single phase (no particles): {:.3} kPa", v * 1e-3)
                     }
+                    _ if single => "single phase (no particles): not known".to_string(),
                     _ => "single phase (no particles)".to_string(),
                 },
             ),
