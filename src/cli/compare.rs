@@ -65,8 +65,7 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
             "spread": spreads,
             "figure": figure,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        return super::print_json(&out);
     }
 
     let mut runs_table = table(vec!["run".into(), "label".into(), "folder".into()]);
@@ -77,7 +76,7 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
             r.dir.display().to_string(),
         ]);
     }
-    println!("{runs_table}\n");
+    outln!("{runs_table}\n");
 
     let mut header = vec!["metric".to_string()];
     header.extend((1..=runs.len()).map(|i| format!("run {i}")));
@@ -97,9 +96,9 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
     }));
     metrics.add_row(wall);
     align_numbers(&mut metrics, 1);
-    println!("{metrics}\n");
+    outln!("{metrics}\n");
 
-    println!("differences over time against run 1 (B interpolated on A's times)\n");
+    outln!("differences over time against run 1 (B interpolated on A's times)\n");
     let mut d_table = table(
         ["run", "series", "max abs diff", "rms", "max rel"]
             .map(String::from)
@@ -117,10 +116,10 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
         }
     }
     align_numbers(&mut d_table, 2);
-    println!("{d_table}");
+    outln!("{d_table}");
 
     if runs.len() > 2 {
-        println!(
+        outln!(
             "\nspread over {} runs (mean, sample standard deviation; sealed: the fraction sealed)\n",
             runs.len()
         );
@@ -134,8 +133,8 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
             ]);
         }
         align_numbers(&mut s_table, 1);
-        println!("{s_table}");
+        outln!("{s_table}");
     }
-    println!("\nfigure: {}", figure.display());
+    outln!("\nfigure: {}", figure.display());
     Ok(())
 }

@@ -1,0 +1,98 @@
+//! `fracseal compare` on two made-up results folders that differ in the particle friction:
+//! runs labelled by the difference, booleans printed as booleans, Markdown tables, the overlay
+//! figure written, and no panic when stdout is a closed pipe (`compare A B | head -1`).
+
+use fracseal::analysis::timeseries::{CsvWriter, Row};
+use fracseal::case::Case;
+use std::io::Read;
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+/// A results folder: case.toml, timeseries.csv (sealing from 3 fracture volumes when `seals`),
+/// summary.json with the single-phase pressure difference.
+fn folder(dir: &Path, friction: f64, seals: bool) {
+    std::fs::create_dir_all(dir).unwrap();
+    let mut case = Case::default();
+    case.particles.friction = friction;
+    std::fs::write(dir.join("case.toml"), case.to_toml()).unwrap();
+    let file = std::fs::File::create(dir.join("timeseries.csv")).unwrap();
+    let mut w = CsvWriter::new(file).unwrap();
+    for i in 0..400 {
+        let t = i as f64 * 5e-5;
+        let v = t * 200.0;
+        let sealed = seals && v > 3.0;
+        w.write(&Row {
+            time_s: t,
+            injected_fracture_volumes: v,
+            pressure_difference_pa: if sealed { 1.4e5 } else { 1.2e4 },
+            inlet_flow_m3_s: 5e-6,
+            outlet_flow_m3_s: 5e-6,
+            cumulative_loss_m3: t * 5e-6,
+            particles_in_fracture: i,
+            immobile_in_fracture: 0,
+            closed_slices: sealed as usize * 3,
+            seal_start_m: if sealed { 1e-3 } else { f64::NAN },
+            seal_depth_m: if sealed { 6e-3 } else { f64::NAN },
+            seal_porosity: if sealed { 0.5 } else { f64::NAN },
+            bridge: if sealed { "dual" } else { "none" }.into(),
+        })
+        .unwrap();
+    }
+    w.flush().unwrap();
+    std::fs::write(
+        dir.join("summary.json"),
+        r#"{"status": "complete", "single_phase_pressure_difference_pa": 12000.0, "wall_time_s": 1.0}"#,
+    )
+    .unwrap();
+}
+
+#[test]
+fn compare_labels_by_difference_prints_booleans_and_survives_a_closed_pipe() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    folder(&a, 0.6, true);
+    folder(&b, 0.2, false);
+    let figure = dir.path().join("overlay.svg");
+    let args = [
+        "compare".as_ref(),
+        a.as_os_str(),
+        b.as_os_str(),
+        "--figure".as_ref(),
+        figure.as_os_str(),
+    ];
+    let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(args)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("| particles.friction = 0.2 |"), "{out}");
+    let sealed = out
+        .lines()
+        .find(|l| l.starts_with("| sealed "))
+        .unwrap_or_else(|| panic!("no sealed row: {out}"));
+    assert!(
+        sealed.contains("true") && sealed.contains("false") && !sealed.contains("e0"),
+        "{sealed}"
+    );
+    assert!(figure.is_file());
+
+    // A closed pipe: stdout dropped at once, the command ends quietly.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(status.success(), "exit {status}: {err}");
+}
