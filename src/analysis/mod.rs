@@ -5,4 +5,5 @@ pub mod compare;
 pub mod contacts;
 pub mod plots;
 pub mod sealing;
+pub mod style;
 pub mod timeseries;
