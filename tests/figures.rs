@@ -275,7 +275,7 @@ fn validation_figures_text_inside_with_error_panel_and_definitions() {
         superficial_velocity: 1e-3,
         reynolds: 0.1,
         simulated: 1e4,
-        di_felice_implied: 1.05e4,
+        law_implied: 1.05e4,
         ergun: 1e4,
         error_implied: 1.0,
         error_ergun: 1.0,
@@ -312,7 +312,7 @@ fn validation_figures_text_inside_with_error_panel_and_definitions() {
             ErgunPoint {
                 superficial_velocity: 2e-3,
                 simulated: 2e4,
-                di_felice_implied: 2.1e4,
+                law_implied: 2.1e4,
                 ergun: 2e4,
                 ..point
             },
