@@ -3,9 +3,11 @@
 #  1. scripts/setup-openfoam.sh: Debian's OpenFOAM, its headers, and the project's solver
 #     (cached: a second run takes a fraction of a second);
 #     scripts/setup-liggghts.sh: Debian's LIGGGHTS 3.8.0;
+#     scripts/setup-paraview.sh: Debian's VTK and ParaView (the output readers and view.py tests);
 #  2. cargo test in release mode with debug assertions (physics tests need the speed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup-openfoam.sh
 scripts/setup-liggghts.sh
+scripts/setup-paraview.sh
 cargo test --profile release-test --all-targets "$@"

@@ -60,6 +60,21 @@ pub fn write_points(path: &Path, position: &[Vec3], arrays: Vec<Array>) -> Resul
         .with_context(|| format!("writing {}", path.display()))
 }
 
+/// A surface of quadrilaterals (.vtp): `quads` index `points` counter-clockwise.
+pub fn write_quads(path: &Path, points: &[Vec3], quads: &[[u64; 4]]) -> Result<()> {
+    let piece = PolyDataPiece {
+        points: flat(points).into(),
+        polys: Some(VertexNumbers::XML {
+            connectivity: quads.iter().flatten().copied().collect(),
+            offsets: (1..=quads.len() as u64).map(|q| 4 * q).collect(),
+        }),
+        ..Default::default()
+    };
+    vtk("fracseal walls", DataSet::inline(piece))
+        .export(path)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
 /// The mesh's cells as hexahedra (.vtu), with per-cell arrays.
 pub fn write_cells(path: &Path, mesh: &Mesh, arrays: Vec<Array>) -> Result<()> {
     let (nx, ny) = (mesh.nx, mesh.ny);

@@ -63,6 +63,36 @@ pub const VOLATILE_KEYS: &[&str] = &[
     "case_file",
 ];
 
+/// The ParaView script written into every results folder (`pvbatch view.py --screenshot
+/// view.png`, or `paraview --script=view.py`).
+const VIEW_SCRIPT: &str = include_str!("../../templates/paraview/view.py");
+
+/// The fracture's two faces and the inlet channel's as a surface for ParaView: the wedge is
+/// symmetric about y = 0, each face at y = +-w(x)/2 from x = 0 to L, the channel's at
+/// +-W_fi/2 from x = -inlet_channel_length to 0, all over the height z = 0..H.
+fn write_walls(path: &Path, f: &crate::case::Fracture) -> Result<()> {
+    let (h, l, c) = (f.height, f.length, f.inlet_channel_length);
+    let (wi, wo) = (0.5 * f.inlet_width, 0.5 * f.outlet_width);
+    let mut points = Vec::new();
+    let mut quads = Vec::new();
+    for side in [-1.0, 1.0] {
+        for (x0, y0, x1, y1) in [(-c, wi, 0.0, wi), (0.0, wi, l, wo)] {
+            if x1 <= x0 {
+                continue;
+            }
+            let b = points.len() as u64;
+            points.extend([
+                crate::Vec3::new(x0, side * y0, 0.0),
+                crate::Vec3::new(x1, side * y1, 0.0),
+                crate::Vec3::new(x1, side * y1, h),
+                crate::Vec3::new(x0, side * y0, h),
+            ]);
+            quads.push([b, b + 1, b + 2, b + 3]);
+        }
+    }
+    vtk::write_quads(path, &points, &quads)
+}
+
 /// How often a running summary's `heartbeat_utc` is refreshed, s of wall time.
 pub const HEARTBEAT_S: f64 = 10.0;
 
@@ -150,6 +180,8 @@ impl ResultsFolder {
         std::fs::create_dir_all(dir.join("vtk"))
             .with_context(|| format!("creating {}", dir.display()))?;
         write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
+        write_walls(&dir.join("vtk/walls.vtp"), &case.fracture)?;
+        write_atomic(&dir.join("view.py"), VIEW_SCRIPT.as_bytes())?;
         let csv_file =
             File::create(dir.join("timeseries.csv")).context("creating timeseries.csv")?;
         let folder = ResultsFolder {
