@@ -189,6 +189,15 @@ pub struct SealingMetrics {
     /// Fluid out of the outlet until the bridging time (the whole loss if no bridge forms).
     pub loss_before_seal_m3: f64,
     pub bridge_type: String,
+    /// Seal losses after the seal formed (`sealing::seal_losses`): how many, and whether the
+    /// seal was still lost at the end.
+    #[serde(default)]
+    pub collapses: usize,
+    #[serde(default)]
+    pub seal_lost: bool,
+    /// When each loss happened, s.
+    #[serde(default)]
+    pub seal_loss_times_s: Vec<f64>,
 }
 
 fn finite(v: f64) -> Option<f64> {
@@ -244,9 +253,15 @@ pub fn summarize(
     let sealed = last.is_some_and(|r| r.closed_slices > 0)
         && single.is_finite()
         && final_dp >= criteria.pressure_rise_factor * single.abs();
-    let max_filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa)
-        .into_iter()
-        .fold(f64::NEG_INFINITY, f64::max);
+    let filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa);
+    let max_filtered = filtered.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (loss_times, seal_lost) = super::sealing::seal_losses(
+        &rows.iter().map(|r| r.time_s).collect::<Vec<_>>(),
+        &rows.iter().map(|r| r.closed_slices).collect::<Vec<_>>(),
+        &filtered,
+        filter_window_s,
+        criteria.pressure_rise_factor * single.abs(),
+    );
     let at_end = |f: fn(&Row) -> f64| last.and_then(|r| finite(f(r)));
     SealingMetrics {
         sealed,
@@ -272,6 +287,9 @@ pub fn summarize(
         bridge_type: bridging
             .map(|i| rows[i].bridge.clone())
             .unwrap_or_else(|| "none".into()),
+        collapses: loss_times.len(),
+        seal_lost,
+        seal_loss_times_s: loss_times,
     }
 }
 

@@ -367,7 +367,7 @@ impl ResultsFolder {
                 &self.rows,
                 &title,
                 &metrics,
-                &[],
+                &metrics.seal_loss_times_s,
             )?;
         }
         if !self.side_views.is_empty() {
