@@ -87,4 +87,35 @@ pub trait ParticleSolver {
     }
 }
 
+/// The neighbour skin of both particle backends, in particle diameters (0.1 mm at the
+/// baseline's 0.33 mm).
+pub const SKIN_PER_DIAMETER: f64 = 0.3;
+
+/// What both particle backends take from a case, read in one place: the material, the
+/// friction coefficients (particle-particle and particle-wall), rolling friction, gravity
+/// (down z) and the neighbour skin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DemCase {
+    pub material: crate::physics::contact::Material,
+    pub friction: f64,
+    pub wall_friction: f64,
+    pub rolling_friction: f64,
+    pub gravity: Vec3,
+    pub skin: f64,
+}
+
+impl DemCase {
+    pub fn of(case: &crate::case::Case) -> DemCase {
+        let p = &case.particles;
+        DemCase {
+            material: p.material(),
+            friction: p.friction,
+            wall_friction: p.wall_friction,
+            rolling_friction: p.rolling_friction,
+            gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+            skin: SKIN_PER_DIAMETER * p.diameter,
+        }
+    }
+}
+
 pub mod liggghts;

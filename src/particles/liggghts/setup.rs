@@ -63,7 +63,7 @@ pub struct Setup {
 }
 
 /// Default neighbour skin as a fraction of the particle diameter (about 0.1 mm at the baseline).
-pub const SKIN_PER_DIAMETER: f64 = 0.3;
+pub use crate::particles::SKIN_PER_DIAMETER;
 
 /// Coulomb friction coefficients, named so the particle and wall values cannot be swapped.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,18 +118,19 @@ impl Setup {
             velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
             steps: 20_000,
         };
+        let dem = crate::particles::DemCase::of(case);
         let setup = Setup {
             title: format!("fracseal wedge fracture: {}", case.title),
-            material: p.material(),
-            friction: p.friction,
-            wall_friction: p.wall_friction,
-            rolling_friction: p.rolling_friction,
-            gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
+            material: dem.material,
+            friction: dem.friction,
+            wall_friction: dem.wall_friction,
+            rolling_friction: dem.rolling_friction,
+            gravity: dem.gravity,
             box_lo,
             box_hi,
             walls,
             dt: derived.dem_step_s,
-            skin: SKIN_PER_DIAMETER * d,
+            skin: dem.skin,
             standalone: Some(standalone),
         };
         setup.check()?;

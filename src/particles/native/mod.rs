@@ -149,14 +149,14 @@ impl NativeDemSettings {
     /// Settings for a case: its material, friction, gravity (down z), the wedge walls, and a
     /// skin of 0.3 particle diameters (0.1 mm at the baseline's 0.33 mm).
     pub fn from_case(case: &Case) -> NativeDemSettings {
-        let p = &case.particles;
+        let d = crate::particles::DemCase::of(case);
         NativeDemSettings {
-            material: p.material(),
-            friction: p.friction,
-            wall_friction: p.wall_friction,
-            rolling_friction: p.rolling_friction,
-            gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
-            skin: 0.3 * p.diameter,
+            material: d.material,
+            friction: d.friction,
+            wall_friction: d.wall_friction,
+            rolling_friction: d.rolling_friction,
+            gravity: d.gravity,
+            skin: d.skin,
             walls: wedge_walls(&case.fracture),
             lock_rotation: false,
         }
