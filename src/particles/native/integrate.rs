@@ -86,31 +86,48 @@ fn moved2(x: &Vec3, x_ref: &Vec3) -> f64 {
     }
 }
 
-/// The first half of a step: half kick, then drift by `dt`. Returns the largest squared
-/// displacement since the last neighbour build (infinite if a position went bad).
-pub(crate) fn kick_drift(p: &mut Particles, kick: &Kick, dt: f64, parallel: bool) -> f64 {
-    let (f, t, fx, xr) = (&p.force, &p.torque, &p.f_ext, &p.x_ref);
-    let one = |(i, ((v, w), x)): (usize, ((&mut Vec3, &mut Vec3), &mut Vec3))| {
-        kick.apply(i, v, w, &f[i], &t[i], &fx[i]);
-        *x += *v * dt;
-        moved2(x, &xr[i])
-    };
+/// `one(i, v, omega, x)` for every particle, in parallel or in index order, and the largest
+/// value it returns (0 if there are no particles): the same either way, since each particle's
+/// value depends on its own state only.
+fn max_over_particles<F>(
+    v: &mut [Vec3],
+    omega: &mut [Vec3],
+    x: &mut [Vec3],
+    parallel: bool,
+    one: F,
+) -> f64
+where
+    F: Fn(usize, &mut Vec3, &mut Vec3, &mut Vec3) -> f64 + Sync + Send,
+{
+    let one = |(i, ((v, w), x)): (usize, ((&mut Vec3, &mut Vec3), &mut Vec3))| one(i, v, w, x);
     if parallel {
-        p.v.par_iter_mut()
-            .zip(p.omega.par_iter_mut())
-            .zip(p.x.par_iter_mut())
+        v.par_iter_mut()
+            .zip(omega.par_iter_mut())
+            .zip(x.par_iter_mut())
             .enumerate()
             .with_min_len(MIN_LEN)
             .map(one)
             .reduce(|| 0.0, f64::max)
     } else {
-        p.v.iter_mut()
-            .zip(p.omega.iter_mut())
-            .zip(p.x.iter_mut())
+        v.iter_mut()
+            .zip(omega.iter_mut())
+            .zip(x.iter_mut())
             .enumerate()
             .map(one)
             .fold(0.0, f64::max)
     }
+}
+
+/// The first half of a step: half kick, then drift by `dt`. Returns the largest squared
+/// displacement since the last neighbour build (infinite if a position went bad).
+pub(crate) fn kick_drift(p: &mut Particles, kick: &Kick, dt: f64, parallel: bool) -> f64 {
+    let (f, t, fx, xr) = (&p.force, &p.torque, &p.f_ext, &p.x_ref);
+    let one = |i: usize, v: &mut Vec3, w: &mut Vec3, x: &mut Vec3| {
+        kick.apply(i, v, w, &f[i], &t[i], &fx[i]);
+        *x += *v * dt;
+        moved2(x, &xr[i])
+    };
+    max_over_particles(&mut p.v, &mut p.omega, &mut p.x, parallel, one)
 }
 
 /// What the per-particle pass does after gathering the forces.
@@ -143,7 +160,7 @@ pub(crate) struct StepCtx<'a> {
 unsafe fn finish(
     i: usize,
     r: Raw,
-    p: (&[f64], &[f64], &[Vec3], &[Vec3]),
+    p: ReadOnly,
     nl: &NeighbourList,
     c: &StepCtx,
     then: Then,
@@ -170,6 +187,26 @@ unsafe fn finish(
     moved2(x, &xr[i])
 }
 
+/// The read-only per-particle arrays [`finish`] takes: radius, mass, external force, position
+/// at the last build.
+type ReadOnly<'a> = (&'a [f64], &'a [f64], &'a [Vec3], &'a [Vec3]);
+
+/// What a pass over the particles works through: their count, the raw views of the state it
+/// writes, the arrays it only reads and the list.
+fn views<'a>(
+    p: &'a mut Particles,
+    nl: &'a mut NeighbourList,
+    buf: &mut PairBuffer,
+    c: &StepCtx,
+) -> (usize, Raw, ReadOnly<'a>, &'a NeighbourList) {
+    let n = p.len();
+    debug_assert_eq!(p.wall_shear.len(), n * c.walls.planes.len());
+    let r = Raw::new(p, nl, buf);
+    let p = &*p;
+    let ro = (&p.radius[..], &p.mass[..], &p.f_ext[..], &p.x_ref[..]);
+    (n, r, ro, &*nl)
+}
+
 /// The per-particle pass on its own (after [`super::contact::pair_pass`]): the timed, split
 /// form of a step.
 pub(crate) fn particle_pass(
@@ -180,11 +217,7 @@ pub(crate) fn particle_pass(
     then: Then,
     parallel: bool,
 ) -> f64 {
-    let n = p.len();
-    debug_assert_eq!(p.wall_shear.len(), n * c.walls.planes.len());
-    let r = Raw::new(p, nl, buf);
-    let ro = (&p.radius[..], &p.mass[..], &p.f_ext[..], &p.x_ref[..]);
-    let nl = &*nl;
+    let (n, r, ro, nl) = views(p, nl, buf, c);
     // SAFETY: task i touches particle i's state only; the pair buffer is read-only here.
     let one = |i: usize| unsafe { finish(i, r, ro, nl, c, then) };
     if parallel {
@@ -218,12 +251,8 @@ pub(crate) fn sweep(
     then: Then,
     blocks: &mut [(f64, usize)],
 ) -> f64 {
-    let n = p.len();
-    debug_assert_eq!(p.wall_shear.len(), n * c.walls.planes.len());
-    let r = Raw::new(p, nl, buf);
-    let ro = (&p.radius[..], &p.mass[..], &p.f_ext[..], &p.x_ref[..]);
-    let nl = &*nl;
-    let (radius, mass) = (&p.radius[..], &p.mass[..]);
+    let (n, r, ro, nl) = views(p, nl, buf, c);
+    let (radius, mass) = (ro.0, ro.1);
     let (start, nbr, low) = (&nl.start[..], &nl.j[..], &nl.low[..]);
     let nb = blocks.len().clamp(1, n.max(1));
     let bounds = |b: usize| (b * n / nb, (b + 1) * n / nb);
@@ -276,7 +305,7 @@ pub(crate) fn kick_pass(
     parallel: bool,
 ) -> f64 {
     let (f, t, fx, xr) = (&p.force, &p.torque, &p.f_ext, &p.x_ref);
-    let one = |(i, ((v, w), x)): (usize, ((&mut Vec3, &mut Vec3), &mut Vec3))| {
+    let one = |i: usize, v: &mut Vec3, w: &mut Vec3, x: &mut Vec3| {
         if then == Then::Nothing {
             return 0.0;
         }
@@ -288,20 +317,5 @@ pub(crate) fn kick_pass(
         *x += *v * dt;
         moved2(x, &xr[i])
     };
-    if parallel {
-        p.v.par_iter_mut()
-            .zip(p.omega.par_iter_mut())
-            .zip(p.x.par_iter_mut())
-            .enumerate()
-            .with_min_len(MIN_LEN)
-            .map(one)
-            .reduce(|| 0.0, f64::max)
-    } else {
-        p.v.iter_mut()
-            .zip(p.omega.iter_mut())
-            .zip(p.x.iter_mut())
-            .enumerate()
-            .map(one)
-            .fold(0.0, f64::max)
-    }
+    max_over_particles(&mut p.v, &mut p.omega, &mut p.x, parallel, one)
 }
