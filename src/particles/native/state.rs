@@ -79,10 +79,9 @@ impl Particles {
             .extend(std::iter::repeat_n(Vec3::zeros(), self.n_walls));
     }
 
-    /// Reserve room for `extra` more particles in every array.
-    pub fn reserve(&mut self, extra: usize) {
-        self.id.reserve(extra);
-        for a in [
+    /// The per-particle `Vec3` arrays (all but `wall_shear`, which holds `n_walls` a particle).
+    fn vec3_arrays(&mut self) -> [&mut Vec<Vec3>; 8] {
+        [
             &mut self.x,
             &mut self.v,
             &mut self.omega,
@@ -91,16 +90,27 @@ impl Particles {
             &mut self.fluid_u,
             &mut self.f_ext,
             &mut self.x_ref,
-        ] {
-            a.reserve(extra);
-        }
-        for a in [
+        ]
+    }
+
+    /// The per-particle `f64` arrays.
+    fn f64_arrays(&mut self) -> [&mut Vec<f64>; 5] {
+        [
             &mut self.radius,
             &mut self.mass,
             &mut self.inv_mass,
             &mut self.inv_inertia,
             &mut self.drag_k,
-        ] {
+        ]
+    }
+
+    /// Reserve room for `extra` more particles in every array.
+    pub fn reserve(&mut self, extra: usize) {
+        self.id.reserve(extra);
+        for a in self.vec3_arrays() {
+            a.reserve(extra);
+        }
+        for a in self.f64_arrays() {
             a.reserve(extra);
         }
         self.list_index.reserve(extra);
@@ -120,19 +130,12 @@ impl Particles {
             a.truncate(k);
         }
         r(&mut self.id, keep);
-        r(&mut self.x, keep);
-        r(&mut self.v, keep);
-        r(&mut self.omega, keep);
-        r(&mut self.radius, keep);
-        r(&mut self.mass, keep);
-        r(&mut self.inv_mass, keep);
-        r(&mut self.inv_inertia, keep);
-        r(&mut self.force, keep);
-        r(&mut self.torque, keep);
-        r(&mut self.drag_k, keep);
-        r(&mut self.fluid_u, keep);
-        r(&mut self.f_ext, keep);
-        r(&mut self.x_ref, keep);
+        for a in self.vec3_arrays() {
+            r(a, keep);
+        }
+        for a in self.f64_arrays() {
+            r(a, keep);
+        }
         r(&mut self.list_index, keep);
         let nw = self.n_walls;
         let mut k = 0;
@@ -150,25 +153,10 @@ impl Particles {
     /// Reorder every array: the new particle `i` is the old particle `order[i]`.
     pub fn permute(&mut self, order: &[u32], s: &mut Scratch) {
         gather(&mut self.id, &mut s.u64s, order);
-        for a in [
-            &mut self.x,
-            &mut self.v,
-            &mut self.omega,
-            &mut self.force,
-            &mut self.torque,
-            &mut self.fluid_u,
-            &mut self.f_ext,
-            &mut self.x_ref,
-        ] {
+        for a in self.vec3_arrays() {
             gather(a, &mut s.v3, order);
         }
-        for a in [
-            &mut self.radius,
-            &mut self.mass,
-            &mut self.inv_mass,
-            &mut self.inv_inertia,
-            &mut self.drag_k,
-        ] {
+        for a in self.f64_arrays() {
             gather(a, &mut s.f, order);
         }
         gather(&mut self.list_index, &mut s.u32s, order);
