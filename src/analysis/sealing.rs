@@ -339,10 +339,9 @@ mod tests {
     use super::*;
     use crate::Vec3;
 
-    /// A packed plug of particles at rest across the whole height at x in [30, 32] mm.
-    fn plug(d: f64, f: &Fracture) -> (Vec<u64>, Vec<Vec3>, Vec<Vec3>, Vec<f64>) {
-        let (mut id, mut x, mut v, mut r) = (vec![], vec![], vec![], vec![]);
-        let mut n = 0;
+    /// A packed plug of particles across the whole height at x in [30, 32] mm.
+    fn plug(d: f64, f: &Fracture) -> Vec<Vec3> {
+        let mut x = vec![];
         let mut xc = 0.030 + 0.5 * d;
         while xc < 0.032 {
             let w = f.aperture(xc);
@@ -352,38 +351,42 @@ mod tests {
                 let across = (w / d).ceil() as usize;
                 for m in 0..across {
                     let y = -0.5 * (w - d) + (w - d) * m as f64 / (across - 1).max(1) as f64;
-                    id.push(n);
-                    n += 1;
                     x.push(Vec3::new(xc, y, z));
-                    v.push(Vec3::zeros());
-                    r.push(0.5 * d);
                 }
                 z += d;
             }
             xc += d;
         }
-        (id, x, v, r)
+        x
+    }
+
+    /// The monitor's samples at t = 0 and `t1` of particles of diameter `d` at `x`, all moving
+    /// (and spinning) at `v`, numbered from 0.
+    fn sample_twice(f: &Fracture, d: f64, x: &[Vec3], v: Vec3, t1: f64) -> (SealState, SealState) {
+        let id: Vec<u64> = (0..x.len() as u64).collect();
+        let v = vec![v; x.len()];
+        let r = vec![0.5 * d; x.len()];
+        let st = ParticleState {
+            id: &id,
+            position: x,
+            velocity: &v,
+            omega: &v,
+            radius: &r,
+        };
+        let mut m = SealingMonitor::new(SealingCriteria::default(), f, 1.0, d);
+        let s0 = m.sample(0.0, &st);
+        (s0, m.sample(t1, &st))
     }
 
     #[test]
     fn a_resting_plug_is_a_closed_zone_after_the_hold_time() {
         let f = Fracture::default();
         let d = 0.33e-3;
-        let (id, x, v, r) = plug(d, &f);
-        let omega = v.clone();
-        let st = ParticleState {
-            id: &id,
-            position: &x,
-            velocity: &v,
-            omega: &omega,
-            radius: &r,
-        };
-        let mut m = SealingMonitor::new(SealingCriteria::default(), &f, 1.0, d);
-        let s0 = m.sample(0.0, &st);
+        let x = plug(d, &f);
+        let (s0, s1) = sample_twice(&f, d, &x, Vec3::zeros(), 3e-4);
         assert_eq!(s0.immobile, 0, "not immobile before the hold time");
         assert!(s0.zone.is_none());
-        let s1 = m.sample(3e-4, &st);
-        assert_eq!(s1.immobile, id.len());
+        assert_eq!(s1.immobile, x.len());
         let (a, b) = s1.zone.expect("closed");
         assert!(a >= 0.029 && b <= 0.0335, "{a} {b}");
         assert!(s1.porosity > 0.2 && s1.porosity < 0.7, "{}", s1.porosity);
@@ -395,24 +398,13 @@ mod tests {
     fn moving_particles_never_seal() {
         let f = Fracture::default();
         let d = 0.33e-3;
-        let (id, x, mut v, r) = plug(d, &f);
-        v.iter_mut().for_each(|v| v.x = 0.5);
-        let omega = v.clone();
-        let st = ParticleState {
-            id: &id,
-            position: &x,
-            velocity: &v,
-            omega: &omega,
-            radius: &r,
-        };
-        let mut m = SealingMonitor::new(SealingCriteria::default(), &f, 1.0, d);
-        m.sample(0.0, &st);
-        let s = m.sample(1e-3, &st);
+        let x = plug(d, &f);
+        let (_, s) = sample_twice(&f, d, &x, Vec3::new(0.5, 0.0, 0.0), 1e-3);
         assert_eq!(s.immobile, 0);
         assert!(s.zone.is_none());
     }
 
-    /// Columns of particles at `x0`, `x0 + d` and `x0 + 2d`, each built by `row(x, w, z)`.
+    /// Columns of particles at rest at `x0`, `x0 + d` and `x0 + 2d`, each built by `row(x, w)`.
     fn columns(x0: f64, d: f64, f: &Fracture, row: impl Fn(f64, f64) -> Vec<f64>) -> SealState {
         let mut x = vec![];
         for c in 0..3 {
@@ -425,19 +417,7 @@ mod tests {
                 z += d;
             }
         }
-        let id: Vec<u64> = (0..x.len() as u64).collect();
-        let v = vec![Vec3::zeros(); x.len()];
-        let r = vec![0.5 * d; x.len()];
-        let st = ParticleState {
-            id: &id,
-            position: &x,
-            velocity: &v,
-            omega: &v,
-            radius: &r,
-        };
-        let mut m = SealingMonitor::new(SealingCriteria::default(), f, 1.0, d);
-        m.sample(0.0, &st);
-        m.sample(1.0, &st)
+        sample_twice(f, d, &x, Vec3::zeros(), 1.0).1
     }
 
     #[test]
@@ -464,19 +444,7 @@ mod tests {
             x.push(Vec3::new(0.0805 + d, 0.0, z));
             z += d;
         }
-        let id: Vec<u64> = (0..x.len() as u64).collect();
-        let v = vec![Vec3::zeros(); x.len()];
-        let r = vec![0.5 * d; x.len()];
-        let st = ParticleState {
-            id: &id,
-            position: &x,
-            velocity: &v,
-            omega: &v,
-            radius: &r,
-        };
-        let mut m = SealingMonitor::new(SealingCriteria::default(), &f, 1.0, d);
-        m.sample(0.0, &st);
-        let s = m.sample(1.0, &st);
+        let (_, s) = sample_twice(&f, d, &x, Vec3::zeros(), 1.0);
         assert!(s.zone.is_some());
         assert_eq!(s.bridge, Some(BridgeType::Single));
     }
