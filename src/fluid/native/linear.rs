@@ -247,6 +247,22 @@ impl Workspace {
         s + 1e-20
     }
 
+    /// The start of a Krylov solve: the residual r = b - A x into `self.r`, and the
+    /// normalisation factor with the statistics before the first iteration.
+    fn start(&mut self, a: &Matrix7, x: &[f64], b: &[f64]) -> (f64, SolveStats) {
+        let norm = self.norm_factor(a, x, b);
+        for c in 0..x.len() {
+            self.r[c] = b[c] - self.y[c];
+        }
+        let res = l1(&self.r) / norm;
+        let stats = SolveStats {
+            iterations: 0,
+            initial_residual: res,
+            final_residual: res,
+        };
+        (norm, stats)
+    }
+
     /// Preconditioned conjugate gradients (DIC) for a symmetric positive definite A. Stops at
     /// the normalised residual max(tolerance, rel_tol x initial), as OpenFOAM's relTol.
     pub fn pcg(
@@ -259,18 +275,9 @@ impl Workspace {
         max_iterations: usize,
     ) -> Result<SolveStats> {
         let n = x.len();
-        let norm = self.norm_factor(a, x, b);
-        for c in 0..n {
-            self.r[c] = b[c] - self.y[c];
-        }
-        let mut res = l1(&self.r) / norm;
-        let tolerance = tolerance.max(rel_tol * res);
-        let mut stats = SolveStats {
-            iterations: 0,
-            initial_residual: res,
-            final_residual: res,
-        };
-        if res < tolerance {
+        let (norm, mut stats) = self.start(a, x, b);
+        let tolerance = tolerance.max(rel_tol * stats.initial_residual);
+        if stats.initial_residual < tolerance {
             return Ok(stats);
         }
         self.factorise(a);
@@ -299,7 +306,7 @@ impl Workspace {
                 self.r[c] -= alpha * self.y[c];
             }
             stats.iterations += 1;
-            res = l1(&self.r) / norm;
+            let res = l1(&self.r) / norm;
             stats.final_residual = res;
             if res < tolerance {
                 return Ok(stats);
@@ -318,17 +325,8 @@ impl Workspace {
         max_iterations: usize,
     ) -> Result<SolveStats> {
         let n = x.len();
-        let norm = self.norm_factor(a, x, b);
-        for c in 0..n {
-            self.r[c] = b[c] - self.y[c];
-        }
-        let mut res = l1(&self.r) / norm;
-        let mut stats = SolveStats {
-            iterations: 0,
-            initial_residual: res,
-            final_residual: res,
-        };
-        if res < tolerance {
+        let (norm, mut stats) = self.start(a, x, b);
+        if stats.initial_residual < tolerance {
             return Ok(stats);
         }
         self.factorise(a);
@@ -379,7 +377,7 @@ impl Workspace {
                 x[c] += alpha * self.y[c] + omega * self.z[c];
                 self.r[c] = self.s[c] - omega * self.t[c];
             }
-            res = l1(&self.r) / norm;
+            let res = l1(&self.r) / norm;
             stats.final_residual = res;
             if res < tolerance {
                 return Ok(stats);
