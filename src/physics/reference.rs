@@ -55,19 +55,11 @@ pub fn ergun_dp_dl(u: f64, eps: f64, d: f64, rho: f64, mu: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// The six settling cases of the validation (d, rho_p, rho_f, mu).
-    const CASES: [(f64, f64, f64, f64); 6] = [
-        (0.2e-3, 2700.0, 1000.0, 1.0),
-        (1e-3, 2700.0, 1000.0, 1.0),
-        (0.1e-3, 2700.0, 1000.0, 0.001),
-        (1e-3, 2700.0, 1700.0, 0.01),
-        (1e-3, 2500.0, 1000.0, 0.001),
-        (3e-3, 2500.0, 1000.0, 0.001),
-    ];
-
     #[test]
     fn concha_closed_form_matches_the_force_balance_root() {
-        for (d, rp, rf, mu) in CASES {
+        // The six settling cases of the validation.
+        for c in crate::validation::settling::cases() {
+            let (d, rp, rf, mu) = (c.diameter, c.particle_density, c.fluid_density, c.viscosity);
             let closed = concha_terminal_velocity(d, rp, rf, mu, 9.81);
             let root = terminal_velocity(d, rp, rf, mu, 9.81, concha_cd);
             let err = closed / root - 1.0;
