@@ -90,39 +90,6 @@ impl Matrix7 {
             }
         }
     }
-
-    /// Sum of each row's coefficients (A applied to a field of ones).
-    fn row_sums(&self, y: &mut [f64]) {
-        let (nx, ny, nz) = (self.nx, self.ny, self.nz);
-        let mut c = 0;
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    let mut a = self.diag[c];
-                    if i > 0 {
-                        a += self.lower[0][c];
-                    }
-                    if i + 1 < nx {
-                        a += self.upper[0][c];
-                    }
-                    if j > 0 {
-                        a += self.lower[1][c];
-                    }
-                    if j + 1 < ny {
-                        a += self.upper[1][c];
-                    }
-                    if k > 0 {
-                        a += self.lower[2][c];
-                    }
-                    if k + 1 < nz {
-                        a += self.upper[2][c];
-                    }
-                    y[c] = a;
-                    c += 1;
-                }
-            }
-        }
-    }
 }
 
 /// Work arrays of the solvers, allocated once.
@@ -238,7 +205,9 @@ impl Workspace {
         let n = x.len();
         let x_ref = x.iter().sum::<f64>() / n as f64;
         a.apply(x, &mut self.y);
-        a.row_sums(&mut self.z);
+        // The row sums of A: A applied to a field of ones (exact, as x * 1 = x).
+        self.t.fill(1.0);
+        a.apply(&self.t, &mut self.z);
         let mut s = 0.0;
         for c in 0..n {
             let pa = self.z[c] * x_ref;
@@ -447,38 +416,51 @@ mod tests {
         e / b.iter().map(|v| v.abs()).sum::<f64>()
     }
 
-    #[test]
-    fn pcg_solves_anisotropic_spd() {
-        let a = matrix(12, 8, 10, 0.0);
+    /// Solve the 12 x 8 x 10 test system of [`matrix`] with convection `conv` and right-hand
+    /// side `rhs(c)`, from x = 0, with `solver`; returns its outcome and the relative residual
+    /// of the solution.
+    fn solve_test_system(
+        conv: f64,
+        rhs: impl Fn(usize) -> f64,
+        solver: impl FnOnce(&mut Workspace, &Matrix7, &mut [f64], &[f64]) -> Result<SolveStats>,
+    ) -> (Result<SolveStats>, f64) {
+        let a = matrix(12, 8, 10, conv);
         let n = a.n();
-        let b: Vec<f64> = (0..n).map(|c| ((c * 7919) % 13) as f64 - 6.0).collect();
+        let b: Vec<f64> = (0..n).map(rhs).collect();
         let mut x = vec![0.0; n];
         let mut ws = Workspace::new(n);
-        let st = ws.pcg(&a, &mut x, &b, 1e-12, 0.0, 1000).unwrap();
+        let st = solver(&mut ws, &a, &mut x, &b);
+        (st, check_solution(&a, &x, &b))
+    }
+
+    #[test]
+    fn pcg_solves_anisotropic_spd() {
+        let (st, err) = solve_test_system(
+            0.0,
+            |c| ((c * 7919) % 13) as f64 - 6.0,
+            |ws, a, x, b| ws.pcg(a, x, b, 1e-12, 0.0, 1000),
+        );
+        let st = st.unwrap();
         assert!(st.iterations > 0 && st.iterations < 200, "{st:?}");
-        assert!(check_solution(&a, &x, &b) < 1e-10);
+        assert!(err < 1e-10);
     }
 
     #[test]
     fn bicgstab_solves_nonsymmetric() {
-        let a = matrix(12, 8, 10, 5.0);
-        let n = a.n();
-        let b: Vec<f64> = (0..n).map(|c| ((c * 31) % 11) as f64 - 5.0).collect();
-        let mut x = vec![0.0; n];
-        let mut ws = Workspace::new(n);
-        let st = ws.bicgstab(&a, &mut x, &b, 1e-12, 1000).unwrap();
+        let (st, err) = solve_test_system(
+            5.0,
+            |c| ((c * 31) % 11) as f64 - 5.0,
+            |ws, a, x, b| ws.bicgstab(a, x, b, 1e-12, 1000),
+        );
+        let st = st.unwrap();
         assert!(st.iterations < 300, "{st:?}");
-        assert!(check_solution(&a, &x, &b) < 1e-10);
+        assert!(err < 1e-10);
     }
 
     #[test]
     fn non_convergence_is_an_error() {
-        let a = matrix(12, 8, 10, 0.0);
-        let n = a.n();
-        let b = vec![1.0; n];
-        let mut x = vec![0.0; n];
-        let mut ws = Workspace::new(n);
-        let e = ws.pcg(&a, &mut x, &b, 1e-14, 0.0, 1).unwrap_err();
+        let (st, _) = solve_test_system(0.0, |_| 1.0, |ws, a, x, b| ws.pcg(a, x, b, 1e-14, 0.0, 1));
+        let e = st.unwrap_err();
         assert!(e.to_string().contains("did not converge"), "{e}");
     }
 }
