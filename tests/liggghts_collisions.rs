@@ -12,7 +12,7 @@ mod support;
 use support::liggghts::*;
 
 use fracseal::case::Case;
-use fracseal::geometry::walls::wedge_walls;
+use fracseal::geometry::walls::{wedge_walls, Plane};
 use fracseal::particles::liggghts::{Friction, Setup};
 use fracseal::particles::ParticleSolver;
 use fracseal::physics::contact::{hertz_contact_time, pair_effective, Material};
@@ -113,10 +113,9 @@ fn box_wall_restitution_and_hertz_time() {
     }
 }
 
-#[test]
-fn fracture_face_mesh_impact() {
-    // The wedge of the baseline case: the face y = +w(x)/2 is an inclined STL mesh.
-    let v = 1.0;
+/// The baseline case's wedge without gravity at step `DT`, its face y = +w(x)/2 (an inclined
+/// STL mesh for LIGGGHTS) and the point of that face at x = 50 mm, mid-height.
+fn wedge_face() -> (Setup, Plane, Vec3) {
     let mut case = Case::default();
     case.fluid.gravity = 0.0;
     let mut setup = Setup::from_case(&case).expect("wedge setup");
@@ -125,6 +124,14 @@ fn fracture_face_mesh_impact() {
     assert_eq!(face.name, "face+");
     let x = 0.05;
     let point = Vec3::new(x, 0.5 * case.fracture.aperture(x), 0.0127);
+    (setup, face, point)
+}
+
+#[test]
+fn fracture_face_mesh_impact() {
+    // The wedge of the baseline case: the face y = +w(x)/2 is an inclined STL mesh.
+    let v = 1.0;
+    let (mut setup, face, point) = wedge_face();
     let mat = setup.material;
     let m = mat.sphere_mass(R);
     for e in [0.5, 1.0] {
@@ -222,33 +229,40 @@ fn both(setup: &Setup, f: &dyn Fn(&mut dyn ParticleSolver) -> Impact) -> (Impact
     (l, n)
 }
 
-#[test]
-fn native_agrees_on_head_on_pair() {
-    let v = 1.0;
-    let (l, n) = both(&box_setup(baseline(), 0.6), &|s| head_on(s, R, v, DT));
-    let (vl, vn) = (l.velocity[1].x, n.velocity[1].x);
+/// Prints and checks LIGGGHTS's impact `l` against the native `n`: the rebound velocities
+/// `(vl, vn)` within 1 %, the contact times within 2 %.
+fn rebound_and_contact_agree(
+    what: &str,
+    lig_note: &str,
+    nat_note: &str,
+    (vl, vn): (f64, f64),
+    l: &Impact,
+    n: &Impact,
+) {
     println!(
-        "head-on: rebound LIGGGHTS {vl:.6} native {vn:.6} ({:+.3} %); contact {:.5e} vs {:.5e} s ({:+.3} %)",
+        "{what}: rebound LIGGGHTS{lig_note} {vl:.6} native{nat_note} {vn:.6} ({:+.3} %); contact {:.5e} vs {:.5e} s ({:+.3} %)",
         pct(vn, vl),
         l.contact_time,
         n.contact_time,
         pct(n.contact_time, l.contact_time)
     );
     assert!(pct(vn, vl).abs() < 1.0);
-    assert!(pct(n.velocity[0].x, l.velocity[0].x).abs() < 1.0);
     assert!(pct(n.contact_time, l.contact_time).abs() < 2.0);
+}
+
+#[test]
+fn native_agrees_on_head_on_pair() {
+    let v = 1.0;
+    let (l, n) = both(&box_setup(baseline(), 0.6), &|s| head_on(s, R, v, DT));
+    let (vl, vn) = (l.velocity[1].x, n.velocity[1].x);
+    rebound_and_contact_agree("head-on", "", "", (vl, vn), &l, &n);
+    assert!(pct(n.velocity[0].x, l.velocity[0].x).abs() < 1.0);
 }
 
 #[test]
 fn native_agrees_on_fracture_face_impact() {
     let v = 1.0;
-    let mut case = Case::default();
-    case.fluid.gravity = 0.0;
-    let mut setup = Setup::from_case(&case).expect("wedge setup");
-    setup.dt = DT;
-    let face = wedge_walls(&case.fracture)[0];
-    let x = 0.05;
-    let point = Vec3::new(x, 0.5 * case.fracture.aperture(x), 0.0127);
+    let (setup, face, point) = wedge_face();
     let (l, n) = both(&setup, &|s| {
         wall_impact(s, R, point, face.normal, v, Vec3::zeros(), DT)
     });
@@ -256,15 +270,7 @@ fn native_agrees_on_fracture_face_impact() {
         l.velocity[0].dot(&face.normal),
         n.velocity[0].dot(&face.normal),
     );
-    println!(
-        "face: rebound LIGGGHTS (STL mesh) {vl:.6} native (plane) {vn:.6} ({:+.3} %); contact {:.5e} vs {:.5e} s ({:+.3} %)",
-        pct(vn, vl),
-        l.contact_time,
-        n.contact_time,
-        pct(n.contact_time, l.contact_time)
-    );
-    assert!(pct(vn, vl).abs() < 1.0);
-    assert!(pct(n.contact_time, l.contact_time).abs() < 2.0);
+    rebound_and_contact_agree("face", " (STL mesh)", " (plane)", (vl, vn), &l, &n);
 }
 
 #[test]
