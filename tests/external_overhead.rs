@@ -23,8 +23,39 @@ use fracseal::geometry::Mesh;
 use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
 use fracseal::particles::packing::wedge_packing;
 use fracseal::particles::NewParticle;
+use fracseal::timing::ExchangeTiming;
 use fracseal::Vec3;
 use std::time::Instant;
+
+/// `op(a, b)` field by field over the times of two timings, with `steps` steps.
+fn zip(
+    a: &ExchangeTiming,
+    b: &ExchangeTiming,
+    steps: u64,
+    op: impl Fn(f64, f64) -> f64,
+) -> ExchangeTiming {
+    ExchangeTiming {
+        steps,
+        write_s: op(a.write_s, b.write_s),
+        handshake_s: op(a.handshake_s, b.handshake_s),
+        read_s: op(a.read_s, b.read_s),
+        solver_s: op(a.solver_s, b.solver_s),
+    }
+}
+
+/// The LIGGGHTS loop and the exchange per step of `t`, and the exchange's share of the loop.
+fn per_step(t: &ExchangeTiming) -> String {
+    let per = |x: f64| 1e3 * x / t.steps as f64;
+    format!(
+        "LIGGGHTS loop {:.1} ms, exchange {:.2} ms (write {:.2}, handshake {:.2}, read {:.2}) = {:.2} % of the loop",
+        per(t.solver_s),
+        per(t.exchange_s()),
+        per(t.write_s),
+        per(t.handshake_s),
+        per(t.read_s),
+        100.0 * t.exchange_s() / t.solver_s
+    )
+}
 
 #[test]
 fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
@@ -62,25 +93,12 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
         "whole run incl. the first step: exchange {:.2} % of the loop",
         100.0 * all.exchange_s() / all.solver_s
     );
-    let timing = fracseal::timing::ExchangeTiming {
-        steps: all.steps - first.steps,
-        write_s: all.write_s - first.write_s,
-        handshake_s: all.handshake_s - first.handshake_s,
-        read_s: all.read_s - first.read_s,
-        solver_s: all.solver_s - first.solver_s,
-    };
-    let per = |x: f64| 1e3 * x / timing.steps as f64;
+    let timing = zip(&all, &first, all.steps - first.steps, |a, b| a - b);
     println!(
-        "{n} particles, {} DEM steps per coupling step, {} coupling steps in {wall:.1} s: per step \
-         LIGGGHTS loop {:.1} ms, exchange {:.2} ms (write {:.2}, handshake {:.2}, read {:.2}) = {:.2} % of the loop",
+        "{n} particles, {} DEM steps per coupling step, {} coupling steps in {wall:.1} s: per step {}",
         c.derived().dem_steps_per_coupling,
         timing.steps,
-        per(timing.solver_s),
-        per(timing.exchange_s()),
-        per(timing.write_s),
-        per(timing.handshake_s),
-        per(timing.read_s),
-        100.0 * timing.exchange_s() / timing.solver_s
+        per_step(&timing)
     );
     println!(
         "{} particles inserted, {} left the LIGGGHTS box",
@@ -90,7 +108,7 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
 
     // Insertion steps, for information: every other step creates one particle upstream.
     let r = case.particles.radius();
-    let mut ins = fracseal::timing::ExchangeTiming::default();
+    let mut ins = ExchangeTiming::default();
     let mut plain = ins;
     for k in 0..6u64 {
         let t0 = c.particle_solver().exchange_timing().unwrap();
@@ -107,23 +125,10 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
         c.step().unwrap();
         let t1 = c.particle_solver().exchange_timing().unwrap();
         let sum = if insert { &mut ins } else { &mut plain };
-        sum.steps += 1;
-        sum.write_s += t1.write_s - t0.write_s;
-        sum.handshake_s += t1.handshake_s - t0.handshake_s;
-        sum.read_s += t1.read_s - t0.read_s;
-        sum.solver_s += t1.solver_s - t0.solver_s;
+        *sum = zip(sum, &zip(&t1, &t0, 1, |a, b| a - b), sum.steps + 1, |a, b| a + b);
     }
     for (what, t) in [("with an insertion", ins), ("without", plain)] {
-        let per = |x: f64| 1e3 * x / t.steps as f64;
-        println!(
-            "steps {what}: LIGGGHTS loop {:.1} ms, exchange {:.2} ms (write {:.2}, handshake {:.2}, read {:.2}) = {:.2} % of the loop",
-            per(t.solver_s),
-            per(t.exchange_s()),
-            per(t.write_s),
-            per(t.handshake_s),
-            per(t.read_s),
-            100.0 * t.exchange_s() / t.solver_s
-        );
+        println!("steps {what}: {}", per_step(&t));
     }
 
     assert!(n >= 5000, "{n} particles");
