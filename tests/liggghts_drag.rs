@@ -5,7 +5,6 @@
 mod support;
 use support::liggghts::*;
 
-use fracseal::particles::liggghts::{Friction, Setup};
 use fracseal::particles::{CouplingForces, ParticleSolver};
 use fracseal::Vec3;
 
@@ -36,14 +35,11 @@ fn relax(
 
 #[test]
 fn particle_relaxes_to_the_fluid_velocity_at_rate_k_over_m() {
-    let mat = baseline();
-    let m = mat.sphere_mass(R);
+    let m = baseline().sphere_mass(R);
     let tau = 1e-5; // m / K
     let k = m / tau;
     let dt = 1e-8;
-    let setup = Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), mat, dt, 2.0 * R)
-        .with_friction(Friction { particle: 0.6, wall: 0.6 })
-        .with_gravity(Vec3::zeros());
+    let setup = small_box(dt, Vec3::zeros());
     let (mut s, _dir) = liggghts_on(&setup);
     s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])
         .unwrap();
@@ -71,12 +67,9 @@ fn particle_relaxes_to_the_fluid_velocity_at_rate_k_over_m() {
 #[test]
 fn explicit_force_adds_a_constant_acceleration() {
     // With K = 0, F alone: v = F t / m exactly (constant force, velocity Verlet).
-    let mat = baseline();
-    let m = mat.sphere_mass(R);
+    let m = baseline().sphere_mass(R);
     let dt = 1e-8;
-    let setup = Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), mat, dt, 2.0 * R)
-        .with_friction(Friction { particle: 0.6, wall: 0.6 })
-        .with_gravity(Vec3::zeros());
+    let setup = small_box(dt, Vec3::zeros());
     let (mut s, _dir) = liggghts_on(&setup);
     s.insert(&[particle(7, Vec3::zeros(), Vec3::zeros(), R)])
         .unwrap();
@@ -96,14 +89,11 @@ fn explicit_force_adds_a_constant_acceleration() {
 
 #[test]
 fn native_relaxes_at_the_same_rate() {
-    let mat = baseline();
-    let m = mat.sphere_mass(R);
+    let m = baseline().sphere_mass(R);
     let tau = 1e-5;
     let k = m / tau;
     let dt = 1e-8;
-    let setup = Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), mat, dt, 2.0 * R)
-        .with_friction(Friction { particle: 0.6, wall: 0.6 })
-        .with_gravity(Vec3::zeros());
+    let setup = small_box(dt, Vec3::zeros());
     let u = Vec3::new(0.2, -0.1, 0.05);
     let rate = |s: &mut dyn ParticleSolver| {
         s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])

@@ -4,14 +4,12 @@
 mod support;
 use support::liggghts::*;
 
-use fracseal::particles::liggghts::{Friction, Setup};
+use fracseal::particles::liggghts::Setup;
 use fracseal::particles::ParticleSolver;
 use fracseal::Vec3;
 
 fn quiet_box() -> Setup {
-    Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), baseline(), 1e-9, 2.0 * R)
-        .with_friction(Friction { particle: 0.6, wall: 0.6 })
-        .with_gravity(Vec3::zeros())
+    small_box(1e-9, Vec3::zeros())
 }
 
 #[test]

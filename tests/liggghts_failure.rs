@@ -4,23 +4,27 @@
 mod support;
 use support::liggghts::*;
 
-use fracseal::particles::liggghts::{Friction, LiggghtsSolver, Options, Setup};
+use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
 use fracseal::particles::ParticleSolver;
 use fracseal::Vec3;
 use std::time::{Duration, Instant};
 
-fn small_box() -> Setup {
-    Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), baseline(), 1e-8, 2.0 * R)
-        .with_friction(Friction { particle: 0.6, wall: 0.6 })
-        .with_gravity(Vec3::new(0.0, 0.0, -9.81))
+fn falling_box() -> Setup {
+    small_box(1e-8, Vec3::new(0.0, 0.0, -9.81))
+}
+
+/// LIGGGHTS on [`falling_box`] with one particle, after a good run of 10 steps.
+fn after_a_good_run() -> (LiggghtsSolver, tempfile::TempDir) {
+    let (mut s, dir) = liggghts_on(&falling_box());
+    s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])
+        .unwrap();
+    s.advance(1e-8, 10).expect("a good run");
+    (s, dir)
 }
 
 #[test]
 fn input_error_is_reported_with_the_log_tail() {
-    let (mut s, _dir) = liggghts_on(&small_box());
-    s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])
-        .unwrap();
-    s.advance(1e-8, 10).expect("a good run");
+    let (mut s, _dir) = after_a_good_run();
     s.command("fix broken all no_such_fix_style 1 2 3").unwrap();
     let t0 = Instant::now();
     let err = s.advance(1e-8, 10).expect_err("LIGGGHTS failed");
@@ -42,7 +46,7 @@ fn input_error_is_reported_with_the_log_tail() {
 fn bad_generated_input_fails_at_start() {
     // A Poisson ratio LIGGGHTS rejects (it requires 0 <= nu <= 0.5).
     require_liggghts();
-    let mut setup = small_box();
+    let mut setup = falling_box();
     setup.material.poisson_ratio = 0.7;
     let dir = tempfile::tempdir().unwrap();
     let t0 = Instant::now();
@@ -59,10 +63,7 @@ fn bad_generated_input_fails_at_start() {
 
 #[test]
 fn killed_liggghts_is_reported_within_5_s() {
-    let (mut s, _dir) = liggghts_on(&small_box());
-    s.insert(&[particle(1, Vec3::zeros(), Vec3::zeros(), R)])
-        .unwrap();
-    s.advance(1e-8, 10).expect("a good run");
+    let (mut s, _dir) = after_a_good_run();
     let pid = s.pid();
     let st = std::process::Command::new("kill")
         .args(["-9", &pid.to_string()])
@@ -80,7 +81,7 @@ fn killed_liggghts_is_reported_within_5_s() {
 
 #[test]
 fn particle_outside_the_box_is_refused() {
-    let (mut s, _dir) = liggghts_on(&small_box());
+    let (mut s, _dir) = liggghts_on(&falling_box());
     let err = s
         .insert(&[particle(1, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros(), R)])
         .expect_err("outside");

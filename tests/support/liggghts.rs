@@ -3,7 +3,7 @@
 //! backend.
 #![allow(dead_code)]
 
-use fracseal::particles::liggghts::{process, LiggghtsSolver, Options, Setup};
+use fracseal::particles::liggghts::{process, Friction, LiggghtsSolver, Options, Setup};
 use fracseal::particles::native::{NativeDem, NativeDemSettings};
 use fracseal::particles::{NewParticle, ParticleSolver, ParticleState};
 use fracseal::physics::contact::{hertz_contact_time, Material};
@@ -18,6 +18,14 @@ pub fn require_liggghts() {
 }
 
 pub use super::{baseline, R};
+
+/// The small closed box of the drag, exchange and failure tests: 4 mm around the origin, the
+/// baseline material, friction 0.6 on particles and walls, DEM step `dt`, gravity `gravity`.
+pub fn small_box(dt: f64, gravity: Vec3) -> Setup {
+    Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), baseline(), dt, 2.0 * R)
+        .with_friction(Friction { particle: 0.6, wall: 0.6 })
+        .with_gravity(gravity)
+}
 
 /// LIGGGHTS on a closed box, running in a fresh temporary folder (kept alive by the return).
 pub fn liggghts_on(setup: &Setup) -> (LiggghtsSolver, tempfile::TempDir) {
