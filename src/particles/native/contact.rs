@@ -140,18 +140,13 @@ pub(crate) fn hertz_core(
     (force, cross, roll)
 }
 
-/// Force and torque on particle i from one contact (a wall); see [`hertz_core`].
+/// Force and torque on particle i from one contact (a wall), given [`hertz_core`]'s result.
 #[inline(always)]
-pub(crate) fn hertz_history(
+pub(crate) fn force_and_torque(
     law: &ContactLaw,
-    vi: &Vec3,
-    omega_i: &Vec3,
     ri: f64,
-    o: &Other,
-    shear: &mut Vec3,
-    dt_shear: f64,
+    (force, cross, roll): (Vec3, Vec3, Vec3),
 ) -> (Vec3, Vec3) {
-    let (force, cross, roll) = hertz_core(law, vi, omega_i, ri, o, shear, dt_shear);
     let mut torque = -cross * ri;
     if law.mu_roll > 0.0 {
         // Subtracting +0 (no rolling term) leaves any value as it is.
@@ -474,7 +469,8 @@ pub(crate) unsafe fn particle_forces(
                 r_eff: ri,
                 m_eff: mi,
             };
-            let (df, dt) = hertz_history(wall_law, vi, wi, ri, &other, sh, dt_shear);
+            let core = hertz_core(wall_law, vi, wi, ri, &other, sh, dt_shear);
+            let (df, dt) = force_and_torque(wall_law, ri, core);
             f += df;
             t += dt;
         }
