@@ -57,48 +57,10 @@ enum Command {
     },
     /// Run a case: inject LCM slurry into the fracture until the case's fracture volumes are
     /// injected, and write the results folder (time series, summary, VTK, figures).
-    Run {
-        /// The case file (TOML).
-        case: PathBuf,
-        /// Results folder [default: results/<case name>].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Fluid backend.
-        #[arg(long, value_enum, default_value = "native")]
-        fluid: fracseal::run::FluidBackend,
-        /// Particle backend.
-        #[arg(long, value_enum, default_value = "native")]
-        particles: fracseal::run::ParticleBackend,
-        /// Replace the results folder if fracseal made it (never the case file's, the current
-        /// or the home folder).
-        #[arg(long)]
-        overwrite: bool,
-        /// Worker threads, at most the CPUs available [default: all cores].
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar and nothing on stdout (the summary is in the results folder).
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Run(cli::run::RunArgs),
     /// The paper's validation: single-sphere settling and the Ergun packed bed. Prints the
     /// tables and writes CSV and SVG figures into --out.
-    Validate {
-        /// Which part.
-        #[arg(value_enum, default_value = "all")]
-        what: cli::validate::What,
-        /// Folder for the CSV files and figures.
-        #[arg(long, default_value = "validation")]
-        out: PathBuf,
-        /// Print the tables as JSON.
-        #[arg(long)]
-        json: bool,
-        /// Fluid backend (openfoam: fracsealFoam on the same box meshes, in OUT/openfoam).
-        #[arg(long, value_enum, default_value = "native")]
-        fluid: fracseal::run::FluidBackend,
-        /// Particle backend (liggghts: closed box walls, in OUT/liggghts).
-        #[arg(long, value_enum, default_value = "native")]
-        particles: fracseal::run::ParticleBackend,
-    },
+    Validate(cli::validate::ValidateArgs),
     /// Benchmarks: print timings, not pass/fail.
     Bench {
         #[command(subcommand)]
@@ -125,47 +87,11 @@ enum Command {
 #[derive(Subcommand)]
 enum BenchWhat {
     /// The native DEM on a dense packing in the default wedge, on 1 thread and on all threads.
-    Dem {
-        /// Number of spheres (0.33 mm, the baseline).
-        #[arg(long, default_value_t = 15000)]
-        count: usize,
-        /// Particle backend: `native` alone, or `liggghts` to also time LIGGGHTS on the same
-        /// settled packing and print the ratio.
-        #[arg(long, value_enum, default_value = "native")]
-        particles: cli::bench::ParticleBackend,
-        /// DEM steps timed per thread count.
-        #[arg(long, default_value_t = 2000)]
-        steps: usize,
-        /// Settling steps before timing (at ten times gravity).
-        #[arg(long, default_value_t = 2000)]
-        settle_steps: usize,
-        /// Seed of the packing's jitter.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Print the figures as JSON.
-        #[arg(long)]
-        json: bool,
-        /// Write the settled packing (id x y z radius, one per line) to this file.
-        #[arg(long)]
-        positions: Option<PathBuf>,
-    },
+    Dem(cli::bench::DemBenchArgs),
     /// The LIGGGHTS backend's exchange overhead: per coupling step, the time spent writing
     /// the coupling data, in the handshake and reading the state, against LIGGGHTS's own loop,
     /// on a packed bed in the baseline wedge (native fluid), without and with insertions.
-    Exchange {
-        /// Spheres packed at the bottom of the wedge.
-        #[arg(long, default_value_t = 5100)]
-        count: usize,
-        /// Coupling steps timed without insertion (after the first, which creates the bed).
-        #[arg(long, default_value_t = 29)]
-        steps: usize,
-        /// Coupling steps timed that each insert one particle in the inlet channel.
-        #[arg(long, default_value_t = 10)]
-        insert_steps: usize,
-        /// Print the figures as JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    Exchange(cli::bench::ExchangeBenchArgs),
 }
 
 /// SIGINT, SIGTERM and SIGHUP stop a run through `stop` (it records which signal): the run
@@ -217,73 +143,14 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
             overwrite,
         } => done(cli::generate::run(&case, &out, overwrite)),
         Command::Compare { runs, figure, json } => done(cli::compare::run(&runs, &figure, json)),
-        Command::Run {
-            case,
-            out,
-            fluid,
-            particles,
-            overwrite,
-            threads,
-            quiet,
-        } => cli::run::run(
-            cli::run::RunArgs {
-                case,
-                out,
-                fluid,
-                particles,
-                overwrite,
-                threads,
-                quiet,
-            },
-            stop,
-        ),
-        Command::Validate {
-            what,
-            out,
-            json,
-            fluid,
-            particles,
-        } => done(cli::validate::run(cli::validate::ValidateArgs {
-            what,
-            out,
-            json,
-            fluid,
-            particles,
-        })),
+        Command::Run(args) => cli::run::run(args, stop),
+        Command::Validate(args) => done(cli::validate::run(args)),
         Command::Bench {
-            what:
-                BenchWhat::Dem {
-                    count,
-                    particles,
-                    steps,
-                    settle_steps,
-                    seed,
-                    json,
-                    positions,
-                },
-        } => done(cli::bench::run_dem(&cli::bench::DemBenchArgs {
-            count,
-            backend: particles,
-            steps,
-            settle_steps,
-            seed,
-            json,
-            positions,
-        })),
+            what: BenchWhat::Dem(args),
+        } => done(cli::bench::run_dem(&args)),
         Command::Bench {
-            what:
-                BenchWhat::Exchange {
-                    count,
-                    steps,
-                    insert_steps,
-                    json,
-                },
-        } => done(cli::bench::run_exchange(&cli::bench::ExchangeBenchArgs {
-            count,
-            steps,
-            insert_steps,
-            json,
-        })),
+            what: BenchWhat::Exchange(args),
+        } => done(cli::bench::run_exchange(&args)),
         Command::Explain { name, markdown } => done(cli::explain::run(name.as_deref(), markdown)),
         Command::Completions { shell } => {
             let mut out = Vec::new();

@@ -16,16 +16,29 @@ use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct DemBenchArgs {
-    /// Number of spheres.
+    /// Number of spheres (0.33 mm, the baseline).
+    #[arg(long, default_value_t = 15000)]
     pub count: usize,
-    /// Also time this backend on the same packing ("native" alone, or "liggghts").
-    pub backend: ParticleBackend,
+    /// Particle backend: `native` alone, or `liggghts` to also time LIGGGHTS on the same
+    /// settled packing and print the ratio.
+    #[arg(long, value_enum, default_value = "native")]
+    pub particles: ParticleBackend,
+    /// DEM steps timed per thread count.
+    #[arg(long, default_value_t = 2000)]
     pub steps: usize,
+    /// Settling steps before timing (at ten times gravity).
+    #[arg(long, default_value_t = 2000)]
     pub settle_steps: usize,
+    /// Seed of the packing's jitter.
+    #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Print the figures as JSON.
+    #[arg(long)]
     pub json: bool,
+    /// Write the settled packing (id x y z radius, one per line) to this file.
+    #[arg(long)]
     pub positions: Option<std::path::PathBuf>,
 }
 
@@ -189,7 +202,7 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     let identical = finals.windows(2).all(|w| w[0] == w[1]);
     let (arrays, lists) = dem.memory_bytes();
     let (c0, t0) = (children_cpu_seconds(), Instant::now());
-    let liggghts = match args.backend {
+    let liggghts = match args.particles {
         ParticleBackend::Native => None,
         ParticleBackend::Liggghts => Some(bench_liggghts(&case, &dem, dt, args)?),
     };
@@ -466,14 +479,19 @@ fn bench_liggghts(
 
 /// `fracseal bench exchange`: the LIGGGHTS backend's exchange overhead (issue 7) on the
 /// baseline wedge, as tests/external_overhead.rs measures it.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct ExchangeBenchArgs {
     /// Spheres packed at the bottom of the wedge.
+    #[arg(long, default_value_t = 5100)]
     pub count: usize,
     /// Coupling steps timed without insertion (after the first, which creates the bed).
+    #[arg(long, default_value_t = 29)]
     pub steps: usize,
     /// Coupling steps timed that each insert one particle in the inlet channel.
+    #[arg(long, default_value_t = 10)]
     pub insert_steps: usize,
+    /// Print the figures as JSON.
+    #[arg(long)]
     pub json: bool,
 }
 

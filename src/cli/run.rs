@@ -8,13 +8,28 @@ use anyhow::Result;
 use fracseal::run::{self, FluidBackend, ParticleBackend, Progress, RunSpec, Status, StopToken};
 use std::path::PathBuf;
 
+#[derive(clap::Args)]
 pub struct RunArgs {
+    /// The case file (TOML).
     pub case: PathBuf,
+    /// Results folder [default: results/<case name>].
+    #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Fluid backend.
+    #[arg(long, value_enum, default_value = "native")]
     pub fluid: FluidBackend,
+    /// Particle backend.
+    #[arg(long, value_enum, default_value = "native")]
     pub particles: ParticleBackend,
+    /// Replace the results folder if fracseal made it (never the case file's, the current
+    /// or the home folder).
+    #[arg(long)]
     pub overwrite: bool,
+    /// Worker threads, at most the CPUs available [default: all cores].
+    #[arg(long)]
     pub threads: Option<usize>,
+    /// No progress bar and nothing on stdout (the summary is in the results folder).
+    #[arg(long, short)]
     pub quiet: bool,
 }
 

@@ -24,11 +24,22 @@ pub enum What {
     All,
 }
 
+#[derive(clap::Args)]
 pub struct ValidateArgs {
+    /// Which part.
+    #[arg(value_enum, default_value = "all")]
     pub what: What,
+    /// Folder for the CSV files and figures.
+    #[arg(long, default_value = "validation")]
     pub out: PathBuf,
+    /// Print the tables as JSON.
+    #[arg(long)]
     pub json: bool,
+    /// Fluid backend (openfoam: fracsealFoam on the same box meshes, in OUT/openfoam).
+    #[arg(long, value_enum, default_value = "native")]
     pub fluid: FluidBackend,
+    /// Particle backend (liggghts: closed box walls, in OUT/liggghts).
+    #[arg(long, value_enum, default_value = "native")]
     pub particles: ParticleBackend,
 }
 
