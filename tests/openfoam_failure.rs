@@ -9,7 +9,7 @@ use fracseal::fluid::openfoam::{
     case::write_case, foam_command, run_utility, solver_path, OpenFoamFluid, Timeouts,
 };
 use fracseal::fluid::{CouplingFields, FluidSolver};
-use support::openfoam::require_openfoam;
+use support::openfoam::{openfoam_on_baseline, require_openfoam};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -22,13 +22,21 @@ fn signal(pid: u32, sig: &str) {
     assert!(ok, "kill {sig} {pid}");
 }
 
+/// The error of the next step, printed with how long it took to come, which must be under
+/// `limit`.
+fn failing_step(fluid: &mut OpenFoamFluid, fields: &CouplingFields, limit: Duration) -> String {
+    let t0 = Instant::now();
+    let err = fluid.step(1e-5, fields).unwrap_err();
+    let took = t0.elapsed();
+    let msg = format!("{err:#}");
+    println!("after {:.3} s: {msg}", took.as_secs_f64());
+    assert!(took < limit, "took {took:?}");
+    msg
+}
+
 #[test]
 fn openfoam_killed_solver_is_an_error_within_5_s_with_its_log() {
-    require_openfoam();
-    let case = Case::default();
-    let dir = tempfile::tempdir().unwrap();
-    let mut fluid =
-        OpenFoamFluid::new(&case, "failure test", dir.path()).unwrap_or_else(|e| panic!("{e:#}"));
+    let (mut fluid, _dir) = openfoam_on_baseline("failure test");
     let fields = CouplingFields::clear(fluid.mesh().n_cells());
     for _ in 0..3 {
         fluid
@@ -36,12 +44,7 @@ fn openfoam_killed_solver_is_an_error_within_5_s_with_its_log() {
             .unwrap_or_else(|e| panic!("{e:#}"));
     }
     signal(fluid.solver_pid(), "-KILL");
-    let t0 = Instant::now();
-    let err = fluid.step(1e-5, &fields).unwrap_err();
-    let took = t0.elapsed();
-    let msg = format!("{err:#}");
-    println!("after {:.3} s: {msg}", took.as_secs_f64());
-    assert!(took < Duration::from_secs(5), "took {took:?}");
+    let msg = failing_step(&mut fluid, &fields, Duration::from_secs(5));
     assert!(msg.contains("fracsealFoam"), "{msg}");
     assert!(
         msg.contains("SIGKILL") || msg.contains("signal: 9"),
@@ -71,12 +74,7 @@ fn openfoam_hung_solver_is_an_error_at_the_timeout() {
         .unwrap_or_else(|e| panic!("{e:#}"));
     let pid = fluid.solver_pid();
     signal(pid, "-STOP");
-    let t0 = Instant::now();
-    let err = fluid.step(1e-5, &fields).unwrap_err();
-    let took = t0.elapsed();
-    let msg = format!("{err:#}");
-    println!("after {:.3} s: {msg}", took.as_secs_f64());
-    assert!(took < Duration::from_secs(8), "took {took:?}");
+    let msg = failing_step(&mut fluid, &fields, Duration::from_secs(8));
     assert!(msg.contains("within 3.0 s"), "{msg}");
     // The backend killed the stopped process.
     assert!(

@@ -6,18 +6,14 @@
 mod support;
 
 use fracseal::case::Case;
-use fracseal::fluid::openfoam::OpenFoamFluid;
 use fracseal::fluid::{CouplingFields, FluidSolver};
 use fracseal::Vec3;
 use support::openfoam::*;
 
 #[test]
 fn openfoam_packed_slab_matches_native_cell_by_cell() {
-    require_openfoam();
     let case = Case::default();
-    let dir = tempfile::tempdir().unwrap();
-    let mut of =
-        OpenFoamFluid::new(&case, "packed slab", dir.path()).unwrap_or_else(|e| panic!("{e:#}"));
+    let (mut of, _dir) = openfoam_on_baseline("packed slab");
     let mesh = of.mesh().clone();
     let mut fields = CouplingFields::clear(mesh.n_cells());
     let mut in_slab = 0;

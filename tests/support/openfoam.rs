@@ -4,7 +4,7 @@
 
 use fracseal::case::Case;
 use fracseal::fluid::native::{NativeFluid, NativeFluidSettings};
-use fracseal::fluid::openfoam::{run_utility, solver_path};
+use fracseal::fluid::openfoam::{run_utility, solver_path, OpenFoamFluid};
 use fracseal::fluid::FluidProperties;
 use fracseal::fluid::{CouplingFields, FluidSolver};
 use fracseal::geometry::Mesh;
@@ -26,6 +26,16 @@ pub fn require_openfoam() {
         found,
         "OpenFOAM's blockMesh does not run: run scripts/setup-openfoam.sh"
     );
+}
+
+/// fracsealFoam on the baseline case as `name`, in a fresh temporary folder (kept alive by the
+/// return).
+pub fn openfoam_on_baseline(name: &str) -> (OpenFoamFluid, tempfile::TempDir) {
+    require_openfoam();
+    let dir = tempfile::tempdir().unwrap();
+    let fluid = OpenFoamFluid::new(&Case::default(), name, dir.path())
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    (fluid, dir)
 }
 
 /// Inlet minus outlet pressure, Pa: the area-weighted mean over the inlet faces of the
