@@ -125,7 +125,8 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
         c.step().unwrap();
         let t1 = c.particle_solver().exchange_timing().unwrap();
         let sum = if insert { &mut ins } else { &mut plain };
-        *sum = zip(sum, &zip(&t1, &t0, 1, |a, b| a - b), sum.steps + 1, |a, b| a + b);
+        let step = zip(&t1, &t0, 1, |a, b| a - b);
+        *sum = zip(sum, &step, sum.steps + 1, |a, b| a + b);
     }
     for (what, t) in [("with an insertion", ins), ("without", plain)] {
         println!("steps {what}: {}", per_step(&t));
