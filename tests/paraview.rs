@@ -123,14 +123,27 @@ print(dims[0], dims[1], len(distinct), dark)
 fn view_script_renders_the_run_offscreen() {
     let out = run_folder();
     let png = out.join("view.png");
-    let o = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1920x1080x24", "pvbatch"])
-        .arg(out.join("view.py"))
-        .arg("--screenshot")
-        .arg(&png)
-        .args(["--size", "800x300"])
-        .output()
-        .expect("xvfb-run and pvbatch (scripts/setup-paraview.sh installs them)");
+    // A display number of this process's own (xvfb-run -a races with another test run
+    // starting its server at the same number); tried again on another if the server was not
+    // there.
+    let mut o = None;
+    for attempt in 0..3u32 {
+        let display = 100 + (std::process::id() * 7 + attempt * 101) % 800;
+        let r = Command::new("xvfb-run")
+            .args(["-a", "-n", &display.to_string(), "-s", "-screen 0 1920x1080x24", "pvbatch"])
+            .arg(out.join("view.py"))
+            .arg("--screenshot")
+            .arg(&png)
+            .args(["--size", "800x300"])
+            .output()
+            .expect("xvfb-run and pvbatch (scripts/setup-paraview.sh installs them)");
+        let no_server = String::from_utf8_lossy(&r.stderr).contains("bad X server connection");
+        o = Some(r);
+        if !no_server {
+            break;
+        }
+    }
+    let o = o.unwrap();
     assert!(
         o.status.success() && png.is_file(),
         "view.py: {}{}",
