@@ -54,6 +54,19 @@ enum Command {
         /// Print the comparison as JSON.
         #[arg(long)]
         json: bool,
+        /// Compare runs that are not complete (running or partial) as they are.
+        #[arg(long)]
+        allow_partial: bool,
+        /// A case key the runs differ in on purpose (repeatable), e.g. `--vary
+        /// particles.friction --vary injection.seed`; any other difference is refused.
+        #[arg(long, value_name = "KEY")]
+        vary: Vec<String>,
+        /// Compare runs of any cases, whatever they differ in.
+        #[arg(long)]
+        any_case: bool,
+        /// Replace the figure file even if fracseal compare did not write it.
+        #[arg(long)]
+        overwrite: bool,
     },
     /// Run a case: inject LCM slurry into the fracture until the case's fracture volumes are
     /// injected, and write the results folder (time series, summary, VTK, figures).
@@ -142,7 +155,25 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
             out,
             overwrite,
         } => done(cli::generate::run(&case, &out, overwrite)),
-        Command::Compare { runs, figure, json } => done(cli::compare::run(&runs, &figure, json)),
+        Command::Compare {
+            runs,
+            figure,
+            json,
+            allow_partial,
+            vary,
+            any_case,
+            overwrite,
+        } => done(cli::compare::run(
+            &runs,
+            &figure,
+            json,
+            &cli::compare::Honesty {
+                allow_partial,
+                vary,
+                any_case,
+                overwrite,
+            },
+        )),
         Command::Run(args) => cli::run::run(args, stop),
         Command::Validate(args) => done(cli::validate::run(args)),
         Command::Bench {

@@ -11,6 +11,10 @@ use std::process::{Command, Stdio};
 /// A results folder: case.toml, timeseries.csv (sealing from 3 fracture volumes when `seals`),
 /// summary.json with the single-phase pressure difference.
 fn folder(dir: &Path, friction: f64, seals: bool) {
+    folder_with(dir, friction, seals, "complete");
+}
+
+fn folder_with(dir: &Path, friction: f64, seals: bool, status: &str) {
     std::fs::create_dir_all(dir).unwrap();
     let mut case = Case::default();
     case.particles.friction = friction;
@@ -41,7 +45,7 @@ fn folder(dir: &Path, friction: f64, seals: bool) {
     w.flush().unwrap();
     std::fs::write(
         dir.join("summary.json"),
-        r#"{"status": "complete", "single_phase_pressure_difference_pa": 12000.0, "wall_time_s": 1.0}"#,
+        format!(r#"{{"status": "{status}", "reason": "interrupted (SIGTERM)", "single_phase_pressure_difference_pa": 12000.0, "wall_time_s": 1.0}}"#),
     )
     .unwrap();
 }
@@ -59,6 +63,8 @@ fn compare_labels_by_difference_prints_booleans_and_survives_a_closed_pipe() {
         b.as_os_str(),
         "--figure".as_ref(),
         figure.as_os_str(),
+        "--vary".as_ref(),
+        "particles.friction".as_ref(),
     ];
     let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
         .args(args)
@@ -95,4 +101,44 @@ fn compare_labels_by_difference_prints_booleans_and_survives_a_closed_pipe() {
     let status = child.wait().unwrap();
     assert!(!err.contains("panicked"), "{err}");
     assert!(status.success(), "exit {status}: {err}");
+}
+
+fn compare(args: &[&std::ffi::OsStr]) -> (bool, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .arg("compare")
+        .args(args)
+        .output()
+        .unwrap();
+    (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+/// compare is honest: it refuses runs that are not complete, cases that differ beyond the
+/// keys named with --vary, and a figure path holding a file it did not write; each refusal
+/// says how to ask for it anyway.
+#[test]
+fn compare_refuses_partial_runs_other_cases_and_foreign_figure_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, p) = (dir.path().join("a"), dir.path().join("b"), dir.path().join("p"));
+    folder(&a, 0.6, true);
+    folder(&b, 0.2, false);
+    folder_with(&p, 0.6, true, "partial");
+    let fig = dir.path().join("f.svg");
+    let fig_arg = ["--figure".as_ref(), fig.as_os_str()];
+    let ab = [a.as_os_str(), b.as_os_str()];
+    // Different cases without --vary.
+    let (ok, err) = compare(&[&ab[..], &fig_arg[..]].concat());
+    assert!(!ok && err.contains("`particles.friction`") && err.contains("--vary"), "{err}");
+    // A partial run.
+    let (ok, err) = compare(&[a.as_os_str(), p.as_os_str(), "--figure".as_ref(), fig.as_os_str()]);
+    assert!(!ok && err.contains("is partial: interrupted (SIGTERM)") && err.contains("--allow-partial"), "{err}");
+    let (ok, err) = compare(&[a.as_os_str(), p.as_os_str(), "--figure".as_ref(), fig.as_os_str(), "--allow-partial".as_ref()]);
+    assert!(ok, "{err}");
+    // compare may replace its own figure, not a run's summary.
+    let (ok, err) = compare(&[a.as_os_str(), p.as_os_str(), "--figure".as_ref(), fig.as_os_str(), "--allow-partial".as_ref()]);
+    assert!(ok, "its own figure: {err}");
+    let summary = a.join("summary.json");
+    let before = std::fs::read(&summary).unwrap();
+    let (ok, err) = compare(&[&ab[..], &["--figure".as_ref(), summary.as_os_str(), "--vary".as_ref(), "particles.friction".as_ref()][..]].concat());
+    assert!(!ok && err.contains("not a figure of fracseal compare"), "{err}");
+    assert_eq!(std::fs::read(&summary).unwrap(), before, "the summary is untouched");
 }

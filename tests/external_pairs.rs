@@ -231,6 +231,7 @@ fn four_pairs_complete_and_the_external_pair_agrees_with_the_native_spread() {
         .arg(&jobs[0].out)
         .arg("--figure")
         .arg(tmp.path().join("overlay.svg"))
+        .args(["--vary", "injection.seed"])
         .output()
         .unwrap();
     println!("{}", String::from_utf8_lossy(&o.stdout));

@@ -27,12 +27,68 @@ fn align_numbers(t: &mut Table, first: usize) {
     }
 }
 
-pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
+/// What a comparison may include.
+pub struct Honesty {
+    /// Compare runs that are not complete (running, partial).
+    pub allow_partial: bool,
+    /// Case keys the runs may differ in (the study's parameter, `injection.seed`...).
+    pub vary: Vec<String>,
+    /// Compare runs of any cases.
+    pub any_case: bool,
+    /// Replace a figure file fracseal did not write.
+    pub overwrite: bool,
+}
+
+/// The first line of every figure `compare` writes: it may replace its own figures only.
+const FIGURE_MARK: &str = "<!-- written by fracseal compare -->";
+
+/// Refuse what would make the comparison lie: runs that are not complete, runs of different
+/// cases beyond the keys the user named, a figure path that holds someone else's file.
+fn check_honest(runs: &[RunData], differing: &[String], figure: &Path, h: &Honesty) -> Result<()> {
+    let unfinished: Vec<String> = runs
+        .iter()
+        .filter(|r| r.summary["status"] != "complete")
+        .map(|r| {
+            let status = r.summary["status"].as_str().unwrap_or("unknown");
+            let reason = r.summary["reason"].as_str().map(|s| format!(": {s}")).unwrap_or_default();
+            format!("{} is {status}{reason}", r.dir.display())
+        })
+        .collect();
+    if !unfinished.is_empty() && !h.allow_partial {
+        bail!(
+            "{}; compare only complete runs, or pass --allow-partial to compare them as they are",
+            unfinished.join("; ")
+        );
+    }
+    let unexpected: Vec<&String> = differing
+        .iter()
+        .filter(|k| !k.starts_with("backends.") && !h.vary.iter().any(|v| v == *k))
+        .collect();
+    if !unexpected.is_empty() && !h.any_case {
+        bail!(
+            "the runs are of different cases: they differ in {}; name each key that differs on purpose with --vary KEY (or pass --any-case)",
+            unexpected.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
+        );
+    }
+    if figure.exists() && !h.overwrite {
+        let ours = std::fs::read_to_string(figure).is_ok_and(|t| t.starts_with(FIGURE_MARK));
+        if !ours {
+            bail!(
+                "{} exists and is not a figure of fracseal compare; choose another --figure or pass --overwrite",
+                figure.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool, honesty: &Honesty) -> Result<()> {
     if dirs.len() < 2 {
         bail!("compare needs at least two results folders");
     }
     let mut runs: Vec<RunData> = dirs.iter().map(|d| load_run(d)).collect::<Result<_>>()?;
     let differing = label_by_differences(&mut runs);
+    check_honest(&runs, &differing, figure, honesty)?;
     let base = &runs[0];
     let diffs: Vec<_> = runs[1..]
         .iter()
@@ -57,6 +113,8 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
         _ => format!("compare: {} runs", runs.len()),
     };
     plots::overlay(figure, &runs, &title, &legend_title)?;
+    let svg = std::fs::read_to_string(figure)?;
+    fracseal::io::write_atomic(figure, format!("{FIGURE_MARK}\n{svg}").as_bytes())?;
     if json_out {
         let out = json!({
             "runs": runs.iter().map(|r| json!({"dir": r.dir, "label": r.label, "status": r.summary["status"], "wall_time_s": r.summary["wall_time_s"], "metrics": r.metrics})).collect::<Vec<_>>(),
@@ -68,11 +126,12 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool) -> Result<()> {
         return super::print_json(&out);
     }
 
-    let mut runs_table = table(vec!["run".into(), "label".into(), "folder".into()]);
+    let mut runs_table = table(vec!["run".into(), "label".into(), "status".into(), "folder".into()]);
     for (i, r) in runs.iter().enumerate() {
         runs_table.add_row(vec![
             format!("run {}", i + 1),
             r.label.clone(),
+            r.summary["status"].as_str().unwrap_or("unknown").to_string(),
             r.dir.display().to_string(),
         ]);
     }
