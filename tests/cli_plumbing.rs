@@ -55,3 +55,17 @@ fn completions_and_man_page_name_every_command() {
     assert!(man.starts_with(".ie") || man.contains(".TH"), "roff: {}", &man[..80.min(man.len())]);
     assert!(man.contains("fracseal"));
 }
+
+/// `bench dem --count` beyond what fits is a clear error before anything is allocated.
+#[test]
+fn bench_dem_refuses_a_count_that_cannot_fit() {
+    for count in ["4611686018427387904", "1000000000000"] {
+        let o = bin()
+            .args(["bench", "dem", "--count", count, "--steps", "1", "--settle-steps", "1"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains("spheres of radius") && !err.contains("panicked"), "{err}");
+    }
+}

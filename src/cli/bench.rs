@@ -37,9 +37,13 @@ pub struct DemBenchArgs {
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write the settled packing (id x y z radius, one per line) to this file.
+    /// Write the settled packing (id x y z radius, one per line) to this file (a new file,
+    /// or one an earlier `bench dem --positions` wrote, unless --overwrite).
     #[arg(long)]
     pub positions: Option<std::path::PathBuf>,
+    /// Replace the --positions file even if bench dem did not write it.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// `--particles native|liggghts`.
@@ -152,6 +156,13 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
         dem.advance(dt, args.settle_steps / 4 + 1)
     })?;
     if let Some(path) = &args.positions {
+        let ours = std::fs::read_to_string(path)
+            .is_ok_and(|t| t.starts_with(POSITIONS_HEADER));
+        anyhow::ensure!(
+            !path.exists() || ours || args.overwrite,
+            "{} exists and is not a packing of bench dem; choose another --positions or pass --overwrite",
+            path.display()
+        );
         write_positions(path, &dem).with_context(|| format!("writing {}", path.display()))?;
     }
     let (pairs, wall_contacts) = dem.contact_counts();
@@ -380,13 +391,13 @@ fn state_hash(dem: &NativeDem) -> u64 {
     h
 }
 
+/// The first line of a packing `bench dem --positions` writes.
+const POSITIONS_HEADER: &str = "# id x y z radius (m): fracseal bench dem packing, settled";
+
 fn write_positions(path: &Path, dem: &NativeDem) -> Result<()> {
     let st = dem.state();
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(
-        out,
-        "# id x y z radius (m): fracseal bench dem packing, settled"
-    )?;
+    writeln!(out, "{POSITIONS_HEADER}")?;
     let mut order: Vec<usize> = (0..st.len()).collect();
     order.sort_by_key(|&i| st.id[i]);
     for i in order {

@@ -220,6 +220,14 @@ fn run_on_current_pool(
         "particles_at_end": rec.particles,
         "wall_time_per_step_s": wall / steps.max(1) as f64,
     });
+    if rec.queued > 0 {
+        let w = format!(
+            "warning: {} particles were still queued for room in the inlet channel at the end (particles_queued): the injected concentration fell short",
+            rec.queued
+        );
+        eprintln!("{w}");
+        output.folder.log(&w)?;
+    }
     output.folder.log(&match &status {
         Status::Complete => format!("complete after {steps} coupling steps, {wall:.1} s"),
         Status::Partial(r) => format!("partial after {steps} coupling steps, {wall:.1} s: {r}"),
