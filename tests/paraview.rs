@@ -1,6 +1,6 @@
 //! A results folder opens in the programs researchers use: every VTK file loads with VTK's
 //! own XML readers (Debian's python3-vtk9) and holds every array the table of outputs lists
-//! for it; the folder's view.py renders offscreen in Debian's ParaView (pvbatch under xvfb)
+//! for it; the folder's view.py renders offscreen in Debian's ParaView (pvbatch on an Xvfb)
 //! and writes a screenshot that shows something. scripts/setup-paraview.sh (called by the
 //! test command) installs both; a missing program fails these tests, it does not skip them.
 
@@ -123,27 +123,41 @@ print(dims[0], dims[1], len(distinct), dark)
 fn view_script_renders_the_run_offscreen() {
     let out = run_folder();
     let png = out.join("view.png");
-    // A display number of this process's own (xvfb-run -a races with another test run
-    // starting its server at the same number); tried again on another if the server was not
-    // there.
-    let mut o = None;
-    for attempt in 0..3u32 {
-        let display = 100 + (std::process::id() * 7 + attempt * 101) % 800;
-        let r = Command::new("xvfb-run")
-            .args(["-a", "-n", &display.to_string(), "-s", "-screen 0 1920x1080x24", "pvbatch"])
-            .arg(out.join("view.py"))
-            .arg("--screenshot")
-            .arg(&png)
-            .args(["--size", "800x300"])
-            .output()
-            .expect("xvfb-run and pvbatch (scripts/setup-paraview.sh installs them)");
-        let no_server = String::from_utf8_lossy(&r.stderr).contains("bad X server connection");
-        o = Some(r);
-        if !no_server {
-            break;
-        }
+    // An X server of this test's own (Debian's ParaView renders through X): started here,
+    // waited for until its socket exists, stopped at the end.
+    let display = (0..800)
+        .map(|k| 100 + (std::process::id() + k) % 800)
+        .find(|n| {
+            !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+                && !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+        })
+        .expect("a free X display number");
+    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{display}"));
+    let mut xvfb = Command::new("Xvfb")
+        .arg(format!(":{display}"))
+        .args(["-screen", "0", "1280x1024x24", "-nolisten", "tcp"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("Xvfb (scripts/setup-paraview.sh installs xvfb)");
+    let start = std::time::Instant::now();
+    while !socket.exists() {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(30),
+            "Xvfb :{display} did not start"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
     }
-    let o = o.unwrap();
+    let o = Command::new("pvbatch")
+        .arg(out.join("view.py"))
+        .arg("--screenshot")
+        .arg(&png)
+        .args(["--size", "800x300"])
+        .env("DISPLAY", format!(":{display}"))
+        .output();
+    let _ = xvfb.kill();
+    let _ = xvfb.wait();
+    let o = o.expect("pvbatch (scripts/setup-paraview.sh installs paraview)");
     assert!(
         o.status.success() && png.is_file(),
         "view.py: {}{}",
