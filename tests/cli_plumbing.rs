@@ -1,5 +1,7 @@
 //! Unix plumbing: no command panics when its stdout is a closed pipe (`fracseal check CASE |
-//! head -1`); shell completions and the man page are generated.
+//! head -1`): check, generate, run, bench, explain, completions, man, --help here, compare in
+//! compare_cli.rs (validate prints through the same path; it takes minutes, so it is not run
+//! here); shell completions and the man page are generated.
 
 use std::io::Read;
 use std::process::Stdio;
@@ -27,8 +29,8 @@ fn closed_pipe(args: &[&str]) {
 
 #[test]
 fn no_command_panics_on_a_closed_pipe() {
-    let case = case_path("wedge-ci.toml");
-    let case = case.to_str().unwrap();
+    let case_file = case_path("wedge-ci.toml");
+    let case = case_file.to_str().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let gen = dir.path().join("gen");
     closed_pipe(&["check", case]);
@@ -37,6 +39,17 @@ fn no_command_panics_on_a_closed_pipe() {
     closed_pipe(&["completions", "bash"]);
     closed_pipe(&["man"]);
     closed_pipe(&["--help"]);
+    closed_pipe(&["explain"]);
+    closed_pipe(&["bench", "dem", "--count", "300", "--steps", "5", "--settle-steps", "5"]);
+    // run prints its summary at the end: a short run (0.05 fracture volumes).
+    let short = dir.path().join("short.toml");
+    let text = std::fs::read_to_string(&case_file)
+        .unwrap()
+        .replace("fracture_volumes = 6.0", "fracture_volumes = 0.05");
+    std::fs::write(&short, text).unwrap();
+    let out = dir.path().join("run");
+    closed_pipe(&["run", short.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(out.join("summary.json").is_file());
 }
 
 #[test]
