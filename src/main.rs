@@ -105,6 +105,10 @@ enum BenchWhat {
     /// the coupling data, in the handshake and reading the state, against LIGGGHTS's own loop,
     /// on a packed bed in the baseline wedge (native fluid), without and with insertions.
     Exchange(cli::bench::ExchangeBenchArgs),
+    /// The coupled native run on a dense bed in the baseline wedge with flow: particle-steps
+    /// per second, wall time per coupling step, contacts, and the share of each phase, on 1
+    /// thread and on all threads.
+    Run(cli::bench_run::RunBenchArgs),
 }
 
 /// SIGINT, SIGTERM and SIGHUP stop a run through `stop` (it records which signal): the run
@@ -182,6 +186,9 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
         Command::Bench {
             what: BenchWhat::Exchange(args),
         } => done(cli::bench::run_exchange(&args)),
+        Command::Bench {
+            what: BenchWhat::Run(args),
+        } => done(cli::bench_run::run(&args)),
         Command::Explain { name, markdown } => done(cli::explain::run(name.as_deref(), markdown)),
         Command::Completions { shell } => {
             let mut out = Vec::new();

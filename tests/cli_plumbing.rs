@@ -82,3 +82,28 @@ fn bench_dem_refuses_a_count_that_cannot_fit() {
         assert!(err.contains("spheres of radius") && !err.contains("panicked"), "{err}");
     }
 }
+
+/// `bench run` prints its figures as JSON: one entry per thread count, phases that add up to
+/// the timed wall time (within the untimed bookkeeping between phases).
+#[test]
+fn bench_run_reports_phases_that_add_up() {
+    let o = bin()
+        .args(["bench", "run", "--count", "400", "--steps", "2", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let runs = v.as_array().unwrap();
+    assert!(!runs.is_empty());
+    for r in runs {
+        assert!(r["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+        let top: f64 = r["phases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| !p[0].as_str().unwrap().starts_with("  of which"))
+            .map(|p| p[1].as_f64().unwrap())
+            .sum();
+        assert!(top > 0.5 && top <= 1.0 + 1e-9, "phase shares add up to {top}");
+    }
+}

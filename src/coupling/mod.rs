@@ -125,6 +125,23 @@ pub struct CouplerState<'a> {
     pub solver: &'a dyn ParticleSolver,
 }
 
+/// Wall-clock seconds in each phase of the coupling step, summed since the coupler was made
+/// (`bench run` reads them; a few `Instant`s per coupling step).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct PhaseSeconds {
+    /// Phase 1: void fraction, Ksl, Us (with the self-response look-ups).
+    pub cell_fields_s: f64,
+    /// Phase 2: the fluid solve.
+    pub fluid_s: f64,
+    /// Phase 3: the per-particle forces from the new fluid field.
+    pub particle_forces_s: f64,
+    /// Phase 4: the DEM sub-steps.
+    pub dem_s: f64,
+    /// Phase 5: removal past the outlet and insertion at the inlet.
+    pub insertion_s: f64,
+    pub steps: u64,
+}
+
 /// The coupler: owns both backends and the case.
 pub struct Coupler {
     case: Case,
@@ -145,6 +162,7 @@ pub struct Coupler {
     last: StepRecord,
     window: WindowMeans,
     frozen: bool,
+    seconds: PhaseSeconds,
 }
 
 impl Coupler {
@@ -234,6 +252,7 @@ impl Coupler {
             last: StepRecord::default(),
             window: WindowMeans::default(),
             frozen: false,
+            seconds: PhaseSeconds::default(),
         })
     }
 
@@ -293,14 +312,33 @@ impl Coupler {
     /// One coupling step (module docs): the phases in their order.
     pub fn step(&mut self) -> anyhow::Result<StepRecord> {
         let dt = self.case.time.cfd_step;
+        let mut clock = std::time::Instant::now();
+        let mut lap = |slot: &mut f64| {
+            let now = std::time::Instant::now();
+            *slot += (now - clock).as_secs_f64();
+            clock = now;
+        };
+        let mut t = self.seconds;
         self.prepare_cell_fields()?;
+        lap(&mut t.cell_fields_s);
         let report = self.advance_fluid(dt)?;
+        lap(&mut t.fluid_s);
         self.hand_forces_to_particles()?;
+        lap(&mut t.particle_forces_s);
         self.advance_particles()?;
+        lap(&mut t.dem_s);
         if !self.frozen {
             self.remove_and_insert(report.inlet_flow, dt)?;
         }
+        lap(&mut t.insertion_s);
+        t.steps += 1;
+        self.seconds = t;
         Ok(self.record(&report, dt))
+    }
+
+    /// Wall-clock seconds in each phase so far.
+    pub fn phase_seconds(&self) -> PhaseSeconds {
+        self.seconds
     }
 
     /// Phase 1: eps, Ksl, Us from the particles at the coupling time and the previous fluid

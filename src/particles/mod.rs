@@ -77,6 +77,14 @@ pub trait ParticleSolver {
     fn fluid_force(&self) -> Option<Vec<Vec3>> {
         None
     }
+    /// Seconds in the DEM's own phases so far, named (empty where the backend does not time
+    /// them), and its particle-particle and particle-wall contacts now.
+    fn dem_phases(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
+    fn contact_counts(&self) -> Option<(usize, usize)> {
+        None
+    }
     /// The external program's version as it reports it (None for the native DEM).
     fn version(&self) -> Option<String> {
         None

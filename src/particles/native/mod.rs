@@ -617,6 +617,22 @@ impl ParticleSolver for NativeDem {
         Some(&self.p.force)
     }
 
+    fn dem_phases(&self) -> Vec<(&'static str, f64)> {
+        let t = self.phase_times();
+        vec![
+            ("DEM fused sweep (contacts, walls, integration)", t.fused_s),
+            ("DEM contacts (split)", t.contacts_s),
+            ("DEM contact gather and walls (split)", t.walls_s),
+            ("DEM integration (split)", t.integration_s),
+            ("DEM neighbour builds", t.neighbours_s),
+            ("DEM other (first kick, force pass after insert/remove)", t.other_s),
+        ]
+    }
+
+    fn contact_counts(&self) -> Option<(usize, usize)> {
+        Some(NativeDem::contact_counts(self))
+    }
+
     fn fluid_force(&self) -> Option<Vec<Vec3>> {
         let p = &self.p;
         Some(
