@@ -1,6 +1,6 @@
 // Exploration: cargo run --profile release-test --example settle_probe -- CASE CELL_D VISC_TIMES STEPS
-use fracseal::validation::settling::{self, SettlingSettings};
 use fracseal::run::Backends;
+use fracseal::validation::settling::{self, SettlingSettings};
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let i: usize = a[1].parse().unwrap();

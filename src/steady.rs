@@ -83,11 +83,25 @@ mod tests {
     #[test]
     fn runs_out_unsettled_and_passes_errors_on() {
         let mut n = 0usize;
-        let s = run_to_steady(&mut n, 25, 10, |n, _| Ok(*n += 1), |n| Ok(*n as f64), |_, _| false)
-            .unwrap();
+        let s = run_to_steady(
+            &mut n,
+            25,
+            10,
+            |n, _| Ok(*n += 1),
+            |n| Ok(*n as f64),
+            |_, _| false,
+        )
+        .unwrap();
         assert!(!s.settled);
         assert_eq!((s.steps, s.value, s.previous), (25, 20.0, 20.0));
-        let e = run_to_steady(&mut n, 5, 1, |_, _| anyhow::bail!("boom"), |_| Ok(0.0), |_, _| true);
+        let e = run_to_steady(
+            &mut n,
+            5,
+            1,
+            |_, _| anyhow::bail!("boom"),
+            |_| Ok(0.0),
+            |_, _| true,
+        );
         assert!(e.is_err());
     }
 }

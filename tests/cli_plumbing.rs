@@ -3,28 +3,11 @@
 //! compare_cli.rs (validate prints through the same path; it takes minutes, so it is not run
 //! here); shell completions and the man page are generated.
 
-use std::io::Read;
-use std::process::Stdio;
-
 mod support;
 use support::results::{bin, case_path};
 
-/// Run `args` with stdout a pipe whose reading end is closed before the command writes: every
-/// write to stdout fails with EPIPE. The command must end without a panic and exit 0 (the
-/// reader has what it wanted, as `head` would).
 fn closed_pipe(args: &[&str]) {
-    let mut child = bin()
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    let mut err = String::new();
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
-    let status = child.wait().unwrap();
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    assert!(status.success(), "{args:?}: exit {status}, {err}");
+    support::results::assert_quiet_on_closed_pipe(args);
 }
 
 #[test]
@@ -40,7 +23,16 @@ fn no_command_panics_on_a_closed_pipe() {
     closed_pipe(&["man"]);
     closed_pipe(&["--help"]);
     closed_pipe(&["explain"]);
-    closed_pipe(&["bench", "dem", "--count", "300", "--steps", "5", "--settle-steps", "5"]);
+    closed_pipe(&[
+        "bench",
+        "dem",
+        "--count",
+        "300",
+        "--steps",
+        "5",
+        "--settle-steps",
+        "5",
+    ]);
     // run prints its summary at the end: a short run (0.05 fracture volumes).
     let short = dir.path().join("short.toml");
     let text = std::fs::read_to_string(&case_file)
@@ -48,7 +40,12 @@ fn no_command_panics_on_a_closed_pipe() {
         .replace("fracture_volumes = 6.0", "fracture_volumes = 0.05");
     std::fs::write(&short, text).unwrap();
     let out = dir.path().join("run");
-    closed_pipe(&["run", short.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    closed_pipe(&[
+        "run",
+        short.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(out.join("summary.json").is_file());
 }
 
@@ -65,7 +62,11 @@ fn completions_and_man_page_name_every_command() {
     let o = bin().arg("man").output().unwrap();
     assert!(o.status.success());
     let man = String::from_utf8(o.stdout).unwrap();
-    assert!(man.starts_with(".ie") || man.contains(".TH"), "roff: {}", &man[..80.min(man.len())]);
+    assert!(
+        man.starts_with(".ie") || man.contains(".TH"),
+        "roff: {}",
+        &man[..80.min(man.len())]
+    );
     assert!(man.contains("fracseal"));
 }
 
@@ -74,12 +75,24 @@ fn completions_and_man_page_name_every_command() {
 fn bench_dem_refuses_a_count_that_cannot_fit() {
     for count in ["4611686018427387904", "1000000000000"] {
         let o = bin()
-            .args(["bench", "dem", "--count", count, "--steps", "1", "--settle-steps", "1"])
+            .args([
+                "bench",
+                "dem",
+                "--count",
+                count,
+                "--steps",
+                "1",
+                "--settle-steps",
+                "1",
+            ])
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{err}");
-        assert!(err.contains("spheres of radius") && !err.contains("panicked"), "{err}");
+        assert!(
+            err.contains("spheres of radius") && !err.contains("panicked"),
+            "{err}"
+        );
     }
 }
 
@@ -104,6 +117,9 @@ fn bench_run_reports_phases_that_add_up() {
             .filter(|p| !p[0].as_str().unwrap().starts_with("  of which"))
             .map(|p| p[1].as_f64().unwrap())
             .sum();
-        assert!(top > 0.5 && top <= 1.0 + 1e-9, "phase shares add up to {top}");
+        assert!(
+            top > 0.5 && top <= 1.0 + 1e-9,
+            "phase shares add up to {top}"
+        );
     }
 }

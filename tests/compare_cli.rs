@@ -2,11 +2,12 @@
 //! runs labelled by the difference, booleans printed as booleans, Markdown tables, the overlay
 //! figure written, and no panic when stdout is a closed pipe (`compare A B | head -1`).
 
+mod support;
+
 use fracseal::analysis::timeseries::{CsvWriter, Row};
 use fracseal::case::Case;
-use std::io::Read;
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 /// A results folder: case.toml, timeseries.csv (sealing from 3 fracture volumes when `seals`),
 /// summary.json with the single-phase pressure difference.
@@ -84,23 +85,7 @@ fn compare_labels_by_difference_prints_booleans_and_survives_a_closed_pipe() {
     assert!(figure.is_file());
 
     // A closed pipe: stdout dropped at once, the command ends quietly.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fracseal"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    let mut err = String::new();
-    child
-        .stderr
-        .take()
-        .unwrap()
-        .read_to_string(&mut err)
-        .unwrap();
-    let status = child.wait().unwrap();
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(status.success(), "exit {status}: {err}");
+    support::results::assert_quiet_on_closed_pipe(&args);
 }
 
 fn compare(args: &[&std::ffi::OsStr]) -> (bool, String) {
@@ -109,7 +94,10 @@ fn compare(args: &[&std::ffi::OsStr]) -> (bool, String) {
         .args(args)
         .output()
         .unwrap();
-    (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 /// compare is honest: it refuses runs that are not complete, cases that differ beyond the
@@ -118,27 +106,49 @@ fn compare(args: &[&std::ffi::OsStr]) -> (bool, String) {
 #[test]
 fn compare_refuses_partial_runs_other_cases_and_foreign_figure_files() {
     let dir = tempfile::tempdir().unwrap();
-    let (a, b, p) = (dir.path().join("a"), dir.path().join("b"), dir.path().join("p"));
-    folder(&a, 0.6, true);
-    folder(&b, 0.2, false);
-    folder_with(&p, 0.6, true, "partial");
-    let fig = dir.path().join("f.svg");
-    let fig_arg = ["--figure".as_ref(), fig.as_os_str()];
-    let ab = [a.as_os_str(), b.as_os_str()];
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    folder(Path::new(&path("a")), 0.6, true);
+    folder(Path::new(&path("b")), 0.2, false);
+    folder_with(Path::new(&path("p")), 0.6, true, "partial");
+    let run = |args: &[String]| {
+        let os: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_ref()).collect();
+        compare(&os)
+    };
+    let args = |list: &[&str]| list.iter().map(|a| a.to_string()).collect::<Vec<_>>();
+    let (a, b, p, fig) = (path("a"), path("b"), path("p"), path("f.svg"));
     // Different cases without --vary.
-    let (ok, err) = compare(&[&ab[..], &fig_arg[..]].concat());
-    assert!(!ok && err.contains("`particles.friction`") && err.contains("--vary"), "{err}");
-    // A partial run.
-    let (ok, err) = compare(&[a.as_os_str(), p.as_os_str(), "--figure".as_ref(), fig.as_os_str()]);
-    assert!(!ok && err.contains("is partial: interrupted (SIGTERM)") && err.contains("--allow-partial"), "{err}");
-    let (ok, err) = compare(&[a.as_os_str(), p.as_os_str(), "--figure".as_ref(), fig.as_os_str(), "--allow-partial".as_ref()]);
-    assert!(ok, "{err}");
-    // compare may replace its own figure, not a run's summary.
-    let (ok, err) = compare(&[a.as_os_str(), p.as_os_str(), "--figure".as_ref(), fig.as_os_str(), "--allow-partial".as_ref()]);
-    assert!(ok, "its own figure: {err}");
-    let summary = a.join("summary.json");
+    let (ok, err) = run(&args(&[&a, &b, "--figure", &fig]));
+    assert!(
+        !ok && err.contains("`particles.friction`") && err.contains("--vary"),
+        "{err}"
+    );
+    // A partial run; then allowed, twice (compare may replace its own figure).
+    let (ok, err) = run(&args(&[&a, &p, "--figure", &fig]));
+    let said = err.contains("is partial: interrupted (SIGTERM)") && err.contains("--allow-partial");
+    assert!(!ok && said, "{err}");
+    for _ in 0..2 {
+        let (ok, err) = run(&args(&[&a, &p, "--figure", &fig, "--allow-partial"]));
+        assert!(ok, "{err}");
+    }
+    // Not a run's summary.
+    let summary = Path::new(&a).join("summary.json");
     let before = std::fs::read(&summary).unwrap();
-    let (ok, err) = compare(&[&ab[..], &["--figure".as_ref(), summary.as_os_str(), "--vary".as_ref(), "particles.friction".as_ref()][..]].concat());
-    assert!(!ok && err.contains("not a figure of fracseal compare"), "{err}");
-    assert_eq!(std::fs::read(&summary).unwrap(), before, "the summary is untouched");
+    let s = summary.to_str().unwrap();
+    let (ok, err) = run(&args(&[
+        &a,
+        &b,
+        "--figure",
+        s,
+        "--vary",
+        "particles.friction",
+    ]));
+    assert!(
+        !ok && err.contains("not a figure of fracseal compare"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&summary).unwrap(),
+        before,
+        "the summary is untouched"
+    );
 }

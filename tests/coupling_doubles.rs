@@ -5,7 +5,6 @@
 
 mod support;
 
-use support::doubles::{Ballistic, UniformFluid};
 use fracseal::case::{Case, VoidFractionModel};
 use fracseal::coupling::void_fraction::{divided_offsets, VoidFraction};
 use fracseal::coupling::Coupler;
@@ -16,6 +15,7 @@ use fracseal::physics::sphere_volume;
 use fracseal::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use support::doubles::{Ballistic, UniformFluid};
 
 /// The particle volume the divided model counts in a wedge of length `l`, computed here
 /// independently of the mesh: each of the 29 satellites carries V_p / 29 as a cube of side
@@ -182,7 +182,7 @@ fn insertion_counters_flux_and_continuity() {
     let mesh = Mesh::wedge(&case);
     let fluid = UniformFluid::new(mesh, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros());
     let dem = Ballistic::new(case.particles.density, Vec3::zeros());
-    let mut cp = Coupler::new(case.clone(), Box::new(fluid), Box::new(dem), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap();
+    let mut cp = coupler(case.clone(), Box::new(fluid), Box::new(dem));
     let c = case.injection.concentration;
     let mut start = None;
     let mut last = None;
@@ -238,7 +238,7 @@ fn full_channel_queues_instead_of_dropping() {
     let fluid = UniformFluid::new(mesh, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros());
     let mut dem = Ballistic::new(case.particles.density, Vec3::zeros());
     dem.frozen = true;
-    let mut cp = Coupler::new(case, Box::new(fluid), Box::new(dem), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap();
+    let mut cp = coupler(case, Box::new(fluid), Box::new(dem));
     let mut rec = *cp.last_record();
     for _ in 0..300 {
         rec = cp.step().unwrap();
@@ -282,7 +282,7 @@ fn settling_force_balance_reaches_terminal_velocity() {
         let fluid = UniformFluid::new(mesh, Vec3::zeros(), Vec3::zeros());
         let g = Vec3::new(0.0, 0.0, -case.fluid.gravity);
         let dem = Ballistic::new(rho_p, g);
-        let mut cp = Coupler::new(case.clone(), Box::new(fluid), Box::new(dem), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap();
+        let mut cp = coupler(case.clone(), Box::new(fluid), Box::new(dem));
         cp.insert_particles(&[NewParticle {
             id: 0,
             position: Vec3::new(12.5 * d, 12.5 * d, 240.0 * d),
@@ -304,4 +304,19 @@ fn settling_force_balance_reaches_terminal_velocity() {
         );
         assert!(err < 2e-3, "{err}");
     }
+}
+
+/// A coupler over two test doubles, with the native fluid probe (as the backend factory gives).
+fn coupler(
+    case: fracseal::case::Case,
+    fluid: Box<dyn fracseal::fluid::FluidSolver>,
+    particles: Box<dyn fracseal::particles::ParticleSolver>,
+) -> Coupler {
+    Coupler::new(
+        case,
+        fluid,
+        particles,
+        fracseal::run::Backends::native().probe(),
+    )
+    .unwrap()
 }

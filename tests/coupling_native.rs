@@ -44,7 +44,13 @@ fn coupler(case: &Case, mesh: Mesh, walls: Vec<Plane>) -> Coupler {
     let mut ds = NativeDemSettings::from_case(case);
     ds.walls = walls;
     let dem = NativeDem::new(ds).unwrap();
-    Coupler::new(case.clone(), Box::new(fluid), Box::new(dem), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap()
+    Coupler::new(
+        case.clone(),
+        Box::new(fluid),
+        Box::new(dem),
+        std::sync::Arc::new(fracseal::fluid::native::NativeProbe),
+    )
+    .unwrap()
 }
 
 /// A short wedge (6 mm, 3 columns of 2 mm) with the baseline's taper, particles of 0.33 mm

@@ -72,7 +72,13 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
     let setup = Setup::from_case(&case).unwrap();
     let lig = LiggghtsSolver::start(&setup, &dir.path().join("liggghts"), Options::default())
         .expect("scripts/setup-liggghts.sh installs LIGGGHTS");
-    let mut c = Coupler::new(case.clone(), Box::new(fluid), Box::new(lig), std::sync::Arc::new(fracseal::fluid::native::NativeProbe)).unwrap();
+    let mut c = Coupler::new(
+        case.clone(),
+        Box::new(fluid),
+        Box::new(lig),
+        std::sync::Arc::new(fracseal::fluid::native::NativeProbe),
+    )
+    .unwrap();
     let bed = wedge_packing(&case.fracture, case.particles.radius(), 5100, 3).unwrap();
     c.insert_particles(&bed).unwrap();
     let t = Instant::now();

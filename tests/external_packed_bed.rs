@@ -69,7 +69,8 @@ fn bed_pressure_drop(openfoam: bool, liggghts: bool) -> (f64, f64, usize) {
     let mut c = Coupler::new(
         case.clone(),
         fluid(&case, &source, openfoam, dir.path()),
-        particles(&case, liggghts, dir.path()), std::sync::Arc::new(fracseal::fluid::native::NativeProbe),
+        particles(&case, liggghts, dir.path()),
+        probe(),
     )
     .unwrap();
     c.insert_particles(&bed).unwrap();
@@ -130,7 +131,8 @@ fn frozen_packed_bed_gives_the_same_pressure_drop_on_all_four_pairs() {
         let mut c = Coupler::new(
             case.clone(),
             fluid(&case, &source, false, dir.path()),
-            particles(&case, false, dir.path()), std::sync::Arc::new(fracseal::fluid::native::NativeProbe),
+            particles(&case, false, dir.path()),
+            probe(),
         )
         .unwrap();
         c.initialise_fluid(20_000, 1e-6).unwrap()
@@ -145,4 +147,9 @@ fn frozen_packed_bed_gives_the_same_pressure_drop_on_all_four_pairs() {
         println!("{name}: {:+.3} % against native+native", 100.0 * rel);
         assert!(rel.abs() < 0.02, "{name}: {dp} Pa vs {reference} Pa");
     }
+}
+
+/// The fluid probe the backend factory gives every coupler.
+fn probe() -> std::sync::Arc<dyn fracseal::fluid::FluidProbe> {
+    fracseal::run::Backends::native().probe()
 }

@@ -16,9 +16,9 @@
 
 mod support;
 
-use fracseal::validation::settling::{self, SettlingCase, SettlingSettings};
 use fracseal::run::{Backends, FluidBackend, ParticleBackend};
 use fracseal::validation::percent;
+use fracseal::validation::settling::{self, SettlingCase, SettlingSettings};
 use std::path::Path;
 
 /// The error against the drag law, %, and the wall time, s.
@@ -50,7 +50,11 @@ fn check(keep: impl Fn(&SettlingCase) -> bool, also_openfoam_native: bool) {
     let mut failures = Vec::new();
     for (n, c) in cases.iter().enumerate() {
         let dir = tempfile::tempdir().unwrap();
-        let external = Backends::new(FluidBackend::Openfoam, ParticleBackend::Liggghts, dir.path());
+        let external = Backends::new(
+            FluidBackend::Openfoam,
+            ParticleBackend::Liggghts,
+            dir.path(),
+        );
         let (native, t_native) = error(c, &Backends::native());
         let (ext, t_ext) = error(c, &external);
         assert_ran(dir.path(), true, true);
@@ -70,7 +74,8 @@ fn check(keep: impl Fn(&SettlingCase) -> bool, also_openfoam_native: bool) {
         if also_openfoam_native && n == 0 {
             // The fluid alone on the external side.
             let dir = tempfile::tempdir().unwrap();
-            let of_native = Backends::new(FluidBackend::Openfoam, ParticleBackend::Native, dir.path());
+            let of_native =
+                Backends::new(FluidBackend::Openfoam, ParticleBackend::Native, dir.path());
             let (e, t) = error(c, &of_native);
             assert_ran(dir.path(), true, false);
             println!(
@@ -113,7 +118,11 @@ fn external_ergun_bed_matches_the_di_felice_implied_gradient() {
     support::openfoam::require_openfoam();
     support::liggghts::require_liggghts();
     let dir = tempfile::tempdir().unwrap();
-    let external = Backends::new(FluidBackend::Openfoam, ParticleBackend::Liggghts, dir.path());
+    let external = Backends::new(
+        FluidBackend::Openfoam,
+        ParticleBackend::Liggghts,
+        dir.path(),
+    );
     let s = ErgunSettings::default();
     let r = ergun::validate(&s, &external).unwrap_or_else(|e| panic!("{e:#}"));
     println!("{}", ergun::table(&r));

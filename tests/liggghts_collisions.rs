@@ -22,9 +22,18 @@ const DT: f64 = 1e-9;
 
 fn box_setup(mat: Material, mu: f64) -> Setup {
     let size = 4e-3;
-    Setup::closed_box(Vec3::repeat(-0.5 * size), Vec3::repeat(size), mat, DT, 2.0 * R)
-        .with_friction(Friction { particle: mu, wall: mu })
-        .with_gravity(Vec3::zeros())
+    Setup::closed_box(
+        Vec3::repeat(-0.5 * size),
+        Vec3::repeat(size),
+        mat,
+        DT,
+        2.0 * R,
+    )
+    .with_friction(Friction {
+        particle: mu,
+        wall: mu,
+    })
+    .with_gravity(Vec3::zeros())
 }
 
 fn pct(a: f64, b: f64) -> f64 {

@@ -14,7 +14,10 @@ use fracseal::Vec3;
 fn pour_settles_to_the_same_random_packing_on_both_backends() {
     let p = pour(2000);
     let setup = Setup::closed_box(p.origin, p.size, p.material, p.dt, 2.0 * p.radius)
-        .with_friction(Friction { particle: p.friction, wall: p.friction })
+        .with_friction(Friction {
+            particle: p.friction,
+            wall: p.friction,
+        })
         .with_gravity(Vec3::new(0.0, 0.0, -9.81));
     let (mut lig, _dir) = liggghts_on(&setup);
     let (pl, sl, vl, wl) = run_pour(&mut lig, &p, 0.4);

@@ -9,9 +9,9 @@ use fracseal::fluid::openfoam::{
     case::write_case, foam_command, run_utility, solver_path, OpenFoamFluid, Timeouts,
 };
 use fracseal::fluid::{CouplingFields, FluidSolver};
-use support::openfoam::{openfoam_on_baseline, require_openfoam};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+use support::openfoam::{openfoam_on_baseline, require_openfoam};
 
 fn signal(pid: u32, sig: &str) {
     let ok = Command::new("kill")

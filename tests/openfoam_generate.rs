@@ -8,8 +8,8 @@ use fracseal::case::Case;
 use fracseal::fluid::openfoam::run_utility;
 use fracseal::geometry::Mesh;
 use fracseal::io::foam::{read_scalar_field, read_vector_field};
-use support::openfoam::require_openfoam;
 use std::process::Command;
+use support::openfoam::require_openfoam;
 
 #[test]
 fn openfoam_generate_baseline_meshes_and_matches_native_geometry() {

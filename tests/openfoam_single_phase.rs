@@ -18,8 +18,8 @@ use fracseal::case::Case;
 use fracseal::fluid::openfoam::OpenFoamFluid;
 use fracseal::fluid::{CouplingFields, FluidSolver};
 use fracseal::geometry::Mesh;
-use support::openfoam::*;
 use std::time::Instant;
+use support::openfoam::*;
 
 const DT: f64 = 1e-4;
 

@@ -18,10 +18,11 @@ fn run_folder() -> &'static Path {
     &DIR.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
         let case = dir.path().join("ci.toml");
-        let text =
-            std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/wedge-ci.toml"))
-                .unwrap()
-                .replace("fracture_volumes = 6.0", "fracture_volumes = 0.3");
+        let text = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/wedge-ci.toml"),
+        )
+        .unwrap()
+        .replace("fracture_volumes = 6.0", "fracture_volumes = 0.3");
         std::fs::write(&case, text).unwrap();
         let out = dir.path().join("run");
         let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
@@ -164,9 +165,16 @@ fn view_script_renders_the_run_offscreen() {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
-    let p = Command::new(PYTHON).args(["-c", PIXELS]).arg(&png).output().unwrap();
+    let p = Command::new(PYTHON)
+        .args(["-c", PIXELS])
+        .arg(&png)
+        .output()
+        .unwrap();
     let line = String::from_utf8_lossy(&p.stdout).to_string();
-    let f: Vec<usize> = line.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let f: Vec<usize> = line
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
     assert_eq!((f[0], f[1]), (800, 300), "the asked size: {line}");
     // Particles coloured by speed on white, walls grey: many colours, some dark pixels.
     assert!(f[2] > 20, "a blank picture ({} colours)", f[2]);

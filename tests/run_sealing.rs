@@ -56,7 +56,10 @@ fn ci_case_seals_and_friction_zero_does_not() {
         serde_json::from_slice(&o.stdout).expect("stdout of `run` is one JSON document");
     let s = summary(&out);
     assert_eq!(printed, s, "stdout is summary.json");
-    assert!(err.contains("results: "), "the results folder is named on stderr: {err}");
+    assert!(
+        err.contains("results: "),
+        "the results folder is named on stderr: {err}"
+    );
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let single = f("single_phase_pressure_difference_pa");
     let final_dp = f("final_pressure_difference_pa");
@@ -331,11 +334,17 @@ fn summary_carries_provenance_and_the_run_log_exists() {
     use fracseal::run::outputs::{lookup, File};
     let documented = |file: File, name: &str| lookup(name).iter().any(|o| o.file == file);
     for k in s.as_object().unwrap().keys() {
-        assert!(documented(File::Summary, k), "summary.json key `{k}` is undocumented");
+        assert!(
+            documented(File::Summary, k),
+            "summary.json key `{k}` is undocumented"
+        );
     }
     let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     for c in csv.lines().next().unwrap().split(',') {
-        assert!(documented(File::Timeseries, c), "column `{c}` is undocumented");
+        assert!(
+            documented(File::Timeseries, c),
+            "column `{c}` is undocumented"
+        );
     }
     for (file, first) in [
         (File::ParticlesVtk, "vtk/particles_00001.vtp"),
@@ -343,19 +352,29 @@ fn summary_carries_provenance_and_the_run_log_exists() {
     ] {
         let xml = std::fs::read_to_string(out.join(first)).unwrap();
         // The data arrays: those inside PointData (particles) or CellData (fluid).
-        let tag = if file == File::ParticlesVtk { "PointData" } else { "CellData" };
+        let tag = if file == File::ParticlesVtk {
+            "PointData"
+        } else {
+            "CellData"
+        };
         let start = xml.find(&format!("<{tag}")).expect("a data section");
         let end = xml.find(&format!("</{tag}>")).expect("a data section");
         let mut names = 0;
         for part in xml[start..end].split("Name=\"").skip(1) {
             let name = &part[..part.find('"').unwrap()];
-            assert!(documented(file, name), "{first}: array `{name}` is undocumented");
+            assert!(
+                documented(file, name),
+                "{first}: array `{name}` is undocumented"
+            );
             names += 1;
         }
         assert!(names >= 5, "{first}: {names} arrays");
     }
     let log = std::fs::read_to_string(out.join("run.log")).unwrap();
     assert!(log.contains("single-phase pressure difference"), "{log}");
-    assert!(log.lines().last().unwrap().contains("complete after"), "{log}");
+    assert!(
+        log.lines().last().unwrap().contains("complete after"),
+        "{log}"
+    );
     assert!(out.join(".fracseal").is_file());
 }

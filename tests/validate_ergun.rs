@@ -6,8 +6,8 @@
 
 mod support;
 
-use fracseal::validation::ergun::{self, ErgunSettings};
 use fracseal::run::Backends;
+use fracseal::validation::ergun::{self, ErgunSettings};
 
 #[test]
 fn packed_bed_matches_the_di_felice_implied_gradient() {

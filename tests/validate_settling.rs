@@ -3,8 +3,8 @@
 //! Every case within 2 % of the drag law's own terminal velocity with the undisturbed-velocity
 //! correction; the gaps to Concha per case and as a mean beside the paper's 7.30 %.
 
-use fracseal::validation::settling::{self, SettlingSettings};
 use fracseal::run::Backends;
+use fracseal::validation::settling::{self, SettlingSettings};
 
 fn run_cases(keep: impl Fn(&settling::SettlingCase) -> bool) -> Vec<settling::SettlingResult> {
     let s = SettlingSettings::default();

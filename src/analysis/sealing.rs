@@ -320,7 +320,13 @@ pub const SEAL_LOSS_FRACTION: f64 = 0.5;
 /// A loss ends when a cross-section is closed again with the pressure back above the
 /// fraction; the next loss is a new collapse. Returns the time of each loss, and whether the
 /// seal was still lost at the end.
-pub fn seal_losses(time: &[f64], closed: &[usize], filtered: &[f64], window: f64, rise: f64) -> (Vec<f64>, bool) {
+pub fn seal_losses(
+    time: &[f64],
+    closed: &[usize],
+    filtered: &[f64],
+    window: f64,
+    rise: f64,
+) -> (Vec<f64>, bool) {
     let mut losses = Vec::new();
     let (mut formed, mut lost) = (false, false);
     let (mut max_f, mut closed_at_max) = (f64::NEG_INFINITY, 0usize);
@@ -400,16 +406,36 @@ mod tests {
         let f: Vec<f64> = (0..100).map(|n| 1e3 + 1e2 * n as f64).collect();
         assert_eq!(seal_losses(&t, &closed, &f, w, 2e3), (vec![], false));
         // Breaks at row 40 (open for more than the window), re-forms at row 60.
-        let c2: Vec<usize> = (0..100).map(|n| if (20..40).contains(&n) || n >= 60 { 3 } else { 0 }).collect();
+        let c2: Vec<usize> = (0..100)
+            .map(|n| {
+                if (20..40).contains(&n) || n >= 60 {
+                    3
+                } else {
+                    0
+                }
+            })
+            .collect();
         let (l, lost) = seal_losses(&t, &c2, &f, w, 2e3);
         assert_eq!((l.len(), lost), (1, false));
         assert!((l[0] - 44e-4).abs() < 1e-12, "{l:?}"); // open since 39e-4, for the window
-        // Opens for less than the window: no loss.
-        let c3: Vec<usize> = (0..100).map(|n| if n >= 20 && n != 50 { 3 } else { 0 }).collect();
+                                                        // Opens for less than the window: no loss.
+        let c3: Vec<usize> = (0..100)
+            .map(|n| if n >= 20 && n != 50 { 3 } else { 0 })
+            .collect();
         assert_eq!(seal_losses(&t, &c3, &f, w, 2e3).0.len(), 0);
         // The pressure collapses to a third of its maximum while the zone shrinks, to the end.
         let f4: Vec<f64> = (0..100).map(|n| if n < 70 { 1e4 } else { 3e3 }).collect();
-        let c4: Vec<usize> = (0..100).map(|n| if n < 20 { 0 } else if n < 70 { 4 } else { 2 }).collect();
+        let c4: Vec<usize> = (0..100)
+            .map(|n| {
+                if n < 20 {
+                    0
+                } else if n < 70 {
+                    4
+                } else {
+                    2
+                }
+            })
+            .collect();
         assert_eq!(seal_losses(&t, &c4, &f4, w, 2e3), (vec![70e-4], true));
         // Never formed: nothing to lose.
         assert_eq!(seal_losses(&t, &[0; 100], &f, w, 2e3), (vec![], false));

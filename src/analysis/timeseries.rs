@@ -88,7 +88,8 @@ impl<W: Write> CsvWriter<W> {
             .has_headers(false)
             .from_writer(Vec::new());
         w.serialize(r)?;
-        self.out.write_all(&w.into_inner().map_err(|e| e.into_error())?)?;
+        self.out
+            .write_all(&w.into_inner().map_err(|e| e.into_error())?)?;
         Ok(())
     }
 

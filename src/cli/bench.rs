@@ -156,8 +156,7 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
         dem.advance(dt, args.settle_steps / 4 + 1)
     })?;
     if let Some(path) = &args.positions {
-        let ours = std::fs::read_to_string(path)
-            .is_ok_and(|t| t.starts_with(POSITIONS_HEADER));
+        let ours = std::fs::read_to_string(path).is_ok_and(|t| t.starts_with(POSITIONS_HEADER));
         anyhow::ensure!(
             !path.exists() || ours || args.overwrite,
             "{} exists and is not a packing of bench dem; choose another --positions or pass --overwrite",
@@ -277,7 +276,8 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     outln!("native DEM benchmark: dense wedge packing, Hertz-Mindlin with tangential history");
     outln!(
         "  cpu                   {} ({} logical)",
-        report.cpu, report.logical_cpus
+        report.cpu,
+        report.logical_cpus
     );
     outln!(
         "  particles             {} of {:.2} mm, packing fraction {:.3}",
@@ -311,7 +311,8 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     }
     outln!(
         "  speedup               {:.2}x; results identical across thread counts: {}",
-        report.speedup, report.identical_across_thread_counts
+        report.speedup,
+        report.identical_across_thread_counts
     );
     if let Some(l) = &report.liggghts {
         outln!(
@@ -562,10 +563,10 @@ fn timing_between(
 pub fn run_exchange(args: &ExchangeBenchArgs) -> Result<()> {
     use fracseal::coupling::Coupler;
     use fracseal::fluid::native::{NativeFluid, NativeFluidSettings, NativeProbe};
-    use std::sync::Arc;
     use fracseal::fluid::FluidProperties;
     use fracseal::geometry::Mesh;
     use fracseal::particles::liggghts::{LiggghtsSolver, Options};
+    use std::sync::Arc;
     anyhow::ensure!(args.count > 0, "--count must be at least 1");
     anyhow::ensure!(
         args.steps > 0 && args.insert_steps > 0,
@@ -582,7 +583,12 @@ pub fn run_exchange(args: &ExchangeBenchArgs) -> Result<()> {
     let dir = std::env::temp_dir().join(format!("fracseal-bench-exchange-{}", std::process::id()));
     let result = (|| {
         let lig = LiggghtsSolver::start(&setup, &dir, Options::default())?;
-        let c = Coupler::new(case.clone(), Box::new(fluid), Box::new(lig), Arc::new(NativeProbe))?;
+        let c = Coupler::new(
+            case.clone(),
+            Box::new(fluid),
+            Box::new(lig),
+            Arc::new(NativeProbe),
+        )?;
         measure_exchange(c, &case, args)
     })();
     let _ = std::fs::remove_dir_all(&dir);

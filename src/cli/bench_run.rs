@@ -52,8 +52,13 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
         .context("starting the worker threads")?;
     pool.install(|| {
         let mut c = Backends::native().coupler(case, "fracseal bench run")?;
-        let bed = wedge_packing(&case.fracture, case.particles.radius(), args.count, args.seed)
-            .context("packing the bed")?;
+        let bed = wedge_packing(
+            &case.fracture,
+            case.particles.radius(),
+            args.count,
+            args.seed,
+        )
+        .context("packing the bed")?;
         c.insert_particles(&bed)?;
         c.initialise_fluid(20_000, 1e-6)?;
         let mut monitor = SealingMonitor::new(
@@ -79,9 +84,15 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
         let (pairs, walls) = c.particle_solver().contact_counts().unwrap_or((0, 0));
         let share = |x: f64| x / seconds;
         let mut phases = vec![
-            ("void fraction, Ksl, Us".to_string(), share(p1.cell_fields_s - p0.cell_fields_s)),
+            (
+                "void fraction, Ksl, Us".to_string(),
+                share(p1.cell_fields_s - p0.cell_fields_s),
+            ),
             ("fluid solve".to_string(), share(p1.fluid_s - p0.fluid_s)),
-            ("particle forces (drag, exchange)".to_string(), share(p1.particle_forces_s - p0.particle_forces_s)),
+            (
+                "particle forces (drag, exchange)".to_string(),
+                share(p1.particle_forces_s - p0.particle_forces_s),
+            ),
             ("DEM sub-steps".to_string(), share(p1.dem_s - p0.dem_s)),
         ];
         for ((name, b), (_, a)) in d1.iter().zip(&d0) {
@@ -89,7 +100,10 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
                 phases.push((format!("  of which {name}"), share(b - a)));
             }
         }
-        phases.push(("insertion and removal".into(), share(p1.insertion_s - p0.insertion_s)));
+        phases.push((
+            "insertion and removal".into(),
+            share(p1.insertion_s - p0.insertion_s),
+        ));
         phases.push(("sealing analysis".into(), share(sealing_s)));
         let steps_per = c.derived().dem_steps_per_coupling;
         Ok(Figures {
@@ -107,7 +121,10 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
 }
 
 pub fn run(args: &RunBenchArgs) -> Result<()> {
-    anyhow::ensure!(args.count > 0 && args.steps > 0, "--count and --steps must be at least 1");
+    anyhow::ensure!(
+        args.count > 0 && args.steps > 0,
+        "--count and --steps must be at least 1"
+    );
     let case = Case::from_toml("[injection]\nconcentration = 0.0\n", "bench run")?;
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut figures = vec![measure(&case, args, 1)?];
@@ -125,7 +142,8 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
         );
         outln!(
             "  contacts per particle {:.2}, wall contacts per particle {:.2}",
-            f.contacts_per_particle, f.wall_contacts_per_particle
+            f.contacts_per_particle,
+            f.wall_contacts_per_particle
         );
         for (name, share) in &f.phases {
             outln!("  {name:<60} {:>6.1} %", 100.0 * share);

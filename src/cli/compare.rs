@@ -50,7 +50,10 @@ fn check_honest(runs: &[RunData], differing: &[String], figure: &Path, h: &Hones
         .filter(|r| r.summary["status"] != "complete")
         .map(|r| {
             let status = r.summary["status"].as_str().unwrap_or("unknown");
-            let reason = r.summary["reason"].as_str().map(|s| format!(": {s}")).unwrap_or_default();
+            let reason = r.summary["reason"]
+                .as_str()
+                .map(|s| format!(": {s}"))
+                .unwrap_or_default();
             format!("{} is {status}{reason}", r.dir.display())
         })
         .collect();
@@ -126,12 +129,20 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool, honesty: &Honesty) -
         return super::print_json(&out);
     }
 
-    let mut runs_table = table(vec!["run".into(), "label".into(), "status".into(), "folder".into()]);
+    let mut runs_table = table(vec![
+        "run".into(),
+        "label".into(),
+        "status".into(),
+        "folder".into(),
+    ]);
     for (i, r) in runs.iter().enumerate() {
         runs_table.add_row(vec![
             format!("run {}", i + 1),
             r.label.clone(),
-            r.summary["status"].as_str().unwrap_or("unknown").to_string(),
+            r.summary["status"]
+                .as_str()
+                .unwrap_or("unknown")
+                .to_string(),
             r.dir.display().to_string(),
         ]);
     }

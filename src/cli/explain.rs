@@ -19,7 +19,13 @@ pub fn run(name: Option<&str>, markdown: bool) -> Result<()> {
         }
     };
     for o in list {
-        outln!("{:<22} {:<40} [{}] {}", o.file.name(), o.name, o.unit, o.meaning);
+        outln!(
+            "{:<22} {:<40} [{}] {}",
+            o.file.name(),
+            o.name,
+            o.unit,
+            o.meaning
+        );
     }
     Ok(())
 }

@@ -50,7 +50,10 @@ pub fn run(args: RunArgs, stop: &StopToken) -> Result<Exit> {
     match outcome.status {
         Status::Complete => Ok(Exit::Success),
         Status::Partial(reason) => {
-            eprintln!("error: {reason}; the results in {} are partial", out.display());
+            eprintln!(
+                "error: {reason}; the results in {} are partial",
+                out.display()
+            );
             Ok(stop.signal().map_or(Exit::Failure, Exit::Signal))
         }
     }

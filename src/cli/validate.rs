@@ -9,10 +9,10 @@
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use fracseal::physics::drag::DragLaw;
-use fracseal::validation::ergun::{self, ErgunSettings};
-use fracseal::validation::settling::{self, SettlingResult, SettlingSettings};
 use fracseal::run::{Backends, FluidBackend, ParticleBackend};
+use fracseal::validation::ergun::{self, ErgunSettings};
 use fracseal::validation::figures;
+use fracseal::validation::settling::{self, SettlingResult, SettlingSettings};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

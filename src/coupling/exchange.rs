@@ -192,8 +192,15 @@ impl Exchange {
                 continue;
             }
             if let Some(c) = mesh.locate(&state.position[p]) {
-                self.self_responses
-                    .prepare(probe.as_ref(), mesh, &props, dt, model, c, state.radius[p])?;
+                self.self_responses.prepare(
+                    probe.as_ref(),
+                    mesh,
+                    &props,
+                    dt,
+                    model,
+                    c,
+                    state.radius[p],
+                )?;
             }
         }
         Ok(())
@@ -379,8 +386,8 @@ impl Exchange {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::particles::ParticleState;
     use crate::fluid::native::NativeProbe;
+    use crate::particles::ParticleState;
 
     fn settings(on: bool) -> ExchangeSettings {
         ExchangeSettings {

@@ -489,7 +489,6 @@ impl Coupler {
         w.inlet_flow += report.inlet_flow * dt;
         w.outlet_flow += report.outlet_flow * dt;
         self.last
-
     }
 
     /// Bring the fluid to its single-phase steady state before the run: the fracture already

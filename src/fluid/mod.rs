@@ -41,19 +41,29 @@ impl CouplingFields {
             ("Ksl", self.ksl.len()),
             ("Us", self.us.len()),
         ] {
-            anyhow::ensure!(len == n, "the {name} field has {len} values, the mesh has {n} cells");
+            anyhow::ensure!(
+                len == n,
+                "the {name} field has {len} values, the mesh has {n} cells"
+            );
         }
         if let Some(c) = self
             .void_fraction
             .iter()
             .position(|e| !(e.is_finite() && *e > 0.0 && *e <= 1.0))
         {
-            anyhow::bail!("void fraction {} in cell {c} is outside (0, 1]", self.void_fraction[c]);
+            anyhow::bail!(
+                "void fraction {} in cell {c} is outside (0, 1]",
+                self.void_fraction[c]
+            );
         }
         if let Some(c) = self.ksl.iter().position(|k| !(k.is_finite() && *k >= 0.0)) {
             anyhow::bail!("Ksl {} in cell {c} is negative or not finite", self.ksl[c]);
         }
-        if let Some(c) = self.us.iter().position(|u| !u.iter().all(|x| x.is_finite())) {
+        if let Some(c) = self
+            .us
+            .iter()
+            .position(|u| !u.iter().all(|x| x.is_finite()))
+        {
             anyhow::bail!("particle velocity Us in cell {c} is not finite");
         }
         Ok(())

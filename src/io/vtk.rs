@@ -1,10 +1,10 @@
 //! ParaView output with vtkio: particles as a point cloud (.vtp), the fluid mesh as hexahedra
 //! (.vtu), and a .pvd collection per series so ParaView animates them.
 
+use super::write_atomic;
 use crate::geometry::Mesh;
 use crate::Vec3;
 use anyhow::{Context, Result};
-use super::write_atomic;
 use std::path::{Path, PathBuf};
 use vtkio::model::*;
 
@@ -33,9 +33,15 @@ pub enum Array<'a> {
 impl Array<'_> {
     fn attribute(self) -> Attribute {
         match self {
-            Array::Scalars(name, v) => Attribute::DataArray(DataArray::scalars(name, 1).with_data(v)),
-            Array::Vectors(name, v) => Attribute::DataArray(DataArray::vectors(name).with_data(flat(v))),
-            Array::Ids(name, v) => Attribute::DataArray(DataArray::scalars(name, 1).with_data(v.to_vec())),
+            Array::Scalars(name, v) => {
+                Attribute::DataArray(DataArray::scalars(name, 1).with_data(v))
+            }
+            Array::Vectors(name, v) => {
+                Attribute::DataArray(DataArray::vectors(name).with_data(flat(v)))
+            }
+            Array::Ids(name, v) => {
+                Attribute::DataArray(DataArray::scalars(name, 1).with_data(v.to_vec()))
+            }
         }
     }
 }

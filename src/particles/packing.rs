@@ -63,7 +63,8 @@ pub fn wedge_packing(f: &Fracture, radius: f64, n: usize, seed: u64) -> Result<V
         )
     };
     // More spheres than fill the wedge's bounding box cannot fit: say so before allocating.
-    let bound = (f.length * f.inlet_width * f.height / crate::physics::sphere_volume(radius)).ceil();
+    let bound =
+        (f.length * f.inlet_width * f.height / crate::physics::sphere_volume(radius)).ceil();
     ensure!(
         (n as f64) <= bound,
         "at most {bound:.0} spheres of radius {radius} m fit the wedge's bounding box, {n} asked"

@@ -163,7 +163,8 @@ impl DragLaw {
         gravity: f64,
         eps: f64,
     ) -> f64 {
-        let weight = super::sphere_volume(0.5 * diameter) * (particle_density - fluid_density) * gravity;
+        let weight =
+            super::sphere_volume(0.5 * diameter) * (particle_density - fluid_density) * gravity;
         let force = |w: f64| self.coefficient(diameter, eps, fluid_density, viscosity, w) * w;
         // Upper bound: every law's K is at least its zero-slip value.
         let mut hi = weight / self.coefficient(diameter, eps, fluid_density, viscosity, 0.0);

@@ -80,7 +80,11 @@ pub struct Backends {
 impl Backends {
     /// The built-in pair (nothing is written to `dir`).
     pub fn native() -> Backends {
-        Backends::new(FluidBackend::Native, ParticleBackend::Native, Path::new("."))
+        Backends::new(
+            FluidBackend::Native,
+            ParticleBackend::Native,
+            Path::new("."),
+        )
     }
 
     pub fn new(fluid: FluidBackend, particles: ParticleBackend, dir: &Path) -> Backends {
@@ -112,7 +116,9 @@ impl Backends {
                     &self.dir,
                     Timeouts::uniform(case.external.timeout_s),
                 )
-                .context("starting the openfoam fluid backend (scripts/setup-openfoam.sh installs it)")?,
+                .context(
+                    "starting the openfoam fluid backend (scripts/setup-openfoam.sh installs it)",
+                )?,
             )),
         }
     }
@@ -120,9 +126,9 @@ impl Backends {
     /// The particle solver of a case's wedge (its walls, material and DEM step).
     pub fn wedge_particles(&self, case: &Case) -> Result<Box<dyn ParticleSolver>> {
         match self.particles {
-            ParticleBackend::Native => {
-                Ok(Box::new(NativeDem::new(NativeDemSettings::from_case(case))?))
-            }
+            ParticleBackend::Native => Ok(Box::new(NativeDem::new(NativeDemSettings::from_case(
+                case,
+            ))?)),
             ParticleBackend::Liggghts => {
                 let setup = Setup::from_case(case)?;
                 let options = Options {
@@ -177,7 +183,9 @@ impl Backends {
                     &self.dir,
                     Timeouts::uniform(case.external.timeout_s),
                 )
-                .context("starting the openfoam fluid backend (scripts/setup-openfoam.sh installs it)")?;
+                .context(
+                    "starting the openfoam fluid backend (scripts/setup-openfoam.sh installs it)",
+                )?;
                 Ok(Box::new(fluid))
             }
         }

@@ -98,7 +98,11 @@ pub fn case_hash(case: &Case) -> String {
 /// Run `spec` to the end (or until `stop`), writing its results folder. Returns the outcome
 /// for a complete or stopped run; a run that fails (a backend error, a diverged fluid) marks
 /// its folder partial and returns the error.
-pub fn run(spec: &RunSpec, stop: &StopToken, observers: &mut [&mut dyn Observer]) -> Result<RunOutcome> {
+pub fn run(
+    spec: &RunSpec,
+    stop: &StopToken,
+    observers: &mut [&mut dyn Observer],
+) -> Result<RunOutcome> {
     match spec.threads {
         None => run_on_current_pool(spec, stop, observers),
         Some(n) => {
@@ -175,7 +179,13 @@ fn run_on_current_pool(
                 format!("failed to start: {e:#}")
             };
             results.log(&format!("partial: {reason}"))?;
-            results.finish(Status::Partial(reason.clone()), &case.sealing, None, json!({}), case)?;
+            results.finish(
+                Status::Partial(reason.clone()),
+                &case.sealing,
+                None,
+                json!({}),
+                case,
+            )?;
             if stop.is_stopped() {
                 let summary = read_summary(&spec.out)?;
                 return Ok(RunOutcome {

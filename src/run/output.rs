@@ -47,7 +47,8 @@ impl Output {
 impl Observer for Output {
     fn step(&mut self, s: &Step<'_>) -> Result<()> {
         if s.steps % self.vtk_every == 0 || s.last {
-            self.folder.snapshot(s.record.time, &s.state, &self.immobile)?;
+            self.folder
+                .snapshot(s.record.time, &s.state, &self.immobile)?;
         }
         self.folder.heartbeat()
     }
@@ -56,8 +57,12 @@ impl Observer for Output {
         self.folder.record(s.row.clone())?;
         let ids = s.step.state.particles.id;
         self.immobile.clear();
-        self.immobile
-            .extend(ids.iter().zip(s.immobile).filter(|(_, &i)| i).map(|(&id, _)| id));
+        self.immobile.extend(
+            ids.iter()
+                .zip(s.immobile)
+                .filter(|(_, &i)| i)
+                .map(|(&id, _)| id),
+        );
         let rec = s.step.record;
         let frac = rec.injected_volumes / self.fracture_volumes;
         if frac >= self.next_view as f64 / self.n_views as f64 || s.step.last {

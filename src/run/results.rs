@@ -9,11 +9,11 @@
 //!
 //! A folder whose summary does not say `"complete"` is not a finished run.
 
+use crate::analysis::contacts::coordination_numbers;
 use crate::analysis::plots::{self, SideView};
 use crate::analysis::sealing::SealingCriteria;
 use crate::analysis::timeseries::{summarize, CsvWriter, Row};
 use crate::case::Case;
-use crate::analysis::contacts::coordination_numbers;
 use crate::coupling::CouplerState;
 use crate::io::vtk::{self, Array, PvdSeries};
 use crate::io::write_atomic;
@@ -142,7 +142,9 @@ pub fn claim_folder(dir: &Path, overwrite: bool, keep: Option<&Path>) -> Result<
                 protected.extend(k.parent().map(Path::to_path_buf));
             }
             for p in protected {
-                if p.canonicalize().is_ok_and(|p| p == real || p.starts_with(&real)) {
+                if p.canonicalize()
+                    .is_ok_and(|p| p == real || p.starts_with(&real))
+                {
                     bail!(
                         "--overwrite refuses to remove {}: it holds {} (the current, home or case file's folder); choose another --out",
                         dir.display(),

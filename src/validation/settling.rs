@@ -32,14 +32,14 @@
 //!   takes the drag implicitly.
 
 use super::percent;
-use crate::fluid::FluidProperties;
-use crate::run::Backends;
 use crate::case::{Case, DemStep};
 use crate::coupling::Coupler;
+use crate::fluid::FluidProperties;
 use crate::geometry::Mesh;
 use crate::particles::NewParticle;
 use crate::physics::drag::di_felice_cd;
 use crate::physics::reference::{concha_terminal_velocity, terminal_velocity};
+use crate::run::Backends;
 use crate::Vec3;
 use anyhow::{ensure, Context, Result};
 use serde::Serialize;

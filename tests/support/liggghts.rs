@@ -22,9 +22,18 @@ pub use super::{baseline, R};
 /// The small closed box of the drag, exchange and failure tests: 4 mm around the origin, the
 /// baseline material, friction 0.6 on particles and walls, DEM step `dt`, gravity `gravity`.
 pub fn small_box(dt: f64, gravity: Vec3) -> Setup {
-    Setup::closed_box(Vec3::repeat(-2e-3), Vec3::repeat(4e-3), baseline(), dt, 2.0 * R)
-        .with_friction(Friction { particle: 0.6, wall: 0.6 })
-        .with_gravity(gravity)
+    Setup::closed_box(
+        Vec3::repeat(-2e-3),
+        Vec3::repeat(4e-3),
+        baseline(),
+        dt,
+        2.0 * R,
+    )
+    .with_friction(Friction {
+        particle: 0.6,
+        wall: 0.6,
+    })
+    .with_gravity(gravity)
 }
 
 /// LIGGGHTS on a closed box, running in a fresh temporary folder (kept alive by the return).

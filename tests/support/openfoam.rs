@@ -33,8 +33,8 @@ pub fn require_openfoam() {
 pub fn openfoam_on_baseline(name: &str) -> (OpenFoamFluid, tempfile::TempDir) {
     require_openfoam();
     let dir = tempfile::tempdir().unwrap();
-    let fluid = OpenFoamFluid::new(&Case::default(), name, dir.path())
-        .unwrap_or_else(|e| panic!("{e:#}"));
+    let fluid =
+        OpenFoamFluid::new(&Case::default(), name, dir.path()).unwrap_or_else(|e| panic!("{e:#}"));
     (fluid, dir)
 }
 

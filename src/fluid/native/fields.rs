@@ -64,7 +64,14 @@ impl<'a> StepInputs<'a> {
         f64,
         &'a crate::fluid::CouplingFields,
     ) {
-        (self.mesh, self.faces, self.props, self.settings, self.dt, self.fields)
+        (
+            self.mesh,
+            self.faces,
+            self.props,
+            self.settings,
+            self.dt,
+            self.fields,
+        )
     }
 }
 

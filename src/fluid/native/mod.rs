@@ -161,7 +161,11 @@ pub struct NativeProbe;
 
 impl FluidProbe for NativeProbe {
     fn fresh(&self, mesh: Mesh, props: FluidProperties) -> Result<Box<dyn FluidSolver>> {
-        Ok(Box::new(NativeFluid::new(mesh, props, NativeFluidSettings::default())?))
+        Ok(Box::new(NativeFluid::new(
+            mesh,
+            props,
+            NativeFluidSettings::default(),
+        )?))
     }
 }
 

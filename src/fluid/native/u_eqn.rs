@@ -19,11 +19,7 @@ use anyhow::{Context, Result};
 
 /// Assemble the momentum matrix and its source (without the pressure gradient) into `m` and
 /// `st.source`.
-pub fn assemble(
-    inputs: &StepInputs,
-    st: &mut State,
-    m: &mut Matrix7,
-) {
+pub fn assemble(inputs: &StepInputs, st: &mut State, m: &mut Matrix7) {
     let (mesh, faces, props, settings, dt, fields) = inputs.parts();
     let nu = props.viscosity / props.density;
     let rho = props.density;

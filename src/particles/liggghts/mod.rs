@@ -83,8 +83,8 @@ pub mod setup;
 pub use generate::generate;
 pub use setup::{Friction, Setup, Standalone, Wall};
 
-use crate::timing::ExchangeTiming;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
+use crate::timing::ExchangeTiming;
 use crate::Vec3;
 use anyhow::{bail, Context, Result};
 use exchange::{DumpRow, Pipes, StatePipe, DUMP_COLUMNS, PIPES, STATE_PIPE};

@@ -140,7 +140,13 @@ impl Setup {
     /// A closed axis-aligned box (all six walls as primitives), for validation runs: no
     /// friction and no gravity until [`Setup::with_friction`] and [`Setup::with_gravity`]
     /// set them.
-    pub fn closed_box(origin: Vec3, size: Vec3, material: Material, dt: f64, diameter: f64) -> Setup {
+    pub fn closed_box(
+        origin: Vec3,
+        size: Vec3,
+        material: Material,
+        dt: f64,
+        diameter: f64,
+    ) -> Setup {
         let (friction, wall_friction, gravity) = (0.0, 0.0, Vec3::zeros());
         // The LIGGGHTS box sits slightly outside the walls so that a particle touching a wall
         // stays inside it.

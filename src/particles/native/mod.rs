@@ -625,7 +625,10 @@ impl ParticleSolver for NativeDem {
             ("DEM contact gather and walls (split)", t.walls_s),
             ("DEM integration (split)", t.integration_s),
             ("DEM neighbour builds", t.neighbours_s),
-            ("DEM other (first kick, force pass after insert/remove)", t.other_s),
+            (
+                "DEM other (first kick, force pass after insert/remove)",
+                t.other_s,
+            ),
         ]
     }
 

@@ -172,8 +172,14 @@ pub fn measure(
         case.time.cfd_step = dt;
         case.time.dem_step = DemStep::Fixed(dt);
         let mesh = Mesh::cuboid(origin, size, nx, s.cells_across, s.cells_across, patches);
-        let fluid: Box<dyn FluidSolver> = backends.box_fluid(&case, mesh, FluidProperties::of_case(&case))?;
-        let mut cp = Coupler::new(case, fluid, Box::new(FrozenBed::new(&turned)), backends.probe())?;
+        let fluid: Box<dyn FluidSolver> =
+            backends.box_fluid(&case, mesh, FluidProperties::of_case(&case))?;
+        let mut cp = Coupler::new(
+            case,
+            fluid,
+            Box::new(FrozenBed::new(&turned)),
+            backends.probe(),
+        )?;
         let simulated_of = |cp: &Coupler| {
             let st = cp.state();
             column_drops(st.mesh, st.pressure, first, h)

@@ -57,10 +57,9 @@
 //!   heterogeneity.
 
 use super::percent;
-use crate::fluid::FluidProperties;
-use crate::run::Backends;
 use crate::case::{Case, DemStep};
 use crate::coupling::Coupler;
+use crate::fluid::FluidProperties;
 use crate::fluid::FluidSolver;
 use crate::geometry::Mesh;
 use crate::particles::packing::random_box_packing;
@@ -68,11 +67,11 @@ use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleStat
 use crate::physics::drag::DragLaw;
 use crate::physics::reference::ergun_dp_dl;
 use crate::physics::{bisect, Midpoint};
+use crate::run::Backends;
 use crate::steady::{relative_change_within, run_to_steady};
 use crate::Vec3;
 use anyhow::{ensure, Context, Result};
 use serde::Serialize;
-
 
 mod bed;
 mod pour;
@@ -242,4 +241,3 @@ pub fn validate_laws(
         })
         .collect()
 }
-

@@ -41,7 +41,8 @@ pub fn pour(s: &ErgunSettings, backends: &Backends) -> Result<(Vec<NewParticle>,
     // No fluid in the pour: the step is the Rayleigh fraction alone, not the 1e-7 s cap.
     case.time.dem_step_max = 1.0;
     let dem_step = case.derived().dem_step_s;
-    let mut dem = backends.box_particles(&case, Vec3::zeros(), Vec3::new(w, w, height), dem_step)?;
+    let mut dem =
+        backends.box_particles(&case, Vec3::zeros(), Vec3::new(w, w, height), dem_step)?;
     dem.insert(&start)?;
     dem.set_coupling(&CouplingForces::default())?;
     let g = case.fluid.gravity;
@@ -91,4 +92,3 @@ pub fn pour(s: &ErgunSettings, backends: &Backends) -> Result<(Vec<NewParticle>,
     };
     Ok((bed, record))
 }
-

@@ -101,4 +101,3 @@ pub fn columns_csv(results: &[ErgunResult]) -> String {
     }
     s
 }
-
