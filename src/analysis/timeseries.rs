@@ -8,7 +8,7 @@ use std::io::{BufRead, Write};
 /// One sample of a run: one line of timeseries.csv, whose header is the field names. Pressures
 /// in Pa, flows in m3/s, lengths in m. Reals are written in Rust's `{:e}` form (the shortest
 /// that reads back to the same double).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     #[serde(serialize_with = "sci")]
     pub time_s: f64,
@@ -101,21 +101,7 @@ impl<W: Write> CsvWriter<W> {
 /// The header of timeseries.csv: the field names of [`Row`], as serde gives them (the csv
 /// crate writes them before the first record; an empty row is serialised to get them).
 pub fn header() -> Vec<String> {
-    let blank = Row {
-        time_s: 0.0,
-        injected_fracture_volumes: 0.0,
-        pressure_difference_pa: 0.0,
-        inlet_flow_m3_s: 0.0,
-        outlet_flow_m3_s: 0.0,
-        cumulative_loss_m3: 0.0,
-        particles_in_fracture: 0,
-        immobile_in_fracture: 0,
-        closed_slices: 0,
-        seal_start_m: 0.0,
-        seal_depth_m: 0.0,
-        seal_porosity: 0.0,
-        bridge: String::new(),
-    };
+    let blank = Row::default();
     let mut w = csv::Writer::from_writer(Vec::new());
     w.serialize(&blank).expect("a row serialises");
     let bytes = w.into_inner().expect("writing to memory");

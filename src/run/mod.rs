@@ -306,12 +306,8 @@ fn time_loop(
                     outlet_flow_m3_s: means.outlet_flow,
                     cumulative_loss_m3: record.cumulative_loss,
                     particles_in_fracture: record.particles_in_fracture,
-                    immobile_in_fracture: 0,
-                    closed_slices: 0,
-                    seal_start_m: f64::NAN,
-                    seal_depth_m: f64::NAN,
-                    seal_porosity: f64::NAN,
-                    bridge: String::new(),
+                    // The seal columns: all of them from the monitor's sample.
+                    ..Row::default()
                 };
                 row.set_seal(&seal);
                 let sample = Sample {
