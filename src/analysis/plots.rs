@@ -15,7 +15,7 @@ use std::path::Path;
 
 /// One particle in a side view: centre (m), radius (m), speed (m/s) and whether it is
 /// immobile (the caller's definition; the run uses the sealing monitor's).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ViewParticle {
     pub x: f64,
     pub y: f64,
@@ -26,7 +26,7 @@ pub struct ViewParticle {
 }
 
 /// The particles at one moment, drawn from the side (x-z) and from above (x-y).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct SideView {
     pub time_s: f64,
     pub injected_volumes: f64,

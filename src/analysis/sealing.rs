@@ -73,6 +73,7 @@ pub struct SealState {
 }
 
 /// Tracks immobility over time and evaluates the seal each sample.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct SealingMonitor {
     criteria: SealingCriteria,
     fracture: Fracture,

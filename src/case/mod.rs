@@ -359,6 +359,9 @@ pub struct Output {
     /// Interval between full field outputs of an external fluid solver (the OpenFOAM case's
     /// writeInterval), s. The exchanged fields are written every step regardless.
     pub field_interval: f64,
+    /// Wall-clock seconds between checkpoints of a run (`run --resume` continues from the
+    /// last); 0 = only when stopped by a signal. It changes no result.
+    pub checkpoint_interval: f64,
 }
 
 impl Default for Output {
@@ -368,6 +371,7 @@ impl Default for Output {
             vtk_interval: 0.01,
             side_views: 4,
             field_interval: 0.01,
+            checkpoint_interval: 600.0,
         }
     }
 }

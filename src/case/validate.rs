@@ -131,6 +131,12 @@ const SEALING_PRESSURE_RISE_FACTOR: Limit = (
     "a multiple of the single-phase pressure difference",
 );
 const OUTPUT_SAMPLE_INTERVAL: Limit = (1e-9, 1e6, " s", "an interval");
+const OUTPUT_CHECKPOINT_INTERVAL: Limit = (
+    0.0,
+    1e7,
+    " s",
+    "wall-clock seconds; 0 = only when stopped by a signal",
+);
 const OUTPUT_VTK_INTERVAL: Limit = (0.0, 1e6, " s", "an interval; 0 = first and last");
 const OUTPUT_FIELD_INTERVAL: Limit = (1e-9, 1e6, " s", "an interval");
 const EXTERNAL_TIMEOUT_S: Limit = (0.1, 86_400.0, " s", "a wait for an external program");
@@ -338,6 +344,11 @@ fn output(case: &Case, ck: &Checker) -> Check {
         "output.field_interval",
         o.field_interval,
         OUTPUT_FIELD_INTERVAL,
+    )?;
+    ck.within(
+        "output.checkpoint_interval",
+        o.checkpoint_interval,
+        OUTPUT_CHECKPOINT_INTERVAL,
     )?;
     if o.side_views > 1000 {
         return Err(ck.error(

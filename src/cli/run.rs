@@ -1,4 +1,5 @@
-//! `fracseal run CASE`: parse, call the library's run loop ([`fracseal::run`]), print.
+//! `fracseal run CASE` and `fracseal run --resume DIR`: parse, call the library's run loop
+//! ([`fracseal::run`]), print.
 //!
 //! stdout carries the summary JSON alone (nothing with `--quiet`); the results folder's path
 //! and warnings go to stderr. A run stopped by a signal exits 128 + the signal's number.
@@ -11,10 +12,16 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 pub struct RunArgs {
     /// The case file (TOML).
-    pub case: PathBuf,
+    #[arg(required_unless_present = "resume")]
+    pub case: Option<PathBuf>,
     /// Results folder [default: results/<case name>].
-    #[arg(long)]
+    #[arg(long, conflicts_with = "resume")]
     pub out: Option<PathBuf>,
+    /// Go on with the run in this results folder from its last checkpoint (written every
+    /// output.checkpoint_interval seconds and when a signal stops the run). The case and the
+    /// backends are the folder's; the outputs are cut back to the checkpoint.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "fluid", "particles", "overwrite"])]
+    pub resume: Option<PathBuf>,
     /// Fluid backend.
     #[arg(long, value_enum, default_value = "native")]
     pub fluid: FluidBackend,
@@ -34,10 +41,19 @@ pub struct RunArgs {
 }
 
 pub fn run(args: RunArgs, stop: &StopToken) -> Result<Exit> {
-    let out = args.out.unwrap_or_else(|| run::default_out(&args.case));
-    let mut spec = RunSpec::load(&args.case, &out)?;
-    (spec.fluid, spec.particles) = (args.fluid, args.particles);
-    (spec.overwrite, spec.threads) = (args.overwrite, args.threads);
+    let mut spec = match (&args.resume, &args.case) {
+        (Some(dir), _) => RunSpec::resume(dir)?,
+        (None, Some(case)) => {
+            let out = args.out.clone().unwrap_or_else(|| run::default_out(case));
+            let mut spec = RunSpec::load(case, &out)?;
+            (spec.fluid, spec.particles) = (args.fluid, args.particles);
+            spec.overwrite = args.overwrite;
+            spec
+        }
+        (None, None) => anyhow::bail!("give a case file, or --resume DIR"),
+    };
+    spec.threads = args.threads;
+    let out = spec.out.clone();
     for w in &spec.case.derived().warnings {
         eprintln!("warning: `{}`: {}", w.key, w.message);
     }

@@ -82,7 +82,7 @@ impl SelfResponse<'_> {
 }
 
 /// The physical settings of the exchange.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ExchangeSettings {
     pub drag_law: DragLaw,
     /// kg/m3.
@@ -97,7 +97,7 @@ pub struct ExchangeSettings {
 }
 
 /// Per-particle exchange quantities and reusable per-cell sums.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Exchange {
     pub settings: ExchangeSettings,
     /// Per particle (order of the last state): eps at the particle.
@@ -112,8 +112,13 @@ pub struct Exchange {
     /// The coupling step and void-fraction model the self-response is measured for, and the
     /// probe that measures it (set by the coupler; `None`: no correction even with the
     /// setting on).
+    /// Not in a checkpoint: the coupler configures it again on resume.
+    #[serde(skip)]
     self_response_for: Option<(f64, VoidFractionModel, Arc<dyn FluidProbe>)>,
-    /// The measured self-responses (module docs of `self_response`).
+    /// The measured self-responses (module docs of `self_response`). Not in a checkpoint:
+    /// a resumed run measures them again on demand (a measurement is a deterministic function
+    /// of the mesh, the cell class and the radius, so the forces are the same).
+    #[serde(skip)]
     pub self_responses: SelfResponses,
     /// Per particle: (K, u, explicit force, eps) of step 3, scratch.
     scratch: Vec<(f64, Vec3, Vec3, f64)>,
@@ -144,6 +149,14 @@ where
 }
 
 impl Exchange {
+    /// Take the state of a checkpoint (`saved`, read back), keeping this exchange's probe
+    /// configuration and measured self-responses, which a checkpoint does not hold.
+    pub fn restore(&mut self, mut saved: Exchange) {
+        saved.self_response_for = self.self_response_for.take();
+        saved.self_responses = std::mem::take(&mut self.self_responses);
+        *self = saved;
+    }
+
     pub fn new(settings: ExchangeSettings, n_cells: usize) -> Self {
         Exchange {
             settings,

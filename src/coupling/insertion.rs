@@ -33,7 +33,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Geometry and stream of an insertion.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InsertionSettings {
     /// Inlet channel length L_c, m (the channel is x in [-L_c, 0]).
     pub channel_length: f64,
@@ -61,7 +61,7 @@ pub struct InsertionSettings {
 }
 
 /// Insertion and removal state with its counters and buffers.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Insertion {
     pub settings: InsertionSettings,
     rng: ChaCha8Rng,

@@ -48,7 +48,7 @@ use std::sync::Arc;
 use void_fraction::VoidFraction;
 
 /// What one coupling step reports (SI units).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct StepRecord {
     /// Coupling steps done.
     pub step: u64,
@@ -92,7 +92,7 @@ pub struct StepRecord {
 /// instantaneous pressure difference carries the fluid's inertial answer to every change of
 /// the void fraction (particles that collide or cross cells change d(eps)/dt from one 1e-5 s
 /// step to the next), so results sampled every many steps should use these means.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct WindowMeans {
     /// Coupling steps in the window.
     pub steps: u64,
@@ -127,7 +127,7 @@ pub struct CouplerState<'a> {
 
 /// Wall-clock seconds in each phase of the coupling step, summed since the coupler was made
 /// (`bench run` reads them; a few `Instant`s per coupling step).
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize)]
 pub struct PhaseSeconds {
     /// Phase 1: void fraction, Ksl, Us (with the self-response look-ups).
     pub cell_fields_s: f64,
@@ -489,6 +489,81 @@ impl Coupler {
         w.inlet_flow += report.inlet_flow * dt;
         w.outlet_flow += report.outlet_flow * dt;
         self.last
+    }
+
+    /// Whether both backends write checkpoints.
+    pub fn checkpoints(&self) -> bool {
+        self.fluid.checkpoints() && self.particles.checkpoints()
+    }
+
+    /// Write the coupled state into the empty folder `dir`: the coupler's own (`coupler.bin`:
+    /// the fields handed to the fluid, the forces, the old void fraction, time and step,
+    /// the cumulative flows, the window accumulators, the void-fraction entries, the
+    /// exchange's arrays, the insertion's RNG position, queue and counters), then each
+    /// backend's in `fluid/` and `particles/`.
+    pub fn save_checkpoint(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
+        for sub in ["fluid", "particles"] {
+            std::fs::create_dir_all(dir.join(sub))
+                .with_context(|| format!("creating {}", dir.join(sub).display()))?;
+        }
+        self.fluid
+            .save_checkpoint(&dir.join("fluid"))
+            .context("writing the fluid's checkpoint")?;
+        self.particles
+            .save_checkpoint(&dir.join("particles"))
+            .context("writing the particles' checkpoint")?;
+        let state = (
+            self.mesh.n_cells(),
+            (&self.fields, &self.forces, &self.eps_old),
+            (
+                self.time,
+                self.step,
+                self.cumulative_in,
+                self.cumulative_out,
+            ),
+            (&self.last, &self.window, self.frozen, &self.seconds),
+            (&self.void_fraction, &self.exchange, &self.insertion),
+        );
+        crate::io::write_state(&dir.join("coupler.bin"), &state)
+    }
+
+    /// Restore what [`Coupler::save_checkpoint`] wrote, into a coupler made for the same case
+    /// (instead of [`Coupler::initialise_fluid`]).
+    pub fn load_checkpoint(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
+        type Saved = (
+            usize,
+            (CouplingFields, CouplingForces, Vec<f64>),
+            (f64, u64, f64, f64),
+            (StepRecord, WindowMeans, bool, PhaseSeconds),
+            (VoidFraction, Exchange, Insertion),
+        );
+        let path = dir.join("coupler.bin");
+        let (n, fields, clock, records, parts): Saved = crate::io::read_state(&path)?;
+        anyhow::ensure!(
+            n == self.mesh.n_cells() && fields.0.void_fraction.len() == n,
+            "{} holds a coupling of {n} cells; this case's mesh has {}",
+            path.display(),
+            self.mesh.n_cells()
+        );
+        self.fluid
+            .load_checkpoint(&dir.join("fluid"))
+            .context("restoring the fluid")?;
+        self.particles
+            .load_checkpoint(&dir.join("particles"))
+            .context("restoring the particles")?;
+        (self.fields, self.forces, self.eps_old) = fields;
+        (
+            self.time,
+            self.step,
+            self.cumulative_in,
+            self.cumulative_out,
+        ) = clock;
+        (self.last, self.window, self.frozen, self.seconds) = records;
+        let (void_fraction, exchange, insertion) = parts;
+        self.void_fraction = void_fraction;
+        self.exchange.restore(exchange);
+        self.insertion = insertion;
+        Ok(())
     }
 
     /// Bring the fluid to its single-phase steady state before the run: the fracture already

@@ -90,14 +90,14 @@ pub fn nearest_cell(mesh: &Mesh, p: &Vec3) -> usize {
 const CHUNK: usize = 1024;
 
 /// The entries of one chunk of particles: particle l's are `entries[start[l]..start[l + 1]]`.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 struct Chunk {
     entries: Vec<(u32, f64)>,
     start: Vec<usize>,
 }
 
 /// Void-fraction computation with its reusable buffers.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct VoidFraction {
     pub model: VoidFractionModel,
     pub min_void_fraction: f64,

@@ -19,7 +19,7 @@ use crate::geometry::Mesh;
 use crate::Vec3;
 
 /// Per-cell fields the coupler hands the fluid solver each coupling step.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CouplingFields {
     /// Void fraction eps (fluid volume fraction), clamped below by the coupler.
     pub void_fraction: Vec<f64>,
@@ -143,6 +143,25 @@ pub trait FluidSolver {
     /// div(tau) per cell (the viscous stress divergence of the interstitial flow), N/m3.
     fn viscous_stress_divergence(&self) -> &[Vec3];
     /// The external program's version as it reports it (None for the native solver).
+    /// Whether [`FluidSolver::save_checkpoint`] works on this backend.
+    fn checkpoints(&self) -> bool {
+        false
+    }
+    /// Write the solver's whole state into the folder `dir` (it exists and is empty): what the
+    /// next step depends on, old-time fields and face fluxes included (DESIGN.md section 5).
+    fn save_checkpoint(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
+        let _ = dir;
+        anyhow::bail!("the {} fluid backend cannot write checkpoints", self.name())
+    }
+    /// Restore what [`FluidSolver::save_checkpoint`] wrote, into a solver made for the same
+    /// case.
+    fn load_checkpoint(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
+        let _ = dir;
+        anyhow::bail!(
+            "the {} fluid backend cannot resume from checkpoints",
+            self.name()
+        )
+    }
     fn version(&self) -> Option<String> {
         None
     }

@@ -26,3 +26,22 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::rename(&tmp, path)
         .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
 }
+
+/// Write `value` as a raw binary image (bincode: exact f64 bits, the order of every array
+/// kept) through [`write_atomic`]: a checkpoint's parts.
+pub fn write_state<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
+    let bytes = bincode::serialize(value)
+        .with_context(|| format!("encoding the state for {}", path.display()))?;
+    write_atomic(path, &bytes)
+}
+
+/// Read what [`write_state`] wrote. A truncated or foreign file is an error naming it.
+pub fn read_state<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    bincode::deserialize(&bytes).with_context(|| {
+        format!(
+            "{} is not a checkpoint this fracseal can read (truncated, or from another version)",
+            path.display()
+        )
+    })
+}

@@ -136,9 +136,26 @@ impl PvdSeries {
             entries: Vec::new(),
         }
     }
+    /// A series that goes on from `entries` (a resumed run): the .pvd is rewritten with
+    /// them at once, dropping what a later, lost part of the run had added.
+    pub fn resume(path: PathBuf, entries: Vec<(f64, String)>) -> Result<Self> {
+        let series = PvdSeries { path, entries };
+        series.write()?;
+        Ok(series)
+    }
+
+    /// The (time, file) entries so far.
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
+    }
+
     /// Add a file (relative to the .pvd's folder) at time `t`.
     pub fn add(&mut self, t: f64, file: &str) -> Result<()> {
         self.entries.push((t, file.to_string()));
+        self.write()
+    }
+
+    fn write(&self) -> Result<()> {
         let mut s = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n");
         for (t, f) in &self.entries {
             s.push_str(&format!(

@@ -9,7 +9,7 @@ pub mod packing;
 use crate::Vec3;
 
 /// A particle the coupler asks the solver to create.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NewParticle {
     /// Unique id, never reused in a run.
     pub id: u64,
@@ -44,7 +44,7 @@ impl ParticleState<'_> {
 /// At every DEM sub-step the solver applies `drag_coefficient * (fluid_velocity - v) +
 /// explicit_force`, with the particle's current v: the semi-implicit drag of DESIGN.md
 /// section 3.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct CouplingForces {
     /// K_i, kg/s.
     pub drag_coefficient: Vec<f64>,
@@ -86,6 +86,30 @@ pub trait ParticleSolver {
         None
     }
     /// The external program's version as it reports it (None for the native DEM).
+    /// Whether [`ParticleSolver::save_checkpoint`] works on this backend.
+    fn checkpoints(&self) -> bool {
+        false
+    }
+    /// Write the solver's whole state into the folder `dir` (it exists and is empty): the
+    /// particle order, positions, velocities, spins, the neighbour list with its contact
+    /// histories, the wall histories and reference positions, the forces carried between
+    /// advances (DESIGN.md section 5).
+    fn save_checkpoint(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
+        let _ = dir;
+        anyhow::bail!(
+            "the {} particle backend cannot write checkpoints",
+            self.name()
+        )
+    }
+    /// Restore what [`ParticleSolver::save_checkpoint`] wrote, into a solver made for the
+    /// same case.
+    fn load_checkpoint(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
+        let _ = dir;
+        anyhow::bail!(
+            "the {} particle backend cannot resume from checkpoints",
+            self.name()
+        )
+    }
     fn version(&self) -> Option<String> {
         None
     }

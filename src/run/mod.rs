@@ -11,6 +11,7 @@
 //! the reason, and keeps every completed row.
 
 pub mod backends;
+pub mod checkpoint;
 pub mod observer;
 pub mod output;
 pub mod outputs;
@@ -26,7 +27,7 @@ use crate::analysis::sealing::SealingMonitor;
 use crate::analysis::timeseries::Row;
 use crate::case::Case;
 use crate::coupling::Coupler;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, ensure, Context, Result};
 use output::Output;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -51,6 +52,8 @@ pub struct RunSpec {
     pub overwrite: bool,
     /// Worker threads (None: rayon's current pool, all cores by default).
     pub threads: Option<usize>,
+    /// Go on from the checkpoint in `out` ([`RunSpec::resume`]) instead of starting.
+    pub resume: bool,
 }
 
 impl RunSpec {
@@ -64,6 +67,58 @@ impl RunSpec {
             particles: ParticleBackend::Native,
             overwrite: false,
             threads: None,
+            resume: false,
+        })
+    }
+
+    /// The run in the results folder `dir`, to go on from its checkpoint: the case is the
+    /// folder's case.toml (the resolved case it started with), the backends the checkpoint's.
+    /// Refuses a complete run, and a run whose process is still alive on this machine.
+    pub fn resume(dir: &Path) -> Result<RunSpec> {
+        let summary = read_summary(dir).with_context(|| {
+            format!(
+                "{} is not the results folder of a run (no readable summary.json)",
+                dir.display()
+            )
+        })?;
+        match summary["status"].as_str() {
+            Some("complete") => bail!(
+                "the run in {} is complete: nothing to resume",
+                dir.display()
+            ),
+            Some("running") => {
+                let pid = summary["pid"].as_u64();
+                let here = summary["host"].as_str() == Some(results::host_name().as_str());
+                if let (Some(pid), true) = (pid, here) {
+                    ensure!(
+                        pid == std::process::id() as u64
+                            || !Path::new(&format!("/proc/{pid}")).exists(),
+                        "the run in {} is still running (pid {pid} on this machine); stop it first (kill -TERM {pid} leaves a checkpoint)",
+                        dir.display()
+                    );
+                }
+            }
+            _ => {}
+        }
+        let ckpt = checkpoint::find(dir)?;
+        let manifest = checkpoint::manifest(&ckpt)?;
+        let case_toml = dir.join("case.toml");
+        let fluid = <FluidBackend as clap::ValueEnum>::from_str(&manifest.fluid_backend, false)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", ckpt.display()))?;
+        let particles =
+            <ParticleBackend as clap::ValueEnum>::from_str(&manifest.particle_backend, false)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", ckpt.display()))?;
+        Ok(RunSpec {
+            case_file: summary["case_file"]
+                .as_str()
+                .map_or_else(|| case_toml.clone(), PathBuf::from),
+            case: Case::load(&case_toml)?,
+            out: dir.to_path_buf(),
+            fluid,
+            particles,
+            overwrite: false,
+            threads: None,
+            resume: true,
         })
     }
 }
@@ -119,6 +174,15 @@ pub fn run(
     }
 }
 
+/// How the loop starts: fresh (after the single-phase start-up) or from a checkpoint.
+struct Start {
+    coupler: Coupler,
+    output: Output,
+    monitor: SealingMonitor,
+    steps: u64,
+    checkpointer: checkpoint::Checkpointer,
+}
+
 fn run_on_current_pool(
     spec: &RunSpec,
     stop: &StopToken,
@@ -126,7 +190,7 @@ fn run_on_current_pool(
 ) -> Result<RunOutcome> {
     let case = &spec.case;
     let derived = case.derived();
-    let info = json!({
+    let mut info = json!({
         "fluid_backend": spec.fluid.name(),
         "particle_backend": spec.particles.name(),
         "fracseal_version": env!("CARGO_PKG_VERSION"),
@@ -141,9 +205,118 @@ fn run_on_current_pool(
         "started_utc": results::utc_now(),
         "git_commit": option_env!("FRACSEAL_GIT_COMMIT"),
     });
+    let start = if spec.resume {
+        resume_start(spec, &mut info)?
+    } else {
+        match fresh_start(spec, stop, info)? {
+            Ok(start) => start,
+            Err(outcome) => return Ok(outcome),
+        }
+    };
+    let Start {
+        mut coupler,
+        mut output,
+        monitor,
+        steps,
+        mut checkpointer,
+    } = start;
+    let (steps, failure, monitor) = time_loop(
+        &mut coupler,
+        case,
+        stop,
+        &mut output,
+        observers,
+        (monitor, steps),
+        &mut checkpointer,
+    );
+    for o in observers.iter_mut() {
+        o.finish();
+    }
+    let wall = checkpointer.wall_time_s();
+    let rec = *coupler.last_record();
+    let status = match (&failure, stop.is_stopped()) {
+        (Some(e), _) => Status::Partial(format!("failed: {e:#}")),
+        (None, true) => Status::Partial(stop.reason()),
+        (None, false) => Status::Complete,
+    };
+    // A stopped run leaves a checkpoint to resume from; a failed one keeps its last.
+    let mut checkpoint_note = None;
+    if failure.is_none() && stop.is_stopped() && checkpointer.enabled {
+        match checkpointer.write(&mut coupler, steps, &monitor, &mut output) {
+            Ok(()) => {
+                checkpoint_note = Some(format!(
+                    "checkpoint at coupling step {steps}; continue with `fracseal run --resume {}`",
+                    spec.out.display()
+                ))
+            }
+            Err(e) => output
+                .folder
+                .log(&format!("warning: no checkpoint on stopping: {e:#}"))?,
+        }
+    }
+    let mut extra = json!({
+        "fluid_version": coupler.fluid().version(),
+        "particle_version": coupler.particle_solver().version(),
+        "fluid_exchange": coupler.fluid().exchange_timing().map(|t| t.to_json()),
+        "particle_exchange": coupler.particle_solver().exchange_timing().map(|t| t.to_json()),
+        "wall_time_s": wall,
+        "coupling_steps": steps,
+        "simulated_time_s": rec.time,
+        "injected_fracture_volumes": rec.injected_volumes,
+        "particles_created": rec.created,
+        "particles_queued": rec.queued,
+        "particles_removed": rec.removed,
+        "particles_at_end": rec.particles,
+        "wall_time_per_step_s": wall / steps.max(1) as f64,
+    });
+    if !checkpointer.resumed_at_steps.is_empty() {
+        extra["resumed_at_steps"] = json!(checkpointer.resumed_at_steps);
+    }
+    if rec.queued > 0 {
+        let w = format!(
+            "warning: {} particles were still queued for room in the inlet channel at the end (particles_queued): the injected concentration fell short",
+            rec.queued
+        );
+        eprintln!("{w}");
+        output.folder.log(&w)?;
+    }
+    output.folder.log(&match &status {
+        Status::Complete => format!("complete after {steps} coupling steps, {wall:.1} s"),
+        Status::Partial(r) => format!("partial after {steps} coupling steps, {wall:.1} s: {r}"),
+    })?;
+    if let Some(note) = &checkpoint_note {
+        output.folder.log(note)?;
+        extra["resume"] = json!(note);
+    }
+    let summary = output.folder.finish(
+        status.clone(),
+        &case.sealing,
+        Some(checkpointer.single_phase_dp),
+        extra,
+        case,
+    )?;
+    if status == Status::Complete {
+        checkpointer.remove()?;
+    }
+    if let Some(e) = failure {
+        return Err(e).context(format!(
+            "the run stopped; the results in {} are partial",
+            spec.out.display()
+        ));
+    }
+    Ok(RunOutcome { status, summary })
+}
+
+/// A new run: the results folder, the backends, the single-phase start-up. `Err(outcome)`:
+/// stopped by a signal during the start-up (the folder says partial).
+fn fresh_start(
+    spec: &RunSpec,
+    stop: &StopToken,
+    info: Value,
+) -> Result<std::result::Result<Start, RunOutcome>> {
+    let case = &spec.case;
     let results =
         ResultsFolder::create(&spec.out, case, Some(&spec.case_file), spec.overwrite, info)?;
-    let started = Instant::now();
     results.log(&format!(
         "fracseal {} run of {} ({} fluid, {} particles, {} threads)",
         env!("CARGO_PKG_VERSION"),
@@ -152,7 +325,7 @@ fn run_on_current_pool(
         spec.particles.name(),
         rayon::current_num_threads()
     ))?;
-    for w in &derived.warnings {
+    for w in &case.derived().warnings {
         results.log(&format!("warning: `{}`: {}", w.key, w.message))?;
     }
     if spec.fluid == FluidBackend::Openfoam {
@@ -161,16 +334,17 @@ fn run_on_current_pool(
     if spec.particles == ParticleBackend::Liggghts {
         results.log("LIGGGHTS's inputs and log: liggghts/ (log.liggghts)")?;
     }
+    let started = Instant::now();
     // The external backends write their cases inside the results folder.
     let backends = Backends::new(spec.fluid, spec.particles, &spec.out);
     let source = spec.case_file.display().to_string();
-    let start = backends.coupler(case, &source).and_then(|mut c| {
+    let begun = backends.coupler(case, &source).and_then(|mut c| {
         let dp = c
             .initialise_fluid_until(START_UP_STEPS, START_UP_TOLERANCE, &|| stop.is_stopped())
             .context("starting the single-phase flow")?;
         Ok((c, dp))
     });
-    let (mut coupler, single_phase_dp) = match start {
+    let (coupler, single_phase_dp) = match begun {
         Ok(b) => b,
         Err(e) => {
             let reason = if stop.is_stopped() {
@@ -188,10 +362,10 @@ fn run_on_current_pool(
             )?;
             if stop.is_stopped() {
                 let summary = read_summary(&spec.out)?;
-                return Ok(RunOutcome {
+                return Ok(Err(RunOutcome {
                     status: Status::Partial(reason),
                     summary,
-                });
+                }));
             }
             return Err(e).context(format!(
                 "the run could not start; {} is marked partial",
@@ -199,88 +373,140 @@ fn run_on_current_pool(
             ));
         }
     };
-
     results.log(&format!(
         "single-phase pressure difference {single_phase_dp:.6e} Pa; coupling starts"
     ))?;
+    let mut checkpointer = checkpointer_for(spec, &coupler);
+    if !checkpointer.enabled {
+        results.log(
+            "checkpoints: the external backends do not write them; this run cannot be resumed",
+        )?;
+    }
+    (checkpointer.single_phase_dp, checkpointer.started) = (single_phase_dp, started);
     let mut output = Output::new(results, case);
-    let (steps, failure) = time_loop(&mut coupler, case, stop, &mut output, observers);
-    for o in observers.iter_mut() {
-        o.finish();
-    }
-    let wall = started.elapsed().as_secs_f64();
-    let rec = *coupler.last_record();
-    let status = match (&failure, stop.is_stopped()) {
-        (Some(e), _) => Status::Partial(format!("failed: {e:#}")),
-        (None, true) => Status::Partial(stop.reason()),
-        (None, false) => Status::Complete,
-    };
-    let extra = json!({
-        "fluid_version": coupler.fluid().version(),
-        "particle_version": coupler.particle_solver().version(),
-        "fluid_exchange": coupler.fluid().exchange_timing().map(|t| t.to_json()),
-        "particle_exchange": coupler.particle_solver().exchange_timing().map(|t| t.to_json()),
-        "wall_time_s": wall,
-        "coupling_steps": steps,
-        "simulated_time_s": rec.time,
-        "injected_fracture_volumes": rec.injected_volumes,
-        "particles_created": rec.created,
-        "particles_queued": rec.queued,
-        "particles_removed": rec.removed,
-        "particles_at_end": rec.particles,
-        "wall_time_per_step_s": wall / steps.max(1) as f64,
-    });
-    if rec.queued > 0 {
-        let w = format!(
-            "warning: {} particles were still queued for room in the inlet channel at the end (particles_queued): the injected concentration fell short",
-            rec.queued
-        );
-        eprintln!("{w}");
-        output.folder.log(&w)?;
-    }
-    output.folder.log(&match &status {
-        Status::Complete => format!("complete after {steps} coupling steps, {wall:.1} s"),
-        Status::Partial(r) => format!("partial after {steps} coupling steps, {wall:.1} s: {r}"),
-    })?;
-    let summary = output.folder.finish(
-        status.clone(),
-        &case.sealing,
-        Some(single_phase_dp),
-        extra,
-        case,
-    )?;
-    if let Some(e) = failure {
-        return Err(e).context(format!(
-            "the run stopped; the results in {} are partial",
-            spec.out.display()
-        ));
-    }
-    Ok(RunOutcome { status, summary })
+    output.initial_snapshot(&coupler.state())?;
+    Ok(Ok(Start {
+        coupler,
+        output,
+        monitor: new_monitor(case),
+        steps: 0,
+        checkpointer,
+    }))
+}
+
+/// A run that goes on from its folder's checkpoint. The checkpoint is read and the coupler
+/// restored before the folder is touched, so a refused resume changes nothing.
+fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
+    let dir = &spec.out;
+    let ckpt = checkpoint::find(dir)?;
+    let manifest = checkpoint::manifest(&ckpt)?;
+    let hash = case_hash(&spec.case);
+    ensure!(
+        manifest.case_hash == hash,
+        "the checkpoint in {} is of case {} but {}/case.toml is now case {hash}: the case was changed since; restore it or start a new run",
+        dir.display(),
+        manifest.case_hash,
+        dir.display()
+    );
+    ensure!(
+        (
+            manifest.fluid_backend.as_str(),
+            manifest.particle_backend.as_str()
+        ) == (spec.fluid.name(), spec.particles.name()),
+        "the checkpoint in {} is of a run with --fluid {} --particles {}; resume it with those",
+        dir.display(),
+        manifest.fluid_backend,
+        manifest.particle_backend
+    );
+    let state = checkpoint::loop_state(&ckpt)?;
+    let backends = Backends::new(spec.fluid, spec.particles, dir);
+    let source = spec.case_file.display().to_string();
+    let mut coupler = backends.coupler(&spec.case, &source)?;
+    ensure!(
+        coupler.checkpoints(),
+        "the {} and {} backends cannot resume from checkpoints",
+        spec.fluid.name(),
+        spec.particles.name()
+    );
+    coupler
+        .load_checkpoint(&ckpt)
+        .with_context(|| format!("restoring the run from {}", ckpt.display()))?;
+    let mut resumed = state.resumed_at_steps.clone();
+    resumed.push(state.steps);
+    info["resumed_at_steps"] = json!(resumed);
+    let checkpoint::LoopState {
+        steps,
+        monitor,
+        output,
+        single_phase_dp,
+        wall_time_s,
+        ..
+    } = state;
+    let output::OutputState {
+        folder,
+        immobile,
+        next_view,
+    } = output;
+    let results = ResultsFolder::reopen(dir, info.clone(), folder)?;
+    results.log(&format!(
+        "fracseal {} resumed the run from its checkpoint at coupling step {steps} (t = {:.6e} s, {:.4} fracture volumes; {} fluid, {} particles, {} threads)",
+        env!("CARGO_PKG_VERSION"),
+        manifest.time_s,
+        manifest.injected_fracture_volumes,
+        spec.fluid.name(),
+        spec.particles.name(),
+        rayon::current_num_threads()
+    ))?;
+    let output = Output::resume(results, &spec.case, immobile, next_view);
+    let mut checkpointer = checkpointer_for(spec, &coupler);
+    checkpointer.single_phase_dp = single_phase_dp;
+    checkpointer.wall_before = wall_time_s;
+    checkpointer.resumed_at_steps = resumed;
+    Ok(Start {
+        coupler,
+        output,
+        monitor,
+        steps,
+        checkpointer,
+    })
+}
+
+fn checkpointer_for(spec: &RunSpec, coupler: &Coupler) -> checkpoint::Checkpointer {
+    checkpoint::Checkpointer::new(
+        &spec.out,
+        spec.case.output.checkpoint_interval,
+        case_hash(&spec.case),
+        (spec.fluid.name(), spec.particles.name()),
+        coupler.checkpoints(),
+    )
+}
+
+fn new_monitor(case: &Case) -> SealingMonitor {
+    SealingMonitor::new(
+        case.sealing,
+        &case.fracture,
+        case.inlet.velocity,
+        case.particles.diameter,
+    )
 }
 
 /// Step the coupler to the end of the case (or until `stop` or an error), sampling the seal
-/// every `output.sample_interval`. Returns the steps taken and the error that ended it, if
-/// one did.
+/// every `output.sample_interval` and writing a checkpoint when one is due. Starts from the
+/// monitor and step count of `from`. Returns the steps done, the error that ended it if one
+/// did, and the monitor.
 fn time_loop(
     coupler: &mut Coupler,
     case: &Case,
     stop: &StopToken,
     output: &mut Output,
     observers: &mut [&mut dyn Observer],
-) -> (u64, Option<anyhow::Error>) {
-    let mut monitor = SealingMonitor::new(
-        case.sealing,
-        &case.fracture,
-        case.inlet.velocity,
-        case.particles.diameter,
-    );
+    from: (SealingMonitor, u64),
+    checkpointer: &mut checkpoint::Checkpointer,
+) -> (u64, Option<anyhow::Error>, SealingMonitor) {
+    let (mut monitor, mut steps) = from;
     let sample_every = (case.output.sample_interval / case.time.cfd_step)
         .round()
         .max(1.0) as u64;
-    let mut steps = 0u64;
-    if let Err(e) = output.initial_snapshot(&coupler.state()) {
-        return (0, Some(e));
-    }
     let mut go = || -> Result<()> {
         while !coupler.finished() && !stop.is_stopped() {
             let record = coupler.step()?;
@@ -324,11 +550,19 @@ fn time_loop(
             for o in observers.iter_mut() {
                 o.step(&step)?;
             }
+            if !last && checkpointer.due() {
+                if let Err(e) = checkpointer.write(coupler, steps, &monitor, output) {
+                    // The run goes on; only its resume point is older.
+                    let w = format!("warning: writing the checkpoint at step {steps}: {e:#}");
+                    eprintln!("{w}");
+                    output.folder.log(&w)?;
+                }
+            }
         }
         Ok(())
     };
     let failure = go().err();
-    (steps, failure)
+    (steps, failure, monitor)
 }
 
 fn read_summary(dir: &Path) -> Result<Value> {

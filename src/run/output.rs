@@ -3,7 +3,7 @@
 //! of the figure at `output.side_views` evenly spaced moments of injection.
 
 use super::observer::{Observer, Sample, Step};
-use super::results::ResultsFolder;
+use super::results::{FolderState, ResultsFolder};
 use crate::analysis::plots::{SideView, ViewParticle};
 use crate::case::Case;
 use anyhow::Result;
@@ -17,6 +17,15 @@ pub struct Output {
     n_views: usize,
     next_view: usize,
     fracture_volumes: f64,
+}
+
+/// Where the writer stands at a checkpoint.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct OutputState {
+    pub folder: FolderState,
+    /// The immobile ids, sorted.
+    pub immobile: Vec<u64>,
+    pub next_view: usize,
 }
 
 impl Output {
@@ -36,6 +45,31 @@ impl Output {
             next_view: 1,
             fracture_volumes: case.time.fracture_volumes,
         }
+    }
+
+    /// The writer of a resumed run: the folder reopened from its checkpoint's state, with the
+    /// checkpoint's immobile ids and next side view.
+    pub fn resume(
+        folder: ResultsFolder,
+        case: &Case,
+        immobile: Vec<u64>,
+        next_view: usize,
+    ) -> Output {
+        let mut o = Output::new(folder, case);
+        o.immobile = immobile.into_iter().collect();
+        o.next_view = next_view;
+        o
+    }
+
+    /// Where the writer stands now, for a checkpoint.
+    pub fn state(&mut self) -> Result<OutputState> {
+        let mut immobile: Vec<u64> = self.immobile.iter().copied().collect();
+        immobile.sort_unstable();
+        Ok(OutputState {
+            folder: self.folder.state()?,
+            immobile,
+            next_view: self.next_view,
+        })
     }
 
     /// The snapshot at t = 0, before the first step.

@@ -45,6 +45,21 @@ pub struct ResultsFolder {
     beat: Instant,
 }
 
+/// Where a results folder stands at a checkpoint: what [`ResultsFolder::reopen`] needs to
+/// go on writing it as if the run had not stopped.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct FolderState {
+    /// Rows in timeseries.csv at the checkpoint (a resume reads them back from the file: the
+    /// `{:e}` form reads back to the same doubles).
+    pub rows: usize,
+    /// Bytes of timeseries.csv holding exactly those rows (a resume cuts it there).
+    pub timeseries_bytes: u64,
+    pub particles_pvd: Vec<(f64, String)>,
+    pub fluid_pvd: Vec<(f64, String)>,
+    pub snapshots: usize,
+    pub side_views: Vec<SideView>,
+}
+
 /// The summary's keys that differ between two identical runs (wall times and timings, the
 /// process, the machine, when, from which build, where): every identity check (resume, a
 /// sweep against its SLURM array, refactors) compares the rest. README "Results of a run"
@@ -61,6 +76,7 @@ pub const VOLATILE_KEYS: &[&str] = &[
     "started_utc",
     "git_commit",
     "case_file",
+    "resumed_at_steps",
 ];
 
 /// The ParaView script written into every results folder (`pvbatch view.py --screenshot
@@ -199,6 +215,84 @@ impl ResultsFolder {
         };
         folder.write_summary("running", None, None)?;
         Ok(folder)
+    }
+
+    /// Open the folder of a run to go on from a checkpoint's `state`: timeseries.csv is cut
+    /// back to the checkpoint's rows (whatever the lost part of the run wrote after it goes),
+    /// the .pvd series to its snapshots, and the summary says "running" again with `info`.
+    pub fn reopen(dir: &Path, info: Value, state: FolderState) -> Result<Self> {
+        let path = dir.join("timeseries.csv");
+        let csv_file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .with_context(|| format!("opening {}", path.display()))?;
+        let len = csv_file
+            .metadata()
+            .with_context(|| format!("reading {}", path.display()))?
+            .len();
+        ensure!(
+            len >= state.timeseries_bytes,
+            "{} holds {len} bytes, fewer than the {} it had at the checkpoint: it was changed since; the run cannot be resumed",
+            path.display(),
+            state.timeseries_bytes
+        );
+        csv_file
+            .set_len(state.timeseries_bytes)
+            .with_context(|| format!("cutting {} back to the checkpoint", path.display()))?;
+        let rows = crate::analysis::timeseries::read_csv(std::io::BufReader::new(
+            File::open(&path).with_context(|| format!("opening {}", path.display()))?,
+        ))
+        .with_context(|| format!("reading {}", path.display()))?;
+        ensure!(
+            rows.len() == state.rows,
+            "{} holds {} rows up to the checkpoint, not the {} it had: it was changed since; the run cannot be resumed",
+            path.display(),
+            rows.len(),
+            state.rows
+        );
+        // Snapshots the lost part of the run wrote after the checkpoint.
+        for n in state.snapshots.. {
+            let stale = [
+                dir.join(format!("vtk/particles_{n:05}.vtp")),
+                dir.join(format!("vtk/fluid_{n:05}.vtu")),
+            ];
+            if !stale.iter().any(|p| p.exists()) {
+                break;
+            }
+            for p in stale.iter().filter(|p| p.exists()) {
+                std::fs::remove_file(p).with_context(|| format!("removing {}", p.display()))?;
+            }
+        }
+        let folder = ResultsFolder {
+            dir: dir.to_path_buf(),
+            csv: CsvWriter::append(csv_file),
+            rows,
+            particles_pvd: PvdSeries::resume(dir.join("vtk/particles.pvd"), state.particles_pvd)?,
+            fluid_pvd: PvdSeries::resume(dir.join("vtk/fluid.pvd"), state.fluid_pvd)?,
+            snapshots: state.snapshots,
+            side_views: state.side_views,
+            info,
+            beat: Instant::now(),
+        };
+        folder.write_summary("running", None, None)?;
+        Ok(folder)
+    }
+
+    /// Where the folder stands now, for a checkpoint (flushes timeseries.csv).
+    pub fn state(&mut self) -> Result<FolderState> {
+        self.csv.flush().context("writing timeseries.csv")?;
+        let path = self.dir.join("timeseries.csv");
+        let timeseries_bytes = std::fs::metadata(&path)
+            .with_context(|| format!("reading {}", path.display()))?
+            .len();
+        Ok(FolderState {
+            rows: self.rows.len(),
+            timeseries_bytes,
+            particles_pvd: self.particles_pvd.entries().to_vec(),
+            fluid_pvd: self.fluid_pvd.entries().to_vec(),
+            snapshots: self.snapshots,
+            side_views: self.side_views.clone(),
+        })
     }
 
     pub fn dir(&self) -> &Path {

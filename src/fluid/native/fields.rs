@@ -160,7 +160,7 @@ fn boundary_face(mesh: &Mesh, side: Side, cell: usize, s_out: Vec3, cf: Vec3) ->
 }
 
 /// The solver's fields (kinematic pressure inside) and work arrays, all allocated here.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct State {
     /// Interstitial velocity U, new and old time level.
     pub u: Vec<Vec3>,

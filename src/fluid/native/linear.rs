@@ -17,7 +17,7 @@
 use anyhow::{bail, Result};
 
 /// A 7-point matrix on an nx x ny x nz grid.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Matrix7 {
     pub nx: usize,
     pub ny: usize,
@@ -93,7 +93,7 @@ impl Matrix7 {
 }
 
 /// Work arrays of the solvers, allocated once.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Workspace {
     /// Reciprocal DIC/DILU diagonal.
     rd: Vec<f64>,

@@ -341,9 +341,52 @@ impl NativeFluid {
     }
 }
 
+/// The file of a native fluid checkpoint.
+const CHECKPOINT_FILE: &str = "native-fluid.bin";
+
 impl FluidSolver for NativeFluid {
     fn name(&self) -> &'static str {
         "native"
+    }
+
+    fn checkpoints(&self) -> bool {
+        true
+    }
+
+    /// The fields with their old-time values and face fluxes, the matrices and the solver
+    /// work arrays (the linear solvers start from them): everything but the mesh and the
+    /// settings, which the case gives.
+    fn save_checkpoint(&mut self, dir: &std::path::Path) -> Result<()> {
+        let state = (
+            self.mesh.n_cells(),
+            &self.st,
+            &self.u_matrix,
+            &self.p_matrix,
+            &self.ws,
+            self.last_change,
+        );
+        crate::io::write_state(&dir.join(CHECKPOINT_FILE), &state)
+    }
+
+    fn load_checkpoint(&mut self, dir: &std::path::Path) -> Result<()> {
+        let path = dir.join(CHECKPOINT_FILE);
+        let (n, st, u_matrix, p_matrix, ws, last_change): (
+            usize,
+            State,
+            Matrix7,
+            Matrix7,
+            Workspace,
+            f64,
+        ) = crate::io::read_state(&path)?;
+        ensure!(
+            n == self.mesh.n_cells() && st.u.len() == n,
+            "{} holds a fluid of {n} cells; this case's mesh has {}",
+            path.display(),
+            self.mesh.n_cells()
+        );
+        (self.st, self.u_matrix, self.p_matrix, self.ws) = (st, u_matrix, p_matrix, ws);
+        self.last_change = last_change;
+        Ok(())
     }
 
     fn mesh(&self) -> &Mesh {

@@ -202,7 +202,7 @@ impl<T> SyncPtr<T> {
 }
 
 /// One pair's result, seen from its lower index: the force on it and `en x F_t`.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 pub(crate) struct PairOut {
     pub force: Vec3,
     pub cross: Vec3,
@@ -211,7 +211,7 @@ pub(crate) struct PairOut {
 /// The per-pair results of a contact pass (sized at each neighbour build). `out` and `roll`
 /// are current only where `touching` is 1; the gather reads only those (skipping a pair out of
 /// contact is what the full list's `continue` did).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub(crate) struct PairBuffer {
     pub out: Vec<PairOut>,
     /// Rolling-friction term per pair (only with rolling friction).

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 /// The per-particle factors of a half kick, fixed over an advance (the coupling forces and the
 /// step do not change inside it), computed once per advance and after each neighbour build
 /// (which re-sorts the particles): the same numbers the kick would compute each time.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Kick {
     /// h / m.
     a: Vec<f64>,

@@ -61,7 +61,7 @@ pub const PARALLEL_MIN: usize = 2048;
 /// A step normally runs as one fused sweep (contacts, walls and integration particle by
 /// particle: `fused_s`); with [`NativeDem::set_split_phases`] it runs as separate passes,
 /// timed as `contacts_s`, `walls_s` and `integration_s`, with bitwise the same results.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseTimes {
     /// Fused steps: contacts, walls and integration in one sweep, s.
     pub fused_s: f64,
@@ -440,9 +440,65 @@ impl NativeDem {
     }
 }
 
+/// The file of a native DEM checkpoint.
+const CHECKPOINT_FILE: &str = "native-dem.bin";
+
 impl ParticleSolver for NativeDem {
     fn name(&self) -> &'static str {
         "native"
+    }
+
+    fn checkpoints(&self) -> bool {
+        true
+    }
+
+    /// The raw state, nothing rebuilt: the particle arrays in their order (with the forces,
+    /// torques and coupling data carried between advances, the reference positions and the
+    /// wall histories), the neighbour list with its shear histories, the pair buffer, the
+    /// kick factors, the dirty flag and the step count. A rebuild would re-sort the particles
+    /// and change the summation order.
+    fn save_checkpoint(&mut self, dir: &std::path::Path) -> Result<()> {
+        let state = (
+            self.settings.walls.len(),
+            &self.p,
+            &self.nl,
+            &self.buf,
+            &self.kick,
+            &self.blocks,
+            &self.live,
+            &self.times,
+            self.dirty,
+            self.steps,
+        );
+        crate::io::write_state(&dir.join(CHECKPOINT_FILE), &state)
+    }
+
+    fn load_checkpoint(&mut self, dir: &std::path::Path) -> Result<()> {
+        let path = dir.join(CHECKPOINT_FILE);
+        type Saved = (
+            usize,
+            Particles,
+            NeighbourList,
+            PairBuffer,
+            Kick,
+            Vec<(f64, usize)>,
+            HashSet<u64>,
+            PhaseTimes,
+            bool,
+            u64,
+        );
+        let (walls, p, nl, buf, kick, blocks, live, times, dirty, steps): Saved =
+            crate::io::read_state(&path)?;
+        ensure!(
+            walls == self.settings.walls.len() && p.n_walls == walls,
+            "{} holds particles with {walls} walls; this case has {}",
+            path.display(),
+            self.settings.walls.len()
+        );
+        (self.p, self.nl, self.buf, self.kick) = (p, nl, buf, kick);
+        (self.blocks, self.live, self.times) = (blocks, live, times);
+        (self.dirty, self.steps) = (dirty, steps);
+        Ok(())
     }
 
     fn insert(&mut self, particles: &[NewParticle]) -> Result<()> {

@@ -28,7 +28,7 @@ use crate::Vec3;
 /// pair's).
 pub(crate) const SECOND: u32 = 1 << 31;
 
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default, Clone, serde::Serialize, serde::Deserialize)]
 pub(crate) struct NeighbourList {
     /// Pairs of lower index i are `start[i]..start[i+1]`; `j[k]` is the upper index.
     pub start: Vec<u32>,

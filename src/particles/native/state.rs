@@ -7,7 +7,7 @@ use crate::Vec3;
 pub(crate) const NONE: u32 = u32::MAX;
 
 /// Per-particle state. Every array has the same length `n` except `wall_shear` (`n * n_walls`).
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default, Clone, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Particles {
     pub id: Vec<u64>,
     pub x: Vec<Vec3>,
@@ -38,7 +38,7 @@ pub(crate) struct Particles {
 }
 
 /// Scratch buffers for permuting the arrays without allocating once they have grown.
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default, Clone, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Scratch {
     v3: Vec<Vec3>,
     f: Vec<f64>,
