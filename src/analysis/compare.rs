@@ -50,7 +50,8 @@ pub fn differing_settings(runs: &[RunData]) -> Vec<String> {
     keys.sort();
     keys.dedup();
     keys.into_iter()
-        .filter(|k| k.as_str() != "title")
+        // Neither changes a result (the title is a label, the interval wall-clock seconds).
+        .filter(|k| !matches!(k.as_str(), "title" | "output.checkpoint_interval"))
         .filter(|k| {
             let first = runs[0].settings.get(*k);
             runs.iter().any(|r| r.settings.get(*k) != first)

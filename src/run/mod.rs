@@ -140,8 +140,13 @@ pub fn default_out(case_file: &Path) -> PathBuf {
     )
 }
 
-/// A short, stable fingerprint of the resolved case (FNV-1a 64 of its TOML).
+/// A short, stable fingerprint of the resolved case (FNV-1a 64 of its TOML), leaving out
+/// what changes no result: `output.checkpoint_interval` (wall-clock seconds), so a run
+/// resumed with another interval, or compared with one checkpointed less often, is the
+/// same case.
 pub fn case_hash(case: &Case) -> String {
+    let mut case = case.clone();
+    case.output.checkpoint_interval = crate::case::Output::default().checkpoint_interval;
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in case.to_toml().bytes() {
         h ^= b as u64;

@@ -88,7 +88,7 @@ pub const OUTPUTS: &[Output] = &[
     o(S, "fracseal_version", "-", "fracseal's version"),
     o(S, "git_commit", "-", "the commit fracseal was built from (-dirty: with uncommitted changes; null: not built from a checkout)"),
     o(S, "case_file", "-", "the case file's path as given"),
-    o(S, "case_hash", "-", "FNV-1a 64 of the resolved case (case.toml)"),
+    o(S, "case_hash", "-", "FNV-1a 64 of the resolved case (case.toml), output.checkpoint_interval left out"),
     o(S, "dem_step_s", "s", "the DEM step used"),
     o(S, "dem_steps_per_coupling", "-", "DEM sub-steps per coupling (CFD) step"),
     o(S, "cfd_step_s", "s", "the CFD (coupling) step"),
