@@ -141,6 +141,12 @@ fn assert_same_as_reference(out: &Path) {
     }
     assert_eq!(s["status"], "complete");
     assert!(s.contains_key("resumed_at_steps"));
+    for k in s.keys() {
+        assert!(
+            !fracseal::run::outputs::lookup(k).is_empty(),
+            "summary.json key `{k}` is undocumented"
+        );
+    }
     assert!(!out.join("checkpoint").exists());
 }
 
