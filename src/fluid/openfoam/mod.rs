@@ -40,6 +40,12 @@
 //!    [`FluidSolver`] interface: p_rgh, grad p_rgh and div tau times rho (Pa, Pa/m, N/m3).
 //!    Particles get grad p = grad p_rgh + rho g (the coupler adds rho g).
 //!
+//! `write` makes the solver write every field of the current time and answer `wrote <time>`:
+//! a checkpoint ([`FluidSolver::save_checkpoint`]) copies U, p_rgh and phi from there, with
+//! the coupler's voidfraction, Ksl and Us of that step. A resume restarts the solver with
+//! `startTime` at that time, so its first step finds the checkpoint's velocity, pressure,
+//! fluxes and old void fraction, as the step after the checkpoint did in the run that went on.
+//!
 //! `end` makes the solver write every field and exit (`bye`). The solver keeps the last
 //! [`case::KEEP_TIMES`] exchange folders and every full-output folder (every
 //! `output.field_interval` seconds of the case), and removes the others as it goes.
@@ -219,6 +225,7 @@ impl Default for Timeouts {
 
 /// The `openfoam` backend.
 pub struct OpenFoamFluid {
+    solver: PathBuf,
     mesh: Mesh,
     props: FluidProperties,
     dir: PathBuf,
@@ -280,6 +287,7 @@ impl OpenFoamFluid {
             .and_then(|t| parse_build_line(&t));
         let n = mesh.n_cells();
         Ok(OpenFoamFluid {
+            solver,
             mesh,
             props,
             dir,
@@ -331,9 +339,134 @@ impl OpenFoamFluid {
     }
 }
 
+/// The fields a checkpoint copies from the solver's time folder: the solver's own (U, p_rgh
+/// and the face flux phi, written by `write`) and the coupler's of that step (the void
+/// fraction becomes the old time level of the first step after a restart).
+const CHECKPOINT_FIELDS: [&str; 6] = ["U", "p_rgh", "phi", "voidfraction", "Ksl", "Us"];
+/// The backend's own state in a checkpoint.
+const CHECKPOINT_STATE: &str = "openfoam.bin";
+
+type SavedState = (
+    String,
+    Vec<Vec3>,
+    Vec<f64>,
+    Vec<Vec3>,
+    Vec<Vec3>,
+    ExchangeTiming,
+);
+
+impl OpenFoamFluid {
+    /// Restart the solver from the time folder `time` (its fields in place): `startTime` in
+    /// system/controlDict, a new process, and its `ready` must name that time.
+    fn restart_at(&mut self, time: &str) -> Result<()> {
+        let t = self.timeouts.step;
+        self.process
+            .finish("end", t)
+            .context("stopping the solver before the restart")?;
+        let dict = self.dir.join("system/controlDict");
+        let text = std::fs::read_to_string(&dict)
+            .with_context(|| format!("reading {}", dict.display()))?;
+        let mut found = false;
+        let mut text: String = text
+            .lines()
+            .filter(|l| l.split_whitespace().next() != Some("fracsealRestart"))
+            .map(|l| {
+                if l.split_whitespace().next() == Some("startTime") {
+                    found = true;
+                    format!("startTime       {time};\n")
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect();
+        // The checkpoint's void fraction is the first step's old time level (the solver
+        // otherwise takes eps^n = eps^(n+1) on its first step).
+        text.push_str("fracsealRestart yes;\n");
+        if !found {
+            bail!("{} has no startTime entry", dict.display());
+        }
+        crate::io::write_atomic(&dict, text.as_bytes())?;
+        let log = self.dir.join(format!("log.{SOLVER_NAME}"));
+        self.process =
+            SolverProcess::start(foam_command(&self.solver, &self.dir), SOLVER_NAME, &log)?;
+        let ready = self.process.expect("ready", self.timeouts.start)?;
+        if ready.trim() != time {
+            return Err(self.process.failure(&format!(
+                "restarted at time `{}`, not the checkpoint's `{time}`",
+                ready.trim()
+            )));
+        }
+        Ok(())
+    }
+}
+
 impl FluidSolver for OpenFoamFluid {
     fn name(&self) -> &'static str {
         "openfoam"
+    }
+
+    fn checkpoints(&self) -> bool {
+        true
+    }
+
+    fn save_checkpoint(&mut self, dir: &Path) -> Result<()> {
+        self.process.send("write")?;
+        let wrote = self.process.expect("wrote", self.timeouts.step)?;
+        if wrote.trim() != self.time_name {
+            return Err(self.process.failure(&format!(
+                "wrote time `{}`, expected `{}`",
+                wrote.trim(),
+                self.time_name
+            )));
+        }
+        let folder = self.dir.join(&self.time_name);
+        for name in CHECKPOINT_FIELDS {
+            let from = folder.join(name);
+            std::fs::copy(&from, dir.join(name))
+                .with_context(|| format!("copying {} into the checkpoint", from.display()))?;
+        }
+        let state: (
+            &String,
+            &Vec<Vec3>,
+            &Vec<f64>,
+            &Vec<Vec3>,
+            &Vec<Vec3>,
+            &ExchangeTiming,
+        ) = (
+            &self.time_name,
+            &self.velocity,
+            &self.pressure,
+            &self.pressure_gradient,
+            &self.div_tau,
+            &self.timing,
+        );
+        crate::io::write_state(&dir.join(CHECKPOINT_STATE), &state)
+    }
+
+    fn load_checkpoint(&mut self, dir: &Path) -> Result<()> {
+        let (time, velocity, pressure, pressure_gradient, div_tau, timing): SavedState =
+            crate::io::read_state(&dir.join(CHECKPOINT_STATE))?;
+        let n = self.mesh.n_cells();
+        if time.is_empty() || time.contains('/') || velocity.len() != n || pressure.len() != n {
+            bail!(
+                "{} is not a checkpoint of this case's OpenFOAM fluid ({n} cells)",
+                dir.display()
+            );
+        }
+        let folder = self.dir.join(&time);
+        std::fs::create_dir_all(&folder)
+            .with_context(|| format!("creating {}", folder.display()))?;
+        for name in CHECKPOINT_FIELDS {
+            let from = dir.join(name);
+            std::fs::copy(&from, folder.join(name))
+                .with_context(|| format!("restoring {}", from.display()))?;
+        }
+        self.restart_at(&time)?;
+        self.time_name = time;
+        (self.velocity, self.pressure) = (velocity, pressure);
+        (self.pressure_gradient, self.div_tau) = (pressure_gradient, div_tau);
+        self.timing = timing;
+        Ok(())
     }
 
     fn mesh(&self) -> &Mesh {

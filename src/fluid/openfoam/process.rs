@@ -39,7 +39,11 @@ impl SolverProcess {
         let mut child = command
             .spawn()
             .with_context(|| format!("cannot start {name} ({command:?})"))?;
-        let log_file = std::fs::File::create(log)
+        // Appended: a resumed run restarts the solver and keeps the earlier parts' log.
+        let log_file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(log)
             .with_context(|| format!("cannot create the log {}", log.display()))?;
         let log_file = Arc::new(Mutex::new(log_file));
         let tail: Tail = Arc::new(Mutex::new(VecDeque::with_capacity(TAIL_LINES)));

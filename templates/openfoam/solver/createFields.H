@@ -157,4 +157,8 @@ scalar continuityError = 0;
 
 // The first step takes the coupler's first void fraction as its old level
 // too (no volume source from the initial state), as the native solver does.
-bool firstStep = true;
+// A restart from a checkpoint (fracsealRestart in controlDict, set by the coupler)
+// read the previous step's void fraction as its old time level: d(eps)/dt of the
+// first step after it is that of the run that went on.
+bool firstStep =
+    !runTime.controlDict().lookupOrDefault<bool>("fracsealRestart", false);

@@ -22,6 +22,8 @@
       solver:  FRACSEAL done <time> <inflow> <outflow> <continuity error>
                              <pressure iterations>
                after writing <time>/U, p_rgh, gradp_rgh, divTau
+      coupler: write                            (a checkpoint: every field now)
+      solver:  FRACSEAL wrote <time>
       coupler: end                              (final write, exit 0)
   End of input, an unknown command, a missing or malformed field file, or a
   non-finite result ends the solver with an error on stderr, never a hang.
@@ -97,11 +99,19 @@ int main(int argc, char *argv[])
             tell("bye");
             break;
         }
+        if (verb == "write")
+        {
+            // A checkpoint of the coupler: U, p_rgh and phi of the current time,
+            // from which a restart (startTime = this time) goes on.
+            runTime.writeNow();
+            tell("wrote " + runTime.timeName());
+            continue;
+        }
         if (verb != "step")
         {
             FatalErrorInFunction
                 << "unknown command '" << verb.c_str()
-                << "' (expected 'step <dt>' or 'end')" << exit(FatalError);
+                << "' (expected 'step <dt>', 'write' or 'end')" << exit(FatalError);
         }
         double dt = 0;
         if (!(command >> dt) || !(dt > 0) || !std::isfinite(dt))
