@@ -7,25 +7,12 @@
 //! honest (a complete run, a changed case) is refused and changes nothing.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::sync::OnceLock;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 mod support;
 use support::results::{bin, case_path};
-
-/// The CI case with a checkpoint every `interval` s of wall time.
-fn ci_case(dir: &Path, interval: f64) -> PathBuf {
-    let text = std::fs::read_to_string(case_path("wedge-ci.toml")).unwrap();
-    let text = text.replacen(
-        "[output]",
-        &format!("[output]\ncheckpoint_interval = {interval}"),
-        1,
-    );
-    let path = dir.join(format!("ci-{interval}.toml"));
-    std::fs::write(&path, text).unwrap();
-    path
-}
+use support::resume::*;
 
 /// The uninterrupted run of the CI case (checkpoints every 0.5 s), made once for this file.
 fn reference() -> &'static Path {
@@ -50,113 +37,13 @@ fn reference() -> &'static Path {
     .1
 }
 
-fn start(case: &Path, out: &Path, threads: &str) -> Child {
-    bin()
-        .args(["run", "--quiet", "--threads", threads, "--out"])
-        .arg(out)
-        .arg(case)
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap()
-}
-
-fn wait_for(what: &str, timeout_s: u64, done: impl Fn() -> bool) {
-    let t = Instant::now();
-    while !done() {
-        assert!(
-            t.elapsed() < Duration::from_secs(timeout_s),
-            "timed out waiting for {what}"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-fn signal(child: &Child, name: &str) {
-    let ok = Command::new("kill")
-        .arg(format!("-{name}"))
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert!(ok.success());
-}
-
-fn summary(out: &Path) -> serde_json::Value {
-    serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
-}
-
-fn checkpoint_step(out: &Path) -> u64 {
-    let m: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("checkpoint/manifest.json")).unwrap())
-            .unwrap();
-    m["coupling_steps"].as_u64().unwrap()
-}
-
-fn resume(out: &Path, threads: &str) -> std::process::Output {
-    bin()
-        .args(["run", "--quiet", "--threads", threads, "--resume"])
-        .arg(out)
-        .output()
-        .unwrap()
-}
-
-/// The resumed run in `out` equals the reference: timeseries.csv and the particle snapshots
-/// byte for byte, the figures, and the summary apart from the volatile keys.
-fn assert_same_as_reference(out: &Path) {
-    let reference = reference();
-    let a = std::fs::read(out.join("timeseries.csv")).unwrap();
-    let b = std::fs::read(reference.join("timeseries.csv")).unwrap();
-    assert!(
-        a == b,
-        "timeseries.csv of the resumed run differs ({} vs {} bytes)",
-        a.len(),
-        b.len()
-    );
-    for file in ["flow.svg", "side-view.svg", "vtk/particles.pvd"] {
-        assert!(
-            std::fs::read(out.join(file)).unwrap() == std::fs::read(reference.join(file)).unwrap(),
-            "{file} differs"
-        );
-    }
-    let snapshots: Vec<_> = std::fs::read_dir(reference.join("vtk"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .filter(|n| n.to_string_lossy().starts_with("particles_"))
-        .collect();
-    assert!(snapshots.len() >= 3);
-    for name in &snapshots {
-        assert!(
-            std::fs::read(out.join("vtk").join(name)).unwrap()
-                == std::fs::read(reference.join("vtk").join(name)).unwrap(),
-            "vtk/{} differs",
-            name.to_string_lossy()
-        );
-    }
-    let (s, r) = (summary(out), summary(reference));
-    let volatile = fracseal::run::results::VOLATILE_KEYS;
-    let (s, r) = (s.as_object().unwrap(), r.as_object().unwrap());
-    for key in s.keys().chain(r.keys()) {
-        if !volatile.contains(&key.as_str()) {
-            assert_eq!(s.get(key), r.get(key), "summary.json key {key}");
-        }
-    }
-    assert_eq!(s["status"], "complete");
-    assert!(s.contains_key("resumed_at_steps"));
-    for k in s.keys() {
-        assert!(
-            !fracseal::run::outputs::lookup(k).is_empty(),
-            "summary.json key `{k}` is undocumented"
-        );
-    }
-    assert!(!out.join("checkpoint").exists());
-}
-
 #[test]
 fn sigkill_after_a_checkpoint_then_resume_is_byte_identical() {
     let _ = reference();
     let dir = tempfile::tempdir().unwrap();
     let case = ci_case(dir.path(), 0.5);
     let out = dir.path().join("killed");
-    let mut child = start(&case, &out, "1");
+    let mut child = start(&case, &out, "1", &[]);
     wait_for("the first checkpoint", 120, || {
         out.join("checkpoint/manifest.json").is_file()
     });
@@ -184,7 +71,7 @@ fn sigkill_after_a_checkpoint_then_resume_is_byte_identical() {
         log.contains(&format!("checkpoint at coupling step {step}")),
         "{log}"
     );
-    assert_same_as_reference(&out);
+    assert_same_as_reference(&out, reference());
 }
 
 /// SIGINT, SIGTERM or SIGHUP: the run ends partial with a checkpoint of the step it stopped
@@ -196,7 +83,7 @@ fn signal_then_resume(name: &str, number: i32, late: bool) {
     let dir = tempfile::tempdir().unwrap();
     let case = ci_case(dir.path(), if late { 0.3 } else { 600.0 });
     let out = dir.path().join(name);
-    let mut child = start(&case, &out, "2");
+    let mut child = start(&case, &out, "2", &[]);
     if late {
         wait_for("a periodic checkpoint", 120, || {
             out.join("checkpoint/manifest.json").is_file()
@@ -226,7 +113,7 @@ fn signal_then_resume(name: &str, number: i32, late: bool) {
     );
     let o = resume(&out, "1");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_same_as_reference(&out);
+    assert_same_as_reference(&out, reference());
 }
 
 #[test]
@@ -261,7 +148,7 @@ fn sigint_during_the_start_up_leaves_nothing_to_resume() {
     let case = dir.path().join("fine.toml");
     std::fs::write(&case, text).unwrap();
     let out = dir.path().join("fine");
-    let mut child = start(&case, &out, "1");
+    let mut child = start(&case, &out, "1", &[]);
     wait_for("the results folder", 60, || {
         out.join("summary.json").is_file()
     });
@@ -301,7 +188,7 @@ fn resume_refuses_what_it_cannot_continue() {
     // The case changed after the checkpoint.
     let case = ci_case(dir.path(), 600.0);
     let out = dir.path().join("changed");
-    let mut child = start(&case, &out, "2");
+    let mut child = start(&case, &out, "2", &[]);
     wait_for("rows", 120, || {
         std::fs::metadata(out.join("timeseries.csv")).is_ok_and(|m| m.len() > 5_000)
     });

@@ -4,8 +4,11 @@
 //! velocity, no injection, for `--steps` coupling steps at the case's automatic DEM step, on a
 //! 1-thread pool and on an all-thread pool, from the same start. It prints particle-steps per
 //! second, wall time per coupling step, contacts and wall contacts per particle, and the share
-//! of each phase (the coupler's five phases, the DEM's own, the sealing analysis). A saved
-//! state of a run (a checkpoint) is not yet a start: resume does not exist yet.
+//! of each phase (the coupler's five phases, the DEM's own, the sealing analysis).
+//!
+//! `--from DIR` starts instead from the checkpoint of a run (a results folder, native pair):
+//! its case, its particles with their contact histories, its fluid, with the injection going
+//! on as in the run: the cost of the state a sealing run really reached.
 
 use anyhow::{Context, Result};
 use fracseal::analysis::sealing::SealingMonitor;
@@ -26,6 +29,10 @@ pub struct RunBenchArgs {
     /// Seed of the packing's jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Start from the checkpoint of the run in this results folder (its case and state)
+    /// instead of a packed bed; --count and --seed are then unused.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["count", "seed"])]
+    pub from: Option<std::path::PathBuf>,
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
@@ -52,15 +59,24 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
         .context("starting the worker threads")?;
     pool.install(|| {
         let mut c = Backends::native().coupler(case, "fracseal bench run")?;
-        let bed = wedge_packing(
-            &case.fracture,
-            case.particles.radius(),
-            args.count,
-            args.seed,
-        )
-        .context("packing the bed")?;
-        c.insert_particles(&bed)?;
-        c.initialise_fluid(20_000, 1e-6)?;
+        match &args.from {
+            Some(dir) => {
+                let ckpt = fracseal::run::checkpoint::find(dir)?;
+                c.load_checkpoint(&ckpt)
+                    .with_context(|| format!("restoring {}", ckpt.display()))?;
+            }
+            None => {
+                let bed = wedge_packing(
+                    &case.fracture,
+                    case.particles.radius(),
+                    args.count,
+                    args.seed,
+                )
+                .context("packing the bed")?;
+                c.insert_particles(&bed)?;
+                c.initialise_fluid(20_000, 1e-6)?;
+            }
+        }
         let mut monitor = SealingMonitor::new(
             case.sealing,
             &case.fracture,
@@ -125,7 +141,33 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
         args.count > 0 && args.steps > 0,
         "--count and --steps must be at least 1"
     );
-    let case = Case::from_toml("[injection]\nconcentration = 0.0\n", "bench run")?;
+    let case = match &args.from {
+        Some(dir) => {
+            let case = Case::load(&dir.join("case.toml"))?;
+            let ckpt = fracseal::run::checkpoint::find(dir)?;
+            let m = fracseal::run::checkpoint::manifest(&ckpt)?;
+            anyhow::ensure!(
+                (m.fluid_backend.as_str(), m.particle_backend.as_str()) == ("native", "native"),
+                "{} is a checkpoint of the {} and {} backends; bench run times the native pair",
+                ckpt.display(),
+                m.fluid_backend,
+                m.particle_backend
+            );
+            anyhow::ensure!(
+                m.case_hash == fracseal::run::case_hash(&case),
+                "{}/case.toml was changed since its checkpoint",
+                dir.display()
+            );
+            eprintln!(
+                "from {}: coupling step {}, {:.3} fracture volumes injected",
+                ckpt.display(),
+                m.coupling_steps,
+                m.injected_fracture_volumes
+            );
+            case
+        }
+        None => Case::from_toml("[injection]\nconcentration = 0.0\n", "bench run")?,
+    };
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut figures = vec![measure(&case, args, 1)?];
     if cpus > 1 {

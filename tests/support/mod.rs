@@ -4,7 +4,8 @@
 //! - [`fluid`]: the native fluid tests' set-up;
 //! - [`liggghts`]: starting LIGGGHTS, the impact and pour harnesses (against the trait);
 //! - [`openfoam`]: the OpenFOAM tests' set-up;
-//! - [`results`]: the `fracseal` binary and the cases folder for the CLI tests.
+//! - [`results`]: the `fracseal` binary and the cases folder for the CLI tests;
+//! - [`resume`]: runs stopped and resumed, compared with runs that never stopped.
 #![allow(dead_code, unused_imports)]
 
 pub mod doubles;
@@ -12,6 +13,7 @@ pub mod fluid;
 pub mod liggghts;
 pub mod openfoam;
 pub mod results;
+pub mod resume;
 
 use fracseal::physics::contact::Material;
 
