@@ -80,3 +80,61 @@ fn baseline_prints_the_rayleigh_fraction() {
     assert!(v["derived"]["dem_step_rayleigh_fraction"].as_f64().unwrap() * 100.0 - pct < 0.1);
     assert_eq!(v["case"]["mesh"]["nx"], 50);
 }
+
+/// With a cost model of this machine (as `bench run` saves it), `check` prints the estimated
+/// wall time as a range, the case's coupling steps times the modelled cost per step; without
+/// one it says how to calibrate; a model of another machine is not used.
+#[test]
+fn check_estimates_the_wall_time_from_the_cost_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("cost.json");
+    let case = dir.path().join("case.toml");
+    std::fs::write(&case, "[time]\nfracture_volumes = 2.0\n").unwrap();
+    let run = |model: &std::path::Path| {
+        let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+            .args(["check", "--json"])
+            .arg(&case)
+            .env("FRACSEAL_COST_MODEL", model)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    assert!(run(&model)["estimate"].is_null(), "no model, no estimate");
+    let write = |host: &str| {
+        let m = fracseal::run::cost::CostModel {
+            host: host.into(),
+            measured_utc: "2026-12-16T00:00:00Z".into(),
+            state: "a test".into(),
+            seconds_per_particle_step: vec![(1, 1e-7)],
+            seconds_per_cell_step: 0.0,
+        };
+        std::fs::write(&model, serde_json::to_string(&m).unwrap()).unwrap();
+    };
+    write("another-machine");
+    assert!(
+        run(&model)["estimate"].is_null(),
+        "another machine's model is ignored"
+    );
+    write(&fracseal::run::results::host_name());
+    let out = run(&model);
+    let (e, d) = (&out["estimate"], &out["derived"]);
+    let steps = d["coupling_steps"].as_f64().unwrap();
+    let sub = d["dem_steps_per_coupling"].as_f64().unwrap();
+    let expect = |n: f64| steps * n * sub * 1e-7;
+    let (lo, hi) = (e["low_s"].as_f64().unwrap(), e["high_s"].as_f64().unwrap());
+    let (a, b) = (
+        expect(e["particles_no_seal"].as_f64().unwrap()),
+        expect(e["particles_sealed"].as_f64().unwrap()),
+    );
+    assert!((lo - a.min(b)).abs() < 1e-6 * hi && (hi - a.max(b)).abs() < 1e-6 * hi);
+    assert!(hi > lo && lo > 0.0);
+    let text = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .arg("check")
+        .arg(&case)
+        .env("FRACSEAL_COST_MODEL", &model)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(text.contains("estimated wall time here"), "{text}");
+}

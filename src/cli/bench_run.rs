@@ -50,6 +50,10 @@ struct Figures {
     wall_contacts_per_particle: f64,
     /// (phase, share of the timed wall time).
     phases: Vec<(String, f64)>,
+    /// The cost model's two figures: the per-particle phases (forces, DEM, insertion) per
+    /// particle-step, and the per-cell ones (cell fields, fluid) per cell and coupling step.
+    seconds_per_particle_step: f64,
+    seconds_per_cell_step: f64,
 }
 
 fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> {
@@ -122,7 +126,14 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
         ));
         phases.push(("sealing analysis".into(), share(sealing_s)));
         let steps_per = c.derived().dem_steps_per_coupling;
+        let particle_s = (p1.particle_forces_s - p0.particle_forces_s)
+            + (p1.dem_s - p0.dem_s)
+            + (p1.insertion_s - p0.insertion_s);
+        let cell_s = (p1.cell_fields_s - p0.cell_fields_s) + (p1.fluid_s - p0.fluid_s);
+        let particle_steps = (n * steps_per * args.steps).max(1) as f64;
         Ok(Figures {
+            seconds_per_particle_step: particle_s / particle_steps,
+            seconds_per_cell_step: cell_s / (args.steps as f64 * c.mesh_cells() as f64).max(1.0),
             threads,
             particles: n,
             dem_steps_per_coupling_step: steps_per,
@@ -173,6 +184,27 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
     if cpus > 1 {
         figures.push(measure(&case, args, cpus)?);
     }
+    // The cost model `check` uses (a sealed bed or a run's state: the costly end).
+    let model = fracseal::run::cost::CostModel {
+        host: fracseal::run::results::host_name(),
+        measured_utc: fracseal::run::results::utc_now(),
+        state: match &args.from {
+            Some(dir) => format!("the checkpoint of {}", dir.display()),
+            None => format!(
+                "a packed bed of {} spheres in the baseline wedge",
+                args.count
+            ),
+        },
+        seconds_per_particle_step: figures
+            .iter()
+            .map(|f| (f.threads, f.seconds_per_particle_step))
+            .collect(),
+        seconds_per_cell_step: figures
+            .iter()
+            .map(|f| f.seconds_per_cell_step)
+            .fold(f64::INFINITY, f64::min),
+    };
+    let saved = model.save();
     if args.json {
         return super::print_json(&serde_json::to_value(&figures)?);
     }
@@ -197,6 +229,14 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
             figures[0].seconds / figures[1].seconds,
             figures[1].threads
         );
+    }
+    match saved {
+        Ok(path) => outln!(
+            "cost model for `fracseal check`: {} ({:.1} ns per particle-step on 1 thread)",
+            path.display(),
+            1e9 * figures[0].seconds_per_particle_step
+        ),
+        Err(e) => eprintln!("warning: the cost model was not saved: {e:#}"),
     }
     Ok(())
 }

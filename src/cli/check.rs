@@ -2,13 +2,16 @@
 
 use anyhow::Result;
 use fracseal::case::Case;
+use fracseal::run::cost::{human, CostModel};
 use std::path::Path;
 
 pub fn run(path: &Path, json: bool) -> Result<()> {
     let case = Case::load(path)?;
     let d = case.derived();
     if json {
-        let out = serde_json::json!({ "case": case, "derived": d });
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let estimate = CostModel::load()?.and_then(|m| m.estimate(&case, threads));
+        let out = serde_json::json!({ "case": case, "derived": d, "estimate": estimate });
         outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
@@ -82,6 +85,28 @@ pub fn run(path: &Path, json: bool) -> Result<()> {
     ];
     for (k, v) in rows.into_iter().chain(d.estimate_rows()) {
         outln!("{k:<36} {v}");
+    }
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match CostModel::load()? {
+        Some(m) => {
+            if let Some(e) = m.estimate(&case, threads) {
+                outln!(
+                    "{:<36} {} to {} on {} thread(s) (a mean {:.0} particles if it never seals, {:.0} if it seals at once; measured by `fracseal bench run` on {}, {})",
+                    "estimated wall time here",
+                    human(e.low_s),
+                    human(e.high_s),
+                    e.threads,
+                    e.particles_no_seal,
+                    e.particles_sealed,
+                    m.state,
+                    m.measured_utc
+                );
+            }
+        }
+        None => outln!(
+            "{:<36} unknown: run `fracseal bench run` once on this machine to calibrate",
+            "estimated wall time here"
+        ),
     }
     for w in &d.warnings {
         outln!("warning: `{}`: {}", w.key, w.message);

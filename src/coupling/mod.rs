@@ -259,6 +259,10 @@ impl Coupler {
     pub fn case(&self) -> &Case {
         &self.case
     }
+    /// Cells of the fluid mesh.
+    pub fn mesh_cells(&self) -> usize {
+        self.mesh.n_cells()
+    }
     pub fn derived(&self) -> &Derived {
         &self.derived
     }

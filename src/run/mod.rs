@@ -12,6 +12,7 @@
 
 pub mod backends;
 pub mod checkpoint;
+pub mod cost;
 pub mod observer;
 pub mod output;
 pub mod outputs;
