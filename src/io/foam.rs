@@ -46,8 +46,11 @@ pub struct FieldFile {
     pub object: String,
     /// The seven SI exponents [kg m s K mol A cd].
     pub dimensions: [f64; 7],
-    /// `internalField uniform V`: `values` holds the one value.
+    /// `internalField uniform V`, or a list written `N{V}`: `values` holds the one value (a
+    /// forged `N` allocates nothing).
     pub uniform: bool,
+    /// The list size the file states (`None` for `uniform V`).
+    pub size: Option<usize>,
     pub values: Values,
 }
 
@@ -142,7 +145,12 @@ pub fn write_vector_field(
 pub fn read_scalar_field(path: &Path, n: usize) -> Result<Vec<f64>> {
     let f = read_field(path)?;
     match f.values {
-        Values::Scalars(v) if f.uniform => Ok(vec![v[0]; n]),
+        Values::Scalars(v) if f.uniform && f.size.is_none_or(|s| s == n) => Ok(vec![v[0]; n]),
+        Values::Scalars(_) if f.uniform => bail!(
+            "{}: {} values, the mesh has {n} cells",
+            path.display(),
+            f.size.unwrap_or(1)
+        ),
         Values::Scalars(v) if v.len() == n => Ok(v),
         Values::Scalars(v) => bail!(
             "{}: {} values, the mesh has {n} cells",
@@ -160,7 +168,12 @@ pub fn read_scalar_field(path: &Path, n: usize) -> Result<Vec<f64>> {
 pub fn read_vector_field(path: &Path, n: usize) -> Result<Vec<Vec3>> {
     let f = read_field(path)?;
     match f.values {
-        Values::Vectors(v) if f.uniform => Ok(vec![v[0]; n]),
+        Values::Vectors(v) if f.uniform && f.size.is_none_or(|s| s == n) => Ok(vec![v[0]; n]),
+        Values::Vectors(_) if f.uniform => bail!(
+            "{}: {} values, the mesh has {n} cells",
+            path.display(),
+            f.size.unwrap_or(1)
+        ),
         Values::Vectors(v) if v.len() == n => Ok(v),
         Values::Vectors(v) => bail!(
             "{}: {} values, the mesh has {n} cells",
@@ -190,9 +203,19 @@ pub fn read_field(path: &Path) -> Result<FieldFile> {
     parse_field(&bytes).with_context(|| format!("malformed field file {}", path.display()))
 }
 
-/// Parse the bytes of a field file.
+/// Parse the bytes of a field file. An error names the line where reading stopped.
 pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
     let mut s = Scanner { b: bytes, pos: 0 };
+    parse(&mut s).map_err(|e| {
+        let line = 1 + bytes[..s.pos.min(bytes.len())]
+            .iter()
+            .filter(|&&c| c == b'\n')
+            .count();
+        e.context(format!("line {line}"))
+    })
+}
+
+fn parse(s: &mut Scanner) -> Result<FieldFile> {
     // The FoamFile header.
     s.expect_word("FoamFile")?;
     s.expect_punct(b'{')?;
@@ -203,7 +226,7 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
             Tok::Word(key) => {
                 let value = match s.token()? {
                     Tok::Word(w) | Tok::Str(w) => w,
-                    t => bail!("header entry `{key}`: unexpected {t:?}"),
+                    t => bail!("header entry `{key}`: unexpected {t}"),
                 };
                 s.expect_punct(b';')?;
                 match key.as_str() {
@@ -214,7 +237,7 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
                     _ => {}
                 }
             }
-            t => bail!("unexpected {t:?} in the FoamFile header"),
+            t => bail!("unexpected {t} in the FoamFile header"),
         }
     }
     let format = match format.as_deref() {
@@ -249,7 +272,7 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
                             d[n] = w.parse().map_err(|_| anyhow!("bad dimension `{w}`"))?;
                             n += 1;
                         }
-                        t => bail!("unexpected {t:?} in dimensions"),
+                        t => bail!("unexpected {t} in dimensions"),
                     }
                 }
                 if n != 5 && n != 7 {
@@ -260,7 +283,7 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
             }
             Tok::Word(w) if w == "internalField" => break,
             Tok::Word(_) => s.skip_entry()?,
-            t => bail!("unexpected {t:?} before internalField"),
+            t => bail!("unexpected {t} before internalField"),
         }
     }
     let dimensions = dimensions.ok_or_else(|| anyhow!("no `dimensions` before internalField"))?;
@@ -278,6 +301,7 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
                 object,
                 dimensions,
                 uniform: true,
+                size: None,
                 values: v,
             });
         }
@@ -291,28 +315,47 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
             if kind != want {
                 bail!("internalField is `{kind}`, expected `{want}` for {class}");
             }
-            let n: usize = s
-                .word()?
-                .parse()
-                .map_err(|_| anyhow!("bad list size in internalField"))?;
+            let size = s.word()?;
+            let n: usize = size.parse().map_err(|_| {
+                anyhow!("bad list size `{size}` in internalField: expected a count of cells")
+            })?;
             let width = if vector { 3 } else { 1 };
             s.skip_space();
-            let flat = if s.peek() == Some(b'{') {
-                // N{value}: every entry the same.
+            if s.peek() == Some(b'{') {
+                // N{value}: every entry the same, kept as the one value.
                 s.pos += 1;
                 let one = if vector {
-                    s.vector()?.as_slice().to_vec()
+                    Values::Vectors(vec![s.vector()?])
                 } else {
-                    vec![s.number()?]
+                    Values::Scalars(vec![s.number()?])
                 };
                 s.expect_punct(b'}')?;
-                one.repeat(n)
-            } else if format == Format::Binary {
+                s.expect_punct(b';')?;
+                return Ok(FieldFile {
+                    format,
+                    class,
+                    object,
+                    dimensions,
+                    uniform: true,
+                    size: Some(n),
+                    values: one,
+                });
+            }
+            let flat = if format == Format::Binary {
                 s.expect_punct(b'(')?;
-                let len = n * width * 8;
-                let raw =
-                    s.b.get(s.pos..s.pos + len)
-                        .ok_or_else(|| anyhow!("the binary list of {n} entries is cut short"))?;
+                // The size comes from the file: check it against what is there before
+                // taking anything (a forged size must not overflow or allocate).
+                let left = s.b.len() - s.pos;
+                let len = n
+                    .checked_mul(width * 8)
+                    .filter(|&len| len <= left)
+                    .ok_or_else(|| {
+                        anyhow!(
+                            "the binary list of {n} entries is cut short: it needs {} bytes, {left} follow its `(`",
+                            n as f64 * (width * 8) as f64
+                        )
+                    })?;
+                let raw = &s.b[s.pos..s.pos + len];
                 s.pos += len;
                 let v = raw
                     .chunks_exact(8)
@@ -322,8 +365,15 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
                 v
             } else {
                 s.expect_punct(b'(')?;
-                let mut v = Vec::with_capacity(n * width);
-                for _ in 0..n {
+                // An ASCII value takes at least two bytes (a digit and a separator): no more
+                // room than the rest of the file can fill, whatever the stated size.
+                let room = n.min((s.b.len() - s.pos) / 2);
+                let mut v = Vec::with_capacity(room * width);
+                for i in 0..n {
+                    s.skip_ignorable();
+                    if s.peek() == Some(b')') {
+                        bail!("the list of {n} entries ends after {i}");
+                    }
                     if vector {
                         v.extend_from_slice(s.vector()?.as_slice());
                     } else {
@@ -334,7 +384,7 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
                 v
             };
             s.expect_punct(b';')?;
-            if vector {
+            let values = if vector {
                 Values::Vectors(
                     flat.chunks_exact(3)
                         .map(|c| Vec3::new(c[0], c[1], c[2]))
@@ -342,16 +392,19 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
                 )
             } else {
                 Values::Scalars(flat)
-            }
+            };
+            (values, n)
         }
         w => bail!("internalField `{w}`: expected uniform or nonuniform"),
     };
+    let (values, n) = values;
     Ok(FieldFile {
         format,
         class,
         object,
         dimensions,
         uniform: false,
+        size: Some(n),
         values,
     })
 }
@@ -382,6 +435,17 @@ enum Tok {
     Word(String),
     Str(String),
     Punct(u8),
+}
+
+/// As an error names it: `word`, "string", `(`.
+impl std::fmt::Display for Tok {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Tok::Word(w) => write!(f, "`{w}`"),
+            Tok::Str(w) => write!(f, "\"{w}\""),
+            Tok::Punct(c) => write!(f, "`{}`", *c as char),
+        }
+    }
 }
 
 struct Scanner<'a> {
@@ -449,7 +513,7 @@ impl Scanner<'_> {
     fn word(&mut self) -> Result<String> {
         match self.token()? {
             Tok::Word(w) => Ok(w),
-            t => bail!("expected a word, found {t:?}"),
+            t => bail!("expected a word, found {t}"),
         }
     }
     fn number(&mut self) -> Result<f64> {
@@ -465,13 +529,13 @@ impl Scanner<'_> {
     fn expect_punct(&mut self, p: u8) -> Result<()> {
         match self.token()? {
             Tok::Punct(c) if c == p => Ok(()),
-            t => bail!("expected `{}`, found {t:?}", p as char),
+            t => bail!("expected `{}`, found {t}", p as char),
         }
     }
     fn expect_word(&mut self, w: &str) -> Result<()> {
         match self.token()? {
             Tok::Word(x) if x == w => Ok(()),
-            t => bail!("expected `{w}`, found {t:?}"),
+            t => bail!("expected `{w}`, found {t}"),
         }
     }
     /// Skip an ASCII entry up to its `;` (or a whole `{ }` sub-dictionary).
@@ -547,7 +611,9 @@ mod tests {
         let text = b"/* banner */\nFoamFile\n{\n    version 2.0;\n    format ascii;\n    class volScalarField;\n    location \"0\";\n    object p;\n}\n// comment\ndimensions [0 2 -2 0 0 0 0];\n\ninternalField nonuniform List<scalar> 3{2.5};\nboundaryField { inlet { type zeroGradient; } }\n";
         let f = parse_field(text).unwrap();
         assert_eq!(f.dimensions, dims::KINEMATIC_PRESSURE);
-        assert_eq!(f.values, Values::Scalars(vec![2.5; 3]));
+        assert_eq!(f.values, Values::Scalars(vec![2.5]));
+        assert!(f.uniform);
+        assert_eq!(f.size, Some(3));
         let uni = b"FoamFile { format ascii; class volVectorField; object U; }\ndimensions [0 1 -1 0 0 0 0];\ninternalField uniform (1 0 0);\n";
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("U");
@@ -568,5 +634,54 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let e = read_field(&dir.path().join("missing")).unwrap_err();
         assert!(format!("{e:#}").contains("missing"));
+    }
+
+    /// A list size forged to 10^18 (or one that overflows the byte count) is an error about
+    /// the list, not an overflow panic or an allocation abort; `N{v}` allocates nothing and is
+    /// checked against the mesh.
+    #[test]
+    fn forged_list_sizes_neither_panic_nor_allocate() {
+        let head = "FoamFile { format FMT; class volScalarField; object x; }\ndimensions [0 0 0 0 0 0 0];\ninternalField nonuniform List<scalar> ";
+        let file = |fmt: &str, rest: &[u8]| {
+            let mut b = head.replace("FMT", fmt).into_bytes();
+            b.extend_from_slice(rest);
+            b
+        };
+        for n in [
+            "1000000000000000000",
+            "18446744073709551615",
+            "2305843009213693952",
+        ] {
+            let bin = file(
+                "binary",
+                format!("{n}\n(\x00\x00\x00\x00\x00\x00\x00\x00);\n").as_bytes(),
+            );
+            let e = format!("{:#}", parse_field(&bin).unwrap_err());
+            assert!(e.contains("cut short"), "{e}");
+            let asc = file("ascii", format!("{n}\n(\n1\n2\n3\n)\n;\n").as_bytes());
+            let e = format!("{:#}", parse_field(&asc).unwrap_err());
+            assert!(
+                e.contains(&format!("the list of {n} entries ends after 3")),
+                "{e}"
+            );
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x");
+        std::fs::write(&p, file("ascii", b"1000000000000000000{0.5};\n")).unwrap();
+        let f = read_field(&p).unwrap();
+        assert_eq!((f.uniform, f.size), (true, Some(1_000_000_000_000_000_000)));
+        let e = format!("{:#}", read_scalar_field(&p, 4).unwrap_err());
+        assert!(
+            e.contains("1000000000000000000 values, the mesh has 4 cells"),
+            "{e}"
+        );
+        std::fs::write(&p, file("ascii", b"4{0.5};\n")).unwrap();
+        assert_eq!(read_scalar_field(&p, 4).unwrap(), vec![0.5; 4]);
+        std::fs::write(&p, file("ascii", b"-4{0.5};\n")).unwrap();
+        let e = format!("{:#}", read_scalar_field(&p, 4).unwrap_err());
+        assert!(
+            e.contains("bad list size `-4`") && e.contains(&p.display().to_string()),
+            "{e}"
+        );
     }
 }
