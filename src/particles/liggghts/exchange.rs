@@ -361,16 +361,23 @@ pub fn dump_size(head: &[u8]) -> Option<usize> {
     c.at = HEADER_BYTES - 8;
     let size_one = c.i32()?;
     let chunks = c.i32()?;
-    if n < 0 || size_one <= 0 || chunks < 0 {
-        return Some(HEADER_BYTES);
-    }
-    Some(HEADER_BYTES + 4 * chunks as usize + 8 * n as usize * size_one as usize)
+    // Checked: the counts come from the pipe, and a size that overflows is as nonsensical
+    // as a negative one.
+    let body = usize::try_from(n)
+        .ok()
+        .filter(|_| size_one > 0 && chunks >= 0)
+        .and_then(|n| n.checked_mul(8 * size_one as usize))
+        .and_then(|b| b.checked_add(4 * chunks as usize))
+        .and_then(|b| b.checked_add(HEADER_BYTES));
+    Some(body.unwrap_or(HEADER_BYTES))
 }
 
 /// Parse a LIGGGHTS binary `custom` dump (file name ending in `.bin`) of [`DUMP_COLUMNS`]:
 /// the header ([`HEADER_BYTES`]), then per writing process an i32 count of doubles and the
 /// doubles, row by row; the id comes as a double too. Every value is the double LIGGGHTS
-/// holds, bit for bit. Non-finite values pass: the driver reports them as a divergence.
+/// holds, bit for bit. Non-finite positions, velocities and spins pass: the driver reports
+/// them as a divergence. An id that is not a whole number from 1, an id twice, a radius that
+/// is not positive, or counts that do not match the bytes are errors naming the file.
 pub fn parse_dump(bytes: &[u8], file: &Path) -> Result<Vec<DumpRow>> {
     let bad = |what: &str| anyhow::anyhow!("{}: {what}", file.display());
     let mut c = Cursor { b: bytes, at: 0 };
@@ -398,7 +405,17 @@ pub fn parse_dump(bytes: &[u8], file: &Path) -> Result<Vec<DumpRow>> {
             file.display()
         );
     }
-    let n = n as usize;
+    // The header's count against the bytes there, before anything is allocated from it.
+    let left = bytes.len() - HEADER_BYTES;
+    let n = usize::try_from(n)
+        .ok()
+        .filter(|n| n.checked_mul(8 * NCOLS).is_some_and(|b| b <= left))
+        .ok_or_else(|| {
+            bad(&format!(
+                "its header says {n} atoms of {NCOLS} values ({:.3e} bytes), {left} bytes follow the header (a truncated or corrupt dump)",
+                n as f64 * (8 * NCOLS) as f64
+            ))
+        })?;
     let mut values: Vec<f64> = Vec::with_capacity(n * NCOLS);
     for _ in 0..chunks {
         let m = c.i32().ok_or_else(|| bad("truncated dump"))?;
@@ -428,16 +445,49 @@ pub fn parse_dump(bytes: &[u8], file: &Path) -> Result<Vec<DumpRow>> {
     }
     let rows: Vec<DumpRow> = values
         .chunks_exact(NCOLS)
-        .map(|v| DumpRow {
-            tag: v[0] as u64,
-            position: Vec3::new(v[1], v[2], v[3]),
-            velocity: Vec3::new(v[4], v[5], v[6]),
-            omega: Vec3::new(v[7], v[8], v[9]),
-            radius: v[10],
+        .enumerate()
+        .map(|(i, v)| {
+            // LIGGGHTS tags are whole numbers from 1; anything else is a corrupt id, not a
+            // particle to look up (`as u64` would make NaN or -3 into tag 0).
+            let id = v[0];
+            if !(id >= 1.0 && id <= MAX_TAG && id.fract() == 0.0) {
+                bail!(
+                    "{}: atom {} of {n} has the id {id}, not a whole number from 1 to 2^53 (a corrupt dump)",
+                    file.display(),
+                    i + 1
+                );
+            }
+            if !(v[10] > 0.0 && v[10].is_finite()) {
+                bail!(
+                    "{}: atom {id} has the radius {}, not a positive number (a corrupt dump)",
+                    file.display(),
+                    v[10]
+                );
+            }
+            Ok(DumpRow {
+                tag: id as u64,
+                position: Vec3::new(v[1], v[2], v[3]),
+                velocity: Vec3::new(v[4], v[5], v[6]),
+                omega: Vec3::new(v[7], v[8], v[9]),
+                radius: v[10],
+            })
         })
-        .collect();
+        .collect::<Result<_>>()?;
+    // Each tag once: the driver counts the rows to find the particles that left.
+    let mut tags: Vec<u64> = rows.iter().map(|r| r.tag).collect();
+    tags.sort_unstable();
+    if let Some(w) = tags.windows(2).find(|w| w[0] == w[1]) {
+        bail!(
+            "{}: the atom id {} appears twice (a corrupt dump)",
+            file.display(),
+            w[0]
+        );
+    }
     Ok(rows)
 }
+
+/// The largest id a double carries exactly.
+const MAX_TAG: f64 = 9007199254740992.0;
 
 #[cfg(test)]
 mod tests {
@@ -500,6 +550,50 @@ mod tests {
         let mut wrong = b.clone();
         wrong[HEADER_BYTES - 8] = 10; // 10 values per atom
         assert!(parse_dump(&wrong, Path::new("t")).is_err(), "other columns");
+    }
+
+    /// Forged counts are errors before anything is allocated from them (10^18 atoms used to
+    /// be `Vec::with_capacity(11 * 10^18)`, and `dump_size` overflowed); a corrupt id or
+    /// radius is named, not looked up as tag 0.
+    #[test]
+    fn forged_counts_and_corrupt_rows_are_named() {
+        let rows = [[7.0, 0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-4]];
+        let b = binary_dump(&rows, 1);
+        let p = Path::new("dump.bin");
+        for n in [1_000_000_000_000_000_000i64, i64::MAX, 2] {
+            let mut f = b.clone();
+            f[8..16].copy_from_slice(&n.to_ne_bytes());
+            if n != 2 {
+                assert_eq!(
+                    dump_size(&f),
+                    Some(HEADER_BYTES),
+                    "{n} atoms overflow the size"
+                );
+            }
+            let e = format!("{:#}", parse_dump(&f, p).unwrap_err());
+            assert!(
+                e.contains("dump.bin") && e.contains(&format!("says {n} atoms")),
+                "{e}"
+            );
+        }
+        for (id, what) in [
+            (f64::NAN, "the id NaN"),
+            (-3.0, "the id -3"),
+            (1.5, "the id 1.5"),
+            (0.0, "the id 0"),
+        ] {
+            let mut r = rows;
+            r[0][0] = id;
+            let e = format!("{:#}", parse_dump(&binary_dump(&r, 1), p).unwrap_err());
+            assert!(e.contains(what), "{e}");
+        }
+        let mut r = rows;
+        r[0][10] = f64::NAN;
+        let e = format!("{:#}", parse_dump(&binary_dump(&r, 1), p).unwrap_err());
+        assert!(e.contains("radius NaN"), "{e}");
+        let twice = [rows[0], rows[0]];
+        let e = format!("{:#}", parse_dump(&binary_dump(&twice, 2), p).unwrap_err());
+        assert!(e.contains("id 7 appears twice"), "{e}");
     }
 
     #[test]
