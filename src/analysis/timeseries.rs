@@ -115,17 +115,36 @@ pub fn header() -> Vec<String> {
 
 /// Read a time series written by [`CsvWriter`]. A last line without its newline is a row
 /// still being written (a run in progress, or one killed mid-write) and is left out; any other
-/// malformed line is an error naming its line.
+/// malformed line (bytes that are not UTF-8 text, a field that does not parse, a time that is
+/// not finite or goes back) is an error naming its line.
 pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
-    let mut text = String::new();
-    input.read_to_string(&mut text)?;
-    let complete = match text.rfind('\n') {
-        Some(end) => &text[..=end],
-        None => "",
+    let mut bytes = Vec::new();
+    input
+        .read_to_end(&mut bytes)
+        .map_err(|e| anyhow::anyhow!("time series: cannot read it: {e}"))?;
+    // The torn last line goes first: it may end inside a character.
+    let complete = match bytes.iter().rposition(|&c| c == b'\n') {
+        Some(end) => &bytes[..=end],
+        None => &[],
     };
+    let complete = std::str::from_utf8(complete).map_err(|e| {
+        let line = 1 + complete[..e.valid_up_to()]
+            .iter()
+            .filter(|&&c| c == b'\n')
+            .count();
+        anyhow::anyhow!("time series, line {line}: not UTF-8 text (a corrupt file)")
+    })?;
     let mut reader = csv::Reader::from_reader(complete.as_bytes());
-    let found: Vec<String> = reader.headers()?.iter().map(str::to_string).collect();
-    anyhow::ensure!(!found.is_empty(), "empty time series");
+    let found: Vec<String> = reader
+        .headers()
+        .map_err(|e| anyhow::anyhow!("time series, header line: {e}"))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    anyhow::ensure!(
+        !found.is_empty(),
+        "time series: empty (not even its header line is complete)"
+    );
     // Today's header, or the same columns under their names before the renames of 0.2.
     let legacy = header()
         .iter()
@@ -138,15 +157,31 @@ pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
         .collect::<Vec<_>>();
     anyhow::ensure!(
         found == header() || found == legacy,
-        "unexpected time-series header: {}",
-        found.join(",")
+        "time series, line 1: unexpected header `{}`; fracseal writes `{}` (a file of another program, or a corrupt one)",
+        found.join(","),
+        header().join(",")
     );
-    let mut rows = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     for r in reader.deserialize() {
-        rows.push(r.map_err(|e| match e.position() {
+        let row: Row = r.map_err(|e| match e.position() {
             Some(p) => anyhow::anyhow!("time series, line {}: {e}", p.line()),
             None => anyhow::anyhow!("time series: {e}"),
-        })?);
+        })?;
+        // Rows are samples in time order: anything else is a corrupt line, and the
+        // comparisons (interpolation in time, trailing windows) would be garbage.
+        let before = rows.last().map_or(f64::NEG_INFINITY, |r| r.time_s);
+        anyhow::ensure!(
+            row.time_s.is_finite() && row.time_s >= before,
+            "time series, line {}: time_s {} {} (a corrupt file: samples are in time order)",
+            rows.len() + 2,
+            row.time_s,
+            if row.time_s.is_finite() {
+                format!("comes after {before}")
+            } else {
+                "is not a finite time".to_string()
+            }
+        );
+        rows.push(row);
     }
     Ok(rows)
 }
@@ -334,6 +369,31 @@ mod tests {
         cut.push(b'\n');
         let err = read_csv(&cut[..]).unwrap_err().to_string();
         assert!(err.contains("line 102"), "{err}");
+        // Bytes that are not UTF-8 text, a time that is not finite or goes back: named by
+        // line (a torn last line is still left out, even one cut inside a character).
+        let mut bad = buf.clone();
+        bad.extend_from_slice(b"\xc3");
+        assert_eq!(read_csv(&bad[..]).unwrap().len(), rows.len());
+        bad.push(b'\n');
+        let err = read_csv(&bad[..]).unwrap_err().to_string();
+        assert!(err.contains("line 102: not UTF-8"), "{err}");
+        let text = String::from_utf8(buf.clone()).unwrap();
+        let mut lines: Vec<&str> = text.lines().collect();
+        let (first, third) = (lines[1].to_string(), lines[3].to_string());
+        lines[3] = &first;
+        let err = read_csv(lines.join("\n").as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("line 4: time_s 0 comes after 0.0001"), "{err}");
+        let nan = third.replacen("2e-4", "NaN", 1);
+        lines[3] = &nan;
+        let err = read_csv((lines.join("\n") + "\n").as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("line 4: time_s NaN is not a finite time"),
+            "{err}"
+        );
         let m = summarize(&back, &SealingCriteria::default(), 1e-3, None);
         assert!(m.sealed);
         assert_eq!(m.bridging_time_s, Some(40.0 * 1e-4));
