@@ -92,6 +92,47 @@ pub fn label_by_differences(runs: &mut [RunData]) -> Vec<String> {
     keys
 }
 
+/// A run's summary.json: `Null` where there is none (a run that has not written one yet:
+/// `compare` then shows its status as unknown); an error naming the file where it is not a
+/// JSON object, or a field `compare` uses has the wrong type (a silent default would compare
+/// a corrupt summary as if it were sound).
+pub fn read_summary(path: &Path) -> Result<serde_json::Value> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(serde_json::Value::Null),
+        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+    };
+    let value: serde_json::Value = serde_json::from_slice(&bytes).with_context(|| {
+        format!(
+            "{} is not valid JSON (a corrupt or truncated summary; fracseal writes it whole)",
+            path.display()
+        )
+    })?;
+    anyhow::ensure!(
+        value.is_object(),
+        "{} is not a run's summary: a JSON object was expected",
+        path.display()
+    );
+    for (key, number) in [
+        ("single_phase_pressure_difference_pa", true),
+        ("wall_time_s", true),
+        ("status", false),
+        ("reason", false),
+        ("fluid_backend", false),
+        ("particle_backend", false),
+    ] {
+        let v = &value[key];
+        let fits = v.is_null() || if number { v.is_number() } else { v.is_string() };
+        anyhow::ensure!(
+            fits,
+            "{}: `{key}` is {v}, expected {}",
+            path.display(),
+            if number { "a number" } else { "a string" }
+        );
+    }
+    Ok(value)
+}
+
 /// Read a results folder and recompute its metrics with the case's own criteria.
 pub fn load_run(dir: &Path) -> Result<RunData> {
     let csv = dir.join("timeseries.csv");
@@ -105,10 +146,7 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
         .with_context(|| format!("reading {}", csv.display()))?;
     let case = Case::load(&dir.join("case.toml"))
         .with_context(|| format!("{}: reading the resolved case", dir.display()))?;
-    let summary: serde_json::Value = std::fs::read(dir.join("summary.json"))
-        .ok()
-        .and_then(|b| serde_json::from_slice(&b).ok())
-        .unwrap_or(serde_json::Value::Null);
+    let summary = read_summary(&dir.join("summary.json"))?;
     let metrics = summarize(
         &rows,
         &case.sealing,
@@ -396,6 +434,37 @@ mod tests {
         let mut same = vec![run("a", &[("k", "1")]), run("b", &[("k", "1")])];
         assert!(label_by_differences(&mut same).is_empty());
         assert_eq!((same[0].label.as_str(), same[1].label.as_str()), ("a", "b"));
+    }
+
+    /// A corrupt summary.json used to be read as no summary (status "unknown", the
+    /// single-phase pressure from the first row): now an error naming the file.
+    #[test]
+    fn a_corrupt_summary_is_an_error_naming_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("summary.json");
+        assert_eq!(
+            read_summary(&p).unwrap(),
+            serde_json::Value::Null,
+            "none yet"
+        );
+        for (text, what) in [
+            (r#"{"status": "compl"#, "is not valid JSON"),
+            ("[1, 2]", "a JSON object was expected"),
+            (r#"{"status": 3}"#, "`status` is 3, expected a string"),
+            (
+                r#"{"single_phase_pressure_difference_pa": "12000"}"#,
+                "expected a number",
+            ),
+        ] {
+            std::fs::write(&p, text).unwrap();
+            let e = format!("{:#}", read_summary(&p).unwrap_err());
+            assert!(
+                e.contains(what) && e.contains(&p.display().to_string()),
+                "{e}"
+            );
+        }
+        std::fs::write(&p, r#"{"status": "complete", "reason": null}"#).unwrap();
+        assert_eq!(read_summary(&p).unwrap()["status"], "complete");
     }
 
     #[test]

@@ -49,12 +49,16 @@ fn check_honest(runs: &[RunData], differing: &[String], figure: &Path, h: &Hones
         .iter()
         .filter(|r| r.summary["status"] != "complete")
         .map(|r| {
-            let status = r.summary["status"].as_str().unwrap_or("unknown");
+            let status = match r.summary["status"].as_str() {
+                Some(s) => format!("is {s}"),
+                None if r.summary.is_null() => "has no summary.json (its status is unknown)".into(),
+                None => "has no status in its summary.json".into(),
+            };
             let reason = r.summary["reason"]
                 .as_str()
                 .map(|s| format!(": {s}"))
                 .unwrap_or_default();
-            format!("{} is {status}{reason}", r.dir.display())
+            format!("{} {status}{reason}", r.dir.display())
         })
         .collect();
     if !unfinished.is_empty() && !h.allow_partial {
