@@ -143,6 +143,13 @@ pub fn run_utility(name: &str, args: &[&str], dir: &Path) -> Result<String> {
     Ok(log)
 }
 
+/// Whether the solver's time name `time` (`want TIME`) can name a time folder of the case:
+/// one path component that is not `.` or `..`, which would put the exchange files in the case
+/// folder or above it.
+pub fn is_time_name(time: &str) -> bool {
+    !(time.is_empty() || time.contains(['/', '\0']) || time == "." || time == "..")
+}
+
 /// OpenFOAM's version from a log's banner line `Build  : OPENFOAM=1912 patch=200626`, as
 /// `v1912 (patch 200626)`.
 pub fn parse_build_line(log: &str) -> Option<String> {
@@ -353,8 +360,10 @@ impl FluidSolver for OpenFoamFluid {
             .expect("want", self.timeouts.step)?
             .trim()
             .to_string();
-        if time.is_empty() || time.contains('/') {
-            return Err(self.process.failure(&format!("bad time name `{time}`")));
+        if !is_time_name(&time) {
+            return Err(self.process.failure(&format!(
+                "bad time name `{time}` (not a time folder's name)"
+            )));
         }
         let t1 = Instant::now();
         let folder = self.dir.join(&time);
@@ -467,6 +476,16 @@ impl FluidSolver for OpenFoamFluid {
 
 #[cfg(test)]
 mod version_tests {
+    #[test]
+    fn time_names_stay_inside_the_case() {
+        for t in ["0.001", "1e-05", "0"] {
+            assert!(super::is_time_name(t), "{t}");
+        }
+        for t in ["", ".", "..", "../x", "/tmp", "a\0b"] {
+            assert!(!super::is_time_name(t), "{t:?}");
+        }
+    }
+
     #[test]
     fn build_line_parses() {
         let log = "| Version:   |\nBuild  : OPENFOAM=1912 patch=200626\nArch   : x\n";
