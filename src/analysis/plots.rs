@@ -91,17 +91,32 @@ struct FlowRun<'a> {
     seal_losses_s: &'a [f64],
 }
 
-/// Rows to (x, f) points, non-finite values left out.
-fn points(rows: &[Row], f: impl Fn(&Row) -> f64) -> Vec<(f64, f64)> {
+/// The largest magnitude an axis spans: plotters' ticks never end on an infinite span, so a
+/// value beyond it (a corrupt timeseries.csv) is drawn at the edge.
+const AXIS_LIMIT: f64 = 1e300;
+
+/// `v` within the axis `(lo, hi)` widened by its span on each side. A dashed line steps in
+/// f32 pixels and never reaches a point millions of pixels away: nothing drawn lies far off
+/// the panel.
+fn inside((lo, hi): (f64, f64), v: f64) -> f64 {
+    let span = hi - lo;
+    v.clamp(lo - span, hi + span)
+}
+
+/// Rows to (x, f) points on the axes `x` and `y`, non-finite values left out.
+fn points(rows: &[Row], f: impl Fn(&Row) -> f64, x: (f64, f64), y: (f64, f64)) -> Vec<(f64, f64)> {
     rows.iter()
         .map(|r| (r.injected_fracture_volumes, f(r)))
-        .filter(|p| p.1.is_finite())
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .map(|(a, b)| (inside(x, a), inside(y, b)))
         .collect()
 }
 
+/// An axis holding the finite `values` (and 0), padded; its span is finite.
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
+        .map(|v| v.clamp(-AXIS_LIMIT, AXIS_LIMIT))
         .fold((0.0_f64, 0.0_f64), |(a, b), v| (a.min(v), b.max(v)));
     let pad = 0.05 * (hi - lo).max(1e-30);
     (if lo < 0.0 { lo - pad } else { lo }, hi + pad)
@@ -132,7 +147,10 @@ fn draw_flow_panels(
         .iter()
         .flat_map(|r| r.rows.iter())
         .map(|r| r.injected_fracture_volumes)
-        .fold(1e-12, f64::max);
+        .filter(|v| v.is_finite())
+        .fold(1e-12, f64::max)
+        .min(AXIS_LIMIT);
+    let xr = (0.0, x_max);
     let single = runs.len() == 1;
     // Events per run: (injected volumes, is_bridging).
     let events: Vec<Vec<(f64, bool)>> = runs
@@ -184,7 +202,7 @@ fn draw_flow_panels(
             };
             chart
                 .draw_series(LineSeries::new(
-                    points(r.rows, |r| r.pressure_difference_pa * 1e-3),
+                    points(r.rows, |r| r.pressure_difference_pa * 1e-3, xr, (lo, hi)),
                     c.mix(0.3).stroke_width(1),
                 ))
                 .map_err(err)?;
@@ -194,12 +212,14 @@ fn draw_flow_panels(
                         .iter()
                         .zip(filt)
                         .map(|(r, f)| (r.injected_fracture_volumes, f * 1e-3))
-                        .filter(|p| p.1.is_finite()),
+                        .filter(|p| p.0.is_finite() && p.1.is_finite())
+                        .map(|(x, y)| (inside(xr, x), inside((lo, hi), y))),
                     c.stroke_width(2),
                 ))
                 .map_err(err)?;
             let sp = r.metrics.single_phase_pressure_difference_pa * 1e-3;
             if sp.is_finite() {
+                let sp = inside((lo, hi), sp);
                 let ref_colour = if single { style::REFERENCE } else { c };
                 chart
                     .draw_series(DashedLineSeries::new(
@@ -211,7 +231,7 @@ fn draw_flow_panels(
                     .map_err(err)?;
             }
         }
-        draw_events(&mut chart, &events, single, (lo, hi))?;
+        draw_events(&mut chart, &events, single, xr, (lo, hi))?;
         let window_ms = runs[0].metrics.filter_window_s * 1e3;
         let mut entries = vec![
             (
@@ -281,7 +301,7 @@ fn draw_flow_panels(
             };
             chart
                 .draw_series(DashedLineSeries::new(
-                    points(r.rows, |r| r.inlet_flow_m3_s * 1e6),
+                    points(r.rows, |r| r.inlet_flow_m3_s * 1e6, xr, (lo, hi)),
                     6,
                     4,
                     ci.stroke_width(2),
@@ -289,12 +309,12 @@ fn draw_flow_panels(
                 .map_err(err)?;
             chart
                 .draw_series(LineSeries::new(
-                    points(r.rows, |r| r.outlet_flow_m3_s * 1e6),
+                    points(r.rows, |r| r.outlet_flow_m3_s * 1e6, xr, (lo, hi)),
                     co.stroke_width(1),
                 ))
                 .map_err(err)?;
         }
-        draw_events(&mut chart, &events, single, (lo, hi))?;
+        draw_events(&mut chart, &events, single, xr, (lo, hi))?;
         let (ci, co) = if single {
             (style::colour(1), style::colour(0))
         } else {
@@ -324,12 +344,12 @@ fn draw_flow_panels(
         for (k, r) in runs.iter().enumerate() {
             chart
                 .draw_series(LineSeries::new(
-                    points(r.rows, |r| r.cumulative_loss_m3 * 1e6),
+                    points(r.rows, |r| r.cumulative_loss_m3 * 1e6, xr, (lo, hi)),
                     style::colour(k).stroke_width(2),
                 ))
                 .map_err(err)?;
         }
-        draw_events(&mut chart, &events, single, (lo, hi))?;
+        draw_events(&mut chart, &events, single, xr, (lo, hi))?;
         let c = if single { style::colour(0) } else { style::INK };
         style::legend(
             &legend_areas[2],
@@ -346,6 +366,7 @@ fn draw_events<DB: DrawingBackend>(
     chart: &mut style::Chart2d<'_, DB>,
     events: &[Vec<(f64, bool)>],
     single: bool,
+    xr: (f64, f64),
     (lo, hi): (f64, f64),
 ) -> Result<()> {
     for (k, ev) in events.iter().enumerate() {
@@ -354,7 +375,8 @@ fn draw_events<DB: DrawingBackend>(
         } else {
             style::colour(k)
         };
-        for &(x, bridging) in ev {
+        for &(x, bridging) in ev.iter().filter(|e| e.0.is_finite()) {
+            let x = inside(xr, x);
             if bridging {
                 chart
                     .draw_series(LineSeries::new([(x, lo), (x, hi)], c.stroke_width(2)))
@@ -560,5 +582,49 @@ fn particle_colour(p: &ViewParticle, v_ref: f64) -> RGBColor {
         style::IMMOBILE
     } else {
         style::speed_colour(p.speed / v_ref)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::sealing::SealingCriteria;
+    use crate::analysis::timeseries::summarize;
+
+    /// Values a corrupt timeseries.csv can hold: an outlet flow of -1.7e302 (the axis padding
+    /// went to -inf and plotters' ticks never ended), injected volumes beyond the axis (a
+    /// dashed line to a point 10^9 pixels away never ended). The figure is drawn in a
+    /// moment.
+    #[test]
+    fn extreme_values_draw_in_a_moment() {
+        let rows: Vec<Row> = (0..6)
+            .map(|i| Row {
+                time_s: i as f64 * 1e-4,
+                injected_fracture_volumes: [0.0, -1e300, 0.5, f64::INFINITY, 1.0, 2.0][i],
+                pressure_difference_pa: [1e3, -1.7e308, 2e3, 1e308, f64::NAN, 3e3][i],
+                inlet_flow_m3_s: [1e-5, 4e114, 1e-5, -1.5e262, 1e-5, 1e-5][i],
+                outlet_flow_m3_s: [1e-5, -1.7257e302, 1e-5, 1e-5, -4e271, 1e-5][i],
+                cumulative_loss_m3: [0.0, -7e289, 1e-6, 2e-6, 3e-6, 1e300][i],
+                closed_slices: (i > 2) as usize,
+                bridge: "dual".into(),
+                ..Row::default()
+            })
+            .collect();
+        let metrics = summarize(&rows, &SealingCriteria::default(), 0.5e-3, None);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("flow.svg");
+        let (tx, rx) = std::sync::mpsc::channel();
+        let p = path.clone();
+        std::thread::spawn(move || {
+            let losses = [1e-4, 3e-4];
+            tx.send(
+                flow_parameters(&p, &rows, "extreme", &metrics, &losses).map_err(|e| e.to_string()),
+            )
+        });
+        let done = rx
+            .recv_timeout(std::time::Duration::from_secs(60))
+            .expect("the figure did not finish within 60 s");
+        done.unwrap();
+        assert!(std::fs::metadata(&path).unwrap().len() < 2_000_000);
     }
 }
