@@ -30,6 +30,10 @@ enum Command {
         /// Print the resolved case and derived quantities as JSON.
         #[arg(long)]
         json: bool,
+        /// Set one case key over the file (repeatable), checked like the file's own keys:
+        /// `--set particles.friction=0.4`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<fracseal::case::Override>,
     },
     /// Write the external programs' cases of a case file: DIR/openfoam/ (OpenFOAM v1912).
     Generate {
@@ -41,6 +45,10 @@ enum Command {
         /// Replace the folder if an earlier `fracseal generate` or `run` made it.
         #[arg(long)]
         overwrite: bool,
+        /// Set one case key over the file (repeatable), checked like the file's own keys:
+        /// `--set particles.friction=0.4`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<fracseal::case::Override>,
     },
     /// Compare results folders: sealing metrics side by side, differences over time against
     /// the first, the spread over all (e.g. several seeds), and an overlay figure.
@@ -153,12 +161,13 @@ fn main() -> ExitCode {
 fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
     let done = |r: Result<()>| r.map(|_| Exit::Success);
     match cli.command {
-        Command::Check { case, json } => done(cli::check::run(&case, json)),
+        Command::Check { case, json, set } => done(cli::check::run(&case, &set, json)),
         Command::Generate {
             case,
             out,
             overwrite,
-        } => done(cli::generate::run(&case, &out, overwrite)),
+            set,
+        } => done(cli::generate::run(&case, &set, &out, overwrite)),
         Command::Compare {
             runs,
             figure,

@@ -6,10 +6,12 @@
 //! and finds its line in the file text. SI units everywhere.
 
 mod derived;
-mod locate;
+pub mod locate;
+mod overrides;
 mod validate;
 
 pub use derived::{Derived, Warning};
+pub use overrides::{parse_value, Override};
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -397,16 +399,69 @@ impl Case {
         Ok(case)
     }
 
+    /// Parse a case from TOML text with `overrides` set on top (see `case/overrides.rs`):
+    /// each is applied to the document before it is deserialised and validated, so it is
+    /// checked like the file's own keys, and its errors name the override.
+    pub fn from_toml_with(
+        text: &str,
+        file: &str,
+        overrides: &[Override],
+    ) -> Result<Case, CaseError> {
+        if overrides.is_empty() {
+            return Case::from_toml(text, file);
+        }
+        // The file itself must be TOML: a syntax error names the file's line.
+        toml::from_str::<toml::Table>(text).map_err(|e| parse_error(e, text, file))?;
+        let mut doc: toml_edit::DocumentMut =
+            text.parse().map_err(|e: toml_edit::TomlError| CaseError {
+                file: file.to_string(),
+                key: "(case)".into(),
+                line: None,
+                message: e.message().trim().to_string(),
+            })?;
+        let schema = match toml::Value::try_from(Case::default()) {
+            Ok(toml::Value::Table(t)) => t,
+            _ => unreachable!("the default case serialises to a table"),
+        };
+        for o in overrides {
+            overrides::check_key(&schema, o)?;
+            overrides::apply(&mut doc, o)?;
+        }
+        let set = doc.to_string();
+        let case: Case = toml::from_str(&set).map_err(|e| {
+            let mut err = parse_error(e, &set, file);
+            let by =
+                |o: &&Override| err.key == o.key || err.key.starts_with(&format!("{}.", o.key));
+            match overrides.iter().rev().find(by) {
+                Some(o) => {
+                    (err.file, err.line) = (o.origin.clone(), o.line);
+                }
+                // The file's own key: its line in the file as written.
+                None => {
+                    let line = locate::KeyMap::of(text)
+                        .ok()
+                        .and_then(|m| m.line_of(&err.key));
+                    err.line = line.or(err.line);
+                }
+            }
+            err
+        })?;
+        validate::validate(
+            &case,
+            &validate::Checker::new(text, file).with_overrides(overrides),
+        )?;
+        Ok(case)
+    }
+
     /// Read and parse a case file.
     pub fn load(path: &Path) -> Result<Case, CaseError> {
+        Case::load_with(path, &[])
+    }
+
+    /// Read a case file and set `overrides` on top ([`Case::from_toml_with`]).
+    pub fn load_with(path: &Path, overrides: &[Override]) -> Result<Case, CaseError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CaseError {
-            file: file.clone(),
-            key: "(file)".into(),
-            line: None,
-            message: format!("cannot read the case file: {e}"),
-        })?;
-        Case::from_toml(&text, &file)
+        Case::from_toml_with(&read_case_file(path)?, &file, overrides)
     }
 
     /// The case as TOML, with every default filled in.
@@ -424,6 +479,16 @@ impl Case {
     pub fn derived(&self) -> Derived {
         Derived::of(self)
     }
+}
+
+/// The text of a case file, or an error naming it.
+pub fn read_case_file(path: &Path) -> Result<String, CaseError> {
+    std::fs::read_to_string(path).map_err(|e| CaseError {
+        file: path.display().to_string(),
+        key: "(file)".into(),
+        line: None,
+        message: format!("cannot read the case file: {e}"),
+    })
 }
 
 /// A parser error as a [`CaseError`]: the key and line from the parser's spans (see `locate`).

@@ -2,6 +2,7 @@
 //! the line comes from the parser's spans ([`KeyMap`]).
 
 use super::locate::KeyMap;
+use super::overrides::Override;
 use super::{Case, CaseError, DemStep, Derived, MAX_CONCENTRATION};
 
 type Check = Result<(), CaseError>;
@@ -10,6 +11,8 @@ type Check = Result<(), CaseError>;
 pub(super) struct Checker<'a> {
     file: &'a str,
     keys: KeyMap,
+    /// Keys set from outside the file (`--set`, a sweep): their errors name the override.
+    overrides: &'a [Override],
 }
 
 impl<'a> Checker<'a> {
@@ -17,11 +20,31 @@ impl<'a> Checker<'a> {
         Checker {
             file,
             keys: KeyMap::of(text).unwrap_or_else(|_| KeyMap::lines(text)),
+            overrides: &[],
         }
+    }
+
+    /// The same checker, with `overrides` applied on top of the file.
+    pub(super) fn with_overrides(mut self, overrides: &'a [Override]) -> Self {
+        self.overrides = overrides;
+        self
+    }
+
+    /// The override that sets `key` last, if one does.
+    fn overridden(&self, key: &str) -> Option<&Override> {
+        self.overrides.iter().rev().find(|o| o.key == key)
     }
 
     /// An error at `key`, on its line where the file sets it.
     pub(super) fn error(&self, key: &str, message: String) -> CaseError {
+        if let Some(o) = self.overridden(key) {
+            return CaseError {
+                file: o.origin.clone(),
+                key: key.to_string(),
+                line: o.line,
+                message,
+            };
+        }
         CaseError {
             file: self.file.to_string(),
             key: key.to_string(),
@@ -33,6 +56,9 @@ impl<'a> Checker<'a> {
     /// `` `key` (line N)`` where the file sets `key`, else `` `key` ``: the other keys an
     /// error across keys depends on.
     pub(super) fn at(&self, key: &str) -> String {
+        if let Some(o) = self.overridden(key) {
+            return o.reference();
+        }
         match self.keys.line_of(key) {
             Some(l) => format!("`{key}` (line {l})"),
             None => format!("`{key}`"),

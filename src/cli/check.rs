@@ -1,11 +1,11 @@
 //! `fracseal check CASE`: the resolved case and its derived quantities.
 
 use anyhow::Result;
-use fracseal::case::Case;
+use fracseal::case::{Case, Override};
 use std::path::Path;
 
-pub fn run(path: &Path, json: bool) -> Result<()> {
-    let case = Case::load(path)?;
+pub fn run(path: &Path, set: &[Override], json: bool) -> Result<()> {
+    let case = Case::load_with(path, set)?;
     let d = case.derived();
     if json {
         let out = serde_json::json!({ "case": case, "derived": d });

@@ -14,7 +14,7 @@
 //!   the run's summary.json repeats.
 
 use anyhow::{Context, Result};
-use fracseal::case::Case;
+use fracseal::case::{Case, Override};
 use fracseal::fluid::openfoam::case::write_case;
 use fracseal::io::write_atomic;
 use minijinja::{context, Environment};
@@ -30,8 +30,8 @@ fn escape(s: &str) -> String {
         .replace(['\n', '\r'], " ")
 }
 
-pub fn run(case_path: &Path, out: &Path, overwrite: bool) -> Result<()> {
-    let case = Case::load(case_path)?;
+pub fn run(case_path: &Path, set: &[Override], out: &Path, overwrite: bool) -> Result<()> {
+    let case = Case::load_with(case_path, set)?;
     fracseal::run::results::claim_folder(out, overwrite, Some(case_path))?;
     let dir = write_case(
         &case,

@@ -31,11 +31,15 @@ pub struct RunArgs {
     /// No progress bar and nothing on stdout (the summary is in the results folder).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Set one case key over the file (repeatable), checked like the file's own keys and
+    /// kept in the resolved case: `--set particles.friction=0.4`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<fracseal::case::Override>,
 }
 
 pub fn run(args: RunArgs, stop: &StopToken) -> Result<Exit> {
     let out = args.out.unwrap_or_else(|| run::default_out(&args.case));
-    let mut spec = RunSpec::load(&args.case, &out)?;
+    let mut spec = RunSpec::load_with(&args.case, &out, &args.set)?;
     (spec.fluid, spec.particles) = (args.fluid, args.particles);
     (spec.overwrite, spec.threads) = (args.overwrite, args.threads);
     for w in &spec.case.derived().warnings {

@@ -56,9 +56,19 @@ pub struct RunSpec {
 impl RunSpec {
     /// A run of the case file `case_file` with the native pair into `out`.
     pub fn load(case_file: &Path, out: &Path) -> Result<RunSpec> {
+        RunSpec::load_with(case_file, out, &[])
+    }
+
+    /// [`RunSpec::load`] with case keys set on top of the file (`--set`; see
+    /// [`Case::load_with`]): the run's resolved case holds them.
+    pub fn load_with(
+        case_file: &Path,
+        out: &Path,
+        overrides: &[crate::case::Override],
+    ) -> Result<RunSpec> {
         Ok(RunSpec {
             case_file: case_file.to_path_buf(),
-            case: Case::load(case_file)?,
+            case: Case::load_with(case_file, overrides)?,
             out: out.to_path_buf(),
             fluid: FluidBackend::Native,
             particles: ParticleBackend::Native,
