@@ -24,6 +24,7 @@ pub mod particles;
 pub mod physics;
 pub mod run;
 pub mod steady;
+pub mod sweep;
 pub mod timing;
 pub mod validation;
 

@@ -79,6 +79,10 @@ enum Command {
     /// Run a case: inject LCM slurry into the fracture until the case's fracture volumes are
     /// injected, and write the results folder (time series, summary, VTK, figures).
     Run(cli::run::RunArgs),
+    /// Run a sweep file's points (the paper's one-at-a-time sweeps, or a grid) with seeds,
+    /// N runs at a time, and write sweep.csv, points.csv (sealing probabilities with 95 %
+    /// Wilson intervals) and regime.csv (each point against the paper). Resumes a sweep folder.
+    Sweep(cli::sweep::SweepArgs),
     /// The paper's validation: single-sphere settling and the Ergun packed bed. Prints the
     /// tables and writes CSV and SVG figures into --out.
     Validate(cli::validate::ValidateArgs),
@@ -188,6 +192,7 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
             },
         )),
         Command::Run(args) => cli::run::run(args, stop),
+        Command::Sweep(args) => cli::sweep::run(args, stop),
         Command::Validate(args) => done(cli::validate::run(args)),
         Command::Bench {
             what: BenchWhat::Dem(args),

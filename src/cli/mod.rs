@@ -27,6 +27,7 @@ pub mod compare;
 pub mod explain;
 pub mod generate;
 pub mod run;
+pub mod sweep;
 pub mod validate;
 
 /// How the process ends.

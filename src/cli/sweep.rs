@@ -1,0 +1,125 @@
+//! `fracseal sweep SWEEP --out DIR`: run a sweep file's points locally, N at a time, and
+//! write its tables (the library's [`fracseal::sweep`]).
+//!
+//! stderr carries one line per finished run and the bars (nothing with `--quiet`); stdout the
+//! points' sealing probabilities and the regime table's verdicts at the end. A sweep stopped
+//! by a signal exits 128 + the signal's number; one with a partial run exits 1. Running the
+//! same command again resumes it.
+
+use super::Exit;
+use anyhow::{Context, Result};
+use fracseal::case::Override;
+use fracseal::run::{FluidBackend, ParticleBackend, StopToken};
+use fracseal::sweep::{self, LocalOptions, Sweep};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    /// The sweep file (TOML; README "Sweeps").
+    pub sweep: PathBuf,
+    /// The sweep folder: runs/, cases/, logs/, sweep.csv, points.csv, regime.csv. An
+    /// existing sweep folder is resumed.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Runs at a time [default: the CPUs / --threads].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Worker threads per run; --jobs x --threads may not exceed the CPUs.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Fluid backend of every run.
+    #[arg(long, value_enum, default_value = "native")]
+    pub fluid: FluidBackend,
+    /// Particle backend of every run.
+    #[arg(long, value_enum, default_value = "native")]
+    pub particles: ParticleBackend,
+    /// Start the sweep folder again: remove it whole (only a folder fracseal made).
+    #[arg(long)]
+    pub overwrite: bool,
+    /// No bars, no per-run lines and no tables on stdout.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Set one case key in every point (repeatable, after the sweep file's [set]):
+    /// `--set time.fracture_volumes=2`. It may not set a varied key or injection.seed.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<Override>,
+}
+
+pub fn run(args: SweepArgs, stop: &StopToken) -> Result<Exit> {
+    let sweep = Sweep::load(&args.sweep, &args.set)?;
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = args.threads;
+    let jobs = args.jobs.unwrap_or((cpus / threads.max(1)).max(1));
+    let runs = sweep.runs().count();
+    if !args.quiet {
+        eprintln!(
+            "sweep {}: {} points x {} seeds = {runs} runs ({}), {jobs} at a time on {threads} thread(s) each",
+            args.sweep.display(),
+            sweep.points.len(),
+            sweep.seeds.len(),
+            sweep.mode.name()
+        );
+    }
+    let opts = LocalOptions {
+        jobs,
+        threads,
+        fluid: args.fluid,
+        particles: args.particles,
+        overwrite: args.overwrite,
+        quiet: args.quiet,
+        exe: std::env::current_exe().context("finding the fracseal binary")?,
+    };
+    let outcome = sweep::run_local(&sweep, &args.out, &opts, stop)?;
+    if !args.quiet {
+        if let Some(c) = &outcome.collected {
+            outln!("point                                sealed  probability  95 % Wilson");
+            for (i, p) in c.manifest.points.iter().enumerate() {
+                let (k, n, (lo, hi)) = c.sealing(i);
+                let prob = if n > 0 { k as f64 / n as f64 } else { f64::NAN };
+                outln!(
+                    "{:<36} {k:>2}/{n:<3}  {prob:>11.2}  [{lo:.3}, {hi:.3}]",
+                    p.name
+                );
+            }
+            outln!();
+            outln!("regime (paper's finding: agrees?)");
+            for r in c.regimes() {
+                outln!(
+                    "{:<36} {:<20} {:<10} {}{}",
+                    r.point,
+                    r.regime,
+                    r.agrees,
+                    r.paper,
+                    if r.note.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", r.note)
+                    }
+                );
+            }
+        }
+        eprintln!(
+            "tables: {0}/sweep.csv, {0}/points.csv, {0}/regime.csv",
+            args.out.display()
+        );
+    }
+    if let Some(reason) = &outcome.stopped {
+        eprintln!(
+            "sweep {reason}: {} runs complete, {} partial, {} not started; run the same command again to resume",
+            outcome.skipped + outcome.completed,
+            outcome.failed.len(),
+            outcome.not_started
+        );
+        return Ok(stop.signal().map_or(Exit::Failure, Exit::Signal));
+    }
+    if !outcome.failed.is_empty() {
+        eprintln!(
+            "error: {} runs ended partial ({}); see their run.log and {}/logs/; run the same command again to retry them",
+            outcome.failed.len(),
+            outcome.failed.join(", "),
+            args.out.display()
+        );
+        return Ok(Exit::Failure);
+    }
+    Ok(Exit::Success)
+}

@@ -1,0 +1,815 @@
+//! A sweep folder's runs as rows, and the tables made from them.
+//!
+//! A sweep folder holds `sweep.json` (the [`Manifest`]: the points, their varied values, the
+//! runs and the case hash each run must have), `cases/<run>.toml` (each run's resolved case),
+//! `runs/<run>/` (each run's results folder) and `logs/<run>.log` (what the run printed).
+//! [`read_runs`] reads the manifest and every run's summary.json, whoever ran them (the local
+//! sweep, a SLURM array); [`write_tables`] writes from those rows:
+//!
+//! - `sweep.csv`: one row per run: the varied values, seed, status, and every scalar metric of
+//!   summary.json except the volatile keys ([`crate::run::results::VOLATILE_KEYS`]);
+//! - `points.csv`: one row per point: the sealing probability (`sealed` over the complete
+//!   runs) with its 95 % Wilson interval, and the mean, sample standard deviation and count
+//!   over the complete runs of every numeric metric (booleans as 0/1);
+//! - `regime.csv`: the regime of each point against the paper's finding ([`super::paper`]).
+//!
+//! Regimes, per run: **stable seal**: `sealed` and not `seal_lost`; **seal that collapsed**:
+//! not a stable seal, and at least one seal loss (`collapses` >= 1); **no seal**: the rest.
+//! A point's regime is the most common over its complete runs; it is *called* where the 95 %
+//! Wilson interval of that share lies above one half, and "indicative" otherwise.
+
+use super::paper::{self, Expect, Parameter};
+use super::stats::{self, Call};
+use super::Sweep;
+use crate::io::write_atomic;
+use crate::run::results::VOLATILE_KEYS;
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// The manifest's file name in a sweep folder.
+pub const MANIFEST: &str = "sweep.json";
+
+/// What a sweep folder is meant to hold: written before the runs start.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Manifest {
+    pub fracseal_version: String,
+    pub title: String,
+    pub sweep_file: String,
+    pub base: String,
+    /// "one-at-a-time" or "grid".
+    pub mode: String,
+    pub vary: Vec<ManifestVary>,
+    pub points: Vec<ManifestPoint>,
+}
+
+/// A `[vary]` entry.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ManifestVary {
+    pub label: String,
+    pub keys: Vec<String>,
+    /// The base case's value of the first key.
+    pub base_value: Value,
+}
+
+/// A point of the sweep.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ManifestPoint {
+    pub name: String,
+    /// The point's value of each `[vary]` entry (its first key, from the resolved case).
+    pub values: Vec<Value>,
+    /// The entries whose lists made this point (indices into `vary`).
+    pub families: Vec<usize>,
+    /// The parameters the paper swept, as this point's case has them
+    /// (`fluid.viscosity`, `particles.diameter`, `particles.diameter_over_inlet_width`, ...).
+    pub parameters: BTreeMap<String, f64>,
+    /// The fracture the point's verdicts are for.
+    pub wedge: String,
+    /// The fracture is the paper's (Table 3's defaults).
+    pub paper_wedge: bool,
+    pub runs: Vec<ManifestRun>,
+}
+
+/// A run of a point.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ManifestRun {
+    pub name: String,
+    pub seed: u64,
+    /// [`crate::run::case_hash`] of its resolved case: a run folder with another hash is not
+    /// this run.
+    pub case_hash: String,
+}
+
+fn value_at(case: &crate::case::Case, key: &str) -> Value {
+    let v = serde_json::to_value(case).unwrap_or(Value::Null);
+    v.pointer(&format!("/{}", key.replace('.', "/")))
+        .cloned()
+        .unwrap_or(Value::Null)
+}
+
+/// "L 10 mm x H 5 mm, W_fi 1 mm to 0.34 mm".
+pub fn wedge(f: &crate::case::Fracture) -> String {
+    let mm = |x: f64| (x * 1e3 * 1e6).round() / 1e6;
+    format!(
+        "L {} mm x H {} mm, W_fi {} mm to {} mm",
+        mm(f.length),
+        mm(f.height),
+        mm(f.inlet_width),
+        mm(f.outlet_width)
+    )
+}
+
+impl Manifest {
+    pub fn of(sweep: &Sweep) -> Manifest {
+        let vary = sweep
+            .vary
+            .iter()
+            .map(|v| ManifestVary {
+                label: v.label.clone(),
+                keys: v.keys.clone(),
+                base_value: value_at(&sweep.base_case, &v.keys[0]),
+            })
+            .collect();
+        let points = sweep
+            .points
+            .iter()
+            .map(|p| {
+                let c = &p.runs[0].case;
+                let parameters = BTreeMap::from([
+                    ("fluid.viscosity".to_string(), c.fluid.viscosity),
+                    ("particles.diameter".to_string(), c.particles.diameter),
+                    (
+                        "particles.diameter_over_inlet_width".to_string(),
+                        c.particles.diameter / c.fracture.inlet_width,
+                    ),
+                    (
+                        "particles.youngs_modulus".to_string(),
+                        c.particles.youngs_modulus,
+                    ),
+                    (
+                        "particles.poisson_ratio".to_string(),
+                        c.particles.poisson_ratio,
+                    ),
+                    ("particles.friction".to_string(), c.particles.friction),
+                    (
+                        "particles.wall_friction".to_string(),
+                        c.particles.wall_friction,
+                    ),
+                ]);
+                ManifestPoint {
+                    name: p.name.clone(),
+                    values: sweep.vary.iter().map(|v| value_at(c, &v.keys[0])).collect(),
+                    families: p.families.clone(),
+                    parameters,
+                    wedge: wedge(&c.fracture),
+                    paper_wedge: c.fracture == crate::case::Fracture::default(),
+                    runs: p
+                        .runs
+                        .iter()
+                        .map(|r| ManifestRun {
+                            name: r.name.clone(),
+                            seed: r.seed,
+                            case_hash: crate::run::case_hash(&r.case),
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        Manifest {
+            fracseal_version: env!("CARGO_PKG_VERSION").into(),
+            title: sweep.title.clone(),
+            sweep_file: sweep.file.display().to_string(),
+            base: sweep.base.display().to_string(),
+            mode: sweep.mode.name().into(),
+            vary,
+            points,
+        }
+    }
+
+    pub fn read(dir: &Path) -> Result<Manifest> {
+        let path = dir.join(MANIFEST);
+        let text = std::fs::read(&path).with_context(|| {
+            format!(
+                "reading {} (is {} a sweep folder?)",
+                path.display(),
+                dir.display()
+            )
+        })?;
+        serde_json::from_slice(&text).with_context(|| format!("reading {}", path.display()))
+    }
+}
+
+/// A run's regime (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Regime {
+    Stable,
+    Collapsed,
+    NoSeal,
+}
+
+impl Regime {
+    pub fn name(self) -> &'static str {
+        match self {
+            Regime::Stable => "stable seal",
+            Regime::Collapsed => "seal that collapsed",
+            Regime::NoSeal => "no seal",
+        }
+    }
+    const ALL: [Regime; 3] = [Regime::Stable, Regime::Collapsed, Regime::NoSeal];
+}
+
+/// One run of a sweep folder, as its results folder says.
+#[derive(Debug, Clone)]
+pub struct RunRow {
+    /// Index of its point in the manifest.
+    pub point: usize,
+    pub name: String,
+    pub seed: u64,
+    /// complete, partial, running, "not run", "other case" (a results folder of another
+    /// case hash), or "unreadable".
+    pub status: String,
+    pub reason: Option<String>,
+    /// summary.json (empty where there is none).
+    pub summary: Map<String, Value>,
+}
+
+impl RunRow {
+    pub fn complete(&self) -> bool {
+        self.status == "complete"
+    }
+    pub fn number(&self, key: &str) -> Option<f64> {
+        match self.summary.get(key)? {
+            Value::Bool(b) => Some(f64::from(u8::from(*b))),
+            v => v.as_f64(),
+        }
+    }
+    fn flag(&self, key: &str) -> bool {
+        self.summary.get(key).and_then(Value::as_bool) == Some(true)
+    }
+    pub fn regime(&self) -> Regime {
+        if self.flag("sealed") && !self.flag("seal_lost") {
+            Regime::Stable
+        } else if self.number("collapses").unwrap_or(0.0) >= 1.0 {
+            Regime::Collapsed
+        } else {
+            Regime::NoSeal
+        }
+    }
+    pub fn bridge(&self) -> Option<&str> {
+        self.summary.get("bridge_type").and_then(Value::as_str)
+    }
+}
+
+/// A sweep folder read back.
+#[derive(Debug, Clone)]
+pub struct Collected {
+    pub manifest: Manifest,
+    pub runs: Vec<RunRow>,
+}
+
+/// The state of one run folder, from its summary.json.
+pub fn read_run(dir: &Path, run: &ManifestRun, point: usize) -> RunRow {
+    let mut row = RunRow {
+        point,
+        name: run.name.clone(),
+        seed: run.seed,
+        status: "not run".into(),
+        reason: None,
+        summary: Map::new(),
+    };
+    let path = dir.join("runs").join(&run.name).join("summary.json");
+    let Ok(bytes) = std::fs::read(&path) else {
+        return row;
+    };
+    match serde_json::from_slice::<Value>(&bytes) {
+        Ok(Value::Object(m)) => {
+            let status = m.get("status").and_then(Value::as_str).unwrap_or("unknown");
+            let hash = m.get("case_hash").and_then(Value::as_str);
+            row.status = if hash.is_some_and(|h| h != run.case_hash) {
+                "other case".into()
+            } else {
+                status.into()
+            };
+            row.reason = m.get("reason").and_then(Value::as_str).map(str::to_string);
+            row.summary = m;
+        }
+        _ => row.status = "unreadable".into(),
+    }
+    row
+}
+
+/// Read a sweep folder: its manifest and every planned run's state and summary.
+pub fn read_runs(dir: &Path) -> Result<Collected> {
+    let manifest = Manifest::read(dir)?;
+    let runs = manifest
+        .points
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| p.runs.iter().map(move |r| read_run(dir, r, i)))
+        .collect();
+    Ok(Collected { manifest, runs })
+}
+
+fn cell(v: Option<&Value>) -> String {
+    match v {
+        None | Some(Value::Null) => String::new(),
+        Some(Value::String(s)) => s.clone(),
+        Some(v) => v.to_string(),
+    }
+}
+
+/// A number as summary.json writes it (shortest round trip, exponent for small values).
+fn num(v: Option<f64>) -> String {
+    v.and_then(serde_json::Number::from_f64)
+        .map(|n| n.to_string())
+        .unwrap_or_default()
+}
+
+impl Collected {
+    /// The scalar metrics of the summaries, sorted, without the volatile keys.
+    pub fn metrics(&self) -> Vec<String> {
+        let mut keys = BTreeSet::new();
+        for r in &self.runs {
+            for (k, v) in &r.summary {
+                let scalar = !(v.is_array() || v.is_object());
+                if scalar && !VOLATILE_KEYS.contains(&k.as_str()) && k != "status" && k != "reason"
+                {
+                    keys.insert(k.clone());
+                }
+            }
+        }
+        keys.into_iter().collect()
+    }
+
+    /// The metrics with a number (or a boolean) in some complete run.
+    pub fn numeric_metrics(&self) -> Vec<String> {
+        self.metrics()
+            .into_iter()
+            .filter(|k| {
+                self.runs
+                    .iter()
+                    .any(|r| r.complete() && r.number(k).is_some())
+            })
+            .collect()
+    }
+
+    /// The complete runs of point `i`.
+    pub fn complete_runs(&self, i: usize) -> Vec<&RunRow> {
+        self.runs
+            .iter()
+            .filter(|r| r.point == i && r.complete())
+            .collect()
+    }
+
+    fn mean(&self, i: usize, key: &str) -> Option<f64> {
+        let v: Vec<f64> = self
+            .complete_runs(i)
+            .iter()
+            .filter_map(|r| r.number(key))
+            .collect();
+        stats::mean_std(&v).0
+    }
+
+    /// The sealing probability of point `i`: (sealed, complete runs, Wilson interval).
+    pub fn sealing(&self, i: usize) -> (usize, usize, (f64, f64)) {
+        let runs = self.complete_runs(i);
+        let k = runs.iter().filter(|r| r.flag("sealed")).count();
+        (k, runs.len(), stats::wilson(k, runs.len()))
+    }
+
+    /// The entries where point `i` differs from the base case's value.
+    fn differs(&self, i: usize) -> Vec<usize> {
+        let m = &self.manifest;
+        (0..m.vary.len())
+            .filter(|&e| m.points[i].values.get(e) != Some(&m.vary[e].base_value))
+            .collect()
+    }
+
+    /// The entries point `i` is judged in: one-at-a-time, the entries whose lists made it;
+    /// grid, the entries where it differs from the base (all of them at the base itself).
+    pub fn judged_families(&self, i: usize) -> Vec<usize> {
+        let m = &self.manifest;
+        if m.mode != "grid" {
+            return m.points[i].families.clone();
+        }
+        let differ = self.differs(i);
+        if differ.is_empty() {
+            (0..m.vary.len()).collect()
+        } else {
+            differ
+        }
+    }
+
+    /// The points of one family: one-at-a-time, those its list made; grid, those that differ
+    /// from the base in this entry alone, and the base.
+    fn members(&self, family: usize) -> Vec<usize> {
+        (0..self.manifest.points.len())
+            .filter(|&i| {
+                if self.manifest.mode == "grid" {
+                    let d = self.differs(i);
+                    d.is_empty() || d == [family]
+                } else {
+                    self.manifest.points[i].families.contains(&family)
+                }
+            })
+            .collect()
+    }
+
+    fn header_values(&self, i: usize) -> Vec<String> {
+        self.manifest.points[i]
+            .values
+            .iter()
+            .map(|v| cell(Some(v)))
+            .collect()
+    }
+
+    /// sweep.csv.
+    pub fn sweep_csv(&self) -> Result<Vec<u8>> {
+        let metrics = self.metrics();
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let mut head = vec!["run".to_string(), "point".to_string()];
+        head.extend(self.manifest.vary.iter().map(|v| v.label.clone()));
+        head.extend(["seed", "status", "reason"].map(String::from));
+        head.extend(metrics.iter().cloned());
+        w.write_record(&head)?;
+        for r in &self.runs {
+            let mut row = vec![r.name.clone(), self.manifest.points[r.point].name.clone()];
+            row.extend(self.header_values(r.point));
+            row.extend([
+                r.seed.to_string(),
+                r.status.clone(),
+                r.reason.clone().unwrap_or_default(),
+            ]);
+            row.extend(metrics.iter().map(|k| cell(r.summary.get(k))));
+            w.write_record(&row)?;
+        }
+        Ok(w.into_inner()?)
+    }
+
+    /// points.csv.
+    pub fn points_csv(&self) -> Result<Vec<u8>> {
+        let metrics = self.numeric_metrics();
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let mut head = vec!["point".to_string()];
+        head.extend(self.manifest.vary.iter().map(|v| v.label.clone()));
+        head.extend(
+            [
+                "runs",
+                "complete",
+                "sealed",
+                "sealing_probability",
+                "sealing_wilson_low",
+                "sealing_wilson_high",
+            ]
+            .map(String::from),
+        );
+        for m in &metrics {
+            head.extend([format!("{m}_mean"), format!("{m}_std"), format!("{m}_n")]);
+        }
+        w.write_record(&head)?;
+        for (i, p) in self.manifest.points.iter().enumerate() {
+            let (k, n, (lo, hi)) = self.sealing(i);
+            let mut row = vec![p.name.clone()];
+            row.extend(self.header_values(i));
+            row.extend([
+                p.runs.len().to_string(),
+                n.to_string(),
+                k.to_string(),
+                num((n > 0).then(|| k as f64 / n as f64)),
+                num((n > 0).then_some(lo)),
+                num((n > 0).then_some(hi)),
+            ]);
+            for m in &metrics {
+                let v: Vec<f64> = self
+                    .complete_runs(i)
+                    .iter()
+                    .filter_map(|r| r.number(m))
+                    .collect();
+                let (mean, std, count) = stats::mean_std(&v);
+                row.extend([num(mean), num(std), count.to_string()]);
+            }
+            w.write_record(&row)?;
+        }
+        Ok(w.into_inner()?)
+    }
+
+    /// The rows of regime.csv.
+    pub fn regimes(&self) -> Vec<RegimeRow> {
+        let mut rows = Vec::new();
+        for (i, p) in self.manifest.points.iter().enumerate() {
+            let runs = self.complete_runs(i);
+            let n = runs.len();
+            let counts = Regime::ALL.map(|g| runs.iter().filter(|r| r.regime() == g).count());
+            let (best, &k) = counts
+                .iter()
+                .enumerate()
+                .max_by_key(|(j, c)| (**c, usize::MAX - j))
+                .expect("three regimes");
+            let regime = (n > 0).then_some(Regime::ALL[best]);
+            let (lo, hi) = stats::wilson(k, n);
+            let mut bridges: BTreeMap<&str, usize> = BTreeMap::new();
+            for r in &runs {
+                *bridges.entry(r.bridge().unwrap_or("none")).or_default() += 1;
+            }
+            let bridge = bridges
+                .iter()
+                .max_by_key(|(_, c)| **c)
+                .map(|(b, _)| b.to_string())
+                .unwrap_or_default();
+            let depths: Vec<f64> = runs
+                .iter()
+                .filter_map(|r| r.number("seal_depth_m"))
+                .collect();
+            let base = RegimeRow {
+                point: p.name.clone(),
+                family: String::new(),
+                value: String::new(),
+                wedge: p.wedge.clone(),
+                paper_wedge: p.paper_wedge,
+                complete: n,
+                counts,
+                regime: regime.map(Regime::name).unwrap_or("").into(),
+                regime_share: (lo, hi),
+                regime_called: stats::call(k, n) == Call::Yes,
+                bridge_type: bridge,
+                seal_depth_m: stats::mean_std(&depths).0,
+                paper: String::new(),
+                paper_section: String::new(),
+                as_paper: None,
+                agrees: "n.a.".into(),
+                note: String::new(),
+            };
+            let families = self.judged_families(i);
+            if self.manifest.mode == "grid" && self.differs(i).len() > 1 {
+                rows.push(RegimeRow {
+                    family: families
+                        .iter()
+                        .map(|&f| self.manifest.vary[f].label.clone())
+                        .collect::<Vec<_>>()
+                        .join(" & "),
+                    note: "several keys differ from the base; the paper varied one at a time"
+                        .into(),
+                    ..base
+                });
+                continue;
+            }
+            if families.is_empty() {
+                rows.push(RegimeRow {
+                    note: "no key varied".into(),
+                    ..base
+                });
+                continue;
+            }
+            for f in families {
+                let mut row = base.clone();
+                row.family = self.manifest.vary[f].label.clone();
+                row.value = cell(p.values.get(f));
+                self.judge(i, f, &mut row);
+                rows.push(row);
+            }
+        }
+        rows
+    }
+
+    /// Fill `row`'s paper columns: point `i` in family `f`.
+    fn judge(&self, i: usize, f: usize, row: &mut RegimeRow) {
+        let p = &self.manifest.points[i];
+        let parameter = match Parameter::of_keys(&self.manifest.vary[f].keys) {
+            Ok(x) => x,
+            Err(why) => {
+                row.note = why;
+                return;
+            }
+        };
+        let Some(value) = p.parameters.get(parameter.key()).copied() else {
+            row.note = "the manifest lacks the point's parameters".into();
+            return;
+        };
+        let Some(finding) = paper::finding(parameter, value) else {
+            row.note = "the paper has no finding at this value".into();
+            return;
+        };
+        row.paper = finding.text.into();
+        row.paper_section = finding.section.into();
+        let runs = self.complete_runs(i);
+        let d = p
+            .parameters
+            .get("particles.diameter")
+            .copied()
+            .unwrap_or(0.0);
+        let members = self.members(f);
+        let family_runs: Vec<&RunRow> = members
+            .iter()
+            .flat_map(|&j| self.complete_runs(j))
+            .collect();
+        // The reference a comparing finding needs.
+        let reference: Option<Vec<f64>> = match finding.expect {
+            Expect::DeeperThanStiff => {
+                let stiff: Vec<f64> = members
+                    .iter()
+                    .filter(|&&j| {
+                        self.manifest.points[j]
+                            .parameters
+                            .get("particles.youngs_modulus")
+                            .is_some_and(|&e| e >= 10e9)
+                    })
+                    .flat_map(|&j| self.complete_runs(j))
+                    .filter(|r| r.regime() == Regime::Stable)
+                    .filter_map(|r| r.number("seal_depth_m"))
+                    .collect();
+                match stats::mean_std(&stiff).0 {
+                    Some(m) => {
+                        row.note = format!("against the mean seal depth of E >= 10 GPa, {m:.4e} m");
+                        Some(vec![m])
+                    }
+                    None => None,
+                }
+            }
+            Expect::SoonerShallowerLower => {
+                let higher = members
+                    .iter()
+                    .filter_map(|&j| {
+                        let v = *self.manifest.points[j].parameters.get("fluid.viscosity")?;
+                        (v > value * (1.0 + 1e-9)).then_some((j, v))
+                    })
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                match higher {
+                    Some((j, v)) => {
+                        let keys = [
+                            "injected_fracture_volumes_at_bridging",
+                            "seal_depth_m",
+                            "max_pressure_difference_pa",
+                        ];
+                        let means: Vec<Option<f64>> =
+                            keys.iter().map(|k| self.mean(j, k)).collect();
+                        if means.iter().all(Option::is_some) {
+                            row.note = format!(
+                                "against viscosity {v} Pa s ({})",
+                                self.manifest.points[j].name
+                            );
+                            Some(means.into_iter().flatten().collect())
+                        } else {
+                            None
+                        }
+                    }
+                    None => {
+                        row.note =
+                            "the highest viscosity of the sweep: nothing to compare with".into();
+                        return;
+                    }
+                }
+            }
+            _ => Some(vec![]),
+        };
+        let Some(reference) = reference else {
+            if row.note.is_empty() {
+                row.note = "no complete reference runs to compare with".into();
+            }
+            return;
+        };
+        let family_mode = {
+            let counts =
+                Regime::ALL.map(|g| family_runs.iter().filter(|r| r.regime() == g).count());
+            let best = (0..3)
+                .max_by_key(|&j| (counts[j], usize::MAX - j))
+                .unwrap_or(0);
+            Regime::ALL[best]
+        };
+        let as_paper = |r: &RunRow| -> bool {
+            let stable = r.regime() == Regime::Stable;
+            let depth = r.number("seal_depth_m");
+            match finding.expect {
+                Expect::NoSeal => r.regime() == Regime::NoSeal,
+                Expect::Collapses => r.regime() == Regime::Collapsed,
+                Expect::Stable => stable,
+                Expect::NoStableSeal | Expect::NoCompleteSeal => !stable,
+                Expect::DeeperThanStiff => stable && depth.is_some_and(|x| x > reference[0]),
+                Expect::OutsideInlet => stable && depth.is_some_and(|x| x <= d),
+                Expect::SingleInside => {
+                    stable && r.bridge() == Some("single") && depth.is_some_and(|x| x > d)
+                }
+                Expect::DualNear | Expect::Dual => stable && r.bridge() == Some("dual"),
+                Expect::NoEffect => r.regime() == family_mode,
+                Expect::SoonerShallowerLower => {
+                    let v = [
+                        r.number("injected_fracture_volumes_at_bridging"),
+                        depth,
+                        r.number("max_pressure_difference_pa"),
+                    ];
+                    v.iter()
+                        .zip(&reference)
+                        .all(|(x, m)| x.is_some_and(|x| x < *m))
+                }
+            }
+        };
+        let k = runs.iter().filter(|r| as_paper(r)).count();
+        let n = runs.len();
+        row.as_paper = Some((k, n, stats::wilson(k, n)));
+        row.agrees = match stats::call(k, n) {
+            Call::Yes => "yes",
+            Call::No => "no",
+            Call::Indicative => "indicative",
+            Call::Unknown => "n.a.",
+        }
+        .into();
+        if finding.expect == Expect::NoEffect && row.note.is_empty() {
+            row.note = format!(
+                "against the family's most common regime, {}",
+                family_mode.name()
+            );
+        }
+    }
+
+    /// regime.csv.
+    pub fn regime_csv(&self) -> Result<Vec<u8>> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record([
+            "point",
+            "varied",
+            "value",
+            "wedge",
+            "paper_wedge",
+            "complete",
+            "stable_seal",
+            "seal_collapsed",
+            "no_seal",
+            "regime",
+            "regime_wilson_low",
+            "regime_wilson_high",
+            "regime_called",
+            "bridge_type",
+            "seal_depth_m",
+            "paper",
+            "paper_section",
+            "runs_as_paper",
+            "as_paper_wilson_low",
+            "as_paper_wilson_high",
+            "agrees",
+            "note",
+        ])?;
+        for r in self.regimes() {
+            let (k, n, (lo, hi)) = r.as_paper.unwrap_or((0, 0, (0.0, 1.0)));
+            let has = r.as_paper.is_some();
+            w.write_record([
+                r.point,
+                r.family,
+                r.value,
+                r.wedge,
+                r.paper_wedge.to_string(),
+                r.complete.to_string(),
+                r.counts[0].to_string(),
+                r.counts[1].to_string(),
+                r.counts[2].to_string(),
+                r.regime,
+                num((r.complete > 0).then_some(r.regime_share.0)),
+                num((r.complete > 0).then_some(r.regime_share.1)),
+                if r.complete == 0 {
+                    String::new()
+                } else if r.regime_called {
+                    "called".into()
+                } else {
+                    "indicative".into()
+                },
+                r.bridge_type,
+                num(r.seal_depth_m),
+                r.paper,
+                r.paper_section,
+                if has {
+                    format!("{k}/{n}")
+                } else {
+                    String::new()
+                },
+                num(has.then_some(lo)),
+                num(has.then_some(hi)),
+                r.agrees,
+                r.note,
+            ])?;
+        }
+        Ok(w.into_inner()?)
+    }
+}
+
+/// One row of regime.csv: a point judged in one of its families.
+#[derive(Debug, Clone)]
+pub struct RegimeRow {
+    pub point: String,
+    /// The `[vary]` entry judged.
+    pub family: String,
+    /// The point's value of it.
+    pub value: String,
+    pub wedge: String,
+    pub paper_wedge: bool,
+    /// Complete runs.
+    pub complete: usize,
+    /// Runs per regime: stable, collapsed, no seal.
+    pub counts: [usize; 3],
+    /// The most common regime ("" without complete runs).
+    pub regime: String,
+    /// Wilson interval of the most common regime's share.
+    pub regime_share: (f64, f64),
+    /// Its interval lies above one half.
+    pub regime_called: bool,
+    /// The most common bridge type.
+    pub bridge_type: String,
+    /// Mean seal depth over the runs with a sealing zone.
+    pub seal_depth_m: Option<f64>,
+    /// The paper's finding there, in its words ("" where it has none).
+    pub paper: String,
+    pub paper_section: String,
+    /// Runs that behave as the paper says, of the complete runs, with the Wilson interval.
+    pub as_paper: Option<(usize, usize, (f64, f64))>,
+    /// yes, no, indicative or n.a.
+    pub agrees: String,
+    pub note: String,
+}
+
+/// Write sweep.csv, points.csv and regime.csv into the sweep folder `dir`; returns the rows.
+pub fn write_tables(dir: &Path) -> Result<Collected> {
+    let c = read_runs(dir)?;
+    write_atomic(&dir.join("sweep.csv"), &c.sweep_csv()?)?;
+    write_atomic(&dir.join("points.csv"), &c.points_csv()?)?;
+    write_atomic(&dir.join("regime.csv"), &c.regime_csv()?)?;
+    Ok(c)
+}

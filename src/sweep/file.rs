@@ -1,0 +1,693 @@
+//! The sweep file (README "Sweeps"): a base case, the keys to vary, the mode, the seeds and
+//! overrides for every point.
+//!
+//! ```toml
+//! title = "friction, particle and wall together"   # optional
+//! base = "../wedge-ci.toml"            # relative to the sweep file
+//! mode = "one-at-a-time"               # or "grid"; one-at-a-time by default
+//! seeds = 8                            # seeds 1..=8, or a list: seeds = [1, 2, 3]
+//!
+//! [vary]
+//! "particles.friction+particles.wall_friction" = [0.0, 0.2, 0.4]   # both keys, one value
+//! "fluid.viscosity" = { from = 0.01, to = 0.05, step = 0.01 }       # a range, `to` included
+//!
+//! [set]                                # every point
+//! "time.fracture_volumes" = 4.0
+//! ```
+//!
+//! Decisions:
+//! - **one-at-a-time** (the paper's section 4): each `[vary]` entry is swept alone, every other
+//!   key at the base case's value. The base case is not added as a point of its own; it is run
+//!   where a list holds the base value (each of the paper's lists does). **grid**: every
+//!   combination of the entries' values.
+//! - Identical points (the same resolved case, for example the base value in two lists) are
+//!   run once; the point keeps the first name and belongs to every entry that made it.
+//! - An entry `"a+b" = [...]` sets every key joined by `+` to the same value (the paper varies
+//!   the particle and the wall friction together).
+//! - `seeds` sets `injection.seed`: neither `[vary]` nor `[set]` may set it. `[set]` and
+//!   `--set` may not set a key that `[vary]` varies. `--set` (the command line) comes after
+//!   `[set]`, so it wins.
+//! - Every run's case (every point, every seed) is built and validated before anything runs.
+//!   An error about an overridden key names the sweep file, the line of its `[vary]` or
+//!   `[set]` entry, and the point; an error about the base file's own keys names its line.
+//! - Folder names are readable and stable: the last part of the entry's first key, its value,
+//!   then the seed: `friction-0.4-seed-3`, `viscosity-1e-4-seed-1`, in a grid
+//!   `friction-0.4-viscosity-0.01-seed-1`.
+
+use crate::case::locate::KeyMap;
+use crate::case::{read_case_file, Case, CaseError, Override};
+use std::path::{Path, PathBuf};
+
+/// How the points are made from the `[vary]` entries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    OneAtATime,
+    Grid,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::OneAtATime => "one-at-a-time",
+            Mode::Grid => "grid",
+        }
+    }
+}
+
+/// One `[vary]` entry: one or more keys set to each of the values in turn.
+#[derive(Debug, Clone)]
+pub struct Vary {
+    /// The entry's key as written: `particles.friction+particles.wall_friction`.
+    pub label: String,
+    /// The case keys it sets.
+    pub keys: Vec<String>,
+    pub values: Vec<toml::Value>,
+    /// Its line in the sweep file.
+    pub line: Option<usize>,
+    /// Its name in folder names: the last part of the first key (`friction`).
+    pub short: String,
+}
+
+/// (entry index, value) of each entry a point sets.
+pub type Assignments = Vec<(usize, toml::Value)>;
+
+/// One point: a case, run once per seed.
+#[derive(Debug, Clone)]
+pub struct Point {
+    pub name: String,
+    /// (entry index, value) of each varied entry this point sets (grid: every entry).
+    pub assignments: Assignments,
+    /// The entries this point belongs to (one-at-a-time: the entries whose list made it).
+    pub families: Vec<usize>,
+    pub runs: Vec<PlannedRun>,
+}
+
+/// One run: a point with one seed.
+#[derive(Debug, Clone)]
+pub struct PlannedRun {
+    /// Its folder's name: `friction-0.4-seed-3`.
+    pub name: String,
+    pub seed: u64,
+    /// The resolved case.
+    pub case: Case,
+}
+
+/// A loaded and fully validated sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    pub file: PathBuf,
+    /// The sweep file's text (copied into the sweep folder).
+    pub text: String,
+    pub title: String,
+    /// The base case file, as found from the sweep file's folder.
+    pub base: PathBuf,
+    /// The base case resolved with `[set]` and `--set` (no varied key, the base seed).
+    pub base_case: Case,
+    pub mode: Mode,
+    pub seeds: Vec<u64>,
+    pub vary: Vec<Vary>,
+    /// `[set]`, then `--set`.
+    pub set: Vec<Override>,
+    pub points: Vec<Point>,
+}
+
+/// The most runs one sweep may plan (a typo in a range should not plan a million runs).
+pub const MAX_RUNS: usize = 10_000;
+
+const TOP_KEYS: &[&str] = &["title", "base", "mode", "seeds", "vary", "set"];
+
+impl Sweep {
+    /// Read, check and expand a sweep file, with `cli` (`--set`) over every point.
+    pub fn load(path: &Path, cli: &[Override]) -> anyhow::Result<Sweep> {
+        let text = std::fs::read_to_string(path).map_err(|e| CaseError {
+            file: path.display().to_string(),
+            key: "(file)".into(),
+            line: None,
+            message: format!("cannot read the sweep file: {e}"),
+        })?;
+        Sweep::from_toml(&text, path, cli)
+    }
+
+    /// [`Sweep::load`] of a sweep file's text; `path` names it and anchors `base`.
+    pub fn from_toml(text: &str, path: &Path, cli: &[Override]) -> anyhow::Result<Sweep> {
+        let file = path.display().to_string();
+        let table: toml::Table = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| KeyMap::lines(text).line_at(s.start.min(text.len())));
+            CaseError {
+                file: file.clone(),
+                key: "(sweep)".into(),
+                line,
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        let keys = KeyMap::of(text).unwrap_or_else(|_| KeyMap::lines(text));
+        let err = |key: &str, message: String| CaseError {
+            file: file.clone(),
+            key: key.to_string(),
+            line: keys.line_of(key),
+            message,
+        };
+        for k in table.keys() {
+            if !TOP_KEYS.contains(&k.as_str()) {
+                return Err(err(
+                    k,
+                    format!(
+                        "is not a sweep key; a sweep file takes: {}",
+                        TOP_KEYS.join(", ")
+                    ),
+                )
+                .into());
+            }
+        }
+        let title = match table.get("title") {
+            None => String::new(),
+            Some(toml::Value::String(s)) => s.clone(),
+            Some(_) => return Err(err("title", "must be a string".into()).into()),
+        };
+        let base_name = match table.get("base") {
+            Some(toml::Value::String(s)) => s.clone(),
+            Some(_) => {
+                return Err(err("base", "must be the base case file's path (a string)".into()).into())
+            }
+            None => {
+                return Err(err(
+                    "base",
+                    "is missing: name the base case file, e.g. base = \"../wedge-ci.toml\" (relative to the sweep file)".into(),
+                )
+                .into())
+            }
+        };
+        let base = path.parent().unwrap_or(Path::new(".")).join(&base_name);
+        let mode = match table.get("mode") {
+            None => Mode::OneAtATime,
+            Some(toml::Value::String(s)) if s == "one-at-a-time" => Mode::OneAtATime,
+            Some(toml::Value::String(s)) if s == "grid" => Mode::Grid,
+            Some(v) => {
+                return Err(err(
+                    "mode",
+                    format!("must be \"one-at-a-time\" or \"grid\", got {v}"),
+                )
+                .into())
+            }
+        };
+        let seeds = match table.get("seeds") {
+            None => None,
+            Some(toml::Value::Integer(n)) if (1..=MAX_RUNS as i64).contains(n) => {
+                Some((1..=*n as u64).collect::<Vec<_>>())
+            }
+            Some(toml::Value::Array(a)) if !a.is_empty() => {
+                let mut s = Vec::new();
+                for v in a {
+                    match v.as_integer() {
+                        Some(i) if i >= 0 && !s.contains(&(i as u64)) => s.push(i as u64),
+                        _ => {
+                            return Err(err(
+                                "seeds",
+                                format!("must hold distinct non-negative integers, got {v}"),
+                            )
+                            .into())
+                        }
+                    }
+                }
+                Some(s)
+            }
+            Some(v) => {
+                return Err(err(
+                    "seeds",
+                    format!("must be a count (seeds = 3: seeds 1, 2, 3) or a list of seeds (seeds = [1, 5, 9]), got {v}"),
+                )
+                .into())
+            }
+        };
+        let mut vary = Vec::new();
+        match table.get("vary") {
+            None => {}
+            Some(toml::Value::Table(t)) => flatten_vary(t, "", &keys, &file, &mut vary)?,
+            Some(_) => return Err(err("vary", "must be a table: [vary]".into()).into()),
+        }
+        // The file's order (the parsed table is sorted by name): names, columns, grid order.
+        vary.sort_by_key(|v| v.line.unwrap_or(usize::MAX));
+        let mut set = Vec::new();
+        match table.get("set") {
+            None => {}
+            Some(toml::Value::Table(t)) => flatten_set(t, "", &keys, &file, &mut set),
+            Some(_) => return Err(err("set", "must be a table: [set]".into()).into()),
+        }
+        set.sort_by_key(|o| o.line.unwrap_or(usize::MAX));
+        // Who owns which key.
+        let varied: Vec<&str> = vary
+            .iter()
+            .flat_map(|v| v.keys.iter().map(String::as_str))
+            .collect();
+        for (i, k) in varied.iter().enumerate() {
+            if varied[..i].contains(k) {
+                let v = vary.iter().find(|v| v.keys.iter().any(|x| x == k)).unwrap();
+                return Err(err(
+                    &format!("vary.{}", v.label),
+                    format!("`{k}` is varied by two [vary] entries; vary it once"),
+                )
+                .into());
+            }
+        }
+        if let Some(v) = vary
+            .iter()
+            .find(|v| v.keys.iter().any(|k| k == "injection.seed"))
+        {
+            return Err(err(
+                &format!("vary.{}", v.label),
+                "`injection.seed` belongs to `seeds`: write seeds = [...] instead".into(),
+            )
+            .into());
+        }
+        for o in set.iter().chain(cli) {
+            let bad = if o.key == "injection.seed" && seeds.is_some() {
+                Some("`injection.seed` belongs to `seeds`; remove one of them".to_string())
+            } else if varied.contains(&o.key.as_str()) {
+                Some(format!(
+                    "`{}` is varied by [vary]; an override would make every point alike: remove one of them",
+                    o.key
+                ))
+            } else {
+                None
+            };
+            if let Some(message) = bad {
+                return Err(CaseError {
+                    file: o.origin.clone(),
+                    key: o.key.clone(),
+                    line: o.line,
+                    message,
+                }
+                .into());
+            }
+        }
+        set.extend(cli.iter().cloned());
+
+        let base_text = read_case_file(&base).map_err(|mut e| {
+            e.message = format!(
+                "{} (the sweep's base, {}{})",
+                e.message,
+                file,
+                keys.line_of("base")
+                    .map(|l| format!(" line {l}"))
+                    .unwrap_or_default()
+            );
+            e
+        })?;
+        let base_file = base.display().to_string();
+        let base_case = Case::from_toml_with(&base_text, &base_file, &set)?;
+        let seeds = seeds.unwrap_or_else(|| vec![base_case.injection.seed]);
+        let seed_line = keys.line_of("seeds");
+
+        // Points, every run's case validated.
+        let combos: Vec<(Assignments, Vec<usize>)> = match mode {
+            _ if vary.is_empty() => vec![(vec![], vec![])],
+            Mode::OneAtATime => vary
+                .iter()
+                .enumerate()
+                .flat_map(|(e, v)| {
+                    v.values
+                        .iter()
+                        .map(move |x| (vec![(e, x.clone())], vec![e]))
+                })
+                .collect(),
+            Mode::Grid => {
+                let mut all: Vec<Assignments> = vec![vec![]];
+                for (e, v) in vary.iter().enumerate() {
+                    all = all
+                        .into_iter()
+                        .flat_map(|c| {
+                            v.values.iter().map(move |x| {
+                                let mut c = c.clone();
+                                c.push((e, x.clone()));
+                                c
+                            })
+                        })
+                        .collect();
+                    if all.len() * seeds.len() > MAX_RUNS {
+                        break;
+                    }
+                }
+                let families: Vec<usize> = (0..vary.len()).collect();
+                all.into_iter().map(|c| (c, families.clone())).collect()
+            }
+        };
+        if combos.len() * seeds.len() > MAX_RUNS {
+            return Err(err(
+                "vary",
+                format!(
+                    "plans {} runs, more than {MAX_RUNS}; shorten the lists or the seeds",
+                    combos.len() * seeds.len()
+                ),
+            )
+            .into());
+        }
+        let mut points: Vec<Point> = Vec::new();
+        let mut cases: Vec<Case> = Vec::new();
+        let mut errors: Vec<String> = Vec::new();
+        for (assignments, families) in combos {
+            let name = point_name(&vary, &assignments);
+            let mut overrides = set.clone();
+            for (e, value) in &assignments {
+                for k in &vary[*e].keys {
+                    overrides.push(Override::from_file(k, value.clone(), &file, vary[*e].line));
+                }
+            }
+            let mut runs = Vec::new();
+            for &seed in &seeds {
+                let mut o = overrides.clone();
+                o.push(Override::from_file(
+                    "injection.seed",
+                    toml::Value::Integer(seed as i64),
+                    &file,
+                    seed_line,
+                ));
+                match Case::from_toml_with(&base_text, &base_file, &o) {
+                    Ok(case) => runs.push(PlannedRun {
+                        name: format!("{name}-seed-{seed}"),
+                        seed,
+                        case,
+                    }),
+                    Err(e) => {
+                        let msg = format!("{e} (point {name})");
+                        if !errors.contains(&msg) {
+                            errors.push(msg);
+                        }
+                    }
+                }
+            }
+            if runs.len() < seeds.len() {
+                continue;
+            }
+            // The same case as an earlier point: run it once, in both families.
+            let mut key = runs[0].case.clone();
+            key.injection.seed = 0;
+            if let Some(i) = cases.iter().position(|c| *c == key) {
+                for f in families {
+                    if !points[i].families.contains(&f) {
+                        points[i].families.push(f);
+                    }
+                }
+                continue;
+            }
+            cases.push(key);
+            points.push(Point {
+                name,
+                assignments,
+                families,
+                runs,
+            });
+        }
+        if !errors.is_empty() {
+            anyhow::bail!(
+                "{} of the sweep's points cannot run; nothing was run:\n  {}",
+                errors.len(),
+                errors.join("\n  ")
+            );
+        }
+        // Distinct folder names, whatever the values' spelling.
+        let mut seen = std::collections::HashSet::new();
+        for p in &mut points {
+            let mut name = p.name.clone();
+            let mut n = 2;
+            while !seen.insert(name.clone()) {
+                name = format!("{}-{n}", p.name);
+                n += 1;
+            }
+            if name != p.name {
+                for r in &mut p.runs {
+                    r.name = format!("{name}-seed-{}", r.seed);
+                }
+                p.name = name;
+            }
+        }
+        Ok(Sweep {
+            file: path.to_path_buf(),
+            text: text.to_string(),
+            title,
+            base,
+            base_case,
+            mode,
+            seeds,
+            vary,
+            set,
+            points,
+        })
+    }
+
+    /// Every planned run, point by point.
+    pub fn runs(&self) -> impl Iterator<Item = (&Point, &PlannedRun)> {
+        self.points
+            .iter()
+            .flat_map(|p| p.runs.iter().map(move |r| (p, r)))
+    }
+}
+
+/// `[vary]` entries: lists, or ranges `{ from, to, step }`; nested tables (bare dotted keys)
+/// are walked to their leaves.
+fn flatten_vary(
+    t: &toml::Table,
+    prefix: &str,
+    keys: &KeyMap,
+    file: &str,
+    out: &mut Vec<Vary>,
+) -> Result<(), CaseError> {
+    for (name, value) in t {
+        let label = join(prefix, name);
+        let at = format!("vary.{label}");
+        let err = |message: String| CaseError {
+            file: file.to_string(),
+            key: at.clone(),
+            line: keys.line_of(&at),
+            message,
+        };
+        let values = match value {
+            toml::Value::Array(a) if a.is_empty() => {
+                return Err(err("is an empty list; give the values to run".into()))
+            }
+            toml::Value::Array(a) => {
+                if let Some(v) = a.iter().find(|v| v.is_table() || v.is_array()) {
+                    return Err(err(format!("holds {v}; each value must be a number, a string or true/false")));
+                }
+                a.clone()
+            }
+            toml::Value::Table(r) if ["from", "to", "step"].iter().any(|k| r.contains_key(*k)) => {
+                range(r).map_err(err)?
+            }
+            toml::Value::Table(inner) => {
+                flatten_vary(inner, &label, keys, file, out)?;
+                continue;
+            }
+            v => {
+                return Err(err(format!(
+                    "must be a list of values ([0.2, 0.4]) or a range ({{ from = 0.1, to = 1.0, step = 0.1 }}), got {v}"
+                )))
+            }
+        };
+        let case_keys: Vec<String> = label
+            .split('+')
+            .map(|k| k.split('.').map(str::trim).collect::<Vec<_>>().join("."))
+            .collect();
+        if case_keys
+            .iter()
+            .any(|k| k.is_empty() || k.split('.').any(str::is_empty))
+        {
+            return Err(err(
+                "each key joined by `+` must be a dotted case key, e.g. \"particles.friction+particles.wall_friction\"".into(),
+            ));
+        }
+        let short = case_keys[0]
+            .rsplit('.')
+            .next()
+            .unwrap_or(&case_keys[0])
+            .to_string();
+        out.push(Vary {
+            label: label.clone(),
+            keys: case_keys,
+            values,
+            line: keys.line_of(&at),
+            short,
+        });
+    }
+    Ok(())
+}
+
+/// The values of `{ from, to, step }`: from, from + step, ... up to `to` included (within
+/// 1e-9 of a step), rounded to 12 significant digits so that 0.1 steps read 0.3, not
+/// 0.30000000000000004. All three integers: integer values.
+fn range(r: &toml::Table) -> Result<Vec<toml::Value>, String> {
+    if let Some(k) = r
+        .keys()
+        .find(|k| !["from", "to", "step"].contains(&k.as_str()))
+    {
+        return Err(format!(
+            "a range takes from, to and step, not `{k}`: {{ from = 0.1, to = 1.0, step = 0.1 }}"
+        ));
+    }
+    let get = |k: &str| -> Result<f64, String> {
+        match r.get(k) {
+            Some(toml::Value::Float(f)) => Ok(*f),
+            Some(toml::Value::Integer(i)) => Ok(*i as f64),
+            Some(v) => Err(format!("the range's `{k}` must be a number, got {v}")),
+            None => Err(format!(
+                "the range needs `{k}`: {{ from = 0.1, to = 1.0, step = 0.1 }}"
+            )),
+        }
+    };
+    let (from, to, step) = (get("from")?, get("to")?, get("step")?);
+    if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && to >= from) {
+        return Err(format!(
+            "the range needs finite numbers with step > 0 and to >= from, got from = {from}, to = {to}, step = {step}"
+        ));
+    }
+    let n = ((to - from) / step + 1e-9).floor() + 1.0;
+    if n > MAX_RUNS as f64 {
+        return Err(format!("the range holds {n} values, more than {MAX_RUNS}"));
+    }
+    let ints = ["from", "to", "step"]
+        .iter()
+        .all(|k| matches!(r.get(*k), Some(toml::Value::Integer(_))));
+    Ok((0..n as usize)
+        .map(|i| {
+            let x = from + i as f64 * step;
+            if ints {
+                toml::Value::Integer(x.round() as i64)
+            } else {
+                toml::Value::Float(format!("{x:.11e}").parse().unwrap_or(x))
+            }
+        })
+        .collect())
+}
+
+/// `[set]` entries, nested tables walked to their leaves.
+fn flatten_set(t: &toml::Table, prefix: &str, keys: &KeyMap, file: &str, out: &mut Vec<Override>) {
+    for (name, value) in t {
+        let key = join(prefix, name);
+        match value {
+            toml::Value::Table(inner) => flatten_set(inner, &key, keys, file, out),
+            v => out.push(Override::from_file(
+                &key,
+                v.clone(),
+                file,
+                keys.line_of(&format!("set.{key}")),
+            )),
+        }
+    }
+}
+
+fn join(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() {
+        name.to_string()
+    } else {
+        format!("{prefix}.{name}")
+    }
+}
+
+/// `friction-0.4`, `friction-0.4-viscosity-0.01`, or `base` for a point that varies nothing.
+fn point_name(vary: &[Vary], assignments: &[(usize, toml::Value)]) -> String {
+    if assignments.is_empty() {
+        return "base".into();
+    }
+    assignments
+        .iter()
+        .map(|(e, v)| format!("{}-{}", vary[*e].short, value_name(v)))
+        .collect::<Vec<_>>()
+        .join("-")
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._+-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// A value as a folder name reads it: `0.4`, `0.01`, `1e-4`, `7e10`, `20`, `centre`.
+pub fn value_name(v: &toml::Value) -> String {
+    match v {
+        toml::Value::Float(f) if *f == 0.0 => "0".into(),
+        toml::Value::Float(f) if f.abs() >= 1e5 || f.abs() < 1e-3 => format!("{f:e}"),
+        toml::Value::Float(f) => format!("{f}"),
+        toml::Value::String(s) => s.clone(),
+        v => v.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sweep(text: &str) -> anyhow::Result<Sweep> {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/x.toml");
+        Sweep::from_toml(
+            &text.replace("../wedge-ci.toml", "wedge-ci.toml"),
+            &file,
+            &[],
+        )
+    }
+
+    #[test]
+    fn ranges_include_their_end_and_read_cleanly() {
+        let t: toml::Table = toml::from_str("from = 0.1\nto = 1.0\nstep = 0.1").unwrap();
+        let v = range(&t).unwrap();
+        assert_eq!(v.len(), 10);
+        assert_eq!(v[2], toml::Value::Float(0.3));
+        assert_eq!(v[9], toml::Value::Float(1.0));
+        let t: toml::Table = toml::from_str("from = 10\nto = 30\nstep = 10").unwrap();
+        assert_eq!(range(&t).unwrap()[2], toml::Value::Integer(30));
+        let t: toml::Table = toml::from_str("from = 1\nto = 0\nstep = 1").unwrap();
+        assert!(range(&t).is_err());
+    }
+
+    #[test]
+    fn one_at_a_time_dedupes_the_base_and_grid_multiplies() {
+        let s = sweep(
+            "base = \"../wedge-ci.toml\"\nseeds = [1, 2]\n[vary]\n\
+             \"particles.friction+particles.wall_friction\" = [0.2, 0.6]\n\
+             \"particles.poisson_ratio\" = [0.3, 0.4]\n",
+        )
+        .unwrap();
+        // friction 0.6 and poisson 0.3 are both the base case: one point, two families.
+        assert_eq!(
+            s.points.len(),
+            3,
+            "{:?}",
+            s.points.iter().map(|p| &p.name).collect::<Vec<_>>()
+        );
+        assert_eq!(s.points[1].name, "friction-0.6");
+        assert_eq!(s.points[1].families, vec![0, 1]);
+        assert_eq!(s.points[0].runs[1].name, "friction-0.2-seed-2");
+        assert_eq!(s.points[0].runs[0].case.particles.wall_friction, 0.2);
+        assert_eq!(s.points[0].runs[1].case.injection.seed, 2);
+        let g = sweep(
+            "base = \"../wedge-ci.toml\"\nmode = \"grid\"\n[vary]\n\
+             \"particles.friction\" = [0.2, 0.6]\n\"fluid.viscosity\" = [0.01, 1e-4]\n",
+        )
+        .unwrap();
+        assert_eq!(g.points.len(), 4);
+        assert_eq!(g.points[1].name, "friction-0.2-viscosity-1e-4");
+        assert_eq!(g.seeds, vec![1]);
+    }
+
+    #[test]
+    fn errors_name_the_sweep_key_and_line() {
+        let e = sweep("base = \"../wedge-ci.toml\"\nsedes = 3\n").unwrap_err();
+        let e = e.downcast::<CaseError>().unwrap();
+        assert_eq!((e.key.as_str(), e.line), ("sedes", Some(2)));
+        let e = sweep("base = \"../wedge-ci.toml\"\n[vary]\n\"particles.friction\" = 0.3\n")
+            .unwrap_err()
+            .downcast::<CaseError>()
+            .unwrap();
+        assert_eq!(e.line, Some(3));
+        let e = sweep(
+            "base = \"../wedge-ci.toml\"\n[vary]\n\"particles.friction\" = [0.3]\n[set]\n\"particles.friction\" = 0.2\n",
+        )
+        .unwrap_err()
+        .downcast::<CaseError>()
+        .unwrap();
+        assert_eq!((e.key.as_str(), e.line), ("particles.friction", Some(5)));
+    }
+}

@@ -1,0 +1,25 @@
+//! Sweeps (DESIGN.md sections 1 and 8): the paper's sensitivity study as one command.
+//!
+//! - [`file`]: the sweep file, expanded into points and runs, every run's case validated
+//!   before anything runs;
+//! - [`local`]: the runs on this machine, one `fracseal run` process and one results folder
+//!   each, N at a time, resumable;
+//! - [`collect`]: a sweep folder's runs read back as rows ([`collect::read_runs`]), whoever
+//!   ran them, and the tables made from them (sweep.csv, points.csv, regime.csv). Figures, a
+//!   report or `sweep collect` after a SLURM array build on the same rows;
+//! - [`paper`]: the paper's findings (section 4) as one table, and how a run is judged;
+//! - [`stats`]: mean and spread over seeds, the Wilson score interval.
+//!
+//! The sweep sits on run/: it starts `fracseal run` children (`std::env::current_exe()`), so
+//! a run of a sweep is the same run the user would start by hand, with the same results
+//! folder, signals and resume.
+
+pub mod collect;
+pub mod file;
+pub mod local;
+pub mod paper;
+pub mod stats;
+
+pub use collect::{read_runs, write_tables, Collected, Manifest};
+pub use file::{Mode, Point, Sweep};
+pub use local::{run_local, LocalOptions, SweepOutcome};
