@@ -813,3 +813,192 @@ pub fn write_tables(dir: &Path) -> Result<Collected> {
     write_atomic(&dir.join("regime.csv"), &c.regime_csv()?)?;
     Ok(c)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// A one-at-a-time manifest of one family over `values` of `keys`, with the paper's
+    /// parameters of each point; the parameter `key` takes the value.
+    fn manifest(keys: &[&str], key: &str, values: &[f64]) -> Manifest {
+        let base = BTreeMap::from([
+            ("fluid.viscosity".to_string(), 0.01),
+            ("particles.diameter".to_string(), 0.33e-3),
+            ("particles.diameter_over_inlet_width".to_string(), 0.33),
+            ("particles.youngs_modulus".to_string(), 70e9),
+            ("particles.poisson_ratio".to_string(), 0.3),
+            ("particles.friction".to_string(), 0.6),
+            ("particles.wall_friction".to_string(), 0.6),
+        ]);
+        Manifest {
+            fracseal_version: "t".into(),
+            title: String::new(),
+            sweep_file: "s.toml".into(),
+            base: "b.toml".into(),
+            mode: "one-at-a-time".into(),
+            vary: vec![ManifestVary {
+                label: keys.join("+"),
+                keys: keys.iter().map(|k| k.to_string()).collect(),
+                base_value: json!(base[key]),
+            }],
+            points: values
+                .iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    let mut parameters = base.clone();
+                    parameters.insert(key.to_string(), *v);
+                    ManifestPoint {
+                        name: format!("p{i}"),
+                        values: vec![json!(v)],
+                        families: vec![0],
+                        parameters,
+                        wedge: "w".into(),
+                        paper_wedge: true,
+                        runs: vec![],
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    fn run(point: usize, seed: u64, summary: Value) -> RunRow {
+        let mut s = summary.as_object().unwrap().clone();
+        s.insert("status".into(), json!("complete"));
+        RunRow {
+            point,
+            name: format!("p{point}-seed-{seed}"),
+            seed,
+            status: "complete".into(),
+            reason: None,
+            summary: s,
+        }
+    }
+
+    fn stable(depth: f64, bridge: &str) -> Value {
+        json!({"sealed": true, "seal_lost": false, "collapses": 2, "seal_depth_m": depth,
+               "bridge_type": bridge, "injected_fracture_volumes_at_bridging": 3.0,
+               "max_pressure_difference_pa": 1e5})
+    }
+
+    fn agrees(c: &Collected) -> Vec<String> {
+        c.regimes().into_iter().map(|r| r.agrees).collect()
+    }
+
+    #[test]
+    fn friction_verdicts_follow_the_wilson_rule() {
+        let keys = ["particles.friction", "particles.wall_friction"];
+        let m = manifest(&keys, "particles.friction", &[0.0, 0.2, 0.6]);
+        let lost = json!({"sealed": false, "seal_lost": true, "collapses": 1});
+        let none = json!({"sealed": false, "seal_lost": false, "collapses": 0});
+        let mut runs = Vec::new();
+        for s in 0..8 {
+            runs.push(run(0, s, none.clone())); // f = 0: never seals, as the paper
+            runs.push(run(1, s, if s < 6 { lost.clone() } else { none.clone() }));
+            runs.push(run(2, s, none.clone())); // f = 0.6: no seal, against the paper
+        }
+        let c = Collected { manifest: m, runs };
+        assert_eq!(agrees(&c), ["yes", "indicative", "no"]);
+        let r = c.regimes();
+        assert_eq!(r[1].regime, "seal that collapsed");
+        assert_eq!(r[1].counts, [0, 6, 2]);
+        assert!(!r[1].regime_called, "6/8 gives [0.41, 0.93]");
+        assert_eq!(r[0].as_paper.unwrap().0, 8);
+        // With three seeds nothing is called, even 3 of 3.
+        let m = manifest(&keys, "particles.friction", &[0.0]);
+        let runs = (0..3).map(|s| run(0, s, none.clone())).collect();
+        assert_eq!(agrees(&Collected { manifest: m, runs }), ["indicative"]);
+        // Friction alone is not the paper's sweep.
+        let m = manifest(&keys[..1], "particles.friction", &[0.0]);
+        let runs = (0..8).map(|s| run(0, s, none.clone())).collect();
+        let c = Collected { manifest: m, runs };
+        assert_eq!(agrees(&c), ["n.a."]);
+        assert!(c.regimes()[0].note.contains("together"));
+    }
+
+    #[test]
+    fn comparing_findings_use_the_family() {
+        // Viscosity: each point against the next higher one.
+        let m = manifest(&["fluid.viscosity"], "fluid.viscosity", &[1e-4, 0.01, 0.15]);
+        let mut runs = Vec::new();
+        for s in 0..8 {
+            let mut low = stable(1e-3, "dual");
+            low["injected_fracture_volumes_at_bridging"] = json!(1.0);
+            low["max_pressure_difference_pa"] = json!(1e4);
+            runs.push(run(0, s, low));
+            runs.push(run(1, s, stable(3e-3, "dual")));
+            // The highest seals shallower than 0.01 Pa s: 0.01 is then not "sooner, shallower".
+            runs.push(run(2, s, stable(2e-3, "dual")));
+        }
+        let c = Collected { manifest: m, runs };
+        assert_eq!(agrees(&c), ["yes", "no", "n.a."]);
+        assert!(c.regimes()[2].note.contains("highest viscosity"));
+        // E = 1 GPa against the stiff points' mean depth.
+        let m = manifest(
+            &["particles.youngs_modulus"],
+            "particles.youngs_modulus",
+            &[1e9, 10e9, 70e9],
+        );
+        let mut runs = Vec::new();
+        for s in 0..8 {
+            runs.push(run(0, s, stable(4e-3, "dual")));
+            runs.push(run(1, s, stable(3e-3, "dual")));
+            runs.push(run(2, s, stable(3e-3, "dual")));
+        }
+        let c = Collected { manifest: m, runs };
+        assert_eq!(agrees(&c), ["yes", "yes", "yes"]);
+        // Diameter: 0.7 W_fi wants a single-particle bridge beyond one diameter.
+        let m = manifest(
+            &["particles.diameter"],
+            "particles.diameter_over_inlet_width",
+            &[0.7],
+        );
+        let mut m2 = m.clone();
+        m2.points[0]
+            .parameters
+            .insert("particles.diameter".into(), 0.7e-3);
+        let runs: Vec<RunRow> = (0..8).map(|s| run(0, s, stable(3e-3, "dual"))).collect();
+        let c = Collected { manifest: m2, runs };
+        assert_eq!(agrees(&c), ["no"]);
+    }
+
+    #[test]
+    fn tables_have_one_row_per_run_and_point_and_no_volatile_key() {
+        let m = manifest(
+            &["particles.poisson_ratio"],
+            "particles.poisson_ratio",
+            &[0.2, 0.4],
+        );
+        let mut runs = Vec::new();
+        for s in 0..3 {
+            for p in 0..2 {
+                let mut v = stable(1e-3, "dual");
+                v["wall_time_s"] = json!(12.0);
+                v["seal_loss_times_s"] = json!([0.1]);
+                runs.push(run(p, s, v));
+            }
+        }
+        let c = Collected { manifest: m, runs };
+        let text = String::from_utf8(c.sweep_csv().unwrap()).unwrap();
+        assert_eq!(text.lines().count(), 7);
+        assert!(!text.contains("wall_time_s") && !text.contains("seal_loss_times_s"));
+        assert!(text.lines().next().unwrap().contains("seal_depth_m"));
+        let text = String::from_utf8(c.points_csv().unwrap()).unwrap();
+        assert_eq!(text.lines().count(), 3);
+        let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+        let at = |k: &str| row[head.iter().position(|h| *h == k).unwrap()];
+        assert_eq!(at("sealing_probability"), "1.0");
+        assert_eq!(at("seal_depth_m_n"), "3");
+        assert_eq!(at("seal_depth_m_std"), "0.0");
+        assert!((at("sealing_wilson_low").parse::<f64>().unwrap() - 0.4385).abs() < 1e-3);
+        assert_eq!(
+            c.regime_csv()
+                .unwrap()
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count(),
+            3
+        );
+    }
+}
