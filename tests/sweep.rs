@@ -117,6 +117,23 @@ fn sweep_file_errors_name_the_key_and_line_and_nothing_runs() {
         "{err}"
     );
     assert!(err.contains("2 of the sweep's points cannot run"), "{err}");
+    // --set may not set a varied key.
+    let file = sweep_file(dir.path(), TINY);
+    let o = fracseal(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "particles.wall_friction=0.3",
+    ]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("--set particles.wall_friction=0.3") && err.contains("varied"),
+        "{err}"
+    );
+    assert!(!out.exists());
     // --jobs x --threads above the CPUs.
     let file = sweep_file(dir.path(), TINY);
     let o = fracseal(&[
@@ -262,6 +279,22 @@ fn a_tiny_sweep_writes_its_tables_and_a_restart_runs_only_what_is_missing() {
         "{}",
         stderr(&o)
     );
+    // A complete run on other backends is not this sweep's: refused, nothing touched.
+    let other = summary("friction-0.2-seed-1");
+    let text = std::fs::read_to_string(&other).unwrap();
+    std::fs::write(
+        &other,
+        text.replace(
+            "\"fluid_backend\": \"native\"",
+            "\"fluid_backend\": \"openfoam\"",
+        ),
+    )
+    .unwrap();
+    let t = mtime(&summary("friction-0.6-seed-2"));
+    let o = run_sweep(&file, &out);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("other backends"), "{}", stderr(&o));
+    assert_eq!(mtime(&summary("friction-0.6-seed-2")), t);
 }
 
 #[test]

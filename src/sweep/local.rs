@@ -12,8 +12,9 @@
 //! - **Resume.** A run whose summary.json says complete with the planned case hash is
 //!   skipped; one of the same case that is not complete continues with `fracseal run --resume
 //!   DIR/runs/<run>` where its folder holds a `checkpoint/` folder, and starts again
-//!   (`--overwrite`) otherwise. A complete run of another case (the sweep file changed) is an
-//!   error before anything runs: choose another --out or pass --overwrite.
+//!   (`--overwrite`) otherwise. A complete run of another case (the sweep file changed) or on
+//!   other backends is an error before anything runs: choose another --out or pass
+//!   --overwrite. A run that cannot be started counts as failed; the others go on.
 //! - **Signals.** SIGINT, SIGTERM or SIGHUP to the sweep (its [`StopToken`]) is forwarded to
 //!   every running child, which ends "partial" with its rows on disk; no new run starts, the
 //!   tables are written from what is there, and the sweep says what is left.
@@ -77,7 +78,7 @@ enum Action {
     Restart,
 }
 
-fn action(dir: &Path, run: &ManifestRun) -> Result<Action> {
+fn action(dir: &Path, run: &ManifestRun, opts: &LocalOptions) -> Result<Action> {
     let folder = dir.join("runs").join(&run.name);
     let empty = folder
         .read_dir()
@@ -87,7 +88,21 @@ fn action(dir: &Path, run: &ManifestRun) -> Result<Action> {
         return Ok(Action::Fresh);
     }
     let row = collect::read_run(dir, run, 0);
+    let backends = |key: &str, want: &str| {
+        row.summary
+            .get(key)
+            .and_then(|v| v.as_str())
+            .is_none_or(|got| got == want)
+    };
+    let same_backends = backends("fluid_backend", opts.fluid.name())
+        && backends("particle_backend", opts.particles.name());
     Ok(match row.status.as_str() {
+        "complete" if !same_backends => bail!(
+            "{} holds a complete run on other backends than --fluid {} --particles {}; choose another --out, or pass --overwrite to run the whole sweep again",
+            folder.display(),
+            opts.fluid.name(),
+            opts.particles.name()
+        ),
         "complete" => Action::Skip,
         "other case" if row.summary.get("status").and_then(|s| s.as_str()) == Some("complete") => {
             bail!(
@@ -96,7 +111,7 @@ fn action(dir: &Path, run: &ManifestRun) -> Result<Action> {
             )
         }
         "other case" => Action::Restart,
-        _ if folder.join("checkpoint").is_dir() => Action::Resume,
+        _ if folder.join("checkpoint").is_dir() && same_backends => Action::Resume,
         _ => Action::Restart,
     })
 }
@@ -188,7 +203,7 @@ pub fn run_local(
     // Refuse before touching anything: a folder of another sweep's complete runs.
     if dir.join(SWEEP_MARKER).is_file() && !opts.overwrite {
         for r in manifest.points.iter().flat_map(|p| &p.runs) {
-            action(dir, r)?;
+            action(dir, r, opts)?;
         }
     }
     prepare(dir, sweep, opts.overwrite)?;
@@ -222,7 +237,7 @@ fn run_in(
             &dir.join("cases").join(format!("{}.toml", run.name)),
             run.case.to_toml().as_bytes(),
         )?;
-        match action(dir, planned)? {
+        match action(dir, planned, opts)? {
             Action::Skip => outcome.skipped += 1,
             a => queue.push((
                 a,
@@ -283,7 +298,16 @@ fn run_in(
             let Some((act, name, end)) = queue.next() else {
                 break;
             };
-            let child = spawn(dir, &name, act, opts)?;
+            let child = match spawn(dir, &name, act, opts) {
+                Ok(c) => c,
+                Err(e) => {
+                    done += 1;
+                    overall.set_position(done as u64);
+                    say(format!("[{done}/{total}] {name}: could not start: {e:#}"));
+                    outcome.failed.push(name);
+                    continue;
+                }
+            };
             let bar = mp.insert_before(&overall, ProgressBar::new(1000));
             bar.set_style(style.clone());
             bar.set_prefix(name.clone());
