@@ -1,5 +1,5 @@
 //! Unix plumbing: no command panics when its stdout is a closed pipe (`fracseal check CASE |
-//! head -1`): check, generate, run, bench, explain, completions, man, --help here, compare in
+//! head -1`): check, generate, run, sweep, bench, explain, completions, man, --help here, compare in
 //! compare_cli.rs (validate prints through the same path; it takes minutes, so it is not run
 //! here); shell completions and the man page are generated.
 
@@ -47,6 +47,24 @@ fn no_command_panics_on_a_closed_pipe() {
         out.to_str().unwrap(),
     ]);
     assert!(out.join("summary.json").is_file());
+    // sweep prints its points and verdicts at the end: one point of the same short run.
+    let sweep = dir.path().join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        format!(
+            "base = \"{}\"\n[vary]\n\"particles.poisson_ratio\" = [0.3]\n",
+            short.display()
+        ),
+    )
+    .unwrap();
+    let sweep_out = dir.path().join("sweep");
+    closed_pipe(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        sweep_out.to_str().unwrap(),
+    ]);
+    assert!(sweep_out.join("regime.csv").is_file());
 }
 
 #[test]
@@ -55,7 +73,9 @@ fn completions_and_man_page_name_every_command() {
         let o = bin().args(["completions", shell]).output().unwrap();
         assert!(o.status.success());
         let text = String::from_utf8(o.stdout).unwrap();
-        for cmd in ["check", "run", "compare", "generate", "validate", "bench"] {
+        for cmd in [
+            "check", "run", "compare", "generate", "validate", "bench", "sweep",
+        ] {
             assert!(text.contains(cmd), "{shell} completions lack {cmd}");
         }
     }
