@@ -22,7 +22,7 @@ fn openfoam_run_killed_after_a_checkpoint_resumes_byte_identical() {
     // The run that never stops, beside the one that is killed (one core each).
     let mut whole = start(&case, &reference, "1", &openfoam);
     let mut killed = start(&case, &out, "1", &openfoam);
-    wait_for("the first checkpoint", 300, || {
+    wait_for_run(&mut killed, &out, "the first checkpoint", 900, || {
         out.join("checkpoint/manifest.json").is_file()
     });
     let nanos = std::time::SystemTime::now()

@@ -44,7 +44,7 @@ fn sigkill_after_a_checkpoint_then_resume_is_byte_identical() {
     let case = ci_case(dir.path(), 0.5);
     let out = dir.path().join("killed");
     let mut child = start(&case, &out, "1", &[]);
-    wait_for("the first checkpoint", 120, || {
+    wait_for_run(&mut child, &out, "the first checkpoint", 120, || {
         out.join("checkpoint/manifest.json").is_file()
     });
     // A random moment after it (the clock's nanoseconds), so the kill lands anywhere in a
@@ -85,12 +85,12 @@ fn signal_then_resume(name: &str, number: i32, late: bool) {
     let out = dir.path().join(name);
     let mut child = start(&case, &out, "2", &[]);
     if late {
-        wait_for("a periodic checkpoint", 120, || {
+        wait_for_run(&mut child, &out, "a periodic checkpoint", 120, || {
             out.join("checkpoint/manifest.json").is_file()
         });
         std::thread::sleep(Duration::from_millis(700));
     } else {
-        wait_for("rows", 120, || {
+        wait_for_run(&mut child, &out, "rows", 120, || {
             std::fs::metadata(out.join("timeseries.csv")).is_ok_and(|m| m.len() > 20_000)
         });
         assert!(!out.join("checkpoint").exists());
@@ -149,7 +149,7 @@ fn sigint_during_the_start_up_leaves_nothing_to_resume() {
     std::fs::write(&case, text).unwrap();
     let out = dir.path().join("fine");
     let mut child = start(&case, &out, "1", &[]);
-    wait_for("the results folder", 60, || {
+    wait_for_run(&mut child, &out, "the results folder", 60, || {
         out.join("summary.json").is_file()
     });
     std::thread::sleep(Duration::from_millis(300));
@@ -189,7 +189,7 @@ fn resume_refuses_what_it_cannot_continue() {
     let case = ci_case(dir.path(), 600.0);
     let out = dir.path().join("changed");
     let mut child = start(&case, &out, "2", &[]);
-    wait_for("rows", 120, || {
+    wait_for_run(&mut child, &out, "rows", 120, || {
         std::fs::metadata(out.join("timeseries.csv")).is_ok_and(|m| m.len() > 5_000)
     });
     signal(&child, "TERM");

@@ -1,12 +1,12 @@
 //! `fracseal check CASE`: the resolved case and its derived quantities.
 
 use anyhow::Result;
-use fracseal::case::Case;
+use fracseal::case::{Case, Override};
 use fracseal::run::cost::{human, CostModel};
 use std::path::Path;
 
-pub fn run(path: &Path, json: bool) -> Result<()> {
-    let case = Case::load(path)?;
+pub fn run(path: &Path, set: &[Override], json: bool) -> Result<()> {
+    let case = Case::load_with(path, set)?;
     let d = case.derived();
     if json {
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get());

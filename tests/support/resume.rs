@@ -4,7 +4,7 @@
 
 use super::results::{bin, case_path};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
 /// The CI case with a checkpoint every `interval` s of wall time.
@@ -20,16 +20,42 @@ pub fn ci_case(dir: &Path, interval: f64) -> PathBuf {
     path
 }
 
-/// Start `fracseal run CASE --out OUT --threads T` with the backend flags `backends`.
+/// Start `fracseal run CASE --out OUT --threads T` with the backend flags `backends`; its
+/// stderr goes to `OUT.stderr` beside the folder ([`wait_for_run`] shows it).
 pub fn start(case: &Path, out: &Path, threads: &str, backends: &[&str]) -> Child {
+    let err = std::fs::File::create(out.with_extension("stderr")).unwrap();
     bin()
-        .args(["run", "--quiet", "--threads", threads, "--out"])
+        .args(["run", "--quiet", "--threads", threads])
         .args(backends)
+        .arg("--out")
         .arg(out)
         .arg(case)
-        .stderr(Stdio::null())
+        .stderr(err)
         .spawn()
         .unwrap()
+}
+
+/// Wait until `done`, failing at once (with its stderr) if the run `child` writing `out`
+/// ends first.
+pub fn wait_for_run(
+    child: &mut Child,
+    out: &Path,
+    what: &str,
+    timeout_s: u64,
+    done: impl Fn() -> bool,
+) {
+    let t = Instant::now();
+    while !done() {
+        if let Ok(Some(status)) = child.try_wait() {
+            let err = std::fs::read_to_string(out.with_extension("stderr")).unwrap_or_default();
+            panic!("the run ended ({status}) before {what}:\n{err}");
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(timeout_s),
+            "timed out waiting for {what}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
 
 pub fn wait_for(what: &str, timeout_s: u64, done: impl Fn() -> bool) {
