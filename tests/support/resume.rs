@@ -58,17 +58,6 @@ pub fn wait_for_run(
     }
 }
 
-pub fn wait_for(what: &str, timeout_s: u64, done: impl Fn() -> bool) {
-    let t = Instant::now();
-    while !done() {
-        assert!(
-            t.elapsed() < Duration::from_secs(timeout_s),
-            "timed out waiting for {what}"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 pub fn signal(child: &Child, name: &str) {
     let ok = Command::new("kill")
         .arg(format!("-{name}"))
