@@ -43,6 +43,21 @@ pub struct SweepArgs {
     /// `--set time.fracture_volumes=2`. It may not set a varied key or injection.seed.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<Override>,
+    /// Run nothing: write the sweep into --out as a SLURM job array (sweep.slurm, one task per
+    /// run, --threads CPUs each), to submit with `sbatch sweep.slurm` and gather with
+    /// `fracseal sweep collect`.
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub emit: Option<Emit>,
+    /// With --emit slurm: each task's time limit (SLURM's --time).
+    #[arg(long, default_value = "24:00:00", requires = "emit")]
+    pub time: String,
+}
+
+/// What `--emit` writes.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Emit {
+    /// A SLURM job array.
+    Slurm,
 }
 
 pub fn run(args: SweepArgs, stop: &StopToken) -> Result<Exit> {
@@ -69,6 +84,22 @@ pub fn run(args: SweepArgs, stop: &StopToken) -> Result<Exit> {
         quiet: args.quiet,
         exe: std::env::current_exe().context("finding the fracseal binary")?,
     };
+    if let Some(Emit::Slurm) = args.emit {
+        let slurm = sweep::SlurmOptions {
+            time_limit: args.time.clone(),
+            warning_s: 120,
+        };
+        let script = sweep::emit_slurm(&sweep, &args.out, &opts, &slurm)?;
+        if !args.quiet {
+            outln!(
+                "{}: a job array of {runs} tasks; submit with `cd {} && sbatch sweep.slurm`, then `fracseal sweep collect {}`",
+                script.display(),
+                args.out.display(),
+                args.out.display()
+            );
+        }
+        return Ok(Exit::Success);
+    }
     let outcome = sweep::run_local(&sweep, &args.out, &opts, stop)?;
     if !args.quiet {
         if let Some(c) = &outcome.collected {

@@ -122,7 +122,7 @@ fn process_alive(pid: i32) -> bool {
 }
 
 /// Make `dir` the sweep's folder (module docs) and take its lock.
-fn prepare(dir: &Path, sweep: &Sweep, overwrite: bool) -> Result<()> {
+pub(crate) fn prepare(dir: &Path, sweep: &Sweep, overwrite: bool) -> Result<()> {
     let nonempty = dir
         .read_dir()
         .map(|mut d| d.next().is_some())

@@ -15,6 +15,7 @@
 //! folder, signals and resume.
 
 pub mod collect;
+pub mod emit;
 pub mod file;
 pub mod local;
 pub mod paper;
@@ -22,4 +23,5 @@ pub mod stats;
 
 pub use collect::{read_runs, write_tables, Collected, Manifest};
 pub use file::{Mode, Point, Sweep};
+pub use emit::{emit_slurm, SlurmOptions};
 pub use local::{run_local, LocalOptions, SweepOutcome};
