@@ -31,17 +31,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Write the external programs' cases of a case file: DIR/openfoam/ (OpenFOAM v1912).
-    Generate {
-        /// The case file (TOML).
-        case: PathBuf,
-        /// The folder to write into (new or empty).
-        #[arg(long)]
-        out: PathBuf,
-        /// Replace the folder if an earlier `fracseal generate` or `run` made it.
-        #[arg(long)]
-        overwrite: bool,
-    },
+    /// Write the external programs' cases of a case file (DIR/openfoam/, DIR/liggghts/) and a
+    /// SLURM job that runs it (DIR/job.slurm, DIR/manifest.toml).
+    Generate(cli::generate::GenerateArgs),
     /// Compare results folders: sealing metrics side by side, differences over time against
     /// the first, the spread over all (e.g. several seeds), and an overlay figure.
     Compare {
@@ -154,11 +146,7 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
     let done = |r: Result<()>| r.map(|_| Exit::Success);
     match cli.command {
         Command::Check { case, json } => done(cli::check::run(&case, json)),
-        Command::Generate {
-            case,
-            out,
-            overwrite,
-        } => done(cli::generate::run(&case, &out, overwrite)),
+        Command::Generate(args) => done(cli::generate::run(&args)),
         Command::Compare {
             runs,
             figure,

@@ -192,3 +192,58 @@ fn openfoam_generate_boxes_match_native_geometry() {
         );
     }
 }
+
+/// The generated case's Allrun meshes it, checks the mesh and runs simpleFoam's single-phase
+/// flow to convergence in a copy (single-phase/), leaving the case as generated.
+#[test]
+fn openfoam_generate_allrun_meshes_and_runs_the_single_phase_check() {
+    require_openfoam();
+    let dir = tempfile::tempdir().unwrap();
+    let case_file = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/wedge-ci.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["generate", case_file, "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "fracseal generate: {out:?}");
+    let of = dir.path().join("openfoam");
+    let controls = std::fs::read_to_string(of.join("system/controlDict")).unwrap();
+    let run = Command::new(of.join("Allrun")).output().unwrap();
+    let said =
+        String::from_utf8_lossy(&run.stdout).into_owned() + &String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "Allrun: {said}");
+    let check = std::fs::read_to_string(of.join("log.checkMesh")).unwrap();
+    assert!(check.contains("Mesh OK."), "{check}");
+    let simple = std::fs::read_to_string(of.join("single-phase/log.simpleFoam")).unwrap();
+    assert!(simple.contains("SIMPLE solution converged"), "{simple}");
+    assert_eq!(
+        std::fs::read_to_string(of.join("system/controlDict")).unwrap(),
+        controls,
+        "Allrun changed the generated case"
+    );
+}
+
+/// Job requests SLURM would refuse, or that leave no time for the warning, are refused before
+/// anything is written.
+#[test]
+fn openfoam_generate_refuses_bad_job_requests() {
+    let dir = tempfile::tempdir().unwrap();
+    let case_file = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/wedge-ci.toml");
+    for (flag, value, says) in [
+        ("--time", "4", "at least 5 minutes"),
+        ("--time", "1h", "HH:MM:SS"),
+        ("--mem", "4GB", "--mem 4GB"),
+        ("--cpus", "0", "--cpus"),
+    ] {
+        let out = dir.path().join("out");
+        let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+            .args(["generate", case_file, flag, value, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{flag} {value} was accepted");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{flag} {value}: {err}");
+        assert!(!out.exists(), "{flag} {value}: the folder was written");
+    }
+}

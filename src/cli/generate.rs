@@ -2,26 +2,109 @@
 //! what a cluster needs to run them.
 //!
 //! - DIR/openfoam/ is a complete OpenFOAM v1912 case for fracsealFoam (and, for a check, for
-//!   Debian's stock simpleFoam): run `blockMesh -case DIR/openfoam` to mesh it.
+//!   Debian's stock simpleFoam): `DIR/openfoam/Allrun` meshes it, checks the mesh and runs
+//!   simpleFoam's single-phase flow in DIR/openfoam/single-phase/ (fracsealFoam itself is
+//!   stepped by fracseal's coupler and does not run alone).
 //! - DIR/liggghts/ holds the LIGGGHTS 3.8.0 inputs (in.setup, in.coupling, STL meshes) and a
 //!   DEM-only in.standalone with LIGGGHTS's own insertion: `cd DIR/liggghts && liggghts -in
 //!   in.standalone`.
 //! - DIR/case.toml is the resolved case; DIR/job.slurm (templates/cluster/job.slurm.j2) runs
-//!   `fracseal run case.toml --fluid openfoam --particles liggghts --out results` on one SLURM
-//!   node; DIR/manifest.toml (templates/cluster/manifest.toml.j2) records fracseal's version,
-//!   the OpenFOAM and LIGGGHTS versions found here (as the programs report them; "not
-//!   installed" where they are missing: generating needs neither) and the case hash, which
-//!   the run's summary.json repeats.
+//!   `fracseal run case.toml --fluid F --particles P --out results` as one SLURM task with
+//!   `--cpus`, `--mem` and `--time`, checkpoints on the time-limit warning and requeues
+//!   itself, and resumes on a requeued start (the template's header says how). The run makes
+//!   its own OpenFOAM and LIGGGHTS inputs from case.toml: the job does not read DIR/openfoam/
+//!   or DIR/liggghts/, and says so. DIR/manifest.toml (templates/cluster/manifest.toml.j2)
+//!   records fracseal's version, the OpenFOAM and LIGGGHTS versions found here (as the
+//!   programs report them; "not installed" where they are missing: generating needs neither),
+//!   the case hash, which the run's summary.json repeats, and what the job asks SLURM for.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, ensure, Context, Result};
 use fracseal::case::Case;
 use fracseal::fluid::openfoam::case::write_case;
 use fracseal::io::write_atomic;
+use fracseal::run::{FluidBackend, ParticleBackend};
 use minijinja::{context, Environment};
 use std::path::Path;
 
 const JOB_TEMPLATE: &str = include_str!("../../templates/cluster/job.slurm.j2");
 const MANIFEST_TEMPLATE: &str = include_str!("../../templates/cluster/manifest.toml.j2");
+const ALLRUN_TEMPLATE: &str = include_str!("../../templates/openfoam/Allrun.j2");
+
+/// SLURM's warning before the time limit (`--signal=B:USR1@WARNING_S`): time for fracseal to
+/// write its checkpoint and for the job to requeue itself. SLURM may send it up to a minute
+/// early, hence the shortest limit generate accepts.
+const WARNING_S: u64 = 120;
+const MIN_TIME_S: u64 = 300;
+
+#[derive(clap::Args)]
+pub struct GenerateArgs {
+    /// The case file (TOML).
+    pub case: std::path::PathBuf,
+    /// The folder to write into (new or empty).
+    #[arg(long)]
+    pub out: std::path::PathBuf,
+    /// Replace the folder if an earlier `fracseal generate` or `run` made it.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// The fluid backend job.slurm runs.
+    #[arg(long, value_enum, default_value = "openfoam")]
+    pub fluid: FluidBackend,
+    /// The particle backend job.slurm runs.
+    #[arg(long, value_enum, default_value = "liggghts")]
+    pub particles: ParticleBackend,
+    /// CPUs job.slurm asks for (--cpus-per-task): the native pair's worker threads; the
+    /// external pair's three processes run in lockstep, mostly one at a time.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub cpus: u32,
+    /// Memory job.slurm asks for (--mem), e.g. 4G or 500M.
+    #[arg(long, default_value = "4G")]
+    pub mem: String,
+    /// Time limit job.slurm asks for (--time): MINUTES, HH:MM:SS, D-HH or D-HH:MM:SS...
+    /// At least 5 minutes: SLURM warns the job 2 minutes before it.
+    #[arg(long, default_value = "24:00:00")]
+    pub time: String,
+}
+
+/// Seconds in a SLURM time limit: "M", "M:S", "H:M:S", "D-H", "D-H:M", "D-H:M:S".
+fn slurm_time_s(t: &str) -> Result<u64> {
+    let bad = || {
+        anyhow::anyhow!("--time {t}: give MINUTES, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS")
+    };
+    let num = |s: &str| -> Result<u64> {
+        ensure!(
+            !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()),
+            bad()
+        );
+        s.parse().map_err(|_| bad())
+    };
+    let (days, rest) = match t.split_once('-') {
+        Some((d, r)) => (Some(num(d)?), r),
+        None => (None, t),
+    };
+    let parts = rest.split(':').map(num).collect::<Result<Vec<u64>>>()?;
+    let s = match (days, parts.as_slice()) {
+        (None, [m]) => m * 60,
+        (None, [m, s]) => m * 60 + s,
+        (None, [h, m, s]) | (Some(_), [h, m, s]) => h * 3600 + m * 60 + s,
+        (Some(_), [h]) => h * 3600,
+        (Some(_), [h, m]) => h * 3600 + m * 60,
+        _ => bail!(bad()),
+    };
+    Ok(s + days.unwrap_or(0) * 86_400)
+}
+
+/// A SLURM memory size: digits with an optional K, M, G or T.
+fn check_mem(m: &str) -> Result<()> {
+    let digits = m.trim_end_matches(['K', 'M', 'G', 'T']);
+    ensure!(
+        !digits.is_empty()
+            && digits.bytes().all(|b| b.is_ascii_digit())
+            && m.len() - digits.len() <= 1
+            && digits.parse::<u64>().is_ok_and(|n| n > 0),
+        "--mem {m}: give a size such as 4G, 500M or 2000 (MB)"
+    );
+    Ok(())
+}
 
 /// A string safe inside a TOML basic string or a shell comment.
 fn escape(s: &str) -> String {
@@ -30,18 +113,37 @@ fn escape(s: &str) -> String {
         .replace(['\n', '\r'], " ")
 }
 
-pub fn run(case_path: &Path, out: &Path, overwrite: bool) -> Result<()> {
+pub fn run(args: &GenerateArgs) -> Result<()> {
+    let (case_path, out) = (args.case.as_path(), args.out.as_path());
+    // The job's requests are checked before anything is written.
+    let time_s = slurm_time_s(&args.time)?;
+    ensure!(
+        time_s >= MIN_TIME_S,
+        "--time {}: at least {} minutes (SLURM warns the job {WARNING_S} s before its limit, to checkpoint and requeue)",
+        args.time,
+        MIN_TIME_S / 60
+    );
+    check_mem(&args.mem)?;
     let case = Case::load(case_path)?;
-    fracseal::run::results::claim_folder(out, overwrite, Some(case_path))?;
+    fracseal::run::results::claim_folder(out, args.overwrite, Some(case_path))?;
     let dir = write_case(
         &case,
         &case_path.display().to_string(),
         &out.join("openfoam"),
     )?;
+    let allrun = dir.join("Allrun");
+    let text = Environment::new()
+        .render_str(
+            ALLRUN_TEMPLATE,
+            context! { case_file => escape(&case_path.display().to_string()) },
+        )
+        .context("rendering templates/openfoam/Allrun.j2")?;
+    write_atomic(&allrun, text.as_bytes())?;
+    make_executable(&allrun)?;
     outln!("wrote the OpenFOAM case {}", dir.display());
     outln!(
-        "  mesh it: WM_PROJECT_DIR=/usr/share/openfoam blockMesh -case {}",
-        dir.display()
+        "  mesh it and run the single-phase check: {}",
+        allrun.display()
     );
     let lig = fracseal::particles::liggghts::generate(&case, out)?;
     outln!("wrote the LIGGGHTS inputs {}", lig.display());
@@ -67,6 +169,17 @@ pub fn run(case_path: &Path, out: &Path, overwrite: bool) -> Result<()> {
             }
         })
         .collect();
+    let external = args.fluid != FluidBackend::Native || args.particles != ParticleBackend::Native;
+    // The external pair's coupler runs on one thread beside the two programs; the native
+    // pair's solvers use every CPU given.
+    let (threads, threads_note) = if external {
+        (
+            1,
+            "1 (the coupler; fracsealFoam and LIGGGHTS are one process each)",
+        )
+    } else {
+        (args.cpus, "as many as the CPUs (SLURM_CPUS_PER_TASK)")
+    };
     let ctx = context! {
         title => escape(&case.title),
         fracseal_version => env!("CARGO_PKG_VERSION"),
@@ -76,8 +189,16 @@ pub fn run(case_path: &Path, out: &Path, overwrite: bool) -> Result<()> {
         liggghts_version => escape(&liggghts),
         job_name => format!("fracseal-{job_name}"),
         folder_hint => escape(&out.display().to_string()),
-        cpus => 3,
-        time_limit => "24:00:00",
+        fluid => args.fluid.name(),
+        particles => args.particles.name(),
+        external => external,
+        checkpoints => args.fluid.checkpoints() && args.particles.checkpoints(),
+        cpus => args.cpus,
+        threads => threads,
+        threads_note => threads_note,
+        mem => &args.mem,
+        time_limit => &args.time,
+        warning_s => WARNING_S,
     };
     let env = Environment::new();
     for (name, template) in [
@@ -89,18 +210,59 @@ pub fn run(case_path: &Path, out: &Path, overwrite: bool) -> Result<()> {
             .with_context(|| format!("rendering templates/cluster/{name}.j2"))?;
         write_atomic(&out.join(name), text.as_bytes())?;
     }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let job = out.join("job.slurm");
-        std::fs::set_permissions(&job, std::fs::Permissions::from_mode(0o755))
-            .with_context(|| format!("cannot make {} executable", job.display()))?;
-    }
+    make_executable(&out.join("job.slurm"))?;
     outln!(
-        "wrote the SLURM job {} and {} (OpenFOAM: {openfoam}; LIGGGHTS: {liggghts})",
+        "wrote the SLURM job {} ({} fluid, {} particles; {} CPUs, {}, {}) and {} (OpenFOAM: {openfoam}; LIGGGHTS: {liggghts})",
         out.join("job.slurm").display(),
+        args.fluid.name(),
+        args.particles.name(),
+        args.cpus,
+        args.mem,
+        args.time,
         out.join("manifest.toml").display()
     );
     outln!("  on a cluster: cd {} && sbatch job.slurm", out.display());
     Ok(())
+}
+
+fn make_executable(path: &Path) -> Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755))
+            .with_context(|| format!("cannot make {} executable", path.display()))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slurm_times() {
+        for (t, s) in [
+            ("30", 1800),
+            ("5:30", 330),
+            ("24:00:00", 86_400),
+            ("1-0", 86_400),
+            ("1-2:30", 95_400),
+            ("2-00:00:10", 172_810),
+        ] {
+            assert_eq!(slurm_time_s(t).unwrap(), s, "{t}");
+        }
+        for t in ["", "1h", "1:2:3:4", "-5", "1-", "a:00"] {
+            assert!(slurm_time_s(t).is_err(), "{t}");
+        }
+    }
+
+    #[test]
+    fn slurm_mem() {
+        for m in ["4G", "500M", "2000", "1T"] {
+            check_mem(m).unwrap();
+        }
+        for m in ["", "G", "4GB", "0", "-1G", "4 G"] {
+            assert!(check_mem(m).is_err(), "{m}");
+        }
+    }
 }

@@ -53,6 +53,12 @@ impl FluidBackend {
             FluidBackend::Openfoam => "openfoam",
         }
     }
+
+    /// Whether this backend's solver writes checkpoints (its `FluidSolver::checkpoints`),
+    /// for what must know before a solver exists (the job script of `fracseal generate`).
+    pub fn checkpoints(self) -> bool {
+        self == FluidBackend::Native
+    }
 }
 
 impl ParticleBackend {
@@ -61,6 +67,11 @@ impl ParticleBackend {
             ParticleBackend::Native => "native",
             ParticleBackend::Liggghts => "liggghts",
         }
+    }
+
+    /// Whether this backend's solver writes checkpoints (its `ParticleSolver::checkpoints`).
+    pub fn checkpoints(self) -> bool {
+        self == ParticleBackend::Native
     }
 }
 
