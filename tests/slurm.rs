@@ -1,0 +1,390 @@
+//! The job script of `fracseal generate` on a real SLURM scheduler (issue 16): Debian's
+//! slurm-wlm as a one-node cluster on this machine, set up by scripts/setup-slurm.sh.
+//!
+//! - The native pair's job.slurm for the CI case, submitted with `sbatch`, runs, and its
+//!   results folder is complete and equal to a local run of the case (timeseries.csv byte for
+//!   byte, summary.json apart from `fracseal::run::results::VOLATILE_KEYS`).
+//! - The end of a time limit: the warning SLURM sends before it (`--signal=B:USR1@120` in the
+//!   job, sent here at once with `scancel --signal=USR1 --batch`) stops the run with a
+//!   checkpoint and a partial folder, the job requeues itself, and the requeued job resumes
+//!   with `fracseal run --resume` to the same result as the local run.
+//!
+//! The daemons belong to this test binary: it (re)starts them with scripts/setup-slurm.sh
+//! (quick once installed: scripts/test.sh has installed and started them before `cargo test`)
+//! and stops them by their pid files when it ends, passed or failed (the `Cluster` guard).
+//! So the cases that use the scheduler run one after another in one #[test], and no other
+//! test binary may use it: a SLURM case of another feature joins that sequence. (The other
+//! #[test] here only writes and reads a job script.)
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+mod support;
+use support::results::{assert_results_files, bin, case_path};
+
+const SETUP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/setup-slurm.sh");
+
+/// The running scheduler; dropping it cancels the jobs submitted and stops the daemons.
+struct Cluster {
+    jobs: Vec<String>,
+}
+
+impl Cluster {
+    fn start() -> Cluster {
+        let found = Command::new("sh")
+            .args(["-c", "command -v sbatch"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        assert!(
+            found,
+            "sbatch not found: run scripts/setup-slurm.sh (as root; scripts/test.sh runs it) to install and start a one-node SLURM here"
+        );
+        // The guard exists before the daemons start, so a failed start stops what it began.
+        let cluster = Cluster { jobs: Vec::new() };
+        let o = Command::new(SETUP).output().unwrap();
+        assert!(
+            o.status.success(),
+            "scripts/setup-slurm.sh failed:\n{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        cluster
+    }
+
+    /// `sbatch job.slurm` in `dir`, with this build's fracseal; returns the job id.
+    fn submit(&mut self, dir: &Path) -> String {
+        let o = Command::new("sbatch")
+            .args(["--parsable", "job.slurm"])
+            .current_dir(dir)
+            .env("FRACSEAL", env!("CARGO_BIN_EXE_fracseal"))
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "sbatch: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let id = String::from_utf8_lossy(&o.stdout).trim().to_string();
+        assert!(
+            id.parse::<u64>().is_ok(),
+            "sbatch --parsable printed {id:?}"
+        );
+        self.jobs.push(id.clone());
+        id
+    }
+}
+
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        for id in &self.jobs {
+            let _ = Command::new("scancel").arg(id).status();
+        }
+        match Command::new(SETUP).arg("stop").output() {
+            Ok(o) if o.status.success() => {}
+            Ok(o) => eprintln!(
+                "scripts/setup-slurm.sh stop: {}",
+                String::from_utf8_lossy(&o.stderr)
+            ),
+            Err(e) => eprintln!("scripts/setup-slurm.sh stop: {e}"),
+        }
+    }
+}
+
+/// A job as `scontrol show job` tells it.
+#[derive(Debug)]
+struct Job {
+    state: String,
+    restarts: u32,
+    exit_code: String,
+}
+
+fn job(id: &str) -> Job {
+    let o = Command::new("scontrol")
+        .args(["show", "job", "-o", id])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "scontrol show job {id}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    let field = |name: &str| {
+        text.split_whitespace()
+            .find_map(|w| w.strip_prefix(name)?.strip_prefix('='))
+            .unwrap_or_else(|| panic!("no {name} in scontrol's {text}"))
+            .to_string()
+    };
+    Job {
+        state: field("JobState"),
+        restarts: field("Restarts").parse().unwrap(),
+        exit_code: field("ExitCode"),
+    }
+}
+
+fn wait_for<T>(what: &str, timeout_s: u64, mut done: impl FnMut() -> Option<T>) -> T {
+    let t = Instant::now();
+    loop {
+        if let Some(v) = done() {
+            return v;
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(timeout_s),
+            "timed out after {timeout_s} s waiting for {what}"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
+
+/// Wait until job `id` has ended; returns how.
+fn wait_until_done(id: &str, dir: &Path, timeout_s: u64) -> Job {
+    wait_for(
+        &format!("job {id} to end ({})", output_of(dir)),
+        timeout_s,
+        || {
+            let j = job(id);
+            let ended = [
+                "COMPLETED",
+                "FAILED",
+                "CANCELLED",
+                "TIMEOUT",
+                "NODE_FAIL",
+                "OUT_OF_MEMORY",
+            ];
+            ended.contains(&j.state.as_str()).then_some(j)
+        },
+    )
+}
+
+/// The job's output file(s) in `dir`, for messages.
+fn output_of(dir: &Path) -> String {
+    let mut text = String::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "out") {
+            text.push_str(&std::fs::read_to_string(&p).unwrap_or_default());
+        }
+    }
+    text
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// `fracseal generate` of the CI case with the native pair into `dir`, for a 2-CPU node.
+fn generate(dir: &Path) {
+    let o = bin()
+        .args(["generate", "--fluid", "native", "--particles", "native"])
+        .args(["--cpus", "2", "--mem", "1G", "--time", "10:00"])
+        .arg(case_path("wedge-ci.toml"))
+        .arg("--out")
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "fracseal generate: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let job = std::fs::read_to_string(dir.join("job.slurm")).unwrap();
+    for line in [
+        "#SBATCH --cpus-per-task=2",
+        "#SBATCH --mem=1G",
+        "#SBATCH --time=10:00",
+        "#SBATCH --signal=B:USR1@120",
+        "#SBATCH --requeue",
+    ] {
+        assert!(job.contains(line), "job.slurm lacks {line}:\n{job}");
+    }
+    // OpenMPI's run-as-root settings belong to the tests, never to user-facing scripts.
+    assert!(!job.contains("OMPI_ALLOW_RUN_AS_ROOT"), "{job}");
+    let manifest: toml::Value =
+        toml::from_str(&std::fs::read_to_string(dir.join("manifest.toml")).unwrap()).unwrap();
+    assert_eq!(manifest["job"]["cpus_per_task"].as_integer(), Some(2));
+    assert_eq!(manifest["job"]["threads"].as_integer(), Some(2));
+    assert_eq!(manifest["job"]["mem"].as_str(), Some("1G"));
+    assert_eq!(manifest["job"]["checkpoints"].as_bool(), Some(true));
+    assert_eq!(manifest["fluid_backend"].as_str(), Some("native"));
+}
+
+/// The job's results folder equals the local run's: a complete folder, timeseries.csv byte
+/// for byte (the native pair is deterministic), the summary apart from the volatile keys.
+fn assert_same_as_local(out: &Path, local: &Path, label: &str) {
+    assert_results_files(out, label);
+    assert!(
+        std::fs::read(out.join("timeseries.csv")).unwrap()
+            == std::fs::read(local.join("timeseries.csv")).unwrap(),
+        "{label}: timeseries.csv differs from the local run's"
+    );
+    let (s, r) = (summary(out), summary(local));
+    assert_eq!(s["status"], "complete", "{label}");
+    let volatile = fracseal::run::results::VOLATILE_KEYS;
+    let (s, r) = (s.as_object().unwrap(), r.as_object().unwrap());
+    for key in s.keys().chain(r.keys()) {
+        if !volatile.contains(&key.as_str()) {
+            assert_eq!(s.get(key), r.get(key), "{label}: summary.json key {key}");
+        }
+    }
+    assert!(!out.join("checkpoint").exists(), "{label}: checkpoint left");
+}
+
+#[test]
+fn slurm_job_runs_and_a_requeued_job_resumes() {
+    let t0 = Instant::now();
+    let mut cluster = Cluster::start();
+    println!("scheduler ready in {:.1} s", t0.elapsed().as_secs_f64());
+    let tmp = tempfile::tempdir().unwrap();
+
+    // The local run every job must reproduce.
+    let local = tmp.path().join("local");
+    let o = bin()
+        .args(["run", "--quiet", "--threads", "2", "--out"])
+        .arg(&local)
+        .arg(case_path("wedge-ci.toml"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    println!("local run: {:.1} s", t0.elapsed().as_secs_f64());
+
+    // 1. The job runs to a complete result.
+    let t = Instant::now();
+    let dir = tmp.path().join("job");
+    generate(&dir);
+    let id = cluster.submit(&dir);
+    let j = wait_until_done(&id, &dir, 180);
+    let log = output_of(&dir);
+    assert_eq!(j.state, "COMPLETED", "job {id}: {j:?}\n{log}");
+    assert_eq!(j.exit_code, "0:0", "{log}");
+    assert_eq!(j.restarts, 0, "{log}");
+    assert_same_as_local(&dir.join("results"), &local, "the job");
+    println!("job {id}: complete in {:.1} s", t.elapsed().as_secs_f64());
+
+    // 2. The time-limit warning: checkpoint, partial folder, requeue, resume.
+    let t = Instant::now();
+    let dir = tmp.path().join("requeue");
+    generate(&dir);
+    let id = cluster.submit(&dir);
+    let results = dir.join("results");
+    // Past the start-up (a run stopped there has nothing to resume), well before the end.
+    wait_for(
+        &format!("rows from job {id} ({})", output_of(&dir)),
+        120,
+        || {
+            std::fs::metadata(results.join("timeseries.csv"))
+                .is_ok_and(|m| m.len() > 20_000)
+                .then_some(())
+        },
+    );
+    let ok = Command::new("scancel")
+        .args(["--signal=USR1", "--batch", &id])
+        .status()
+        .unwrap();
+    assert!(ok.success(), "scancel --signal=USR1 --batch {id}");
+    // The requeued job waits (SLURM makes a requeued batch job eligible about two minutes
+    // later); its first run's folder is what the warning left.
+    wait_for(
+        &format!("job {id} to requeue ({})", output_of(&dir)),
+        60,
+        || {
+            let j = job(&id);
+            (j.restarts == 1 && j.state == "PENDING").then_some(())
+        },
+    );
+    let s = summary(&results);
+    assert_eq!(s["status"], "partial", "{}", output_of(&dir));
+    assert_eq!(s["reason"], "interrupted (SIGTERM)");
+    assert!(
+        results.join("checkpoint/manifest.json").is_file(),
+        "no checkpoint after the warning"
+    );
+    let stopped_at = s["coupling_steps"].as_u64().unwrap();
+    let log = output_of(&dir);
+    assert!(log.contains("time-limit warning (SIGUSR1)"), "{log}");
+    assert!(log.contains(&format!("requeueing job {id}")), "{log}");
+    let ok = Command::new("scontrol")
+        .args(["update", &format!("JobId={id}"), "StartTime=now"])
+        .status()
+        .unwrap();
+    assert!(ok.success(), "scontrol update JobId={id} StartTime=now");
+    let j = wait_until_done(&id, &dir, 180);
+    let log = output_of(&dir);
+    assert_eq!(j.state, "COMPLETED", "job {id}: {j:?}\n{log}");
+    assert_eq!(j.exit_code, "0:0", "{log}");
+    assert!(
+        log.contains("resuming results/ from its checkpoint (restart 1)"),
+        "{log}"
+    );
+    let s = summary(&results);
+    assert_eq!(
+        s["resumed_at_steps"],
+        serde_json::json!([stopped_at]),
+        "resumed once, from the warning's checkpoint"
+    );
+    assert_same_as_local(&results, &local, "the requeued job");
+    println!(
+        "job {id}: warned at coupling step {stopped_at}, requeued, resumed, complete in {:.1} s",
+        t.elapsed().as_secs_f64()
+    );
+    println!("all: {:.1} s", t0.elapsed().as_secs_f64());
+}
+
+/// The job script of the external pair (the default), which this machine's two cores cannot
+/// also run under SLURM within the test's time: it parses, runs fracseal on one thread beside
+/// the two programs, and since those backends write no checkpoints, says it will not requeue
+/// and records that in the manifest. Uses no scheduler.
+#[test]
+fn slurm_job_of_the_external_pair_is_written_as_it_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("external");
+    let o = bin()
+        .args([
+            "generate",
+            "--cpus",
+            "3",
+            "--mem",
+            "2G",
+            "--time",
+            "1-00:00:00",
+        ])
+        .arg(case_path("wedge-ci.toml"))
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let job = std::fs::read_to_string(dir.join("job.slurm")).unwrap();
+    for line in [
+        "#SBATCH --cpus-per-task=3",
+        "#SBATCH --time=1-00:00:00",
+        "THREADS=1",
+        "--fluid openfoam --particles liggghts --out results",
+        "cannot write checkpoints yet",
+        "this job does not read them",
+    ] {
+        assert!(job.contains(line), "job.slurm lacks {line}:\n{job}");
+    }
+    assert!(!job.contains("OMPI_ALLOW_RUN_AS_ROOT"), "{job}");
+    let syntax = Command::new("bash")
+        .arg("-n")
+        .arg(dir.join("job.slurm"))
+        .output()
+        .unwrap();
+    assert!(
+        syntax.status.success(),
+        "bash -n job.slurm: {}",
+        String::from_utf8_lossy(&syntax.stderr)
+    );
+    let manifest: toml::Value =
+        toml::from_str(&std::fs::read_to_string(dir.join("manifest.toml")).unwrap()).unwrap();
+    assert_eq!(manifest["job"]["checkpoints"].as_bool(), Some(false));
+    assert_eq!(manifest["job"]["threads"].as_integer(), Some(1));
+    assert_eq!(manifest["job"]["liggghts_processes"].as_integer(), Some(1));
+    let files = manifest["files"].as_array().unwrap();
+    assert!(
+        !files.iter().any(|f| f.as_str() == Some("openfoam/")),
+        "the manifest lists a folder the job does not read: {files:?}"
+    );
+    assert!(dir.join("openfoam/Allrun").is_file());
+}
