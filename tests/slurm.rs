@@ -8,19 +8,25 @@
 //!   job, sent here at once with `scancel --signal=USR1 --batch`) stops the run with a
 //!   checkpoint and a partial folder, the job requeues itself, and the requeued job resumes
 //!   with `fracseal run --resume` to the same result as the local run.
+//! - The external pair's job.slurm (openfoam+liggghts, generate's default) for the CI case cut
+//!   to its first fracture volume (about 7 s): it runs to the local external run's result
+//!   (the pair is deterministic: timeseries.csv byte for byte, the summary apart from the
+//!   volatile keys), and its script says it will not requeue, since those backends write no
+//!   checkpoints.
 //!
 //! The daemons belong to this test binary: it (re)starts them with scripts/setup-slurm.sh
 //! (quick once installed: scripts/test.sh has installed and started them before `cargo test`)
 //! and stops them by their pid files when it ends, passed or failed (the `Cluster` guard).
-//! So the cases that use the scheduler run one after another in one #[test], and no other
-//! test binary may use it: a SLURM case of another feature joins that sequence. (The other
-//! #[test] here only writes and reads a job script.)
+//! So the cases run one after another in one #[test], and no other test binary may use the
+//! scheduler: a SLURM case of another feature joins the sequence here.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 mod support;
+use support::liggghts::require_liggghts;
+use support::openfoam::require_openfoam;
 use support::results::{assert_results_files, bin, case_path};
 
 const SETUP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/setup-slurm.sh");
@@ -52,14 +58,18 @@ impl Cluster {
         cluster
     }
 
-    /// `sbatch job.slurm` in `dir`, with this build's fracseal; returns the job id.
+    /// `sbatch job.slurm` in `dir`, with this build's fracseal (and the OpenFOAM solver the
+    /// tests use); returns the job id.
     fn submit(&mut self, dir: &Path) -> String {
-        let o = Command::new("sbatch")
+        let mut sbatch = Command::new("sbatch");
+        sbatch
             .args(["--parsable", "job.slurm"])
             .current_dir(dir)
-            .env("FRACSEAL", env!("CARGO_BIN_EXE_fracseal"))
-            .output()
-            .unwrap();
+            .env("FRACSEAL", env!("CARGO_BIN_EXE_fracseal"));
+        if let Ok(solver) = fracseal::fluid::openfoam::solver_path() {
+            sbatch.env("FRACSEAL_OPENFOAM_SOLVER", solver);
+        }
+        let o = sbatch.output().unwrap();
         assert!(
             o.status.success(),
             "sbatch: {}",
@@ -173,12 +183,17 @@ fn summary(out: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
 }
 
-/// `fracseal generate` of the CI case with the native pair into `dir`, for a 2-CPU node.
-fn generate(dir: &Path) {
-    let o = bin()
-        .args(["generate", "--fluid", "native", "--particles", "native"])
+/// `fracseal generate` of `case` into `dir` for a 2-CPU node, with the native pair or
+/// generate's default (the external pair); returns job.slurm's text.
+fn generate(case: &Path, dir: &Path, native: bool) -> String {
+    let mut cmd = bin();
+    cmd.arg("generate");
+    if native {
+        cmd.args(["--fluid", "native", "--particles", "native"]);
+    }
+    let o = cmd
         .args(["--cpus", "2", "--mem", "1G", "--time", "10:00"])
-        .arg(case_path("wedge-ci.toml"))
+        .arg(case)
         .arg("--out")
         .arg(dir)
         .output()
@@ -202,11 +217,35 @@ fn generate(dir: &Path) {
     assert!(!job.contains("OMPI_ALLOW_RUN_AS_ROOT"), "{job}");
     let manifest: toml::Value =
         toml::from_str(&std::fs::read_to_string(dir.join("manifest.toml")).unwrap()).unwrap();
+    let (pair, threads) = if native {
+        ("native", 2)
+    } else {
+        ("openfoam", 1)
+    };
+    assert_eq!(manifest["fluid_backend"].as_str(), Some(pair));
     assert_eq!(manifest["job"]["cpus_per_task"].as_integer(), Some(2));
-    assert_eq!(manifest["job"]["threads"].as_integer(), Some(2));
+    assert_eq!(manifest["job"]["threads"].as_integer(), Some(threads));
     assert_eq!(manifest["job"]["mem"].as_str(), Some("1G"));
-    assert_eq!(manifest["job"]["checkpoints"].as_bool(), Some(true));
-    assert_eq!(manifest["fluid_backend"].as_str(), Some("native"));
+    assert_eq!(manifest["job"]["checkpoints"].as_bool(), Some(native));
+    // The manifest lists what the job reads, and the job reads no generated folder.
+    let files = manifest["files"].as_array().unwrap();
+    assert!(
+        !files.iter().any(|f| f.as_str() == Some("openfoam/")),
+        "the manifest lists a folder the job does not read: {files:?}"
+    );
+    job
+}
+
+/// A local run of `case` with the given pair on `threads` threads into `out`.
+fn run_locally(case: &Path, out: &Path, pair: [&str; 2], threads: &str) {
+    let o = bin()
+        .args(["run", "--quiet", "--threads", threads])
+        .args(["--fluid", pair[0], "--particles", pair[1], "--out"])
+        .arg(out)
+        .arg(case)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
 /// The job's results folder equals the local run's: a complete folder, timeseries.csv byte
@@ -237,21 +276,16 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     println!("scheduler ready in {:.1} s", t0.elapsed().as_secs_f64());
     let tmp = tempfile::tempdir().unwrap();
 
-    // The local run every job must reproduce.
+    // The local run the native jobs must reproduce.
+    let ci = case_path("wedge-ci.toml");
     let local = tmp.path().join("local");
-    let o = bin()
-        .args(["run", "--quiet", "--threads", "2", "--out"])
-        .arg(&local)
-        .arg(case_path("wedge-ci.toml"))
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_locally(&ci, &local, ["native", "native"], "2");
     println!("local run: {:.1} s", t0.elapsed().as_secs_f64());
 
     // 1. The job runs to a complete result.
     let t = Instant::now();
     let dir = tmp.path().join("job");
-    generate(&dir);
+    generate(&ci, &dir, true);
     let id = cluster.submit(&dir);
     let j = wait_until_done(&id, &dir, 180);
     let log = output_of(&dir);
@@ -264,7 +298,7 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     // 2. The time-limit warning: checkpoint, partial folder, requeue, resume.
     let t = Instant::now();
     let dir = tmp.path().join("requeue");
-    generate(&dir);
+    generate(&ci, &dir, true);
     let id = cluster.submit(&dir);
     let results = dir.join("results");
     // Past the start-up (a run stopped there has nothing to resume), well before the end.
@@ -303,6 +337,17 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     let log = output_of(&dir);
     assert!(log.contains("time-limit warning (SIGUSR1)"), "{log}");
     assert!(log.contains(&format!("requeueing job {id}")), "{log}");
+    // Started again within a second of its requeue, slurmd refuses the job ("Job credential
+    // revoked": it compares whole seconds), which is why SLURM waits: let the node finish the
+    // first run, then a little more.
+    wait_for("the node to be idle after the requeue", 60, || {
+        let o = Command::new("sinfo")
+            .args(["-h", "-o", "%T"])
+            .output()
+            .unwrap();
+        (String::from_utf8_lossy(&o.stdout).trim() == "idle").then_some(())
+    });
+    std::thread::sleep(Duration::from_secs(2));
     let ok = Command::new("scontrol")
         .args(["update", &format!("JobId={id}"), "StartTime=now"])
         .status()
@@ -327,64 +372,49 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
         "job {id}: warned at coupling step {stopped_at}, requeued, resumed, complete in {:.1} s",
         t.elapsed().as_secs_f64()
     );
-    println!("all: {:.1} s", t0.elapsed().as_secs_f64());
-}
 
-/// The job script of the external pair (the default), which this machine's two cores cannot
-/// also run under SLURM within the test's time: it parses, runs fracseal on one thread beside
-/// the two programs, and since those backends write no checkpoints, says it will not requeue
-/// and records that in the manifest. Uses no scheduler.
-#[test]
-fn slurm_job_of_the_external_pair_is_written_as_it_runs() {
-    let tmp = tempfile::tempdir().unwrap();
+    // 3. The external pair, on the CI case's first fracture volume.
+    require_openfoam();
+    require_liggghts();
+    let t = Instant::now();
+    let short = first_fracture_volume(tmp.path());
+    let local = tmp.path().join("local-external");
+    run_locally(&short, &local, ["openfoam", "liggghts"], "1");
     let dir = tmp.path().join("external");
-    let o = bin()
-        .args([
-            "generate",
-            "--cpus",
-            "3",
-            "--mem",
-            "2G",
-            "--time",
-            "1-00:00:00",
-        ])
-        .arg(case_path("wedge-ci.toml"))
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let job = std::fs::read_to_string(dir.join("job.slurm")).unwrap();
+    let script = generate(&short, &dir, false);
     for line in [
-        "#SBATCH --cpus-per-task=3",
-        "#SBATCH --time=1-00:00:00",
         "THREADS=1",
         "--fluid openfoam --particles liggghts --out results",
         "cannot write checkpoints yet",
         "this job does not read them",
     ] {
-        assert!(job.contains(line), "job.slurm lacks {line}:\n{job}");
+        assert!(script.contains(line), "job.slurm lacks {line}:\n{script}");
     }
-    assert!(!job.contains("OMPI_ALLOW_RUN_AS_ROOT"), "{job}");
-    let syntax = Command::new("bash")
-        .arg("-n")
-        .arg(dir.join("job.slurm"))
-        .output()
-        .unwrap();
-    assert!(
-        syntax.status.success(),
-        "bash -n job.slurm: {}",
-        String::from_utf8_lossy(&syntax.stderr)
+    let id = cluster.submit(&dir);
+    let j = wait_until_done(&id, &dir, 180);
+    let log = output_of(&dir);
+    assert_eq!(j.state, "COMPLETED", "job {id}: {j:?}\n{log}");
+    assert_eq!(j.exit_code, "0:0", "{log}");
+    let results = dir.join("results");
+    assert!(results.join("openfoam/log.fracsealFoam").is_file(), "{log}");
+    assert!(results.join("liggghts/log.liggghts").is_file(), "{log}");
+    assert_same_as_local(&results, &local, "the external job");
+    println!(
+        "job {id} (openfoam+liggghts, 1 fracture volume) and its local run: {:.1} s",
+        t.elapsed().as_secs_f64()
     );
-    let manifest: toml::Value =
-        toml::from_str(&std::fs::read_to_string(dir.join("manifest.toml")).unwrap()).unwrap();
-    assert_eq!(manifest["job"]["checkpoints"].as_bool(), Some(false));
-    assert_eq!(manifest["job"]["threads"].as_integer(), Some(1));
-    assert_eq!(manifest["job"]["liggghts_processes"].as_integer(), Some(1));
-    let files = manifest["files"].as_array().unwrap();
-    assert!(
-        !files.iter().any(|f| f.as_str() == Some("openfoam/")),
-        "the manifest lists a folder the job does not read: {files:?}"
+    println!("all: {:.1} s", t0.elapsed().as_secs_f64());
+}
+
+/// The CI case ended at its first fracture volume, written into `dir`.
+fn first_fracture_volume(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(case_path("wedge-ci.toml")).unwrap();
+    let short = text.replacen("fracture_volumes = 6.0", "fracture_volumes = 1.0", 1);
+    assert_ne!(
+        short, text,
+        "cases/wedge-ci.toml has no fracture_volumes = 6.0"
     );
-    assert!(dir.join("openfoam/Allrun").is_file());
+    let path = dir.join("wedge-ci-1fv.toml");
+    std::fs::write(&path, short).unwrap();
+    path
 }
