@@ -8,7 +8,8 @@
 #   3. `munged`, `slurmctld` and `slurmd` as plain background daemons (there is no systemd),
 #      each with a pid file; then it waits until `sinfo` shows the node idle.
 # Idempotent: daemons already running with this configuration are left alone, so a second run
-# takes a second or two. Must run as root (or with sudo).
+# takes a second or two. slurmctld starts with no jobs (a test cluster: nothing an interrupted
+# test left behind runs later). Must run as root.
 #
 #   scripts/setup-slurm.sh          install, configure, start, wait for the node
 #   scripts/setup-slurm.sh stop     stop the three daemons by their pid files
@@ -169,8 +170,9 @@ if ! alive "$MUNGE_PID"; then
 fi
 munge -n | unmunge >/dev/null || die "munge does not work (munge -n | unmunge)"
 if ! alive "$CTLD_PID"; then
-    # -i: ignore state that a different configuration saved.
-    slurmctld -i || die "slurmctld did not start: see $STATE/slurmctld.log"
+    # -c: start with no jobs. This is a test cluster: jobs that an interrupted test left in the
+    # saved state must not run when the daemons start again.
+    slurmctld -c || die "slurmctld did not start: see $STATE/slurmctld.log"
     for _ in $(seq 50); do alive "$CTLD_PID" && break; sleep 0.1; done
     alive "$CTLD_PID" || die "slurmctld exited: see $STATE/slurmctld.log"
     say "started slurmctld (pid $(cat "$CTLD_PID"))"
