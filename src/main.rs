@@ -30,6 +30,10 @@ enum Command {
         /// Print the resolved case and derived quantities as JSON.
         #[arg(long)]
         json: bool,
+        /// Set one case key over the file (repeatable), checked like the file's own keys:
+        /// `--set particles.friction=0.4`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<fracseal::case::Override>,
     },
     /// Write the external programs' cases of a case file (DIR/openfoam/, DIR/liggghts/) and a
     /// SLURM job that runs it (DIR/job.slurm, DIR/manifest.toml).
@@ -63,6 +67,10 @@ enum Command {
     /// Run a case: inject LCM slurry into the fracture until the case's fracture volumes are
     /// injected, and write the results folder (time series, summary, VTK, figures).
     Run(cli::run::RunArgs),
+    /// Run a sweep file's points (the paper's one-at-a-time sweeps, or a grid) with seeds,
+    /// N runs at a time, and write sweep.csv, points.csv (sealing probabilities with 95 %
+    /// Wilson intervals) and regime.csv (each point against the paper). Resumes a sweep folder.
+    Sweep(cli::sweep::SweepArgs),
     /// The paper's validation: single-sphere settling and the Ergun packed bed. Prints the
     /// tables and writes CSV and SVG figures into --out.
     Validate(cli::validate::ValidateArgs),
@@ -145,7 +153,7 @@ fn main() -> ExitCode {
 fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
     let done = |r: Result<()>| r.map(|_| Exit::Success);
     match cli.command {
-        Command::Check { case, json } => done(cli::check::run(&case, json)),
+        Command::Check { case, json, set } => done(cli::check::run(&case, &set, json)),
         Command::Generate(args) => done(cli::generate::run(&args)),
         Command::Compare {
             runs,
@@ -167,6 +175,7 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
             },
         )),
         Command::Run(args) => cli::run::run(args, stop),
+        Command::Sweep(args) => cli::sweep::run(args, stop),
         Command::Validate(args) => done(cli::validate::run(args)),
         Command::Bench {
             what: BenchWhat::Dem(args),

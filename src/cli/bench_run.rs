@@ -4,8 +4,11 @@
 //! velocity, no injection, for `--steps` coupling steps at the case's automatic DEM step, on a
 //! 1-thread pool and on an all-thread pool, from the same start. It prints particle-steps per
 //! second, wall time per coupling step, contacts and wall contacts per particle, and the share
-//! of each phase (the coupler's five phases, the DEM's own, the sealing analysis). A saved
-//! state of a run (a checkpoint) is not yet a start: resume does not exist yet.
+//! of each phase (the coupler's five phases, the DEM's own, the sealing analysis).
+//!
+//! `--from DIR` starts instead from the checkpoint of a run (a results folder, native pair):
+//! its case, its particles with their contact histories, its fluid, with the injection going
+//! on as in the run: the cost of the state a sealing run really reached.
 
 use anyhow::{Context, Result};
 use fracseal::analysis::sealing::SealingMonitor;
@@ -26,6 +29,10 @@ pub struct RunBenchArgs {
     /// Seed of the packing's jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Start from the checkpoint of the run in this results folder (its case and state)
+    /// instead of a packed bed; --count and --seed are then unused.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["count", "seed"])]
+    pub from: Option<std::path::PathBuf>,
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
@@ -43,6 +50,10 @@ struct Figures {
     wall_contacts_per_particle: f64,
     /// (phase, share of the timed wall time).
     phases: Vec<(String, f64)>,
+    /// The cost model's two figures: the per-particle phases (forces, DEM, insertion) per
+    /// particle-step, and the per-cell ones (cell fields, fluid) per cell and coupling step.
+    seconds_per_particle_step: f64,
+    seconds_per_cell_step: f64,
 }
 
 fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> {
@@ -52,15 +63,24 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
         .context("starting the worker threads")?;
     pool.install(|| {
         let mut c = Backends::native().coupler(case, "fracseal bench run")?;
-        let bed = wedge_packing(
-            &case.fracture,
-            case.particles.radius(),
-            args.count,
-            args.seed,
-        )
-        .context("packing the bed")?;
-        c.insert_particles(&bed)?;
-        c.initialise_fluid(20_000, 1e-6)?;
+        match &args.from {
+            Some(dir) => {
+                let ckpt = fracseal::run::checkpoint::find(dir)?;
+                c.load_checkpoint(&ckpt)
+                    .with_context(|| format!("restoring {}", ckpt.display()))?;
+            }
+            None => {
+                let bed = wedge_packing(
+                    &case.fracture,
+                    case.particles.radius(),
+                    args.count,
+                    args.seed,
+                )
+                .context("packing the bed")?;
+                c.insert_particles(&bed)?;
+                c.initialise_fluid(20_000, 1e-6)?;
+            }
+        }
         let mut monitor = SealingMonitor::new(
             case.sealing,
             &case.fracture,
@@ -106,7 +126,14 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
         ));
         phases.push(("sealing analysis".into(), share(sealing_s)));
         let steps_per = c.derived().dem_steps_per_coupling;
+        let particle_s = (p1.particle_forces_s - p0.particle_forces_s)
+            + (p1.dem_s - p0.dem_s)
+            + (p1.insertion_s - p0.insertion_s);
+        let cell_s = (p1.cell_fields_s - p0.cell_fields_s) + (p1.fluid_s - p0.fluid_s);
+        let particle_steps = (n * steps_per * args.steps).max(1) as f64;
         Ok(Figures {
+            seconds_per_particle_step: particle_s / particle_steps,
+            seconds_per_cell_step: cell_s / (args.steps as f64 * c.mesh_cells() as f64).max(1.0),
             threads,
             particles: n,
             dem_steps_per_coupling_step: steps_per,
@@ -125,12 +152,59 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
         args.count > 0 && args.steps > 0,
         "--count and --steps must be at least 1"
     );
-    let case = Case::from_toml("[injection]\nconcentration = 0.0\n", "bench run")?;
+    let case = match &args.from {
+        Some(dir) => {
+            let case = Case::load(&dir.join("case.toml"))?;
+            let ckpt = fracseal::run::checkpoint::find(dir)?;
+            let m = fracseal::run::checkpoint::manifest(&ckpt)?;
+            anyhow::ensure!(
+                (m.fluid_backend.as_str(), m.particle_backend.as_str()) == ("native", "native"),
+                "{} is a checkpoint of the {} and {} backends; bench run times the native pair",
+                ckpt.display(),
+                m.fluid_backend,
+                m.particle_backend
+            );
+            anyhow::ensure!(
+                m.case_hash == fracseal::run::case_hash(&case),
+                "{}/case.toml was changed since its checkpoint",
+                dir.display()
+            );
+            eprintln!(
+                "from {}: coupling step {}, {:.3} fracture volumes injected",
+                ckpt.display(),
+                m.coupling_steps,
+                m.injected_fracture_volumes
+            );
+            case
+        }
+        None => Case::from_toml("[injection]\nconcentration = 0.0\n", "bench run")?,
+    };
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut figures = vec![measure(&case, args, 1)?];
     if cpus > 1 {
         figures.push(measure(&case, args, cpus)?);
     }
+    // The cost model `check` uses (a sealed bed or a run's state: the costly end).
+    let model = fracseal::run::cost::CostModel {
+        host: fracseal::run::results::host_name(),
+        measured_utc: fracseal::run::results::utc_now(),
+        state: match &args.from {
+            Some(dir) => format!("the checkpoint of {}", dir.display()),
+            None => format!(
+                "a packed bed of {} spheres in the baseline wedge",
+                args.count
+            ),
+        },
+        seconds_per_particle_step: figures
+            .iter()
+            .map(|f| (f.threads, f.seconds_per_particle_step))
+            .collect(),
+        seconds_per_cell_step: figures
+            .iter()
+            .map(|f| f.seconds_per_cell_step)
+            .fold(f64::INFINITY, f64::min),
+    };
+    let saved = model.save();
     if args.json {
         return super::print_json(&serde_json::to_value(&figures)?);
     }
@@ -155,6 +229,14 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
             figures[0].seconds / figures[1].seconds,
             figures[1].threads
         );
+    }
+    match saved {
+        Ok(path) => outln!(
+            "cost model for `fracseal check`: {} ({:.1} ns per particle-step on 1 thread)",
+            path.display(),
+            1e9 * figures[0].seconds_per_particle_step
+        ),
+        Err(e) => eprintln!("warning: the cost model was not saved: {e:#}"),
     }
     Ok(())
 }

@@ -19,7 +19,7 @@
 //!   the case hash, which the run's summary.json repeats, and what the job asks SLURM for.
 
 use anyhow::{bail, ensure, Context, Result};
-use fracseal::case::Case;
+use fracseal::case::{Case, Override};
 use fracseal::fluid::openfoam::case::write_case;
 use fracseal::io::write_atomic;
 use fracseal::run::{FluidBackend, ParticleBackend};
@@ -46,6 +46,10 @@ pub struct GenerateArgs {
     /// Replace the folder if an earlier `fracseal generate` or `run` made it.
     #[arg(long)]
     pub overwrite: bool,
+    /// Set one case key over the file (repeatable), checked like the file's own keys:
+    /// `--set particles.friction=0.4`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<Override>,
     /// The fluid backend job.slurm runs.
     #[arg(long, value_enum, default_value = "openfoam")]
     pub fluid: FluidBackend,
@@ -124,7 +128,7 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         MIN_TIME_S / 60
     );
     check_mem(&args.mem)?;
-    let case = Case::load(case_path)?;
+    let case = Case::load_with(case_path, &args.set)?;
     fracseal::run::results::claim_folder(out, args.overwrite, Some(case_path))?;
     let dir = write_case(
         &case,

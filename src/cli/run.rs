@@ -38,14 +38,25 @@ pub struct RunArgs {
     /// No progress bar and nothing on stdout (the summary is in the results folder).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Set one case key over the file (repeatable), checked like the file's own keys and
+    /// kept in the resolved case: `--set particles.friction=0.4`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<fracseal::case::Override>,
 }
 
 pub fn run(args: RunArgs, stop: &StopToken) -> Result<Exit> {
     let mut spec = match (&args.resume, &args.case) {
-        (Some(dir), _) => RunSpec::resume(dir)?,
+        (Some(dir), _) => {
+            anyhow::ensure!(
+                args.set.is_empty(),
+                "--set cannot change a run being resumed (its case is {}/case.toml)",
+                dir.display()
+            );
+            RunSpec::resume(dir)?
+        }
         (None, Some(case)) => {
             let out = args.out.clone().unwrap_or_else(|| run::default_out(case));
-            let mut spec = RunSpec::load(case, &out)?;
+            let mut spec = RunSpec::load_with(case, &out, &args.set)?;
             (spec.fluid, spec.particles) = (args.fluid, args.particles);
             spec.overwrite = args.overwrite;
             spec

@@ -57,7 +57,7 @@ impl FluidBackend {
     /// Whether this backend's solver writes checkpoints (its `FluidSolver::checkpoints`),
     /// for what must know before a solver exists (the job script of `fracseal generate`).
     pub fn checkpoints(self) -> bool {
-        self == FluidBackend::Native
+        matches!(self, FluidBackend::Native | FluidBackend::Openfoam)
     }
 }
 
