@@ -35,21 +35,9 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<fracseal::case::Override>,
     },
-    /// Write the external programs' cases of a case file: DIR/openfoam/ (OpenFOAM v1912).
-    Generate {
-        /// The case file (TOML).
-        case: PathBuf,
-        /// The folder to write into (new or empty).
-        #[arg(long)]
-        out: PathBuf,
-        /// Replace the folder if an earlier `fracseal generate` or `run` made it.
-        #[arg(long)]
-        overwrite: bool,
-        /// Set one case key over the file (repeatable), checked like the file's own keys:
-        /// `--set particles.friction=0.4`.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<fracseal::case::Override>,
-    },
+    /// Write the external programs' cases of a case file (DIR/openfoam/, DIR/liggghts/) and a
+    /// SLURM job that runs it (DIR/job.slurm, DIR/manifest.toml).
+    Generate(cli::generate::GenerateArgs),
     /// Compare results folders: sealing metrics side by side, differences over time against
     /// the first, the spread over all (e.g. several seeds), and an overlay figure.
     Compare {
@@ -166,12 +154,7 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
     let done = |r: Result<()>| r.map(|_| Exit::Success);
     match cli.command {
         Command::Check { case, json, set } => done(cli::check::run(&case, &set, json)),
-        Command::Generate {
-            case,
-            out,
-            overwrite,
-            set,
-        } => done(cli::generate::run(&case, &set, &out, overwrite)),
+        Command::Generate(args) => done(cli::generate::run(&args)),
         Command::Compare {
             runs,
             figure,
