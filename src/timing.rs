@@ -11,9 +11,9 @@
 //!   own reading of the three exchanged fields and writing of four; LIGGGHTS: its own `Loop
 //!   time` of the DEM sub-steps, from its log).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ExchangeTiming {
     /// Coupling steps (exchanges) timed.
     pub steps: u64,

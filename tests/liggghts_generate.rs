@@ -198,3 +198,46 @@ fn rolling_friction_input_runs() {
     assert!(w0 > 0.0);
     assert!(((w0 - w1) / expected - 1.0).abs() < 0.03);
 }
+
+#[test]
+fn resume_input_reads_the_restart_file_and_keeps_every_fix_id_and_style() {
+    // LIGGGHTS gives a fix its per-atom restart data only when it is defined again with the
+    // same id and style (the histories): in.resume must define in.setup's fixes, in order.
+    let case = Case::default();
+    let setup = Setup::from_case(&case).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    generate::write_resume_inputs(&setup, tmp.path(), "checkpoint.restart").unwrap();
+    let fresh = std::fs::read_to_string(tmp.path().join("in.setup")).unwrap();
+    let resume = std::fs::read_to_string(tmp.path().join(generate::RESUME_INPUT)).unwrap();
+    let commands = |text: &str, word: &str| -> Vec<String> {
+        text.lines()
+            .filter(|l| l.split_whitespace().next() == Some(word))
+            .map(|l| l.split_whitespace().collect::<Vec<_>>().join(" "))
+            .collect()
+    };
+    assert!(fresh.contains("create_box") && !fresh.contains("read_restart"));
+    assert_eq!(
+        commands(&resume, "read_restart"),
+        ["read_restart checkpoint.restart"]
+    );
+    assert!(commands(&resume, "create_box").is_empty());
+    assert!(commands(&resume, "region").is_empty());
+    let fixes = commands(&fresh, "fix");
+    assert!(fixes.len() >= 8, "{fixes:?}");
+    assert_eq!(commands(&resume, "fix"), fixes, "the same fixes, in order");
+    for word in [
+        "pair_style",
+        "timestep",
+        "neighbor",
+        "neigh_modify",
+        "thermo_modify",
+    ] {
+        assert_eq!(commands(&resume, word), commands(&fresh, word), "{word}");
+    }
+    for bad in ["with blank.restart", "a$b", "x#y", ""] {
+        assert!(
+            generate::write_resume_inputs(&setup, tmp.path(), bad).is_err(),
+            "`{bad}` accepted"
+        );
+    }
+}

@@ -92,8 +92,30 @@ fn axis_of(plane: &Plane) -> Option<usize> {
     (0..3).find(|&k| (plane.normal[k].abs() - 1.0).abs() < 1e-12)
 }
 
+/// The set-up input that resumes a checkpoint: [`write_inputs`]'s `in.setup` with
+/// `read_restart` in place of the box (templates/liggghts/setup.liggghts.j2).
+pub const RESUME_INPUT: &str = "in.resume";
+
 /// Write the input scripts and meshes of `setup` into `dir` (created if missing).
 pub fn write_inputs(setup: &Setup, dir: &Path) -> Result<()> {
+    write_inputs_with(setup, dir, None)
+}
+
+/// [`write_inputs`], plus [`RESUME_INPUT`] reading the restart file `restart` (a path
+/// relative to `dir`, without blanks, quotes, `$` or `#`, which LIGGGHTS's parser would
+/// take apart).
+pub fn write_resume_inputs(setup: &Setup, dir: &Path, restart: &str) -> Result<()> {
+    if restart.is_empty()
+        || restart
+            .chars()
+            .any(|c| c.is_whitespace() || "\"'$#&".contains(c))
+    {
+        bail!("the restart file name `{restart}` cannot be given to LIGGGHTS");
+    }
+    write_inputs_with(setup, dir, Some(restart))
+}
+
+fn write_inputs_with(setup: &Setup, dir: &Path, restart: Option<&str>) -> Result<()> {
     setup.check()?;
     for sub in ["", "meshes", "post"] {
         let d = dir.join(sub);
@@ -171,7 +193,12 @@ pub fn write_inputs(setup: &Setup, dir: &Path) -> Result<()> {
         gravity_magnitude => g,
         gravity => num(g),
         gravity_dir => vec3(&gdir),
+        restart => Value::from(()),
     };
+    if let Some(file) = restart {
+        let ctx = context! { restart => file, ..setup_ctx.clone() };
+        render(&env, SETUP_TEMPLATE, ctx, &dir.join(RESUME_INPUT))?;
+    }
     render(&env, SETUP_TEMPLATE, setup_ctx, &dir.join("in.setup"))?;
 
     let pipes: Vec<PipeCtx> = PIPES
