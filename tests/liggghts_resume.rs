@@ -243,3 +243,190 @@ fn empty_box_resumes_and_another_box_is_refused() {
     );
 }
 
+/// `fracseal run` of the CI case with native fluid and LIGGGHTS particles, in its own process
+/// group (as a job or a terminal runs it).
+fn run_ci(case: &std::path::Path, out: &std::path::Path) -> std::process::Child {
+    use std::os::unix::process::CommandExt;
+    std::process::Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .arg("run")
+        .arg(case)
+        .args(["--fluid", "native", "--particles", "liggghts"])
+        .args(["--threads", "1", "--quiet", "--out"])
+        .arg(out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .process_group(0)
+        .spawn()
+        .unwrap()
+}
+
+fn summary(out: &std::path::Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
+}
+
+fn num(s: &serde_json::Value, k: &str) -> f64 {
+    s[k].as_f64()
+        .unwrap_or_else(|| panic!("summary key {k}: {}", s[k]))
+}
+
+/// The injected fracture volumes of timeseries.csv's last whole row (0 before the first).
+fn injected(out: &std::path::Path) -> f64 {
+    let Ok(text) = std::fs::read_to_string(out.join("timeseries.csv")) else {
+        return 0.0;
+    };
+    let mut lines = text.split_inclusive('\n').filter(|l| l.ends_with('\n'));
+    let Some(header) = lines.next() else {
+        return 0.0;
+    };
+    let col = header
+        .trim_end()
+        .split(',')
+        .position(|c| c == "injected_fracture_volumes")
+        .expect("timeseries.csv has injected_fracture_volumes");
+    lines
+        .last()
+        .and_then(|l| l.trim_end().split(',').nth(col)?.parse().ok())
+        .unwrap_or(0.0)
+}
+
+/// The CI case (cases/wedge-ci.toml) on native fluid + LIGGGHTS particles, stopped by SIGTERM
+/// to its whole process group at about 2 fracture volumes (before the seal forms, at about
+/// 3.2), resumed with `fracseal run --resume`, completes inside the cross-check band of
+/// tests/external_pairs.rs around the run that never stopped: sealed or not the same, seal
+/// depth within 2 cells, the time-filtered maximum pressure difference within 20 % (the band's
+/// floors; its native 5-sigma part is wider). The rows before the checkpoint are the
+/// uninterrupted run's, byte for byte (both runs are deterministic up to there).
+#[test]
+fn ci_case_stopped_by_sigterm_resumes_inside_the_cross_check_band() {
+    require_liggghts();
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/wedge-ci.toml"),
+    )
+    .unwrap();
+    // Checkpoints only on a signal, so the one resumed from is the SIGTERM's.
+    let case = tmp.path().join("ci.toml");
+    std::fs::write(
+        &case,
+        text.replacen("[output]", "[output]\ncheckpoint_interval = 0", 1),
+    )
+    .unwrap();
+    let (reference, stopped) = (tmp.path().join("reference"), tmp.path().join("stopped"));
+    let t0 = std::time::Instant::now();
+    let r = run_ci(&case, &reference);
+    let mut child = run_ci(&case, &stopped);
+    while injected(&stopped) < 2.0 {
+        assert!(
+            t0.elapsed().as_secs() < 900,
+            "the run did not reach 2 fracture volumes in 15 minutes"
+        );
+        if let Some(st) = child.try_wait().unwrap() {
+            panic!("the run ended ({st}) before it was stopped");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let pgid = format!("-{}", child.id());
+    let st = std::process::Command::new("kill")
+        .args(["-TERM", "--", &pgid])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let o = child.wait_with_output().unwrap();
+    let stopped_after = t0.elapsed().as_secs_f64();
+    assert_eq!(
+        o.status.code(),
+        Some(128 + 15),
+        "exit 128 + SIGTERM:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = summary(&stopped);
+    assert_eq!(s["status"], "partial", "{s}");
+    let ckpt = stopped.join("checkpoint");
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(ckpt.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["particle_backend"], "liggghts");
+    let step = m["coupling_steps"].as_u64().unwrap();
+    assert_eq!(s["coupling_steps"].as_u64(), Some(step));
+    for f in ["particles/liggghts.restart", "particles/liggghts.bin"] {
+        assert!(ckpt.join(f).is_file(), "the checkpoint lacks {f}");
+    }
+
+    let t1 = std::time::Instant::now();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["run", "--quiet", "--threads", "1", "--resume"])
+        .arg(&stopped)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let resume_s = t1.elapsed().as_secs_f64();
+    let o = r.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    println!(
+        "stopped at step {step} after {stopped_after:.0} s, resumed part {resume_s:.0} s, all {:.0} s",
+        t0.elapsed().as_secs_f64()
+    );
+
+    let (a, b) = (summary(&stopped), summary(&reference));
+    assert_eq!(a["status"], "complete", "{a}");
+    assert_eq!(b["status"], "complete", "{b}");
+    assert_eq!(a["resumed_at_steps"], serde_json::json!([step]));
+    assert!(!ckpt.exists(), "a complete run keeps no checkpoint");
+    let log = std::fs::read_to_string(stopped.join("liggghts/log.liggghts")).unwrap();
+    for fix in ["contacthistory", "tracker_mesh_side_plus"] {
+        assert!(
+            log.contains(&format!("Resetting per-atom state of Fix {fix} ")),
+            "the resumed LIGGGHTS did not restore fix {fix}"
+        );
+    }
+    // The rows up to the checkpoint are the reference's.
+    let rows = |out: &std::path::Path| -> Vec<String> {
+        std::fs::read_to_string(out.join("timeseries.csv"))
+            .unwrap()
+            .lines()
+            .map(str::to_string)
+            .collect()
+    };
+    let (ra, rb) = (rows(&stopped), rows(&reference));
+    // (Their counts may differ: a run ends once its seal has held long enough.)
+    // Rows (after the header) up to the checkpoint's time; time_s is the first column.
+    let t_ckpt = m["time_s"].as_f64().unwrap();
+    let head = 1 + rb[1..]
+        .iter()
+        .take_while(|l| l.split(',').next().and_then(|t| t.parse::<f64>().ok()) <= Some(t_ckpt))
+        .count();
+    assert!(head > 10, "rows before the checkpoint: {}", head - 1);
+    assert_eq!(ra[..head], rb[..head], "the rows before the checkpoint");
+    let same_after = ra[head..]
+        .iter()
+        .zip(&rb[head..])
+        .take_while(|(x, y)| x == y)
+        .count();
+    println!(
+        "rows: {} before the checkpoint, then {same_after} identical; {} and {} in all",
+        head - 1,
+        ra.len() - 1,
+        rb.len() - 1
+    );
+
+    let case = fracseal::case::Case::from_toml(&text, "wedge-ci.toml").unwrap();
+    let cell = case.fracture.length / case.mesh.nx as f64;
+    assert_eq!(a["sealed"], b["sealed"], "sealed or not");
+    let (da, db) = (num(&a, "seal_depth_m"), num(&b, "seal_depth_m"));
+    let key = "max_pressure_difference_filtered_pa";
+    let (pa, pb) = (num(&a, key), num(&b, key));
+    println!(
+        "resumed: sealed {}, depth {:.2} mm, max dp filtered {pa:.0} Pa; uninterrupted: depth {:.2} mm, {pb:.0} Pa ({:+.2} %)",
+        a["sealed"],
+        1e3 * da,
+        1e3 * db,
+        100.0 * (pa / pb - 1.0)
+    );
+    assert!(
+        (da - db).abs() <= 2.0 * cell,
+        "seal depth {da} outside {db} +- 2 cells"
+    );
+    assert!(
+        (pa - pb).abs() <= 0.2 * pb,
+        "max dp {pa} outside {pb} +- 20 %"
+    );
+}

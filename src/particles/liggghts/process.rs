@@ -7,6 +7,7 @@ use anyhow::{anyhow, Context, Result};
 use std::collections::VecDeque;
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -89,7 +90,23 @@ impl Process {
             .with_context(|| format!("cannot create {}", screen_path.display()))?;
         let screen_err = screen.try_clone()?;
         let prog = program();
-        let child = Command::new(&prog)
+        let mut command = Command::new(&prog);
+        // LIGGGHTS leaves when fracseal says so (`quit`, or the end of its stdin), never on
+        // a signal meant for the run: in a process group of its own, Ctrl-C and a closed
+        // terminal do not reach it, and it ignores SIGINT, SIGTERM and SIGHUP (a batch
+        // system's time limit signals every process of the job), so that the run it
+        // belongs to can still write its checkpoint.
+        command.process_group(0);
+        // SAFETY: between fork and exec only signal(2), which is async-signal-safe.
+        unsafe {
+            command.pre_exec(|| {
+                for sig in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+                    libc::signal(sig, libc::SIG_IGN);
+                }
+                Ok(())
+            });
+        }
+        let child = command
             .args(["-echo", "none", "-log", "log.liggghts"])
             .current_dir(dir)
             .stdin(Stdio::piped())
