@@ -165,8 +165,13 @@ fn resumed_backend_continues_bit_for_bit_where_the_next_run_is_a_set_up() {
     let mut ids = (next_id, next_id);
     go_on(&mut a, &p, 12, &mut ids.0);
     go_on(&mut b, &p, 12, &mut ids.1);
+    let dx = max_dx(&a, &b);
+    assert!(
+        bits(&a) == bits(&b),
+        "after 12 coupling steps the resumed backend differs (max |dx| {dx:.3e} m)"
+    );
     // The log after the runs (LIGGGHTS flushes it at the end of a run; the pair's history
-    // fix is made by the first run).
+    // fix is made by the `run 0` of the resume).
     let log = std::fs::read_to_string(b.dir().join("log.liggghts")).unwrap();
     for fix in [
         "contacthistory",
@@ -178,12 +183,6 @@ fn resumed_backend_continues_bit_for_bit_where_the_next_run_is_a_set_up() {
             "LIGGGHTS did not restore the per-atom data of fix {fix}:\n{log}"
         );
     }
-
-    let dx = max_dx(&a, &b);
-    assert!(
-        bits(&a) == bits(&b),
-        "after 12 coupling steps the resumed backend differs (max |dx| {dx:.3e} m)"
-    );
 }
 
 #[test]
