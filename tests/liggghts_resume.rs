@@ -283,7 +283,7 @@ fn injected(out: &std::path::Path) -> f64 {
         .position(|c| c == "injected_fracture_volumes")
         .expect("timeseries.csv has injected_fracture_volumes");
     lines
-        .last()
+        .next_back()
         .and_then(|l| l.trim_end().split(',').nth(col)?.parse().ok())
         .unwrap_or(0.0)
 }
