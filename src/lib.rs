@@ -17,6 +17,7 @@
 pub mod analysis;
 pub mod case;
 pub mod coupling;
+pub mod external;
 pub mod fluid;
 pub mod geometry;
 pub mod io;

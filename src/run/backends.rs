@@ -71,7 +71,7 @@ impl ParticleBackend {
 
     /// Whether this backend's solver writes checkpoints (its `ParticleSolver::checkpoints`).
     pub fn checkpoints(self) -> bool {
-        self == ParticleBackend::Native
+        matches!(self, ParticleBackend::Native | ParticleBackend::Liggghts)
     }
 }
 

@@ -394,9 +394,7 @@ fn fresh_start(
     ))?;
     let mut checkpointer = checkpointer_for(spec, &coupler);
     if !checkpointer.enabled {
-        results.log(
-            "checkpoints: the external backends do not write them; this run cannot be resumed",
-        )?;
+        results.log("checkpoints: these backends do not write them; this run cannot be resumed")?;
     }
     (checkpointer.single_phase_dp, checkpointer.started) = (single_phase_dp, started);
     let mut output = Output::new(results, case);

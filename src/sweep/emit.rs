@@ -66,7 +66,13 @@ pub fn emit_slurm(
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "sweep".into())
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     let external = opts.fluid.name() != "native" || opts.particles.name() != "native";
     let text = env.get_template("sweep.slurm")?.render(context! {

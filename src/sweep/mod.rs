@@ -22,6 +22,6 @@ pub mod paper;
 pub mod stats;
 
 pub use collect::{read_runs, write_tables, Collected, Manifest};
-pub use file::{Mode, Point, Sweep};
 pub use emit::{emit_slurm, SlurmOptions};
+pub use file::{Mode, Point, Sweep};
 pub use local::{run_local, LocalOptions, SweepOutcome};

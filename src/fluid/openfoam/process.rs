@@ -36,6 +36,9 @@ impl SolverProcess {
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped());
+        // Only fracseal ends it (`end`, the end of its stdin), so that a signal to the run
+        // leaves the solver able to write the run's checkpoint.
+        crate::external::shield_from_run_signals(&mut command);
         let mut child = command
             .spawn()
             .with_context(|| format!("cannot start {name} ({command:?})"))?;

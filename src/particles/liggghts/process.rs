@@ -7,6 +7,7 @@ use anyhow::{anyhow, Context, Result};
 use std::collections::VecDeque;
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -89,7 +90,10 @@ impl Process {
             .with_context(|| format!("cannot create {}", screen_path.display()))?;
         let screen_err = screen.try_clone()?;
         let prog = program();
-        let child = Command::new(&prog)
+        let mut command = Command::new(&prog);
+        // Only fracseal ends it (`quit`, the end of its stdin): see the shield's docs.
+        crate::external::shield_from_run_signals(&mut command);
+        let child = command
             .args(["-echo", "none", "-log", "log.liggghts"])
             .current_dir(dir)
             .stdin(Stdio::piped())
