@@ -399,3 +399,90 @@ fn every_sweep_in_cases_loads_with_every_point_valid() {
     );
     assert_eq!(f.runs().count(), 48);
 }
+
+/// `--emit slurm` writes the sweep as a job array: one task per run in runs.txt and a
+/// sweep.slurm that runs task i's case. Run here as SLURM would (bash with
+/// SLURM_ARRAY_TASK_ID = 0..N-1, no scheduler), the tasks give the local sweep's runs:
+/// timeseries.csv byte for byte, summary.json apart from the volatile keys; and the tables
+/// written from the emitted folder equal the local sweep's.
+#[test]
+fn the_emitted_slurm_array_run_task_by_task_equals_the_local_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = sweep_file(dir.path(), TINY);
+    let (local, array) = (dir.path().join("local"), dir.path().join("array"));
+    let o = run_sweep(&file, &local);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = fracseal(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        array.to_str().unwrap(),
+        "--emit",
+        "slurm",
+        "--time",
+        "0:30:00",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let script = std::fs::read_to_string(array.join("sweep.slurm")).unwrap();
+    let names: Vec<String> = std::fs::read_to_string(array.join("runs.txt"))
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    assert_eq!(names.len(), 4, "2 points x 2 seeds");
+    assert!(script.contains("#SBATCH --array=0-3"), "{script}");
+    assert!(script.contains("#SBATCH --time=0:30:00"), "{script}");
+    assert!(script.contains("--signal=B:USR1@"), "{script}");
+    assert!(!script.contains("OMPI_ALLOW_RUN_AS_ROOT"));
+    assert!(
+        !array.join("runs").read_dir().unwrap().any(|_| true),
+        "nothing ran"
+    );
+    for task in 0..names.len() {
+        let o = Command::new("bash")
+            .arg("sweep.slurm")
+            .current_dir(&array)
+            .env("SLURM_ARRAY_TASK_ID", task.to_string())
+            .env("FRACSEAL", env!("CARGO_BIN_EXE_fracseal"))
+            .env_remove("SLURM_JOB_ID")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "task {task}: {}", stderr(&o));
+    }
+    // A task of a complete run does nothing.
+    let o = Command::new("bash")
+        .arg("sweep.slurm")
+        .current_dir(&array)
+        .env("SLURM_ARRAY_TASK_ID", "0")
+        .env("FRACSEAL", "/nonexistent/fracseal")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let volatile = fracseal::run::results::VOLATILE_KEYS;
+    for name in &names {
+        let (a, b) = (local.join("runs").join(name), array.join("runs").join(name));
+        assert!(
+            std::fs::read(a.join("timeseries.csv")).unwrap()
+                == std::fs::read(b.join("timeseries.csv")).unwrap(),
+            "{name}: timeseries.csv differs"
+        );
+        let read = |p: &Path| -> serde_json::Value {
+            serde_json::from_slice(&std::fs::read(p.join("summary.json")).unwrap()).unwrap()
+        };
+        let (sa, sb) = (read(&a), read(&b));
+        for (k, v) in sa.as_object().unwrap() {
+            if !volatile.contains(&k.as_str()) {
+                assert_eq!(Some(v), sb.get(k), "{name}: summary.json key {k}");
+            }
+        }
+    }
+    let collected = fracseal::sweep::write_tables(&array).unwrap();
+    assert_eq!(collected.manifest.points.len(), 2);
+    for table in ["points.csv", "regime.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(local.join(table)).unwrap(),
+            std::fs::read_to_string(array.join(table)).unwrap(),
+            "{table}"
+        );
+    }
+}
