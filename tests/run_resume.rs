@@ -111,9 +111,37 @@ fn signal_then_resume(name: &str, number: i32, late: bool) {
         Some(step),
         "the checkpoint is of the step the run stopped at"
     );
+    if name == "TERM" {
+        bench_from_the_checkpoint(&out, step);
+    }
     let o = resume(&out, "1");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_same_as_reference(&out, reference());
+}
+
+/// `bench run --from DIR` times the run's own state (its particles, from its checkpoint), and
+/// leaves the folder as it was: the resume afterwards is still byte-identical.
+fn bench_from_the_checkpoint(out: &Path, step: u64) {
+    let cost = out.with_extension("cost.json");
+    let o = bin()
+        .args(["bench", "run", "--steps", "1", "--json", "--from"])
+        .arg(out)
+        .env("FRACSEAL_COST_MODEL", &cost)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains(&format!("coupling step {step}")), "{err}");
+    let figures: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let particles = figures[0]["particles"].as_u64().unwrap();
+    let rows = fracseal::analysis::timeseries::read_csv(std::io::BufReader::new(
+        std::fs::File::open(out.join("timeseries.csv")).unwrap(),
+    ))
+    .unwrap();
+    // The state of the run: its particles in the fracture at the last row, and some upstream.
+    let last = rows.last().unwrap().particles_in_fracture as u64;
+    assert!(particles >= last && last > 0, "{particles} vs {last}");
+    assert!(cost.is_file(), "the cost model is saved");
 }
 
 #[test]
