@@ -1,20 +1,10 @@
 //! `--set KEY=VALUE` on `check`, `run` and `generate`: an override changes the resolved case
 //! (the one a results folder keeps), and a bad one exits non-zero naming its key.
 
-use std::process::{Command, Output};
-
 const CI: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/wedge-ci.toml");
 
-fn fracseal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fracseal"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod support;
+use support::results::{fracseal, stderr};
 
 fn resolved(args: &[&str]) -> serde_json::Value {
     let o = fracseal(&[&["check", "--json", CI], args].concat());

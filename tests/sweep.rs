@@ -9,16 +9,8 @@ use std::time::{Duration, Instant, SystemTime};
 
 const CI: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/wedge-ci.toml");
 
-fn fracseal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fracseal"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod support;
+use support::results::{fracseal, stderr};
 
 /// A sweep file in `dir` over the CI case; `body` follows the base line.
 fn sweep_file(dir: &Path, body: &str) -> PathBuf {

@@ -10,6 +10,16 @@ pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_fracseal"))
 }
 
+/// `fracseal ARGS`, run to its end.
+pub fn fracseal(args: &[&str]) -> std::process::Output {
+    bin().args(args).output().unwrap()
+}
+
+/// A finished command's stderr, as text.
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 /// A case file in cases/.
 pub fn case_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
