@@ -387,11 +387,17 @@ pub struct External {
     /// LIGGGHTS run may take this plus a per-particle-step allowance. A process that does not
     /// answer in time is stopped and the run ends with an error (results marked partial).
     pub timeout_s: f64,
+    /// MPI ranks of LIGGGHTS (`mpirun -np N liggghts`, rank 0 on this machine: the exchange
+    /// goes through named pipes here); 1 runs it without MPI.
+    pub liggghts_processes: usize,
 }
 
 impl Default for External {
     fn default() -> Self {
-        External { timeout_s: 60.0 }
+        External {
+            timeout_s: 60.0,
+            liggghts_processes: 1,
+        }
     }
 }
 

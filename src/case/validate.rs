@@ -390,7 +390,15 @@ fn external(case: &Case, ck: &Checker) -> Check {
         "external.timeout_s",
         case.external.timeout_s,
         EXTERNAL_TIMEOUT_S,
-    )
+    )?;
+    let n = case.external.liggghts_processes;
+    if !(1..=4096).contains(&n) {
+        return Err(ck.error(
+            "external.liggghts_processes",
+            format!("must be 1 to 4096 MPI ranks, got {n}"),
+        ));
+    }
+    Ok(())
 }
 
 /// The particle fits the inlet channel: its aperture, the fracture height, the channel length.

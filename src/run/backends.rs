@@ -144,6 +144,7 @@ impl Backends {
                 let setup = Setup::from_case(case)?;
                 let options = Options {
                     timeout: Duration::from_secs_f64(case.external.timeout_s),
+                    processes: case.external.liggghts_processes,
                     ..Default::default()
                 };
                 Ok(Box::new(

@@ -105,6 +105,8 @@ pub struct Options {
     pub seconds_per_particle_step: f64,
     /// Start every run with `pre yes`, so that new coupling forces act from the first sub-step.
     pub always_pre: bool,
+    /// MPI ranks of LIGGGHTS (1: no MPI; `external.liggghts_processes`).
+    pub processes: usize,
 }
 
 impl Default for Options {
@@ -114,6 +116,7 @@ impl Default for Options {
             // About 20 times slower than LIGGGHTS measured here (2.2 million particle-steps/s).
             seconds_per_particle_step: 1e-5,
             always_pre: false,
+            processes: 1,
         }
     }
 }
@@ -196,7 +199,7 @@ impl LiggghtsSolver {
             .with_context(|| format!("cannot create {}", exchange.display()))?;
         let pipes = Pipes::create(&exchange)?;
         let state_pipe = StatePipe::create(&exchange.join(STATE_PIPE))?;
-        let proc = Process::spawn(dir)?;
+        let proc = Process::spawn(dir, options.processes)?;
         let mut s = LiggghtsSolver {
             proc,
             pipes,

@@ -19,6 +19,11 @@ pub fn program() -> String {
     std::env::var("FRACSEAL_LIGGGHTS").unwrap_or_else(|_| "liggghts".into())
 }
 
+/// The MPI launcher: `$FRACSEAL_MPIRUN`, else `mpirun`.
+pub fn mpirun() -> String {
+    std::env::var("FRACSEAL_MPIRUN").unwrap_or_else(|_| "mpirun".into())
+}
+
 /// Is LIGGGHTS installed (the program starts)?
 pub fn available() -> bool {
     Command::new(program())
@@ -77,9 +82,15 @@ pub fn installed_version() -> Result<String> {
 }
 
 impl Process {
-    /// Start LIGGGHTS in `dir`, logging to `dir/log.liggghts` (screen output to
-    /// `dir/screen.liggghts`).
-    pub fn spawn(dir: &Path) -> Result<Process> {
+    /// Start LIGGGHTS in `dir` on `processes` MPI ranks (1: the program alone; more: under
+    /// `mpirun -np N`, `--oversubscribe` where N exceeds the CPUs), logging to
+    /// `dir/log.liggghts` (screen output to `dir/screen.liggghts`). Under MPI, rank 0 reads
+    /// the commands on stdin and broadcasts them, the atomfile variables are read by rank 0,
+    /// and the state dump is gathered and sorted by id: the exchange is the same. OpenMPI
+    /// refuses to run as root unless its environment says otherwise
+    /// (`OMPI_ALLOW_RUN_AS_ROOT=1`, `OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1`): fracseal does not
+    /// set it; the tests do, where they run as root.
+    pub fn spawn(dir: &Path, processes: usize) -> Result<Process> {
         let log_path = dir.join("log.liggghts");
         let screen_path = dir.join("screen.liggghts");
         for p in [&log_path, &screen_path] {
@@ -89,7 +100,18 @@ impl Process {
             .with_context(|| format!("cannot create {}", screen_path.display()))?;
         let screen_err = screen.try_clone()?;
         let prog = program();
-        let mut command = Command::new(&prog);
+        let mut command = if processes > 1 {
+            let mut c = Command::new(mpirun());
+            c.arg("-np").arg(processes.to_string());
+            let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+            if processes > cpus {
+                c.arg("--oversubscribe");
+            }
+            c.arg(&prog);
+            c
+        } else {
+            Command::new(&prog)
+        };
         // Only fracseal ends it (`quit`, the end of its stdin): see the shield's docs.
         crate::external::shield_from_run_signals(&mut command);
         let child = command
