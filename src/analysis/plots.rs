@@ -128,7 +128,21 @@ fn draw_flow_panels(
     title: &str,
     legend_title: Option<&str>,
 ) -> Result<()> {
-    let root = SVGBackend::new(path, (style::WIDTH, 1000)).into_drawing_area();
+    let mut svg = String::new();
+    let mut tags = style::SeriesTags::default();
+    draw_flow_svg(&mut svg, &mut tags, runs, title, legend_title)?;
+    crate::io::write_atomic(path, tags.apply(&svg).as_bytes())
+}
+
+/// [`draw_flow_panels`] into `svg`; an overlay's runs each in a group of `tags` per panel.
+fn draw_flow_svg(
+    svg: &mut String,
+    tags: &mut style::SeriesTags,
+    runs: &[FlowRun],
+    title: &str,
+    legend_title: Option<&str>,
+) -> Result<()> {
+    let root = SVGBackend::with_string(svg, (style::WIDTH, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (head, body) = root.split_vertically(40);
     head.draw(&Text::new(
@@ -195,6 +209,9 @@ fn draw_flow_panels(
             .map_err(err)?;
         style::mesh(&mut chart, x_desc, "pressure difference (kPa)")?;
         for (k, (r, filt)) in runs.iter().zip(&filtered).enumerate() {
+            if !single {
+                tags.begin(&root, &r.label)?;
+            }
             let c = if single {
                 style::colour(0)
             } else {
@@ -229,6 +246,9 @@ fn draw_flow_panels(
                         ref_colour.stroke_width(2),
                     ))
                     .map_err(err)?;
+            }
+            if !single {
+                tags.end(&root)?;
             }
         }
         draw_events(&mut chart, &events, single, xr, (lo, hi))?;
@@ -294,6 +314,9 @@ fn draw_flow_panels(
             .map_err(err)?;
         style::mesh(&mut chart, x_desc, "flow rate (mL/s)")?;
         for (k, r) in runs.iter().enumerate() {
+            if !single {
+                tags.begin(&root, &r.label)?;
+            }
             let (ci, co) = if single {
                 (style::colour(1), style::colour(0))
             } else {
@@ -313,6 +336,9 @@ fn draw_flow_panels(
                     co.stroke_width(1),
                 ))
                 .map_err(err)?;
+            if !single {
+                tags.end(&root)?;
+            }
         }
         draw_events(&mut chart, &events, single, xr, (lo, hi))?;
         let (ci, co) = if single {
@@ -342,12 +368,18 @@ fn draw_flow_panels(
             .map_err(err)?;
         style::mesh(&mut chart, x_desc, "cumulative loss (mL)")?;
         for (k, r) in runs.iter().enumerate() {
+            if !single {
+                tags.begin(&root, &r.label)?;
+            }
             chart
                 .draw_series(LineSeries::new(
                     points(r.rows, |r| r.cumulative_loss_m3 * 1e6, xr, (lo, hi)),
                     style::colour(k).stroke_width(2),
                 ))
                 .map_err(err)?;
+            if !single {
+                tags.end(&root)?;
+            }
         }
         draw_events(&mut chart, &events, single, xr, (lo, hi))?;
         let c = if single { style::colour(0) } else { style::INK };

@@ -94,9 +94,26 @@ where
     X: Ranged + ValueFormatter<X::ValueType>,
     Y: Ranged + ValueFormatter<Y::ValueType>,
 {
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
+    mesh_with(chart, x_desc, y_desc, None)
+}
+
+/// [`mesh`] with the x tick labels written by `x_label` (a log axis's values, categories).
+pub fn mesh_with<DB, X, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    x_desc: &str,
+    y_desc: &str,
+    x_label: Option<&dyn Fn(&X::ValueType) -> String>,
+) -> Result<()>
+where
+    DB: DrawingBackend,
+    X: Ranged + ValueFormatter<X::ValueType>,
+    Y: Ranged + ValueFormatter<Y::ValueType>,
+{
+    let mut m = chart.configure_mesh();
+    if let Some(f) = x_label {
+        m.x_label_formatter(f);
+    }
+    m.x_desc(x_desc)
         .y_desc(y_desc)
         .label_style(font(TICK_SIZE))
         .axis_desc_style(font(LABEL_SIZE))
@@ -117,6 +134,8 @@ pub enum Mark {
     /// A faint line (the raw signal under its filtered mean).
     Faint(RGBColor),
     Dot(RGBColor),
+    /// A hollow circle (one seed of a sweep point).
+    Ring(RGBColor),
     Triangle(RGBColor),
     Cross(RGBColor),
     /// A vertical mark (an event).
@@ -168,6 +187,9 @@ pub fn legend<DB: DrawingBackend>(
             }
             Mark::Dot(c) => area
                 .draw(&Circle::new((20, cy), 5, c.filled()))
+                .map_err(err)?,
+            Mark::Ring(c) => area
+                .draw(&Circle::new((20, cy), 4, c.stroke_width(1)))
                 .map_err(err)?,
             Mark::Triangle(c) => area
                 .draw(&TriangleMarker::new((20, cy), 6, c.stroke_width(2)))
@@ -298,6 +320,91 @@ pub fn speed_colour_bar<DB: DrawingBackend>(
     ))
     .map_err(err)?;
     Ok(())
+}
+
+/// Groups of a figure's elements, one per series (a run, a sweep point): each group is an SVG
+/// `<g class="series" data-series="LABEL">` around what was drawn between [`SeriesTags::begin`]
+/// and [`SeriesTags::end`] (plotters writes a flat list of elements and has no groups). A
+/// series may have several groups (one per panel). The report's browser test counts them.
+///
+/// The begin and end marks are drawn as text elements holding a token, which
+/// [`SeriesTags::apply`] replaces; nothing of them is left in the figure.
+#[derive(Debug, Clone, Default)]
+pub struct SeriesTags {
+    labels: Vec<String>,
+}
+
+const SERIES_BEGIN: &str = "fracseal-series-begin-";
+const SERIES_END: &str = "fracseal-series-end";
+
+impl SeriesTags {
+    /// Start a group of the series `label` (in drawing order).
+    pub fn begin<DB: DrawingBackend>(
+        &mut self,
+        area: &DrawingArea<DB, Shift>,
+        label: &str,
+    ) -> Result<()> {
+        let token = format!("{SERIES_BEGIN}{}", self.labels.len());
+        self.labels.push(label.to_string());
+        area.draw(&Text::new(token, (0, 0), font(NOTE_SIZE)))
+            .map_err(err)
+    }
+
+    /// End the group begun last.
+    pub fn end<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        area.draw(&Text::new(SERIES_END, (0, 0), font(NOTE_SIZE)))
+            .map_err(err)
+    }
+
+    /// The SVG with each mark's text element replaced by the group's start or end tag.
+    pub fn apply(&self, svg: &str) -> String {
+        let mut out = String::with_capacity(svg.len() + 64 * self.labels.len());
+        let mut rest = svg;
+        while let Some(i) = rest.find("<text") {
+            let Some(len) = rest[i..].find("</text>") else {
+                break;
+            };
+            let end = i + len + "</text>".len();
+            let content = rest[i..end]
+                .split_once('>')
+                .map_or("", |(_, c)| c.trim_end_matches("</text>").trim());
+            let replacement = if content == SERIES_END {
+                Some("</g>".to_string())
+            } else {
+                content
+                    .strip_prefix(SERIES_BEGIN)
+                    .and_then(|k| k.parse::<usize>().ok())
+                    .and_then(|k| self.labels.get(k))
+                    .map(|l| format!("<g class=\"series\" data-series=\"{}\">", xml_escape(l)))
+            };
+            match replacement {
+                Some(tag) => {
+                    out.push_str(&rest[..i]);
+                    out.push_str(&tag);
+                }
+                None => out.push_str(&rest[..end]),
+            }
+            rest = &rest[end..];
+        }
+        out.push_str(rest);
+        out
+    }
+}
+
+/// Text for XML content or a quoted attribute.
+pub fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 /// A chart on f64 x f64 axes (the type most figures use).
@@ -452,6 +559,30 @@ a &amp; b
         assert_eq!(bad.len(), 1, "{bad:?}");
         assert!(bad[0].contains("10.0"), "{bad:?}");
         assert_eq!(count_chars("a &amp; b"), 5);
+    }
+
+    #[test]
+    fn series_tags_become_groups_and_leave_no_text() {
+        let mut svg = String::new();
+        let mut tags = SeriesTags::default();
+        {
+            let root = SVGBackend::with_string(&mut svg, (100, 50)).into_drawing_area();
+            tags.begin(&root, "f = 0.4 <a & b>").unwrap();
+            root.draw(&Circle::new((10, 10), 3, INK.filled())).unwrap();
+            tags.end(&root).unwrap();
+            root.draw(&Text::new("kept", (5, 5), font(10.0))).unwrap();
+            root.present().unwrap();
+        }
+        let svg = tags.apply(&svg);
+        assert!(
+            svg.contains("<g class=\"series\" data-series=\"f = 0.4 &lt;a &amp; b&gt;\">"),
+            "{svg}"
+        );
+        assert_eq!(svg.matches("</g>").count(), 1);
+        assert!(!svg.contains("fracseal-series"), "{svg}");
+        assert!(svg.contains("kept"));
+        let g = svg.find("<g class").unwrap();
+        assert!(svg[g..].find("<circle").unwrap() < svg[g..].find("</g>").unwrap());
     }
 
     #[test]
