@@ -81,7 +81,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Run a sweep file's points (the paper's one-at-a-time sweeps, or a grid) with seeds,
     /// N runs at a time, and write sweep.csv, points.csv (sealing probabilities with 95 %
-    /// Wilson intervals) and regime.csv (each point against the paper). Resumes a sweep folder.
+    /// Wilson intervals), regime.csv (each point against the paper), figures/ and report.html.
+    /// Resumes a sweep folder; `sweep collect DIR` gathers runs made elsewhere.
     Sweep(cli::sweep::SweepArgs),
     /// The paper's validation: single-sphere settling and the Ergun packed bed. Prints the
     /// tables and writes CSV and SVG figures into --out.

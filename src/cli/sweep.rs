@@ -11,16 +11,20 @@ use anyhow::{Context, Result};
 use fracseal::case::Override;
 use fracseal::run::{FluidBackend, ParticleBackend, StopToken};
 use fracseal::sweep::{self, LocalOptions, Sweep};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
     /// The sweep file (TOML; README "Sweeps").
-    pub sweep: PathBuf,
-    /// The sweep folder: runs/, cases/, logs/, sweep.csv, points.csv, regime.csv. An
-    /// existing sweep folder is resumed.
-    #[arg(long)]
-    pub out: PathBuf,
+    #[arg(required = true)]
+    pub sweep: Option<PathBuf>,
+    /// The sweep folder: runs/, cases/, logs/, sweep.csv, points.csv, regime.csv, figures/,
+    /// report.html. An existing sweep folder is resumed.
+    #[arg(long, required = true)]
+    pub out: Option<PathBuf>,
     /// Runs at a time [default: the CPUs / --threads].
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -45,8 +49,99 @@ pub struct SweepArgs {
     pub set: Vec<Override>,
 }
 
+#[derive(clap::Subcommand)]
+pub enum SweepCommand {
+    /// Gather the finished runs of a sweep folder (one this machine ran, or one whose
+    /// runs/<run>/ folders were made elsewhere, e.g. by a SLURM array, and copied in) into
+    /// sweep.csv, points.csv, regime.csv, figures/ and report.html. Runs that are not
+    /// complete are listed and left out of the statistics.
+    Collect {
+        /// The sweep folder (it holds sweep.json).
+        dir: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+}
+
 pub fn run(args: SweepArgs, stop: &StopToken) -> Result<Exit> {
-    let sweep = Sweep::load(&args.sweep, &args.set)?;
+    if let Some(SweepCommand::Collect { dir, quiet }) = &args.command {
+        return collect(dir, *quiet);
+    }
+    let (Some(file), Some(out)) = (&args.sweep, &args.out) else {
+        anyhow::bail!(
+            "fracseal sweep needs a sweep file and --out DIR (or: fracseal sweep collect DIR)"
+        );
+    };
+    run_sweep(&args, file, out, stop)
+}
+
+fn collect(dir: &Path, quiet: bool) -> Result<Exit> {
+    if let Some(pid) = sweep::local::running_sweep(dir) {
+        anyhow::bail!(
+            "a sweep (pid {pid}) is running in {}; it writes the tables, figures and report when it ends",
+            dir.display()
+        );
+    }
+    let (c, figures) = sweep::write_outputs(dir, None)?;
+    let incomplete: Vec<&sweep::collect::RunRow> =
+        c.runs.iter().filter(|r| !r.complete()).collect();
+    if !quiet {
+        print_tables(&c)?;
+        for r in &incomplete {
+            eprintln!(
+                "left out: {} ({}{})",
+                r.name,
+                r.status,
+                r.reason
+                    .as_ref()
+                    .map(|x| format!(": {x}"))
+                    .unwrap_or_default()
+            );
+        }
+        eprintln!(
+            "collected {} of {} runs ({} not complete, left out); wrote {d}/sweep.csv, points.csv, regime.csv, {} figures in figures/ and report.html",
+            c.runs.len() - incomplete.len(),
+            c.runs.len(),
+            incomplete.len(),
+            figures.iter().filter(|f| f.missing.is_none()).count(),
+            d = dir.display(),
+        );
+    }
+    Ok(Exit::Success)
+}
+
+fn print_tables(c: &sweep::Collected) -> Result<()> {
+    outln!("point                                sealed  probability  95 % Wilson");
+    for (i, p) in c.manifest.points.iter().enumerate() {
+        let (k, n, (lo, hi)) = c.sealing(i);
+        let prob = if n > 0 { k as f64 / n as f64 } else { f64::NAN };
+        outln!(
+            "{:<36} {k:>2}/{n:<3}  {prob:>11.2}  [{lo:.3}, {hi:.3}]",
+            p.name
+        );
+    }
+    outln!();
+    outln!("regime (paper's finding: agrees?)");
+    for r in c.regimes() {
+        outln!(
+            "{:<36} {:<20} {:<10} {}{}",
+            r.point,
+            r.regime,
+            r.agrees,
+            r.paper,
+            if r.note.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", r.note)
+            }
+        );
+    }
+    Ok(())
+}
+
+fn run_sweep(args: &SweepArgs, file: &Path, out: &Path, stop: &StopToken) -> Result<Exit> {
+    let sweep = Sweep::load(file, &args.set)?;
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = args.threads;
     let jobs = args.jobs.unwrap_or((cpus / threads.max(1)).max(1));
@@ -54,7 +149,7 @@ pub fn run(args: SweepArgs, stop: &StopToken) -> Result<Exit> {
     if !args.quiet {
         eprintln!(
             "sweep {}: {} points x {} seeds = {runs} runs ({}), {jobs} at a time on {threads} thread(s) each",
-            args.sweep.display(),
+            file.display(),
             sweep.points.len(),
             sweep.seeds.len(),
             sweep.mode.name()
@@ -69,38 +164,14 @@ pub fn run(args: SweepArgs, stop: &StopToken) -> Result<Exit> {
         quiet: args.quiet,
         exe: std::env::current_exe().context("finding the fracseal binary")?,
     };
-    let outcome = sweep::run_local(&sweep, &args.out, &opts, stop)?;
+    let outcome = sweep::run_local(&sweep, out, &opts, stop)?;
     if !args.quiet {
         if let Some(c) = &outcome.collected {
-            outln!("point                                sealed  probability  95 % Wilson");
-            for (i, p) in c.manifest.points.iter().enumerate() {
-                let (k, n, (lo, hi)) = c.sealing(i);
-                let prob = if n > 0 { k as f64 / n as f64 } else { f64::NAN };
-                outln!(
-                    "{:<36} {k:>2}/{n:<3}  {prob:>11.2}  [{lo:.3}, {hi:.3}]",
-                    p.name
-                );
-            }
-            outln!();
-            outln!("regime (paper's finding: agrees?)");
-            for r in c.regimes() {
-                outln!(
-                    "{:<36} {:<20} {:<10} {}{}",
-                    r.point,
-                    r.regime,
-                    r.agrees,
-                    r.paper,
-                    if r.note.is_empty() {
-                        String::new()
-                    } else {
-                        format!(" ({})", r.note)
-                    }
-                );
-            }
+            print_tables(c)?;
         }
         eprintln!(
-            "tables: {0}/sweep.csv, {0}/points.csv, {0}/regime.csv",
-            args.out.display()
+            "tables: {0}/sweep.csv, {0}/points.csv, {0}/regime.csv; figures: {0}/figures/; report: {0}/report.html",
+            out.display()
         );
     }
     if let Some(reason) = &outcome.stopped {
@@ -117,7 +188,7 @@ pub fn run(args: SweepArgs, stop: &StopToken) -> Result<Exit> {
             "error: {} runs ended partial ({}); see their run.log and {}/logs/; run the same command again to retry them",
             outcome.failed.len(),
             outcome.failed.join(", "),
-            args.out.display()
+            out.display()
         );
         return Ok(Exit::Failure);
     }

@@ -360,7 +360,7 @@ impl Collected {
     }
 
     /// The entries where point `i` differs from the base case's value.
-    fn differs(&self, i: usize) -> Vec<usize> {
+    pub(crate) fn differs(&self, i: usize) -> Vec<usize> {
         let m = &self.manifest;
         (0..m.vary.len())
             .filter(|&e| m.points[i].values.get(e) != Some(&m.vary[e].base_value))
@@ -384,7 +384,7 @@ impl Collected {
 
     /// The points of one family: one-at-a-time, those its list made; grid, those that differ
     /// from the base in this entry alone, and the base.
-    fn members(&self, family: usize) -> Vec<usize> {
+    pub(crate) fn members(&self, family: usize) -> Vec<usize> {
         (0..self.manifest.points.len())
             .filter(|&i| {
                 if self.manifest.mode == "grid" {

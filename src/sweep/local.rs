@@ -17,7 +17,8 @@
 //!   --overwrite. A run that cannot be started counts as failed; the others go on.
 //! - **Signals.** SIGINT, SIGTERM or SIGHUP to the sweep (its [`StopToken`]) is forwarded to
 //!   every running child, which ends "partial" with its rows on disk; no new run starts, the
-//!   tables are written from what is there, and the sweep says what is left.
+//!   tables, figures and report are written from what is there, and the sweep says what is
+//!   left.
 
 use super::collect::{self, Collected, Manifest, ManifestRun};
 use super::Sweep;
@@ -114,6 +115,16 @@ fn action(dir: &Path, run: &ManifestRun, opts: &LocalOptions) -> Result<Action> 
         _ if folder.join("checkpoint").is_dir() && same_backends => Action::Resume,
         _ => Action::Restart,
     })
+}
+
+/// The pid of a sweep running in `dir` (its lock file names a live process).
+pub fn running_sweep(dir: &Path) -> Option<i32> {
+    let pid: i32 = std::fs::read_to_string(dir.join(LOCK))
+        .ok()?
+        .trim()
+        .parse()
+        .ok()?;
+    process_alive(pid).then_some(pid)
 }
 
 fn process_alive(pid: i32) -> bool {
@@ -224,6 +235,7 @@ fn run_in(
         &dir.join(collect::MANIFEST),
         serde_json::to_string_pretty(manifest)?.as_bytes(),
     )?;
+    let started = Instant::now();
     let mut queue = Vec::new();
     let mut outcome = SweepOutcome::default();
     for (point, run) in sweep.runs() {
@@ -389,7 +401,8 @@ fn run_in(
     if stop.is_stopped() {
         outcome.stopped = Some(stop.reason());
     }
-    outcome.collected = Some(collect::write_tables(dir)?);
+    outcome.collected =
+        Some(super::report::write_outputs(dir, Some(started.elapsed().as_secs_f64()))?.0);
     Ok(outcome)
 }
 

@@ -5,8 +5,11 @@
 //! - [`local`]: the runs on this machine, one `fracseal run` process and one results folder
 //!   each, N at a time, resumable;
 //! - [`collect`]: a sweep folder's runs read back as rows ([`collect::read_runs`]), whoever
-//!   ran them, and the tables made from them (sweep.csv, points.csv, regime.csv). Figures, a
-//!   report or `sweep collect` after a SLURM array build on the same rows;
+//!   ran them, and the tables made from them (sweep.csv, points.csv, regime.csv);
+//! - [`figures`]: each metric against each swept parameter with the seed spread, the sealing
+//!   probability with its Wilson interval, and the paper-style overlays (`DIR/figures/`);
+//! - [`report`]: `DIR/report.html`, one self-contained page of the tables and figures, and
+//!   [`write_outputs`], which writes all of them (the sweep at its end, `sweep collect`);
 //! - [`paper`]: the paper's findings (section 4) as one table, and how a run is judged;
 //! - [`stats`]: mean and spread over seeds, the Wilson score interval.
 //!
@@ -15,11 +18,14 @@
 //! folder, signals and resume.
 
 pub mod collect;
+pub mod figures;
 pub mod file;
 pub mod local;
 pub mod paper;
+pub mod report;
 pub mod stats;
 
 pub use collect::{read_runs, write_tables, Collected, Manifest};
 pub use file::{Mode, Point, Sweep};
 pub use local::{run_local, LocalOptions, SweepOutcome};
+pub use report::write_outputs;
