@@ -4,10 +4,12 @@
 #     (cached: a second run takes a fraction of a second);
 #     scripts/setup-liggghts.sh: Debian's LIGGGHTS 3.8.0;
 #     scripts/setup-paraview.sh: Debian's VTK and ParaView (the output readers and view.py tests);
+#     scripts/setup-chromium.sh: Debian's chromium (the sweep report's headless browser test);
 #  2. cargo test in release mode with debug assertions (physics tests need the speed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup-openfoam.sh
 scripts/setup-liggghts.sh
 scripts/setup-paraview.sh
+scripts/setup-chromium.sh
 cargo test --profile release-test --all-targets "$@"
