@@ -6,6 +6,7 @@
 #     scripts/setup-paraview.sh: Debian's VTK and ParaView (the output readers and view.py tests);
 #     scripts/setup-slurm.sh: Debian's slurm-wlm and munge as a one-node cluster on this machine,
 #     daemons started (tests/slurm.rs submits jobs to it and stops the daemons when it ends);
+#     scripts/setup-chromium.sh: Debian's chromium (the sweep report's headless browser test);
 #  2. cargo test in release mode with debug assertions (physics tests need the speed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,4 +14,5 @@ scripts/setup-openfoam.sh
 scripts/setup-liggghts.sh
 scripts/setup-paraview.sh
 scripts/setup-slurm.sh
+scripts/setup-chromium.sh
 cargo test --profile release-test --all-targets "$@"

@@ -396,7 +396,7 @@ fn every_sweep_in_cases_loads_with_every_point_valid() {
 /// sweep.slurm that runs task i's case. Run here as SLURM would (bash with
 /// SLURM_ARRAY_TASK_ID = 0..N-1, no scheduler), the tasks give the local sweep's runs:
 /// timeseries.csv byte for byte, summary.json apart from the volatile keys; and the tables
-/// written from the emitted folder equal the local sweep's.
+/// `sweep collect` writes from the emitted folder equal the local sweep's.
 #[test]
 fn the_emitted_slurm_array_run_task_by_task_equals_the_local_sweep() {
     let dir = tempfile::tempdir().unwrap();
@@ -468,9 +468,9 @@ fn the_emitted_slurm_array_run_task_by_task_equals_the_local_sweep() {
             }
         }
     }
-    let collected = fracseal::sweep::write_tables(&array).unwrap();
-    assert_eq!(collected.manifest.points.len(), 2);
-    for table in ["points.csv", "regime.csv"] {
+    let o = fracseal(&["sweep", "collect", array.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for table in ["sweep.csv", "points.csv", "regime.csv"] {
         assert_eq!(
             std::fs::read_to_string(local.join(table)).unwrap(),
             std::fs::read_to_string(array.join(table)).unwrap(),
