@@ -27,7 +27,7 @@ fn liggghts_on_two_ranks_runs_the_ci_case_inside_the_band() {
     )
     .unwrap();
     let (native, mpi) = (dir.path().join("native"), dir.path().join("mpi"));
-    let mut run = |out: &std::path::Path, particles: &str| {
+    let run = |out: &std::path::Path, particles: &str| {
         let mut c = bin();
         c.args([
             "run",

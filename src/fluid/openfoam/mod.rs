@@ -432,14 +432,8 @@ impl FluidSolver for OpenFoamFluid {
             std::fs::copy(&from, dir.join(name))
                 .with_context(|| format!("copying {} into the checkpoint", from.display()))?;
         }
-        let state: (
-            &String,
-            &Vec<Vec3>,
-            &Vec<f64>,
-            &Vec<Vec3>,
-            &Vec<Vec3>,
-            &ExchangeTiming,
-        ) = (
+        // The same layout as `SavedState`, borrowed.
+        let state = (
             &self.time_name,
             &self.velocity,
             &self.pressure,
