@@ -11,8 +11,8 @@
 //! - The external pair's job.slurm (openfoam+liggghts, generate's default) for the CI case cut
 //!   to its first fracture volume (about 7 s): it runs to the local external run's result
 //!   (the pair is deterministic: timeseries.csv byte for byte, the summary apart from the
-//!   volatile keys), and its script says it will not requeue, since those backends write no
-//!   checkpoints.
+//!   volatile keys); its script checkpoints and requeues on the warning too (every pair
+//!   checkpoints), which is not exercised here.
 //!
 //! The daemons belong to this test binary: it (re)starts them with scripts/setup-slurm.sh
 //! (quick once installed: scripts/test.sh has installed and started them before `cargo test`)
@@ -226,7 +226,8 @@ fn generate(case: &Path, dir: &Path, native: bool) -> String {
     assert_eq!(manifest["job"]["cpus_per_task"].as_integer(), Some(2));
     assert_eq!(manifest["job"]["threads"].as_integer(), Some(threads));
     assert_eq!(manifest["job"]["mem"].as_str(), Some("1G"));
-    assert_eq!(manifest["job"]["checkpoints"].as_bool(), Some(native));
+    // Every backend pair writes checkpoints (LIGGGHTS's resume is inside the band).
+    assert_eq!(manifest["job"]["checkpoints"].as_bool(), Some(true));
     // The manifest lists what the job reads, and the job reads no generated folder.
     let files = manifest["files"].as_array().unwrap();
     assert!(
@@ -385,7 +386,6 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     for line in [
         "THREADS=1",
         "--fluid openfoam --particles liggghts --out results",
-        "cannot write checkpoints yet",
         "this job does not read them",
     ] {
         assert!(script.contains(line), "job.slurm lacks {line}:\n{script}");
