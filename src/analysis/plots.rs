@@ -143,17 +143,7 @@ fn draw_flow_svg(
     legend_title: Option<&str>,
 ) -> Result<()> {
     let root = SVGBackend::with_string(svg, (style::WIDTH, 1000)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (head, body) = root.split_vertically(40);
-    head.draw(&Text::new(
-        title.to_string(),
-        (style::WIDTH as i32 / 2, 10),
-        font(style::TITLE_SIZE).pos(text_anchor::Pos::new(
-            text_anchor::HPos::Center,
-            text_anchor::VPos::Top,
-        )),
-    ))
-    .map_err(err)?;
+    let body = style::titled(&root, title)?;
     let (charts, legends) = body.split_horizontally(style::WIDTH - style::LEGEND_WIDTH);
     let panels = charts.split_evenly((3, 1));
     let legend_areas = legends.split_evenly((3, 1));

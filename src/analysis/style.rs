@@ -65,6 +65,26 @@ pub fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing a figure: {e:?}")
 }
 
+/// A figure's page: white, with `title` centred in a 40 px band at the top. Returns the
+/// area below the band.
+pub fn titled<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>> {
+    root.fill(&WHITE).map_err(err)?;
+    let (head, body) = root.split_vertically(40);
+    head.draw(&Text::new(
+        title.to_string(),
+        (WIDTH as i32 / 2, 10),
+        font(TITLE_SIZE).pos(text_anchor::Pos::new(
+            text_anchor::HPos::Center,
+            text_anchor::VPos::Top,
+        )),
+    ))
+    .map_err(err)?;
+    Ok(body)
+}
+
 pub fn font(size: f64) -> TextStyle<'static> {
     (FONT, size).into_font().color(&INK)
 }

@@ -571,17 +571,7 @@ fn metric_figure(
     let mut tags = style::SeriesTags::default();
     {
         let root = SVGBackend::with_string(&mut svg, (style::WIDTH, 480)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let (head, body) = root.split_vertically(40);
-        head.draw(&Text::new(
-            title.to_string(),
-            (style::WIDTH as i32 / 2, 10),
-            font(style::TITLE_SIZE).pos(text_anchor::Pos::new(
-                text_anchor::HPos::Center,
-                text_anchor::VPos::Top,
-            )),
-        ))
-        .map_err(err)?;
+        let body = style::titled(&root, title)?;
         let (chart_area, legend_area) = body.split_horizontally(style::WIDTH - style::LEGEND_WIDTH);
         let xs: Vec<f64> = groups
             .iter()

@@ -16,7 +16,6 @@ use crate::physics::reference::{concha_cd, terminal_velocity};
 use crate::validation::percent;
 use anyhow::Result;
 use plotters::prelude::*;
-use plotters::style::text_anchor;
 use std::path::Path;
 
 /// d* and the factor u* / u of a case.
@@ -40,14 +39,10 @@ fn curve_u_star(d_star: f64, cd: fn(f64) -> f64) -> f64 {
 /// against Concha, %), with d* and u* defined under the panels.
 pub fn settling(path: &Path, rows: &[SettlingResult]) -> Result<()> {
     let root = SVGBackend::new(path, (style::WIDTH, 900)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (head, body) = root.split_vertically(40);
-    head.draw(&Text::new(
+    let body = style::titled(
+        &root,
         "Single-sphere settling (the box walls' effect left out, as in the paper)",
-        (style::WIDTH as i32 / 2, 10),
-        font(style::TITLE_SIZE).pos(centre_top()),
-    ))
-    .map_err(err)?;
+    )?;
     let (body, foot) = body.split_vertically(900 - 40 - 72);
     let (charts, legends) = body.split_horizontally(style::WIDTH - style::LEGEND_WIDTH);
     let (top, bottom) = charts.split_vertically(480);
@@ -234,27 +229,19 @@ pub fn settling(path: &Path, rows: &[SettlingResult]) -> Result<()> {
     root.present().map_err(err)
 }
 
-fn centre_top() -> text_anchor::Pos {
-    text_anchor::Pos::new(text_anchor::HPos::Center, text_anchor::VPos::Top)
-}
-
 /// Fig. 4: dp/L against the superficial velocity.
 pub fn ergun(path: &Path, r: &ErgunResult) -> Result<()> {
     let root = SVGBackend::new(path, (style::WIDTH, 640)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (head, body) = root.split_vertically(40);
-    head.draw(&Text::new(
-        format!(
+    let body = style::titled(
+        &root,
+        &format!(
             "Packed bed, {:?} drag: {} spheres of {:.1} mm, mean eps {:.3}",
             r.drag_law,
             r.particles,
             r.diameter * 1e3,
             r.mean_eps
         ),
-        (style::WIDTH as i32 / 2, 10),
-        font(style::TITLE_SIZE).pos(centre_top()),
-    ))
-    .map_err(err)?;
+    )?;
     let (area, legend) = body.split_horizontally(style::WIDTH - style::LEGEND_WIDTH);
     let u_max = r
         .points
