@@ -129,9 +129,14 @@ fn install_signal_handlers(stop: &StopToken) -> Result<()> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let stop = StopToken::new();
-    if let Err(e) = install_signal_handlers(&stop) {
-        eprintln!("error: installing the signal handlers: {e:#}");
-        return ExitCode::FAILURE;
+    // Only `run` and `sweep` watch the token (they stop at the next step with a true results
+    // folder); every other command keeps the default, so a signal ends it at once instead of
+    // being swallowed.
+    if matches!(cli.command, Command::Run(_) | Command::Sweep(_)) {
+        if let Err(e) = install_signal_handlers(&stop) {
+            eprintln!("error: installing the signal handlers: {e:#}");
+            return ExitCode::FAILURE;
+        }
     }
     let result = dispatch(cli, &stop);
     match result {

@@ -126,10 +126,16 @@ fn bench_run_reports_phases_that_add_up() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let runs = v.as_array().unwrap();
+    let runs = v["runs"].as_array().unwrap();
     assert!(!runs.is_empty());
+    assert!(
+        v["liggghts"].is_null(),
+        "no LIGGGHTS figures without --particles liggghts"
+    );
     for r in runs {
         assert!(r["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+        // The bed stays in the wedge (its flow is found with the particles held first).
+        assert!(r["particles"].as_u64().unwrap() >= 390, "{r}");
         let top: f64 = r["phases"]
             .as_array()
             .unwrap()
@@ -142,4 +148,34 @@ fn bench_run_reports_phases_that_add_up() {
             "phase shares add up to {top}"
         );
     }
+}
+
+/// Only `run` and `sweep` catch SIGINT, SIGTERM and SIGHUP (to stop at the next step with a
+/// true results folder); every other command keeps the default, so a signal ends a long
+/// benchmark at once instead of being swallowed.
+#[test]
+fn a_signal_ends_a_benchmark_at_once() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::time::{Duration, Instant};
+    let mut child = bin()
+        .args(["bench", "dem", "--count", "3000", "--steps", "100000000"])
+        .args(["--settle-steps", "1", "--json"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let t = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if t.elapsed() > Duration::from_secs(10) {
+            let _ = child.kill();
+            panic!("bench dem still running 10 s after SIGTERM");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert_eq!(status.signal(), Some(libc::SIGTERM), "{status:?}");
 }

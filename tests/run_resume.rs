@@ -119,12 +119,23 @@ fn signal_then_resume(name: &str, number: i32, late: bool) {
     assert_same_as_reference(&out, reference());
 }
 
-/// `bench run --from DIR` times the run's own state (its particles, from its checkpoint), and
-/// leaves the folder as it was: the resume afterwards is still byte-identical.
+/// `bench run --from DIR` times the run's own state (its particles, from its checkpoint), on
+/// the native DEM and on LIGGGHTS (`--particles liggghts`: the same particles in LIGGGHTS with
+/// the checkpoint's fluid), and leaves the folder as it was: the resume afterwards is still
+/// byte-identical.
 fn bench_from_the_checkpoint(out: &Path, step: u64) {
     let cost = out.with_extension("cost.json");
     let o = bin()
-        .args(["bench", "run", "--steps", "1", "--json", "--from"])
+        .args([
+            "bench",
+            "run",
+            "--steps",
+            "1",
+            "--json",
+            "--particles",
+            "liggghts",
+            "--from",
+        ])
         .arg(out)
         .env("FRACSEAL_COST_MODEL", &cost)
         .output()
@@ -133,7 +144,18 @@ fn bench_from_the_checkpoint(out: &Path, step: u64) {
     assert!(o.status.success(), "{err}");
     assert!(err.contains(&format!("coupling step {step}")), "{err}");
     let figures: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let particles = figures[0]["particles"].as_u64().unwrap();
+    let particles = figures["runs"][0]["particles"].as_u64().unwrap();
+    // LIGGGHTS ran the same particles (none left the wedge in one coupling step) with the
+    // checkpoint's fluid, and its loop was timed.
+    let lig = &figures["liggghts"];
+    let lig_particles = lig["particles"].as_u64().unwrap();
+    assert!(
+        lig_particles.abs_diff(particles) <= 5.max(particles / 50),
+        "LIGGGHTS {lig_particles} particles, native {particles}"
+    );
+    assert!(lig["loop_seconds"].as_f64().unwrap() > 0.0, "{lig}");
+    let ratio = lig["native_over_liggghts_loop"].as_f64().unwrap();
+    assert!(ratio.is_finite() && ratio > 0.0, "{lig}");
     let rows = fracseal::analysis::timeseries::read_csv(std::io::BufReader::new(
         std::fs::File::open(out.join("timeseries.csv")).unwrap(),
     ))

@@ -44,6 +44,10 @@ pub struct DemBenchArgs {
     /// Replace the --positions file even if bench dem did not write it.
     #[arg(long)]
     pub overwrite: bool,
+    /// Run the DEM's passes serially below this many particles (the solver's default is
+    /// `particles::native::PARALLEL_MIN`, 2048): to measure where threads start to pay.
+    #[arg(long, value_name = "N")]
+    pub parallel_min: Option<usize>,
 }
 
 /// `--particles native|liggghts`.
@@ -134,6 +138,9 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     let packing = wedge_packing(&case.fracture, radius, args.count, args.seed)
         .context("building the packing")?;
     let mut dem = NativeDem::new(settings)?;
+    if let Some(n) = args.parallel_min {
+        dem.set_parallel_min(n);
+    }
     dem.insert(&packing)?;
     let all = rayon::current_num_threads();
     let pool = |n: usize| {

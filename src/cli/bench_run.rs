@@ -9,12 +9,27 @@
 //! `--from DIR` starts instead from the checkpoint of a run (a results folder, native pair):
 //! its case, its particles with their contact histories, its fluid, with the injection going
 //! on as in the run: the cost of the state a sealing run really reached.
+//!
+//! `--particles liggghts` then times LIGGGHTS's loop on the same state: the same coupler with
+//! the native fluid and LIGGGHTS particles, started from the same fluid and coupler state and
+//! the same particles (positions, velocities, radii, ids; spins and contact histories are not
+//! carried over), in the case's walls (the STL faces and channel walls of the `liggghts`
+//! backend) at the same DEM step, with the per-particle coupling forces the coupler computes
+//! at every step, as in a coupled run. The ratio compares LIGGGHTS's own loop time (its `Loop
+//! time`, which includes applying the coupling forces) with the native DEM sub-steps on one
+//! thread, per particle-step; the exchange (writing the coupling data, the handshake, reading
+//! the state) is printed beside it.
+//!
+//! `--set KEY=VALUE` changes the bench case (for example `--set fracture.height=0.0508` for a
+//! wedge twice as tall, which holds about twice the baseline wedge's 47,000 particles).
 
 use anyhow::{Context, Result};
 use fracseal::analysis::sealing::SealingMonitor;
 use fracseal::case::Case;
+use fracseal::particles::liggghts::bench::as_new_particles;
 use fracseal::particles::packing::wedge_packing;
-use fracseal::run::Backends;
+use fracseal::particles::NewParticle;
+use fracseal::run::{Backends, FluidBackend, ParticleBackend};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -31,8 +46,16 @@ pub struct RunBenchArgs {
     pub seed: u64,
     /// Start from the checkpoint of the run in this results folder (its case and state)
     /// instead of a packed bed; --count and --seed are then unused.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["count", "seed"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["count", "seed", "set"])]
     pub from: Option<std::path::PathBuf>,
+    /// Particle backend: `native` alone, or `liggghts` to also time LIGGGHTS's loop on the
+    /// same state and print the ratio.
+    #[arg(long, value_enum, default_value = "native")]
+    pub particles: ParticleBackend,
+    /// Set a key of the bench case (the baseline case without injection), as `run --set`
+    /// does: `--set fracture.height=0.0508` for a taller wedge.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<fracseal::case::Override>,
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
@@ -63,24 +86,7 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
         .context("starting the worker threads")?;
     pool.install(|| {
         let mut c = Backends::native().coupler(case, "fracseal bench run")?;
-        match &args.from {
-            Some(dir) => {
-                let ckpt = fracseal::run::checkpoint::find(dir)?;
-                c.load_checkpoint(&ckpt)
-                    .with_context(|| format!("restoring {}", ckpt.display()))?;
-            }
-            None => {
-                let bed = wedge_packing(
-                    &case.fracture,
-                    case.particles.radius(),
-                    args.count,
-                    args.seed,
-                )
-                .context("packing the bed")?;
-                c.insert_particles(&bed)?;
-                c.initialise_fluid(20_000, 1e-6)?;
-            }
-        }
+        start(&mut c, case, args, None)?;
         let mut monitor = SealingMonitor::new(
             case.sealing,
             &case.fracture,
@@ -147,6 +153,180 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
     })
 }
 
+/// Bring a fresh coupler to the benchmark's start: the run's checkpoint (`--from`) or the
+/// packed bed with its single-phase flow. `particles` replaces the checkpoint's particle
+/// state with these particles (another particle backend on the same state).
+fn start(
+    c: &mut fracseal::coupling::Coupler,
+    case: &Case,
+    args: &RunBenchArgs,
+    particles: Option<&[NewParticle]>,
+) -> Result<()> {
+    match &args.from {
+        Some(dir) => {
+            let ckpt = fracseal::run::checkpoint::find(dir)?;
+            match particles {
+                None => c.load_checkpoint(&ckpt),
+                Some(p) => c.load_checkpoint_with_particles(&ckpt, p),
+            }
+            .with_context(|| format!("restoring {}", ckpt.display()))?;
+        }
+        None => {
+            c.insert_particles(&packed_bed(case, args)?)?;
+            c.initialise_fluid(20_000, 1e-6)?;
+            flow_through_held_bed(c)?;
+        }
+    }
+    Ok(())
+}
+
+/// Let the fluid find its flow through the packed bed with the particles held in place
+/// ([`fracseal::coupling::Coupler::freeze_particles`]), until the pressure difference changes
+/// by less than 1e-4 (relative) over 10 steps. A bed that appears at once drops the void
+/// fraction from 1 to about 0.45 within one CFD step: a volume source that, with the particles
+/// free, blows the bed out of the wedge (a run's bed grows over thousands of steps instead).
+fn flow_through_held_bed(c: &mut fracseal::coupling::Coupler) -> Result<()> {
+    const MAX_STEPS: usize = 5_000;
+    c.freeze_particles(true);
+    let mut previous = f64::NAN;
+    let mut settled = false;
+    for n in 1..=MAX_STEPS {
+        let dp = c.step()?.pressure_difference;
+        if n % 10 == 0 {
+            if (dp - previous).abs() <= 1e-4 * dp.abs() {
+                settled = true;
+                break;
+            }
+            previous = dp;
+        }
+    }
+    c.freeze_particles(false);
+    anyhow::ensure!(
+        settled,
+        "the flow through the packed bed did not settle within {MAX_STEPS} coupling steps"
+    );
+    Ok(())
+}
+
+fn packed_bed(case: &Case, args: &RunBenchArgs) -> Result<Vec<NewParticle>> {
+    wedge_packing(
+        &case.fracture,
+        case.particles.radius(),
+        args.count,
+        args.seed,
+    )
+    .context("packing the bed")
+}
+
+/// LIGGGHTS's loop on the benchmark's state (module docs).
+#[derive(Debug, Serialize)]
+struct LiggghtsFigures {
+    version: Option<String>,
+    particles: usize,
+    seconds: f64,
+    wall_per_coupling_step_s: f64,
+    /// LIGGGHTS's own loop time over the timed steps.
+    loop_seconds: f64,
+    loop_particle_steps_per_second: f64,
+    exchange_seconds: f64,
+    exchange_over_loop: f64,
+    /// Native DEM sub-steps per particle-step on 1 thread over LIGGGHTS's loop's.
+    native_over_liggghts_loop: f64,
+    /// The whole coupled step, native pair on 1 thread against native fluid + LIGGGHTS.
+    native_over_liggghts_coupled_step: f64,
+}
+
+fn measure_liggghts(case: &Case, args: &RunBenchArgs, native: &Figures) -> Result<LiggghtsFigures> {
+    // The same particles the native measurement started from.
+    let particles = match &args.from {
+        Some(dir) => {
+            let mut c = Backends::native().coupler(case, "fracseal bench run")?;
+            let ckpt = fracseal::run::checkpoint::find(dir)?;
+            c.load_checkpoint(&ckpt)
+                .with_context(|| format!("restoring {}", ckpt.display()))?;
+            as_new_particles(&c.state().particles)
+        }
+        None => packed_bed(case, args)?,
+    };
+    let dir = std::env::temp_dir().join(format!(
+        "fracseal-bench-run-liggghts-{}",
+        std::process::id()
+    ));
+    let result = time_liggghts_steps(case, args, native, &particles, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn time_liggghts_steps(
+    case: &Case,
+    args: &RunBenchArgs,
+    native: &Figures,
+    particles: &[NewParticle],
+    dir: &std::path::Path,
+) -> Result<LiggghtsFigures> {
+    let backends = Backends::new(FluidBackend::Native, ParticleBackend::Liggghts, dir);
+    let mut c = backends.coupler(case, "fracseal bench run")?;
+    match &args.from {
+        Some(_) => start(&mut c, case, args, Some(particles))?,
+        None => start(&mut c, case, args, None)?,
+    }
+    eprintln!(
+        "timing LIGGGHTS on the same {} particles, {} coupling steps, in {} ...",
+        particles.len(),
+        args.steps,
+        dir.display()
+    );
+    c.step()?; // creates the particles in LIGGGHTS and sets its run up
+    let t0 = c
+        .particle_solver()
+        .exchange_timing()
+        .context("the LIGGGHTS backend reports no exchange timing")?;
+    let n0 = c.state().particles.len();
+    let start = Instant::now();
+    for _ in 0..args.steps {
+        c.step()?;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let t1 = c.particle_solver().exchange_timing().unwrap_or_default();
+    let n1 = c.state().particles.len();
+    anyhow::ensure!(
+        n1 + 100 >= n0,
+        "LIGGGHTS lost {} of the {n0} particles during the benchmark",
+        n0 - n1
+    );
+    let steps_per = c.derived().dem_steps_per_coupling;
+    let particle_steps = 0.5 * (n0 + n1) as f64 * (steps_per * args.steps) as f64;
+    let loop_seconds = t1.solver_s - t0.solver_s;
+    let exchange_seconds = t1.exchange_s() - t0.exchange_s();
+    let native_dem_s = native
+        .phases
+        .iter()
+        .find(|(name, _)| name == "DEM sub-steps")
+        .map_or(0.0, |(_, share)| share * native.seconds);
+    let native_particle_steps =
+        (native.particles * native.dem_steps_per_coupling_step * args.steps) as f64;
+    Ok(LiggghtsFigures {
+        version: c.particle_solver().version(),
+        particles: n1,
+        seconds,
+        wall_per_coupling_step_s: seconds / args.steps as f64,
+        loop_seconds,
+        loop_particle_steps_per_second: particle_steps / loop_seconds,
+        exchange_seconds,
+        exchange_over_loop: exchange_seconds / loop_seconds,
+        native_over_liggghts_loop: (loop_seconds / particle_steps)
+            / (native_dem_s / native_particle_steps),
+        native_over_liggghts_coupled_step: (seconds / particle_steps)
+            / (native.seconds / native_particle_steps),
+    })
+}
+
+#[derive(Debug, Serialize)]
+struct Report<'a> {
+    runs: &'a [Figures],
+    liggghts: Option<&'a LiggghtsFigures>,
+}
+
 pub fn run(args: &RunBenchArgs) -> Result<()> {
     anyhow::ensure!(
         args.count > 0 && args.steps > 0,
@@ -164,11 +344,18 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
                 m.fluid_backend,
                 m.particle_backend
             );
-            anyhow::ensure!(
-                m.case_hash == fracseal::run::case_hash(&case),
-                "{}/case.toml was changed since its checkpoint",
-                dir.display()
-            );
+            // A benchmark changes nothing in the folder: a case that hashes differently (edited
+            // since, or written by another fracseal version with other keys) is timed as it
+            // is now, with a warning; a state that does not fit it (another mesh) is an error
+            // when the checkpoint is restored.
+            if m.case_hash != fracseal::run::case_hash(&case) {
+                eprintln!(
+                    "warning: {}/case.toml is not the case of its checkpoint (case hash {} against {}): edited since, or written by another fracseal version; timing the checkpoint's state with the case as it is now",
+                    dir.display(),
+                    fracseal::run::case_hash(&case),
+                    m.case_hash
+                );
+            }
             eprintln!(
                 "from {}: coupling step {}, {:.3} fracture volumes injected",
                 ckpt.display(),
@@ -177,7 +364,7 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
             );
             case
         }
-        None => Case::from_toml("[injection]\nconcentration = 0.0\n", "bench run")?,
+        None => Case::from_toml_with("[injection]\nconcentration = 0.0\n", "bench run", &args.set)?,
     };
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut figures = vec![measure(&case, args, 1)?];
@@ -205,8 +392,18 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
             .fold(f64::INFINITY, f64::min),
     };
     let saved = model.save();
+    let liggghts = match args.particles {
+        ParticleBackend::Native => None,
+        ParticleBackend::Liggghts => Some(
+            measure_liggghts(&case, args, &figures[0])
+                .context("timing LIGGGHTS on the same state")?,
+        ),
+    };
     if args.json {
-        return super::print_json(&serde_json::to_value(&figures)?);
+        return super::print_json(&serde_json::to_value(Report {
+            runs: &figures,
+            liggghts: liggghts.as_ref(),
+        })?);
     }
     for f in &figures {
         outln!(
@@ -228,6 +425,24 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
             "speedup {:.2}x on {} threads",
             figures[0].seconds / figures[1].seconds,
             figures[1].threads
+        );
+    }
+    if let Some(l) = &liggghts {
+        outln!(
+            "{} (native fluid): {} particles; {:.3} s for {} coupling steps, {:.3} s each; its loop {:.3} s, {:.3} M particle-steps/s; exchange {:.1} % of the loop",
+            l.version.as_deref().unwrap_or("LIGGGHTS"),
+            l.particles,
+            l.seconds,
+            args.steps,
+            l.wall_per_coupling_step_s,
+            l.loop_seconds,
+            1e-6 * l.loop_particle_steps_per_second,
+            100.0 * l.exchange_over_loop
+        );
+        outln!(
+            "native / LIGGGHTS per thread: {:.2}x for the DEM loop, {:.2}x for the whole coupled step",
+            l.native_over_liggghts_loop,
+            l.native_over_liggghts_coupled_step
         );
     }
     match saved {

@@ -534,6 +534,29 @@ impl Coupler {
     /// Restore what [`Coupler::save_checkpoint`] wrote, into a coupler made for the same case
     /// (instead of [`Coupler::initialise_fluid`]).
     pub fn load_checkpoint(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
+        self.restore(dir, None)
+    }
+
+    /// [`Coupler::load_checkpoint`] with the particles given instead of read from
+    /// `dir/particles`: the fluid and the coupler's own state from `dir`, and `particles`
+    /// created in this coupler's particle solver, which need not be the backend that wrote the
+    /// checkpoint. For timing another particle backend on the state a run reached (`fracseal
+    /// bench run --particles liggghts`); spins and contact histories are not carried over.
+    /// The coupler's per-particle arrays are recomputed from the particles at every step, so
+    /// a solver that orders its particles differently is fine.
+    pub fn load_checkpoint_with_particles(
+        &mut self,
+        dir: &std::path::Path,
+        particles: &[crate::particles::NewParticle],
+    ) -> anyhow::Result<()> {
+        self.restore(dir, Some(particles))
+    }
+
+    fn restore(
+        &mut self,
+        dir: &std::path::Path,
+        particles: Option<&[crate::particles::NewParticle]>,
+    ) -> anyhow::Result<()> {
         type Saved = (
             usize,
             (CouplingFields, CouplingForces, Vec<f64>),
@@ -552,9 +575,13 @@ impl Coupler {
         self.fluid
             .load_checkpoint(&dir.join("fluid"))
             .context("restoring the fluid")?;
-        self.particles
-            .load_checkpoint(&dir.join("particles"))
-            .context("restoring the particles")?;
+        match particles {
+            None => self
+                .particles
+                .load_checkpoint(&dir.join("particles"))
+                .context("restoring the particles")?,
+            Some(p) => self.insert_particles(p)?,
+        }
         (self.fields, self.forces, self.eps_old) = fields;
         (
             self.time,
