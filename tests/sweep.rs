@@ -3,55 +3,16 @@
 //! with one row per run, point and judged point; a sweep restarted after an interruption runs
 //! only what is not complete; a signal to the sweep leaves a clear partial state.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 use std::time::{Duration, Instant, SystemTime};
-
-const CI: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/wedge-ci.toml");
 
 mod support;
 use support::results::{fracseal, stderr};
-
-/// A sweep file in `dir` over the CI case; `body` follows the base line.
-fn sweep_file(dir: &Path, body: &str) -> PathBuf {
-    let path = dir.join("sweep.toml");
-    std::fs::write(&path, format!("base = \"{CI}\"\n{body}")).unwrap();
-    path
-}
-
-/// The tiny sweep: friction (particle and wall) 0.2 and 0.6, two seeds, 0.2 fracture volumes.
-const TINY: &str = "seeds = 2\n\
-    [vary]\n\
-    \"particles.friction+particles.wall_friction\" = [0.2, 0.6]\n\
-    [set]\n\
-    \"time.fracture_volumes\" = 0.2\n";
-
-fn run_sweep(file: &Path, out: &Path) -> Output {
-    fracseal(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ])
-}
-
-fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let head = r.headers().unwrap().iter().map(String::from).collect();
-    let rows = r
-        .records()
-        .map(|x| x.unwrap().iter().map(String::from).collect())
-        .collect();
-    (head, rows)
-}
-
-fn col(head: &[String], name: &str) -> usize {
-    head.iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {head:?}"))
-}
+use support::sweep::{
+    assert_collect_equals_local, assert_same_runs, col, csv_rows, emit_slurm, run_sweep,
+    sweep_file, TINY,
+};
 
 #[test]
 fn sweep_file_errors_name_the_key_and_line_and_nothing_runs() {
@@ -404,32 +365,10 @@ fn the_emitted_slurm_array_run_task_by_task_equals_the_local_sweep() {
     let (local, array) = (dir.path().join("local"), dir.path().join("array"));
     let o = run_sweep(&file, &local);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = fracseal(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        array.to_str().unwrap(),
-        "--emit",
-        "slurm",
-        "--time",
-        "0:30:00",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let script = std::fs::read_to_string(array.join("sweep.slurm")).unwrap();
-    let names: Vec<String> = std::fs::read_to_string(array.join("runs.txt"))
-        .unwrap()
-        .lines()
-        .map(String::from)
-        .collect();
+    let (names, script) = emit_slurm(&file, &array, &["--time", "0:30:00"]);
     assert_eq!(names.len(), 4, "2 points x 2 seeds");
     assert!(script.contains("#SBATCH --array=0-3"), "{script}");
     assert!(script.contains("#SBATCH --time=0:30:00"), "{script}");
-    assert!(script.contains("--signal=B:USR1@"), "{script}");
-    assert!(!script.contains("OMPI_ALLOW_RUN_AS_ROOT"));
-    assert!(
-        !array.join("runs").read_dir().unwrap().any(|_| true),
-        "nothing ran"
-    );
     for task in 0..names.len() {
         let o = Command::new("bash")
             .arg("sweep.slurm")
@@ -450,31 +389,6 @@ fn the_emitted_slurm_array_run_task_by_task_equals_the_local_sweep() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let volatile = fracseal::run::results::VOLATILE_KEYS;
-    for name in &names {
-        let (a, b) = (local.join("runs").join(name), array.join("runs").join(name));
-        assert!(
-            std::fs::read(a.join("timeseries.csv")).unwrap()
-                == std::fs::read(b.join("timeseries.csv")).unwrap(),
-            "{name}: timeseries.csv differs"
-        );
-        let read = |p: &Path| -> serde_json::Value {
-            serde_json::from_slice(&std::fs::read(p.join("summary.json")).unwrap()).unwrap()
-        };
-        let (sa, sb) = (read(&a), read(&b));
-        for (k, v) in sa.as_object().unwrap() {
-            if !volatile.contains(&k.as_str()) {
-                assert_eq!(Some(v), sb.get(k), "{name}: summary.json key {k}");
-            }
-        }
-    }
-    let o = fracseal(&["sweep", "collect", array.to_str().unwrap(), "--quiet"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    for table in ["sweep.csv", "points.csv", "regime.csv"] {
-        assert_eq!(
-            std::fs::read_to_string(local.join(table)).unwrap(),
-            std::fs::read_to_string(array.join(table)).unwrap(),
-            "{table}"
-        );
-    }
+    assert_same_runs(&local, &array, &names);
+    assert_collect_equals_local(&local, &array);
 }

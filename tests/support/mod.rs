@@ -5,7 +5,8 @@
 //! - [`liggghts`]: starting LIGGGHTS, the impact and pour harnesses (against the trait);
 //! - [`openfoam`]: the OpenFOAM tests' set-up;
 //! - [`results`]: the `fracseal` binary and the cases folder for the CLI tests;
-//! - [`resume`]: runs stopped and resumed, compared with runs that never stopped.
+//! - [`resume`]: runs stopped and resumed, compared with runs that never stopped;
+//! - [`sweep`]: the test sweeps, and a sweep folder compared with the local sweep's.
 #![allow(dead_code, unused_imports)]
 
 pub mod doubles;
@@ -14,6 +15,7 @@ pub mod liggghts;
 pub mod openfoam;
 pub mod results;
 pub mod resume;
+pub mod sweep;
 
 use fracseal::physics::contact::Material;
 
