@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # A single-node SLURM cluster on this machine, for the SLURM tests (tests/slurm.rs) and for
 # trying job scripts by hand (DESIGN.md, appendix "SLURM on these machines"):
-#   1. Debian's `slurm-wlm` and `munge` (apt-get; skipped when they are installed);
+#   1. Debian's `slurm-wlm` and `munge` (apt-get; skipped when they are installed), and
+#      `libpmix-dev`: SLURM's mpi/pmix plugin loads the unversioned libpmix.so that only the
+#      -dev package holds, and without it `srun --mpi=pmix` (how job.slurm starts LIGGGHTS's
+#      MPI ranks, which Debian's OpenMPI needs) fails;
 #   2. a munge key and /etc/slurm/slurm.conf for this machine: its hostname, its CPUs (nproc)
 #      and memory, no cgroups (proctrack/linuxproc, task/none), SlurmUser=root, state, spool,
 #      logs and pid files under $FRACSEAL_SLURM_DIR (default /var/spool/fracseal-slurm);
@@ -72,11 +75,13 @@ t0=$SECONDS
 
 # --- 1. the packages --------------------------------------------------------------------------
 installed() { [ "$(dpkg-query -W -f='${Status}' "$1" 2>/dev/null || true)" = "install ok installed" ]; }
-if ! installed slurm-wlm || ! installed munge; then
+installed_now=
+if ! installed slurm-wlm || ! installed munge || ! installed libpmix-dev; then
+    installed_now=1
     command -v apt-get >/dev/null || die "apt-get not found: install Debian's slurm-wlm and munge by hand"
     say "apt-get update"
     "${APT[@]}" update >/dev/null || die "apt-get update failed (no network or broken sources?)"
-    say "installing Debian's slurm-wlm and munge"
+    say "installing Debian's slurm-wlm, munge and libpmix-dev"
     # policy-rc.d 101: the packages' maintainer scripts must not try to start services.
     policy=/usr/sbin/policy-rc.d
     had_policy=
@@ -85,8 +90,8 @@ if ! installed slurm-wlm || ! installed munge; then
         printf '#!/bin/sh\nexit 101\n' >"$policy"
         chmod 755 "$policy"
     fi
-    DEBIAN_FRONTEND=noninteractive "${APT[@]}" install --no-install-recommends slurm-wlm munge >/dev/null ||
-        { [ -n "$had_policy" ] || rm -f "$policy"; die "apt-get install slurm-wlm munge failed; see 'apt-cache policy slurm-wlm munge'"; }
+    DEBIAN_FRONTEND=noninteractive "${APT[@]}" install --no-install-recommends slurm-wlm munge libpmix-dev >/dev/null ||
+        { [ -n "$had_policy" ] || rm -f "$policy"; die "apt-get install slurm-wlm munge libpmix-dev failed; see 'apt-cache policy slurm-wlm munge libpmix-dev'"; }
     [ -n "$had_policy" ] || rm -f "$policy"
 fi
 for cmd in munged slurmctld slurmd sbatch sinfo scontrol; do
@@ -150,7 +155,9 @@ NodeName=$HOST CPUs=$CPUS RealMemory=$MEM_MB State=UNKNOWN
 PartitionName=debug Nodes=$HOST Default=YES MaxTime=INFINITE State=UP
 EOF
 )
-changed=
+# Daemons started before a package was installed (slurmd loads the pmix plugin when it
+# starts) restart as for a new configuration.
+changed=$installed_now
 if [ ! -f "$CONF" ] || [ "$(cat "$CONF")" != "$conf" ]; then
     printf '%s\n' "$conf" >"$CONF"
     changed=1

@@ -21,3 +21,96 @@ pub fn shield_from_run_signals(command: &mut Command) {
         });
     }
 }
+
+/// The environment variable that names the MPI launcher (a program and its options).
+pub const MPI_LAUNCHER_ENV: &str = "FRACSEAL_MPIRUN";
+
+/// The MPI launcher: `$FRACSEAL_MPIRUN` split at whitespace (a program and its options, e.g.
+/// `srun --mpi=pmix --cpus-per-task=1 --input=0`, which `fracseal generate`'s job.slurm exports under
+/// SLURM), else `mpirun`.
+pub fn mpi_launcher() -> Vec<String> {
+    launcher_words(std::env::var(MPI_LAUNCHER_ENV).ok().as_deref())
+}
+
+fn launcher_words(value: Option<&str>) -> Vec<String> {
+    let words: Vec<String> = value
+        .unwrap_or("")
+        .split_whitespace()
+        .map(String::from)
+        .collect();
+    if words.is_empty() {
+        vec!["mpirun".into()]
+    } else {
+        words
+    }
+}
+
+/// The launch of `program` on `processes` MPI ranks with `launcher` (see [`mpi_launcher`]):
+/// the launcher's words, `-n N` (the rank count of mpirun, mpiexec and srun alike), and,
+/// where the launcher is mpirun/mpiexec and N exceeds `cpus`, OpenMPI's `--oversubscribe`
+/// (srun places its tasks in the job's allocation and takes no such flag). Returns the
+/// program to start and its arguments, `program` last.
+pub fn mpi_argv(
+    launcher: &[String],
+    processes: usize,
+    cpus: usize,
+    program: &str,
+) -> (String, Vec<String>) {
+    let (first, options) = launcher.split_first().expect("a launcher has a program");
+    let mut args: Vec<String> = options.to_vec();
+    args.push("-n".into());
+    args.push(processes.to_string());
+    let name = std::path::Path::new(first)
+        .file_name()
+        .map_or("", |n| n.to_str().unwrap_or(""));
+    if processes > cpus && matches!(name, "mpirun" | "mpiexec" | "orterun") {
+        args.push("--oversubscribe".into());
+    }
+    args.push(program.into());
+    (first.clone(), args)
+}
+
+/// [`mpi_argv`] as a command, with this machine's CPUs and `$FRACSEAL_MPIRUN`.
+pub fn mpi_command(processes: usize, program: &str) -> Command {
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (launcher, args) = mpi_argv(&mpi_launcher(), processes, cpus, program);
+    let mut c = Command::new(launcher);
+    c.args(args);
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn words(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn the_launcher_is_mpirun_unless_named() {
+        assert_eq!(launcher_words(None), ["mpirun"]);
+        assert_eq!(launcher_words(Some("  ")), ["mpirun"]);
+        assert_eq!(
+            launcher_words(Some(" srun --cpus-per-task=1  --input=0 ")),
+            ["srun", "--cpus-per-task=1", "--input=0"]
+        );
+    }
+
+    #[test]
+    fn mpi_launch_lines() {
+        let (p, a) = mpi_argv(&words("mpirun"), 2, 4, "liggghts");
+        assert_eq!((p.as_str(), a), ("mpirun", words("-n 2 liggghts")));
+        let (p, a) = mpi_argv(&words("/usr/bin/mpirun"), 4, 2, "liggghts");
+        assert_eq!(
+            (p.as_str(), a),
+            ("/usr/bin/mpirun", words("-n 4 --oversubscribe liggghts"))
+        );
+        // srun: the job's allocation decides the placement; no OpenMPI flag.
+        let (p, a) = mpi_argv(&words("srun --cpus-per-task=1 --input=0"), 4, 2, "liggghts");
+        assert_eq!(
+            (p.as_str(), a),
+            ("srun", words("--cpus-per-task=1 --input=0 -n 4 liggghts"))
+        );
+    }
+}

@@ -17,6 +17,19 @@
 //!   records fracseal's version, the OpenFOAM and LIGGGHTS versions found here (as the
 //!   programs report them; "not installed" where they are missing: generating needs neither),
 //!   the case hash, which the run's summary.json repeats, and what the job asks SLURM for.
+//! - Process counts and launch lines. The manifest records the processes the run starts:
+//!   `liggghts_processes` (`external.liggghts_processes`; 0 with the native particles) and
+//!   `openfoam_processes` (1, fracsealFoam runs serially; 0 with the native fluid; the one
+//!   place to change is [`openfoam_processes`]). The job asks for `--cpus`, raised to one CPU
+//!   per process where they outnumber it (one task on one node: rank 0 of LIGGGHTS must run
+//!   beside the coupler, which talks to it through named pipes). fracseal itself starts
+//!   LIGGGHTS's ranks (`FRACSEAL_MPIRUN`, else `mpirun`, with `-n N` appended:
+//!   `fracseal::external::mpi_argv`), so the launch line is chosen by that variable, not
+//!   written out as a command: under SLURM the job exports `FRACSEAL_MPIRUN` as
+//!   [`SRUN_LAUNCHER`] (one task of one CPU per rank, a job step inside the job's
+//!   allocation, LIGGGHTS's commands on rank 0's stdin only); run without SLURM (`bash
+//!   job.slurm`, a local `fracseal run`) it stays mpirun. The job script and the manifest
+//!   print the resulting line. No user-facing script sets OpenMPI's run-as-root settings.
 
 use anyhow::{bail, ensure, Context, Result};
 use fracseal::case::{Case, Override};
@@ -56,8 +69,9 @@ pub struct GenerateArgs {
     /// The particle backend job.slurm runs.
     #[arg(long, value_enum, default_value = "liggghts")]
     pub particles: ParticleBackend,
-    /// CPUs job.slurm asks for (--cpus-per-task): the native pair's worker threads; the
-    /// external pair's three processes run in lockstep, mostly one at a time.
+    /// CPUs job.slurm asks for (--cpus-per-task): the native pair's worker threads; with an
+    /// external program, at least one for each of its processes (more are asked for where
+    /// they outnumber --cpus; the coupler shares, in lockstep).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub cpus: u32,
     /// Memory job.slurm asks for (--mem), e.g. 4G or 500M.
@@ -151,9 +165,15 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
     );
     let lig = fracseal::particles::liggghts::generate(&case, out)?;
     outln!("wrote the LIGGGHTS inputs {}", lig.display());
+    let ranks = case.external.liggghts_processes;
     outln!(
-        "  DEM-only run: cd {} && liggghts -in in.standalone",
-        lig.display()
+        "  DEM-only run: cd {} && {}liggghts -in in.standalone",
+        lig.display(),
+        if ranks > 1 {
+            format!("mpirun -n {ranks} ")
+        } else {
+            String::new()
+        }
     );
     write_atomic(&out.join("case.toml"), case.to_toml().as_bytes())?;
     let openfoam = fracseal::fluid::openfoam::installed_version()
@@ -174,15 +194,19 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         })
         .collect();
     let external = args.fluid != FluidBackend::Native || args.particles != ParticleBackend::Native;
-    // The external pair's coupler runs on one thread beside the two programs; the native
-    // pair's solvers use every CPU given.
+    let procs = Processes::of(&case, args.fluid, args.particles);
+    // Every process the run starts gets a CPU: the job asks for --cpus, or more where the
+    // external programs' processes outnumber them (the coupler shares, in lockstep).
+    let cpus = args.cpus.max(procs.total());
+    // The external pair's coupler runs on one thread beside the programs; the native pair's
+    // solvers use every CPU given.
     let (threads, threads_note) = if external {
-        (
-            1,
-            "1 (the coupler; fracsealFoam and LIGGGHTS are one process each)",
-        )
+        (1, format!("1 (the coupler, beside {})", procs.describe()))
     } else {
-        (args.cpus, "as many as the CPUs (SLURM_CPUS_PER_TASK)")
+        (
+            cpus,
+            "as many as the CPUs (SLURM_CPUS_PER_TASK)".to_string(),
+        )
     };
     let ctx = context! {
         title => escape(&case.title),
@@ -197,7 +221,12 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         particles => args.particles.name(),
         external => external,
         checkpoints => args.fluid.checkpoints() && args.particles.checkpoints(),
-        cpus => args.cpus,
+        cpus => cpus,
+        cpus_asked => args.cpus,
+        liggghts_processes => procs.liggghts,
+        openfoam_processes => procs.openfoam,
+        liggghts_mpi => procs.liggghts > 1,
+        srun_launcher => SRUN_LAUNCHER,
         threads => threads,
         threads_note => threads_note,
         mem => &args.mem,
@@ -220,13 +249,88 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         out.join("job.slurm").display(),
         args.fluid.name(),
         args.particles.name(),
-        args.cpus,
+        cpus,
         args.mem,
         args.time,
         out.join("manifest.toml").display()
     );
+    if cpus > args.cpus {
+        outln!(
+            "  {cpus} CPUs, not --cpus {}: one for each of the run's {}",
+            args.cpus,
+            procs.describe()
+        );
+    }
     outln!("  on a cluster: cd {} && sbatch job.slurm", out.display());
     Ok(())
+}
+
+/// The MPI launcher job.slurm exports as `FRACSEAL_MPIRUN` when it runs under SLURM (and
+/// only then: run by hand it leaves fracseal's default, `mpirun`). fracseal appends `-n N`
+/// and the program ([`fracseal::external::mpi_argv`]): a job step of one SLURM task of one
+/// CPU per rank, inside this job's allocation; the ranks wired up through PMIx (`--mpi=pmix`:
+/// Debian's OpenMPI, which LIGGGHTS is built with, starts under srun no other way; a site
+/// whose MPI wants another plugin submits with its own `FRACSEAL_MPIRUN`); LIGGGHTS's
+/// commands on rank 0's stdin alone (rank 0 reads them and broadcasts them). Direct launch
+/// by srun needs none of OpenMPI's run-as-root settings.
+const SRUN_LAUNCHER: &str = "srun --mpi=pmix --cpus-per-task=1 --input=0";
+
+/// The processes of the external programs the job's run starts.
+struct Processes {
+    /// LIGGGHTS's MPI ranks (`external.liggghts_processes`; 0 with the native particles).
+    liggghts: usize,
+    /// fracsealFoam's processes (0 with the native fluid).
+    openfoam: usize,
+}
+
+impl Processes {
+    fn of(case: &Case, fluid: FluidBackend, particles: ParticleBackend) -> Processes {
+        Processes {
+            liggghts: if particles == ParticleBackend::Native {
+                0
+            } else {
+                case.external.liggghts_processes
+            },
+            openfoam: if fluid == FluidBackend::Native {
+                0
+            } else {
+                openfoam_processes(case)
+            },
+        }
+    }
+
+    fn total(&self) -> u32 {
+        u32::try_from(self.liggghts + self.openfoam).unwrap_or(u32::MAX)
+    }
+
+    /// "2 LIGGGHTS ranks and 1 fracsealFoam process", for the job's comments and messages.
+    fn describe(&self) -> String {
+        let mut parts = Vec::new();
+        match self.openfoam {
+            0 => {}
+            1 => parts.push("1 fracsealFoam process".to_string()),
+            n => parts.push(format!("{n} fracsealFoam ranks")),
+        }
+        match self.liggghts {
+            0 => {}
+            1 => parts.push("1 LIGGGHTS process".to_string()),
+            n => parts.push(format!("{n} LIGGGHTS MPI ranks")),
+        }
+        if parts.is_empty() {
+            "no external program".into()
+        } else {
+            parts.join(" and ")
+        }
+    }
+}
+
+/// fracsealFoam's process count for the job: 1, since fracsealFoam runs serially. This is
+/// the one place to wire `external.openfoam_processes` (decomposed OpenFOAM, another branch)
+/// into the manifest, the CPUs asked for and the launch line (the job exports the same
+/// `FRACSEAL_MPIRUN` for it: a decomposed fracsealFoam started through
+/// `fracseal::external::mpi_command` runs under srun too).
+fn openfoam_processes(_case: &Case) -> usize {
+    1
 }
 
 fn make_executable(path: &Path) -> Result<()> {

@@ -19,11 +19,6 @@ pub fn program() -> String {
     std::env::var("FRACSEAL_LIGGGHTS").unwrap_or_else(|_| "liggghts".into())
 }
 
-/// The MPI launcher: `$FRACSEAL_MPIRUN`, else `mpirun`.
-pub fn mpirun() -> String {
-    std::env::var("FRACSEAL_MPIRUN").unwrap_or_else(|_| "mpirun".into())
-}
-
 /// Is LIGGGHTS installed (the program starts)?
 pub fn available() -> bool {
     Command::new(program())
@@ -83,7 +78,8 @@ pub fn installed_version() -> Result<String> {
 
 impl Process {
     /// Start LIGGGHTS in `dir` on `processes` MPI ranks (1: the program alone; more: under
-    /// `mpirun -np N`, `--oversubscribe` where N exceeds the CPUs), logging to
+    /// `mpirun -n N`, `--oversubscribe` where N exceeds the CPUs, or the launcher
+    /// `$FRACSEAL_MPIRUN` names, `srun` in a SLURM job: [`crate::external::mpi_command`]), logging to
     /// `dir/log.liggghts` (screen output to `dir/screen.liggghts`). Under MPI, rank 0 reads
     /// the commands on stdin and broadcasts them, the atomfile variables are read by rank 0,
     /// and the state dump is gathered and sorted by id: the exchange is the same. OpenMPI
@@ -101,14 +97,7 @@ impl Process {
         let screen_err = screen.try_clone()?;
         let prog = program();
         let mut command = if processes > 1 {
-            let mut c = Command::new(mpirun());
-            c.arg("-np").arg(processes.to_string());
-            let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
-            if processes > cpus {
-                c.arg("--oversubscribe");
-            }
-            c.arg(&prog);
-            c
+            crate::external::mpi_command(processes, &prog)
         } else {
             Command::new(&prog)
         };

@@ -1,0 +1,156 @@
+//! `fracseal generate`'s job script and manifest for the process counts of the run (issue 16):
+//! the manifest records `external.liggghts_processes` (and fracsealFoam's one process), the
+//! job asks for a CPU per process where they outnumber `--cpus`, and the script makes
+//! fracseal's MPI launcher srun under SLURM and leaves it mpirun without (run here by hand
+//! with a stand-in fracseal that prints the launcher it was given). No scheduler, no
+//! external program needed.
+
+use std::path::Path;
+use std::process::Command;
+
+mod support;
+use support::results::{case_path, fracseal, stderr};
+
+const SRUN: &str = "srun --mpi=pmix --cpus-per-task=1 --input=0";
+
+/// `fracseal generate` of the CI case into `dir` with `--cpus 2` and `args`; returns
+/// job.slurm's text and the manifest.
+fn generate(dir: &Path, args: &[&str]) -> (String, toml::Value) {
+    let ci = case_path("wedge-ci.toml");
+    let mut all = vec!["generate", ci.to_str().unwrap(), "--out"];
+    all.push(dir.to_str().unwrap());
+    all.extend_from_slice(&["--cpus", "2", "--time", "10:00"]);
+    all.extend_from_slice(args);
+    let o = fracseal(&all);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    let job = std::fs::read_to_string(dir.join("job.slurm")).unwrap();
+    assert!(!job.contains("OMPI_ALLOW_RUN_AS_ROOT"), "{job}");
+    let manifest =
+        toml::from_str(&std::fs::read_to_string(dir.join("manifest.toml")).unwrap()).unwrap();
+    (job, manifest)
+}
+
+fn int(manifest: &toml::Value, key: &str) -> Option<i64> {
+    manifest["job"].get(key).and_then(|v| v.as_integer())
+}
+
+/// `bash job.slurm` in `dir` with a stand-in fracseal; `slurm` sets SLURM_JOB_ID (as under
+/// the scheduler). Returns what the script printed.
+fn run_by_hand(dir: &Path, slurm: bool) -> String {
+    let stub = dir.join("fracseal-stub");
+    std::fs::write(
+        &stub,
+        "#!/bin/sh\necho \"stub: $* FRACSEAL_MPIRUN=${FRACSEAL_MPIRUN-unset}\"\n",
+    )
+    .unwrap();
+    let mut cmd = Command::new("bash");
+    cmd.arg("job.slurm")
+        .current_dir(dir)
+        .env("FRACSEAL", &stub)
+        .env_remove("FRACSEAL_MPIRUN")
+        .env_remove("SLURM_SUBMIT_DIR")
+        .env_remove("SLURM_RESTART_COUNT");
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&stub, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    if slurm {
+        cmd.env("SLURM_JOB_ID", "4242");
+    } else {
+        cmd.env_remove("SLURM_JOB_ID");
+    }
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn liggghts_on_two_ranks_is_counted_asked_for_and_launched_with_srun_under_slurm() {
+    let tmp = tempfile::tempdir().unwrap();
+
+    // The external pair (generate's default) with LIGGGHTS on 2 ranks: 3 processes.
+    let dir = tmp.path().join("external-2");
+    let (job, m) = generate(&dir, &["--set", "external.liggghts_processes=2"]);
+    assert_eq!(int(&m, "liggghts_processes"), Some(2), "{m}");
+    assert_eq!(int(&m, "openfoam_processes"), Some(1), "{m}");
+    assert_eq!(
+        int(&m, "cpus_per_task"),
+        Some(3),
+        "one CPU per process: {m}"
+    );
+    assert_eq!(int(&m, "threads"), Some(1), "{m}");
+    assert_eq!(m["job"]["mpi_launcher"].as_str(), Some(SRUN), "{m}");
+    assert_eq!(
+        m["job"]["liggghts_launch"].as_str(),
+        Some(format!("{SRUN} -n 2 liggghts").as_str()),
+        "{m}"
+    );
+    for line in [
+        "#SBATCH --ntasks=1",
+        "#SBATCH --cpus-per-task=3",
+        "(3 CPUs, not the 2 of --cpus: one for each process the run starts.)",
+        "LIGGGHTS runs on 2 MPI ranks (external.liggghts_processes in case.toml)",
+        &format!("    export FRACSEAL_MPIRUN=\"{SRUN}\""),
+    ] {
+        assert!(job.contains(line), "job.slurm lacks {line:?}:\n{job}");
+    }
+    // Under SLURM the script makes the launcher srun; by hand it stays fracseal's mpirun.
+    let under = run_by_hand(&dir, true);
+    assert!(
+        under.contains(&format!("LIGGGHTS on 2 ranks: {SRUN} -n 2 liggghts")),
+        "{under}"
+    );
+    assert!(
+        under.contains(&format!(
+            "--fluid openfoam --particles liggghts --out results --quiet --threads 1 FRACSEAL_MPIRUN={SRUN}"
+        )),
+        "{under}"
+    );
+    let by_hand = run_by_hand(&dir, false);
+    assert!(
+        by_hand.contains("LIGGGHTS on 2 ranks: mpirun -n 2 liggghts"),
+        "{by_hand}"
+    );
+    assert!(
+        by_hand.contains("--threads 1 FRACSEAL_MPIRUN=unset"),
+        "{by_hand}"
+    );
+
+    // The native fluid with LIGGGHTS on 2 ranks: 2 processes, within --cpus 2.
+    let dir = tmp.path().join("native-liggghts-2");
+    let (job, m) = generate(
+        &dir,
+        &[
+            "--fluid",
+            "native",
+            "--particles",
+            "liggghts",
+            "--set",
+            "external.liggghts_processes=2",
+        ],
+    );
+    assert_eq!(int(&m, "liggghts_processes"), Some(2), "{m}");
+    assert_eq!(int(&m, "openfoam_processes"), Some(0), "{m}");
+    assert_eq!(int(&m, "cpus_per_task"), Some(2), "{m}");
+    assert!(job.contains("#SBATCH --cpus-per-task=2"), "{job}");
+    assert!(!job.contains("not the 2 of --cpus"), "{job}");
+    assert!(job.contains("export FRACSEAL_MPIRUN="), "{job}");
+
+    // One LIGGGHTS process: no MPI, no launcher; the counts are still recorded.
+    let dir = tmp.path().join("external-1");
+    let (job, m) = generate(&dir, &[]);
+    assert_eq!(int(&m, "liggghts_processes"), Some(1), "{m}");
+    assert_eq!(int(&m, "openfoam_processes"), Some(1), "{m}");
+    assert_eq!(int(&m, "cpus_per_task"), Some(2), "{m}");
+    assert!(m["job"].get("mpi_launcher").is_none(), "{m}");
+    assert!(!job.contains("FRACSEAL_MPIRUN"), "{job}");
+    let under = run_by_hand(&dir, true);
+    assert!(under.contains("FRACSEAL_MPIRUN=unset"), "{under}");
+
+    // The native pair: no external process, the threads are the CPUs.
+    let dir = tmp.path().join("native");
+    let (job, m) = generate(&dir, &["--fluid", "native", "--particles", "native"]);
+    assert!(m["job"].get("liggghts_processes").is_none(), "{m}");
+    assert_eq!(int(&m, "threads"), Some(2), "{m}");
+    assert!(!job.contains("FRACSEAL_MPIRUN"), "{job}");
+}
