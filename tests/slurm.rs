@@ -13,6 +13,15 @@
 //!   (the pair is deterministic: timeseries.csv byte for byte, the summary apart from the
 //!   volatile keys); its script checkpoints and requeues on the warning too (every pair
 //!   checkpoints), which is not exercised here.
+//! - The sweep's job array: `fracseal sweep --emit slurm` of the tiny sweep of tests/sweep.rs
+//!   (2 points x 2 seeds, 0.2 fracture volumes), submitted with `sbatch`: every task ends
+//!   COMPLETED with exit 0:0, each run equals the local sweep's, and `fracseal sweep collect`
+//!   writes the local sweep's tables (sweep.csv's metrics, no volatile column; points.csv;
+//!   regime.csv).
+//! - LIGGGHTS on 2 MPI ranks with the native fluid (`external.liggghts_processes = 2`, the
+//!   first fracture volume): the job makes fracseal's launcher srun (`FRACSEAL_MPIRUN`, the
+//!   manifest's counts), LIGGGHTS runs on a 2 by 1 by 1 grid, and the result equals a local
+//!   run's under mpirun (the same comparison as the external pair's).
 //!
 //! The daemons belong to this test binary: it (re)starts them with scripts/setup-slurm.sh
 //! (quick once installed: scripts/test.sh has installed and started them before `cargo test`)
@@ -27,7 +36,10 @@ use std::time::{Duration, Instant};
 mod support;
 use support::liggghts::require_liggghts;
 use support::openfoam::require_openfoam;
-use support::results::{assert_results_files, bin, case_path};
+use support::results::{assert_results_files, bin, case_path, stderr};
+use support::sweep::{
+    assert_collect_equals_local, assert_same_runs, emit_slurm, run_sweep, sweep_file, TINY,
+};
 
 const SETUP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/setup-slurm.sh");
 
@@ -61,11 +73,18 @@ impl Cluster {
     /// `sbatch job.slurm` in `dir`, with this build's fracseal (and the OpenFOAM solver the
     /// tests use); returns the job id.
     fn submit(&mut self, dir: &Path) -> String {
+        self.submit_script(dir, "job.slurm")
+    }
+
+    /// `sbatch SCRIPT` in `dir`, as [`Cluster::submit`].
+    fn submit_script(&mut self, dir: &Path, script: &str) -> String {
         let mut sbatch = Command::new("sbatch");
         sbatch
-            .args(["--parsable", "job.slurm"])
+            .args(["--parsable", script])
             .current_dir(dir)
-            .env("FRACSEAL", env!("CARGO_BIN_EXE_fracseal"));
+            .env("FRACSEAL", env!("CARGO_BIN_EXE_fracseal"))
+            // The job script chooses the MPI launcher (srun under SLURM).
+            .env_remove("FRACSEAL_MPIRUN");
         if let Ok(solver) = fracseal::fluid::openfoam::solver_path() {
             sbatch.env("FRACSEAL_OPENFOAM_SOLVER", solver);
         }
@@ -101,15 +120,29 @@ impl Drop for Cluster {
     }
 }
 
-/// A job as `scontrol show job` tells it.
+/// A job (or one task of a job array) as `scontrol show job` tells it.
 #[derive(Debug)]
 struct Job {
     state: String,
     restarts: u32,
     exit_code: String,
+    /// The array task's index ("2"; "1-3" for tasks still pending together), if any.
+    array_task: Option<String>,
 }
 
-fn job(id: &str) -> Job {
+/// The states in which a job has ended.
+const ENDED: [&str; 6] = [
+    "COMPLETED",
+    "FAILED",
+    "CANCELLED",
+    "TIMEOUT",
+    "NODE_FAIL",
+    "OUT_OF_MEMORY",
+];
+
+/// Every record `scontrol show job -o ID` prints: one for a job, one per array task (pending
+/// tasks may share one) for a job array.
+fn records(id: &str) -> Vec<Job> {
     let o = Command::new("scontrol")
         .args(["show", "job", "-o", id])
         .output()
@@ -120,17 +153,30 @@ fn job(id: &str) -> Job {
         String::from_utf8_lossy(&o.stderr)
     );
     let text = String::from_utf8_lossy(&o.stdout);
-    let field = |name: &str| {
-        text.split_whitespace()
-            .find_map(|w| w.strip_prefix(name)?.strip_prefix('='))
-            .unwrap_or_else(|| panic!("no {name} in scontrol's {text}"))
-            .to_string()
-    };
-    Job {
-        state: field("JobState"),
-        restarts: field("Restarts").parse().unwrap(),
-        exit_code: field("ExitCode"),
-    }
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|line| {
+            let find = |name: &str| {
+                line.split_whitespace()
+                    .find_map(|w| w.strip_prefix(name)?.strip_prefix('='))
+                    .map(String::from)
+            };
+            let field =
+                |name: &str| find(name).unwrap_or_else(|| panic!("no {name} in scontrol's {line}"));
+            Job {
+                state: field("JobState"),
+                restarts: field("Restarts").parse().unwrap(),
+                exit_code: field("ExitCode"),
+                array_task: find("ArrayTaskId"),
+            }
+        })
+        .collect()
+}
+
+fn job(id: &str) -> Job {
+    let mut all = records(id);
+    assert_eq!(all.len(), 1, "job {id}: {all:?}");
+    all.pop().unwrap()
 }
 
 fn wait_for<T>(what: &str, timeout_s: u64, mut done: impl FnMut() -> Option<T>) -> T {
@@ -154,17 +200,36 @@ fn wait_until_done(id: &str, dir: &Path, timeout_s: u64) -> Job {
         timeout_s,
         || {
             let j = job(id);
-            let ended = [
-                "COMPLETED",
-                "FAILED",
-                "CANCELLED",
-                "TIMEOUT",
-                "NODE_FAIL",
-                "OUT_OF_MEMORY",
-            ];
-            ended.contains(&j.state.as_str()).then_some(j)
+            ENDED.contains(&j.state.as_str()).then_some(j)
         },
     )
+}
+
+/// Wait until every one of the `tasks` tasks of job array `id` has ended; returns them,
+/// sorted by task index.
+fn wait_until_array_done(id: &str, tasks: usize, logs: &Path, timeout_s: u64) -> Vec<Job> {
+    let mut all = wait_for(
+        &format!(
+            "the {tasks} tasks of job array {id} to end ({})",
+            output_of(logs)
+        ),
+        timeout_s,
+        || {
+            let all = records(id);
+            (all.len() == tasks && all.iter().all(|j| ENDED.contains(&j.state.as_str())))
+                .then_some(all)
+        },
+    );
+    let index = |j: &Job| -> usize {
+        j.array_task
+            .as_deref()
+            .and_then(|t| t.parse().ok())
+            .unwrap_or_else(|| panic!("not one array task: {j:?}"))
+    };
+    all.sort_by_key(index);
+    let got: Vec<usize> = all.iter().map(index).collect();
+    assert_eq!(got, (0..tasks).collect::<Vec<_>>(), "job array {id}");
+    all
 }
 
 /// The job's output file(s) in `dir`, for messages.
@@ -183,13 +248,17 @@ fn summary(out: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
 }
 
-/// `fracseal generate` of `case` into `dir` for a 2-CPU node, with the native pair or
-/// generate's default (the external pair); returns job.slurm's text.
-fn generate(case: &Path, dir: &Path, native: bool) -> String {
+/// `fracseal generate` of `case` into `dir` for a 2-CPU node, with the native pair, or
+/// generate's default (the external pair) where `pair` is None, and the `--set` overrides
+/// `set`; returns job.slurm's text.
+fn generate(case: &Path, dir: &Path, pair: Option<[&str; 2]>, set: &[&str]) -> String {
     let mut cmd = bin();
     cmd.arg("generate");
-    if native {
-        cmd.args(["--fluid", "native", "--particles", "native"]);
+    if let Some([fluid, particles]) = pair {
+        cmd.args(["--fluid", fluid, "--particles", particles]);
+    }
+    for s in set {
+        cmd.args(["--set", s]);
     }
     let o = cmd
         .args(["--cpus", "2", "--mem", "1G", "--time", "10:00"])
@@ -217,12 +286,14 @@ fn generate(case: &Path, dir: &Path, native: bool) -> String {
     assert!(!job.contains("OMPI_ALLOW_RUN_AS_ROOT"), "{job}");
     let manifest: toml::Value =
         toml::from_str(&std::fs::read_to_string(dir.join("manifest.toml")).unwrap()).unwrap();
-    let (pair, threads) = if native {
-        ("native", 2)
+    let [fluid, particles] = pair.unwrap_or(["openfoam", "liggghts"]);
+    let threads = if fluid == "native" && particles == "native" {
+        2
     } else {
-        ("openfoam", 1)
+        1
     };
-    assert_eq!(manifest["fluid_backend"].as_str(), Some(pair));
+    assert_eq!(manifest["fluid_backend"].as_str(), Some(fluid));
+    assert_eq!(manifest["particle_backend"].as_str(), Some(particles));
     assert_eq!(manifest["job"]["cpus_per_task"].as_integer(), Some(2));
     assert_eq!(manifest["job"]["threads"].as_integer(), Some(threads));
     assert_eq!(manifest["job"]["mem"].as_str(), Some("1G"));
@@ -237,9 +308,18 @@ fn generate(case: &Path, dir: &Path, native: bool) -> String {
     job
 }
 
-/// A local run of `case` with the given pair on `threads` threads into `out`.
+/// A local run of `case` with the given pair on `threads` threads into `out` (LIGGGHTS on
+/// several ranks under fracseal's default launcher, mpirun, with OpenMPI's run-as-root
+/// settings where the test runs as root).
 fn run_locally(case: &Path, out: &Path, pair: [&str; 2], threads: &str) {
-    let o = bin()
+    let mut cmd = bin();
+    cmd.env_remove("FRACSEAL_MPIRUN");
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } == 0 {
+        cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+    }
+    let o = cmd
         .args(["run", "--quiet", "--threads", threads])
         .args(["--fluid", pair[0], "--particles", pair[1], "--out"])
         .arg(out)
@@ -286,7 +366,7 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     // 1. The job runs to a complete result.
     let t = Instant::now();
     let dir = tmp.path().join("job");
-    generate(&ci, &dir, true);
+    generate(&ci, &dir, Some(["native", "native"]), &[]);
     let id = cluster.submit(&dir);
     let j = wait_until_done(&id, &dir, 180);
     let log = output_of(&dir);
@@ -299,7 +379,7 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     // 2. The time-limit warning: checkpoint, partial folder, requeue, resume.
     let t = Instant::now();
     let dir = tmp.path().join("requeue");
-    generate(&ci, &dir, true);
+    generate(&ci, &dir, Some(["native", "native"]), &[]);
     let id = cluster.submit(&dir);
     let results = dir.join("results");
     // Past the start-up (a run stopped there has nothing to resume), well before the end.
@@ -374,7 +454,42 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
         t.elapsed().as_secs_f64()
     );
 
-    // 3. The external pair, on the CI case's first fracture volume.
+    // 3. The sweep's job array: `fracseal sweep --emit slurm`, every task through sbatch,
+    // then `fracseal sweep collect`, against the local sweep.
+    let t = Instant::now();
+    let sweep_dir = tmp.path().join("sweep");
+    std::fs::create_dir(&sweep_dir).unwrap();
+    let file = sweep_file(&sweep_dir, TINY);
+    let (local_sweep, array) = (sweep_dir.join("local"), sweep_dir.join("array"));
+    let o = run_sweep(&file, &local_sweep);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let local_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let (names, script) = emit_slurm(&file, &array, &["--time", "10:00"]);
+    assert_eq!(names.len(), 4, "2 points x 2 seeds");
+    assert!(script.contains("#SBATCH --cpus-per-task=1"), "{script}");
+    let id = cluster.submit_script(&array, "sweep.slurm");
+    let logs = array.join("logs");
+    let tasks = wait_until_array_done(&id, names.len(), &logs, 180);
+    for (i, j) in tasks.iter().enumerate() {
+        assert_eq!(
+            j.state,
+            "COMPLETED",
+            "task {i} of {id}: {j:?}\n{}",
+            output_of(&logs)
+        );
+        assert_eq!(j.exit_code, "0:0", "task {i} of {id}: {}", output_of(&logs));
+    }
+    assert_same_runs(&local_sweep, &array, &names);
+    let (head, rows) = assert_collect_equals_local(&local_sweep, &array);
+    println!(
+        "sweep array job {id}: {} tasks COMPLETED (exit 0:0) in {:.1} s (the local sweep: {local_s:.1} s); sweep collect's {rows} runs x {} columns, points.csv and regime.csv equal the local sweep's",
+        tasks.len(),
+        t.elapsed().as_secs_f64(),
+        head.len()
+    );
+
+    // 4. The external pair, on the CI case's first fracture volume.
     require_openfoam();
     require_liggghts();
     let t = Instant::now();
@@ -382,7 +497,7 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     let local = tmp.path().join("local-external");
     run_locally(&short, &local, ["openfoam", "liggghts"], "1");
     let dir = tmp.path().join("external");
-    let script = generate(&short, &dir, false);
+    let script = generate(&short, &dir, None, &[]);
     for line in [
         "THREADS=1",
         "--fluid openfoam --particles liggghts --out results",
@@ -401,6 +516,57 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     assert_same_as_local(&results, &local, "the external job");
     println!(
         "job {id} (openfoam+liggghts, 1 fracture volume) and its local run: {:.1} s",
+        t.elapsed().as_secs_f64()
+    );
+
+    // 5. LIGGGHTS on 2 MPI ranks with the native fluid: the job makes fracseal's launcher
+    // srun, against a local run under mpirun.
+    let t = Instant::now();
+    let mpi_case = tmp.path().join("wedge-ci-1fv-mpi.toml");
+    let text = std::fs::read_to_string(&short).unwrap();
+    std::fs::write(
+        &mpi_case,
+        format!("{text}\n[external]\nliggghts_processes = 2\n"),
+    )
+    .unwrap();
+    let local = tmp.path().join("local-mpi");
+    run_locally(&mpi_case, &local, ["native", "liggghts"], "1");
+    let local_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let dir = tmp.path().join("mpi");
+    let script = generate(&mpi_case, &dir, Some(["native", "liggghts"]), &[]);
+    let srun = "srun --mpi=pmix --cpus-per-task=1 --input=0";
+    assert!(
+        script.contains(&format!("export FRACSEAL_MPIRUN=\"{srun}\"")),
+        "{script}"
+    );
+    let manifest: toml::Value =
+        toml::from_str(&std::fs::read_to_string(dir.join("manifest.toml")).unwrap()).unwrap();
+    assert_eq!(manifest["job"]["liggghts_processes"].as_integer(), Some(2));
+    assert_eq!(manifest["job"]["openfoam_processes"].as_integer(), Some(0));
+    let id = cluster.submit(&dir);
+    let j = wait_until_done(&id, &dir, 180);
+    let log = output_of(&dir);
+    assert_eq!(j.state, "COMPLETED", "job {id}: {j:?}\n{log}");
+    assert_eq!(j.exit_code, "0:0", "{log}");
+    assert!(
+        log.contains(&format!("LIGGGHTS on 2 ranks: {srun} -n 2 liggghts")),
+        "{log}"
+    );
+    let results = dir.join("results");
+    for (out, label) in [
+        (&results, "the job (srun)"),
+        (&local, "the local run (mpirun)"),
+    ] {
+        let lig = std::fs::read_to_string(out.join("liggghts/log.liggghts")).unwrap();
+        assert!(
+            lig.contains("2 by 1 by 1 MPI processor grid"),
+            "{label}: LIGGGHTS did not run on 2 ranks"
+        );
+    }
+    assert_same_as_local(&results, &local, "the LIGGGHTS x 2 job");
+    println!(
+        "job {id} (native+liggghts x 2 under srun, 1 fracture volume): equal to the local mpirun run; {:.1} s (the local run: {local_s:.1} s)",
         t.elapsed().as_secs_f64()
     );
     println!("all: {:.1} s", t0.elapsed().as_secs_f64());
