@@ -323,15 +323,32 @@ impl NativeDem {
     /// Particle-particle pairs in contact now (overlap > 0), and particle-wall contacts.
     pub fn contact_counts(&self) -> (usize, usize) {
         let p = &self.p;
+        let touch = |i: usize, j: usize| (p.x[i] - p.x[j]).norm() < p.radius[i] + p.radius[j];
         let mut pairs = 0;
-        // Through the neighbour list, which is current except just after an insert or remove.
         if !self.dirty {
+            // Through the neighbour list, current except just after an insert or remove.
             for i in 0..p.len() {
                 let (s, e) = (self.nl.start[i] as usize, self.nl.start[i + 1] as usize);
-                for &j in &self.nl.j[s..e] {
-                    let j = j as usize;
-                    if (p.x[i] - p.x[j]).norm() < p.radius[i] + p.radius[j] {
-                        pairs += 1;
+                pairs += self.nl.j[s..e]
+                    .iter()
+                    .filter(|&&j| touch(i, j as usize))
+                    .count();
+            }
+        } else {
+            // After an insert or remove (a run's step ends with them): bins as wide as the
+            // largest diameter, each pair once.
+            let width = 2.0 * p.radius.iter().cloned().fold(0.0, f64::max);
+            let bin = |x: &Vec3| (x / width.max(1e-300)).map(|c| c.floor() as i64);
+            let mut bins: std::collections::HashMap<_, Vec<usize>> = Default::default();
+            for i in 0..p.len() {
+                bins.entry(bin(&p.x[i])).or_default().push(i);
+            }
+            for i in 0..p.len() {
+                let b = bin(&p.x[i]);
+                for (dx, dy, dz) in neighbour_bin_offsets() {
+                    let key = b + nalgebra::Vector3::new(dx, dy, dz);
+                    if let Some(list) = bins.get(&key) {
+                        pairs += list.iter().filter(|&&j| j > i && touch(i, j)).count();
                     }
                 }
             }
@@ -438,6 +455,11 @@ impl NativeDem {
         self.times.integration_s += (t3 - t2).as_secs_f64();
         d2
     }
+}
+
+/// The 27 offsets of a bin and its neighbours.
+fn neighbour_bin_offsets() -> impl Iterator<Item = (i64, i64, i64)> {
+    (-1..=1).flat_map(|x| (-1..=1).flat_map(move |y| (-1..=1).map(move |z| (x, y, z))))
 }
 
 /// The file of a native DEM checkpoint.
@@ -754,6 +776,24 @@ mod tests {
             .collect();
         v.sort_by_key(|e| e.0);
         v
+    }
+
+    /// The counts right after an insert (no current list: counted from bins) equal the
+    /// list's count before it.
+    #[test]
+    fn contact_counts_hold_after_an_insert() {
+        let mut dem = cluster(0.02e-3, 200);
+        dem.advance(2e-8, 20).unwrap();
+        let (pairs, walls) = dem.contact_counts();
+        assert!(pairs > 20, "{pairs} pairs in a jostling cluster");
+        let far = NewParticle {
+            id: 1,
+            position: Vec3::new(1.0, 1.0, 1.0),
+            velocity: Vec3::zeros(),
+            radius: 0.165e-3,
+        };
+        dem.insert(&[far]).unwrap();
+        assert_eq!(dem.contact_counts(), (pairs, walls));
     }
 
     #[test]
