@@ -390,6 +390,10 @@ pub struct External {
     /// MPI ranks of LIGGGHTS (`mpirun -np N liggghts`, rank 0 on this machine: the exchange
     /// goes through named pipes here); 1 runs it without MPI.
     pub liggghts_processes: usize,
+    /// MPI ranks of the OpenFOAM solver: more than 1 decomposes the case (`decomposePar`,
+    /// method `simple`) and runs `mpirun -np N fracsealFoam -parallel`, with the coupling
+    /// fields written and read per processor (src/fluid/openfoam/mod.rs); 1 runs it serial.
+    pub openfoam_processes: usize,
 }
 
 impl Default for External {
@@ -397,6 +401,7 @@ impl Default for External {
         External {
             timeout_s: 60.0,
             liggghts_processes: 1,
+            openfoam_processes: 1,
         }
     }
 }
@@ -584,6 +589,27 @@ mod tests {
         assert_eq!(e.line, Some(2));
         let ok = Case::from_toml("[external]\ntimeout_s = 5\n", "t").unwrap();
         assert_eq!(ok.external.timeout_s, 5.0);
+    }
+
+    #[test]
+    fn process_counts_are_validated() {
+        for key in ["liggghts_processes", "openfoam_processes"] {
+            for bad in [0, 4097] {
+                let e = Case::from_toml(&format!("[external]\n{key} = {bad}\n"), "t").unwrap_err();
+                assert_eq!(e.key, format!("external.{key}"), "{e}");
+                assert_eq!(e.line, Some(2));
+                assert!(e.to_string().contains("1 to 4096"), "{e}");
+            }
+            let ok = Case::from_toml(&format!("[external]\n{key} = 4\n"), "t").unwrap();
+            let n = [
+                ok.external.liggghts_processes,
+                ok.external.openfoam_processes,
+            ];
+            assert_eq!(n.iter().sum::<usize>(), 5, "{key}");
+        }
+        let e = Case::from_toml("[external]\nopenfoam_processes = -1\n", "t").unwrap_err();
+        assert_eq!(e.key, "external.openfoam_processes", "{e}");
+        assert_eq!(Case::default().external.openfoam_processes, 1);
     }
 
     #[test]

@@ -391,12 +391,19 @@ fn external(case: &Case, ck: &Checker) -> Check {
         case.external.timeout_s,
         EXTERNAL_TIMEOUT_S,
     )?;
-    let n = case.external.liggghts_processes;
-    if !(1..=4096).contains(&n) {
-        return Err(ck.error(
+    for (key, n) in [
+        (
             "external.liggghts_processes",
-            format!("must be 1 to 4096 MPI ranks, got {n}"),
-        ));
+            case.external.liggghts_processes,
+        ),
+        (
+            "external.openfoam_processes",
+            case.external.openfoam_processes,
+        ),
+    ] {
+        if !(1..=4096).contains(&n) {
+            return Err(ck.error(key, format!("must be 1 to 4096 MPI ranks, got {n}")));
+        }
     }
     Ok(())
 }
