@@ -88,6 +88,45 @@ const TEMPLATES: &[(&str, &str)] = &[
     ),
 ];
 
+/// system/decomposeParDict, written only for a decomposed case
+/// (`external.openfoam_processes` > 1): a serial case's files stay as they were.
+const DECOMPOSE_TEMPLATE: (&str, &str) = (
+    "system/decomposeParDict",
+    include_str!("../../../templates/openfoam/case/system/decomposeParDict"),
+);
+
+/// The case key that sets the number of OpenFOAM processes.
+pub const PROCESSES_KEY: &str = "external.openfoam_processes";
+
+/// How `simple` decomposition splits `mesh` into `processes` parts: parts (a, b, c) along x,
+/// y and z with a b c = `processes`, at most one part per cell layer, and the fewest faces
+/// between parts ((a - 1) ny nz + (b - 1) nx nz + (c - 1) nx ny; on a tie the most parts
+/// along x, then y). An error names the key where no such split exists.
+pub fn decomposition_split(mesh: &Mesh, processes: usize) -> Result<[usize; 3]> {
+    let (nx, ny, nz) = (mesh.nx, mesh.ny, mesh.nz);
+    let mut best: Option<(usize, [usize; 3])> = None;
+    for a in (1..=processes.min(nx)).filter(|a| processes.is_multiple_of(*a)) {
+        let rest = processes / a;
+        for b in (1..=rest.min(ny)).filter(|b| rest.is_multiple_of(*b)) {
+            let c = rest / b;
+            if c > nz {
+                continue;
+            }
+            let faces = (a - 1) * ny * nz + (b - 1) * nx * nz + (c - 1) * nx * ny;
+            // a and b ascend: on a tie the later split has more parts along x (or as many
+            // along x and more along y).
+            if best.is_none_or(|(f, _)| faces <= f) {
+                best = Some((faces, [a, b, c]));
+            }
+        }
+    }
+    best.map(|(_, split)| split).ok_or_else(|| {
+        anyhow::anyhow!(
+            "`{PROCESSES_KEY}` = {processes}: the mesh of {nx} x {ny} x {nz} cells cannot be split into {processes} parts along its axes (at least one cell layer per part; decomposition `simple`)"
+        )
+    })
+}
+
 /// Exchange folders the solver keeps on disk behind the current step.
 pub const KEEP_TIMES: usize = 3;
 
@@ -243,7 +282,21 @@ pub fn write_mesh_case(
         g => vector(&props.gravity),
         u_in => vector(&props.inlet_velocity),
     };
-    for (name, _) in TEMPLATES {
+    let processes = case.external.openfoam_processes;
+    let mut names: Vec<&str> = TEMPLATES.iter().map(|(name, _)| *name).collect();
+    let mut ctx = ctx;
+    if processes > 1 {
+        let split = decomposition_split(mesh, processes)?;
+        env.add_template(DECOMPOSE_TEMPLATE.0, DECOMPOSE_TEMPLATE.1)
+            .context("template system/decomposeParDict does not parse")?;
+        ctx = context! {
+            processes => processes,
+            split => format!("({} {} {})", split[0], split[1], split[2]),
+            ..ctx
+        };
+        names.push(DECOMPOSE_TEMPLATE.0);
+    }
+    for name in names {
         let text = env
             .get_template(name)?
             .render(&ctx)
@@ -317,6 +370,42 @@ mod tests {
         );
         let e = foam_patches(&closed).unwrap_err().to_string();
         assert!(e.contains("outlet"), "{e}");
+    }
+
+    #[test]
+    fn decomposition_splits_the_axes_with_the_most_cells_per_part() {
+        let mut case = Case::default();
+        let wedge = Mesh::wedge(&case); // 50 x 1 x 13
+        assert_eq!(decomposition_split(&wedge, 1).unwrap(), [1, 1, 1]);
+        assert_eq!(decomposition_split(&wedge, 2).unwrap(), [2, 1, 1]);
+        assert_eq!(decomposition_split(&wedge, 8).unwrap(), [4, 1, 2]);
+        assert_eq!(decomposition_split(&wedge, 26).unwrap(), [13, 1, 2]);
+        assert_eq!(decomposition_split(&wedge, 13).unwrap(), [13, 1, 1]);
+        assert_eq!(decomposition_split(&wedge, 650).unwrap(), [50, 1, 13]);
+        case.mesh.nx = 5;
+        case.mesh.nz = 3;
+        let ci = Mesh::wedge(&case);
+        assert_eq!(decomposition_split(&ci, 2).unwrap(), [2, 1, 1]);
+        assert_eq!(decomposition_split(&ci, 6).unwrap(), [3, 1, 2]);
+        for n in [0, 7, 16, 4096] {
+            let e = decomposition_split(&ci, n).unwrap_err().to_string();
+            assert!(e.contains("external.openfoam_processes"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_decomposed_case_gets_its_decompose_par_dict() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut case = Case::default();
+        write_case(&case, "test", dir.path()).unwrap();
+        assert!(!dir.path().join("system/decomposeParDict").exists());
+        case.external.openfoam_processes = 8;
+        write_case(&case, "test", dir.path()).unwrap();
+        let d = std::fs::read_to_string(dir.path().join("system/decomposeParDict")).unwrap();
+        assert!(d.contains("numberOfSubdomains 8;"), "{d}");
+        assert!(d.contains("method          simple;"), "{d}");
+        assert!(d.contains("(4 1 2)"), "{d}");
+        assert!(!d.contains("{{"), "{d}");
     }
 
     #[test]

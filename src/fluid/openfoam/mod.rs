@@ -50,6 +50,43 @@
 //! [`case::KEEP_TIMES`] exchange folders and every full-output folder (every
 //! `output.field_interval` seconds of the case), and removes the others as it goes.
 //!
+//! # On several processes (`external.openfoam_processes` = N > 1)
+//!
+//! After blockMesh, fracseal writes `system/decomposeParDict` (method `simple`, the split of
+//! [`case::decomposition_split`]: scotch is a stub in Debian's build), runs `decomposePar
+//! -force`, and starts `mpirun -n N fracsealFoam -parallel` ([`crate::external::mpi_command`]:
+//! `$FRACSEAL_MPIRUN` names another launcher and its options, `--oversubscribe` where mpirun's
+//! N exceeds this machine's CPUs; fracseal sets none of OpenMPI's run-as-root settings). The
+//! lines on stdin and stdout are the same: the launcher forwards fracseal's stdin to rank 0
+//! (mpirun does; under srun, `--input=0`), which broadcasts each line to
+//! every rank; only rank 0 answers, and only once every rank has written its files; the flows
+//! and the continuity error in `done` are global sums.
+//!
+//! **The exchange is per processor, mapped by fracseal** (the documented choice of issue 16,
+//! point 4). At the start fracseal reads each processor's
+//! `processorK/constant/polyMesh/cellProcAddressing` ([`Decomposition`]: processor K's cell
+//! i is native cell `cells[K][i]`; together they must hold every cell once). Each step it
+//! writes processor K's values of voidfraction, Ksl and Us into `processorK/<time>/` (with
+//! `processor { type processor; }` for the processor patches in the boundary field, beside
+//! `".*"` zeroGradient), and reads U, p_rgh, gradp_rgh and divTau back from every
+//! `processorK/<time>/`, putting each value at its native cell. So every list fracseal sees
+//! stays in the native cell order, whatever the decomposition. Why not the master scattering
+//! global files: each rank then reads and writes only its own cells in the solver's own
+//! parallel layout (what reconstructPar and foamToVTK read, no gather through rank 0, no
+//! second file format in the C++), and the mapping is a few lines of Rust on lists fracseal
+//! already holds.
+//!
+//! **A filesystem every node sees.** fracseal writes and reads the processor folders itself,
+//! and every rank reads the case's `system/` and its own `processorK/`: the run's folder
+//! (`--out`) must be on a filesystem shared by fracseal's node and every node that holds a
+//! rank (NFS, Lustre, GPFS; not a node-local /tmp). Ranks on other nodes also need OpenFOAM's
+//! environment (`WM_PROJECT_DIR`, set here for the local ones).
+//!
+//! **No checkpoints.** A decomposed run reports [`FluidSolver::checkpoints`] false: its
+//! checkpoint would have to hold every processor's fields, and the byte-for-byte resume is
+//! tested only for the serial solver; a signal ends such a run partial without one.
+//! N = 1 is the serial path above, unchanged.
+//!
 //! # Failures
 //!
 //! The process is watched: an answer that does not come within the step timeout, or a closed
@@ -64,7 +101,7 @@ mod process;
 use crate::case::Case;
 use crate::fluid::{CouplingFields, FluidProperties, FluidSolver, FluidStepReport};
 use crate::geometry::Mesh;
-use crate::io::foam::{self, dims, Format};
+use crate::io::foam::{self, dims, Boundary, Format};
 use crate::timing::ExchangeTiming;
 use crate::Vec3;
 use anyhow::{anyhow, bail, Context, Result};
@@ -245,6 +282,99 @@ pub struct OpenFoamFluid {
     div_tau: Vec<Vec3>,
     timing: ExchangeTiming,
     version: Option<String>,
+    /// The decomposition of a case on several processes (`external.openfoam_processes` > 1).
+    decomposition: Option<Decomposition>,
+}
+
+/// A decomposed case's cell addressing (decomposePar's
+/// `processorK/constant/polyMesh/cellProcAddressing`): for each processor K, the native
+/// (global) cell of each of its cells, in its own order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decomposition {
+    pub cells: Vec<Vec<usize>>,
+}
+
+impl Decomposition {
+    /// Read the addressing of `processors` processors of the case `dir`: together they must
+    /// hold each of the `n_cells` cells exactly once.
+    pub fn read(dir: &Path, processors: usize, n_cells: usize) -> Result<Decomposition> {
+        let mut seen = vec![false; n_cells];
+        let mut cells = Vec::with_capacity(processors);
+        for k in 0..processors {
+            let path = processor_dir(dir, k).join("constant/polyMesh/cellProcAddressing");
+            let list = foam::read_label_list(&path)?;
+            let mut local = Vec::with_capacity(list.len());
+            for c in list {
+                let ok = usize::try_from(c).ok().filter(|&c| c < n_cells);
+                let Some(c) = ok.filter(|&c| !std::mem::replace(&mut seen[c], true)) else {
+                    bail!(
+                        "{}: cell {c} is not a cell of the {n_cells}-cell mesh or is held twice",
+                        path.display()
+                    );
+                };
+                local.push(c);
+            }
+            cells.push(local);
+        }
+        if let Some(c) = seen.iter().position(|s| !s) {
+            bail!(
+                "the decomposition of {} into {processors} processors leaves cell {c} out",
+                dir.display()
+            );
+        }
+        Ok(Decomposition { cells })
+    }
+
+    /// Processor `k`'s values of the global list `global`.
+    fn local<T: Copy>(&self, k: usize, global: &[T]) -> Vec<T> {
+        self.cells[k].iter().map(|&c| global[c]).collect()
+    }
+
+    /// Put processor `k`'s values `local` into the global list `global`.
+    fn put<T: Copy>(&self, k: usize, local: &[T], global: &mut [T]) {
+        for (&c, v) in self.cells[k].iter().zip(local) {
+            global[c] = *v;
+        }
+    }
+}
+
+/// `<case>/processorK`.
+pub fn processor_dir(dir: &Path, k: usize) -> PathBuf {
+    dir.join(format!("processor{k}"))
+}
+
+/// The solver's command: the program alone on one process; on more, under
+/// `mpirun -n N ... -parallel` ([`crate::external::mpi_command`]).
+fn solver_command(solver: &Path, dir: &Path, processes: usize) -> Command {
+    if processes <= 1 {
+        return foam_command(solver, dir);
+    }
+    let mut c = crate::external::mpi_command(processes, &solver.to_string_lossy());
+    // An absolute case path: ranks on other nodes need not start in fracseal's folder.
+    let dir = std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf());
+    c.arg("-parallel").arg("-case").arg(dir);
+    if std::env::var_os("WM_PROJECT_DIR").is_none() {
+        c.env("WM_PROJECT_DIR", WM_PROJECT_DIR);
+    }
+    c
+}
+
+/// Start the solver on `processes` processes; an MPI launcher that cannot start is named with
+/// the case key.
+fn start_solver(solver: &Path, dir: &Path, processes: usize, log: &Path) -> Result<SolverProcess> {
+    let started = SolverProcess::start(solver_command(solver, dir, processes), SOLVER_NAME, log);
+    if processes > 1 {
+        started.with_context(|| {
+            format!(
+                "`{}` = {processes}: cannot start `{} -n {processes} {SOLVER_NAME} -parallel` (OpenMPI's mpirun, or the launcher ${} names)",
+                case::PROCESSES_KEY,
+                crate::external::mpi_launcher().join(" "),
+                crate::external::MPI_LAUNCHER_ENV
+            )
+        })
+    } else {
+        started
+    }
 }
 
 impl OpenFoamFluid {
@@ -284,10 +414,30 @@ impl OpenFoamFluid {
     ) -> Result<OpenFoamFluid> {
         let solver = solver_path()?;
         let dir = dir.join("openfoam");
+        let processes = case.external.openfoam_processes;
         case::write_mesh_case(case, &mesh, &props, source, &dir)?;
         run_utility("blockMesh", &[], &dir)?;
+        let decomposition = if processes > 1 {
+            // -force: a resumed run's folder holds the processor folders of its first part.
+            run_utility("decomposePar", &["-force"], &dir).with_context(|| {
+                format!(
+                    "`{}` = {processes}: decomposing the OpenFOAM case with decomposePar",
+                    case::PROCESSES_KEY
+                )
+            })?;
+            Some(
+                Decomposition::read(&dir, processes, mesh.n_cells()).with_context(|| {
+                    format!(
+                        "`{}` = {processes}: reading decomposePar's cell addressing",
+                        case::PROCESSES_KEY
+                    )
+                })?,
+            )
+        } else {
+            None
+        };
         let log = dir.join(format!("log.{SOLVER_NAME}"));
-        let mut process = SolverProcess::start(foam_command(&solver, &dir), SOLVER_NAME, &log)?;
+        let mut process = start_solver(&solver, &dir, processes, &log)?;
         let time_name = process.expect("ready", timeouts.start)?.trim().to_string();
         let version = std::fs::read_to_string(&log)
             .ok()
@@ -308,7 +458,18 @@ impl OpenFoamFluid {
             div_tau: vec![Vec3::zeros(); n],
             timing: ExchangeTiming::default(),
             version,
+            decomposition,
         })
+    }
+
+    /// The processes the solver runs on (`external.openfoam_processes`).
+    pub fn processes(&self) -> usize {
+        self.decomposition.as_ref().map_or(1, |d| d.cells.len())
+    }
+
+    /// The decomposition, on more than one process.
+    pub fn decomposition(&self) -> Option<&Decomposition> {
+        self.decomposition.as_ref()
     }
 
     /// The OpenFOAM case folder.
@@ -394,8 +555,7 @@ impl OpenFoamFluid {
         }
         crate::io::write_atomic(&dict, text.as_bytes())?;
         let log = self.dir.join(format!("log.{SOLVER_NAME}"));
-        self.process =
-            SolverProcess::start(foam_command(&self.solver, &self.dir), SOLVER_NAME, &log)?;
+        self.process = start_solver(&self.solver, &self.dir, self.processes(), &log)?;
         let ready = self.process.expect("ready", self.timeouts.start)?;
         if ready.trim() != time {
             return Err(self.process.failure(&format!(
@@ -407,16 +567,119 @@ impl OpenFoamFluid {
     }
 }
 
+impl OpenFoamFluid {
+    fn refuse_decomposed_checkpoint(&self) -> Result<()> {
+        if self.decomposition.is_some() {
+            bail!(
+                "the OpenFOAM fluid on {} processes (`{}`) writes no checkpoints; run it on 1 to checkpoint",
+                self.processes(),
+                case::PROCESSES_KEY
+            );
+        }
+        Ok(())
+    }
+
+    /// Write the coupler's fields of the step to `time`: into `<case>/<time>/` on one
+    /// process; on several, each processor's cells into `<case>/processorK/<time>/`.
+    fn write_coupling_fields(&self, time: &str, fields: &CouplingFields) -> Result<()> {
+        let write = |folder: &Path, eps: &[f64], ksl: &[f64], us: &[Vec3], b: Boundary| {
+            std::fs::create_dir_all(folder)
+                .with_context(|| format!("cannot create {}", folder.display()))?;
+            foam::write_scalar_field_with(
+                &folder.join("voidfraction"),
+                "voidfraction",
+                time,
+                dims::NONE,
+                eps,
+                Format::Binary,
+                b,
+            )?;
+            foam::write_scalar_field_with(
+                &folder.join("Ksl"),
+                "Ksl",
+                time,
+                dims::KSL,
+                ksl,
+                Format::Binary,
+                b,
+            )?;
+            foam::write_vector_field_with(
+                &folder.join("Us"),
+                "Us",
+                time,
+                dims::VELOCITY,
+                us,
+                Format::Binary,
+                b,
+            )
+        };
+        match &self.decomposition {
+            None => write(
+                &self.dir.join(time),
+                &fields.void_fraction,
+                &fields.ksl,
+                &fields.us,
+                Boundary::ZeroGradient,
+            ),
+            Some(d) => (0..d.cells.len()).try_for_each(|k| {
+                write(
+                    &processor_dir(&self.dir, k).join(time),
+                    &d.local(k, &fields.void_fraction),
+                    &d.local(k, &fields.ksl),
+                    &d.local(k, &fields.us),
+                    Boundary::Decomposed,
+                )
+            }),
+        }
+    }
+
+    /// Read the solver's results of `time` (from `<case>/<time>/`, or every
+    /// `<case>/processorK/<time>/`) in the native cell order, in SI dynamic units.
+    fn read_results(&mut self, time: &str) -> Result<()> {
+        let rho = self.props.density;
+        let n = self.mesh.n_cells();
+        match &self.decomposition {
+            None => {
+                let folder = self.dir.join(time);
+                self.velocity = foam::read_vector_field(&folder.join("U"), n)?;
+                self.pressure = foam::read_scalar_field(&folder.join("p_rgh"), n)?;
+                self.pressure_gradient = foam::read_vector_field(&folder.join("gradp_rgh"), n)?;
+                self.div_tau = foam::read_vector_field(&folder.join("divTau"), n)?;
+            }
+            Some(d) => {
+                for k in 0..d.cells.len() {
+                    let folder = processor_dir(&self.dir, k).join(time);
+                    let m = d.cells[k].len();
+                    let u = foam::read_vector_field(&folder.join("U"), m)?;
+                    d.put(k, &u, &mut self.velocity);
+                    let p = foam::read_scalar_field(&folder.join("p_rgh"), m)?;
+                    d.put(k, &p, &mut self.pressure);
+                    let g = foam::read_vector_field(&folder.join("gradp_rgh"), m)?;
+                    d.put(k, &g, &mut self.pressure_gradient);
+                    let t = foam::read_vector_field(&folder.join("divTau"), m)?;
+                    d.put(k, &t, &mut self.div_tau);
+                }
+            }
+        }
+        self.pressure.iter_mut().for_each(|p| *p *= rho);
+        self.pressure_gradient.iter_mut().for_each(|g| *g *= rho);
+        self.div_tau.iter_mut().for_each(|g| *g *= rho);
+        Ok(())
+    }
+}
+
 impl FluidSolver for OpenFoamFluid {
     fn name(&self) -> &'static str {
         "openfoam"
     }
 
+    /// Serial only: a decomposed run writes no checkpoint (module docs).
     fn checkpoints(&self) -> bool {
-        true
+        self.decomposition.is_none()
     }
 
     fn save_checkpoint(&mut self, dir: &Path) -> Result<()> {
+        self.refuse_decomposed_checkpoint()?;
         self.process.send("write")?;
         let wrote = self.process.expect("wrote", self.timeouts.step)?;
         if wrote.trim() != self.time_name {
@@ -445,6 +708,7 @@ impl FluidSolver for OpenFoamFluid {
     }
 
     fn load_checkpoint(&mut self, dir: &Path) -> Result<()> {
+        self.refuse_decomposed_checkpoint()?;
         let (time, velocity, pressure, pressure_gradient, div_tau, timing): SavedState =
             crate::io::read_state(&dir.join(CHECKPOINT_STATE))?;
         let n = self.mesh.n_cells();
@@ -479,7 +743,6 @@ impl FluidSolver for OpenFoamFluid {
             bail!("the CFD step must be positive, got {dt}");
         }
         self.check_fields(fields)?;
-        let n = self.mesh.n_cells();
         let t0 = Instant::now();
         self.process.send(&format!("step {dt:?}"))?;
         let time = self
@@ -493,33 +756,7 @@ impl FluidSolver for OpenFoamFluid {
             )));
         }
         let t1 = Instant::now();
-        let folder = self.dir.join(&time);
-        std::fs::create_dir_all(&folder)
-            .with_context(|| format!("cannot create {}", folder.display()))?;
-        foam::write_scalar_field(
-            &folder.join("voidfraction"),
-            "voidfraction",
-            &time,
-            dims::NONE,
-            &fields.void_fraction,
-            Format::Binary,
-        )?;
-        foam::write_scalar_field(
-            &folder.join("Ksl"),
-            "Ksl",
-            &time,
-            dims::KSL,
-            &fields.ksl,
-            Format::Binary,
-        )?;
-        foam::write_vector_field(
-            &folder.join("Us"),
-            "Us",
-            &time,
-            dims::VELOCITY,
-            &fields.us,
-            Format::Binary,
-        )?;
+        self.write_coupling_fields(&time, fields)?;
         let t2 = Instant::now();
         self.process.send("go")?;
         let done = self.process.expect("done", self.timeouts.step)?;
@@ -538,14 +775,7 @@ impl FluidSolver for OpenFoamFluid {
         .ok_or_else(|| anyhow!("malformed answer `done {done}` to the step to {time}"))?;
 
         let t3 = Instant::now();
-        let rho = self.props.density;
-        self.velocity = foam::read_vector_field(&folder.join("U"), n)?;
-        self.pressure = foam::read_scalar_field(&folder.join("p_rgh"), n)?;
-        self.pressure.iter_mut().for_each(|p| *p *= rho);
-        self.pressure_gradient = foam::read_vector_field(&folder.join("gradp_rgh"), n)?;
-        self.pressure_gradient.iter_mut().for_each(|g| *g *= rho);
-        self.div_tau = foam::read_vector_field(&folder.join("divTau"), n)?;
-        self.div_tau.iter_mut().for_each(|g| *g *= rho);
+        self.read_results(&time)?;
         let t4 = Instant::now();
         self.timing.steps += 1;
         self.timing.handshake_s += (t1 - t0).as_secs_f64();
@@ -598,6 +828,52 @@ impl FluidSolver for OpenFoamFluid {
 
     fn exchange_timing(&self) -> Option<ExchangeTiming> {
         Some(self.timing)
+    }
+}
+
+#[cfg(test)]
+mod decomposition_tests {
+    use super::*;
+
+    fn write_addressing(dir: &Path, k: usize, cells: &[i32]) {
+        let folder = processor_dir(dir, k).join("constant/polyMesh");
+        std::fs::create_dir_all(&folder).unwrap();
+        let list: Vec<String> = cells.iter().map(|c| c.to_string()).collect();
+        let text = format!(
+            "FoamFile {{ version 2.0; format ascii; class labelList; object cellProcAddressing; }}\n{}\n(\n{}\n)\n",
+            cells.len(),
+            list.join("\n")
+        );
+        std::fs::write(folder.join("cellProcAddressing"), text).unwrap();
+    }
+
+    #[test]
+    fn addressing_maps_each_processor_to_native_cells() {
+        let dir = tempfile::tempdir().unwrap();
+        write_addressing(dir.path(), 0, &[0, 1, 5]);
+        write_addressing(dir.path(), 1, &[2, 3, 4]);
+        let d = Decomposition::read(dir.path(), 2, 6).unwrap();
+        assert_eq!(d.cells, vec![vec![0, 1, 5], vec![2, 3, 4]]);
+        let global: Vec<f64> = (0..6).map(|c| c as f64 * 10.0).collect();
+        assert_eq!(d.local(0, &global), vec![0.0, 10.0, 50.0]);
+        let mut back = vec![0.0; 6];
+        for k in 0..2 {
+            let local = d.local(k, &global);
+            d.put(k, &local, &mut back);
+        }
+        assert_eq!(back, global);
+        // A cell held twice, a cell out of the mesh, a cell left out: refused.
+        write_addressing(dir.path(), 1, &[2, 3, 5]);
+        let e = format!("{:#}", Decomposition::read(dir.path(), 2, 6).unwrap_err());
+        assert!(e.contains("cell 5") && e.contains("held twice"), "{e}");
+        write_addressing(dir.path(), 1, &[2, 3, 6]);
+        let e = format!("{:#}", Decomposition::read(dir.path(), 2, 6).unwrap_err());
+        assert!(e.contains("cell 6"), "{e}");
+        write_addressing(dir.path(), 1, &[2, 3]);
+        let e = format!("{:#}", Decomposition::read(dir.path(), 2, 6).unwrap_err());
+        assert!(e.contains("leaves cell 4 out"), "{e}");
+        let e = format!("{:#}", Decomposition::read(dir.path(), 3, 6).unwrap_err());
+        assert!(e.contains("processor2"), "{e}");
     }
 }
 

@@ -143,7 +143,7 @@ impl SolverProcess {
             std::thread::sleep(Duration::from_millis(10));
         }
         if status.is_none() {
-            let _ = self.child.kill();
+            self.kill();
             status = self.child.wait().ok();
         }
         let _ = self.stderr_done.recv_timeout(Duration::from_millis(500));
@@ -186,10 +186,25 @@ impl SolverProcess {
     }
 }
 
+impl SolverProcess {
+    /// SIGKILL to the process and its process group (its own, from
+    /// [`crate::external::shield_from_run_signals`]): under `mpirun`, the ranks with it.
+    fn kill(&mut self) {
+        if let Ok(pid) = i32::try_from(self.child.id()) {
+            // SAFETY: kill(2) has no memory preconditions; the child is not reaped yet, so its
+            // pid still names its group.
+            unsafe {
+                libc::kill(-pid, libc::SIGKILL);
+            }
+        }
+        let _ = self.child.kill();
+    }
+}
+
 impl Drop for SolverProcess {
     fn drop(&mut self) {
         if let Ok(None) = self.child.try_wait() {
-            let _ = self.child.kill();
+            self.kill();
             let _ = self.child.wait();
         }
     }

@@ -27,6 +27,15 @@
       coupler: end                              (final write, exit 0)
   End of input, an unknown command, a missing or malformed field file, or a
   non-finite result ends the solver with an error on stderr, never a hang.
+
+  Decomposed (mpirun -np N fracsealFoam -parallel, after decomposePar): only
+  the master reads stdin (OpenMPI forwards it to rank 0) and broadcasts each
+  line to every rank, only the master answers, and the flows and continuity
+  figures are global sums. Every rank reads and writes its own
+  processorK/<time>/ files (the coupler maps them to the global cell order
+  with cellProcAddressing), and every rank has written its files before the
+  master answers 'done', 'wrote' or 'bye'. A fatal error on any rank aborts
+  them all (MPI_Abort), which ends mpirun and so the coupler's wait.
 \*---------------------------------------------------------------------------*/
 
 #include "fvCFD.H"
@@ -40,11 +49,30 @@
 namespace
 {
 
-// The next line from the coupler. End of input means the coupler is gone.
+// The next line from the coupler, read by the master and broadcast to every
+// rank. End of input means the coupler is gone.
 std::string readCommand()
 {
-    std::string line;
-    if (!std::getline(std::cin, line))
+    Foam::string line;
+    label ok = 1;
+    if (Foam::Pstream::master())
+    {
+        std::string read;
+        if (std::getline(std::cin, read))
+        {
+            line = read;
+        }
+        else
+        {
+            ok = 0;
+        }
+    }
+    if (Foam::Pstream::parRun())
+    {
+        Foam::Pstream::scatter(ok);
+        Foam::Pstream::scatter(line);
+    }
+    if (!ok)
     {
         FatalErrorInFunction
             << "standard input closed: the coupler is gone"
@@ -53,10 +81,23 @@ std::string readCommand()
     return line;
 }
 
-// A protocol line, flushed at once.
+// Wait until every rank got here (each has closed the files it wrote).
+void synchronise()
+{
+    if (Foam::Pstream::parRun())
+    {
+        Foam::returnReduce(Foam::label(1), Foam::sumOp<Foam::label>());
+    }
+}
+
+// A protocol line from the master, flushed at once.
 void tell(const std::string& what)
 {
-    std::cout << "FRACSEAL " << what << std::endl;
+    synchronise();
+    if (Foam::Pstream::master())
+    {
+        std::cout << "FRACSEAL " << what << std::endl;
+    }
 }
 
 } // namespace
@@ -69,8 +110,6 @@ int main(int argc, char *argv[])
         "fracseal's volume-averaged PISO solver (CFDEM model A), driven one"
         " step at a time over stdin/stdout by fracseal's coupler"
     );
-    argList::noParallel();
-
     #include "setRootCase.H"
     #include "createTime.H"
     #include "createMesh.H"

@@ -6,22 +6,26 @@
     divTau = fvc::laplacian(nu, U);
     p = p_rgh + gh;
 
-    // Fluxes through the inlet and outlet, and the continuity error.
+    // Fluxes through the inlet and outlet, and the continuity error: global
+    // sums. Each rank sums its own faces of the two patches (every rank has
+    // every original patch, maybe with no faces; the processor patches, which
+    // differ between ranks, are not visited), then one reduction each.
     inflow = 0;
     outflow = 0;
     forAll(mesh.boundary(), patchi)
     {
         const word& name = mesh.boundary()[patchi].name();
-        const scalar flux = gSum(phi.boundaryField()[patchi]);
         if (name == "inlet")
         {
-            inflow -= flux;
+            inflow -= sum(phi.boundaryField()[patchi]);
         }
         else if (name == "outlet")
         {
-            outflow += flux;
+            outflow += sum(phi.boundaryField()[patchi]);
         }
     }
+    reduce(inflow, sumOp<scalar>());
+    reduce(outflow, sumOp<scalar>());
     const scalar storage =
         gSum
         (
