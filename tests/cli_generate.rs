@@ -154,3 +154,51 @@ fn liggghts_on_two_ranks_is_counted_asked_for_and_launched_with_srun_under_slurm
     assert_eq!(int(&m, "threads"), Some(2), "{m}");
     assert!(!job.contains("FRACSEAL_MPIRUN"), "{job}");
 }
+
+/// OpenFOAM decomposed (`external.openfoam_processes = 2`) with the native particles: the
+/// manifest counts and launches its ranks, the job asks for a CPU each and exports the srun
+/// launcher under SLURM, and, since a decomposed run writes no checkpoints, records that the
+/// job cannot checkpoint (so it does not requeue at the time limit).
+#[test]
+fn openfoam_on_two_ranks_is_counted_launched_and_not_requeued() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("openfoam-2");
+    let (job, m) = generate(
+        &dir,
+        &[
+            "--fluid",
+            "openfoam",
+            "--particles",
+            "native",
+            "--set",
+            "external.openfoam_processes=2",
+        ],
+    );
+    assert_eq!(int(&m, "openfoam_processes"), Some(2), "{m}");
+    assert_eq!(int(&m, "liggghts_processes"), Some(0), "{m}");
+    assert_eq!(int(&m, "cpus_per_task"), Some(2), "{m}");
+    assert_eq!(m["job"]["mpi_launcher"].as_str(), Some(SRUN), "{m}");
+    assert_eq!(
+        m["job"]["openfoam_launch"].as_str(),
+        Some(format!("{SRUN} -n 2 fracsealFoam -parallel").as_str()),
+        "{m}"
+    );
+    assert!(m["job"].get("liggghts_launch").is_none(), "{m}");
+    assert_eq!(m["job"]["checkpoints"].as_bool(), Some(false), "{m}");
+    assert!(
+        job.contains("OpenFOAM runs decomposed on 2 MPI ranks"),
+        "{job}"
+    );
+    let under = run_by_hand(&dir, true);
+    assert!(
+        under.contains(&format!(
+            "OpenFOAM on 2 ranks: {SRUN} -n 2 fracsealFoam -parallel"
+        )),
+        "{under}"
+    );
+    let by_hand = run_by_hand(&dir, false);
+    assert!(
+        by_hand.contains("OpenFOAM on 2 ranks: mpirun -n 2 fracsealFoam -parallel"),
+        "{by_hand}"
+    );
+}

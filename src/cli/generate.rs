@@ -19,8 +19,9 @@
 //!   the case hash, which the run's summary.json repeats, and what the job asks SLURM for.
 //! - Process counts and launch lines. The manifest records the processes the run starts:
 //!   `liggghts_processes` (`external.liggghts_processes`; 0 with the native particles) and
-//!   `openfoam_processes` (1, fracsealFoam runs serially; 0 with the native fluid; the one
-//!   place to change is [`openfoam_processes`]). The job asks for `--cpus`, raised to one CPU
+//!   `openfoam_processes` (`external.openfoam_processes`; 0 with the native fluid; above 1
+//!   the run decomposes its OpenFOAM case, writes no checkpoints, and so the job does not
+//!   requeue). The job asks for `--cpus`, raised to one CPU
 //!   per process where they outnumber it (one task on one node: rank 0 of LIGGGHTS must run
 //!   beside the coupler, which talks to it through named pipes). fracseal itself starts
 //!   LIGGGHTS's ranks (`FRACSEAL_MPIRUN`, else `mpirun`, with `-n N` appended:
@@ -220,12 +221,15 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         fluid => args.fluid.name(),
         particles => args.particles.name(),
         external => external,
-        checkpoints => args.fluid.checkpoints() && args.particles.checkpoints(),
+        // A decomposed fracsealFoam writes no checkpoints (fluid/openfoam): no requeue.
+        checkpoints => args.fluid.checkpoints() && args.particles.checkpoints() && procs.openfoam <= 1,
         cpus => cpus,
         cpus_asked => args.cpus,
         liggghts_processes => procs.liggghts,
         openfoam_processes => procs.openfoam,
         liggghts_mpi => procs.liggghts > 1,
+        openfoam_mpi => procs.openfoam > 1,
+        mpi => procs.liggghts > 1 || procs.openfoam > 1,
         srun_launcher => SRUN_LAUNCHER,
         threads => threads,
         threads_note => threads_note,
@@ -324,13 +328,11 @@ impl Processes {
     }
 }
 
-/// fracsealFoam's process count for the job: 1, since fracsealFoam runs serially. This is
-/// the one place to wire `external.openfoam_processes` (decomposed OpenFOAM, another branch)
-/// into the manifest, the CPUs asked for and the launch line (the job exports the same
-/// `FRACSEAL_MPIRUN` for it: a decomposed fracsealFoam started through
-/// `fracseal::external::mpi_command` runs under srun too).
-fn openfoam_processes(_case: &Case) -> usize {
-    1
+/// fracsealFoam's process count for the job: `external.openfoam_processes` (above 1 the run
+/// decomposes the case and starts `fracsealFoam -parallel` through the same launcher as
+/// LIGGGHTS, `fracseal::external::mpi_command`, so under SLURM it runs under srun too).
+fn openfoam_processes(case: &Case) -> usize {
+    case.external.openfoam_processes
 }
 
 fn make_executable(path: &Path) -> Result<()> {
