@@ -277,14 +277,27 @@ pub fn parse_field(bytes: &[u8]) -> Result<FieldFile> {
     })
 }
 
-fn parse(s: &mut Scanner) -> Result<FieldFile> {
-    // The FoamFile header.
+/// The entries of a FoamFile header that the readers use.
+struct Header {
+    format: Option<String>,
+    class: Option<String>,
+    object: String,
+    arch: Option<String>,
+}
+
+/// Read the `FoamFile { ... }` header; every entry is `key value;`.
+fn read_header(s: &mut Scanner) -> Result<Header> {
     s.expect_word("FoamFile")?;
     s.expect_punct(b'{')?;
-    let (mut format, mut class, mut object, mut arch) = (None, None, String::new(), None);
+    let mut h = Header {
+        format: None,
+        class: None,
+        object: String::new(),
+        arch: None,
+    };
     loop {
         match s.token()? {
-            Tok::Punct(b'}') => break,
+            Tok::Punct(b'}') => return Ok(h),
             Tok::Word(key) => {
                 let value = match s.token()? {
                     Tok::Word(w) | Tok::Str(w) => w,
@@ -292,16 +305,25 @@ fn parse(s: &mut Scanner) -> Result<FieldFile> {
                 };
                 s.expect_punct(b';')?;
                 match key.as_str() {
-                    "format" => format = Some(value),
-                    "class" => class = Some(value),
-                    "object" => object = value,
-                    "arch" => arch = Some(value),
+                    "format" => h.format = Some(value),
+                    "class" => h.class = Some(value),
+                    "object" => h.object = value,
+                    "arch" => h.arch = Some(value),
                     _ => {}
                 }
             }
             t => bail!("unexpected {t} in the FoamFile header"),
         }
     }
+}
+
+fn parse(s: &mut Scanner) -> Result<FieldFile> {
+    let Header {
+        format,
+        class,
+        object,
+        arch,
+    } = read_header(s)?;
     let format = match format.as_deref() {
         Some("ascii") => Format::Ascii,
         Some("binary") => Format::Binary,
@@ -486,29 +508,14 @@ pub fn read_label_list(path: &Path) -> Result<Vec<i64>> {
 /// Parse the bytes of a `labelList` file.
 pub fn parse_label_list(bytes: &[u8]) -> Result<Vec<i64>> {
     let mut s = Scanner { b: bytes, pos: 0 };
-    s.expect_word("FoamFile")?;
-    s.expect_punct(b'{')?;
-    let (mut format, mut class) = (None, None);
-    loop {
-        match s.token()? {
-            Tok::Punct(b'}') => break,
-            Tok::Word(key) => {
-                let value = match s.token()? {
-                    Tok::Word(w) | Tok::Str(w) => w,
-                    t => bail!("header entry `{key}`: unexpected {t}"),
-                };
-                s.expect_punct(b';')?;
-                match key.as_str() {
-                    "format" => format = Some(value),
-                    "class" => class = Some(value),
-                    "arch" if value.contains("MSB") || value.contains("label=64") => {
-                        bail!("arch \"{value}\": only LSB;label=32 (Debian's build) is read")
-                    }
-                    _ => {}
-                }
-            }
-            t => bail!("unexpected {t} in the FoamFile header"),
-        }
+    let Header {
+        format,
+        class,
+        arch,
+        ..
+    } = read_header(&mut s)?;
+    if let Some(a) = arch.filter(|a| a.contains("MSB") || a.contains("label=64")) {
+        bail!("arch \"{a}\": only LSB;label=32 (Debian's build) is read");
     }
     if class.as_deref() != Some("labelList") {
         bail!("class `{}`: expected labelList", class.unwrap_or_default());
