@@ -4,51 +4,29 @@
 //! per point; `fracseal sweep collect` on a copy of the folder, and on a folder of copied-in
 //! run folders alone, writes the same files; runs that are not complete are left out and named.
 
+mod support;
+use support::results::{fracseal, stderr};
+use support::sweep::{run_sweep, sweep_file, TINY};
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-const CI: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/wedge-ci.toml");
-
 /// Points of the tiny sweep, as the figures label them.
 const LABELS: [&str; 2] = ["particles.friction = 0.2", "particles.friction = 0.6"];
 
-fn fracseal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fracseal"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// The tiny sweep, run once for the tests of this file: (its temp dir, the sweep folder).
+/// The tiny sweep (with a title the report must escape), run once for the tests of this
+/// file: (its temp dir, the sweep folder).
 fn swept() -> &'static (tempfile::TempDir, PathBuf) {
     static SWEEP: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     SWEEP.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
-        let file = dir.path().join("sweep.toml");
-        std::fs::write(
-            &file,
-            format!(
-                "title = \"tiny <sweep> & co\"\nbase = \"{CI}\"\nseeds = 2\n\
-                 [vary]\n\"particles.friction+particles.wall_friction\" = [0.2, 0.6]\n\
-                 [set]\n\"time.fracture_volumes\" = 0.2\n"
-            ),
-        )
-        .unwrap();
+        let file = sweep_file(
+            dir.path(),
+            &format!("title = \"tiny <sweep> & co\"\n{TINY}"),
+        );
         let out = dir.path().join("out");
-        let o = fracseal(&[
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--jobs",
-            "2",
-            "--quiet",
-        ]);
+        let o = run_sweep(&file, &out);
         assert!(o.status.success(), "{}", stderr(&o));
         (dir, out)
     })
