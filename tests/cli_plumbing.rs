@@ -120,8 +120,11 @@ fn bench_dem_refuses_a_count_that_cannot_fit() {
 /// the timed wall time (within the untimed bookkeeping between phases).
 #[test]
 fn bench_run_reports_phases_that_add_up() {
+    // The cost model it saves goes to a scratch file, not the user's ~/.cache.
+    let dir = tempfile::tempdir().unwrap();
     let o = bin()
         .args(["bench", "run", "--count", "400", "--steps", "2", "--json"])
+        .env("FRACSEAL_COST_MODEL", dir.path().join("cost.json"))
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

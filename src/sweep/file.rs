@@ -23,7 +23,10 @@
 //! - Identical points (the same resolved case, for example the base value in two lists) are
 //!   run once; the point keeps the first name and belongs to every entry that made it.
 //! - An entry `"a+b" = [...]` sets every key joined by `+` to the same value (the paper varies
-//!   the particle and the wall friction together).
+//!   the particle and the wall friction together). A list of tuples, `"a+b" = [[1, 10], [2,
+//!   20]]`, gives each key its own value at each point (a fracture length with the cell count
+//!   that keeps the cells 2 mm long); the first key's values name the points and are the
+//!   figures' x, and must differ.
 //! - `seeds` sets `injection.seed`: neither `[vary]` nor `[set]` may set it. `[set]` and
 //!   `--set` may not set a key that `[vary]` varies. `--set` (the command line) comes after
 //!   `[set]`, so it wins.
@@ -61,11 +64,31 @@ pub struct Vary {
     pub label: String,
     /// The case keys it sets.
     pub keys: Vec<String>,
+    /// The values of the first key (of every key, where `linked` is empty).
     pub values: Vec<toml::Value>,
+    /// For a list of tuples (`"a+b" = [[1, 2], [3, 4]]`): the other keys' values of each
+    /// point, `linked[i][k - 1]` for key k at `values[i]`; empty otherwise.
+    pub linked: Vec<Vec<toml::Value>>,
     /// Its line in the sweep file.
     pub line: Option<usize>,
     /// Its name in folder names: the last part of the first key (`friction`).
     pub short: String,
+}
+
+impl Vary {
+    /// The value this entry gives case key number `k` (of `keys`) at the point where its first
+    /// key takes `value`.
+    pub fn value_of_key(&self, k: usize, value: &toml::Value) -> toml::Value {
+        if k == 0 || self.linked.is_empty() {
+            return value.clone();
+        }
+        let i = self
+            .values
+            .iter()
+            .position(|v| v == value)
+            .expect("a value of this entry");
+        self.linked[i][k - 1].clone()
+    }
 }
 
 /// (entry index, value) of each entry a point sets.
@@ -350,8 +373,14 @@ impl Sweep {
             let name = point_name(&vary, &assignments);
             let mut overrides = set.clone();
             for (e, value) in &assignments {
-                for k in &vary[*e].keys {
-                    overrides.push(Override::from_file(k, value.clone(), &file, vary[*e].line));
+                let v = &vary[*e];
+                for (i, k) in v.keys.iter().enumerate() {
+                    overrides.push(Override::from_file(
+                        k,
+                        v.value_of_key(i, value),
+                        &file,
+                        v.line,
+                    ));
                 }
             }
             let mut runs = Vec::new();
@@ -462,9 +491,42 @@ fn flatten_vary(
             line: keys.line_of(&at),
             message,
         };
+        let n_keys = label.split('+').count();
+        let mut linked = Vec::new();
         let values = match value {
             toml::Value::Array(a) if a.is_empty() => {
                 return Err(err("is an empty list; give the values to run".into()))
+            }
+            toml::Value::Array(a) if a.iter().all(|v| v.is_array()) => {
+                // A list of tuples: one value for each key joined by `+`, point by point.
+                if n_keys < 2 {
+                    return Err(err(
+                        "holds lists, which give one value to each of several keys joined by `+` (\"fracture.length+mesh.nx\" = [[0.01, 5], [0.02, 10]]); one key takes a list of values".into(),
+                    ));
+                }
+                let mut firsts = Vec::new();
+                for t in a {
+                    let t = t.as_array().expect("checked");
+                    if t.len() != n_keys {
+                        return Err(err(format!(
+                            "holds {}, with {} values for the {n_keys} keys joined by `+`",
+                            toml::Value::Array(t.clone()),
+                            t.len()
+                        )));
+                    }
+                    if let Some(v) = t.iter().find(|v| v.is_table() || v.is_array()) {
+                        return Err(err(format!("holds {v}; each value must be a number, a string or true/false")));
+                    }
+                    if firsts.contains(&t[0]) {
+                        return Err(err(format!(
+                            "holds {} twice as the first key's value; each point's first value must differ",
+                            t[0]
+                        )));
+                    }
+                    firsts.push(t[0].clone());
+                    linked.push(t[1..].to_vec());
+                }
+                firsts
             }
             toml::Value::Array(a) => {
                 if let Some(v) = a.iter().find(|v| v.is_table() || v.is_array()) {
@@ -506,6 +568,7 @@ fn flatten_vary(
             label: label.clone(),
             keys: case_keys,
             values,
+            linked,
             line: keys.line_of(&at),
             short,
         });
@@ -640,6 +703,56 @@ mod tests {
         assert_eq!(range(&t).unwrap()[2], toml::Value::Integer(30));
         let t: toml::Table = toml::from_str("from = 1\nto = 0\nstep = 1").unwrap();
         assert!(range(&t).is_err());
+    }
+
+    /// A list of tuples gives each key joined by `+` its own value (the taper study: each
+    /// length with the cell count that keeps 2 mm cells); the first key names the points.
+    #[test]
+    fn a_list_of_tuples_sets_each_key_its_own_value() {
+        let s = sweep(
+            "base = \"../wedge-ci.toml\"\nseeds = [1, 2]\n[vary]\n\
+             \"fracture.length+mesh.nx\" = [[0.01, 5], [0.02, 10]]\n",
+        )
+        .unwrap();
+        assert_eq!(s.points.len(), 2);
+        let got: Vec<(String, f64, usize)> = s
+            .points
+            .iter()
+            .flat_map(|p| p.runs.iter())
+            .map(|r| (r.name.clone(), r.case.fracture.length, r.case.mesh.nx))
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                ("length-0.01-seed-1".to_string(), 0.01, 5),
+                ("length-0.01-seed-2".to_string(), 0.01, 5),
+                ("length-0.02-seed-1".to_string(), 0.02, 10),
+                ("length-0.02-seed-2".to_string(), 0.02, 10),
+            ]
+        );
+        for (text, says) in [
+            (
+                "\"fracture.length+mesh.nx\" = [[0.01, 5], [0.02]]",
+                "with 1 values for the 2 keys",
+            ),
+            (
+                "\"fracture.length\" = [[0.01], [0.02]]",
+                "one key takes a list of values",
+            ),
+            (
+                "\"fracture.length+mesh.nx\" = [[0.01, 5], [0.01, 10]]",
+                "twice as the first key's value",
+            ),
+            (
+                "\"fracture.length+mesh.nx\" = [[0.01, 5], 0.02]",
+                "each value must be a number",
+            ),
+        ] {
+            let e = sweep(&format!("base = \"../wedge-ci.toml\"\n[vary]\n{text}\n"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(says) && e.contains("x.toml:3:"), "{text}: {e}");
+        }
     }
 
     #[test]
