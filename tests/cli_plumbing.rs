@@ -135,6 +135,10 @@ fn bench_run_reports_phases_that_add_up() {
         v["liggghts"].is_null(),
         "no LIGGGHTS figures without --particles liggghts"
     );
+    assert!(
+        dir.path().join("cost.json").is_file(),
+        "the cost model is saved"
+    );
     for r in runs {
         assert!(r["particle_steps_per_second"].as_f64().unwrap() > 0.0);
         // The bed stays in the wedge (its flow is found with the particles held first).
