@@ -387,11 +387,11 @@ pub struct External {
     /// LIGGGHTS run may take this plus a per-particle-step allowance. A process that does not
     /// answer in time is stopped and the run ends with an error (results marked partial).
     pub timeout_s: f64,
-    /// MPI ranks of LIGGGHTS (`mpirun -np N liggghts`, rank 0 on this machine: the exchange
-    /// goes through named pipes here); 1 runs it without MPI.
+    /// MPI ranks of LIGGGHTS (`$FRACSEAL_MPIRUN -n N liggghts`, mpirun by default; rank 0 on
+    /// this machine: the exchange goes through named pipes here); 1 runs it without MPI.
     pub liggghts_processes: usize,
     /// MPI ranks of the OpenFOAM solver: more than 1 decomposes the case (`decomposePar`,
-    /// method `simple`) and runs `mpirun -np N fracsealFoam -parallel`, with the coupling
+    /// method `simple`) and runs `$FRACSEAL_MPIRUN -n N fracsealFoam -parallel`, with the coupling
     /// fields written and read per processor (src/fluid/openfoam/mod.rs); 1 runs it serial.
     pub openfoam_processes: usize,
 }
