@@ -10,7 +10,7 @@
 use serde_json::Value;
 
 mod support;
-use support::results::{bin, case_path};
+use support::results::{bin, case_path, Band};
 
 fn summary(out: &std::path::Path) -> Value {
     serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
@@ -60,13 +60,8 @@ fn liggghts_on_two_ranks_runs_the_ci_case_inside_the_band() {
     assert_eq!(m["status"], "complete");
     assert_eq!(m["sealed"], n["sealed"], "sealed or not");
     let f = |s: &Value, k: &str| s[k].as_f64().unwrap_or(f64::NAN);
-    let c = fracseal::case::Case::load(&case).unwrap();
-    let cell = c.fracture.length / c.mesh.nx as f64;
-    let (dn, dm) = (f(&n, "seal_depth_m"), f(&m, "seal_depth_m"));
-    let (pn, pm) = (
-        f(&n, "max_pressure_difference_filtered_pa"),
-        f(&m, "max_pressure_difference_filtered_pa"),
-    );
+    let band = Band::of(&n, &m, &case);
+    let (dn, dm, pn, pm) = (band.native_depth, band.depth, band.native_dp, band.dp);
     let x = &m["particle_exchange"];
     println!(
         "LIGGGHTS x 2: depth {:.2} mm (native {:.2}), max dp filtered {pm:.0} Pa (native {pn:.0}, {:+.1} %); exchange {:.2} ms per step against {:.2} ms in LIGGGHTS's runs ({:.0} %)",
@@ -77,6 +72,5 @@ fn liggghts_on_two_ranks_runs_the_ci_case_inside_the_band() {
         1e3 * f(x, "solver_per_step_s"),
         100.0 * f(x, "exchange_over_solver")
     );
-    assert!((dm - dn).abs() <= 2.0 * cell + 1e-12, "depth {dm} vs {dn}");
-    assert!((pm / pn - 1.0).abs() <= 0.2, "max dp {pm} vs {pn}");
+    band.assert_inside();
 }

@@ -34,7 +34,7 @@ use std::time::Instant;
 
 mod support;
 use support::openfoam::{pressure_drop, require_openfoam};
-use support::results::{bin, case_path};
+use support::results::{bin, case_path, Band};
 
 static LOCK: Mutex<()> = Mutex::new(());
 
@@ -261,12 +261,13 @@ fn coupled_ci_case_on_two_processes_lies_inside_the_band() {
     assert_eq!(m["fluid_backend"], "openfoam");
     assert_eq!(m["sealed"], n["sealed"], "sealed or not");
     let f = |s: &Value, k: &str| s[k].as_f64().unwrap_or(f64::NAN);
-    let c = Case::load(&case).unwrap();
-    let cell = c.fracture.length / c.mesh.nx as f64;
-    let (dn, dm) = (f(&n, "seal_depth_m"), f(&m, "seal_depth_m"));
-    let (pn, pm) = (
-        f(&n, "max_pressure_difference_filtered_pa"),
-        f(&m, "max_pressure_difference_filtered_pa"),
+    let band = Band::of(&n, &m, &case);
+    let (cell, dn, dm, pn, pm) = (
+        band.cell,
+        band.native_depth,
+        band.depth,
+        band.native_dp,
+        band.dp,
     );
     let x = &m["fluid_exchange"];
     println!(
@@ -278,8 +279,7 @@ fn coupled_ci_case_on_two_processes_lies_inside_the_band() {
         100.0 * (pm / pn - 1.0),
         f(&m, "wall_time_s"),
     );
-    assert!((dm - dn).abs() <= 2.0 * cell + 1e-12, "depth {dm} vs {dn}");
-    assert!((pm / pn - 1.0).abs() <= 0.2, "max dp {pm} vs {pn}");
+    band.assert_inside();
     let runlog = std::fs::read_to_string(par.join("run.log")).unwrap_or_default();
     assert!(
         runlog.contains("checkpoints: these backends do not write them"),

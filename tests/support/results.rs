@@ -66,3 +66,38 @@ pub fn assert_quiet_on_closed_pipe<S: AsRef<OsStr> + std::fmt::Debug>(args: &[S]
     assert!(!err.contains("panicked"), "{args:?}: {err}");
     assert!(status.success(), "{args:?}: exit {status}, {err}");
 }
+
+/// A run of a case against native+native's by the band of tests/external_pairs.rs for one
+/// seed: seal depth within 2 cells, filtered maximum pressure difference within 20 %.
+pub struct Band {
+    pub cell: f64,
+    pub native_depth: f64,
+    pub depth: f64,
+    pub native_dp: f64,
+    pub dp: f64,
+}
+
+impl Band {
+    /// The figures of the two summaries (`native`, `other`) of `case`.
+    pub fn of(native: &serde_json::Value, other: &serde_json::Value, case: &Path) -> Band {
+        let f = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+        let c = fracseal::case::Case::load(case).unwrap();
+        let key = "max_pressure_difference_filtered_pa";
+        Band {
+            cell: c.fracture.length / c.mesh.nx as f64,
+            native_depth: f(native, "seal_depth_m"),
+            depth: f(other, "seal_depth_m"),
+            native_dp: f(native, key),
+            dp: f(other, key),
+        }
+    }
+
+    pub fn assert_inside(&self) {
+        let (dn, dm, pn, pm) = (self.native_depth, self.depth, self.native_dp, self.dp);
+        assert!(
+            (dm - dn).abs() <= 2.0 * self.cell + 1e-12,
+            "depth {dm} vs {dn}"
+        );
+        assert!((pm / pn - 1.0).abs() <= 0.2, "max dp {pm} vs {pn}");
+    }
+}
