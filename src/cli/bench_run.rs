@@ -173,7 +173,6 @@ fn start(
         }
         None => {
             c.insert_particles(&packed_bed(case, args)?)?;
-            c.initialise_fluid(20_000, 1e-6)?;
             flow_through_held_bed(c)?;
         }
     }
@@ -181,10 +180,15 @@ fn start(
 }
 
 /// Let the fluid find its flow through the packed bed with the particles held in place
-/// ([`fracseal::coupling::Coupler::freeze_particles`]), until the pressure difference changes
-/// by less than 1e-4 (relative) over 10 steps. A bed that appears at once drops the void
-/// fraction from 1 to about 0.45 within one CFD step: a volume source that, with the particles
-/// free, blows the bed out of the wedge (a run's bed grows over thousands of steps instead).
+/// ([`fracseal::coupling::Coupler::freeze_particles`]), from rest, until the pressure
+/// difference changes by less than 1e-4 (relative) over 10 steps.
+///
+/// The fluid's first step is through the bed (it takes eps^n = eps^(n+1): no volume source).
+/// A bed that appears in a flow already settled without it drops the void fraction from 1 to
+/// about 0.45 within one CFD step, a volume source of about 0.55 V / dt: with the particles
+/// free it blew the whole bed out of the wedge, and held, 100,000 spheres in a wedge three
+/// times as tall sent the fluid to 1e11 Pa on the first step and NaN by step 160. (A run's
+/// bed grows over thousands of steps instead.)
 fn flow_through_held_bed(c: &mut fracseal::coupling::Coupler) -> Result<()> {
     const MAX_STEPS: usize = 5_000;
     c.freeze_particles(true);
