@@ -334,12 +334,12 @@ fn fresh_start(
     let results =
         ResultsFolder::create(&spec.out, case, Some(&spec.case_file), spec.overwrite, info)?;
     results.log(&format!(
-        "fracseal {} run of {} ({} fluid, {} particles, {} threads)",
+        "fracseal {} run of {} ({} fluid, {} particles, {})",
         env!("CARGO_PKG_VERSION"),
         spec.case_file.display(),
         spec.fluid.name(),
         spec.particles.name(),
-        rayon::current_num_threads()
+        threads_phrase()
     ))?;
     for w in &case.derived().warnings {
         results.log(&format!("warning: `{}`: {}", w.key, w.message))?;
@@ -463,13 +463,13 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
     } = output;
     let results = ResultsFolder::reopen(dir, info.clone(), folder)?;
     results.log(&format!(
-        "fracseal {} resumed the run from its checkpoint at coupling step {steps} (t = {:.6e} s, {:.4} fracture volumes; {} fluid, {} particles, {} threads)",
+        "fracseal {} resumed the run from its checkpoint at coupling step {steps} (t = {:.6e} s, {:.4} fracture volumes; {} fluid, {} particles, {})",
         env!("CARGO_PKG_VERSION"),
         manifest.time_s,
         manifest.injected_fracture_volumes,
         spec.fluid.name(),
         spec.particles.name(),
-        rayon::current_num_threads()
+        threads_phrase()
     ))?;
     let output = Output::resume(results, &spec.case, immobile, next_view);
     let mut checkpointer = checkpointer_for(spec, &coupler);
@@ -583,4 +583,12 @@ fn read_summary(dir: &Path) -> Result<Value> {
     let path = dir.join("summary.json");
     let text = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
     serde_json::from_slice(&text).with_context(|| format!("reading {}", path.display()))
+}
+
+/// "1 thread" or "N threads": the pool the run's log names.
+fn threads_phrase() -> String {
+    match rayon::current_num_threads() {
+        1 => "1 thread".to_string(),
+        n => format!("{n} threads"),
+    }
 }
