@@ -152,3 +152,45 @@ fn compare_refuses_partial_runs_other_cases_and_foreign_figure_files() {
         "the summary is untouched"
     );
 }
+
+/// A run of an older fracseal, whose case.toml lacks keys added since (here the `[external]`
+/// process counts), is the same case as a new run with those keys at their defaults: compare
+/// takes both as this version resolves them, and refuses only a real difference.
+#[test]
+fn compare_fills_keys_an_older_version_did_not_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let (old, new) = (dir.path().join("old"), dir.path().join("new"));
+    folder(&old, 0.6, true);
+    folder(&new, 0.6, true);
+    let text = std::fs::read_to_string(old.join("case.toml")).unwrap();
+    let trimmed: String = text
+        .lines()
+        .filter(|l| !l.starts_with("liggghts_processes") && !l.starts_with("openfoam_processes"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(trimmed.len() < text.len(), "the keys were there to drop");
+    std::fs::write(old.join("case.toml"), trimmed).unwrap();
+    let fig = dir.path().join("f.svg");
+    let (ok, err) = compare(&[
+        old.as_os_str(),
+        new.as_os_str(),
+        "--figure".as_ref(),
+        fig.as_os_str(),
+    ]);
+    assert!(ok, "{err}");
+    // A real difference in one of those keys is still refused.
+    let text = std::fs::read_to_string(new.join("case.toml")).unwrap();
+    let two = text.replace("openfoam_processes = 1", "openfoam_processes = 2");
+    assert_ne!(two, text);
+    std::fs::write(new.join("case.toml"), two).unwrap();
+    let (ok, err) = compare(&[
+        old.as_os_str(),
+        new.as_os_str(),
+        "--figure".as_ref(),
+        fig.as_os_str(),
+    ]);
+    assert!(
+        !ok && err.contains("`external.openfoam_processes`"),
+        "{err}"
+    );
+}

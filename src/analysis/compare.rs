@@ -19,8 +19,9 @@ pub struct RunData {
     pub metrics: SealingMetrics,
     /// summary.json as written (backends, status, wall time).
     pub summary: serde_json::Value,
-    /// The resolved case (case.toml) flattened to dotted keys (`particles.friction`) with
-    /// their TOML values, and the backends (`backends.fluid`, `backends.particles`).
+    /// The resolved case (case.toml read by this fracseal, defaults filled in) flattened to
+    /// dotted keys (`particles.friction`) with their TOML values, and the backends
+    /// (`backends.fluid`, `backends.particles`).
     pub settings: BTreeMap<String, String>,
 }
 
@@ -161,11 +162,11 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
         (Some(f), Some(p)) => format!("{} ({f}+{p})", dir.display()),
         _ => dir.display().to_string(),
     };
+    // The case as this fracseal resolves it, every default filled in: a run of an older
+    // version, whose case.toml lacks the keys added since, then differs from a new run only
+    // where a value does.
     let mut settings = BTreeMap::new();
-    let text = std::fs::read_to_string(dir.join("case.toml"))
-        .with_context(|| format!("{}: reading case.toml", dir.display()))?;
-    let value: toml::Value =
-        toml::from_str(&text).with_context(|| format!("{}: parsing case.toml", dir.display()))?;
+    let value: toml::Value = toml::from_str(&case.to_toml()).expect("a case serialises to TOML");
     flatten("", &value, &mut settings);
     for (key, field) in [
         ("backends.fluid", "fluid_backend"),
