@@ -3,6 +3,7 @@
 
 use std::os::unix::process::CommandExt as _;
 use std::process::Command;
+use std::time::{Duration, Instant};
 
 /// The program leaves when fracseal says so (its end command, or the end of its stdin), never
 /// on a signal meant for the run: in a process group of its own, Ctrl-C and a closed terminal
@@ -79,9 +80,80 @@ pub fn mpi_command(processes: usize, program: &str) -> Command {
     c
 }
 
+/// A gap between two checks of a [`Deadline`] longer than this is time the run was stopped
+/// (the waits check every 20-200 ms).
+pub const STOPPED_GAP: Duration = Duration::from_secs(2);
+
+/// The deadline of a wait on an external program, not counting the time fracseal itself was
+/// stopped: `kill -STOP` and `kill -CONT` of a coupled run, Ctrl-Z and `fg`, a suspended
+/// machine. A check that finds more than [`STOPPED_GAP`] since the check before takes the gap
+/// as stopped time and moves the deadline by it; without that, a run stopped for longer than
+/// its timeout failed on the step it was in as soon as it went on (a hang that was never
+/// there). A program that really hangs still fails after the timeout of running time.
+#[derive(Debug, Clone, Copy)]
+pub struct Deadline {
+    end: Instant,
+    last: Instant,
+}
+
+impl Deadline {
+    pub fn after(timeout: Duration) -> Deadline {
+        Deadline::starting(Instant::now(), timeout)
+    }
+
+    pub fn starting(now: Instant, timeout: Duration) -> Deadline {
+        Deadline {
+            end: now + timeout,
+            last: now,
+        }
+    }
+
+    /// Whether the deadline has passed at `now` (after moving it by any stopped time).
+    pub fn passed_at(&mut self, now: Instant) -> bool {
+        let gap = now.saturating_duration_since(self.last);
+        if gap > STOPPED_GAP {
+            self.end += gap;
+        }
+        self.last = self.last.max(now);
+        now > self.end
+    }
+
+    pub fn passed(&mut self) -> bool {
+        self.passed_at(Instant::now())
+    }
+
+    /// Time left (zero once passed).
+    pub fn remaining(&mut self) -> Duration {
+        let now = Instant::now();
+        if self.passed_at(now) {
+            Duration::ZERO
+        } else {
+            self.end - now
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A gap longer than STOPPED_GAP between checks (the run was stopped) moves the deadline
+    /// by the gap; checks as often as the waits make do not.
+    #[test]
+    fn a_deadline_does_not_count_stopped_time() {
+        let t0 = Instant::now();
+        let s = Duration::from_secs_f64;
+        let mut d = Deadline::starting(t0, s(1.0));
+        assert!(!d.passed_at(t0 + s(0.5)));
+        // Stopped for 5 s: the deadline moves to 6 s.
+        assert!(!d.passed_at(t0 + s(5.5)));
+        assert!(!d.passed_at(t0 + s(5.9)));
+        assert!(d.passed_at(t0 + s(6.1)));
+        // Running all along: checks every 0.1 s pass the deadline after 1 s.
+        let mut e = Deadline::starting(t0, s(1.0));
+        let passed = (1..=20).find(|k| e.passed_at(t0 + s(0.1 * *k as f64)));
+        assert_eq!(passed, Some(11));
+    }
 
     fn words(s: &str) -> Vec<String> {
         s.split_whitespace().map(String::from).collect()

@@ -90,8 +90,8 @@ fn particle_outside_the_box_is_refused() {
 
 #[test]
 fn fracseal_exits_with_the_log_tail_when_liggghts_is_killed() {
-    // The `fracseal` binary drives a real LIGGGHTS that is killed (SIGKILL) one second after
-    // it starts, in the middle of a long benchmark run: fracseal must exit non-zero within
+    // The `fracseal` binary drives a real LIGGGHTS that is killed (SIGKILL) after its first
+    // run, in the middle of a long benchmark run: fracseal must exit non-zero within
     // 5 s of the kill, showing LIGGGHTS's last log lines.
     require_liggghts();
     let tmp = tempfile::tempdir().unwrap();
@@ -100,7 +100,9 @@ fn fracseal_exits_with_the_log_tail_when_liggghts_is_killed() {
     std::fs::write(
         &wrapper,
         format!(
-            "#!/bin/sh\n( sleep 1; date +%s.%N > '{}'; kill -9 $$ ) &\nexec '{}' \"$@\"\n",
+            // Once its first run has ended (on a loaded machine that takes more than the
+            // second this wrapper once waited), while the timed run goes on.
+            "#!/bin/sh\n( until grep -q 'Loop time of' log.liggghts 2>/dev/null; do sleep 0.05; done; sleep 0.2; date +%s.%N > '{}'; kill -9 $$ ) &\nexec '{}' \"$@\"\n",
             stamp.display(),
             fracseal::particles::liggghts::process::program()
         ),

@@ -111,7 +111,22 @@ impl SolverProcess {
         if self.failed {
             bail!("{} failed earlier", self.name);
         }
-        match self.protocol.recv_timeout(timeout) {
+        // In slices, so that time fracseal was stopped does not count (`external::Deadline`).
+        let mut deadline = crate::external::Deadline::after(timeout);
+        let got = loop {
+            let left = deadline.remaining();
+            if left.is_zero() {
+                break Err(RecvTimeoutError::Timeout);
+            }
+            match self
+                .protocol
+                .recv_timeout(left.min(Duration::from_millis(200)))
+            {
+                Err(RecvTimeoutError::Timeout) => continue,
+                other => break other,
+            }
+        };
+        match got {
             Ok(msg) => {
                 let mut parts = msg.splitn(2, ' ');
                 if parts.next() == Some(verb) {

@@ -3,6 +3,7 @@
 //! blocks), the particle state coming out through another as a binary dump.
 
 use super::process::Process;
+use crate::external::Deadline;
 use crate::Vec3;
 use anyhow::{bail, Context, Result};
 use std::ffi::CString;
@@ -11,7 +12,7 @@ use std::io::{ErrorKind, Read, Write};
 use std::os::fd::{AsRawFd, RawFd};
 use std::os::unix::fs::OpenOptionsExt;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// The atomfile variables, in the order `next` names them and the pipes are written.
 /// K is the drag coefficient, G = K u + F the drag's constant part plus the explicit force:
@@ -103,7 +104,7 @@ impl Pipes {
         timeout: Duration,
     ) -> Result<()> {
         let n = self.paths.len();
-        let start = Instant::now();
+        let mut deadline = Deadline::after(timeout);
         let mut blocks: Vec<Option<Vec<u8>>> = vec![None; n];
         let mut done = vec![0usize; n];
         let mut pause = Duration::from_micros(10);
@@ -161,7 +162,7 @@ impl Pipes {
                 return Ok(());
             }
             proc.check()?;
-            if start.elapsed() > timeout {
+            if deadline.passed() {
                 return Err(proc.failure(&format!(
                     "LIGGGHTS did not read the coupling pipes within {:.0} s",
                     timeout.as_secs_f64()
@@ -222,13 +223,13 @@ impl StatePipe {
     /// `timeout`, watching the process.
     pub fn wait(&mut self, proc: &mut Process, timeout: Duration, what: &str) -> Result<()> {
         self.buf.clear();
-        let start = Instant::now();
+        let mut deadline = Deadline::after(timeout);
         while self.buf.is_empty() {
             self.fill(proc)?;
             if !self.buf.is_empty() {
                 break;
             }
-            if start.elapsed() > timeout {
+            if deadline.passed() {
                 return Err(proc.failure(&format!(
                     "LIGGGHTS did not {what} within {:.0} s (no state dump in {})",
                     timeout.as_secs_f64(),
@@ -242,7 +243,7 @@ impl StatePipe {
 
     /// Read the rest of the dump whose first bytes [`StatePipe::wait`] saw, and parse it.
     pub fn finish(&mut self, proc: &mut Process, timeout: Duration) -> Result<Vec<DumpRow>> {
-        let start = Instant::now();
+        let mut deadline = Deadline::after(timeout);
         loop {
             if let Some(total) = dump_size(&self.buf) {
                 if self.buf.len() > total {
@@ -259,7 +260,7 @@ impl StatePipe {
                 }
             }
             if !self.fill(proc)? {
-                if start.elapsed() > timeout {
+                if deadline.passed() {
                     return Err(proc.failure(&format!(
                         "LIGGGHTS did not finish writing its state dump within {:.0} s ({} of {} bytes)",
                         timeout.as_secs_f64(),
