@@ -18,26 +18,6 @@ fn signal(pid: u32, sig: &str) {
     assert!(ok.success(), "kill {sig} {pid}");
 }
 
-/// The direct children of `pid` (LIGGGHTS, fracsealFoam), from /proc.
-fn children(pid: u32) -> Vec<u32> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir("/proc").unwrap().flatten() {
-        let Ok(child) = e.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else {
-            continue;
-        };
-        // pid (comm) state ppid ...: comm may hold spaces, so read after the last ')'.
-        let rest = &stat[stat.rfind(')').unwrap() + 2..];
-        let ppid: u32 = rest.split(' ').nth(1).unwrap().parse().unwrap();
-        if ppid == pid {
-            out.push(child);
-        }
-    }
-    out
-}
-
 #[test]
 fn a_run_stopped_longer_than_its_timeout_goes_on() {
     support::liggghts::require_liggghts();
@@ -73,7 +53,7 @@ fn a_run_stopped_longer_than_its_timeout_goes_on() {
     // Stop fracseal and the programs it drives, longer than the timeout; fracseal goes on
     // first, the worst order (it checks its waits before the programs can answer).
     let pid = run.id();
-    let kids = children(pid);
+    let kids = support::children(pid, None);
     assert!(kids.len() >= 2, "LIGGGHTS and fracsealFoam: {kids:?}");
     signal(pid, "-STOP");
     for &k in &kids {

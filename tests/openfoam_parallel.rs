@@ -357,28 +357,6 @@ fn which(program: &str) -> std::path::PathBuf {
         .unwrap_or_else(|| panic!("{program} is not on PATH: run scripts/setup-openfoam.sh"))
 }
 
-/// The processes whose parent is `parent` and whose name is `name` (from /proc).
-fn children(parent: u32, name: &str) -> Vec<u32> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir("/proc").unwrap().flatten() {
-        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else {
-            continue;
-        };
-        // pid (comm) state ppid ...
-        let (Some(open), Some(close)) = (stat.find('('), stat.rfind(')')) else {
-            continue;
-        };
-        let ppid = stat[close + 1..].split_whitespace().nth(1);
-        if &stat[open + 1..close] == name && ppid == Some(parent.to_string().as_str()) {
-            out.push(pid);
-        }
-    }
-    out
-}
-
 /// Whether any process is left in the process group `pgid`.
 fn group_alive(pgid: u32) -> bool {
     // SAFETY: kill(2) with signal 0 only checks that the group exists.
@@ -398,7 +376,7 @@ fn a_killed_rank_is_an_error_within_5_s_and_leaves_no_process() {
             .unwrap_or_else(|e| panic!("{e:#}"));
     }
     let launcher = fluid.solver_pid();
-    let ranks = children(launcher, "fracsealFoam");
+    let ranks = support::children(launcher, Some("fracsealFoam"));
     assert_eq!(ranks.len(), 2, "mpirun's ranks: {ranks:?}");
     // SAFETY: kill(2) has no memory preconditions.
     unsafe {

@@ -166,7 +166,7 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
     // version, whose case.toml lacks the keys added since, then differs from a new run only
     // where a value does.
     let mut settings = BTreeMap::new();
-    let value: toml::Value = toml::from_str(&case.to_toml()).expect("a case serialises to TOML");
+    let value = toml::Value::try_from(&case).expect("a case serialises to TOML");
     flatten("", &value, &mut settings);
     for (key, field) in [
         ("backends.fluid", "fluid_backend"),

@@ -1,5 +1,5 @@
 //! The one home of the integration tests' helpers (`mod support;` in a test file):
-//! - here: the baseline particle material and radius;
+//! - here: the baseline particle material and radius, and a process's children;
 //! - [`doubles`]: test doubles of the two solver traits;
 //! - [`fluid`]: the native fluid tests' set-up;
 //! - [`liggghts`]: starting LIGGGHTS, the impact and pour harnesses (against the trait);
@@ -49,4 +49,27 @@ pub fn assert_bed_points(r: &fracseal::validation::ergun::ErgunResult, velocitie
         );
         assert!(p.error_ergun.is_finite() && p.implied_vs_ergun.is_finite());
     }
+}
+
+/// The processes whose parent is `parent` (and whose name is `name`, if given), from /proc.
+pub fn children(parent: u32, name: Option<&str>) -> Vec<u32> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else {
+            continue;
+        };
+        // pid (comm) state ppid ...: comm may hold spaces and parentheses.
+        let (Some(open), Some(close)) = (stat.find('('), stat.rfind(')')) else {
+            continue;
+        };
+        let ppid = stat[close + 1..].split_whitespace().nth(1);
+        let named = name.is_none_or(|n| &stat[open + 1..close] == n);
+        if named && ppid == Some(parent.to_string().as_str()) {
+            out.push(pid);
+        }
+    }
+    out
 }
