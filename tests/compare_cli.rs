@@ -40,6 +40,8 @@ fn folder_with(dir: &Path, friction: f64, seals: bool, status: &str) {
             seal_depth_m: if sealed { 6e-3 } else { f64::NAN },
             seal_porosity: if sealed { 0.5 } else { f64::NAN },
             bridge: if sealed { "dual" } else { "none" }.into(),
+            particle_bridges: Some(sealed as usize * 4),
+            deepest_bridge_m: sealed.then_some(6e-3),
         })
         .unwrap();
     }

@@ -792,10 +792,12 @@ fn row() -> impl Strategy<Value = Row> {
             real(),
             real(),
             prop_oneof![Just("none"), Just("dual"), Just("single")],
+            prop::option::of(0usize..50),
+            prop::option::of(real()),
         ),
     )
         .prop_map(
-            |((dt, v, dp, qi, qo, loss), (p, im, cl), (a, b, e, br))| Row {
+            |((dt, v, dp, qi, qo, loss), (p, im, cl), (a, b, e, br, nb, xb))| Row {
                 time_s: dt,
                 injected_fracture_volumes: v,
                 pressure_difference_pa: dp,
@@ -809,6 +811,8 @@ fn row() -> impl Strategy<Value = Row> {
                 seal_depth_m: b,
                 seal_porosity: e,
                 bridge: br.into(),
+                particle_bridges: nb,
+                deepest_bridge_m: xb,
             },
         )
 }

@@ -262,6 +262,20 @@ fn resume_refuses_what_it_cannot_continue() {
     assert!(err.contains("the case was changed since"), "{err}");
     assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), csv);
     assert_eq!(summary(&out)["status"], "partial");
+    // A time series with other columns (another version's): refused before anything is cut.
+    std::fs::write(out.join("case.toml"), &toml).unwrap();
+    let text = String::from_utf8(csv.clone()).unwrap();
+    let other = text.replacen("deepest_bridge_m", "deepest_bridge_x", 1);
+    assert_ne!(text, other);
+    std::fs::write(out.join("timeseries.csv"), &other).unwrap();
+    let o = resume(&out, "1");
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("written by another fracseal version"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("timeseries.csv")).unwrap(),
+        other
+    );
     // A case file beside --resume.
     let o = bin()
         .args(["run", "--resume"])

@@ -245,6 +245,12 @@ pub fn metric_values(m: &SealingMetrics) -> Vec<(&'static str, f64)> {
     let o = |v: Option<f64>| v.unwrap_or(f64::NAN);
     vec![
         ("sealed", if m.sealed { 1.0 } else { 0.0 }),
+        ("first_bridge_time_s", o(m.first_bridge_time_s)),
+        (
+            "injected_fracture_volumes_at_first_bridge",
+            o(m.injected_fracture_volumes_at_first_bridge),
+        ),
+        ("first_bridge_depth_m", o(m.first_bridge_depth_m)),
         ("bridging_time_s", o(m.bridging_time_s)),
         (
             "injected_fracture_volumes_at_bridging",
@@ -363,6 +369,8 @@ mod tests {
                     seal_depth_m: f64::NAN,
                     seal_porosity: f64::NAN,
                     bridge: "none".into(),
+                    particle_bridges: Some(0),
+                    deepest_bridge_m: None,
                 }
             })
             .collect()

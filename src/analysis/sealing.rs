@@ -26,6 +26,12 @@
 //! - **Bridge type**, at the bridging time, in the most downstream closed slice: `single` when
 //!   one immobile particle touches both fracture faces; `dual` when two touching immobile
 //!   particles touch one face each; `multiple` otherwise; `none` without a bridge.
+//! - **Particle bridges**: anywhere in the fracture (0 <= x <= L), the single-particle bridges
+//!   (one immobile particle touching both faces) plus the dual-particle bridges (two touching
+//!   immobile particles, one on each face), counted at every sample. The first one is the
+//!   bridging *initiation* the paper's Fig. 5 shows at 0.6-0.8 fracture volumes ("few particle
+//!   bridges"); the bridging time above is later: the first cross-section closed over the whole
+//!   height. "Touching" is within 1 % of the radius, as for the bridge type.
 
 use crate::case::Fracture;
 use crate::particles::ParticleState;
@@ -70,6 +76,10 @@ pub struct SealState {
     pub porosity: f64,
     /// Bridge type in the most downstream closed slice.
     pub bridge: Option<BridgeType>,
+    /// Particle bridges (single plus dual) in the fracture, and the largest x among them (the
+    /// deepest bridge's middle, m from the inlet; None without one).
+    pub particle_bridges: usize,
+    pub deepest_bridge: Option<f64>,
 }
 
 /// Tracks immobility over time and evaluates the seal each sample.
@@ -204,7 +214,10 @@ impl SealingMonitor {
             zone: None,
             porosity: f64::NAN,
             bridge: None,
+            particle_bridges: 0,
+            deepest_bridge: None,
         };
+        (state.particle_bridges, state.deepest_bridge) = self.particle_bridges(p);
         if let (Some(a), Some(b)) = (first, last) {
             let xa = self.x0 + a as f64 * self.slice_width;
             let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
@@ -266,42 +279,95 @@ impl SealingMonitor {
         })
     }
 
+    /// Whether particle `n` touches the upper (+y) and the lower (-y) fracture face, within
+    /// 1 % of its radius (contacts overlap slightly; gaps are numerical): the one test of the
+    /// bridge type and of the particle bridges.
+    fn touches_faces(&self, p: &ParticleState, n: usize) -> (bool, bool) {
+        let x = &p.position[n];
+        let reach = p.radius[n] + 0.01 * p.radius[n];
+        let half = 0.5 * self.aperture(x.x);
+        (half - x.y <= reach, x.y + half <= reach)
+    }
+
+    /// Whether immobile particles `i` and `j` touch each other (within 1 % of the radius).
+    fn touching(p: &ParticleState, i: usize, j: usize) -> bool {
+        let tol = 0.01 * p.radius[i].min(p.radius[j]);
+        (p.position[i] - p.position[j]).norm() <= p.radius[i] + p.radius[j] + tol
+    }
+
     /// Bridge type among the immobile particles of slice `s`.
     fn bridge_type(&self, p: &ParticleState, xa: f64) -> BridgeType {
         let xb = xa + self.slice_width;
         let r_max = p.radius.iter().copied().fold(0.0, f64::max);
-        // Touching within 1 % of the radius (contacts overlap slightly; gaps are numerical).
-        let tol = 0.01 * 0.5 * self.diameter;
-        let half = |x: f64| 0.5 * self.aperture(x);
         let mut upper = Vec::new();
         let mut lower = Vec::new();
         for n in 0..p.len() {
-            let x = &p.position[n];
             // The particles reaching into the slice, as in the raster.
-            if !self.immobile_now[n] || !(xa - r_max..xb + r_max).contains(&x.x) {
+            if !self.immobile_now[n] || !(xa - r_max..xb + r_max).contains(&p.position[n].x) {
                 continue;
             }
-            let r = p.radius[n];
-            let touches_upper = half(x.x) - x.y <= r + tol;
-            let touches_lower = x.y + half(x.x) <= r + tol;
-            if touches_upper && touches_lower {
-                return BridgeType::Single;
-            }
-            if touches_upper {
-                upper.push(n);
-            }
-            if touches_lower {
-                lower.push(n);
+            match self.touches_faces(p, n) {
+                (true, true) => return BridgeType::Single,
+                (true, false) => upper.push(n),
+                (false, true) => lower.push(n),
+                (false, false) => {}
             }
         }
         for &i in &upper {
             for &j in &lower {
-                if (p.position[i] - p.position[j]).norm() <= p.radius[i] + p.radius[j] + tol {
+                if Self::touching(p, i, j) {
                     return BridgeType::Dual;
                 }
             }
         }
         BridgeType::Multiple
+    }
+
+    /// The particle bridges in the fracture (module docs) and the deepest one's x. The
+    /// immobile particles are in `by_x`, sorted by x; the lower-face ones are binned by
+    /// slice and searched by z, so a sample costs O(immobile) and not O(upper x lower).
+    fn particle_bridges(&self, p: &ParticleState) -> (usize, Option<f64>) {
+        let length = self.fracture.length;
+        let mut count = 0;
+        let mut deepest: Option<f64> = None;
+        let mut found = |x: f64| {
+            count += 1;
+            deepest = Some(deepest.map_or(x, |d: f64| d.max(x)));
+        };
+        let mut upper = Vec::new();
+        // (slice, z, index) of the lower-face particles.
+        let mut lower: Vec<(usize, f64, usize)> = Vec::new();
+        for &(x, n) in &self.by_x {
+            if !(0.0..=length).contains(&x) {
+                continue;
+            }
+            match self.touches_faces(p, n) {
+                (true, true) => found(x),
+                (true, false) => upper.push(n),
+                (false, true) => lower.push(((x / self.slice_width) as usize, p.position[n].z, n)),
+                (false, false) => {}
+            }
+        }
+        lower.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+        // Two touching spheres are at most 2 r_max (plus the tolerance) apart in x and z:
+        // the slices within that reach, and the z-window inside each.
+        let reach = 2.0 * r_max * 1.01;
+        let slices = (reach / self.slice_width).ceil() as usize;
+        for &i in &upper {
+            let (xi, zi) = (p.position[i].x, p.position[i].z);
+            let s = (xi / self.slice_width) as usize;
+            for t in s.saturating_sub(slices)..=s + slices {
+                let lo = lower.partition_point(|e| (e.0, e.1) < (t, zi - reach));
+                let hi = lower.partition_point(|e| (e.0, e.1) <= (t, zi + reach));
+                for &(_, _, j) in &lower[lo..hi] {
+                    if Self::touching(p, i, j) {
+                        found(0.5 * (xi + p.position[j].x));
+                    }
+                }
+            }
+        }
+        (count, deepest)
     }
 }
 
@@ -534,6 +600,74 @@ mod tests {
         });
         assert!(s.zone.is_some());
         assert_eq!(s.bridge, Some(BridgeType::Dual));
+        // Each pair of each column is one particle bridge; the deepest is the third column.
+        let per_column = (f.height / d).ceil() as usize;
+        assert_eq!(s.particle_bridges, 3 * per_column);
+        assert!((s.deepest_bridge.unwrap() - (0.0515 + 2.0 * d)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_plug_three_across_has_no_particle_bridges() {
+        let f = Fracture::default();
+        let d = 0.33e-3;
+        let (_, s) = sample_twice(&f, d, &plug(d, &f), Vec3::zeros(), 3e-4);
+        assert!(s.zone.is_some());
+        assert_eq!((s.particle_bridges, s.deepest_bridge), (0, None));
+    }
+
+    #[test]
+    fn particle_bridges_match_a_count_over_every_pair() {
+        // Random resting particles near x = 51.5 mm (aperture 2 d), many on a face: the binned
+        // search against the plain O(n^2) count, with its own touching tests.
+        let f = Fracture::default();
+        let d = 0.33e-3;
+        let r = 0.5 * d;
+        let mut seed = 12345u64;
+        let mut uniform = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut x = vec![];
+        for _ in 0..3000 {
+            let xc = 0.049 + 0.006 * uniform();
+            let half = 0.5 * f.aperture(xc);
+            let y = match (uniform() * 3.0) as usize {
+                0 => half - r,
+                1 => -half + r,
+                _ => (2.0 * uniform() - 1.0) * (half - r),
+            };
+            x.push(Vec3::new(xc, y, r + (f.height - d) * uniform()));
+        }
+        let (_, s) = sample_twice(&f, d, &x, Vec3::zeros(), 1.0);
+        let reach = r * 1.01;
+        let faces = |p: &Vec3| {
+            let half = 0.5 * f.aperture(p.x);
+            (half - p.y <= reach, p.y + half <= reach)
+        };
+        let mut count = 0;
+        let mut deepest = f64::NEG_INFINITY;
+        for p in &x {
+            let (up, low) = faces(p);
+            if up && low {
+                count += 1;
+                deepest = deepest.max(p.x);
+            }
+            if !up || low {
+                continue;
+            }
+            for q in &x {
+                let (u, l) = faces(q);
+                if l && !u && (p - q).norm() <= 2.0 * r + 0.01 * r {
+                    count += 1;
+                    deepest = deepest.max(0.5 * (p.x + q.x));
+                }
+            }
+        }
+        assert!(count > 50, "the test makes bridges: {count}");
+        assert_eq!(s.particle_bridges, count);
+        assert!((s.deepest_bridge.unwrap() - deepest).abs() < 1e-15);
     }
 
     #[test]

@@ -42,11 +42,30 @@ pub struct Row {
     #[serde(serialize_with = "sci")]
     pub seal_porosity: f64,
     pub bridge: String,
+    /// Particle bridges (single plus dual) in the fracture, and the deepest one's x, m from
+    /// the inlet (NaN: none). Both absent from files written before them (December 2026): None there.
+    #[serde(default)]
+    pub particle_bridges: Option<usize>,
+    #[serde(default, serialize_with = "sci_opt", deserialize_with = "opt_real")]
+    pub deepest_bridge_m: Option<f64>,
 }
+
+/// The particle-bridge columns, added last; a file written before them reads with None.
+const BRIDGE_COLUMNS: [&str; 2] = ["particle_bridges", "deepest_bridge_m"];
 
 /// A real in `{:e}` form (1e-3, NaN), as the time series has always been written.
 fn sci<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
     s.collect_str(&format_args!("{v:e}"))
+}
+
+/// An optional real: `{:e}`, NaN for None (as the seal columns write a missing zone).
+fn sci_opt<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    sci(&v.unwrap_or(f64::NAN), s)
+}
+
+/// Reads what [`sci_opt`] writes: NaN (or an empty field) is None.
+fn opt_real<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.filter(|v| !v.is_nan()))
 }
 
 impl Row {
@@ -59,6 +78,8 @@ impl Row {
         self.seal_depth_m = b;
         self.seal_porosity = s.porosity;
         self.bridge = s.bridge.unwrap_or(BridgeType::None).as_str().into();
+        self.particle_bridges = Some(s.particle_bridges);
+        self.deepest_bridge_m = s.deepest_bridge;
     }
 }
 
@@ -145,8 +166,13 @@ pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
         !found.is_empty(),
         "time series: empty (not even its header line is complete)"
     );
-    // Today's header, or the same columns under their names before the renames of 0.2.
-    let legacy = header()
+    // Today's header; the one before the particle-bridge columns; or that one under its names
+    // before the renames of the outputs.
+    let before_bridges = header()
+        .into_iter()
+        .filter(|h| !BRIDGE_COLUMNS.contains(&h.as_str()))
+        .collect::<Vec<_>>();
+    let legacy = before_bridges
         .iter()
         .map(|h| match h.as_str() {
             "injected_fracture_volumes" => "injected_volumes".to_string(),
@@ -156,7 +182,7 @@ pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
         })
         .collect::<Vec<_>>();
     anyhow::ensure!(
-        found == header() || found == legacy,
+        found == header() || found == before_bridges || found == legacy,
         "time series, line 1: unexpected header `{}`; fracseal writes `{}` (a file of another program, or a corrupt one)",
         found.join(","),
         header().join(",")
@@ -220,6 +246,15 @@ pub struct SealingMetrics {
     /// When each loss happened, s.
     #[serde(default)]
     pub seal_loss_times_s: Vec<f64>,
+    /// Bridging initiation: the first sample with a particle bridge in the fracture (None:
+    /// none, or a time series written before the particle-bridge columns), the injected
+    /// volume then, and where the deepest bridge of that sample sat.
+    #[serde(default)]
+    pub first_bridge_time_s: Option<f64>,
+    #[serde(default)]
+    pub injected_fracture_volumes_at_first_bridge: Option<f64>,
+    #[serde(default)]
+    pub first_bridge_depth_m: Option<f64>,
 }
 
 fn finite(v: f64) -> Option<f64> {
@@ -256,6 +291,9 @@ pub fn summarize(
     let last = rows.last();
     let first = rows.first();
     let bridging = rows.iter().position(|r| r.closed_slices > 0);
+    let first_bridge = rows
+        .iter()
+        .position(|r| r.particle_bridges.is_some_and(|n| n > 0));
     let single = single_phase_dp
         .or(first.map(|r| r.pressure_difference_pa))
         .unwrap_or(f64::NAN);
@@ -312,6 +350,10 @@ pub fn summarize(
         collapses: loss_times.len(),
         seal_lost,
         seal_loss_times_s: loss_times,
+        first_bridge_time_s: first_bridge.map(|i| rows[i].time_s),
+        injected_fracture_volumes_at_first_bridge: first_bridge
+            .map(|i| rows[i].injected_fracture_volumes),
+        first_bridge_depth_m: first_bridge.and_then(|i| rows[i].deepest_bridge_m),
     }
 }
 
@@ -338,6 +380,8 @@ mod tests {
             } else {
                 "none".into()
             },
+            particle_bridges: Some(closed * 2),
+            deepest_bridge_m: (closed > 0).then_some(0.02),
         }
     }
 
@@ -404,6 +448,53 @@ mod tests {
         assert!((m.loss_before_seal_m3 - 40e-4 * 2.4e-5).abs() < 1e-18);
         // Filtered maximum: the window holds 11 samples, all at 1000 Pa by the end.
         assert_eq!(m.max_pressure_difference_filtered_pa, 1000.0);
+        assert_eq!(back[50].particle_bridges, Some(2));
+        assert_eq!(back[50].deepest_bridge_m, Some(0.02));
+        assert_eq!(back[10].deepest_bridge_m, None, "NaN reads as None");
+    }
+
+    #[test]
+    fn bridging_initiation_is_the_first_particle_bridge() {
+        // Bridges from row 25 (one at 45 mm), the first closed cross-section at row 40.
+        let rows: Vec<Row> = (0..100)
+            .map(|i| {
+                let mut r = row(i as f64 * 1e-4, 100.0, (i >= 40) as usize);
+                if (25..40).contains(&i) {
+                    r.particle_bridges = Some(1);
+                    r.deepest_bridge_m = Some(0.045);
+                }
+                r
+            })
+            .collect();
+        let m = summarize(&rows, &SealingCriteria::default(), 1e-3, None);
+        assert_eq!(m.first_bridge_time_s, Some(25e-4));
+        assert_eq!(m.injected_fracture_volumes_at_first_bridge, Some(25e-3));
+        assert_eq!(m.first_bridge_depth_m, Some(0.045));
+        assert_eq!(m.bridging_time_s, Some(40e-4));
+    }
+
+    #[test]
+    fn a_series_written_before_the_bridge_columns_reads_with_none() {
+        let rows: Vec<Row> = (0..10).map(|i| row(i as f64 * 1e-4, 100.0, 1)).collect();
+        let mut buf = Vec::new();
+        let mut w = CsvWriter::new(&mut buf).unwrap();
+        rows.iter().for_each(|r| w.write(r).unwrap());
+        // Drop the last two fields of every line: the file of a fracseal before them.
+        let old: String = String::from_utf8(buf)
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                f[..f.len() - BRIDGE_COLUMNS.len()].join(",") + "\n"
+            })
+            .collect();
+        assert!(old.starts_with("time_s,") && old.lines().next().unwrap().ends_with(",bridge"));
+        let back = read_csv(old.as_bytes()).unwrap();
+        assert_eq!(back.len(), 10);
+        assert!(back.iter().all(|r| r.particle_bridges.is_none()));
+        let m = summarize(&back, &SealingCriteria::default(), 1e-3, None);
+        assert_eq!(m.first_bridge_time_s, None);
+        assert_eq!(m.bridging_time_s, Some(0.0));
     }
 
     #[test]

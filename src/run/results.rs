@@ -236,6 +236,21 @@ impl ResultsFolder {
             path.display(),
             state.timeseries_bytes
         );
+        // Rows are appended under the file's header: one written with other columns (by a
+        // fracseal from before the particle-bridge columns) cannot take today's rows.
+        let first_line = std::io::BufRead::lines(std::io::BufReader::new(
+            File::open(&path).with_context(|| format!("opening {}", path.display()))?,
+        ))
+        .next()
+        .transpose()
+        .with_context(|| format!("reading {}", path.display()))?
+        .unwrap_or_default();
+        let today = crate::analysis::timeseries::header().join(",");
+        ensure!(
+            first_line == today,
+            "{} has the columns `{first_line}`, not this fracseal's `{today}`: it was written by another fracseal version; resume it with the binary that started it (its run.log names the command)",
+            path.display()
+        );
         csv_file
             .set_len(state.timeseries_bytes)
             .with_context(|| format!("cutting {} back to the checkpoint", path.display()))?;
