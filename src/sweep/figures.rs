@@ -89,6 +89,18 @@ pub const METRICS: &[Metric] = &[
         scale: 1.0,
     },
     Metric {
+        key: "injected_fracture_volumes_at_first_bridge",
+        title: "bridging initiation (first particle bridge) in fracture volumes",
+        axis: "injected at the first bridge / V_fracture",
+        scale: 1.0,
+    },
+    Metric {
+        key: "first_bridge_depth_m",
+        title: "depth of the first particle bridge",
+        axis: "first bridge depth (mm)",
+        scale: 1e3,
+    },
+    Metric {
         key: "injected_fracture_volumes_at_bridging",
         title: "bridging time in fracture volumes",
         axis: "injected at bridging / V_fracture",
