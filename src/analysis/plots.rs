@@ -156,19 +156,23 @@ fn draw_flow_svg(
         .min(AXIS_LIMIT);
     let xr = (0.0, x_max);
     let single = runs.len() == 1;
-    // Events per run: (injected volumes, is_bridging).
-    let events: Vec<Vec<(f64, bool)>> = runs
+    // Events per run: (injected volumes, what).
+    let events: Vec<Vec<(f64, Event)>> = runs
         .iter()
         .map(|r| {
-            r.metrics
-                .injected_fracture_volumes_at_bridging
-                .map(|v| (v, true))
+            let m = &r.metrics;
+            m.injected_fracture_volumes_at_first_bridge
+                .map(|v| (v, Event::FirstBridge))
                 .into_iter()
+                .chain(
+                    m.injected_fracture_volumes_at_bridging
+                        .map(|v| (v, Event::Bridging)),
+                )
                 .chain(
                     r.seal_losses_s
                         .iter()
                         .filter_map(|&t| volumes_at(r.rows, t))
-                        .map(|v| (v, false)),
+                        .map(|v| (v, Event::SealLost)),
                 )
                 .collect()
         })
@@ -382,11 +386,22 @@ fn draw_flow_svg(
     root.present().map_err(err)
 }
 
-/// Vertical marks: bridging solid, seal losses dashed (the event colour for one run, each
-/// run's colour for several).
+/// The events the flow figure marks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Event {
+    /// The first particle bridge (bridging initiation): a thin line.
+    FirstBridge,
+    /// The first closed cross-section: a solid line.
+    Bridging,
+    /// A seal loss: dashed.
+    SealLost,
+}
+
+/// Vertical marks: the first particle bridge thin, bridging solid, seal losses dashed (the
+/// event colour for one run, each run's colour for several).
 fn draw_events<DB: DrawingBackend>(
     chart: &mut style::Chart2d<'_, DB>,
-    events: &[Vec<(f64, bool)>],
+    events: &[Vec<(f64, Event)>],
     single: bool,
     xr: (f64, f64),
     (lo, hi): (f64, f64),
@@ -397,9 +412,13 @@ fn draw_events<DB: DrawingBackend>(
         } else {
             style::colour(k)
         };
-        for &(x, bridging) in ev.iter().filter(|e| e.0.is_finite()) {
+        for &(x, event) in ev.iter().filter(|e| e.0.is_finite()) {
             let x = inside(xr, x);
-            if bridging {
+            if event == Event::FirstBridge {
+                chart
+                    .draw_series(LineSeries::new([(x, lo), (x, hi)], c.stroke_width(1)))
+                    .map_err(err)?;
+            } else if event == Event::Bridging {
                 chart
                     .draw_series(LineSeries::new([(x, lo), (x, hi)], c.stroke_width(2)))
                     .map_err(err)?;
@@ -421,6 +440,18 @@ fn draw_events<DB: DrawingBackend>(
 fn event_entries(runs: &[FlowRun], single: bool) -> Vec<(Mark, String)> {
     let c = if single { style::EVENT } else { style::INK };
     let mut e = vec![];
+    match (single, runs[0].metrics.first_bridge_time_s) {
+        (true, Some(t)) => e.push((
+            Mark::Line(c, 1),
+            format!("first particle bridge, t = {t:.4} s"),
+        )),
+        (true, None) => {}
+        (false, _) => {
+            if runs.iter().any(|r| r.metrics.first_bridge_time_s.is_some()) {
+                e.push((Mark::Line(c, 1), "first particle bridge (thin)".into()));
+            }
+        }
+    }
     match (single, runs[0].metrics.bridging_time_s) {
         (true, Some(t)) => e.push((Mark::Event(c), format!("bridging, t = {t:.4} s"))),
         (true, None) => e.push((Mark::Event(style::WALL), "no bridge formed".into())),
