@@ -90,13 +90,13 @@ pub const METRICS: &[Metric] = &[
     },
     Metric {
         key: "injected_fracture_volumes_at_first_bridge",
-        title: "bridging initiation (first particle bridge) in fracture volumes",
+        title: "first bridge in fracture volumes",
         axis: "injected at the first bridge / V_fracture",
         scale: 1.0,
     },
     Metric {
         key: "first_bridge_depth_m",
-        title: "depth of the first particle bridge",
+        title: "first bridge depth",
         axis: "first bridge depth (mm)",
         scale: 1e3,
     },
