@@ -371,20 +371,30 @@ impl SealingMonitor {
     }
 }
 
-/// A seal counts as lost where its filtered pressure difference falls below this fraction
+/// A seal counts as lost where its filtered hydraulic resistance falls below this fraction
 /// of its filtered maximum (see [`seal_losses`]).
 pub const SEAL_LOSS_FRACTION: f64 = 0.5;
 
+/// The seal's hydraulic resistance in one sample: the pressure difference over the inflow,
+/// Pa s/m3 (the inflow floored at 1e-6 of the single-phase one, so a blocked inlet reads as
+/// a large resistance, not a division by zero). Why not the pressure difference alone: with
+/// the fixed inlet velocity, the inflow eps U A falls as the seal grows back to the inlet, and
+/// the pressure difference falls with it while the seal holds (a 50 mm wedge halves both by 4
+/// fracture volumes); the resistance falls only when the seal gives way.
+pub fn hydraulic_resistance(dp: f64, inflow: f64, single_phase_inflow: f64) -> f64 {
+    dp / inflow.max(1e-6 * single_phase_inflow.abs())
+}
+
 /// When a seal that formed was lost (the paper's "unstable" seals, Figs. 9, 12, 15), from a
-/// time series: `time` (s), `closed` (closed slices) and `filtered` (the pressure difference's
-/// sliding mean over `window`, Pa), one entry per sample. After the first closed
+/// time series: `time` (s), `closed` (closed slices) and `filtered` (the sliding mean over
+/// `window` of the [`hydraulic_resistance`]), one entry per sample. After the first closed
 /// cross-section, a loss is either
 /// - no closed cross-section for at least `window` seconds (a bridge that broke), or
-/// - the filtered pressure difference below [`SEAL_LOSS_FRACTION`] of its maximum since the
-///   seal formed, once that maximum passed `rise` (the rise factor times the single-phase
-///   value), while fewer slices are closed than at the maximum (the zone shrinks).
+/// - the filtered resistance below [`SEAL_LOSS_FRACTION`] of its maximum since the seal
+///   formed, once that maximum passed `rise` (the rise factor times the single-phase
+///   resistance), while fewer slices are closed than at the maximum (the zone shrinks).
 ///
-/// A loss ends when a cross-section is closed again with the pressure back above the
+/// A loss ends when a cross-section is closed again with the resistance back above the
 /// fraction; the next loss is a new collapse. Returns the time of each loss, and whether the
 /// seal was still lost at the end.
 pub fn seal_losses(

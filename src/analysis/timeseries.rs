@@ -264,7 +264,7 @@ fn finite(v: f64) -> Option<f64> {
 /// The filter of the sealing metrics (and of the figures): at each row, the mean of `f` over
 /// the rows of the trailing window `window_s` (rows with `t_row - t <= window_s`), O(n) with a
 /// running sum.
-pub fn sliding_mean(rows: &[Row], window_s: f64, f: fn(&Row) -> f64) -> Vec<f64> {
+pub fn sliding_mean(rows: &[Row], window_s: f64, f: impl Fn(&Row) -> f64) -> Vec<f64> {
     let (mut sum, mut start) = (0.0, 0);
     rows.iter()
         .enumerate()
@@ -315,12 +315,22 @@ pub fn summarize(
         && final_dp >= criteria.pressure_rise_factor * single.abs();
     let filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa);
     let max_filtered = filtered.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // Seal losses on the hydraulic resistance, dp over the inflow (sealing::hydraulic_resistance).
+    let single_inflow = first.map_or(f64::NAN, |r| r.inlet_flow_m3_s);
+    let resistance = |r: &Row| {
+        super::sealing::hydraulic_resistance(
+            r.pressure_difference_pa,
+            r.inlet_flow_m3_s,
+            single_inflow,
+        )
+    };
     let (loss_times, seal_lost) = super::sealing::seal_losses(
         &rows.iter().map(|r| r.time_s).collect::<Vec<_>>(),
         &rows.iter().map(|r| r.closed_slices).collect::<Vec<_>>(),
-        &filtered,
+        &sliding_mean(rows, filter_window_s, resistance),
         filter_window_s,
-        criteria.pressure_rise_factor * single.abs(),
+        criteria.pressure_rise_factor
+            * super::sealing::hydraulic_resistance(single.abs(), single_inflow, single_inflow),
     );
     let at_end = |f: fn(&Row) -> f64| last.and_then(|r| finite(f(r)));
     SealingMetrics {
@@ -451,6 +461,47 @@ mod tests {
         assert_eq!(back[50].particle_bridges, Some(2));
         assert_eq!(back[50].deepest_bridge_m, Some(0.02));
         assert_eq!(back[10].deepest_bridge_m, None, "NaN reads as None");
+    }
+
+    #[test]
+    fn a_seal_that_reaches_the_inlet_is_not_lost_when_the_inflow_falls() {
+        // A seal from row 10 whose pressure difference rises to 1 MPa; from row 60 the zone
+        // shrinks by a slice and the pressure difference halves and more. With the inflow
+        // halving too (the seal packs the inlet, eps U A falls), the resistance holds: no
+        // loss. With the inflow unchanged, the resistance falls: a loss.
+        let series = |inflow_falls: bool| -> Vec<Row> {
+            (0..100)
+                .map(|i| {
+                    let late = i >= 60;
+                    let mut r = row(
+                        i as f64 * 1e-4,
+                        if i < 10 {
+                            1e4
+                        } else if late {
+                            4e5
+                        } else {
+                            1e6
+                        },
+                        if i < 10 {
+                            0
+                        } else if late {
+                            4
+                        } else {
+                            5
+                        },
+                    );
+                    if late && inflow_falls {
+                        r.inlet_flow_m3_s *= 0.4;
+                    }
+                    r
+                })
+                .collect()
+        };
+        let m = summarize(&series(true), &SealingCriteria::default(), 1e-3, None);
+        assert_eq!((m.collapses, m.seal_lost), (0, false));
+        let m = summarize(&series(false), &SealingCriteria::default(), 1e-3, None);
+        assert_eq!(m.collapses, 1);
+        assert!(m.seal_lost);
     }
 
     #[test]

@@ -80,7 +80,7 @@ pub const OUTPUTS: &[Output] = &[
     o(S, "first_bridge_time_s", "s", "bridging initiation: the first time a particle bridge exists in the fracture, before any cross-section closes (null: none)"),
     o(S, "injected_fracture_volumes_at_first_bridge", "V_frac", "injected volume at the first particle bridge (null: none)"),
     o(S, "first_bridge_depth_m", "m", "the deepest particle bridge's x at the first particle bridge (null: none)"),
-    o(S, "collapses", "-", "seal losses after the seal formed: no closed cross-section for filter_window_s, or the filtered pressure difference below half its maximum while the zone shrinks (analysis/sealing.rs)"),
+    o(S, "collapses", "-", "seal losses after the seal formed: no closed cross-section for filter_window_s, or the filtered hydraulic resistance (pressure difference over inflow) below half its maximum while the zone shrinks (analysis/sealing.rs)"),
     o(S, "seal_lost", "bool", "the seal was lost and had not re-formed at the end"),
     o(S, "seal_loss_times_s", "s", "when each loss happened"),
     o(S, "seal_bed_estimate_pa", "Pa", "Di Felice bed estimate of the final seal's pressure drop (zone, porosity, final outlet flow); absent without a zone"),
