@@ -414,13 +414,10 @@ fn draw_events<DB: DrawingBackend>(
         };
         for &(x, event) in ev.iter().filter(|e| e.0.is_finite()) {
             let x = inside(xr, x);
-            if event == Event::FirstBridge {
+            if event != Event::SealLost {
+                let width = if event == Event::FirstBridge { 1 } else { 2 };
                 chart
-                    .draw_series(LineSeries::new([(x, lo), (x, hi)], c.stroke_width(1)))
-                    .map_err(err)?;
-            } else if event == Event::Bridging {
-                chart
-                    .draw_series(LineSeries::new([(x, lo), (x, hi)], c.stroke_width(2)))
+                    .draw_series(LineSeries::new([(x, lo), (x, hi)], c.stroke_width(width)))
                     .map_err(err)?;
             } else {
                 chart

@@ -196,8 +196,9 @@ impl SealingMonitor {
         let mut first = None;
         let mut last = None;
         let mut closed = 0;
+        // The largest radius: how far a sphere reaches past its centre, for every search below.
+        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
         if immobile > 0 {
-            let r_max = p.radius.iter().copied().fold(0.0, f64::max);
             for s in 0..self.n_slices {
                 let xa = self.x0 + s as f64 * self.slice_width;
                 if self.slice_is_closed(p, xa, xa + self.slice_width, r_max) {
@@ -217,7 +218,7 @@ impl SealingMonitor {
             particle_bridges: 0,
             deepest_bridge: None,
         };
-        (state.particle_bridges, state.deepest_bridge) = self.particle_bridges(p);
+        (state.particle_bridges, state.deepest_bridge) = self.particle_bridges(p, r_max);
         if let (Some(a), Some(b)) = (first, last) {
             let xa = self.x0 + a as f64 * self.slice_width;
             let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
@@ -227,7 +228,8 @@ impl SealingMonitor {
                 .sum();
             state.zone = Some((xa, xb));
             state.porosity = 1.0 - solid / self.zone_volume(xa, xb);
-            state.bridge = Some(self.bridge_type(p, xa + (b - a) as f64 * self.slice_width));
+            let most_downstream = xa + (b - a) as f64 * self.slice_width;
+            state.bridge = Some(self.bridge_type(p, most_downstream, r_max));
         }
         state
     }
@@ -296,9 +298,8 @@ impl SealingMonitor {
     }
 
     /// Bridge type among the immobile particles of slice `s`.
-    fn bridge_type(&self, p: &ParticleState, xa: f64) -> BridgeType {
+    fn bridge_type(&self, p: &ParticleState, xa: f64, r_max: f64) -> BridgeType {
         let xb = xa + self.slice_width;
-        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
         let mut upper = Vec::new();
         let mut lower = Vec::new();
         for n in 0..p.len() {
@@ -326,7 +327,7 @@ impl SealingMonitor {
     /// The particle bridges in the fracture (module docs) and the deepest one's x. The
     /// immobile particles are in `by_x`, sorted by x; the lower-face ones are binned by
     /// slice and searched by z, so a sample costs O(immobile) and not O(upper x lower).
-    fn particle_bridges(&self, p: &ParticleState) -> (usize, Option<f64>) {
+    fn particle_bridges(&self, p: &ParticleState, r_max: f64) -> (usize, Option<f64>) {
         let length = self.fracture.length;
         let mut count = 0;
         let mut deepest: Option<f64> = None;
@@ -349,7 +350,6 @@ impl SealingMonitor {
             }
         }
         lower.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
         // Two touching spheres are at most 2 r_max (plus the tolerance) apart in x and z:
         // the slices within that reach, and the z-window inside each.
         let reach = 2.0 * r_max * 1.01;
