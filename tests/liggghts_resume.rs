@@ -369,7 +369,12 @@ fn ci_case_stopped_by_sigterm_resumes_inside_the_cross_check_band() {
     assert_eq!(a["status"], "complete", "{a}");
     assert_eq!(b["status"], "complete", "{b}");
     assert_eq!(a["resumed_at_steps"], serde_json::json!([step]));
-    assert!(!ckpt.exists(), "a complete run keeps no checkpoint");
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(ckpt.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(
+        m["final_step"], true,
+        "a complete run keeps its final checkpoint: {m}"
+    );
     let log = std::fs::read_to_string(stopped.join("liggghts/log.liggghts")).unwrap();
     for fix in ["contacthistory", "tracker_mesh_side_plus"] {
         assert!(

@@ -4,7 +4,9 @@
 //! stopped, byte for byte, the same VTK particle snapshots and figures, and the same
 //! summary.json apart from the volatile keys (`fracseal::run::results::VOLATILE_KEYS`). A run
 //! stopped during its start-up has nothing to resume and says so; a resume that cannot be
-//! honest (a complete run, a changed case) is refused and changes nothing.
+//! honest (a complete run, a changed case) is refused and changes nothing. A complete run
+//! keeps its final checkpoint, and `--resume DIR --fracture-volumes V` runs it on to the run
+//! given V from the start.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -28,10 +30,7 @@ fn reference() -> &'static Path {
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        assert!(
-            !out.join("checkpoint").exists(),
-            "a complete run keeps no checkpoint"
-        );
+        assert_final_checkpoint(&out);
         (dir, out)
     })
     .1
@@ -229,7 +228,8 @@ fn resume_refuses_what_it_cannot_continue() {
     let o = resume(reference(), "1");
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("is complete: nothing to resume"), "{err}");
+    assert!(err.contains("is complete (at 6 fracture volumes)"), "{err}");
+    assert!(err.contains("--fracture-volumes V"), "{err}");
     // Not a run.
     let o = resume(dir.path(), "1");
     assert!(!o.status.success());
@@ -286,4 +286,69 @@ fn resume_refuses_what_it_cannot_continue() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("cannot be used with"), "{err}");
+}
+
+/// A complete run to 3 fracture volumes, run on with `--resume DIR --fracture-volumes 6` (on
+/// another thread count), equals the run to 6 from the start: the time series and snapshots
+/// byte for byte, the summary apart from the volatile keys, the case.toml. Its side views are
+/// spaced over each part's end. A plain resume of the complete run, and an end at or below
+/// its volume, are refused and change nothing.
+#[test]
+fn a_complete_run_runs_on_to_a_larger_end_volume() {
+    let reference = reference();
+    let dir = tempfile::tempdir().unwrap();
+    let case = ci_case(dir.path(), 0.5);
+    let out = dir.path().join("short");
+    let o = bin()
+        .args(["run", "--quiet", "--threads", "1"])
+        .args(["--set", "time.fracture_volumes=3", "--out"])
+        .arg(&out)
+        .arg(&case)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&out)["status"], "complete");
+    assert_final_checkpoint(&out);
+    let csv = std::fs::read(out.join("timeseries.csv")).unwrap();
+    let toml = std::fs::read_to_string(out.join("case.toml")).unwrap();
+    let on_to = |v: &str, threads: &str| {
+        bin()
+            .args(["run", "--quiet", "--threads", threads, "--resume"])
+            .arg(&out)
+            .args(["--fracture-volumes", v])
+            .output()
+            .unwrap()
+    };
+    for (v, why) in [
+        ("2", "already at 3."),
+        ("3", "is complete (at 3 fracture volumes)"),
+    ] {
+        let o = on_to(v, "1");
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why), "--fracture-volumes {v}: {err}");
+        assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), csv);
+        assert_eq!(
+            std::fs::read_to_string(out.join("case.toml")).unwrap(),
+            toml
+        );
+        assert_eq!(summary(&out)["status"], "complete");
+    }
+    let o = on_to("6", "2");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_same_outputs(&out, reference, &["flow.svg", "vtk/particles.pvd"]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("case.toml")).unwrap(),
+        std::fs::read_to_string(reference.join("case.toml")).unwrap()
+    );
+    let s = summary(&out);
+    assert_eq!(
+        s["extended_from_fracture_volumes"],
+        serde_json::json!([3.0])
+    );
+    let log = std::fs::read_to_string(out.join("run.log")).unwrap();
+    assert!(
+        log.contains("the end volume is now 6 fracture volumes (was 3"),
+        "{log}"
+    );
 }

@@ -347,7 +347,10 @@ fn assert_same_as_local(out: &Path, local: &Path, label: &str) {
             assert_eq!(s.get(key), r.get(key), "{label}: summary.json key {key}");
         }
     }
-    assert!(!out.join("checkpoint").exists(), "{label}: checkpoint left");
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("checkpoint/manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["final_step"], true, "{label}: the final checkpoint: {m}");
 }
 
 #[test]

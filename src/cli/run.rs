@@ -22,6 +22,12 @@ pub struct RunArgs {
     /// backends are the folder's; the outputs are cut back to the checkpoint.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "fluid", "particles", "overwrite"])]
     pub resume: Option<PathBuf>,
+    /// With --resume: run on to this end volume (injected fracture volumes) instead of the
+    /// case's time.fracture_volumes. A complete run goes on from its final checkpoint; the
+    /// result equals a run given this end from the start (its side views apart), and the
+    /// folder's case.toml takes the new value.
+    #[arg(long, value_name = "V", requires = "resume")]
+    pub fracture_volumes: Option<f64>,
     /// Fluid backend.
     #[arg(long, value_enum, default_value = "native")]
     pub fluid: FluidBackend,
@@ -52,7 +58,7 @@ pub fn run(args: RunArgs, stop: &StopToken) -> Result<Exit> {
                 "--set cannot change a run being resumed (its case is {}/case.toml)",
                 dir.display()
             );
-            RunSpec::resume(dir)?
+            RunSpec::resume_to(dir, args.fracture_volumes)?
         }
         (None, Some(case)) => {
             let out = args.out.clone().unwrap_or_else(|| run::default_out(case));

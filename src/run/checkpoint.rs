@@ -20,7 +20,8 @@
 //!
 //! It is written atomically: into `checkpoint.tmp/`, the manifest last, then renamed over the
 //! old one (kept as `checkpoint.old/` for the moment between the two renames). A folder
-//! without its manifest is never read.
+//! without its manifest is never read. A complete run keeps its final checkpoint
+//! ([`Manifest::final_step`]), from which `run --resume DIR --fracture-volumes V` goes on.
 
 use super::output::{Output, OutputState};
 use crate::analysis::sealing::SealingMonitor;
@@ -51,6 +52,12 @@ pub struct Manifest {
     pub time_s: f64,
     pub injected_fracture_volumes: f64,
     pub written_utc: String,
+    /// The final checkpoint of a run that reached its end volume, written after the last
+    /// step but before that step's sample and outputs: `run --resume DIR --fracture-volumes V`
+    /// runs it on from there, as if the run had been given V from the start. Absent (false)
+    /// in the manifests of older builds, which removed a complete run's checkpoint.
+    #[serde(default)]
+    pub final_step: bool,
 }
 
 /// The run loop's state at a checkpoint.
@@ -122,13 +129,15 @@ impl Checkpointer {
                 .is_some_and(|i| self.last.elapsed().as_secs_f64() >= i)
     }
 
-    /// Write a checkpoint of the state after `steps` coupling steps.
+    /// Write a checkpoint of the state after `steps` coupling steps (`final_step`: after the
+    /// last step's coupling, before its sample and outputs; see [`Manifest::final_step`]).
     pub fn write(
         &mut self,
         coupler: &mut Coupler,
         steps: u64,
         monitor: &SealingMonitor,
         output: &mut Output,
+        final_step: bool,
     ) -> Result<()> {
         ensure!(
             self.enabled,
@@ -160,6 +169,7 @@ impl Checkpointer {
             time_s: rec.time,
             injected_fracture_volumes: rec.injected_volumes,
             written_utc: super::results::utc_now(),
+            final_step,
         };
         write_atomic(
             &tmp.join("manifest.json"),
@@ -179,17 +189,6 @@ impl Checkpointer {
             std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
         }
         self.last = Instant::now();
-        Ok(())
-    }
-
-    /// Remove the checkpoint of a run that completed: nothing is left to resume.
-    pub fn remove(&self) -> Result<()> {
-        for sub in [DIR, OLD, TMP] {
-            let p = self.dir.join(sub);
-            if p.exists() {
-                std::fs::remove_dir_all(&p).with_context(|| format!("removing {}", p.display()))?;
-            }
-        }
         Ok(())
     }
 }

@@ -55,6 +55,12 @@ pub struct RunSpec {
     pub threads: Option<usize>,
     /// Go on from the checkpoint in `out` ([`RunSpec::resume`]) instead of starting.
     pub resume: bool,
+    /// The end volumes (`time.fracture_volumes`) the run had before a resume changed them,
+    /// oldest first ([`RunSpec::resume_to`]; the summary's `extended_from_fracture_volumes`).
+    pub extended_from: Vec<f64>,
+    /// Where this resume changes the end volume: the folder case's own (the checkpoint's
+    /// case hash is of the case with it).
+    pub end_before: Option<f64>,
 }
 
 impl RunSpec {
@@ -79,6 +85,8 @@ impl RunSpec {
             overwrite: false,
             threads: None,
             resume: false,
+            extended_from: Vec::new(),
+            end_before: None,
         })
     }
 
@@ -86,15 +94,28 @@ impl RunSpec {
     /// folder's case.toml (the resolved case it started with), the backends the checkpoint's.
     /// Refuses a complete run, and a run whose process is still alive on this machine.
     pub fn resume(dir: &Path) -> Result<RunSpec> {
+        RunSpec::resume_to(dir, None)
+    }
+
+    /// [`RunSpec::resume`], and with `fracture_volumes` the run goes on to that end volume
+    /// instead of its own (`run --resume DIR --fracture-volumes V`): a complete run is run
+    /// on from its final checkpoint, a partial one gets a new end. Nothing a step computes
+    /// depends on the end volume, so the run equals one given V from the start (its side
+    /// views apart: they are spaced over the end volume of each part). V must lie past the
+    /// checkpoint's injected volume; the folder's case.toml takes V when the run starts.
+    pub fn resume_to(dir: &Path, fracture_volumes: Option<f64>) -> Result<RunSpec> {
         let summary = read_summary(dir).with_context(|| {
             format!(
                 "{} is not the results folder of a run (no readable summary.json)",
                 dir.display()
             )
         })?;
+        let case_toml = dir.join("case.toml");
+        let mut case = Case::load(&case_toml)?;
+        let end = case.time.fracture_volumes;
         match summary["status"].as_str() {
-            Some("complete") => bail!(
-                "the run in {} is complete: nothing to resume",
+            Some("complete") if fracture_volumes.is_none_or(|v| v == end) => bail!(
+                "the run in {} is complete (at {end} fracture volumes): nothing to resume; to run it on, give `--fracture-volumes V` with V above {end}",
                 dir.display()
             ),
             Some("running") => {
@@ -111,9 +132,36 @@ impl RunSpec {
             }
             _ => {}
         }
-        let ckpt = checkpoint::find(dir)?;
+        let ckpt = checkpoint::find(dir).map_err(|e| match summary["status"].as_str() {
+            Some("complete") => anyhow::anyhow!(
+                "the run in {} is complete and kept no checkpoint (fracseal builds before --fracture-volumes removed it): it cannot be run on; run the case again with the new time.fracture_volumes",
+                dir.display()
+            ),
+            _ => e,
+        })?;
         let manifest = checkpoint::manifest(&ckpt)?;
-        let case_toml = dir.join("case.toml");
+        let mut extended_from: Vec<f64> = summary["extended_from_fracture_volumes"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|v| v.as_f64()).collect())
+            .unwrap_or_default();
+        let mut end_before = None;
+        if let Some(v) = fracture_volumes.filter(|&v| v != end) {
+            ensure!(
+                v > manifest.injected_fracture_volumes,
+                "--fracture-volumes {v}: the run in {} is already at {:.4} fracture volumes (its checkpoint); give a larger end volume",
+                dir.display(),
+                manifest.injected_fracture_volumes
+            );
+            let set = crate::case::Override::from_file(
+                "time.fracture_volumes",
+                toml::Value::Float(v),
+                "--fracture-volumes",
+                None,
+            );
+            case = Case::load_with(&case_toml, &[set])?;
+            extended_from.push(end);
+            end_before = Some(end);
+        }
         let fluid = <FluidBackend as clap::ValueEnum>::from_str(&manifest.fluid_backend, false)
             .map_err(|e| anyhow::anyhow!("{}: {e}", ckpt.display()))?;
         let particles =
@@ -123,13 +171,15 @@ impl RunSpec {
             case_file: summary["case_file"]
                 .as_str()
                 .map_or_else(|| case_toml.clone(), PathBuf::from),
-            case: Case::load(&case_toml)?,
+            case,
             out: dir.to_path_buf(),
             fluid,
             particles,
             overwrite: false,
             threads: None,
             resume: true,
+            extended_from,
+            end_before,
         })
     }
 }
@@ -197,6 +247,8 @@ struct Start {
     monitor: SealingMonitor,
     steps: u64,
     checkpointer: checkpoint::Checkpointer,
+    /// The last step is coupled but not yet sampled or written (a final checkpoint's).
+    pending: bool,
 }
 
 fn run_on_current_pool(
@@ -235,6 +287,7 @@ fn run_on_current_pool(
         monitor,
         steps,
         mut checkpointer,
+        pending,
     } = start;
     let (steps, failure, monitor) = time_loop(
         &mut coupler,
@@ -242,7 +295,7 @@ fn run_on_current_pool(
         stop,
         &mut output,
         observers,
-        (monitor, steps),
+        (monitor, steps, pending),
         &mut checkpointer,
     );
     for o in observers.iter_mut() {
@@ -250,15 +303,18 @@ fn run_on_current_pool(
     }
     let wall = checkpointer.wall_time_s();
     let rec = *coupler.last_record();
-    let status = match (&failure, stop.is_stopped()) {
+    // A signal during the last step stops nothing: the run is complete.
+    let stopped = stop.is_stopped() && !coupler.finished();
+    let status = match (&failure, stopped) {
         (Some(e), _) => Status::Partial(format!("failed: {e:#}")),
         (None, true) => Status::Partial(stop.reason()),
         (None, false) => Status::Complete,
     };
-    // A stopped run leaves a checkpoint to resume from; a failed one keeps its last.
+    // A stopped run leaves a checkpoint to resume from; a failed one keeps its last; a
+    // complete one its final checkpoint (written in the loop).
     let mut checkpoint_note = None;
-    if failure.is_none() && stop.is_stopped() && checkpointer.enabled {
-        match checkpointer.write(&mut coupler, steps, &monitor, &mut output) {
+    if failure.is_none() && stopped && checkpointer.enabled {
+        match checkpointer.write(&mut coupler, steps, &monitor, &mut output, false) {
             Ok(()) => {
                 checkpoint_note = Some(format!(
                     "checkpoint at coupling step {steps}; continue with `fracseal run --resume {}`",
@@ -311,9 +367,6 @@ fn run_on_current_pool(
         extra,
         case,
     )?;
-    if status == Status::Complete {
-        checkpointer.remove()?;
-    }
     if let Some(e) = failure {
         return Err(e).context(format!(
             "the run stopped; the results in {} are partial",
@@ -405,6 +458,7 @@ fn fresh_start(
         monitor: new_monitor(case),
         steps: 0,
         checkpointer,
+        pending: false,
     }))
 }
 
@@ -414,7 +468,13 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
     let dir = &spec.out;
     let ckpt = checkpoint::find(dir)?;
     let manifest = checkpoint::manifest(&ckpt)?;
-    let hash = case_hash(&spec.case);
+    // The checkpoint is of the folder's case as it stands, with its own end volume where
+    // this resume changes it.
+    let mut folder_case = spec.case.clone();
+    if let Some(end) = spec.end_before {
+        folder_case.time.fracture_volumes = end;
+    }
+    let hash = case_hash(&folder_case);
     ensure!(
         manifest.case_hash == hash,
         "the checkpoint in {} is of case {} but {}/case.toml is now case {hash}: the case was changed since; restore it or start a new run",
@@ -448,6 +508,13 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
     let mut resumed = state.resumed_at_steps.clone();
     resumed.push(state.steps);
     info["resumed_at_steps"] = json!(resumed);
+    if !spec.extended_from.is_empty() {
+        info["extended_from_fracture_volumes"] = json!(spec.extended_from);
+    }
+    if spec.end_before.is_some() {
+        // Nothing was refused: from here on the folder is of the case with the new end.
+        crate::io::write_atomic(&dir.join("case.toml"), spec.case.to_toml().as_bytes())?;
+    }
     let checkpoint::LoopState {
         steps,
         monitor,
@@ -471,7 +538,16 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
         spec.particles.name(),
         threads_phrase()
     ))?;
-    let output = Output::resume(results, &spec.case, immobile, next_view);
+    if let Some(end) = spec.end_before {
+        results.log(&format!(
+            "the end volume is now {} fracture volumes (was {end}; case.toml changed with it)",
+            spec.case.time.fracture_volumes
+        ))?;
+    }
+    let mut output = Output::resume(results, &spec.case, immobile, next_view);
+    if spec.end_before.is_some() {
+        output.respace_side_views(manifest.injected_fracture_volumes);
+    }
     let mut checkpointer = checkpointer_for(spec, &coupler);
     checkpointer.single_phase_dp = single_phase_dp;
     checkpointer.wall_before = wall_time_s;
@@ -482,6 +558,7 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
         monitor,
         steps,
         checkpointer,
+        pending: manifest.final_step,
     })
 }
 
@@ -506,26 +583,45 @@ fn new_monitor(case: &Case) -> SealingMonitor {
 
 /// Step the coupler to the end of the case (or until `stop` or an error), sampling the seal
 /// every `output.sample_interval` and writing a checkpoint when one is due. Starts from the
-/// monitor and step count of `from`. Returns the steps done, the error that ended it if one
-/// did, and the monitor.
+/// monitor and step count of `from`, and with its flag first samples and writes the step the
+/// coupler already made (a final checkpoint's). Returns the steps done, the error that ended
+/// it if one did, and the monitor.
+///
+/// The last step is checkpointed after its coupling and before its sample and outputs (the
+/// final checkpoint): whatever happens only because it is last (a sample off the interval,
+/// the closing window means, a snapshot, a side view) then stays out of a run that is later
+/// given a larger end volume, which therefore equals one given it from the start.
 fn time_loop(
     coupler: &mut Coupler,
     case: &Case,
     stop: &StopToken,
     output: &mut Output,
     observers: &mut [&mut dyn Observer],
-    from: (SealingMonitor, u64),
+    from: (SealingMonitor, u64, bool),
     checkpointer: &mut checkpoint::Checkpointer,
 ) -> (u64, Option<anyhow::Error>, SealingMonitor) {
-    let (mut monitor, mut steps) = from;
+    let (mut monitor, mut steps, mut pending) = from;
     let sample_every = (case.output.sample_interval / case.time.cfd_step)
         .round()
         .max(1.0) as u64;
     let mut go = || -> Result<()> {
-        while !coupler.finished() && !stop.is_stopped() {
-            let record = coupler.step()?;
-            steps += 1;
+        while pending || (!coupler.finished() && !stop.is_stopped()) {
+            let record = if std::mem::take(&mut pending) {
+                *coupler.last_record()
+            } else {
+                let record = coupler.step()?;
+                steps += 1;
+                record
+            };
             let last = coupler.finished();
+            if last && checkpointer.enabled {
+                if let Err(e) = checkpointer.write(coupler, steps, &monitor, output, true) {
+                    // The run completes; it only cannot be given a larger end volume.
+                    let w = format!("warning: writing the final checkpoint: {e:#}");
+                    eprintln!("{w}");
+                    output.folder.log(&w)?;
+                }
+            }
             // Means over the steps since the last row: the instantaneous pressure carries the
             // fluid's inertial answer to each step's change of void fraction.
             let sampled = steps % sample_every == 0 || last;
@@ -565,7 +661,7 @@ fn time_loop(
                 o.step(&step)?;
             }
             if !last && checkpointer.due() {
-                if let Err(e) = checkpointer.write(coupler, steps, &monitor, output) {
+                if let Err(e) = checkpointer.write(coupler, steps, &monitor, output, false) {
                     // The run goes on; only its resume point is older.
                     let w = format!("warning: writing the checkpoint at step {steps}: {e:#}");
                     eprintln!("{w}");

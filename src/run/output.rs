@@ -61,6 +61,13 @@ impl Output {
         o
     }
 
+    /// After the end volume changed (a resume with `--fracture-volumes`): the next side view
+    /// is the first of the new spacing past `injected_volumes`, the views already drawn stay.
+    pub fn respace_side_views(&mut self, injected_volumes: f64) {
+        let frac = injected_volumes / self.fracture_volumes;
+        self.next_view = (frac * self.n_views as f64).floor() as usize + 1;
+    }
+
     /// Where the writer stands now, for a checkpoint.
     pub fn state(&mut self) -> Result<OutputState> {
         let mut immobile: Vec<u64> = self.immobile.iter().copied().collect();

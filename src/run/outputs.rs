@@ -113,6 +113,7 @@ pub const OUTPUTS: &[Output] = &[
     o(S, "particles_at_end", "-", "particles in the DEM at the end"),
     o(S, "resume", "-", "a stopped run: the step of its checkpoint and the command that continues it (absent once complete)"),
     o(S, "resumed_at_steps", "-", "the coupling steps at which the run was resumed from a checkpoint (absent: never)"),
+    o(S, "extended_from_fracture_volumes", "-", "the end volumes the run had before `run --resume --fracture-volumes` moved them, oldest first (absent: never moved)"),
     o(P, "velocity", "m/s", "particle velocity"),
     o(P, "speed", "m/s", "|velocity|"),
     o(P, "omega", "rad/s", "angular velocity"),

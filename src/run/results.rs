@@ -77,6 +77,7 @@ pub const VOLATILE_KEYS: &[&str] = &[
     "git_commit",
     "case_file",
     "resumed_at_steps",
+    "extended_from_fracture_volumes",
 ];
 
 /// The ParaView script written into every results folder (`pvbatch view.py --screenshot

@@ -86,10 +86,38 @@ pub fn resume(out: &Path, threads: &str) -> std::process::Output {
         .unwrap()
 }
 
+/// A complete run's folder holds its final checkpoint (the one a larger end volume goes on
+/// from), and only that.
+pub fn assert_final_checkpoint(out: &Path) {
+    let path = out.join("checkpoint/manifest.json");
+    let m: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())),
+    )
+    .unwrap();
+    assert_eq!(m["final_step"], true, "{}: {m}", path.display());
+    for stale in ["checkpoint.tmp", "checkpoint.old"] {
+        assert!(
+            !out.join(stale).exists(),
+            "{stale} left in {}",
+            out.display()
+        );
+    }
+}
+
 /// The resumed run in `out` equals `reference`, the run that never stopped: timeseries.csv
 /// and the particle snapshots byte for byte, the figures, and the summary apart from the
 /// volatile keys.
 pub fn assert_same_as_reference(out: &Path, reference: &Path) {
+    assert_same_outputs(
+        out,
+        reference,
+        &["flow.svg", "side-view.svg", "vtk/particles.pvd"],
+    );
+}
+
+/// [`assert_same_as_reference`] comparing only the figures and files `files` besides the
+/// time series, the snapshots and the summary.
+pub fn assert_same_outputs(out: &Path, reference: &Path, files: &[&str]) {
     let a = std::fs::read(out.join("timeseries.csv")).unwrap();
     let b = std::fs::read(reference.join("timeseries.csv")).unwrap();
     assert!(
@@ -98,7 +126,7 @@ pub fn assert_same_as_reference(out: &Path, reference: &Path) {
         a.len(),
         b.len()
     );
-    for file in ["flow.svg", "side-view.svg", "vtk/particles.pvd"] {
+    for file in files {
         assert!(
             std::fs::read(out.join(file)).unwrap() == std::fs::read(reference.join(file)).unwrap(),
             "{file} differs"
@@ -134,5 +162,5 @@ pub fn assert_same_as_reference(out: &Path, reference: &Path) {
             "summary.json key `{k}` is undocumented"
         );
     }
-    assert!(!out.join("checkpoint").exists());
+    assert_final_checkpoint(out);
 }
