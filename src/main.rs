@@ -110,6 +110,10 @@ enum BenchWhat {
     /// per second, wall time per coupling step, contacts, and the share of each phase, on 1
     /// thread and on all threads.
     Run(cli::bench_run::RunBenchArgs),
+    /// The energy balance of the DEM step on a run's state: from its checkpoint, the same
+    /// coupling steps at each --dem-step with the contact energy ledger (work, dissipation,
+    /// elastic energy, the integration's residual, the largest overlaps).
+    Energy(cli::bench_energy::EnergyBenchArgs),
 }
 
 /// SIGINT, SIGTERM and SIGHUP stop a run through `stop` (it records which signal): the run
@@ -192,6 +196,9 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
         Command::Bench {
             what: BenchWhat::Run(args),
         } => done(cli::bench_run::run(&args)),
+        Command::Bench {
+            what: BenchWhat::Energy(args),
+        } => done(cli::bench_energy::run(&args)),
         Command::Explain { name, markdown } => done(cli::explain::run(name.as_deref(), markdown)),
         Command::Completions { shell } => {
             let mut out = Vec::new();

@@ -21,6 +21,7 @@ macro_rules! out {
 }
 
 pub mod bench;
+pub mod bench_energy;
 pub mod bench_run;
 pub mod check;
 pub mod compare;

@@ -274,6 +274,10 @@ impl Coupler {
     pub fn particle_solver(&self) -> &dyn ParticleSolver {
         self.particles.as_ref()
     }
+    /// The particle backend, to switch a measurement on (the energy ledger).
+    pub fn particle_solver_mut(&mut self) -> &mut dyn ParticleSolver {
+        self.particles.as_mut()
+    }
     pub fn fluid_name(&self) -> &'static str {
         self.fluid.name()
     }

@@ -85,6 +85,15 @@ pub trait ParticleSolver {
     fn contact_counts(&self) -> Option<(usize, usize)> {
         None
     }
+    /// Keep the contact energy ledger from now on, from zero (`on`), or stop; false where
+    /// the backend keeps none (the native DEM does: `native::EnergyLedger`).
+    fn set_energy_ledger(&mut self, _on: bool) -> bool {
+        false
+    }
+    /// The ledger's sums since it was switched on.
+    fn energy_ledger(&self) -> Option<native::EnergyLedger> {
+        None
+    }
     /// The external program's version as it reports it (None for the native DEM).
     /// Whether [`ParticleSolver::save_checkpoint`] works on this backend.
     fn checkpoints(&self) -> bool {

@@ -82,12 +82,26 @@ pub(crate) struct Other {
     pub m_eff: f64,
 }
 
-/// One contact seen from particle i: the force on i, `en x F_t` (i's torque is
-/// `-(en x F_t) r_i`), and the rolling-friction term `w_rel |...|` that i's torque loses (zero
-/// without rolling friction or at zero relative spin). Updates the shear history by
-/// `dt_shear` (0 for a pass that must not advance the history).
+/// What one contact computes, seen from particle i: the force on i, `en x F_t` (i's torque is
+/// `-(en x F_t) r_i`), the rolling-friction term `w_rel |...|` that i's torque loses (zero
+/// without rolling friction or at zero relative spin), and the parts the energy ledger
+/// (energy.rs) weighs: the coefficients, the normal force, the normal and tangential relative
+/// velocities, the tangential force and whether the contact slides.
+pub(crate) struct Contact {
+    pub force: Vec3,
+    pub cross: Vec3,
+    pub roll: Vec3,
+    pub coefficients: HertzMindlin,
+    pub vn: f64,
+    pub vtr: Vec3,
+    pub ft: Vec3,
+    pub sliding: bool,
+}
+
+/// One contact seen from particle i ([`Contact`]). Updates the shear history by `dt_shear`
+/// (0 for a pass that must not advance the history).
 #[inline(always)]
-pub(crate) fn hertz_core(
+pub(crate) fn hertz_contact(
     law: &ContactLaw,
     vi: &Vec3,
     omega_i: &Vec3,
@@ -95,7 +109,7 @@ pub(crate) fn hertz_core(
     o: &Other,
     shear: &mut Vec3,
     dt_shear: f64,
-) -> (Vec3, Vec3, Vec3) {
+) -> Contact {
     let c = law.coefficients(o.dn, o.r_eff, o.m_eff);
     let en = o.en;
     let vr = vi - o.v;
@@ -114,7 +128,8 @@ pub(crate) fn hertz_core(
     let shrmag = shear.norm();
     let ft_spring = c.kt * shrmag;
     let ft_max = law.mu * fn_.abs();
-    let ft = if ft_spring > ft_max {
+    let sliding = ft_spring > ft_max;
+    let ft = if sliding {
         if shrmag != 0.0 {
             // Sliding: the spring is held at the Coulomb limit.
             let ratio = ft_max / ft_spring;
@@ -137,7 +152,33 @@ pub(crate) fn hertz_core(
             roll = w_rel * (law.mu_roll * fn_.abs() * o.r_eff / w_mag);
         }
     }
-    (force, cross, roll)
+    Contact {
+        force,
+        cross,
+        roll,
+        coefficients: c,
+
+        vn,
+        vtr,
+        ft,
+        sliding,
+    }
+}
+
+/// [`hertz_contact`]'s force, `en x F_t` and rolling term: what the kernels use (the rest is
+/// computed for the ledger alone and optimised away here).
+#[inline(always)]
+pub(crate) fn hertz_core(
+    law: &ContactLaw,
+    vi: &Vec3,
+    omega_i: &Vec3,
+    ri: f64,
+    o: &Other,
+    shear: &mut Vec3,
+    dt_shear: f64,
+) -> (Vec3, Vec3, Vec3) {
+    let c = hertz_contact(law, vi, omega_i, ri, o, shear, dt_shear);
+    (c.force, c.cross, c.roll)
 }
 
 /// Force and torque on particle i from one contact (a wall), given [`hertz_core`]'s result.
@@ -171,6 +212,23 @@ pub(crate) struct Walls {
 }
 
 impl Walls {
+    /// Whether wall `w` (overlapped) is shadowed for a particle with wall mask `mask` and the
+    /// overlaps `overlap` (0 outside the mask): a deeper wall that can shadow it overlaps, or
+    /// one as deep with a lower index.
+    #[inline(always)]
+    pub fn shadowed(&self, w: usize, mask: u8, overlap: &[f64; MAX_WALLS]) -> bool {
+        let ov = overlap[w];
+        let mut rivals = mask & self.shadow[w];
+        while rivals != 0 {
+            let m = rivals.trailing_zeros() as usize;
+            rivals &= rivals - 1;
+            if overlap[m] > 0.0 && (overlap[m] > ov || (overlap[m] == ov && m < w)) {
+                return true;
+            }
+        }
+        false
+    }
+
     pub fn new(planes: &[Plane]) -> Walls {
         debug_assert!(planes.len() <= MAX_WALLS);
         let mut shadow = [0u8; MAX_WALLS];
@@ -445,18 +503,7 @@ pub(crate) unsafe fn particle_forces(
                 *sh = Vec3::zeros();
                 continue;
             }
-            // Only walls in the mask have an overlap (the others are 0).
-            let mut rivals = mask & walls.shadow[w];
-            let mut shadowed = false;
-            while rivals != 0 {
-                let m = rivals.trailing_zeros() as usize;
-                rivals &= rivals - 1;
-                if overlap[m] > 0.0 && (overlap[m] > ov || (overlap[m] == ov && m < w)) {
-                    shadowed = true;
-                    break;
-                }
-            }
-            if shadowed {
+            if walls.shadowed(w, mask, &overlap) {
                 *sh = Vec3::zeros();
                 continue;
             }

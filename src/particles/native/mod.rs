@@ -34,6 +34,7 @@
 //!   denser packing than seen before, at a neighbour build.
 
 mod contact;
+mod energy;
 mod integrate;
 mod neighbours;
 mod state;
@@ -46,6 +47,7 @@ use crate::physics::contact::Material;
 use crate::Vec3;
 use anyhow::{bail, ensure, Result};
 use contact::{ContactLaw, PairBuffer, Walls, MAX_WALLS};
+pub use energy::EnergyLedger;
 use integrate::{Kick, StepCtx, Then};
 use neighbours::NeighbourList;
 use state::Particles;
@@ -231,6 +233,8 @@ pub struct NativeDem {
     /// Particles inserted or removed since the last neighbour build.
     dirty: bool,
     steps: u64,
+    /// The contact energy ledger, where it is on ([`NativeDem::set_energy_ledger`]).
+    ledger: Option<energy::Ledger>,
 }
 
 impl NativeDem {
@@ -268,6 +272,7 @@ impl NativeDem {
             times: PhaseTimes::default(),
             dirty: true,
             steps: 0,
+            ledger: None,
         })
     }
 
@@ -301,6 +306,18 @@ impl NativeDem {
     /// the fused sweep (the default) is faster.
     pub fn set_split_phases(&mut self, split: bool) {
         self.split_phases = split;
+    }
+
+    /// Keep the contact energy ledger from now on (energy.rs), from zero, or stop keeping it.
+    /// The results are bitwise the same; the steps run as separate passes with every contact
+    /// evaluated twice, so a run with the ledger is a measurement, several times slower.
+    pub fn set_energy_ledger(&mut self, on: bool) {
+        self.ledger = on.then(energy::Ledger::default);
+    }
+
+    /// The ledger's sums since it was switched on (None where it is off).
+    pub fn energy_ledger(&self) -> Option<EnergyLedger> {
+        self.ledger.as_ref().map(|l| l.sums)
     }
 
     /// Run the passes on the rayon pool from this many particles up ([`PARALLEL_MIN`] by
@@ -454,6 +471,93 @@ impl NativeDem {
         self.times.walls_s += (t2 - t1).as_secs_f64();
         self.times.integration_s += (t3 - t2).as_secs_f64();
         d2
+    }
+}
+
+impl NativeDem {
+    /// [`ParticleSolver::advance`] with the energy ledger: the same passes in the same order
+    /// as the split form of a step, each half kick on its own so that its work can be booked,
+    /// and every contact evaluated by the ledger before the kernel computes it.
+    /// `reevaluated`: the forces were just recomputed from this state (after an insert or
+    /// remove), without advancing any history.
+    fn advance_with_ledger(
+        &mut self,
+        dt: f64,
+        steps: usize,
+        parallel: bool,
+        reevaluated: bool,
+    ) -> Result<()> {
+        let half_skin2 = 0.25 * self.settings.skin * self.settings.skin;
+        let (h, gravity) = (0.5 * dt, self.settings.gravity);
+        let mut ledger = self.ledger.take().unwrap_or_default();
+        let evaluate = |dem: &NativeDem, l: &mut energy::Ledger, dt_shear: f64| {
+            l.evaluate(
+                &dem.p,
+                &dem.nl,
+                &dem.pair_law,
+                &dem.walls,
+                &dem.wall_law,
+                dt_shear,
+            )
+        };
+        // What the contacts hold now (insertions and removals since the last advance changed
+        // it outside the ledger), and the parts of the forces the first kick applies: the
+        // last evaluation's, unless the particles changed since.
+        let mut stored = if reevaluated || !ledger.current {
+            evaluate(self, &mut ledger, 0.0)
+        } else {
+            ledger.stored
+        };
+        let stored_at_start = stored;
+        self.prepare_kick(dt);
+        let before = energy::BeforeKick::of(&self.p);
+        let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
+        before.book(&self.p, h, gravity, &mut ledger);
+        for s in 0..steps {
+            if d2 > half_skin2 {
+                self.build(dt)?;
+            }
+            stored = evaluate(self, &mut ledger, dt);
+            contact::pair_pass(
+                &mut self.p,
+                &mut self.nl,
+                &mut self.buf,
+                &self.pair_law,
+                dt,
+                parallel,
+            );
+            let ctx = StepCtx {
+                pair_law: &self.pair_law,
+                walls: &self.walls,
+                wall_law: &self.wall_law,
+                dt_shear: dt,
+                kick: &self.kick,
+                dt,
+            };
+            integrate::particle_pass(
+                &mut self.p,
+                &mut self.nl,
+                &mut self.buf,
+                &ctx,
+                Then::Nothing,
+                parallel,
+            );
+            let before = energy::BeforeKick::of(&self.p);
+            integrate::kick_pass(&mut self.p, &self.kick, dt, Then::Kick, parallel);
+            before.book(&self.p, h, gravity, &mut ledger);
+            if s + 1 < steps {
+                let before = energy::BeforeKick::of(&self.p);
+                d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
+                before.book(&self.p, h, gravity, &mut ledger);
+            }
+            self.steps += 1;
+            ledger.sums.sub_steps += 1;
+        }
+        ledger.sums.normal_elastic_change_j += stored.0 - stored_at_start.0;
+        ledger.sums.tangential_spring_change_j += stored.1 - stored_at_start.1;
+        ledger.sums.elastic_now_j = stored.0 + stored.1;
+        self.ledger = Some(ledger);
+        Ok(())
     }
 }
 
@@ -643,6 +747,7 @@ impl ParticleSolver for NativeDem {
         }
         let skin = self.settings.skin;
         let parallel = self.parallel();
+        let reevaluated = self.dirty;
         if self.dirty {
             // Forces of the current state without advancing any history.
             self.build(dt)?;
@@ -656,6 +761,9 @@ impl ParticleSolver for NativeDem {
         }
         if steps == 0 {
             return Ok(());
+        }
+        if self.ledger.is_some() {
+            return self.advance_with_ledger(dt, steps, parallel, reevaluated);
         }
         let half_skin2 = 0.25 * skin * skin;
         // Each step: half kick and drift (done by the previous step's last pass, or here for
@@ -689,6 +797,15 @@ impl ParticleSolver for NativeDem {
             omega: &self.p.omega,
             radius: &self.p.radius,
         }
+    }
+
+    fn set_energy_ledger(&mut self, on: bool) -> bool {
+        NativeDem::set_energy_ledger(self, on);
+        true
+    }
+
+    fn energy_ledger(&self) -> Option<EnergyLedger> {
+        NativeDem::energy_ledger(self)
     }
 
     fn contact_force(&self) -> Option<&[Vec3]> {
