@@ -402,3 +402,51 @@ fn the_emitted_slurm_array_run_task_by_task_equals_the_local_sweep() {
     assert_same_runs(&local, &array, &names);
     assert_collect_equals_local(&local, &array);
 }
+
+/// The same sweep called again with a larger `time.fracture_volumes` (`--set`) runs each
+/// complete run on from its final checkpoint (`run --resume DIR --fracture-volumes V`): every
+/// run folder then holds the time series and case of the sweep run to the larger end from the
+/// start, byte for byte.
+#[test]
+fn a_sweep_given_a_larger_end_volume_runs_its_complete_runs_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = sweep_file(dir.path(), TINY);
+    let (out, fresh) = (dir.path().join("out"), dir.path().join("fresh"));
+    let o = run_sweep(&file, &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let longer = |to: &Path| {
+        fracseal(&[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            to.to_str().unwrap(),
+            "--jobs",
+            "2",
+            "--set",
+            "time.fracture_volumes=0.4",
+        ])
+    };
+    let o = longer(&out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = longer(&fresh);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let names: Vec<_> = std::fs::read_dir(fresh.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 4);
+    for name in &names {
+        let (a, b) = (out.join("runs").join(name), fresh.join("runs").join(name));
+        let log = std::fs::read_to_string(a.join("run.log")).unwrap();
+        assert!(
+            log.contains("the end volume is now 0.4 fracture volumes (was 0.2"),
+            "{name:?} was not run on: {log}"
+        );
+        for file in ["timeseries.csv", "case.toml"] {
+            assert!(
+                std::fs::read(a.join(file)).unwrap() == std::fs::read(b.join(file)).unwrap(),
+                "{name:?}: {file} differs from the sweep run to 0.4 from the start"
+            );
+        }
+    }
+}

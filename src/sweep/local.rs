@@ -12,9 +12,11 @@
 //! - **Resume.** A run whose summary.json says complete with the planned case hash is
 //!   skipped; one of the same case that is not complete continues with `fracseal run --resume
 //!   DIR/runs/<run>` where its folder holds a `checkpoint/` folder, and starts again
-//!   (`--overwrite`) otherwise. A complete run of another case (the sweep file changed) or on
-//!   other backends is an error before anything runs: choose another --out or pass
-//!   --overwrite. A run that cannot be started counts as failed; the others go on.
+//!   (`--overwrite`) otherwise. A run of the planned case but for a smaller
+//!   `time.fracture_volumes`, with a checkpoint (a complete run keeps its final one), is run on
+//!   to the planned end (`fracseal run --resume DIR --fracture-volumes V`). A complete run of
+//!   another case (the sweep file changed) or on other backends is an error before anything
+//!   runs: choose another --out or pass --overwrite. A run that cannot be started counts as failed; the others go on.
 //! - **Signals.** SIGINT, SIGTERM or SIGHUP to the sweep (its [`StopToken`]) is forwarded to
 //!   every running child, which ends "partial" with its rows on disk; no new run starts, the
 //!   tables, figures and report are written from what is there, and the sweep says what is
@@ -77,9 +79,30 @@ enum Action {
     Fresh,
     Resume,
     Restart,
+    /// The run's case is the planned one but for a smaller end volume: run it on to the
+    /// planned end (`run --resume DIR --fracture-volumes V`).
+    Extend,
 }
 
-fn action(dir: &Path, run: &ManifestRun, opts: &LocalOptions) -> Result<Action> {
+/// Whether the run in `folder` is the planned case `planned` but for a smaller
+/// `time.fracture_volumes`: the planned case with the folder's end hashes as the folder's.
+fn runs_on_to(folder: &Path, planned: &crate::case::Case) -> bool {
+    let Ok(theirs) = crate::case::Case::load(&folder.join("case.toml")) else {
+        return false;
+    };
+    let end = theirs.time.fracture_volumes;
+    let mut shorter = planned.clone();
+    shorter.time.fracture_volumes = end;
+    end < planned.time.fracture_volumes
+        && crate::run::case_hash(&shorter) == crate::run::case_hash(&theirs)
+}
+
+fn action(
+    dir: &Path,
+    run: &ManifestRun,
+    case: &crate::case::Case,
+    opts: &LocalOptions,
+) -> Result<Action> {
     let folder = dir.join("runs").join(&run.name);
     let empty = folder
         .read_dir()
@@ -105,6 +128,13 @@ fn action(dir: &Path, run: &ManifestRun, opts: &LocalOptions) -> Result<Action> 
             opts.particles.name()
         ),
         "complete" => Action::Skip,
+        "other case"
+            if same_backends
+                && folder.join("checkpoint").is_dir()
+                && runs_on_to(&folder, case) =>
+        {
+            Action::Extend
+        }
         "other case" if row.summary.get("status").and_then(|s| s.as_str()) == Some("complete") => {
             bail!(
                 "{} holds a complete run of another case than the sweep plans (its case_hash differs: the sweep or its base changed); choose another --out, or pass --overwrite to run the whole sweep again",
@@ -213,8 +243,14 @@ pub fn run_local(
     let manifest = Manifest::of(sweep);
     // Refuse before touching anything: a folder of another sweep's complete runs.
     if dir.join(SWEEP_MARKER).is_file() && !opts.overwrite {
-        for r in manifest.points.iter().flat_map(|p| &p.runs) {
-            action(dir, r, opts)?;
+        for (_, run) in sweep.runs() {
+            let planned = manifest
+                .points
+                .iter()
+                .flat_map(|p| &p.runs)
+                .find(|r| r.name == run.name)
+                .expect("the manifest holds every run");
+            action(dir, planned, &run.case, opts)?;
         }
     }
     prepare(dir, sweep, opts.overwrite)?;
@@ -238,7 +274,7 @@ fn run_in(
     let started = Instant::now();
     let mut queue = Vec::new();
     let mut outcome = SweepOutcome::default();
-    for (point, run) in sweep.runs() {
+    for (_, run) in sweep.runs() {
         let planned = manifest
             .points
             .iter()
@@ -249,13 +285,9 @@ fn run_in(
             &dir.join("cases").join(format!("{}.toml", run.name)),
             run.case.to_toml().as_bytes(),
         )?;
-        match action(dir, planned, opts)? {
+        match action(dir, planned, &run.case, opts)? {
             Action::Skip => outcome.skipped += 1,
-            a => queue.push((
-                a,
-                run.name.clone(),
-                point.runs[0].case.time.fracture_volumes,
-            )),
+            a => queue.push((a, run.name.clone(), run.case.time.fracture_volumes)),
         }
     }
     let total = queue.len() + outcome.skipped;
@@ -310,7 +342,7 @@ fn run_in(
             let Some((act, name, end)) = queue.next() else {
                 break;
             };
-            let child = match spawn(dir, &name, act, opts) {
+            let child = match spawn(dir, &name, act, end, opts) {
                 Ok(c) => c,
                 Err(e) => {
                     done += 1;
@@ -326,6 +358,7 @@ fn run_in(
             bar.set_message(match act {
                 Action::Resume => "resuming",
                 Action::Restart => "starting again",
+                Action::Extend => "running on",
                 _ => "starting",
             });
             active.push(Active {
@@ -406,13 +439,19 @@ fn run_in(
     Ok(outcome)
 }
 
-fn spawn(dir: &Path, name: &str, act: Action, opts: &LocalOptions) -> Result<Child> {
+/// Start the run `name` (`end`: its planned end volume).
+fn spawn(dir: &Path, name: &str, act: Action, end: f64, opts: &LocalOptions) -> Result<Child> {
     use std::os::unix::process::CommandExt as _;
     let folder = dir.join("runs").join(name);
     let mut cmd = Command::new(&opts.exe);
     cmd.arg("run");
     if act == Action::Resume {
         cmd.arg("--resume").arg(&folder);
+    } else if act == Action::Extend {
+        cmd.arg("--resume")
+            .arg(&folder)
+            .arg("--fracture-volumes")
+            .arg(end.to_string());
     } else {
         cmd.arg(dir.join("cases").join(format!("{name}.toml")))
             .arg("--out")
