@@ -369,11 +369,12 @@ fn ci_case_stopped_by_sigterm_resumes_inside_the_cross_check_band() {
     assert_eq!(a["status"], "complete", "{a}");
     assert_eq!(b["status"], "complete", "{b}");
     assert_eq!(a["resumed_at_steps"], serde_json::json!([step]));
-    let m: serde_json::Value =
+    // (Read aside: `m`, the stop's checkpoint, gives the time the rows are compared up to.)
+    let final_manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(ckpt.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(
-        m["final_step"], true,
-        "a complete run keeps its final checkpoint: {m}"
+        final_manifest["final_step"], true,
+        "a complete run keeps its final checkpoint: {final_manifest}"
     );
     let log = std::fs::read_to_string(stopped.join("liggghts/log.liggghts")).unwrap();
     for fix in ["contacthistory", "tracker_mesh_side_plus"] {
