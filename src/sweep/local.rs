@@ -97,6 +97,17 @@ fn runs_on_to(folder: &Path, planned: &crate::case::Case) -> bool {
         && crate::run::case_hash(&shorter) == crate::run::case_hash(&theirs)
 }
 
+/// The manifest's entry of the run `name` (the manifest is made from the sweep: it holds
+/// every run).
+fn planned<'a>(manifest: &'a Manifest, name: &str) -> &'a ManifestRun {
+    manifest
+        .points
+        .iter()
+        .flat_map(|p| &p.runs)
+        .find(|r| r.name == name)
+        .expect("the manifest holds every run")
+}
+
 fn action(
     dir: &Path,
     run: &ManifestRun,
@@ -244,13 +255,7 @@ pub fn run_local(
     // Refuse before touching anything: a folder of another sweep's complete runs.
     if dir.join(SWEEP_MARKER).is_file() && !opts.overwrite {
         for (_, run) in sweep.runs() {
-            let planned = manifest
-                .points
-                .iter()
-                .flat_map(|p| &p.runs)
-                .find(|r| r.name == run.name)
-                .expect("the manifest holds every run");
-            action(dir, planned, &run.case, opts)?;
+            action(dir, planned(&manifest, &run.name), &run.case, opts)?;
         }
     }
     prepare(dir, sweep, opts.overwrite)?;
@@ -275,12 +280,7 @@ fn run_in(
     let mut queue = Vec::new();
     let mut outcome = SweepOutcome::default();
     for (_, run) in sweep.runs() {
-        let planned = manifest
-            .points
-            .iter()
-            .flat_map(|p| &p.runs)
-            .find(|r| r.name == run.name)
-            .expect("the manifest holds every run");
+        let planned = planned(manifest, &run.name);
         write_atomic(
             &dir.join("cases").join(format!("{}.toml", run.name)),
             run.case.to_toml().as_bytes(),
