@@ -146,12 +146,7 @@ impl RunSpec {
             .unwrap_or_default();
         let mut end_before = None;
         if let Some(v) = fracture_volumes.filter(|&v| v != end) {
-            ensure!(
-                v > manifest.injected_fracture_volumes,
-                "--fracture-volumes {v}: the run in {} is already at {:.4} fracture volumes (its checkpoint); give a larger end volume",
-                dir.display(),
-                manifest.injected_fracture_volumes
-            );
+            // The case's own check first (the range, NaN), then the checkpoint's volume.
             let set = crate::case::Override::from_file(
                 "time.fracture_volumes",
                 toml::Value::Float(v),
@@ -159,6 +154,12 @@ impl RunSpec {
                 None,
             );
             case = Case::load_with(&case_toml, &[set])?;
+            ensure!(
+                v > manifest.injected_fracture_volumes,
+                "--fracture-volumes {v}: the run in {} is already at {:.4} fracture volumes (its checkpoint); give a larger end volume",
+                dir.display(),
+                manifest.injected_fracture_volumes
+            );
             extended_from.push(end);
             end_before = Some(end);
         }
