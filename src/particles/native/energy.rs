@@ -160,6 +160,9 @@ pub(crate) struct Ledger {
     pub current: bool,
     /// The Hertz and spring energies of the last evaluation.
     pub stored: (f64, f64),
+    /// The velocities and spins before the current half kick.
+    v_before: Vec<Vec3>,
+    omega_before: Vec<Vec3>,
 }
 
 impl Ledger {
@@ -263,35 +266,32 @@ impl Ledger {
     }
 }
 
-/// The velocities before a half kick, to weigh its work against (module docs).
-pub(crate) struct BeforeKick {
-    v: Vec<Vec3>,
-    omega: Vec<Vec3>,
-}
-
-impl BeforeKick {
-    pub fn of(p: &Particles) -> BeforeKick {
-        BeforeKick {
-            v: p.v.clone(),
-            omega: p.omega.clone(),
-        }
+impl Ledger {
+    /// Remember the velocities before a half kick, to weigh its work against (module docs);
+    /// the buffers are kept between kicks.
+    pub fn before_kick(&mut self, p: &Particles) {
+        self.v_before.clear();
+        self.v_before.extend_from_slice(&p.v);
+        self.omega_before.clear();
+        self.omega_before.extend_from_slice(&p.omega);
     }
 
-    /// Book the work of the half kick of step `h` that took the particles from `self` to `p`.
-    pub fn book(&self, p: &Particles, h: f64, gravity: Vec3, l: &mut Ledger) {
-        let s = &mut l.sums;
+    /// Book the work of the half kick of step `h` that took the particles from the
+    /// velocities of [`Ledger::before_kick`] to those of `p`.
+    pub fn book(&mut self, p: &Particles, h: f64, gravity: Vec3) {
+        let s = &mut self.sums;
         for i in 0..p.len() {
-            let (v0, v1) = (self.v[i], p.v[i]);
-            let (w0, w1) = (self.omega[i], p.omega[i]);
+            let (v0, v1) = (self.v_before[i], p.v[i]);
+            let (w0, w1) = (self.omega_before[i], p.omega[i]);
             let (vm, wm) = ((v0 + v1) * 0.5, (w0 + w1) * 0.5);
             let m = p.mass[i];
             let inertia = 1.0 / p.inv_inertia[i];
             s.contact_work_j += h * (p.force[i].dot(&vm) + p.torque[i].dot(&wm));
-            s.normal_elastic_work_j += h * l.normal_elastic.work(i, &vm, &wm);
-            s.tangential_spring_work_j += h * l.tangential_spring.work(i, &vm, &wm);
-            s.normal_damping_j -= h * l.normal_damping.work(i, &vm, &wm);
-            s.tangential_damping_j -= h * l.tangential_damping.work(i, &vm, &wm);
-            s.sliding_j -= h * l.sliding.work(i, &vm, &wm);
+            s.normal_elastic_work_j += h * self.normal_elastic.work(i, &vm, &wm);
+            s.tangential_spring_work_j += h * self.tangential_spring.work(i, &vm, &wm);
+            s.normal_damping_j -= h * self.normal_damping.work(i, &vm, &wm);
+            s.tangential_damping_j -= h * self.tangential_damping.work(i, &vm, &wm);
+            s.sliding_j -= h * self.sliding.work(i, &vm, &wm);
             let fluid = p.f_ext[i] + (p.fluid_u[i] - v1) * p.drag_k[i];
             s.fluid_work_j += h * fluid.dot(&vm);
             s.gravity_work_j += h * m * gravity.dot(&vm);

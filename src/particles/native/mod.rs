@@ -510,9 +510,9 @@ impl NativeDem {
         };
         let stored_at_start = stored;
         self.prepare_kick(dt);
-        let before = energy::BeforeKick::of(&self.p);
+        ledger.before_kick(&self.p);
         let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
-        before.book(&self.p, h, gravity, &mut ledger);
+        ledger.book(&self.p, h, gravity);
         for s in 0..steps {
             if d2 > half_skin2 {
                 self.build(dt)?;
@@ -542,13 +542,13 @@ impl NativeDem {
                 Then::Nothing,
                 parallel,
             );
-            let before = energy::BeforeKick::of(&self.p);
+            ledger.before_kick(&self.p);
             integrate::kick_pass(&mut self.p, &self.kick, dt, Then::Kick, parallel);
-            before.book(&self.p, h, gravity, &mut ledger);
+            ledger.book(&self.p, h, gravity);
             if s + 1 < steps {
-                let before = energy::BeforeKick::of(&self.p);
+                ledger.before_kick(&self.p);
                 d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
-                before.book(&self.p, h, gravity, &mut ledger);
+                ledger.book(&self.p, h, gravity);
             }
             self.steps += 1;
             ledger.sums.sub_steps += 1;
