@@ -518,30 +518,11 @@ impl NativeDem {
                 self.build(dt)?;
             }
             stored = evaluate(self, &mut ledger, dt);
-            contact::pair_pass(
-                &mut self.p,
-                &mut self.nl,
-                &mut self.buf,
-                &self.pair_law,
-                dt,
-                parallel,
-            );
-            let ctx = StepCtx {
-                pair_law: &self.pair_law,
-                walls: &self.walls,
-                wall_law: &self.wall_law,
-                dt_shear: dt,
-                kick: &self.kick,
-                dt,
-            };
-            integrate::particle_pass(
-                &mut self.p,
-                &mut self.nl,
-                &mut self.buf,
-                &ctx,
-                Then::Nothing,
-                parallel,
-            );
+            // The contacts and the forces as the split form of a step computes them; the
+            // kicks follow one by one below.
+            let split = std::mem::replace(&mut self.split_phases, true);
+            self.step_passes(dt, dt, Then::Nothing, parallel);
+            self.split_phases = split;
             ledger.before_kick(&self.p);
             integrate::kick_pass(&mut self.p, &self.kick, dt, Then::Kick, parallel);
             ledger.book(&self.p, h, gravity);
