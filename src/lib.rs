@@ -14,6 +14,10 @@
 //! - [`run`]: the run loop, the backend factory, the results folder;
 //! - [`validation`]: the paper's validation cases, on the same factory.
 
+// Cell and particle loops index several arrays at one index, as the discretised equations
+// read (`eps[c]`, `b[c]`, `x[c]`); an iterator over one of them would hide the others.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
 pub mod case;
 pub mod coupling;

@@ -87,7 +87,10 @@ mod tests {
             &mut n,
             25,
             10,
-            |n, _| Ok(*n += 1),
+            |n, _| {
+                *n += 1;
+                Ok(())
+            },
             |n| Ok(*n as f64),
             |_, _| false,
         )

@@ -232,7 +232,11 @@ fn coupling_data_reach_liggghts_bit_for_bit() {
     let k = [1.0 / 3.0 * 1e-6, 7.0e-5 / 9.0];
     let u = [
         Vec3::new(1.0 / 7.0, -2.0 / 3.0, 5e-300),
-        Vec3::new(-1e-3 / 3.0, 123.456789012345678, -f64::MIN_POSITIVE / 8.0),
+        Vec3::new(
+            -1e-3 / 3.0,
+            123.456_789_012_345_68,
+            -f64::MIN_POSITIVE / 8.0,
+        ),
     ];
     let f = [
         Vec3::new(-1e-9 / 3.0, std::f64::consts::PI * 1e-8, 2.0e-7 / 11.0),

@@ -831,9 +831,10 @@ fn rows() -> impl Strategy<Value = Vec<Row>> {
 
 fn csv_bytes(rows: &[Row]) -> Vec<u8> {
     let mut buf = Vec::new();
-    let mut w = CsvWriter::new(&mut buf).unwrap();
-    rows.iter().for_each(|r| w.write(r).unwrap());
-    drop(w);
+    {
+        let mut w = CsvWriter::new(&mut buf).unwrap();
+        rows.iter().for_each(|r| w.write(r).unwrap());
+    }
     buf
 }
 
@@ -869,7 +870,7 @@ fn timeseries_give_rows_in_time_order_or_an_error_naming_the_line() {
                 if got.len() + 1 > complete {
                     return Err(format!("{} rows from {complete} complete lines", got.len()));
                 }
-                if got.windows(2).any(|w| !(w[1].time_s >= w[0].time_s))
+                if got.windows(2).any(|w| w[1].time_s < w[0].time_s)
                     || got.iter().any(|r| !r.time_s.is_finite())
                 {
                     return Err("accepted with times out of order".into());

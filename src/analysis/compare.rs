@@ -233,8 +233,11 @@ pub fn difference(a: &[Row], b: &[Row], f: fn(&Row) -> f64) -> Difference {
     }
 }
 
+/// A quantity of a row, by name.
+pub type Series = (&'static str, fn(&Row) -> f64);
+
 /// The quantities compared over time.
-pub const SERIES: [(&str, fn(&Row) -> f64); 3] = [
+pub const SERIES: [Series; 3] = [
     ("pressure_difference_pa", |r| r.pressure_difference_pa),
     ("outlet_flow_m3_s", |r| r.outlet_flow_m3_s),
     ("cumulative_loss_m3", |r| r.cumulative_loss_m3),

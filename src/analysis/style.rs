@@ -117,12 +117,15 @@ where
     mesh_with(chart, x_desc, y_desc, None)
 }
 
+/// A tick label writer.
+pub type TickLabel<'a, T> = &'a dyn Fn(&T) -> String;
+
 /// [`mesh`] with the x tick labels written by `x_label` (a log axis's values, categories).
 pub fn mesh_with<DB, X, Y>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
     x_desc: &str,
     y_desc: &str,
-    x_label: Option<&dyn Fn(&X::ValueType) -> String>,
+    x_label: Option<TickLabel<X::ValueType>>,
 ) -> Result<()>
 where
     DB: DrawingBackend,

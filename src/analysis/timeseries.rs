@@ -94,7 +94,7 @@ impl<W: Write> CsvWriter<W> {
     /// Start a series: the header line.
     pub fn new(mut out: W) -> anyhow::Result<Self> {
         let mut w = csv::Writer::from_writer(Vec::new());
-        w.write_record(&header())?;
+        w.write_record(header())?;
         out.write_all(&w.into_inner().map_err(|e| e.into_error())?)?;
         Ok(CsvWriter { out })
     }

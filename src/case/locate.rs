@@ -163,7 +163,7 @@ pub fn syntax_error_key(text: &str, offset: usize) -> Option<String> {
     let mut blanked = text[..start].to_string();
     blanked.extend(
         line.chars()
-            .flat_map(|c| std::iter::repeat(' ').take(c.len_utf8())),
+            .flat_map(|c| std::iter::repeat_n(' ', c.len_utf8())),
     );
     blanked.push_str(&text[end..]);
     let section = KeyMap::of(&blanked)

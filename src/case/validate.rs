@@ -440,6 +440,8 @@ fn particle_fits(case: &Case, ck: &Checker) -> Check {
 }
 
 /// The CFD step against the mesh's Courant number and the fracture volume; step counts that fit.
+// `!(x <= max)` fails a NaN as well, which `x > max` would pass.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn steps(d: &Derived, ck: &Checker) -> Check {
     let flow = [
         "inlet.velocity",

@@ -13,6 +13,8 @@ pub fn concha_cd(re: f64) -> f64 {
 /// `cd(Re)`: the root u of (pi/6) d^3 (rho_p - rho_f) g = C_d(Re) (pi/8) rho_f d^2 u^2 with
 /// Re = rho_f u d / mu. Solved by bisection on log u (the residual is monotone for the
 /// monotone drag curves used here), to 1e-12 relative.
+// `!(r > 0)`: a NaN residual counts as "not above", as the bisection needs.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn terminal_velocity(
     d: f64,
     rho_p: f64,

@@ -87,7 +87,7 @@ impl Output {
 
 impl Observer for Output {
     fn step(&mut self, s: &Step<'_>) -> Result<()> {
-        if s.steps % self.vtk_every == 0 || s.last {
+        if s.steps.is_multiple_of(self.vtk_every) || s.last {
             self.folder
                 .snapshot(s.record.time, &s.state, &self.immobile)?;
         }

@@ -187,8 +187,10 @@ pub struct SettlingResult {
 
 /// The case file of one settling run.
 fn settling_case(c: &SettlingCase, dt: f64, undisturbed: bool) -> Case {
-    let mut case = Case::default();
-    case.title = "settling".into();
+    let mut case = Case {
+        title: "settling".into(),
+        ..Case::default()
+    };
     case.particles.diameter = c.diameter;
     case.particles.density = c.particle_density;
     case.fluid.density = c.fluid_density;

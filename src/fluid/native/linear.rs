@@ -7,6 +7,7 @@
 //! Solvers follow OpenFOAM's so that iteration counts and stopping points compare:
 //! - PCG with DIC (diagonal incomplete Cholesky) for the symmetric pressure matrix;
 //! - BiCGStab with DILU for the momentum matrix.
+//!
 //! DIC/DILU in the natural (x fastest) order are exact for matrices coupled only along one grid
 //! direction (no fill), so they handle the thin-aperture cells (coupling across the aperture
 //! is 10^3..10^4 times stronger than along the fracture).

@@ -1,7 +1,8 @@
 //! UEqn: assembly of the momentum matrix of model A, and the momentum predictor.
 //!
 //! fvm::ddt(eps, U) - fvm::Sp(fvc::ddt(eps), U) + fvm::div(phi, U) - fvm::Sp(fvc::div(phi), U)
-//!   - fvm::laplacian(nu eps, U) + fvm::Sp(Ksl/rho, U) == Ksl/rho Us      [matrix, source]
+//! `  - fvm::laplacian(nu eps, U) + fvm::Sp(Ksl/rho, U) == Ksl/rho Us`   [matrix, source]
+//!
 //! predictor: solve(UEqn == -eps grad(p))
 //!
 //! The two Sp terms (as in CFDEM's cfdemSolverPiso) turn the conservative operators into

@@ -451,7 +451,7 @@ pub fn parse_dump(bytes: &[u8], file: &Path) -> Result<Vec<DumpRow>> {
             // LIGGGHTS tags are whole numbers from 1; anything else is a corrupt id, not a
             // particle to look up (`as u64` would make NaN or -3 into tag 0).
             let id = v[0];
-            if !(id >= 1.0 && id <= MAX_TAG && id.fract() == 0.0) {
+            if !((1.0..=MAX_TAG).contains(&id) && id.fract() == 0.0) {
                 bail!(
                     "{}: atom {} of {n} has the id {id}, not a whole number from 1 to 2^53 (a corrupt dump)",
                     file.display(),

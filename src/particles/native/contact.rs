@@ -341,7 +341,6 @@ impl Raw {
 /// or the state of i and of its partners, during the call.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-#[allow(clippy::needless_range_loop)]
 pub(crate) unsafe fn pair_row(
     i: usize,
     r: Raw,

@@ -242,7 +242,6 @@ pub(crate) fn particle_pass(
 /// every particle gathers in the same order, so the result is the same for any number of
 /// blocks (any thread count) and the same as the separate passes.
 #[allow(clippy::too_many_arguments)]
-#[allow(clippy::needless_range_loop)]
 pub(crate) fn sweep(
     p: &mut Particles,
     nl: &mut NeighbourList,

@@ -198,8 +198,10 @@ impl ErgunResult {
 }
 
 pub(super) fn base_case(s: &ErgunSettings) -> Case {
-    let mut case = Case::default();
-    case.title = "ergun".into();
+    let mut case = Case {
+        title: "ergun".into(),
+        ..Case::default()
+    };
     case.particles.diameter = s.diameter;
     case.particles.density = s.particle_density;
     case.particles.youngs_modulus = s.youngs_modulus;
