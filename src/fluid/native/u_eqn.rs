@@ -1,9 +1,10 @@
 //! UEqn: assembly of the momentum matrix of model A, and the momentum predictor.
 //!
+//! ```text
 //! fvm::ddt(eps, U) - fvm::Sp(fvc::ddt(eps), U) + fvm::div(phi, U) - fvm::Sp(fvc::div(phi), U)
-//! `  - fvm::laplacian(nu eps, U) + fvm::Sp(Ksl/rho, U) == Ksl/rho Us`   [matrix, source]
-//!
+//!   - fvm::laplacian(nu eps, U) + fvm::Sp(Ksl/rho, U) == Ksl/rho Us      [matrix, source]
 //! predictor: solve(UEqn == -eps grad(p))
+//! ```
 //!
 //! The two Sp terms (as in CFDEM's cfdemSolverPiso) turn the conservative operators into
 //! eps_old dU/dt + (influx-weighted) u.grad U: with Euler, the time part of the diagonal is
