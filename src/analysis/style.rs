@@ -72,16 +72,34 @@ pub fn titled<DB: DrawingBackend>(
     title: &str,
 ) -> Result<DrawingArea<DB, Shift>> {
     root.fill(&WHITE).map_err(err)?;
-    let (head, body) = root.split_vertically(40);
-    head.draw(&Text::new(
-        title.to_string(),
-        (WIDTH as i32 / 2, 10),
-        font(TITLE_SIZE).pos(text_anchor::Pos::new(
+    // The first line is the title; each further line (a run's parameters) goes below it in
+    // the caption size.
+    let mut lines = title.lines();
+    let first = lines.next().unwrap_or("");
+    let rest: Vec<&str> = lines.collect();
+    let line = CAPTION_SIZE as u32 + 6;
+    let (head, body) = root.split_vertically(40 + line * rest.len() as u32);
+    let centred = |size: f64| {
+        font(size).pos(text_anchor::Pos::new(
             text_anchor::HPos::Center,
             text_anchor::VPos::Top,
-        )),
+        ))
+    };
+    head.draw(&Text::new(
+        first.to_string(),
+        (WIDTH as i32 / 2, 10),
+        centred(TITLE_SIZE),
     ))
     .map_err(err)?;
+    for (k, text) in rest.iter().enumerate() {
+        let y = 10 + TITLE_SIZE as i32 + 8 + (k as u32 * line) as i32;
+        head.draw(&Text::new(
+            text.to_string(),
+            (WIDTH as i32 / 2, y),
+            centred(CAPTION_SIZE),
+        ))
+        .map_err(err)?;
+    }
     Ok(body)
 }
 

@@ -473,6 +473,9 @@ impl ResultsFolder {
         } else {
             case.title.clone()
         };
+        // The title is the case file's and says nothing of `--set` or a sweep's changes: the
+        // figure also states what was run.
+        let title = format!("{title}\n{}", run_parameters(case));
         if !self.rows.is_empty() {
             plots::flow_parameters(
                 &self.dir.join("flow.svg"),
@@ -499,5 +502,52 @@ impl ResultsFolder {
         Ok(serde_json::from_slice(&std::fs::read(
             self.dir.join("summary.json"),
         )?)?)
+    }
+}
+
+/// The run's main parameters in one line, for its figure: viscosity, particle diameter,
+/// fracture, DEM step, seed.
+pub fn run_parameters(case: &Case) -> String {
+    let f = &case.fracture;
+    let step = match case.time.dem_step {
+        crate::case::DemStep::Auto(_) => "automatic".to_string(),
+        crate::case::DemStep::Fixed(s) => format!("{s:e} s"),
+    };
+    // Milli-units to four decimals, trailing zeros dropped (0.33, not 0.32999999999999996).
+    let milli = |x: f64| {
+        let s = format!("{:.4}", 1e3 * x);
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    format!(
+        "{} mPa s, d = {} mm, fracture {} x {} mm ({} to {} mm), DEM step {step}, seed {}",
+        milli(case.fluid.viscosity),
+        milli(case.particles.diameter),
+        milli(f.length),
+        milli(f.height),
+        milli(f.inlet_width),
+        milli(f.outlet_width),
+        case.injection.seed,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The figure's parameter line says what was run, whatever the title says.
+    #[test]
+    fn the_parameter_line_names_what_was_run() {
+        let mut case = Case::default();
+        assert_eq!(
+            run_parameters(&case),
+            "10 mPa s, d = 0.33 mm, fracture 100 x 25.4 mm (1 to 0.34 mm), DEM step automatic, seed 1"
+        );
+        case.fluid.viscosity = 0.15;
+        case.time.dem_step = crate::case::DemStep::Fixed(1e-7);
+        case.injection.seed = 3;
+        assert_eq!(
+            run_parameters(&case),
+            "150 mPa s, d = 0.33 mm, fracture 100 x 25.4 mm (1 to 0.34 mm), DEM step 1e-7 s, seed 3"
+        );
     }
 }
