@@ -264,9 +264,7 @@ impl Ledger {
         self.stored = stored;
         stored
     }
-}
 
-impl Ledger {
     /// Remember the velocities before a half kick, to weigh its work against (module docs);
     /// the buffers are kept between kicks.
     pub fn before_kick(&mut self, p: &Particles) {

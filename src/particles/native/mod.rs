@@ -414,9 +414,50 @@ impl NativeDem {
             .prepare(&self.p, 0.5 * dt, s.gravity, s.lock_rotation);
     }
 
-    /// One step's contacts, forces and kicks (`then`), fused or split; returns the largest
-    /// squared displacement since the last build after a drift.
+    /// One step's contacts, forces and kicks (`then`), fused or split as set; returns the
+    /// largest squared displacement since the last build after a drift.
     fn step_passes(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
+        if self.split_phases {
+            self.split_step(dt_shear, dt, then, parallel)
+        } else {
+            self.fused_step(dt_shear, dt, then, parallel)
+        }
+    }
+
+    /// [`NativeDem::step_passes`] as one fused sweep (timed as `fused_s`).
+    fn fused_step(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
+        let t0 = Instant::now();
+        let nb = if parallel {
+            rayon::current_num_threads()
+        } else {
+            1
+        };
+        if self.blocks.len() != nb {
+            // Only when the thread count changes.
+            self.blocks.resize(nb, (0.0, 0));
+        }
+        let ctx = StepCtx {
+            pair_law: &self.pair_law,
+            walls: &self.walls,
+            wall_law: &self.wall_law,
+            dt_shear,
+            kick: &self.kick,
+            dt,
+        };
+        let d2 = integrate::sweep(
+            &mut self.p,
+            &mut self.nl,
+            &mut self.buf,
+            &ctx,
+            then,
+            &mut self.blocks,
+        );
+        self.times.fused_s += t0.elapsed().as_secs_f64();
+        d2
+    }
+
+    /// [`NativeDem::step_passes`] as separate passes, each timed.
+    fn split_step(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
         let ctx = StepCtx {
             pair_law: &self.pair_law,
             walls: &self.walls,
@@ -426,27 +467,6 @@ impl NativeDem {
             dt,
         };
         let t0 = Instant::now();
-        if !self.split_phases {
-            let nb = if parallel {
-                rayon::current_num_threads()
-            } else {
-                1
-            };
-            if self.blocks.len() != nb {
-                // Only when the thread count changes.
-                self.blocks.resize(nb, (0.0, 0));
-            }
-            let d2 = integrate::sweep(
-                &mut self.p,
-                &mut self.nl,
-                &mut self.buf,
-                &ctx,
-                then,
-                &mut self.blocks,
-            );
-            self.times.fused_s += t0.elapsed().as_secs_f64();
-            return d2;
-        }
         contact::pair_pass(
             &mut self.p,
             &mut self.nl,
@@ -520,9 +540,7 @@ impl NativeDem {
             stored = evaluate(self, &mut ledger, dt);
             // The contacts and the forces as the split form of a step computes them; the
             // kicks follow one by one below.
-            let split = std::mem::replace(&mut self.split_phases, true);
-            self.step_passes(dt, dt, Then::Nothing, parallel);
-            self.split_phases = split;
+            self.split_step(dt, dt, Then::Nothing, parallel);
             ledger.before_kick(&self.p);
             integrate::kick_pass(&mut self.p, &self.kick, dt, Then::Kick, parallel);
             ledger.book(&self.p, h, gravity);
@@ -733,9 +751,7 @@ impl ParticleSolver for NativeDem {
             // Forces of the current state without advancing any history.
             self.build(dt)?;
             let t0 = Instant::now();
-            let split = std::mem::replace(&mut self.split_phases, false);
-            self.step_passes(0.0, dt, Then::Nothing, parallel);
-            self.split_phases = split;
+            self.fused_step(0.0, dt, Then::Nothing, parallel);
             self.times.fused_s -= t0.elapsed().as_secs_f64();
             self.times.other_s += t0.elapsed().as_secs_f64();
             self.dirty = false;
