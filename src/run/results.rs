@@ -513,11 +513,7 @@ pub fn run_parameters(case: &Case) -> String {
         crate::case::DemStep::Auto(_) => "automatic".to_string(),
         crate::case::DemStep::Fixed(s) => format!("{s:e} s"),
     };
-    // Milli-units to four decimals, trailing zeros dropped (0.33, not 0.32999999999999996).
-    let milli = |x: f64| {
-        let s = format!("{:.4}", 1e3 * x);
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    };
+    let milli = |x: f64| crate::analysis::style::short_number(1e3 * x);
     format!(
         "{} mPa s, d = {} mm, fracture {} x {} mm ({} to {} mm), DEM step {step}, seed {}",
         milli(case.fluid.viscosity),

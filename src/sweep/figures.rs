@@ -190,8 +190,8 @@ impl Axis {
 
     fn tick(&self, x: f64) -> String {
         match self {
-            Axis::Linear => short(x),
-            Axis::Log => short(10f64.powf(x)),
+            Axis::Linear => style::short_number(x),
+            Axis::Log => style::short_number(10f64.powf(x)),
             Axis::Categories(names) => {
                 let i = x.round();
                 if (x - i).abs() < 1e-6 && i >= 0.0 {
@@ -201,24 +201,6 @@ impl Axis {
                 }
             }
         }
-    }
-}
-
-/// A number in at most 3 significant digits, without trailing zeros.
-fn short(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let a = x.abs();
-    if !(1e-3..1e5).contains(&a) {
-        return format!("{x:.2e}");
-    }
-    let digits = (2 - a.log10().floor() as i32).max(0) as usize;
-    let s = format!("{x:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
     }
 }
 
@@ -731,11 +713,11 @@ mod tests {
 
     #[test]
     fn short_numbers_and_slugs() {
-        assert_eq!(short(0.4), "0.4");
-        assert_eq!(short(0.25), "0.25");
-        assert_eq!(short(150.0), "150");
-        assert_eq!(short(1e-4), "1.00e-4");
-        assert_eq!(short(70e9), "7.00e10");
+        assert_eq!(style::short_number(0.4), "0.4");
+        assert_eq!(style::short_number(0.25), "0.25");
+        assert_eq!(style::short_number(150.0), "150");
+        assert_eq!(style::short_number(1e-4), "1.00e-4");
+        assert_eq!(style::short_number(70e9), "7.00e10");
         assert_eq!(
             slug("particles.friction+particles.wall_friction"),
             "particles-friction-particles-wall-friction"
