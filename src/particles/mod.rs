@@ -128,9 +128,14 @@ pub trait ParticleSolver {
     }
 }
 
-/// The neighbour skin of both particle backends, in particle diameters (0.1 mm at the
-/// baseline's 0.33 mm).
-pub const SKIN_PER_DIAMETER: f64 = 0.3;
+/// The neighbour skin of both particle backends, in particle diameters (0.033 mm at the
+/// baseline's 0.33 mm). A numerical setting, not physics: a thinner skin screens fewer pairs
+/// that do not touch, and the list is rebuilt when a particle has moved half of it. At 0.1 d
+/// the native DEM ran 10-15 % faster than at 0.3 d on a sealed and on a flowing state of the
+/// paper's fracture, LIGGGHTS 7 % faster on the sealed one, and under 0.1 d there was little
+/// more to gain (BENCHMARKS.md, "2026-12-17 (tenth session)"). Neighbour builds hardly
+/// change: a coupling step's insertion rebuilds the list anyway, and a seal barely moves.
+pub const SKIN_PER_DIAMETER: f64 = 0.1;
 
 /// What both particle backends take from a case, read in one place: the material, the
 /// friction coefficients (particle-particle and particle-wall), rolling friction, gravity

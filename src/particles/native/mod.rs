@@ -134,7 +134,8 @@ pub struct NativeDemSettings {
 
 impl NativeDemSettings {
     /// The paper's friction (0.6 particle and wall), no rolling friction, no gravity, no walls,
-    /// a 0.1 mm skin (LIGGGHTS runs of the baseline).
+    /// a 0.1 mm skin (for the tests' own beds; a case's run takes
+    /// [`crate::particles::SKIN_PER_DIAMETER`] through [`NativeDemSettings::from_case`]).
     pub fn new(material: Material) -> NativeDemSettings {
         NativeDemSettings {
             material,
@@ -149,7 +150,7 @@ impl NativeDemSettings {
     }
 
     /// Settings for a case: its material, friction, gravity (down z), the wedge walls, and a
-    /// skin of 0.3 particle diameters (0.1 mm at the baseline's 0.33 mm).
+    /// skin of [`crate::particles::SKIN_PER_DIAMETER`] particle diameters.
     pub fn from_case(case: &Case) -> NativeDemSettings {
         let d = crate::particles::DemCase::of(case);
         NativeDemSettings {
