@@ -5,14 +5,25 @@
 //! The model: a run's wall time is its coupling steps times
 //! `cells x seconds_per_cell_step + particles x DEM sub-steps x seconds_per_particle_step`,
 //! the DEM part dominating (the profile: about 90 % in the DEM sub-steps). The particle count
-//! is what makes it a range: a run that never seals holds about one fracture volume's worth of
-//! particles in transit once the first volume is in, while a run that seals at once holds
-//! every particle injected until the fracture and channel are full. The mean count over the
-//! run is taken for both, and the estimate is the range between them. The cost per
-//! particle-step is the benchmark's, on a dense wall-touching bed (a sealed state); a dilute
-//! stream costs less per particle-step, so the low end is an upper bound of the fast case.
+//! is what makes it a range:
+//! - a run that never seals holds about one fracture volume's worth of particles in transit
+//!   once the first volume is in, for the case's nominal coupling steps (the clear inflow);
+//! - a run that seals at once holds every particle injected until its seal is full: the
+//!   fracture upstream of where the aperture is 2 d (where the dual bridges form, README "The
+//!   quick cases against the paper's fracture") and the inlet channel, at the seal's packing
+//!   `1 - SEAL_POROSITY`. From then on the seal reaches the inlet, and the inflow eps U A
+//!   through it is `SEAL_POROSITY` times the clear one, so each further fracture volume takes
+//!   1 / SEAL_POROSITY times the coupling steps (the paper's fracture at 1e-7 s: 12,543
+//!   coupling steps a volume against 6,700 before, 29,900 particles held; this bound gives
+//!   30,200 and 2.73e9 particle-coupling-steps to 10 volumes against the run's 2.77e9).
+//!
+//! The mean count over the run is taken for both, and the estimate is the range between them.
+//! The cost per particle-step is the benchmark's, on a dense wall-touching bed (a sealed
+//! state); a dilute stream costs less per particle-step, so the low end is an upper bound of
+//! the fast case.
 
 use crate::case::Case;
+use crate::particles::native::PARALLEL_MIN;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -63,15 +74,42 @@ fn mean_in_transit(per_volume: f64, end: f64) -> f64 {
     }
 }
 
-/// Mean over v in [0, end] of min(v x per_volume, capacity): every particle held until the
-/// fracture and the channel are full.
-fn mean_held(per_volume: f64, capacity: f64, end: f64) -> f64 {
+/// The porosity of a seal, for the sealed bound: fracseal's seals on the paper's fracture and
+/// on the quick wedges measure 0.49-0.51 (the paper: 0.461-0.489).
+pub const SEAL_POROSITY: f64 = 0.5;
+
+/// The particles a seal holds when it is full: the fracture upstream of where the aperture is
+/// 2 d (the whole wedge if it is wider than 2 d everywhere, none if the inlet is narrower)
+/// and the inlet channel, at the seal's packing.
+pub fn seal_capacity(case: &Case) -> f64 {
+    let f = &case.fracture;
+    let two_d = 2.0 * case.particles.diameter;
+    // The wedge narrows linearly from inlet_width to outlet_width (Fracture::aperture).
+    let x2d = if f.outlet_width >= two_d {
+        f.length
+    } else if f.inlet_width <= two_d {
+        0.0
+    } else {
+        f.length * (f.inlet_width - two_d) / (f.inlet_width - f.outlet_width)
+    };
+    let upstream = x2d * f.height * 0.5 * (f.inlet_width + f.aperture(x2d));
+    let channel = f.inlet_channel_length * f.inlet_area();
+    (1.0 - SEAL_POROSITY) * (upstream + channel) / case.particles.volume()
+}
+
+/// A run that seals at once, over `end` fracture volumes: (mean particles present, coupling
+/// steps). Every particle injected is held until the seal holds `capacity` (at `full_at`
+/// volumes); after that the count stays and each volume takes `1 / SEAL_POROSITY` times the
+/// clear `steps_per_volume`.
+fn held(per_volume: f64, capacity: f64, end: f64, steps_per_volume: f64) -> (f64, f64) {
     let full_at = capacity / per_volume.max(f64::MIN_POSITIVE);
     if end <= full_at {
-        0.5 * end * per_volume
-    } else {
-        capacity * (1.0 - 0.5 * full_at / end)
+        return (0.5 * end * per_volume, end * steps_per_volume);
     }
+    let filling = full_at * steps_per_volume;
+    let full = (end - full_at) * steps_per_volume / SEAL_POROSITY;
+    let mean = (0.5 * capacity * filling + capacity * full) / (filling + full);
+    (mean, filling + full)
 }
 
 impl CostModel {
@@ -121,16 +159,29 @@ impl CostModel {
     pub fn estimate(&self, case: &Case, threads: usize) -> Option<Estimate> {
         let d = case.derived();
         let (t, s_ps) = self.per_particle_step(threads)?;
+        // The native DEM runs serially below PARALLEL_MIN particles, whatever the pool.
+        let (_, s_serial) = self.per_particle_step(1)?;
         let end = case.time.fracture_volumes;
         let per_volume = d.particles_per_fracture_volume;
         let no_seal = mean_in_transit(per_volume, end).min(d.max_particles_present);
-        let sealed = mean_held(per_volume, d.max_particles_present, end);
+        let capacity = seal_capacity(case).min(d.max_particles_present);
+        let (sealed, sealed_steps) = held(
+            per_volume,
+            capacity,
+            end,
+            d.coupling_steps_per_fracture_volume,
+        );
         let per_step = |n: f64| {
-            d.cells * self.seconds_per_cell_step + n * d.dem_steps_per_coupling as f64 * s_ps
+            let s = if n < PARALLEL_MIN as f64 {
+                s_serial
+            } else {
+                s_ps
+            };
+            d.cells * self.seconds_per_cell_step + n * d.dem_steps_per_coupling as f64 * s
         };
         let (a, b) = (
             d.coupling_steps * per_step(no_seal),
-            d.coupling_steps * per_step(sealed),
+            sealed_steps * per_step(sealed),
         );
         Some(Estimate {
             threads: t,
@@ -162,9 +213,42 @@ mod tests {
         // 1000 per volume over 4 volumes in transit: (1/4) (500 + 3 x 1000) = 875.
         assert!((mean_in_transit(1000.0, 4.0) - 875.0).abs() < 1e-9);
         assert!((mean_in_transit(1000.0, 0.5) - 250.0).abs() < 1e-9);
-        // Held, capacity 2000 (full at 2 volumes) over 4 volumes: (1/4) (2000 + 2 x 2000) = 1500.
-        assert!((mean_held(1000.0, 2000.0, 4.0) - 1500.0).abs() < 1e-9);
-        assert!((mean_held(1000.0, 2000.0, 1.0) - 500.0).abs() < 1e-9);
+        // Held, capacity 2000 (full at 2 volumes) over 4 volumes of 100 steps: 200 steps
+        // filling (mean 1000), then 2 volumes at twice the steps (porosity 0.5): 400 steps
+        // at 2000. Mean (200 x 1000 + 400 x 2000) / 600.
+        let (mean, steps) = held(1000.0, 2000.0, 4.0, 100.0);
+        assert!((steps - 600.0).abs() < 1e-9);
+        assert!((mean - 1.0e6 / 600.0).abs() < 1e-9);
+        // Not full by the end: the mean of a linear rise, at the clear steps.
+        let (mean, steps) = held(1000.0, 2000.0, 1.0, 100.0);
+        assert!((mean - 500.0).abs() < 1e-9 && (steps - 100.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn seal_capacity_of_the_paper_fracture_by_hand() {
+        // The baseline: 2 d = 0.66 mm at x = 100 mm x (1.0 - 0.66) / (1.0 - 0.34) = 51.5 mm;
+        // upstream 51.5 mm x 25.4 mm x (1.0 + 0.66) / 2 mm, plus the channel; half of it
+        // particles of 0.33 mm. The taper-100 runs held 29,900 once full.
+        let case = Case::from_toml("", "test").unwrap();
+        let f = &case.fracture;
+        let d = case.particles.diameter;
+        let x2d = f.length * (f.inlet_width - 2.0 * d) / (f.inlet_width - f.outlet_width);
+        let v = x2d * f.height * 0.5 * (f.inlet_width + 2.0 * d)
+            + f.inlet_channel_length * f.inlet_width * f.height;
+        let by_hand = 0.5 * v / (std::f64::consts::PI / 6.0 * d * d * d);
+        assert!((seal_capacity(&case) - by_hand).abs() < 1e-6 * by_hand);
+        assert!((29_000.0..31_500.0).contains(&seal_capacity(&case)));
+        // An inlet narrower than 2 d: only the channel; a wedge wider than 2 d throughout:
+        // all of it.
+        let narrow = Case::from_toml("[fracture]\ninlet_width = 0.6e-3\n", "test").unwrap();
+        let channel = narrow.fracture.inlet_channel_length * narrow.fracture.inlet_area();
+        let by_hand = 0.5 * channel / narrow.particles.volume();
+        assert!((seal_capacity(&narrow) - by_hand).abs() < 1e-6 * by_hand);
+        let wide = Case::from_toml("[fracture]\noutlet_width = 0.7e-3\n", "test").unwrap();
+        let all = wide.fracture.volume()
+            + wide.fracture.inlet_channel_length * wide.fracture.inlet_area();
+        let by_hand = 0.5 * all / wide.particles.volume();
+        assert!((seal_capacity(&wide) - by_hand).abs() < 1e-6 * by_hand);
     }
 
     #[test]
@@ -183,7 +267,15 @@ mod tests {
         let expect = |n: f64| {
             d.coupling_steps * (d.cells * 1e-6 + n * d.dem_steps_per_coupling as f64 * 1e-7)
         };
-        let (a, b) = (expect(e.particles_no_seal), expect(e.particles_sealed));
+        let (_, sealed_steps) = held(
+            d.particles_per_fracture_volume,
+            seal_capacity(&case),
+            case.time.fracture_volumes,
+            d.coupling_steps_per_fracture_volume,
+        );
+        assert!(sealed_steps > d.coupling_steps);
+        let a = expect(e.particles_no_seal);
+        let b = sealed_steps / d.coupling_steps * expect(e.particles_sealed);
         assert!((e.low_s - a.min(b)).abs() <= 1e-9 * a.max(b));
         assert!((e.high_s - a.max(b)).abs() <= 1e-9 * a.max(b));
         assert!(e.particles_sealed > e.particles_no_seal);
@@ -191,5 +283,15 @@ mod tests {
         assert_eq!(model.estimate(&case, 1).unwrap().threads, 1);
         assert_eq!(model.estimate(&case, 64).unwrap().threads, 2);
         assert!((model.estimate(&case, 1).unwrap().high_s / e.high_s - 2.0).abs() < 0.01);
+        // A wedge that never holds PARALLEL_MIN particles runs serially: two threads cost
+        // what one does.
+        let small = "[fracture]\nlength = 0.01\nheight = 0.01\ninlet_channel_length = 2e-3\n";
+        let small = Case::from_toml(small, "test").unwrap();
+        let (one, two) = (
+            model.estimate(&small, 1).unwrap(),
+            model.estimate(&small, 2).unwrap(),
+        );
+        assert!(two.particles_sealed < PARALLEL_MIN as f64);
+        assert_eq!((one.low_s, one.high_s), (two.low_s, two.high_s));
     }
 }
