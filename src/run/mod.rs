@@ -252,6 +252,19 @@ struct Start {
     pending: bool,
 }
 
+/// The version and, when built from a checkout, the commit (a run resumed by another build
+/// says so in its run.log: each part of the run names the build that ran it).
+fn version() -> String {
+    match option_env!("FRACSEAL_GIT_COMMIT") {
+        Some(c) => {
+            let (hash, dirty) = c.split_once('-').map_or((c, ""), |(h, _)| (h, "-dirty"));
+            let short = &hash[..hash.len().min(12)];
+            format!("{} (commit {short}{dirty})", env!("CARGO_PKG_VERSION"))
+        }
+        None => env!("CARGO_PKG_VERSION").to_string(),
+    }
+}
+
 fn run_on_current_pool(
     spec: &RunSpec,
     stop: &StopToken,
@@ -389,7 +402,7 @@ fn fresh_start(
         ResultsFolder::create(&spec.out, case, Some(&spec.case_file), spec.overwrite, info)?;
     results.log(&format!(
         "fracseal {} run of {} ({} fluid, {} particles, {})",
-        env!("CARGO_PKG_VERSION"),
+        version(),
         spec.case_file.display(),
         spec.fluid.name(),
         spec.particles.name(),
@@ -532,7 +545,7 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
     let results = ResultsFolder::reopen(dir, info.clone(), folder)?;
     results.log(&format!(
         "fracseal {} resumed the run from its checkpoint at coupling step {steps} (t = {:.6e} s, {:.4} fracture volumes; {} fluid, {} particles, {})",
-        env!("CARGO_PKG_VERSION"),
+        version(),
         manifest.time_s,
         manifest.injected_fracture_volumes,
         spec.fluid.name(),
