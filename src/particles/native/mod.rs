@@ -212,6 +212,15 @@ impl NativeDemSettings {
     }
 }
 
+/// What [`NativeDem::step_parts`] lends a step.
+struct StepParts<'a> {
+    ctx: StepCtx<'a>,
+    p: &'a mut Particles,
+    nl: &'a mut NeighbourList,
+    buf: &'a mut PairBuffer,
+    blocks: &'a mut Vec<(f64, usize)>,
+}
+
 /// The native DEM solver.
 #[derive(Debug, Clone)]
 pub struct NativeDem {
@@ -425,6 +434,25 @@ impl NativeDem {
         }
     }
 
+    /// A step's read-only context beside the arrays its passes write (disjoint fields, so
+    /// both forms of a step hold them at once).
+    fn step_parts(&mut self, dt_shear: f64, dt: f64) -> StepParts<'_> {
+        StepParts {
+            ctx: StepCtx {
+                pair_law: &self.pair_law,
+                walls: &self.walls,
+                wall_law: &self.wall_law,
+                dt_shear,
+                kick: &self.kick,
+                dt,
+            },
+            p: &mut self.p,
+            nl: &mut self.nl,
+            buf: &mut self.buf,
+            blocks: &mut self.blocks,
+        }
+    }
+
     /// [`NativeDem::step_passes`] as one fused sweep (timed as `fused_s`).
     fn fused_step(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
         let t0 = Instant::now();
@@ -433,60 +461,25 @@ impl NativeDem {
         } else {
             1
         };
-        if self.blocks.len() != nb {
+        let s = self.step_parts(dt_shear, dt);
+        if s.blocks.len() != nb {
             // Only when the thread count changes.
-            self.blocks.resize(nb, (0.0, 0));
+            s.blocks.resize(nb, (0.0, 0));
         }
-        let ctx = StepCtx {
-            pair_law: &self.pair_law,
-            walls: &self.walls,
-            wall_law: &self.wall_law,
-            dt_shear,
-            kick: &self.kick,
-            dt,
-        };
-        let d2 = integrate::sweep(
-            &mut self.p,
-            &mut self.nl,
-            &mut self.buf,
-            &ctx,
-            then,
-            &mut self.blocks,
-        );
+        let d2 = integrate::sweep(s.p, s.nl, s.buf, &s.ctx, then, s.blocks);
         self.times.fused_s += t0.elapsed().as_secs_f64();
         d2
     }
 
     /// [`NativeDem::step_passes`] as separate passes, each timed.
     fn split_step(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
-        let ctx = StepCtx {
-            pair_law: &self.pair_law,
-            walls: &self.walls,
-            wall_law: &self.wall_law,
-            dt_shear,
-            kick: &self.kick,
-            dt,
-        };
+        let s = self.step_parts(dt_shear, dt);
         let t0 = Instant::now();
-        contact::pair_pass(
-            &mut self.p,
-            &mut self.nl,
-            &mut self.buf,
-            &self.pair_law,
-            dt_shear,
-            parallel,
-        );
+        contact::pair_pass(s.p, s.nl, s.buf, s.ctx.pair_law, dt_shear, parallel);
         let t1 = Instant::now();
-        integrate::particle_pass(
-            &mut self.p,
-            &mut self.nl,
-            &mut self.buf,
-            &ctx,
-            Then::Nothing,
-            parallel,
-        );
+        integrate::particle_pass(s.p, s.nl, s.buf, &s.ctx, Then::Nothing, parallel);
         let t2 = Instant::now();
-        let d2 = integrate::kick_pass(&mut self.p, &self.kick, dt, then, parallel);
+        let d2 = integrate::kick_pass(s.p, s.ctx.kick, dt, then, parallel);
         let t3 = Instant::now();
         self.times.contacts_s += (t1 - t0).as_secs_f64();
         self.times.walls_s += (t2 - t1).as_secs_f64();
