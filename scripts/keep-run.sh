@@ -1,8 +1,9 @@
 #!/bin/sh
 # Keep a study run's small outputs in the repository, where they outlive the machine:
 #   scripts/keep-run.sh RESULTS_DIR studies/paper-fracture/NAME
-# copies summary.json, case.toml, run.log and the figures, and the time series gzipped. The VTK
-# snapshots and checkpoints stay behind (tens of MB a run).
+# copies summary.json, case.toml, run.log and flow.svg, and gzips the time series and the side
+# view (side-view.svgz: 14 MB of circles on the paper's fracture, 1.6 MB gzipped; browsers and
+# Inkscape open it as it is). The VTK snapshots and checkpoints stay behind (tens of MB a run).
 set -eu
 [ $# -eq 2 ] || { echo "usage: scripts/keep-run.sh RESULTS_DIR DEST" >&2; exit 2; }
 run=$1 dest=$2
@@ -15,8 +16,7 @@ if grep -q '"status": *"running"' "$run/summary.json"; then
 fi
 mkdir -p "$dest"
 cp "$run/summary.json" "$run/case.toml" "$run/run.log" "$dest/"
-for f in flow.svg side-view.svg; do
-    if [ -f "$run/$f" ]; then cp "$run/$f" "$dest/"; fi
-done
+if [ -f "$run/flow.svg" ]; then cp "$run/flow.svg" "$dest/"; fi
+if [ -f "$run/side-view.svg" ]; then gzip -9 -n -c "$run/side-view.svg" > "$dest/side-view.svgz"; fi
 gzip -9 -n -c "$run/timeseries.csv" > "$dest/timeseries.csv.gz"
 echo "kept $run in $dest: $(du -sh "$dest" | cut -f1)"
