@@ -133,7 +133,9 @@ fn openfoam_duct_through_a_packed_stretch_equals_native() {
          div tau {:.2e}; inflow {:.6e} / {:.6e}, outflow {:.6e} / {:.6e} m3/s",
         d[0], d[1], d[2], d[3], ro.inlet_flow, rn.inlet_flow, ro.outlet_flow, rn.outlet_flow
     );
-    assert!(change < 1e-8, "not steady: {change:e}");
+    // The step-to-step change stops at the linear solvers' tolerance floor: with ddtCorr the
+    // face flux carries the previous step's (3e-8 after 400 steps and still after 2000).
+    assert!(change < 1e-7, "not steady: {change:e}");
     // The flow is what the inlet sets: eps U A with the first cells' eps = 1.
     let area = (n as f64 * h).powi(2);
     assert!((rn.inlet_flow / (u * area) - 1.0).abs() < 1e-9, "{rn:?}");

@@ -1,16 +1,19 @@
 //! Single-phase flow (eps = 1) through the wedge on the default mesh, mu = 0.01 and 0.15 Pa s:
 //! the openfoam backend's steady pressure drop against
-//! - the native backend's at the same step (within 1 %),
+//! - the native backend's at the same step (within 1e-5: the same discretisation; measured
+//!   3e-8 and 2e-7),
 //! - the one-cell-thick analytic value (DESIGN.md section 3; within 1 %),
 //! - Debian's stock icoFoam (PISO, same schemes, same step) on the same generated mesh: at
-//!   eps = 1 fracsealFoam is the same algorithm except icoFoam's ddtCorr in the face flux
-//!   (left out here, as in the native solver), within 0.5 %,
-//! - Debian's stock simpleFoam (laminar, steady SIMPLEC) on the same mesh (within 1 %).
+//!   eps = 1 fracsealFoam is the same algorithm but for the ddtCorr of the face flux, which
+//!   fracsealFoam applies with coefficient 1 and on the outlet, and stock scales by
+//!   1 - |phiCorr|/|phi| and leaves off the outlet: icoFoam's steady state still moves with
+//!   the step (+0.58 % at 10 mPa s and dt = 1e-4 s), so within 1 %,
+//! - Debian's stock simpleFoam (laminar, steady SIMPLEC) on the same mesh (within 0.2 %;
+//!   measured -0.02 % at both viscosities).
 //!
-//! The steady state of a PISO solver depends a little on its time step through the Rhie-Chow
-//! face flux (at 10 mPa s: +0.65 % from dt = 1e-2 s to 1e-5 s; stock icoFoam shows the same),
-//! so the comparison runs at dt = 1e-4 s, which reaches the steady state in a few hundred
-//! steps.
+//! The steady state of fracsealFoam does not depend on its step (tests/fluid_coarse_wedge.rs
+//! for the native solver, which it equals); the comparison runs at dt = 1e-4 s, which
+//! reaches the steady state in a few hundred steps.
 
 mod support;
 
@@ -90,7 +93,7 @@ fn check(mu: f64, expected_analytic: f64) {
         100.0 * err_simple
     );
     assert!(
-        err_native.abs() < 0.01,
+        err_native.abs() < 1e-5,
         "openfoam vs native: {:+.4} %",
         100.0 * err_native
     );
@@ -100,12 +103,12 @@ fn check(mu: f64, expected_analytic: f64) {
         100.0 * err
     );
     assert!(
-        err_ico.abs() < 5e-3,
+        err_ico.abs() < 0.01,
         "openfoam vs icoFoam: {:+.4} %",
         100.0 * err_ico
     );
     assert!(
-        err_simple.abs() < 0.01,
+        err_simple.abs() < 2e-3,
         "openfoam vs simpleFoam: {:+.3} %",
         100.0 * err_simple
     );

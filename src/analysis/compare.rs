@@ -152,7 +152,7 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
     let metrics = summarize(
         &rows,
         &case.sealing,
-        0.5e-3,
+        super::timeseries::FILTER_WINDOW_S,
         summary["single_phase_pressure_difference_pa"].as_f64(),
     );
     let label = match (

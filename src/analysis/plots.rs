@@ -660,7 +660,12 @@ mod tests {
                 ..Row::default()
             })
             .collect();
-        let metrics = summarize(&rows, &SealingCriteria::default(), 0.5e-3, None);
+        let metrics = summarize(
+            &rows,
+            &SealingCriteria::default(),
+            super::timeseries::FILTER_WINDOW_S,
+            None,
+        );
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("flow.svg");
         let (tx, rx) = std::sync::mpsc::channel();

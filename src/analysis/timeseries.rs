@@ -279,6 +279,12 @@ pub fn sliding_mean(rows: &[Row], window_s: f64, f: impl Fn(&Row) -> f64) -> Vec
         .collect()
 }
 
+/// The sliding-mean window of the filtered pressure maximum, of the final values and of the
+/// seal-loss detector, s: 50 CFD steps of 1e-5 s, long against the step-to-step noise of the
+/// void-fraction source, short against a seal's build-up (milliseconds). Every reader of a
+/// run (the run itself, `compare`, `sweep collect`) summarises with this one value.
+pub const FILTER_WINDOW_S: f64 = 0.5e-3;
+
 /// Summarise a time series. `filter_window_s` sets the sliding mean for the filtered maximum;
 /// `single_phase_dp` is the steady single-phase pressure difference the run started from
 /// (the first row's where not known).

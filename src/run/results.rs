@@ -12,7 +12,7 @@
 use crate::analysis::contacts::coordination_numbers;
 use crate::analysis::plots::{self, SideView};
 use crate::analysis::sealing::SealingCriteria;
-use crate::analysis::timeseries::{summarize, CsvWriter, Row};
+use crate::analysis::timeseries::{summarize, CsvWriter, Row, FILTER_WINDOW_S};
 use crate::case::Case;
 use crate::coupling::CouplerState;
 use crate::io::vtk::{self, Array, PvdSeries};
@@ -446,7 +446,7 @@ impl ResultsFolder {
         case: &Case,
     ) -> Result<Value> {
         self.csv.flush().context("writing timeseries.csv")?;
-        let metrics = summarize(&self.rows, criteria, 0.5e-3, single_phase_dp);
+        let metrics = summarize(&self.rows, criteria, FILTER_WINDOW_S, single_phase_dp);
         let mut m = serde_json::to_value(&metrics)?;
         // The Di Felice bed estimate of the final seal (zone, porosity, final outlet flow).
         if let (Some(depth), Some(length), Some(porosity)) = (

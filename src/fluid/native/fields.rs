@@ -175,6 +175,12 @@ pub struct State {
     pub phi: Vec<f64>,
     /// eps-weighted volume flux out through each boundary face, m3/s.
     pub phi_b: Vec<f64>,
+    /// phi and phi_b of the previous step (phi^n), for ddtCorr. Copied from phi at the start
+    /// of every step, so not part of a checkpoint.
+    #[serde(skip)]
+    pub phi_old: Vec<f64>,
+    #[serde(skip)]
+    pub phi_b_old: Vec<f64>,
 
     // Outputs in SI dynamic units.
     pub p_pa: Vec<f64>,
@@ -213,6 +219,8 @@ impl State {
             eps_old: None,
             phi: vec![0.0; nf],
             phi_b: vec![0.0; nb],
+            phi_old: vec![0.0; nf],
+            phi_b_old: vec![0.0; nb],
             p_pa: z(),
             grad_p_pa: zv(),
             viscous: zv(),

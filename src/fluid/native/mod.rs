@@ -14,7 +14,9 @@
 //! momentum predictor: solve(UEqn == -eps*fvc::grad(p))
 //! PISO, nCorrectors times:
 //!   rAU = 1/UEqn.A();  HbyA = rAU*UEqn.H()
-//!   phiHbyA = fvc::flux(HbyA)                         (linear interpolation, no ddtCorr)
+//!   phiHbyA = fvc::flux(HbyA)
+//!           + interpolate(rAU*eps^n/dt)*(phi^n/interpolate(eps^n) - fvc::flux(U^n))
+//!                                                     (ddtCorr, coefficient 1, interstitial)
 //!   solve(fvm::laplacian(fvc::interpolate(rAU*eps*eps), p)
 //!         == fvc::div(fvc::interpolate(eps)*phiHbyA) + fvc::ddt(eps))
 //!   phi = fvc::interpolate(eps)*phiHbyA - pEqn.flux()  (eps-weighted face flux)
@@ -25,7 +27,19 @@
 //! - The viscous term is `-fvm::laplacian(nu*eps, U)` only; CFDEM's explicit transpose part
 //!   `-fvc::div(nu*eps*dev2(T(fvc::grad(U))))` is left out (it vanishes for eps = 1 and constant
 //!   nu, and it is a second explicit term to keep consistent).
-//! - No `fvc::ddtCorr` in phiHbyA: with it the steady face flux would depend on the time step.
+//! - ddtCorr in phiHbyA with coefficient 1, on the interstitial face flux phi/eps_f, then
+//!   weighted by eps_f (as cfdemSolverPiso applies it). It replaces the time part of the
+//!   interpolated HbyA, interpolate(rAU eps^n/dt) interpolate(U^n) . S, by the same coefficient
+//!   times the old interstitial face flux, so at a steady state the Rhie-Chow damping is
+//!   that of the momentum matrix without its time diagonal (Choi 1999): it does not vanish
+//!   as dt shrinks, and the steady state does not depend on the step. Without it the damping
+//!   scales with rAU ~ dt/eps, and on wedges with few cells along x (the quick and CI cases:
+//!   5) pressure and velocity decoupled into an odd-even ripple, the single-phase pressure
+//!   difference 57 % above stock simpleFoam's. Applied to the eps-weighted flux instead, the
+//!   correction would be a spurious source (eps_f - 1) U / dt wherever eps < 1. Stock
+//!   `fvc::ddtCorr` scales it by 1 - |phi - U_f . S| / |phi|, which switches it off exactly
+//!   where the fields decouple (stock pisoFoam still ripples there), and zeroes it on the
+//!   inletOutlet outlet; here it is zero on the fixed-velocity patches (inlet, walls) only.
 //! - Ksl/rho*Us sits in the UEqn source rather than in a separate `phi += rAUf*interpolate(Ksl/
 //!   rho)*(interpolate(Us) & Sf)` as old CFDEM code has it.
 //! - No under-relaxation (PISO), no non-orthogonal correction (see schemes).
@@ -66,15 +80,16 @@
 //! tolerance within `max_iterations` is an error, not a warning.
 //!
 //! # Known behaviour
-//! - Without ddtCorr the Rhie-Chow damping scales with rAU, so the steady state depends a
-//!   little on the step: on the default 50x1x13 wedge at 0.01 Pa s the steady drop is
-//!   29.72 kPa at dt = 0.01 s and 29.92 kPa at dt = 1e-5 s (+0.65 %).
+//! - The steady state does not depend on the step: the quick case's single-phase pressure
+//!   difference is 7,815 / 7,822 / 7,822 Pa at dt = 1e-4 / 1e-5 / 1e-6 s (stock simpleFoam on
+//!   the same 5-cell mesh: 7,850 Pa at U relaxation 0.9), the default wedge's 29,719 Pa at
+//!   1e-4 and 1e-5 s (tests/fluid_coarse_wedge.rs).
 //! - Pseudo-time steps far above a cell's viscous time (dt nu / dy^2 >> 1) make 2-corrector
 //!   PISO unstable (it degenerates into unrelaxed SIMPLE); steady runs with such steps need
 //!   more correctors (the tests use 10). The production step (1e-5 s) is far inside the stable
 //!   range with 2.
-//! - A plug inlet on a mesh with dx ~ aperture leaves a decaying odd-even ripple in p along x
-//!   (collocated grid, weak coupling along x); it is gone within ~10 cells.
+//! - No odd-even ripple along x on coarse meshes: the cell velocities follow stock
+//!   simpleFoam's within 3 % from 5 cells along the wedge up (tests/fluid_coarse_wedge.rs).
 //!
 //! # Boundaries (DESIGN.md section 2)
 //! - Inlet: fixedValue U = inlet_velocity; eps and p zeroGradient; the flux in is
@@ -399,6 +414,9 @@ impl FluidSolver for NativeFluid {
             // First step: eps^n = eps^(n+1). This one allocation happens once.
             self.st.eps_old = Some(fields.void_fraction.clone());
         }
+        // phi^n for ddtCorr (no allocation after the first step, or after a resume).
+        self.st.phi_old.clone_from(&self.st.phi);
+        self.st.phi_b_old.clone_from(&self.st.phi_b);
         let mesh = &self.mesh;
         let inputs = fields::StepInputs {
             mesh,

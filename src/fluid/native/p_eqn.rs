@@ -5,7 +5,9 @@
 //! the outlet, whose velocity is zeroGradient);
 //! laplacian(interpolate(rAU eps^2), p) == div(eps_f phiHbyA) + ddt(eps);
 //! phi = eps_f phiHbyA - pEqn.flux();  U = HbyA - eps rAU grad(p).
-//! No ddtCorr term: the face flux is the interpolated HbyA alone (documented in mod.rs).
+//! phiHbyA carries ddtCorr with coefficient 1 on the interstitial flux (documented in mod.rs):
+//! phiHbyA = interpolate(HbyA) . S + interpolate(rAU eps^n / dt) (phi^n / eps_f^n
+//!           - interpolate(U^n) . S), zero on the fixed-velocity patches.
 
 use super::fields::{pressure_gradient, State, StepInputs};
 use super::linear::{Matrix7, Workspace};
@@ -71,7 +73,14 @@ pub fn correct(
         let (o, n, w) = (face.owner, face.neighbour, face.weight);
         let hf = w * st.hbya[o] + (1.0 - w) * st.hbya[n];
         let eps_f = w * eps[o] + (1.0 - w) * eps[n];
-        let fs = eps_f * hf.dot(&face.s);
+        // ddtCorr on the interstitial flux: the time part of interpolate(HbyA) . S,
+        // interpolate(rAU eps^n / dt) interpolate(U^n) . S, is replaced by the same
+        // coefficient times the old interstitial face flux phi^n / eps_f^n.
+        let eps_old_f = w * eps_old[o] + (1.0 - w) * eps_old[n];
+        let ddt_coeff = (w * st.rau[o] * eps_old[o] + (1.0 - w) * st.rau[n] * eps_old[n]) / dt;
+        let u_old_f = w * st.u_old[o] + (1.0 - w) * st.u_old[n];
+        let ddt_corr = ddt_coeff * (st.phi_old[f] / eps_old_f - u_old_f.dot(&face.s));
+        let fs = eps_f * (hf.dot(&face.s) + ddt_corr);
         st.flux_star[f] = fs;
         st.rhs[o] -= fs;
         st.rhs[n] += fs;
@@ -87,10 +96,21 @@ pub fn correct(
         let (fs, a) = match face.kind {
             PatchKind::Wall => (0.0, 0.0),
             PatchKind::Inlet => (eps[c] * props.inlet_velocity.dot(&face.s_out), 0.0),
-            PatchKind::Outlet => (
-                eps[c] * st.hbya[c].dot(&face.s_out),
-                st.rau_eps2[c] * face.mag_s * face.delta_coeff,
-            ),
+            PatchKind::Outlet => {
+                // ddtCorr as on internal faces; U^n on the face is inletOutlet's value at the
+                // end of the last step (zeroGradient where phi^n left, 0 where it entered).
+                let u_old_b = if st.phi_b_old[b] >= 0.0 {
+                    st.u_old[c]
+                } else {
+                    crate::Vec3::zeros()
+                };
+                let ddt_corr = st.rau[c] * eps_old[c] / dt
+                    * (st.phi_b_old[b] / eps_old[c] - u_old_b.dot(&face.s_out));
+                (
+                    eps[c] * (st.hbya[c].dot(&face.s_out) + ddt_corr),
+                    st.rau_eps2[c] * face.mag_s * face.delta_coeff,
+                )
+            }
         };
         st.flux_star_b[b] = fs;
         st.p_coeff_b[b] = a;

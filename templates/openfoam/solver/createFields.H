@@ -107,6 +107,8 @@ surfaceScalarField phi
     ),
     fvc::interpolate(voidfraction)*fvc::flux(U)
 );
+// Keep the previous step's flux for the ddtCorr of pEqn.H.
+phi.oldTime();
 
 // Full pressure p/rho, for post-processing.
 volScalarField p
