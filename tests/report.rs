@@ -72,8 +72,9 @@ fn collect_writes_the_files_the_sweep_wrote() {
     let tmp = tempfile::tempdir().unwrap();
     let outputs = ["sweep.csv", "points.csv", "regime.csv"];
     let figures = figure_files(out);
-    // 1 sealing probability + 11 metrics + 1 overlay for the one family.
-    assert_eq!(figures.len(), 13, "{figures:?}");
+    // 1 sealing probability + 10 metrics + 1 overlay for the one family (the raw maximum has
+    // no figure).
+    assert_eq!(figures.len(), 12, "{figures:?}");
 
     // (a) The same folder, its outputs removed; (b) only sweep.json and the run folders, as
     // a SLURM array's runs copied into a folder.

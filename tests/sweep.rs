@@ -135,7 +135,7 @@ fn a_tiny_sweep_writes_its_tables_and_a_restart_runs_only_what_is_missing() {
         col(&head, "seed"),
         col(&head, "particles.friction+particles.wall_friction"),
     );
-    col(&head, "max_pressure_difference_pa");
+    col(&head, "max_pressure_difference_filtered_pa");
     col(&head, "sealed");
     assert!(rows.iter().all(|r| r[status] == "complete"), "{rows:?}");
     let mut got: Vec<(String, String)> = rows
@@ -166,7 +166,7 @@ fn a_tiny_sweep_writes_its_tables_and_a_restart_runs_only_what_is_missing() {
         assert!(lo <= p && p <= hi && hi - lo > 0.3, "{r:?}");
     }
     assert_eq!(
-        rows[0][col(&head, "max_pressure_difference_pa_n")],
+        rows[0][col(&head, "max_pressure_difference_filtered_pa_n")],
         "2",
         "{head:?}"
     );

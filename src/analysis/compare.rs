@@ -262,7 +262,10 @@ pub fn metric_values(m: &SealingMetrics) -> Vec<(&'static str, f64)> {
         ("seal_depth_m", o(m.seal_depth_m)),
         ("seal_length_m", o(m.seal_length_m)),
         ("seal_porosity", o(m.seal_porosity)),
-        ("max_pressure_difference_pa", m.max_pressure_difference_pa),
+        (
+            "max_pressure_difference_raw_pa",
+            m.max_pressure_difference_raw_pa,
+        ),
         (
             "max_pressure_difference_filtered_pa",
             m.max_pressure_difference_filtered_pa,
@@ -391,7 +394,7 @@ mod tests {
         let get = |name: &str| t.iter().find(|r| r.0 == name).unwrap().1.to_string();
         assert_eq!(get("sealed"), "false");
         assert_eq!(get("bridging_time_s"), "-");
-        assert_eq!(get("max_pressure_difference_pa"), "1.00000e2");
+        assert_eq!(get("max_pressure_difference_raw_pa"), "1.00000e2");
         assert_eq!(get("bridge_type"), "none");
         assert_eq!(MetricValue::Bool(true).to_string(), "true");
     }

@@ -663,7 +663,7 @@ mod tests {
         let metrics = summarize(
             &rows,
             &SealingCriteria::default(),
-            super::timeseries::FILTER_WINDOW_S,
+            crate::analysis::timeseries::FILTER_WINDOW_S,
             None,
         );
         let dir = tempfile::tempdir().unwrap();

@@ -20,9 +20,12 @@
 //!   **seal porosity** is 1 minus the volume of all particles with centres in the zone over the
 //!   zone volume.
 //! - **Bridging time**: the first time a closed cross-section exists.
-//! - **Sealed**: at the end of the run a closed cross-section exists and the pressure difference
-//!   is at least `pressure_rise_factor` times its single-phase value (the paper: particles stop
-//!   across a whole cross-section and the inlet pressure rises at the same time).
+//! - **Sealed**: at the end of the run a closed cross-section exists and the final (filtered)
+//!   pressure difference is at least `pressure_rise_factor` times its single-phase value and
+//!   at least `timeseries::SEAL_NOISE_MARGIN` (3) standard deviations of the filtered noise
+//!   before bridging above it (the paper: particles stop across a whole cross-section and the
+//!   inlet pressure rises at the same time; the margin keeps the pressure half of the rule
+//!   meaningful where the noise dwarfs the single-phase value, as at 0.1 mPa s).
 //! - **Bridge type**, at the bridging time, in the most downstream closed slice: `single` when
 //!   one immobile particle touches both fracture faces; `dual` when two touching immobile
 //!   particles touch one face each; `multiple` otherwise; `none` without a bridge.

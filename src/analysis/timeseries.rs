@@ -223,9 +223,22 @@ pub struct SealingMetrics {
     pub seal_depth_m: Option<f64>,
     pub seal_length_m: Option<f64>,
     pub seal_porosity: Option<f64>,
-    pub max_pressure_difference_pa: f64,
+    /// The largest single sample: raw, the step-to-step noise of the void-fraction source
+    /// included (the filtered maximum is the headline).
+    #[serde(alias = "max_pressure_difference_pa")]
+    pub max_pressure_difference_raw_pa: f64,
     /// Maximum of the pressure difference averaged over a sliding window of `filter_window_s`.
     pub max_pressure_difference_filtered_pa: f64,
+    /// The pressure noise before bridging ([`pressure_noise`]): the raw samples' standard
+    /// deviation about their sliding mean, and the sliding mean's own standard deviation.
+    #[serde(default)]
+    pub pressure_noise_before_bridging_pa: Option<f64>,
+    #[serde(default)]
+    pub pressure_noise_filtered_before_bridging_pa: Option<f64>,
+    /// (final - single-phase pressure difference) over the filtered noise before bridging:
+    /// how far the pressure half of "sealed" stands above the noise.
+    #[serde(default)]
+    pub seal_margin_over_noise: Option<f64>,
     pub filter_window_s: f64,
     /// Mean over the last `filter_window_s` of the run.
     pub final_pressure_difference_pa: f64,
@@ -255,6 +268,42 @@ pub struct SealingMetrics {
     pub injected_fracture_volumes_at_first_bridge: Option<f64>,
     #[serde(default)]
     pub first_bridge_depth_m: Option<f64>,
+}
+
+/// Sealed needs the final pressure difference at least this many filtered-noise standard
+/// deviations above the single-phase value, beside `pressure_rise_factor` times it: at
+/// 0.1 mPa s the filtered noise before bridging (about 25 kPa on the paper's fracture) is
+/// several times the single-phase 6.8 kPa, so the factor alone is met by noise.
+pub const SEAL_NOISE_MARGIN: f64 = 3.0;
+
+/// The stretch the noise is measured over starts at this many injected fracture volumes:
+/// past the first particles' arrival, before any bridge.
+pub const NOISE_FROM_FRACTURE_VOLUMES: f64 = 0.1;
+
+/// The pressure noise before bridging: over the rows from [`NOISE_FROM_FRACTURE_VOLUMES`] up
+/// to (not including) row `end` (the first particle bridge or closed cross-section), the
+/// standard deviation of the raw pressure difference about its sliding mean (the step-to-step
+/// part: the fluid's inertial answer to each step's change of void fraction) and that of the
+/// sliding mean itself (what the filter leaves: the noise of a filtered value, slow trends
+/// included). None with fewer than 10 rows there.
+pub fn pressure_noise(rows: &[Row], end: usize, filter_window_s: f64) -> Option<(f64, f64)> {
+    let filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa);
+    let stretch: Vec<usize> = (0..end.min(rows.len()))
+        .filter(|&i| rows[i].injected_fracture_volumes >= NOISE_FROM_FRACTURE_VOLUMES)
+        .collect();
+    if stretch.len() < 10 {
+        return None;
+    }
+    let std = |xs: &mut dyn Iterator<Item = f64>| {
+        let v: Vec<f64> = xs.collect();
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    };
+    let raw = std(&mut stretch
+        .iter()
+        .map(|&i| rows[i].pressure_difference_pa - filtered[i]));
+    let slow = std(&mut stretch.iter().map(|&i| filtered[i]));
+    Some((raw, slow))
 }
 
 fn finite(v: f64) -> Option<f64> {
@@ -316,9 +365,17 @@ pub fn summarize(
         tail.iter().sum::<f64>() / tail.len() as f64
     };
     let final_dp = tail_mean(|r| r.pressure_difference_pa);
+    let noise_end = [first_bridge, bridging]
+        .into_iter()
+        .flatten()
+        .min()
+        .unwrap_or(rows.len());
+    let noise = pressure_noise(rows, noise_end, filter_window_s);
+    let margin = noise.map(|(_, slow)| (final_dp - single) / slow);
     let sealed = last.is_some_and(|r| r.closed_slices > 0)
         && single.is_finite()
-        && final_dp >= criteria.pressure_rise_factor * single.abs();
+        && final_dp >= criteria.pressure_rise_factor * single.abs()
+        && margin.is_none_or(|m| m >= SEAL_NOISE_MARGIN);
     let filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa);
     let max_filtered = filtered.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     // Seal losses on the hydraulic resistance, dp over the inflow (sealing::hydraulic_resistance).
@@ -346,11 +403,14 @@ pub fn summarize(
         seal_depth_m: at_end(|r| r.seal_depth_m),
         seal_length_m: last.and_then(|r| finite(r.seal_depth_m - r.seal_start_m)),
         seal_porosity: at_end(|r| r.seal_porosity),
-        max_pressure_difference_pa: rows
+        max_pressure_difference_raw_pa: rows
             .iter()
             .map(|r| r.pressure_difference_pa)
             .fold(f64::NEG_INFINITY, f64::max),
         max_pressure_difference_filtered_pa: max_filtered,
+        pressure_noise_before_bridging_pa: noise.map(|n| n.0),
+        pressure_noise_filtered_before_bridging_pa: noise.map(|n| n.1),
+        seal_margin_over_noise: margin.and_then(finite),
         filter_window_s,
         final_pressure_difference_pa: final_dp,
         single_phase_pressure_difference_pa: single,
@@ -459,7 +519,7 @@ mod tests {
         assert_eq!(m.bridging_time_s, Some(40.0 * 1e-4));
         assert_eq!(m.seal_depth_m, Some(0.02));
         assert!((m.seal_length_m.unwrap() - 0.01).abs() < 1e-15);
-        assert_eq!(m.max_pressure_difference_pa, 1000.0);
+        assert_eq!(m.max_pressure_difference_raw_pa, 1000.0);
         assert_eq!(m.bridge_type, "dual");
         assert!((m.loss_before_seal_m3 - 40e-4 * 2.4e-5).abs() < 1e-18);
         // Filtered maximum: the window holds 11 samples, all at 1000 Pa by the end.
@@ -568,5 +628,55 @@ mod tests {
     fn no_rise_no_seal() {
         let rows: Vec<Row> = (0..10).map(|i| row(i as f64 * 1e-4, 100.0, 1)).collect();
         assert!(!summarize(&rows, &SealingCriteria::default(), 1e-3, None).sealed);
+    }
+
+    /// Rows every 1e-5 s (injected volume 10 t): 10 kPa plus `noise(n)` until 30 ms, then a
+    /// closed cross-section at 25 kPa (2.5 times the single-phase 10 kPa).
+    fn noisy_run(noise: impl Fn(usize) -> f64) -> SealingMetrics {
+        let rows: Vec<Row> = (1..=4000)
+            .map(|n| {
+                let t = n as f64 * 1e-5;
+                let closed = usize::from(t > 0.03);
+                let dp = if closed > 0 { 2.5e4 } else { 1e4 + noise(n) };
+                row(t, dp, closed)
+            })
+            .collect();
+        summarize(
+            &rows,
+            &SealingCriteria::default(),
+            FILTER_WINDOW_S,
+            Some(1e4),
+        )
+    }
+
+    #[test]
+    fn the_noise_before_bridging_is_measured_and_sets_the_seal_margin() {
+        // Step-to-step noise +-3 kPa: the raw part is 3 kPa, the 50-row sliding mean keeps
+        // at most 3 kPa / 50 of it, and the seal stands far above it.
+        let m = noisy_run(|n| if n % 2 == 0 { 3e3 } else { -3e3 });
+        let (raw, slow) = (
+            m.pressure_noise_before_bridging_pa.unwrap(),
+            m.pressure_noise_filtered_before_bridging_pa.unwrap(),
+        );
+        assert!((raw / 3e3 - 1.0).abs() < 0.02, "{raw}");
+        assert!(slow < 3e3 / 50.0 + 1.0, "{slow}");
+        assert!(
+            m.sealed && m.seal_margin_over_noise.unwrap() > 100.0,
+            "{m:?}"
+        );
+        // A slow swing the filter passes (4 ms period, 10 kPa): its filtered standard deviation
+        // is about 10 kPa / sqrt 2 times the window's attenuation sin(pi/8)/(pi/8) = 0.974,
+        // and 15 kPa of rise is about 2.2 of those: the factor 2 is met, the margin is not.
+        let swing = |n: usize| 1e4 * (2.0 * std::f64::consts::PI * n as f64 * 1e-5 / 4e-3).sin();
+        let m = noisy_run(swing);
+        let slow = m.pressure_noise_filtered_before_bridging_pa.unwrap();
+        assert!(
+            (slow / (1e4 / 2f64.sqrt() * 0.974) - 1.0).abs() < 0.05,
+            "{slow}"
+        );
+        assert!(!m.sealed, "{m:?}");
+        assert!((m.seal_margin_over_noise.unwrap() - 1.5e4 / slow).abs() < 1e-9);
+        // Without the swing, the same end is sealed.
+        assert!(noisy_run(|_| 0.0).sealed);
     }
 }

@@ -297,6 +297,19 @@ pub enum VoidFractionModel {
     Divided,
 }
 
+/// Where a particle takes the fluid's values from, and where its drag reaction goes
+/// (`coupling::exchange`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FluidAtParticle {
+    /// The cells its volume lies in, weighted by the void-fraction model's shares.
+    #[default]
+    Cell,
+    /// Interpolated to its centre, bilinear in x and z between the cell centres; the drag
+    /// reaction spread with the same weights.
+    Interpolated,
+}
+
 /// Settings of the coupler.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -310,6 +323,9 @@ pub struct Coupling {
     /// (the undisturbed-velocity estimate of `coupling::exchange`). Meant for dilute flows such
     /// as single-particle settling; off by default.
     pub undisturbed_velocity: bool,
+    /// "cell" (default) or "interpolated": the fluid velocity, void fraction, pressure
+    /// gradient and viscous force a particle sees, and the cells its drag reaction goes to.
+    pub fluid_at_particle: FluidAtParticle,
 }
 
 impl Default for Coupling {
@@ -319,6 +335,7 @@ impl Default for Coupling {
             min_void_fraction: 0.1,
             drag_law: crate::physics::drag::DragLaw::DiFelice,
             undisturbed_velocity: false,
+            fluid_at_particle: FluidAtParticle::Cell,
         }
     }
 }

@@ -7,7 +7,17 @@
 //!   values weighted by the particle's volume in each cell (the void-fraction weights), over its
 //!   part inside the mesh: with the centre model that is the value of the cell holding the
 //!   centre; with the divided model a particle crossing a cell face sees a blend that moves
-//!   continuously with it. No other interpolation.
+//!   continuously with it. That is `coupling.fluid_at_particle = "cell"`, the default.
+//! - **Interpolated** (`coupling.fluid_at_particle = "interpolated"`): the same quantities
+//!   interpolated to the particle's centre, bilinear in the index coordinates along x and z
+//!   between the cell centres (constant beyond the first and last centres), from the cells
+//!   of the y-layer that holds the centre. Never to mesh points: with ny = 1 every mesh point
+//!   lies on a no-slip wall. The drag reaction goes to the same four cells with the same
+//!   weights (times the share of the particle inside the mesh), so the total drag on the
+//!   particles is minus the total drag reaction on the fluid. With the cell values a particle
+//!   crossing a face of the coarse wedge sees the fluid velocity jump (ramped only over its
+//!   own diameter by the divided model) and is kicked at every face; in the paper's fracture
+//!   that bunched particles 1.4-1.5 : 1 at the faces (DESIGN.md section 3).
 //! - **Particles wholly outside the mesh.** The inlet channel is DEM-only (see
 //!   `coupling::insertion`): there the fluid velocity is the inlet's interstitial velocity, eps and
 //!   grad p are those of the nearest first-column cell, and div tau is zero (a plug). A particle
@@ -46,7 +56,7 @@
 
 use super::self_response::{ResponseTable, SelfResponses};
 use super::void_fraction::{nearest_cell, VoidFraction};
-use crate::case::VoidFractionModel;
+use crate::case::{FluidAtParticle, VoidFractionModel};
 use crate::fluid::{CouplingFields, FluidProbe, FluidProperties, FluidSolver};
 use crate::geometry::Mesh;
 use crate::particles::{CouplingForces, ParticleState};
@@ -94,6 +104,60 @@ pub struct ExchangeSettings {
     /// Interstitial velocity of the fluid in the inlet channel, m/s.
     pub inlet_velocity: Vec3,
     pub undisturbed_velocity: bool,
+    pub fluid_at_particle: FluidAtParticle,
+}
+
+/// The interpolation kernel at `x` (module docs): four (cell, weight) pairs summing to 1,
+/// bilinear along x and z between the cell centres, in the y-layer holding `x`.
+pub fn interpolation_kernel(mesh: &Mesh, x: &Vec3) -> [(u32, f64); 4] {
+    let f = mesh.index_coordinates(x);
+    let axis = |f: f64, n: usize| -> [(usize, f64); 2] {
+        if n < 2 {
+            return [(0, 1.0), (0, 0.0)];
+        }
+        // Position among the centres: cell i's centre at i + 1/2.
+        let xi = (f - 0.5).clamp(0.0, (n - 1) as f64);
+        let i0 = (xi.floor() as usize).min(n - 2);
+        let t = xi - i0 as f64;
+        [(i0, 1.0 - t), (i0 + 1, t)]
+    };
+    let j = (f[1].floor().max(0.0) as usize).min(mesh.ny - 1);
+    let (ax, az) = (axis(f[0], mesh.nx), axis(f[2], mesh.nz));
+    let mut out = [(0u32, 0.0); 4];
+    for (a, &(i, wi)) in ax.iter().enumerate() {
+        for (b, &(k, wk)) in az.iter().enumerate() {
+            out[2 * a + b] = (mesh.cell(i, j, k) as u32, wi * wk);
+        }
+    }
+    out
+}
+
+/// The (cell, weight) pairs particle `p` samples the fluid with and gives its drag reaction
+/// to: the void-fraction weights, or the interpolation kernel times the share inside the mesh
+/// (empty when none is). `buf` holds the kernel.
+#[inline]
+fn sample_weights<'a>(
+    how: FluidAtParticle,
+    mesh: &Mesh,
+    vf: &'a VoidFraction,
+    state: &ParticleState,
+    p: usize,
+    buf: &'a mut [(u32, f64); 4],
+) -> &'a [(u32, f64)] {
+    match how {
+        FluidAtParticle::Cell => vf.weights(p),
+        FluidAtParticle::Interpolated => {
+            let inside = vf.inside_fraction[p];
+            if inside == 0.0 {
+                return &[];
+            }
+            *buf = interpolation_kernel(mesh, &state.position[p]);
+            for e in buf.iter_mut() {
+                e.1 *= inside;
+            }
+            &buf[..]
+        }
+    }
 }
 
 /// Per-particle exchange quantities and reusable per-cell sums.
@@ -230,7 +294,15 @@ impl Exchange {
         p: usize,
         velocity: &[Vec3],
     ) -> (Vec3, f64, SelfResponse<'_>) {
-        let sats = vf.weights(p);
+        let mut buf = [(0, 0.0); 4];
+        let sats = sample_weights(
+            self.settings.fluid_at_particle,
+            mesh,
+            vf,
+            state,
+            p,
+            &mut buf,
+        );
         match weighted_mean(sats, |c| velocity[c]) {
             Some(u) => {
                 let eps = weighted_mean(sats, |c| vf.eps[c]).unwrap_or(1.0);
@@ -330,7 +402,9 @@ impl Exchange {
             // With the correction the fluid receives K (v - u_und): Us carries the shift
             // u_cell - u_und, so Ksl (Us - u) = K (v - u_und) in a steady cell.
             let v = state.velocity[p] + shift;
-            for &(c, w) in vf.weights(p) {
+            let mut buf = [(0, 0.0); 4];
+            let how = self.settings.fluid_at_particle;
+            for &(c, w) in sample_weights(how, mesh, vf, state, p, &mut buf) {
                 self.k_sum[c as usize] += k * w;
                 self.kv_sum[c as usize] += k * w * v;
             }
@@ -374,7 +448,8 @@ impl Exchange {
                 let v_p = crate::physics::sphere_volume_stepwise(r);
                 let (u_cell, eps, resp) = this.local(mesh, vf, state, p, velocity);
                 let (k, u) = this.drag(2.0 * r, eps, u_cell, state.velocity[p], &resp);
-                let sats = vf.weights(p);
+                let mut buf = [(0, 0.0); 4];
+                let sats = sample_weights(s.fluid_at_particle, mesh, vf, state, p, &mut buf);
                 let (gp, div_tau_p) = match weighted_mean(sats, |c| grad_p[c]) {
                     Some(g) => (g, weighted_mean(sats, |c| div_tau[c]).unwrap_or_default()),
                     None => (
@@ -410,7 +485,122 @@ mod tests {
             gravity: Vec3::new(0.0, 0.0, -9.81),
             inlet_velocity: Vec3::x(),
             undisturbed_velocity: on,
+            fluid_at_particle: FluidAtParticle::Cell,
         }
+    }
+
+    /// A wedge of 5 x 1 x 4 cells with a sheared, converging flow and particles everywhere:
+    /// across faces, past the last centres, straddling the inlet.
+    fn sheared_wedge() -> (Mesh, Vec<Vec3>, Vec<u64>, Vec<Vec3>, Vec<Vec3>, Vec<f64>) {
+        let mut case = crate::case::Case::default();
+        case.fracture.length = 0.01;
+        case.fracture.height = 0.008;
+        case.mesh.nx = 5;
+        case.mesh.nz = 4;
+        let mesh = Mesh::wedge(&case);
+        let velocity: Vec<Vec3> = mesh
+            .cell_centres
+            .iter()
+            .map(|c| Vec3::new(1.0 + 80.0 * c.x, 0.1 * c.z / 0.008, 50.0 * c.x * c.z))
+            .collect();
+        let pos: Vec<Vec3> = (0..40)
+            .map(|i| {
+                let t = i as f64 / 40.0;
+                Vec3::new(
+                    -0.3e-3 + 10.4e-3 * t,
+                    0.0,
+                    0.2e-3 + 7.6e-3 * ((7.0 * t) % 1.0),
+                )
+            })
+            .collect();
+        let id: Vec<u64> = (0..40).collect();
+        let vel: Vec<Vec3> = (0..40)
+            .map(|i| Vec3::new(0.5 + 0.01 * i as f64, 0.0, -0.02))
+            .collect();
+        let r = vec![0.15e-3; 40];
+        (mesh, velocity, id, pos, vel, r)
+    }
+
+    #[test]
+    fn the_drag_on_the_particles_is_minus_the_reaction_on_the_fluid() {
+        let (mesh, velocity, id, pos, vel, r) = sheared_wedge();
+        let omega = vec![Vec3::zeros(); id.len()];
+        let state = ParticleState {
+            id: &id,
+            position: &pos,
+            velocity: &vel,
+            omega: &omega,
+            radius: &r,
+        };
+        let mut vf = VoidFraction::new(VoidFractionModel::Divided, 0.1, mesh.n_cells());
+        vf.compute(&mesh, &state);
+        for how in [FluidAtParticle::Cell, FluidAtParticle::Interpolated] {
+            let mut ex = Exchange::new(
+                ExchangeSettings {
+                    fluid_at_particle: how,
+                    ..settings(false)
+                },
+                mesh.n_cells(),
+            );
+            let mut fields = CouplingFields::clear(mesh.n_cells());
+            ex.cell_fields(&mesh, &vf, &state, &velocity, &mut fields);
+            // On the particles: K (u_p - v), with the share inside the mesh acting on the fluid.
+            let mut on_particles = Vec3::zeros();
+            for p in 0..id.len() {
+                let (u, _, _) = ex.local(&mesh, &vf, &state, p, &velocity);
+                on_particles += ex.k_n[p].0 * vf.inside_fraction[p] * (u - vel[p]);
+            }
+            let mut on_fluid = Vec3::zeros();
+            for c in 0..mesh.n_cells() {
+                on_fluid += fields.ksl[c] * mesh.cell_volumes[c] * (fields.us[c] - velocity[c]);
+            }
+            let scale = on_particles.norm();
+            assert!(scale > 0.0);
+            assert!(
+                (on_particles + on_fluid).norm() < 1e-12 * scale,
+                "{how:?}: {on_particles} against {on_fluid}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_kernel_is_bilinear_between_centres_and_continuous_across_faces() {
+        let (mesh, _, _, _, _, _) = sheared_wedge();
+        // A field linear in the index coordinates (cell (i, k)'s value at i + 1/2, k + 1/2:
+        // the wedge's centroids sit slightly off the index centres) is reproduced inside the
+        // hull of the centres.
+        let linear = |f: [f64; 3]| 3.0 + 2.0 * f[0] - 0.7 * f[2];
+        let at = |x: Vec3| -> f64 {
+            interpolation_kernel(&mesh, &x)
+                .iter()
+                .map(|&(c, w)| {
+                    let (i, _, k) = mesh.ijk(c as usize);
+                    w * linear([i as f64 + 0.5, 0.0, k as f64 + 0.5])
+                })
+                .sum()
+        };
+        for (x, z) in [
+            (1.0e-3, 1.0e-3),
+            (2.7e-3, 3.3e-3),
+            (8.99e-3, 6.9e-3),
+            (5.0e-3, 4.0e-3),
+        ] {
+            let p = Vec3::new(x, 0.0, z);
+            let want = linear(mesh.index_coordinates(&p));
+            assert!((at(p) - want).abs() < 1e-9, "{p}: {} vs {want}", at(p));
+        }
+        // Across the face at x = 4 mm: no jump; the weights sum to 1.
+        let (a, b) = (
+            Vec3::new(4e-3 - 1e-9, 0.0, 3e-3),
+            Vec3::new(4e-3 + 1e-9, 0.0, 3e-3),
+        );
+        // 2e-9 m apart on a gradient of 1 per mm: 2e-6.
+        assert!((at(a) - at(b)).abs() < 3e-6, "{} {}", at(a), at(b));
+        let sum: f64 = interpolation_kernel(&mesh, &a).iter().map(|e| e.1).sum();
+        assert!((sum - 1.0).abs() < 1e-15);
+        // Beyond the last centre: the last column's values.
+        let edge = Vec3::new(9.8e-3, 0.0, 1.0e-3);
+        assert!((at(edge) - linear([4.5, 0.0, 0.5])).abs() < 1e-9);
     }
 
     #[test]

@@ -189,6 +189,7 @@ impl Coupler {
                 gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
                 inlet_velocity,
                 undisturbed_velocity: cp.undisturbed_velocity,
+                fluid_at_particle: cp.fluid_at_particle,
             },
             n,
         );

@@ -620,7 +620,7 @@ impl Collected {
                         let keys = [
                             "injected_fracture_volumes_at_bridging",
                             "seal_depth_m",
-                            "max_pressure_difference_pa",
+                            "max_pressure_difference_filtered_pa",
                         ];
                         let means: Vec<Option<f64>> =
                             keys.iter().map(|k| self.mean(j, k)).collect();
@@ -676,7 +676,7 @@ impl Collected {
                     let v = [
                         r.number("injected_fracture_volumes_at_bridging"),
                         depth,
-                        r.number("max_pressure_difference_pa"),
+                        r.number("max_pressure_difference_filtered_pa"),
                     ];
                     v.iter()
                         .zip(&reference)
@@ -878,7 +878,7 @@ mod tests {
     fn stable(depth: f64, bridge: &str) -> Value {
         json!({"sealed": true, "seal_lost": false, "collapses": 2, "seal_depth_m": depth,
                "bridge_type": bridge, "injected_fracture_volumes_at_bridging": 3.0,
-               "max_pressure_difference_pa": 1e5})
+               "max_pressure_difference_filtered_pa": 1e5})
     }
 
     fn agrees(c: &Collected) -> Vec<String> {
@@ -924,7 +924,7 @@ mod tests {
         for s in 0..8 {
             let mut low = stable(1e-3, "dual");
             low["injected_fracture_volumes_at_bridging"] = json!(1.0);
-            low["max_pressure_difference_pa"] = json!(1e4);
+            low["max_pressure_difference_filtered_pa"] = json!(1e4);
             runs.push(run(0, s, low));
             runs.push(run(1, s, stable(3e-3, "dual")));
             // The highest seals shallower than 0.01 Pa s: 0.01 is then not "sooner, shallower".

@@ -47,12 +47,6 @@ pub const METRICS: &[Metric] = &[
         scale: 1e-3,
     },
     Metric {
-        key: "max_pressure_difference_pa",
-        title: "maximum pressure difference (raw)",
-        axis: "max. pressure difference, raw (kPa)",
-        scale: 1e-3,
-    },
-    Metric {
         key: "final_pressure_difference_pa",
         title: "final pressure difference",
         axis: "final pressure difference (kPa)",
