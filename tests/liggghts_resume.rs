@@ -292,9 +292,14 @@ fn injected(out: &std::path::Path) -> f64 {
 /// to its whole process group at about 2 fracture volumes (before the seal forms, at about
 /// 3.2), resumed with `fracseal run --resume`, completes inside the cross-check band of
 /// tests/external_pairs.rs around the run that never stopped: sealed or not the same, seal
-/// depth within 2 cells, the time-filtered maximum pressure difference within 20 % (the band's
-/// floors; its native 5-sigma part is wider). The rows before the checkpoint are the
-/// uninterrupted run's, byte for byte (both runs are deterministic up to there).
+/// depth within 2 cells (the band's floor), the time-filtered maximum pressure difference
+/// within 45 %. A resumed LIGGGHTS run is another trajectory from the checkpoint on (LIGGGHTS
+/// does not resume bit for bit), so two runs differ as two seeds do: over 5 native seeds the
+/// CI case's filtered maximum has a standard deviation of 11 % of its mean since the fluid
+/// fix of issue 28 (8.6 % before), so a pair differs with about sqrt 2 x 11 = 16 %, and 45 %
+/// is about 3 of those (20 % was 1.3: a resumed run came out +26 %). The rows before the
+/// checkpoint are the uninterrupted run's, byte for byte (both runs are deterministic up to
+/// there).
 #[test]
 fn ci_case_stopped_by_sigterm_resumes_inside_the_cross_check_band() {
     require_liggghts();
@@ -431,7 +436,7 @@ fn ci_case_stopped_by_sigterm_resumes_inside_the_cross_check_band() {
         "seal depth {da} outside {db} +- 2 cells"
     );
     assert!(
-        (pa - pb).abs() <= 0.2 * pb,
-        "max dp {pa} outside {pb} +- 20 %"
+        (pa - pb).abs() <= 0.45 * pb,
+        "max dp {pa} outside {pb} +- 45 %"
     );
 }

@@ -125,30 +125,37 @@ fn view_script_renders_the_run_offscreen() {
     let out = run_folder();
     let png = out.join("view.png");
     // An X server of this test's own (Debian's ParaView renders through X): started here,
-    // waited for until its socket exists, stopped at the end.
-    let display = (0..800)
-        .map(|k| 100 + (std::process::id() + k) % 800)
-        .find(|n| {
-            !Path::new(&format!("/tmp/.X{n}-lock")).exists()
-                && !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-        })
-        .expect("a free X display number");
-    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{display}"));
+    // stopped at the end. `-displayfd 1` has Xvfb pick a free display and write its number
+    // once it accepts connections: its socket appears before that, and a client that
+    // connected on the socket alone failed with "bad X server connection" on a loaded machine.
     let mut xvfb = Command::new("Xvfb")
-        .arg(format!(":{display}"))
-        .args(["-screen", "0", "1280x1024x24", "-nolisten", "tcp"])
-        .stdout(std::process::Stdio::null())
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            "1280x1024x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("Xvfb (scripts/setup-paraview.sh installs xvfb)");
-    let start = std::time::Instant::now();
-    while !socket.exists() {
-        assert!(
-            start.elapsed() < std::time::Duration::from_secs(30),
-            "Xvfb :{display} did not start"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
+    let (tx, rx) = std::sync::mpsc::channel();
+    let mut ready = std::io::BufReader::new(xvfb.stdout.take().unwrap());
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = std::io::BufRead::read_line(&mut ready, &mut line);
+        let _ = tx.send(line);
+    });
+    let display = rx
+        .recv_timeout(std::time::Duration::from_secs(30))
+        .expect("Xvfb did not report a display within 30 s");
+    let display: u32 = display
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| panic!("Xvfb reported {display:?}, not a display number"));
     let o = Command::new("pvbatch")
         .arg(out.join("view.py"))
         .arg("--screenshot")

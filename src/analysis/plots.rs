@@ -189,9 +189,14 @@ fn draw_flow_svg(
                 })
             })
             .collect();
+        // The axis follows the filtered values: the raw samples carry the step-to-step noise
+        // of the void-fraction source (tens of kPa before any bridge on the paper's fracture)
+        // and are clipped to it.
         let (lo, hi) = range(
-            runs.iter()
-                .flat_map(|r| r.rows.iter().map(|r| r.pressure_difference_pa))
+            filtered
+                .iter()
+                .flatten()
+                .copied()
                 .chain(
                     runs.iter()
                         .map(|r| r.metrics.single_phase_pressure_difference_pa),
@@ -250,7 +255,7 @@ fn draw_flow_svg(
         let mut entries = vec![
             (
                 Mark::Faint(style::colour(0)),
-                "raw (mean over each sample interval)".to_string(),
+                "raw (mean over each sample interval), clipped".to_string(),
             ),
             (
                 Mark::Line(style::colour(0), 2),
