@@ -126,18 +126,19 @@ fn view_script_renders_the_run_offscreen() {
     let png = out.join("view.png");
     // An X server of this test's own (Debian's ParaView renders through X): started here,
     // stopped at the end. `-displayfd 1` has Xvfb pick a free display and write its number
-    // once it accepts connections: its socket appears before that, and a client that
-    // connected on the socket alone failed with "bad X server connection" on a loaded machine.
+    // once it accepts connections; `-noreset` keeps it from regenerating when its last client
+    // disconnects. pvbatch failed now and then with "bad X server connection" on this loaded
+    // machine, with the old wait for the socket file and without -noreset.
     let mut xvfb = Command::new("Xvfb")
         .args([
             "-displayfd",
             "1",
+            "-noreset",
             "-screen",
             "0",
             "1280x1024x24",
-            "-nolisten",
-            "tcp",
         ])
+        .args(["-nolisten", "tcp"])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -148,6 +149,8 @@ fn view_script_renders_the_run_offscreen() {
         let mut line = String::new();
         let _ = std::io::BufRead::read_line(&mut ready, &mut line);
         let _ = tx.send(line);
+        // Keep reading to the end: a closed pipe would kill Xvfb at its next write (SIGPIPE).
+        let _ = std::io::copy(&mut ready, &mut std::io::sink());
     });
     let display = rx
         .recv_timeout(std::time::Duration::from_secs(30))
