@@ -82,19 +82,6 @@ fn stock(path: &Path, sets: &[String], case: &Case, relax: f64) -> (Vec<f64>, Ve
     (p, u.iter().map(|v| v.x).collect())
 }
 
-fn latest_time(of: &Path) -> String {
-    std::fs::read_dir(of)
-        .unwrap()
-        .filter_map(|e| {
-            let name = e.ok()?.file_name().into_string().ok()?;
-            let t: f64 = name.parse().ok()?;
-            Some((t, name))
-        })
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .unwrap()
-        .1
-}
-
 /// The native solver stepped at `dt` for `time` seconds of flow from `start` (or from rest):
 /// its state and the pressure difference. Asserts that the last tenth of the run changed the
 /// pressure difference by less than 1e-6 (relative): the field is steady.

@@ -94,9 +94,9 @@ pub fn foam_set(of: &Path, file: &str, entry: &str, value: &str) {
     );
 }
 
-/// The p field (kinematic) of the latest time folder of `of`, times rho: Pa.
-pub fn latest_pressure(case: &Case, of: &Path) -> Vec<f64> {
-    let last = std::fs::read_dir(of)
+/// The name of the latest time folder of the OpenFOAM case `of`.
+pub fn latest_time(of: &Path) -> String {
+    std::fs::read_dir(of)
         .unwrap()
         .filter_map(|e| {
             let name = e.ok()?.file_name().into_string().ok()?;
@@ -105,7 +105,12 @@ pub fn latest_pressure(case: &Case, of: &Path) -> Vec<f64> {
         })
         .max_by(|a, b| a.0.total_cmp(&b.0))
         .unwrap()
-        .1;
+        .1
+}
+
+/// The p field (kinematic) of the latest time folder of `of`, times rho: Pa.
+pub fn latest_pressure(case: &Case, of: &Path) -> Vec<f64> {
+    let last = latest_time(of);
     let mesh = Mesh::wedge(case);
     let p = fracseal::io::foam::read_scalar_field(&of.join(&last).join("p"), mesh.n_cells())
         .unwrap_or_else(|e| panic!("{e:#}"));
