@@ -288,6 +288,52 @@ fn resume_refuses_what_it_cannot_continue() {
     assert!(err.contains("cannot be used with"), "{err}");
 }
 
+/// A checkpoint damaged after it was written (8 bytes of the fluid's state overwritten, the
+/// size unchanged: the hostile test of issue 30 resumed such a folder into other results) is
+/// refused as corrupt, the file named, and the folder is left as it was.
+#[test]
+fn a_corrupt_checkpoint_is_refused_and_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = ci_case(dir.path(), 600.0);
+    let out = dir.path().join("corrupt");
+    let mut child = start(&case, &out, "2", &[]);
+    wait_for_run(&mut child, &out, "rows", 120, || {
+        std::fs::metadata(out.join("timeseries.csv")).is_ok_and(|m| m.len() > 5_000)
+    });
+    signal(&child, "TERM");
+    child.wait().unwrap();
+    let fluid = out.join("checkpoint/fluid/native-fluid.bin");
+    let mut bytes = std::fs::read(&fluid).unwrap();
+    let at = bytes.len() / 2;
+    for b in &mut bytes[at..at + 8] {
+        *b = !*b;
+    }
+    std::fs::write(&fluid, &bytes).unwrap();
+    let (csv, sum, log) = (
+        std::fs::read(out.join("timeseries.csv")).unwrap(),
+        std::fs::read(out.join("summary.json")).unwrap(),
+        std::fs::read(out.join("run.log")).unwrap(),
+    );
+    let o = resume(&out, "1");
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("is corrupt") && err.contains("fluid/native-fluid.bin's checksum"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), csv);
+    assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), sum);
+    assert_eq!(std::fs::read(out.join("run.log")).unwrap(), log);
+    // Restored, it resumes.
+    for b in &mut bytes[at..at + 8] {
+        *b = !*b;
+    }
+    std::fs::write(&fluid, &bytes).unwrap();
+    let o = resume(&out, "1");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&out)["status"], "complete");
+}
+
 /// A complete run to 3 fracture volumes, run on with `--resume DIR --fracture-volumes 6` (on
 /// another thread count), equals the run to 6 from the start: the time series and snapshots
 /// byte for byte, the summary apart from the volatile keys, the case.toml. Its side views are

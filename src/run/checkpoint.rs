@@ -20,7 +20,10 @@
 //!
 //! It is written atomically: into `checkpoint.tmp/`, the manifest last, then renamed over the
 //! old one (kept as `checkpoint.old/` for the moment between the two renames). A folder
-//! without its manifest is never read. A complete run keeps its final checkpoint
+//! without its manifest is never read. The manifest lists every other file of the checkpoint
+//! with its size and FNV-1a 64 checksum; reading the manifest checks them, so a file changed,
+//! cut, missing or added since is named as corruption before anything is loaded or written
+//! (8 bytes overwritten in the fluid's state used to resume quietly into other results). A complete run keeps its final checkpoint
 //! ([`Manifest::final_step`]), from which `run --resume DIR --fracture-volumes V` goes on.
 
 use super::output::{Output, OutputState};
@@ -37,7 +40,98 @@ pub const DIR: &str = "checkpoint";
 const TMP: &str = "checkpoint.tmp";
 const OLD: &str = "checkpoint.old";
 /// Bumped when the layout of the state changes: an older checkpoint is refused by name.
-const FORMAT: u32 = 1;
+/// 2: the manifest's checksums, and the coupler's `fluid_at_particle` (issue 28).
+const FORMAT: u32 = 2;
+
+/// One file of a checkpoint as its manifest lists it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FileSum {
+    /// Relative to the checkpoint folder, '/'-separated.
+    pub path: String,
+    pub bytes: u64,
+    /// FNV-1a 64 of the contents, 16 hex digits.
+    pub fnv1a64: String,
+}
+
+/// FNV-1a, 64 bit: a checksum against corruption (not against tampering).
+fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Every file under `dir` but the manifest, sorted by path, with its checksum.
+fn file_sums(dir: &Path) -> Result<Vec<FileSum>> {
+    fn walk(root: &Path, at: &Path, out: &mut Vec<FileSum>) -> Result<()> {
+        for entry in std::fs::read_dir(at).with_context(|| format!("listing {}", at.display()))? {
+            let path = entry?.path();
+            if path.is_dir() {
+                walk(root, &path, out)?;
+                continue;
+            }
+            let rel = path.strip_prefix(root).expect("under the root");
+            let rel: Vec<String> = rel
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect();
+            let rel = rel.join("/");
+            if rel == "manifest.json" {
+                continue;
+            }
+            let bytes =
+                std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+            out.push(FileSum {
+                path: rel,
+                bytes: bytes.len() as u64,
+                fnv1a64: fnv1a64(&bytes),
+            });
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out)?;
+    out.sort_by(|a, b| a.path.cmp(&b.path));
+    Ok(out)
+}
+
+/// Check the files of `checkpoint` against its manifest's list.
+fn verify(checkpoint: &Path, listed: &[FileSum]) -> Result<()> {
+    let found = file_sums(checkpoint)?;
+    let corrupt = |what: String| {
+        anyhow::anyhow!(
+            "the checkpoint in {} is corrupt: {what}; it cannot be resumed (run the case again, or resume from a copy made before the damage)",
+            checkpoint.display()
+        )
+    };
+    for want in listed {
+        match found.iter().find(|f| f.path == want.path) {
+            None => return Err(corrupt(format!("{} is missing", want.path))),
+            Some(f) if f.bytes != want.bytes => {
+                return Err(corrupt(format!(
+                    "{} holds {} bytes, its manifest says {}",
+                    f.path, f.bytes, want.bytes
+                )))
+            }
+            Some(f) if f.fnv1a64 != want.fnv1a64 => {
+                return Err(corrupt(format!(
+                    "{}'s checksum is {}, its manifest says {}",
+                    f.path, f.fnv1a64, want.fnv1a64
+                )))
+            }
+            Some(_) => {}
+        }
+    }
+    if let Some(extra) = found
+        .iter()
+        .find(|f| !listed.iter().any(|l| l.path == f.path))
+    {
+        return Err(corrupt(format!("{} is not in its manifest", extra.path)));
+    }
+    Ok(())
+}
 
 /// What a checkpoint is (`manifest.json`, written last).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -58,6 +152,8 @@ pub struct Manifest {
     /// in the manifests of older builds, which removed a complete run's checkpoint.
     #[serde(default)]
     pub final_step: bool,
+    /// Every other file of the checkpoint with its size and checksum ([`FileSum`]).
+    pub files: Vec<FileSum>,
 }
 
 /// The run loop's state at a checkpoint.
@@ -170,6 +266,7 @@ impl Checkpointer {
             injected_fracture_volumes: rec.injected_volumes,
             written_utc: super::results::utc_now(),
             final_step,
+            files: file_sums(&tmp)?,
         };
         write_atomic(
             &tmp.join("manifest.json"),
@@ -208,19 +305,29 @@ pub fn find(run_dir: &Path) -> Result<PathBuf> {
     )
 }
 
-/// Read a checkpoint's manifest.
+/// Read a checkpoint's manifest and check the checkpoint's files against it.
 pub fn manifest(checkpoint: &Path) -> Result<Manifest> {
     let path = checkpoint.join("manifest.json");
     let text = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
-    let m: Manifest =
+    // The format first: an older manifest lacks fields this one needs.
+    #[derive(Deserialize)]
+    struct Format {
+        format: u32,
+        #[serde(default)]
+        fracseal_version: String,
+    }
+    let f: Format =
         serde_json::from_slice(&text).with_context(|| format!("reading {}", path.display()))?;
     ensure!(
-        m.format == FORMAT,
+        f.format == FORMAT,
         "{} is a checkpoint of format {} (fracseal {}); this fracseal reads format {FORMAT}: resume it with that version, or run the case again",
         checkpoint.display(),
-        m.format,
-        m.fracseal_version
+        f.format,
+        f.fracseal_version
     );
+    let m: Manifest =
+        serde_json::from_slice(&text).with_context(|| format!("reading {}", path.display()))?;
+    verify(checkpoint, &m.files)?;
     Ok(m)
 }
 
@@ -237,4 +344,52 @@ pub fn loop_state(checkpoint: &Path) -> Result<LoopState> {
         wall_time_s,
         resumed_at_steps,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a64_has_its_published_values() {
+        // The FNV test vectors (Fowler, Noll, Vo): "" and "a".
+        assert_eq!(fnv1a64(b""), "cbf29ce484222325");
+        assert_eq!(fnv1a64(b"a"), "af63dc4c8601ec8c");
+        assert_eq!(fnv1a64(b"foobar"), "85944171f73967e8");
+    }
+
+    #[test]
+    fn a_changed_cut_missing_or_added_file_is_named_as_corruption() {
+        let dir = tempfile::tempdir().unwrap();
+        let ck = dir.path();
+        std::fs::create_dir_all(ck.join("fluid")).unwrap();
+        std::fs::write(ck.join("run.bin"), [1u8, 2, 3, 4]).unwrap();
+        std::fs::write(ck.join("fluid/native-fluid.bin"), vec![7u8; 64]).unwrap();
+        std::fs::write(ck.join("manifest.json"), b"{}").unwrap();
+        let listed = file_sums(ck).unwrap();
+        assert_eq!(
+            listed.iter().map(|f| f.path.as_str()).collect::<Vec<_>>(),
+            ["fluid/native-fluid.bin", "run.bin"]
+        );
+        verify(ck, &listed).unwrap();
+        let err = |listed: &[FileSum]| format!("{:#}", verify(ck, listed).unwrap_err());
+        // 8 bytes overwritten, the size unchanged.
+        let mut bytes = vec![7u8; 64];
+        bytes[20..28].copy_from_slice(&[0xff; 8]);
+        std::fs::write(ck.join("fluid/native-fluid.bin"), &bytes).unwrap();
+        let e = err(&listed);
+        assert!(
+            e.contains("corrupt") && e.contains("fluid/native-fluid.bin's checksum"),
+            "{e}"
+        );
+        // Cut.
+        std::fs::write(ck.join("fluid/native-fluid.bin"), &bytes[..60]).unwrap();
+        assert!(err(&listed).contains("holds 60 bytes, its manifest says 64"));
+        // Missing, and added.
+        std::fs::remove_file(ck.join("fluid/native-fluid.bin")).unwrap();
+        assert!(err(&listed).contains("fluid/native-fluid.bin is missing"));
+        std::fs::write(ck.join("fluid/native-fluid.bin"), vec![7u8; 64]).unwrap();
+        std::fs::write(ck.join("stray.bin"), b"x").unwrap();
+        assert!(err(&listed).contains("stray.bin is not in its manifest"));
+    }
 }
