@@ -76,8 +76,14 @@ fn an_out_of_range_or_mistyped_value_is_an_error_naming_the_key() {
         "--set",
         "fracture.inlet_width=0.2e-3",
     ]));
+    let line = std::fs::read_to_string(CI)
+        .unwrap()
+        .lines()
+        .position(|l| l.starts_with("outlet_width"))
+        .unwrap()
+        + 1;
     assert!(
-        err.contains("wedge-ci.toml:15: `fracture.outlet_width`"),
+        err.contains(&format!("wedge-ci.toml:{line}: `fracture.outlet_width`")),
         "{err}"
     );
     assert!(err.contains("(--set fracture.inlet_width=0.2e-3)"), "{err}");
