@@ -221,6 +221,20 @@ fn sigint_during_the_start_up_leaves_nothing_to_resume() {
 /// A resume that cannot be honest is refused with a clear error and changes nothing: a
 /// complete run, a folder whose case.toml changed since the checkpoint, a folder that is no
 /// run, and a case file given beside --resume.
+/// The CI case (no periodic checkpoints) in `dir/name`, stopped by SIGTERM once it has
+/// written some rows: a partial run with its signal's checkpoint. (case file, results folder)
+fn stopped_by_sigterm(dir: &Path, name: &str) -> (PathBuf, PathBuf) {
+    let case = ci_case(dir, 600.0);
+    let out = dir.join(name);
+    let mut child = start(&case, &out, "2", &[]);
+    wait_for_run(&mut child, &out, "rows", 120, || {
+        std::fs::metadata(out.join("timeseries.csv")).is_ok_and(|m| m.len() > 5_000)
+    });
+    signal(&child, "TERM");
+    child.wait().unwrap();
+    (case, out)
+}
+
 #[test]
 fn resume_refuses_what_it_cannot_continue() {
     let dir = tempfile::tempdir().unwrap();
@@ -236,14 +250,7 @@ fn resume_refuses_what_it_cannot_continue() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("not the results folder of a run"), "{err}");
     // The case changed after the checkpoint.
-    let case = ci_case(dir.path(), 600.0);
-    let out = dir.path().join("changed");
-    let mut child = start(&case, &out, "2", &[]);
-    wait_for_run(&mut child, &out, "rows", 120, || {
-        std::fs::metadata(out.join("timeseries.csv")).is_ok_and(|m| m.len() > 5_000)
-    });
-    signal(&child, "TERM");
-    child.wait().unwrap();
+    let (case, out) = stopped_by_sigterm(dir.path(), "changed");
     assert!(out.join("checkpoint/manifest.json").is_file());
     let toml = std::fs::read_to_string(out.join("case.toml")).unwrap();
     let changed: String = toml
@@ -294,14 +301,7 @@ fn resume_refuses_what_it_cannot_continue() {
 #[test]
 fn a_corrupt_checkpoint_is_refused_and_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let case = ci_case(dir.path(), 600.0);
-    let out = dir.path().join("corrupt");
-    let mut child = start(&case, &out, "2", &[]);
-    wait_for_run(&mut child, &out, "rows", 120, || {
-        std::fs::metadata(out.join("timeseries.csv")).is_ok_and(|m| m.len() > 5_000)
-    });
-    signal(&child, "TERM");
-    child.wait().unwrap();
+    let (_, out) = stopped_by_sigterm(dir.path(), "corrupt");
     let fluid = out.join("checkpoint/fluid/native-fluid.bin");
     let mut bytes = std::fs::read(&fluid).unwrap();
     let at = bytes.len() / 2;
