@@ -285,9 +285,9 @@ pub const NOISE_FROM_FRACTURE_VOLUMES: f64 = 0.1;
 /// standard deviation of the raw pressure difference about its sliding mean (the step-to-step
 /// part: the fluid's inertial answer to each step's change of void fraction) and that of the
 /// sliding mean itself (what the filter leaves: the noise of a filtered value, slow trends
-/// included). None with fewer than 10 rows there.
-pub fn pressure_noise(rows: &[Row], end: usize, filter_window_s: f64) -> Option<(f64, f64)> {
-    let filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa);
+/// included). `filtered` is the sliding mean of the pressure difference over all rows. None
+/// with fewer than 10 rows there.
+pub fn pressure_noise(rows: &[Row], filtered: &[f64], end: usize) -> Option<(f64, f64)> {
     let stretch: Vec<usize> = (0..end.min(rows.len()))
         .filter(|&i| rows[i].injected_fracture_volumes >= NOISE_FROM_FRACTURE_VOLUMES)
         .collect();
@@ -370,13 +370,13 @@ pub fn summarize(
         .flatten()
         .min()
         .unwrap_or(rows.len());
-    let noise = pressure_noise(rows, noise_end, filter_window_s);
+    let filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa);
+    let noise = pressure_noise(rows, &filtered, noise_end);
     let margin = noise.map(|(_, slow)| (final_dp - single) / slow);
     let sealed = last.is_some_and(|r| r.closed_slices > 0)
         && single.is_finite()
         && final_dp >= criteria.pressure_rise_factor * single.abs()
         && margin.is_none_or(|m| m >= SEAL_NOISE_MARGIN);
-    let filtered = sliding_mean(rows, filter_window_s, |r| r.pressure_difference_pa);
     let max_filtered = filtered.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     // Seal losses on the hydraulic resistance, dp over the inflow (sealing::hydraulic_resistance).
     let single_inflow = first.map_or(f64::NAN, |r| r.inlet_flow_m3_s);
