@@ -42,6 +42,7 @@ fn folder_with(dir: &Path, friction: f64, seals: bool, status: &str) {
             bridge: if sealed { "dual" } else { "none" }.into(),
             particle_bridges: Some(sealed as usize * 4),
             deepest_bridge_m: sealed.then_some(6e-3),
+            particles_asleep: None,
         })
         .unwrap();
     }

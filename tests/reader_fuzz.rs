@@ -813,6 +813,8 @@ fn row() -> impl Strategy<Value = Row> {
                 bridge: br.into(),
                 particle_bridges: nb,
                 deepest_bridge_m: xb,
+                // Its own draw would make the tuple too long for proptest: the bridge count's.
+                particles_asleep: nb,
             },
         )
 }

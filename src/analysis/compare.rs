@@ -377,6 +377,7 @@ mod tests {
                     bridge: "none".into(),
                     particle_bridges: Some(0),
                     deepest_bridge_m: None,
+                    particles_asleep: None,
                 }
             })
             .collect()

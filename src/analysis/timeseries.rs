@@ -48,10 +48,18 @@ pub struct Row {
     pub particle_bridges: Option<usize>,
     #[serde(default, serialize_with = "sci_opt", deserialize_with = "opt_real")]
     pub deepest_bridge_m: Option<f64>,
+    /// Particles asleep (the native DEM with sleeping on; empty otherwise, and absent from
+    /// files written before it: None there).
+    #[serde(default)]
+    pub particles_asleep: Option<usize>,
 }
 
 /// The particle-bridge columns, added last; a file written before them reads with None.
-const BRIDGE_COLUMNS: [&str; 2] = ["particle_bridges", "deepest_bridge_m"];
+const BRIDGE_COLUMNS: [&str; 3] = ["particle_bridges", "deepest_bridge_m", ASLEEP_COLUMN];
+
+/// The sleeping column, added after the bridge columns; a file written before it reads with
+/// None.
+const ASLEEP_COLUMN: &str = "particles_asleep";
 
 /// A real in `{:e}` form (1e-3, NaN), as the time series has always been written.
 fn sci<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
@@ -181,8 +189,12 @@ pub fn read_csv(mut input: impl BufRead) -> anyhow::Result<Vec<Row>> {
             h => h.to_string(),
         })
         .collect::<Vec<_>>();
+    let before_asleep = header()
+        .into_iter()
+        .filter(|h| h != ASLEEP_COLUMN)
+        .collect::<Vec<_>>();
     anyhow::ensure!(
-        found == header() || found == before_bridges || found == legacy,
+        found == header() || found == before_asleep || found == before_bridges || found == legacy,
         "time series, line 1: unexpected header `{}`; fracseal writes `{}` (a file of another program, or a corrupt one)",
         found.join(","),
         header().join(",")
@@ -458,6 +470,7 @@ mod tests {
             },
             particle_bridges: Some(closed * 2),
             deepest_bridge_m: (closed > 0).then_some(0.02),
+            particles_asleep: Some(closed),
         }
     }
 
@@ -612,6 +625,24 @@ mod tests {
         let m = summarize(&back, &SealingCriteria::default(), 1e-3, None);
         assert_eq!(m.first_bridge_time_s, None);
         assert_eq!(m.bridging_time_s, Some(0.0));
+    }
+
+    #[test]
+    fn a_series_written_before_the_sleep_column_reads_with_none() {
+        let rows: Vec<Row> = (0..4).map(|i| row(i as f64 * 1e-4, 100.0, 1)).collect();
+        let mut buf = Vec::new();
+        let mut w = CsvWriter::new(&mut buf).unwrap();
+        rows.iter().for_each(|r| w.write(r).unwrap());
+        let old: String = String::from_utf8(buf)
+            .unwrap()
+            .lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
+            .collect();
+        assert!(old.lines().next().unwrap().ends_with(",deepest_bridge_m"));
+        let back = read_csv(old.as_bytes()).unwrap();
+        assert_eq!(back.len(), 4);
+        assert!(back.iter().all(|r| r.particles_asleep.is_none()));
+        assert!(back.iter().all(|r| r.particle_bridges.is_some()));
     }
 
     #[test]

@@ -182,6 +182,9 @@ impl Derived {
                 message,
             })
         };
+        if p.sleep {
+            warn("particles.sleep", "resting particles sleep in the native DEM only: a run with `--particles liggghts` computes every particle (its summary says sleep: false)".into());
+        }
         if dx < 3.0 * p.diameter {
             warn("mesh.nx", format!("cells are {:.2} particle diameters along x; unresolved CFD-DEM wants at least 3", dx / p.diameter));
         }

@@ -170,6 +170,22 @@ pub struct Particles {
     pub wall_friction: f64,
     /// Rolling friction coefficient (the paper's T_r); 0 = off.
     pub rolling_friction: f64,
+    /// Resting particles sleep (native DEM only; DESIGN.md section 7): their contacts with
+    /// other sleeping particles are held at their value at rest instead of recomputed.
+    pub sleep: bool,
+    /// A particle is calm while its speed, and its spin times its radius, stay under this,
+    /// m/s.
+    pub sleep_speed: f64,
+    /// How long a particle stays calm before it sleeps, s.
+    pub sleep_time: f64,
+    /// A sleeping particle wakes when its contact force moves from its value at sleep by more
+    /// than this times its contact-force scale (the sum of its contact forces' magnitudes at
+    /// sleep); a calm particle's net force must also be under it to fall asleep.
+    pub wake_tolerance: f64,
+    /// A sleeping particle wakes when the fluid's force on it moves from its value at sleep by
+    /// more than this fraction of it (with a floor of this fraction of the mean fluid force on
+    /// a particle, for stagnant ones).
+    pub wake_fluid_tolerance: f64,
 }
 
 impl Default for Particles {
@@ -183,6 +199,11 @@ impl Default for Particles {
             friction: 0.6,
             wall_friction: 0.6,
             rolling_friction: 0.0,
+            sleep: false,
+            sleep_speed: 1e-4,
+            sleep_time: 1e-3,
+            wake_tolerance: 0.05,
+            wake_fluid_tolerance: 0.2,
         }
     }
 }

@@ -39,7 +39,7 @@ impl Override {
     }
 
     /// `` `key` (origin line N)``: how an error about another key names this one.
-    pub(super) fn reference(&self) -> String {
+    pub fn reference(&self) -> String {
         match self.line {
             Some(l) => format!("`{}` ({} line {l})", self.key, self.origin),
             None => format!("`{}` ({})", self.key, self.origin),

@@ -138,6 +138,10 @@ const PARTICLES_RESTITUTION: Limit = (1e-3, 1.0, "", "a restitution coefficient"
 const PARTICLES_FRICTION: Limit = (0.0, 5.0, "", "a friction coefficient");
 const PARTICLES_WALL_FRICTION: Limit = (0.0, 5.0, "", "a friction coefficient");
 const PARTICLES_ROLLING_FRICTION: Limit = (0.0, 1.0, "", "a rolling friction coefficient");
+const PARTICLES_SLEEP_SPEED: Limit = (0.0, 1.0, " m/s", "a speed at which a particle rests");
+const PARTICLES_SLEEP_TIME: Limit = (0.0, 10.0, " s", "a time to hold calm");
+const PARTICLES_WAKE_TOLERANCE: Limit = (1e-6, 1.0, "", "a fraction of the contact-force scale");
+const PARTICLES_WAKE_FLUID_TOLERANCE: Limit = (1e-6, 10.0, "", "a fraction of the fluid force");
 // The most the insertion delivers: random positions in the inlet channel, 30 tries each
 // (tests/case_insertion_bound.rs).
 const INJECTION_CONCENTRATION: Limit = (0.0, MAX_CONCENTRATION, "", "what the insertion delivers");
@@ -266,6 +270,22 @@ fn particles(case: &Case, ck: &Checker) -> Check {
         "particles.rolling_friction",
         p.rolling_friction,
         PARTICLES_ROLLING_FRICTION,
+    )?;
+    ck.within(
+        "particles.sleep_speed",
+        p.sleep_speed,
+        PARTICLES_SLEEP_SPEED,
+    )?;
+    ck.within("particles.sleep_time", p.sleep_time, PARTICLES_SLEEP_TIME)?;
+    ck.within(
+        "particles.wake_tolerance",
+        p.wake_tolerance,
+        PARTICLES_WAKE_TOLERANCE,
+    )?;
+    ck.within(
+        "particles.wake_fluid_tolerance",
+        p.wake_fluid_tolerance,
+        PARTICLES_WAKE_FLUID_TOLERANCE,
     )
 }
 

@@ -52,14 +52,7 @@ pub struct RunArgs {
 
 pub fn run(args: RunArgs, stop: &StopToken) -> Result<Exit> {
     let mut spec = match (&args.resume, &args.case) {
-        (Some(dir), _) => {
-            anyhow::ensure!(
-                args.set.is_empty(),
-                "--set cannot change a run being resumed (its case is {}/case.toml)",
-                dir.display()
-            );
-            RunSpec::resume_to(dir, args.fracture_volumes)?
-        }
+        (Some(dir), _) => RunSpec::resume_changing(dir, args.fracture_volumes, &args.set)?,
         (None, Some(case)) => {
             let out = args.out.clone().unwrap_or_else(|| run::default_out(case));
             let mut spec = RunSpec::load_with(case, &out, &args.set)?;

@@ -85,6 +85,16 @@ pub trait ParticleSolver {
     fn contact_counts(&self) -> Option<(usize, usize)> {
         None
     }
+    /// Sleeping (the native DEM, where it is on): particles asleep now and the sub-step
+    /// counts so far (None where the backend does not sleep).
+    fn sleep_counts(&self) -> Option<(usize, native::SleepCounts)> {
+        None
+    }
+    /// Per particle, in the order of `state()`: whether it is asleep (None where the backend
+    /// does not sleep).
+    fn asleep(&self) -> Option<Vec<bool>> {
+        None
+    }
     /// Keep the contact energy ledger from now on, from zero (`on`), or stop; false where
     /// the backend keeps none (the native DEM does: `native::EnergyLedger`).
     fn set_energy_ledger(&mut self, _on: bool) -> bool {
@@ -149,6 +159,8 @@ pub struct DemCase {
     pub rolling_friction: f64,
     pub gravity: Vec3,
     pub skin: f64,
+    /// Resting particles sleep (native DEM only), with these thresholds; None: off.
+    pub sleep: Option<native::SleepSettings>,
 }
 
 impl DemCase {
@@ -161,6 +173,12 @@ impl DemCase {
             rolling_friction: p.rolling_friction,
             gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
             skin: SKIN_PER_DIAMETER * p.diameter,
+            sleep: p.sleep.then_some(native::SleepSettings {
+                speed: p.sleep_speed,
+                time: p.sleep_time,
+                wake_tolerance: p.wake_tolerance,
+                wake_fluid_tolerance: p.wake_fluid_tolerance,
+            }),
         }
     }
 }

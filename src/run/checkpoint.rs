@@ -41,7 +41,8 @@ const TMP: &str = "checkpoint.tmp";
 const OLD: &str = "checkpoint.old";
 /// Bumped when the layout of the state changes: an older checkpoint is refused by name.
 /// 2: the manifest's checksums, and the coupler's `fluid_at_particle` (issue 28).
-const FORMAT: u32 = 2;
+/// 3: the backends' states as named structs, the native DEM's sleep state (issue 29).
+pub const FORMAT: u32 = 3;
 
 /// One file of a checkpoint as its manifest lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

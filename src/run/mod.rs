@@ -61,7 +61,23 @@ pub struct RunSpec {
     /// Where this resume changes the end volume: the folder case's own (the checkpoint's
     /// case hash is of the case with it).
     pub end_before: Option<f64>,
+    /// Where this resume changes the case (the end volume, or a key of [`RESUME_KEYS`]): the
+    /// folder's case as its checkpoint was written, and the keys changed.
+    pub case_before: Option<Case>,
+    pub changed_keys: Vec<String>,
 }
+
+/// The case keys a resume may change (`run --resume DIR --set KEY=VALUE`): how the native DEM
+/// treats resting particles, which a checkpoint continues under either way (a branch of the
+/// same state with sleeping on and off is how sleeping is validated). Every other key would
+/// make the checkpoint's state the answer to another question.
+pub const RESUME_KEYS: &[&str] = &[
+    "particles.sleep",
+    "particles.sleep_speed",
+    "particles.sleep_time",
+    "particles.wake_tolerance",
+    "particles.wake_fluid_tolerance",
+];
 
 impl RunSpec {
     /// A run of the case file `case_file` with the native pair into `out`.
@@ -87,6 +103,8 @@ impl RunSpec {
             resume: false,
             extended_from: Vec::new(),
             end_before: None,
+            case_before: None,
+            changed_keys: Vec::new(),
         })
     }
 
@@ -104,6 +122,24 @@ impl RunSpec {
     /// views apart: they are spaced over the end volume of each part). V must lie past the
     /// checkpoint's injected volume; the folder's case.toml takes V when the run starts.
     pub fn resume_to(dir: &Path, fracture_volumes: Option<f64>) -> Result<RunSpec> {
+        RunSpec::resume_changing(dir, fracture_volumes, &[])
+    }
+
+    /// [`RunSpec::resume_to`], changing the keys of [`RESUME_KEYS`] that `set` gives (the
+    /// summary lists them under `changed_on_resume`).
+    pub fn resume_changing(
+        dir: &Path,
+        fracture_volumes: Option<f64>,
+        set: &[crate::case::Override],
+    ) -> Result<RunSpec> {
+        for o in set {
+            ensure!(
+                RESUME_KEYS.contains(&o.key.as_str()),
+                "{}: a resumed run keeps its case (its folder's case.toml); a resume may change only {}",
+                o.reference(),
+                RESUME_KEYS.join(", ")
+            );
+        }
         let summary = read_summary(dir).with_context(|| {
             format!(
                 "{} is not the results folder of a run (no readable summary.json)",
@@ -132,6 +168,7 @@ impl RunSpec {
             }
             _ => {}
         }
+        let case_before = case.clone();
         let ckpt = checkpoint::find(dir).map_err(|e| match summary["status"].as_str() {
             Some("complete") => anyhow::anyhow!(
                 "the run in {} is complete and kept no checkpoint (fracseal builds before --fracture-volumes removed it): it cannot be run on; run the case again with the new time.fracture_volumes",
@@ -163,6 +200,20 @@ impl RunSpec {
             extended_from.push(end);
             end_before = Some(end);
         }
+        let mut changed_keys = Vec::new();
+        if !set.is_empty() {
+            let mut all = set.to_vec();
+            if let Some(v) = fracture_volumes.filter(|&v| v != end) {
+                all.push(crate::case::Override::from_file(
+                    "time.fracture_volumes",
+                    toml::Value::Float(v),
+                    "--fracture-volumes",
+                    None,
+                ));
+            }
+            case = Case::load_with(&case_toml, &all)?;
+            changed_keys = set.iter().map(|o| o.key.clone()).collect();
+        }
         let fluid = <FluidBackend as clap::ValueEnum>::from_str(&manifest.fluid_backend, false)
             .map_err(|e| anyhow::anyhow!("{}: {e}", ckpt.display()))?;
         let particles =
@@ -181,6 +232,8 @@ impl RunSpec {
             resume: true,
             extended_from,
             end_before,
+            case_before: (end_before.is_some() || !changed_keys.is_empty()).then_some(case_before),
+            changed_keys,
         })
     }
 }
@@ -358,6 +411,13 @@ fn run_on_current_pool(
     if !checkpointer.resumed_at_steps.is_empty() {
         extra["resumed_at_steps"] = json!(checkpointer.resumed_at_steps);
     }
+    let sleep = coupler.particle_solver().sleep_counts();
+    extra["sleep"] = json!(sleep.is_some());
+    if let Some((_, c)) = sleep {
+        let share = |k: u64| k as f64 / c.particle_steps.max(1) as f64;
+        extra["particle_steps_asleep_fraction"] = json!(share(c.asleep_steps));
+        extra["particle_rows_skipped_fraction"] = json!(share(c.skipped_rows));
+    }
     if rec.queued > 0 {
         let w = format!(
             "warning: {} particles were still queued for room in the inlet channel at the end (particles_queued): the injected concentration fell short",
@@ -416,6 +476,11 @@ fn fresh_start(
     }
     if spec.particles == ParticleBackend::Liggghts {
         results.log("LIGGGHTS's inputs and log: liggghts/ (log.liggghts)")?;
+        if case.particles.sleep {
+            let w = "warning: `particles.sleep`: LIGGGHTS does not sleep; this run computes every particle (its summary says sleep: false)";
+            eprintln!("{w}");
+            results.log(w)?;
+        }
     }
     let started = Instant::now();
     // The external backends write their cases inside the results folder.
@@ -484,10 +549,10 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
     let manifest = checkpoint::manifest(&ckpt)?;
     // The checkpoint is of the folder's case as it stands, with its own end volume where
     // this resume changes it.
-    let mut folder_case = spec.case.clone();
-    if let Some(end) = spec.end_before {
-        folder_case.time.fracture_volumes = end;
-    }
+    let folder_case = spec
+        .case_before
+        .clone()
+        .unwrap_or_else(|| spec.case.clone());
     let hash = case_hash(&folder_case);
     ensure!(
         manifest.case_hash == hash,
@@ -525,8 +590,29 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
     if !spec.extended_from.is_empty() {
         info["extended_from_fracture_volumes"] = json!(spec.extended_from);
     }
-    if spec.end_before.is_some() {
-        // Nothing was refused: from here on the folder is of the case with the new end.
+    if !spec.changed_keys.is_empty() {
+        let mut changes = read_summary(dir)
+            .ok()
+            .and_then(|s| s["changed_on_resume"].as_array().cloned())
+            .unwrap_or_default();
+        for key in &spec.changed_keys {
+            let value = |c: &Case| {
+                let t: toml::Value = toml::from_str(&c.to_toml()).expect("a case reads back");
+                key.split('.')
+                    .try_fold(&t, |v, k| v.get(k))
+                    .map_or_else(String::new, |v| v.to_string())
+            };
+            changes.push(json!({
+                "coupling_step": state.steps,
+                "key": key,
+                "from": value(&folder_case),
+                "to": value(&spec.case),
+            }));
+        }
+        info["changed_on_resume"] = json!(changes);
+    }
+    if spec.case_before.is_some() {
+        // Nothing was refused: from here on the folder is of the changed case.
         crate::io::write_atomic(&dir.join("case.toml"), spec.case.to_toml().as_bytes())?;
     }
     let checkpoint::LoopState {
@@ -556,6 +642,11 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
         results.log(&format!(
             "the end volume is now {} fracture volumes (was {end}; case.toml changed with it)",
             spec.case.time.fracture_volumes
+        ))?;
+    }
+    for key in &spec.changed_keys {
+        results.log(&format!(
+            "`{key}` changed on this resume (case.toml changed with it; summary: changed_on_resume)"
         ))?;
     }
     let mut output = Output::resume(results, &spec.case, immobile, next_view);
@@ -656,6 +747,7 @@ fn time_loop(
                     outlet_flow_m3_s: means.outlet_flow,
                     cumulative_loss_m3: record.cumulative_loss,
                     particles_in_fracture: record.particles_in_fracture,
+                    particles_asleep: step.state.solver.sleep_counts().map(|c| c.0),
                     // The seal columns: all of them from the monitor's sample.
                     ..Row::default()
                 };

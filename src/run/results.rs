@@ -379,6 +379,10 @@ impl ResultsFolder {
                 coordination.iter().map(|&c| c as f64).collect(),
             ),
         ];
+        if let Some(a) = s.solver.asleep().filter(|a| a.len() == p.len()) {
+            let flags = a.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
+            arrays.push(Array::Scalars("asleep", flags));
+        }
         if let Some(f) = contact {
             arrays.push(Array::Scalars(
                 "contact_force",

@@ -114,6 +114,20 @@ use crate::Vec3;
 use anyhow::{bail, ensure, Context, Result};
 use fields::{Faces, State};
 use linear::{Matrix7, Workspace};
+use std::borrow::Cow;
+
+/// A native fluid checkpoint: the fields with their old-time values and face fluxes, the
+/// matrices and the solver work arrays (the linear solvers start from them), and the last
+/// step's change: everything but the mesh and the settings, which the case gives.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Checkpoint<'a> {
+    cells: usize,
+    state: Cow<'a, State>,
+    u_matrix: Cow<'a, Matrix7>,
+    p_matrix: Cow<'a, Matrix7>,
+    workspace: Cow<'a, Workspace>,
+    last_change: f64,
+}
 
 /// Convection scheme for div(phi, U).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -372,35 +386,32 @@ impl FluidSolver for NativeFluid {
     /// work arrays (the linear solvers start from them): everything but the mesh and the
     /// settings, which the case gives.
     fn save_checkpoint(&mut self, dir: &std::path::Path) -> Result<()> {
-        let state = (
-            self.mesh.n_cells(),
-            &self.st,
-            &self.u_matrix,
-            &self.p_matrix,
-            &self.ws,
-            self.last_change,
-        );
+        let state = Checkpoint {
+            cells: self.mesh.n_cells(),
+            state: Cow::Borrowed(&self.st),
+            u_matrix: Cow::Borrowed(&self.u_matrix),
+            p_matrix: Cow::Borrowed(&self.p_matrix),
+            workspace: Cow::Borrowed(&self.ws),
+            last_change: self.last_change,
+        };
         crate::io::write_state(&dir.join(CHECKPOINT_FILE), &state)
     }
 
     fn load_checkpoint(&mut self, dir: &std::path::Path) -> Result<()> {
         let path = dir.join(CHECKPOINT_FILE);
-        let (n, st, u_matrix, p_matrix, ws, last_change): (
-            usize,
-            State,
-            Matrix7,
-            Matrix7,
-            Workspace,
-            f64,
-        ) = crate::io::read_state(&path)?;
+        let c: Checkpoint = crate::io::read_state(&path)?;
+        let n = c.cells;
         ensure!(
-            n == self.mesh.n_cells() && st.u.len() == n,
+            n == self.mesh.n_cells() && c.state.u.len() == n,
             "{} holds a fluid of {n} cells; this case's mesh has {}",
             path.display(),
             self.mesh.n_cells()
         );
-        (self.st, self.u_matrix, self.p_matrix, self.ws) = (st, u_matrix, p_matrix, ws);
-        self.last_change = last_change;
+        self.st = c.state.into_owned();
+        self.u_matrix = c.u_matrix.into_owned();
+        self.p_matrix = c.p_matrix.into_owned();
+        self.ws = c.workspace.into_owned();
+        self.last_change = c.last_change;
         Ok(())
     }
 

@@ -514,14 +514,17 @@ const CHECKPOINT_FIELDS: [&str; 6] = ["U", "p_rgh", "phi", "voidfraction", "Ksl"
 /// The backend's own state in a checkpoint.
 const CHECKPOINT_STATE: &str = "openfoam.bin";
 
-type SavedState = (
-    String,
-    Vec<Vec3>,
-    Vec<f64>,
-    Vec<Vec3>,
-    Vec<Vec3>,
-    ExchangeTiming,
-);
+/// fracseal's side of an OpenFOAM checkpoint (the fields themselves are OpenFOAM's files):
+/// the time folder, the fields last read back, and the exchange's time so far.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SavedState<'a> {
+    time_name: std::borrow::Cow<'a, str>,
+    velocity: std::borrow::Cow<'a, [Vec3]>,
+    pressure: std::borrow::Cow<'a, [f64]>,
+    pressure_gradient: std::borrow::Cow<'a, [Vec3]>,
+    div_tau: std::borrow::Cow<'a, [Vec3]>,
+    timing: ExchangeTiming,
+}
 
 impl OpenFoamFluid {
     /// Restart the solver from the time folder `time` (its fields in place): `startTime` in
@@ -695,22 +698,26 @@ impl FluidSolver for OpenFoamFluid {
             std::fs::copy(&from, dir.join(name))
                 .with_context(|| format!("copying {} into the checkpoint", from.display()))?;
         }
-        // The same layout as `SavedState`, borrowed.
-        let state = (
-            &self.time_name,
-            &self.velocity,
-            &self.pressure,
-            &self.pressure_gradient,
-            &self.div_tau,
-            &self.timing,
-        );
+        use std::borrow::Cow::Borrowed;
+        let state = SavedState {
+            time_name: Borrowed(&self.time_name),
+            velocity: Borrowed(&self.velocity),
+            pressure: Borrowed(&self.pressure),
+            pressure_gradient: Borrowed(&self.pressure_gradient),
+            div_tau: Borrowed(&self.div_tau),
+            timing: self.timing,
+        };
         crate::io::write_state(&dir.join(CHECKPOINT_STATE), &state)
     }
 
     fn load_checkpoint(&mut self, dir: &Path) -> Result<()> {
         self.refuse_decomposed_checkpoint()?;
-        let (time, velocity, pressure, pressure_gradient, div_tau, timing): SavedState =
-            crate::io::read_state(&dir.join(CHECKPOINT_STATE))?;
+        let saved: SavedState = crate::io::read_state(&dir.join(CHECKPOINT_STATE))?;
+        let time = saved.time_name.into_owned();
+        let (velocity, pressure) = (saved.velocity.into_owned(), saved.pressure.into_owned());
+        let pressure_gradient = saved.pressure_gradient.into_owned();
+        let div_tau = saved.div_tau.into_owned();
+        let timing = saved.timing;
         let n = self.mesh.n_cells();
         if time.is_empty() || time.contains('/') || velocity.len() != n || pressure.len() != n {
             bail!(

@@ -22,7 +22,8 @@
 //! wall order, so the results do not depend on the thread count.
 
 use super::neighbours::{NeighbourList, SECOND};
-use super::state::Particles;
+use super::sleep::Rows;
+use super::state::{Particles, FROZEN};
 use crate::geometry::Plane;
 use crate::physics::contact::{pair_effective, HertzMindlin};
 use crate::Vec3;
@@ -351,7 +352,6 @@ pub(crate) unsafe fn pair_row(
     law: &ContactLaw,
     dt_shear: f64,
 ) {
-    let rolling = law.mu_roll > 0.0;
     let xi = *r.x.get().add(i);
     let vi = *r.v.get().add(i);
     let wi = *r.omega.get().add(i);
@@ -380,32 +380,98 @@ pub(crate) unsafe fn pair_row(
             }
         }
         for &k in &touching[..nt] {
-            let k = k as usize;
-            let j = nbr[k] as usize;
-            let sh = &mut *r.shear.get().add(k);
-            let d = xi - *r.x.get().add(j);
-            let rj = radius[j];
-            let rsum = ri + rj;
-            let dist2 = d.norm_squared();
-            let dist = dist2.sqrt();
-            let (r_eff, m_eff) = pair_effective(ri, rj, mi, mass[j]);
-            let wj = *r.omega.get().add(j);
-            let other = Other {
-                en: d / dist,
-                dn: rsum - dist,
-                v: *r.v.get().add(j),
-                r_omega: wj * rj,
-                omega: wj,
-                r_eff,
-                m_eff,
-            };
-            let (force, cross, rl) = hertz_core(law, &vi, &wi, ri, &other, sh, dt_shear);
-            *r.out.get().add(k) = PairOut { force, cross };
-            if rolling {
-                *r.roll.get().add(k) = rl;
-            }
+            pair_contact(
+                k as usize, r, &xi, &vi, &wi, ri, mi, radius, mass, nbr, law, dt_shear,
+            );
         }
         b0 = b1;
+    }
+}
+
+/// Pair `k` (touching) of a particle at `xi` with velocity `vi`, spin `wi`, radius `ri` and
+/// mass `mi` into the pair buffer, advancing its history by `dt_shear`.
+///
+/// # Safety
+/// As [`pair_row`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn pair_contact(
+    k: usize,
+    r: Raw,
+    xi: &Vec3,
+    vi: &Vec3,
+    wi: &Vec3,
+    ri: f64,
+    mi: f64,
+    radius: &[f64],
+    mass: &[f64],
+    nbr: &[u32],
+    law: &ContactLaw,
+    dt_shear: f64,
+) {
+    let j = nbr[k] as usize;
+    let sh = &mut *r.shear.get().add(k);
+    let d = xi - *r.x.get().add(j);
+    let rj = radius[j];
+    let rsum = ri + rj;
+    let dist2 = d.norm_squared();
+    let dist = dist2.sqrt();
+    let (r_eff, m_eff) = pair_effective(ri, rj, mi, mass[j]);
+    let wj = *r.omega.get().add(j);
+    let other = Other {
+        en: d / dist,
+        dn: rsum - dist,
+        v: *r.v.get().add(j),
+        r_omega: wj * rj,
+        omega: wj,
+        r_eff,
+        m_eff,
+    };
+    let (force, cross, rl) = hertz_core(law, vi, wi, ri, &other, sh, dt_shear);
+    *r.out.get().add(k) = PairOut { force, cross };
+    if law.mu_roll > 0.0 {
+        *r.roll.get().add(k) = rl;
+    }
+}
+
+/// [`pair_row`] for a frozen particle i (sleep.rs): its pairs with other frozen particles are
+/// skipped (their buffer entries, histories and touching flags hold their values at rest, the
+/// very numbers a computation would give), the others computed as [`pair_row`] does.
+///
+/// # Safety
+/// As [`pair_row`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn pair_row_frozen(
+    i: usize,
+    r: Raw,
+    radius: &[f64],
+    mass: &[f64],
+    start: &[u32],
+    nbr: &[u32],
+    law: &ContactLaw,
+    dt_shear: f64,
+    sleep: &[u8],
+) {
+    let xi = *r.x.get().add(i);
+    let vi = *r.v.get().add(i);
+    let wi = *r.omega.get().add(i);
+    let (ri, mi) = (radius[i], mass[i]);
+    for k in start[i] as usize..start[i + 1] as usize {
+        let j = nbr[k] as usize;
+        if sleep[j] == FROZEN {
+            continue;
+        }
+        let rsum = ri + radius[j];
+        let touch = (xi - *r.x.get().add(j)).norm_squared() < rsum * rsum;
+        *r.touching.get().add(k) = touch as u8;
+        if touch {
+            pair_contact(
+                k, r, &xi, &vi, &wi, ri, mi, radius, mass, nbr, law, dt_shear,
+            );
+        } else {
+            *r.shear.get().add(k) = Vec3::zeros();
+        }
     }
 }
 
@@ -418,23 +484,34 @@ pub(crate) fn pair_pass(
     law: &ContactLaw,
     dt_shear: f64,
     parallel: bool,
+    rows: Rows,
 ) {
     let n = p.len();
     debug_assert_eq!(nl.start.len(), n + 1);
     debug_assert_eq!(buf.out.len(), nl.j.len());
     let r = Raw::new(p, nl, buf);
     let (radius, mass, start, nbr) = (&p.radius, &p.mass, &nl.start, &nl.j);
+    let sleep = &p.sleep;
     // SAFETY: row i writes only pair entries of i and reads the state (written by no one).
     let row = |i: usize| unsafe { pair_row(i, r, radius, mass, start, nbr, law, dt_shear) };
-    if parallel {
-        (0..n).into_par_iter().with_min_len(MIN_LEN).for_each(row);
-    } else {
-        (0..n).for_each(row);
+    let listed = |i: &u32| {
+        let i = *i as usize;
+        if sleep[i] == FROZEN {
+            unsafe { pair_row_frozen(i, r, radius, mass, start, nbr, law, dt_shear, sleep) }
+        } else {
+            row(i)
+        }
+    };
+    match rows {
+        Rows::All if parallel => (0..n).into_par_iter().with_min_len(MIN_LEN).for_each(row),
+        Rows::All => (0..n).for_each(row),
+        Rows::Listed(l) if parallel => l.par_iter().with_min_len(MIN_LEN).for_each(listed),
+        Rows::Listed(l) => l.iter().for_each(listed),
     }
 }
 
 /// The contact force and torque on particle i: its pairs in gather order, then its walls in
-/// wall order (advancing the wall histories by `dt_shear`).
+/// wall order (advancing the wall histories by `dt_shear`), and its touching contacts.
 ///
 /// # Safety
 /// `r` points at live arrays; every pair of i is computed and no thread writes it, and no
@@ -454,9 +531,10 @@ pub(crate) unsafe fn particle_forces(
     walls: &Walls,
     wall_law: &ContactLaw,
     dt_shear: f64,
-) -> (Vec3, Vec3) {
+) -> (Vec3, Vec3, u32) {
     let mut f = Vec3::zeros();
     let mut t = Vec3::zeros();
+    let mut touching = 0;
     let (s, e) = (nl.gather_start[i] as usize, nl.gather_start[i + 1] as usize);
     // Pick the touching entries first without a branch on each (about half touch in a
     // dense bed), then add them in order.
@@ -467,6 +545,7 @@ pub(crate) unsafe fn particle_forces(
             hits[nh] = g;
             nh += *r.touching.get().add((g & !SECOND) as usize) as usize;
         }
+        touching += nh as u32;
         for &g in &hits[..nh] {
             let k = (g & !SECOND) as usize;
             // +1 for the lower index, -1 for the upper: the upper index's side is the exact
@@ -519,9 +598,10 @@ pub(crate) unsafe fn particle_forces(
             let (df, dt) = force_and_torque(wall_law, ri, core);
             f += df;
             t += dt;
+            touching += 1;
         }
     }
-    (f, t)
+    (f, t, touching)
 }
 
 #[cfg(test)]

@@ -12,9 +12,13 @@
 //! of the next: the same operations in the same order as separate passes (which
 //! `NativeDem::set_split_phases` runs, timed one by one).
 
-use super::contact::{pair_row, particle_forces, ContactLaw, PairBuffer, Raw, Walls, MIN_LEN};
+use super::contact::{
+    pair_row, pair_row_frozen, particle_forces, ContactLaw, PairBuffer, Raw, SyncPtr, Walls,
+    MIN_LEN,
+};
 use super::neighbours::NeighbourList;
-use super::state::Particles;
+use super::sleep::{Rows, WAKE};
+use super::state::{Particles, AWAKE, FROZEN};
 use crate::Vec3;
 use rayon::prelude::*;
 
@@ -120,9 +124,20 @@ where
 
 /// The first half of a step: half kick, then drift by `dt`. Returns the largest squared
 /// displacement since the last neighbour build (infinite if a position went bad).
-pub(crate) fn kick_drift(p: &mut Particles, kick: &Kick, dt: f64, parallel: bool) -> f64 {
+/// Sleeping particles (`sleeping`) stay where they are, at rest.
+pub(crate) fn kick_drift(
+    p: &mut Particles,
+    kick: &Kick,
+    dt: f64,
+    parallel: bool,
+    sleeping: bool,
+) -> f64 {
     let (f, t, fx, xr) = (&p.force, &p.torque, &p.f_ext, &p.x_ref);
+    let asleep = &p.sleep;
     let one = |i: usize, v: &mut Vec3, w: &mut Vec3, x: &mut Vec3| {
+        if sleeping && asleep[i] != AWAKE {
+            return 0.0;
+        }
         kick.apply(i, v, w, &f[i], &t[i], &fx[i]);
         *x += *v * dt;
         moved2(x, &xr[i])
@@ -149,6 +164,9 @@ pub(crate) struct StepCtx<'a> {
     pub dt_shear: f64,
     pub kick: &'a Kick,
     pub dt: f64,
+    /// Where some particles sleep: the wake tolerance, and where each asleep particle's pass
+    /// signals that it wakes (sleep.rs); None while every particle is awake.
+    pub sleep: Option<(f64, SyncPtr<u8>)>,
 }
 
 /// Particle i's forces from the pair buffer and its walls into `force`/`torque`, then what
@@ -165,31 +183,74 @@ unsafe fn finish(
     c: &StepCtx,
     then: Then,
 ) -> f64 {
-    let (radius, mass, fx, xr) = p;
     let x = &mut *r.x.get().add(i);
     let v = &mut *r.v.get().add(i);
     let w = &mut *r.omega.get().add(i);
     let rolling = c.pair_law.mu_roll > 0.0;
-    let (f, t) = particle_forces(
-        i, x, v, w, radius[i], mass[i], nl, r, rolling, c.walls, c.wall_law, c.dt_shear,
+    let asleep = p.sleep.is_some_and(|s| s.state[i] != AWAKE);
+    // An asleep particle is at rest: its wall histories stay as they were at sleep.
+    let dt_wall = if asleep { 0.0 } else { c.dt_shear };
+    let (f, t, touching) = particle_forces(
+        i,
+        x,
+        v,
+        w,
+        p.radius[i],
+        p.mass[i],
+        nl,
+        r,
+        rolling,
+        c.walls,
+        c.wall_law,
+        dt_wall,
     );
     *r.force.get().add(i) = f;
     *r.torque.get().add(i) = t;
+    if asleep {
+        let s = p.sleep.expect("asleep implies sleeping");
+        // Wake against the value at sleep (never step to step, which lets a drift through):
+        // a contact force moved by more than the tolerance, or a contact gained.
+        if s.state[i] == FROZEN
+            && ((f - s.force[i]).norm() > s.tolerance * s.scale[i] || touching > s.contacts[i])
+        {
+            *s.signal.get().add(i) = WAKE;
+        }
+        return 0.0;
+    }
     if then == Then::Nothing {
         return 0.0;
     }
-    c.kick.apply(i, v, w, &f, &t, &fx[i]);
+    let fx = &p.f_ext[i];
+    c.kick.apply(i, v, w, &f, &t, fx);
     if then == Then::Kick {
         return 0.0;
     }
-    c.kick.apply(i, v, w, &f, &t, &fx[i]);
+    c.kick.apply(i, v, w, &f, &t, fx);
     *x += *v * c.dt;
-    moved2(x, &xr[i])
+    moved2(x, &p.x_ref[i])
 }
 
-/// The read-only per-particle arrays [`finish`] takes: radius, mass, external force, position
-/// at the last build.
-type ReadOnly<'a> = (&'a [f64], &'a [f64], &'a [Vec3], &'a [Vec3]);
+/// The read-only per-particle arrays [`finish`] takes, and the sleep state where some sleep.
+#[derive(Clone, Copy)]
+struct ReadOnly<'a> {
+    radius: &'a [f64],
+    mass: &'a [f64],
+    f_ext: &'a [Vec3],
+    x_ref: &'a [Vec3],
+    sleep: Option<Sleeping<'a>>,
+}
+
+/// What an asleep particle's pass reads (its state and its values at sleep) and writes (its
+/// wake signal).
+#[derive(Clone, Copy)]
+struct Sleeping<'a> {
+    state: &'a [u8],
+    force: &'a [Vec3],
+    scale: &'a [f64],
+    contacts: &'a [u32],
+    tolerance: f64,
+    signal: SyncPtr<u8>,
+}
 
 /// What a pass over the particles works through: their count, the raw views of the state it
 /// writes, the arrays it only reads and the list.
@@ -203,7 +264,20 @@ fn views<'a>(
     debug_assert_eq!(p.wall_shear.len(), n * c.walls.planes.len());
     let r = Raw::new(p, nl, buf);
     let p = &*p;
-    let ro = (&p.radius[..], &p.mass[..], &p.f_ext[..], &p.x_ref[..]);
+    let ro = ReadOnly {
+        radius: &p.radius,
+        mass: &p.mass,
+        f_ext: &p.f_ext,
+        x_ref: &p.x_ref,
+        sleep: c.sleep.map(|(tolerance, signal)| Sleeping {
+            state: &p.sleep,
+            force: &p.sleep_force,
+            scale: &p.sleep_scale,
+            contacts: &p.sleep_contacts,
+            tolerance,
+            signal,
+        }),
+    };
     (n, r, ro, &*nl)
 }
 
@@ -216,18 +290,24 @@ pub(crate) fn particle_pass(
     c: &StepCtx,
     then: Then,
     parallel: bool,
+    rows: Rows,
 ) -> f64 {
     let (n, r, ro, nl) = views(p, nl, buf, c);
     // SAFETY: task i touches particle i's state only; the pair buffer is read-only here.
     let one = |i: usize| unsafe { finish(i, r, ro, nl, c, then) };
-    if parallel {
-        (0..n)
+    match rows {
+        Rows::All if parallel => (0..n)
             .into_par_iter()
             .with_min_len(MIN_LEN)
             .map(one)
-            .reduce(|| 0.0, f64::max)
-    } else {
-        (0..n).map(one).fold(0.0, f64::max)
+            .reduce(|| 0.0, f64::max),
+        Rows::All => (0..n).map(one).fold(0.0, f64::max),
+        Rows::Listed(l) if parallel => l
+            .par_iter()
+            .with_min_len(MIN_LEN)
+            .map(|&i| one(i as usize))
+            .reduce(|| 0.0, f64::max),
+        Rows::Listed(l) => l.iter().map(|&i| one(i as usize)).fold(0.0, f64::max),
     }
 }
 
@@ -241,7 +321,10 @@ pub(crate) fn particle_pass(
 /// for the second pass. Every pair is computed from the state at the start of the step and
 /// every particle gathers in the same order, so the result is the same for any number of
 /// blocks (any thread count) and the same as the separate passes.
-#[allow(clippy::too_many_arguments)]
+///
+/// Where some particles sleep, the sweep runs over the active rows only (`rows`), and a frozen
+/// particle's row skips its pairs with other frozen ones (sleep.rs); the blocks cut the list,
+/// so the awake particles are shared evenly between the threads.
 pub(crate) fn sweep(
     p: &mut Particles,
     nl: &mut NeighbourList,
@@ -249,23 +332,63 @@ pub(crate) fn sweep(
     c: &StepCtx,
     then: Then,
     blocks: &mut [(f64, usize)],
+    rows: Rows,
 ) -> f64 {
-    let (n, r, ro, nl) = views(p, nl, buf, c);
-    let (radius, mass) = (ro.0, ro.1);
+    match rows {
+        Rows::All => {
+            let n = p.len();
+            sweep_rows(p, nl, buf, c, then, blocks, n, |k| k)
+        }
+        Rows::Listed(l) => sweep_rows(p, nl, buf, c, then, blocks, l.len(), |k| l[k] as usize),
+    }
+}
+
+/// [`sweep`] over the rows `at(0), .., at(count - 1)` (increasing particle indices).
+#[allow(clippy::too_many_arguments)]
+fn sweep_rows<F: Fn(usize) -> usize + Sync>(
+    p: &mut Particles,
+    nl: &mut NeighbourList,
+    buf: &mut PairBuffer,
+    c: &StepCtx,
+    then: Then,
+    blocks: &mut [(f64, usize)],
+    count: usize,
+    at: F,
+) -> f64 {
+    let (_, r, ro, nl) = views(p, nl, buf, c);
+    let (radius, mass) = (ro.radius, ro.mass);
     let (start, nbr, low) = (&nl.start[..], &nl.j[..], &nl.low[..]);
-    let nb = blocks.len().clamp(1, n.max(1));
-    let bounds = |b: usize| (b * n / nb, (b + 1) * n / nb);
+    let nb = blocks.len().clamp(1, count.max(1));
+    let bounds = |b: usize| (b * count / nb, (b + 1) * count / nb);
+    // The lowest particle whose row a block starting at list position k0 owns: one past the
+    // previous block's last row (the rows between are left out and read nothing), 0 for the
+    // first block. A particle whose readers all lie at or above it needs no second pass.
+    let lowest = |k0: usize| if k0 == 0 { 0 } else { at(k0 - 1) + 1 };
+    let row = |i: usize| match ro.sleep {
+        Some(s) if s.state[i] == FROZEN => unsafe {
+            pair_row_frozen(
+                i, r, radius, mass, start, nbr, c.pair_law, c.dt_shear, s.state,
+            )
+        },
+        _ => unsafe { pair_row(i, r, radius, mass, start, nbr, c.pair_law, c.dt_shear) },
+    };
     // SAFETY (both passes): see the function's notes; a block's first pass integrates only
     // particles whose every reader is in the block and already done, and the second pass
-    // runs after every first pass.
+    // runs after every first pass. A row left out (a frozen particle all of whose partners
+    // are frozen) computes nothing, and nothing it would read changes.
     let first = |b: usize| -> (f64, usize) {
-        let (s, e) = bounds(b);
+        let (k0, k1) = bounds(b);
         let mut d2: f64 = 0.0;
-        let mut last_waiting = s;
-        for i in s..e {
-            unsafe { pair_row(i, r, radius, mass, start, nbr, c.pair_law, c.dt_shear) };
+        let mut last_waiting = k0;
+        if k0 == k1 {
+            return (d2, last_waiting);
+        }
+        let s = lowest(k0);
+        for k in k0..k1 {
+            let i = at(k);
+            row(i);
             if (low[i] as usize) < s {
-                last_waiting = i + 1;
+                last_waiting = k + 1;
             } else {
                 d2 = d2.max(unsafe { finish(i, r, ro, nl, c, then) });
             }
@@ -282,12 +405,16 @@ pub(crate) fn sweep(
         .for_each(|(b, out)| *out = first(b));
     let mut d2 = firsts.iter().map(|f| f.0).fold(0.0, f64::max);
     for (b, &(_, last)) in firsts.iter().enumerate().skip(1) {
-        let s = bounds(b).0;
-        let rest = (s..last)
+        let k0 = bounds(b).0;
+        if k0 >= last {
+            continue;
+        }
+        let s = lowest(k0);
+        let rest = (k0..last)
             .into_par_iter()
             .with_min_len(MIN_LEN / 2)
-            .filter(|&i| (low[i] as usize) < s)
-            .map(|i| unsafe { finish(i, r, ro, nl, c, then) })
+            .filter(|&k| (low[at(k)] as usize) < s)
+            .map(|k| unsafe { finish(at(k), r, ro, nl, c, then) })
             .reduce(|| 0.0, f64::max);
         d2 = d2.max(rest);
     }
@@ -302,10 +429,12 @@ pub(crate) fn kick_pass(
     dt: f64,
     then: Then,
     parallel: bool,
+    sleeping: bool,
 ) -> f64 {
     let (f, t, fx, xr) = (&p.force, &p.torque, &p.f_ext, &p.x_ref);
+    let asleep = &p.sleep;
     let one = |i: usize, v: &mut Vec3, w: &mut Vec3, x: &mut Vec3| {
-        if then == Then::Nothing {
+        if then == Then::Nothing || (sleeping && asleep[i] != AWAKE) {
             return 0.0;
         }
         kick.apply(i, v, w, &f[i], &t[i], &fx[i]);

@@ -37,6 +37,7 @@ mod contact;
 mod energy;
 mod integrate;
 mod neighbours;
+mod sleep;
 mod state;
 
 use crate::case::Case;
@@ -50,7 +51,10 @@ use contact::{ContactLaw, PairBuffer, Walls, MAX_WALLS};
 pub use energy::EnergyLedger;
 use integrate::{Kick, StepCtx, Then};
 use neighbours::NeighbourList;
+use sleep::{Rows, Sleep};
+pub use sleep::{SleepCounts, SleepSettings, COULOMB_FRACTION};
 use state::Particles;
+use std::borrow::Cow;
 use std::collections::HashSet;
 use std::time::Instant;
 
@@ -130,6 +134,8 @@ pub struct NativeDemSettings {
     pub walls: Vec<Plane>,
     /// Hold every angular velocity at zero.
     pub lock_rotation: bool,
+    /// Resting particles sleep, with these thresholds (sleep.rs); None: off.
+    pub sleep: Option<SleepSettings>,
 }
 
 impl NativeDemSettings {
@@ -146,6 +152,7 @@ impl NativeDemSettings {
             skin: 0.1e-3,
             walls: Vec::new(),
             lock_rotation: false,
+            sleep: None,
         }
     }
 
@@ -162,6 +169,7 @@ impl NativeDemSettings {
             skin: d.skin,
             walls: wedge_walls(&case.fracture),
             lock_rotation: false,
+            sleep: d.sleep,
         }
     }
 
@@ -203,6 +211,16 @@ impl NativeDemSettings {
             self.gravity.iter().all(|g| g.is_finite()),
             "gravity must be finite"
         );
+        if let Some(sl) = &self.sleep {
+            for (name, v) in [
+                ("sleep speed", sl.speed),
+                ("sleep time", sl.time),
+                ("wake tolerance", sl.wake_tolerance),
+                ("wake fluid tolerance", sl.wake_fluid_tolerance),
+            ] {
+                ensure!(v >= 0.0 && v.is_finite(), "{name} must be >= 0, got {v}");
+            }
+        }
         ensure!(
             self.walls.len() <= MAX_WALLS,
             "at most {MAX_WALLS} walls, got {}",
@@ -219,6 +237,7 @@ struct StepParts<'a> {
     nl: &'a mut NeighbourList,
     buf: &'a mut PairBuffer,
     blocks: &'a mut Vec<(f64, usize)>,
+    rows: Rows<'a>,
 }
 
 /// The native DEM solver.
@@ -245,6 +264,8 @@ pub struct NativeDem {
     steps: u64,
     /// The contact energy ledger, where it is on ([`NativeDem::set_energy_ledger`]).
     ledger: Option<energy::Ledger>,
+    /// Sleeping's bookkeeping, where it is on ([`NativeDemSettings::sleep`]).
+    sleep: Option<Sleep>,
 }
 
 impl NativeDem {
@@ -267,6 +288,7 @@ impl NativeDem {
             ..Default::default()
         };
         Ok(NativeDem {
+            sleep: settings.sleep.map(Sleep::new),
             walls: Walls::new(&settings.walls),
             settings,
             pair_law,
@@ -292,7 +314,18 @@ impl NativeDem {
 
     /// Change gravity between advances (for example a stronger settle).
     pub fn set_gravity(&mut self, g: Vec3) {
+        if g != self.settings.gravity {
+            if let Some(sl) = &mut self.sleep {
+                sl.wake_all(&mut self.p);
+            }
+        }
         self.settings.gravity = g;
+    }
+
+    /// Particles asleep now, and the counts of the sub-steps so far (None where sleeping is
+    /// off).
+    pub fn sleep_counts(&self) -> Option<(usize, SleepCounts)> {
+        self.sleep.as_ref().map(|s| (s.asleep, s.counts))
     }
 
     /// DEM steps taken so far.
@@ -400,9 +433,30 @@ impl NativeDem {
         )
     }
 
-    /// Whether the passes run on the pool (enough particles and more than one thread).
-    fn parallel(&self) -> bool {
-        self.p.len() >= self.parallel_min && rayon::current_num_threads() > 1
+    /// Whether the passes run on the pool (enough rows to compute, and more than one thread).
+    fn parallel(&mut self) -> bool {
+        let rows = match &mut self.sleep {
+            Some(sl) if sl.asleep > 0 => {
+                sl.refresh_active(&self.p, &self.nl);
+                sl.active.len()
+            }
+            _ => self.p.len(),
+        };
+        rows >= self.parallel_min && rayon::current_num_threads() > 1
+    }
+
+    /// Whether some particles sleep now.
+    fn some_asleep(&self) -> bool {
+        self.sleep.as_ref().is_some_and(|s| s.asleep > 0)
+    }
+
+    /// After a pass: freeze the drowsy particles and wake those that signalled (sleep.rs).
+    /// `counted`: the pass was a sub-step.
+    fn after_pass(&mut self, counted: bool) {
+        if let Some(sl) = &mut self.sleep {
+            let (pl, w, wl) = (&self.pair_law, &self.walls, &self.wall_law);
+            sl.after_pass(&mut self.p, &self.nl, &self.buf, pl, w, wl, counted);
+        }
     }
 
     /// Rebuild the neighbour list (re-sorting the particles), size the pair buffer, and
@@ -411,6 +465,9 @@ impl NativeDem {
         let t0 = Instant::now();
         self.nl
             .build(&mut self.p, self.settings.skin, &self.settings.walls)?;
+        if let Some(sl) = &mut self.sleep {
+            sl.wake_on_build(&mut self.p, &self.nl);
+        }
         self.buf
             .resize(self.nl.pairs(), self.pair_law.mu_roll > 0.0);
         self.prepare_kick(dt);
@@ -437,6 +494,17 @@ impl NativeDem {
     /// A step's read-only context beside the arrays its passes write (disjoint fields, so
     /// both forms of a step hold them at once).
     fn step_parts(&mut self, dt_shear: f64, dt: f64) -> StepParts<'_> {
+        let (rows, sleep) = match &mut self.sleep {
+            Some(sl) if sl.asleep > 0 => {
+                sl.refresh_active(&self.p, &self.nl);
+                let signal = contact::SyncPtr(sl.signal.as_mut_ptr());
+                (
+                    Rows::Listed(&sl.active),
+                    Some((sl.settings.wake_tolerance, signal)),
+                )
+            }
+            _ => (Rows::All, None),
+        };
         StepParts {
             ctx: StepCtx {
                 pair_law: &self.pair_law,
@@ -445,11 +513,13 @@ impl NativeDem {
                 dt_shear,
                 kick: &self.kick,
                 dt,
+                sleep,
             },
             p: &mut self.p,
             nl: &mut self.nl,
             buf: &mut self.buf,
             blocks: &mut self.blocks,
+            rows,
         }
     }
 
@@ -466,7 +536,7 @@ impl NativeDem {
             // Only when the thread count changes.
             s.blocks.resize(nb, (0.0, 0));
         }
-        let d2 = integrate::sweep(s.p, s.nl, s.buf, &s.ctx, then, s.blocks);
+        let d2 = integrate::sweep(s.p, s.nl, s.buf, &s.ctx, then, s.blocks, s.rows);
         self.times.fused_s += t0.elapsed().as_secs_f64();
         d2
     }
@@ -474,12 +544,13 @@ impl NativeDem {
     /// [`NativeDem::step_passes`] as separate passes, each timed.
     fn split_step(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
         let s = self.step_parts(dt_shear, dt);
+        let sleeping = s.ctx.sleep.is_some();
         let t0 = Instant::now();
-        contact::pair_pass(s.p, s.nl, s.buf, s.ctx.pair_law, dt_shear, parallel);
+        contact::pair_pass(s.p, s.nl, s.buf, s.ctx.pair_law, dt_shear, parallel, s.rows);
         let t1 = Instant::now();
-        integrate::particle_pass(s.p, s.nl, s.buf, &s.ctx, Then::Nothing, parallel);
+        integrate::particle_pass(s.p, s.nl, s.buf, &s.ctx, Then::Nothing, parallel, s.rows);
         let t2 = Instant::now();
-        let d2 = integrate::kick_pass(s.p, s.ctx.kick, dt, then, parallel);
+        let d2 = integrate::kick_pass(s.p, s.ctx.kick, dt, then, parallel, sleeping);
         let t3 = Instant::now();
         self.times.contacts_s += (t1 - t0).as_secs_f64();
         self.times.walls_s += (t2 - t1).as_secs_f64();
@@ -525,7 +596,7 @@ impl NativeDem {
         let stored_at_start = stored;
         self.prepare_kick(dt);
         ledger.before_kick(&self.p);
-        let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
+        let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel, false);
         ledger.book(&self.p, h, gravity);
         for s in 0..steps {
             if d2 > half_skin2 {
@@ -536,11 +607,11 @@ impl NativeDem {
             // kicks follow one by one below.
             self.split_step(dt, dt, Then::Nothing, parallel);
             ledger.before_kick(&self.p);
-            integrate::kick_pass(&mut self.p, &self.kick, dt, Then::Kick, parallel);
+            integrate::kick_pass(&mut self.p, &self.kick, dt, Then::Kick, parallel, false);
             ledger.book(&self.p, h, gravity);
             if s + 1 < steps {
                 ledger.before_kick(&self.p);
-                d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
+                d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel, false);
                 ledger.book(&self.p, h, gravity);
             }
             self.steps += 1;
@@ -562,6 +633,25 @@ fn neighbour_bin_offsets() -> impl Iterator<Item = (i64, i64, i64)> {
 /// The file of a native DEM checkpoint.
 const CHECKPOINT_FILE: &str = "native-dem.bin";
 
+/// A native DEM checkpoint: the raw state, nothing rebuilt (a rebuild would re-sort the
+/// particles and change the summation order). The particle arrays in their order (with the
+/// forces, torques and coupling data carried between advances, the reference positions, the
+/// wall histories and the sleep states with their values at sleep), the neighbour list with
+/// its shear histories (not its scratch), the pair buffer (the frozen pairs' forces live
+/// there), the live ids, the dirty flag, the step count and the sleep counts. Left out: the
+/// kick factors (each advance prepares them), the block scratch, the wall-clock phase times.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Checkpoint<'a> {
+    walls: usize,
+    particles: Cow<'a, Particles>,
+    neighbours: Cow<'a, NeighbourList>,
+    pairs: Cow<'a, PairBuffer>,
+    live: Cow<'a, HashSet<u64>>,
+    dirty: bool,
+    steps: u64,
+    sleep_counts: Option<SleepCounts>,
+}
+
 impl ParticleSolver for NativeDem {
     fn name(&self) -> &'static str {
         "native"
@@ -571,52 +661,45 @@ impl ParticleSolver for NativeDem {
         true
     }
 
-    /// The raw state, nothing rebuilt: the particle arrays in their order (with the forces,
-    /// torques and coupling data carried between advances, the reference positions and the
-    /// wall histories), the neighbour list with its shear histories, the pair buffer, the
-    /// kick factors, the dirty flag and the step count. A rebuild would re-sort the particles
-    /// and change the summation order.
+    /// The raw state, nothing rebuilt ([`Checkpoint`]).
     fn save_checkpoint(&mut self, dir: &std::path::Path) -> Result<()> {
-        let state = (
-            self.settings.walls.len(),
-            &self.p,
-            &self.nl,
-            &self.buf,
-            &self.kick,
-            &self.blocks,
-            &self.live,
-            &self.times,
-            self.dirty,
-            self.steps,
-        );
+        let state = Checkpoint {
+            walls: self.settings.walls.len(),
+            particles: Cow::Borrowed(&self.p),
+            neighbours: Cow::Borrowed(&self.nl),
+            pairs: Cow::Borrowed(&self.buf),
+            live: Cow::Borrowed(&self.live),
+            dirty: self.dirty,
+            steps: self.steps,
+            sleep_counts: self.sleep.as_ref().map(|s| s.counts),
+        };
         crate::io::write_state(&dir.join(CHECKPOINT_FILE), &state)
     }
 
     fn load_checkpoint(&mut self, dir: &std::path::Path) -> Result<()> {
         let path = dir.join(CHECKPOINT_FILE);
-        type Saved = (
-            usize,
-            Particles,
-            NeighbourList,
-            PairBuffer,
-            Kick,
-            Vec<(f64, usize)>,
-            HashSet<u64>,
-            PhaseTimes,
-            bool,
-            u64,
-        );
-        let (walls, p, nl, buf, kick, blocks, live, times, dirty, steps): Saved =
-            crate::io::read_state(&path)?;
+        let c: Checkpoint = crate::io::read_state(&path)?;
         ensure!(
-            walls == self.settings.walls.len() && p.n_walls == walls,
-            "{} holds particles with {walls} walls; this case has {}",
+            c.walls == self.settings.walls.len() && c.particles.n_walls == c.walls,
+            "{} holds particles with {} walls; this case has {}",
             path.display(),
+            c.walls,
             self.settings.walls.len()
         );
-        (self.p, self.nl, self.buf, self.kick) = (p, nl, buf, kick);
-        (self.blocks, self.live, self.times) = (blocks, live, times);
-        (self.dirty, self.steps) = (dirty, steps);
+        self.p = c.particles.into_owned();
+        if self.sleep.is_none() {
+            // A state that slept, resumed with sleeping off (a branch): every particle wakes
+            // where it rests.
+            self.p.sleep.iter_mut().for_each(|s| *s = state::AWAKE);
+        }
+        self.nl = c.neighbours.into_owned();
+        self.buf = c.pairs.into_owned();
+        self.live = c.live.into_owned();
+        (self.dirty, self.steps) = (c.dirty, c.steps);
+        if let Some(sl) = &mut self.sleep {
+            sl.counts = c.sleep_counts.unwrap_or_default();
+            sl.recount(&self.p);
+        }
         Ok(())
     }
 
@@ -676,6 +759,9 @@ impl ParticleSolver for NativeDem {
         for id in gone {
             self.live.remove(&id);
         }
+        if let Some(sl) = &mut self.sleep {
+            sl.recount(&self.p);
+        }
         self.dirty = true;
         Ok(())
     }
@@ -726,6 +812,9 @@ impl ParticleSolver for NativeDem {
         } else {
             p.f_ext.copy_from_slice(&forces.explicit_force);
         }
+        if let Some(sl) = &mut self.sleep {
+            sl.wake_on_fluid(&mut self.p);
+        }
         Ok(())
     }
 
@@ -739,13 +828,16 @@ impl ParticleSolver for NativeDem {
             return Ok(());
         }
         let skin = self.settings.skin;
-        let parallel = self.parallel();
         let reevaluated = self.dirty;
         if self.dirty {
             // Forces of the current state without advancing any history.
             self.build(dt)?;
+        }
+        let parallel = self.parallel();
+        if self.dirty {
             let t0 = Instant::now();
             self.fused_step(0.0, dt, Then::Nothing, parallel);
+            self.after_pass(false);
             self.times.fused_s -= t0.elapsed().as_secs_f64();
             self.times.other_s += t0.elapsed().as_secs_f64();
             self.dirty = false;
@@ -754,6 +846,10 @@ impl ParticleSolver for NativeDem {
             return Ok(());
         }
         if self.ledger.is_some() {
+            ensure!(
+                self.sleep.is_none(),
+                "the contact energy ledger does not book sleeping particles (their contacts are not evaluated): turn sleeping off (particles.sleep = false) to keep the ledger"
+            );
             return self.advance_with_ledger(dt, steps, parallel, reevaluated);
         }
         let half_skin2 = 0.25 * skin * skin;
@@ -763,7 +859,8 @@ impl ParticleSolver for NativeDem {
         // unless this is the last).
         let t0 = Instant::now();
         self.prepare_kick(dt);
-        let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel);
+        let sleeping = self.some_asleep();
+        let mut d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel, sleeping);
         self.times.other_s += t0.elapsed().as_secs_f64();
         for s in 0..steps {
             if d2 > half_skin2 {
@@ -775,7 +872,14 @@ impl ParticleSolver for NativeDem {
                 Then::KickDrift
             };
             d2 = self.step_passes(dt, dt, then, parallel);
+            self.after_pass(true);
             self.steps += 1;
+        }
+        if let Some(sl) = &mut self.sleep {
+            let (pl, w, wl) = (&self.pair_law, &self.walls, &self.wall_law);
+            let g = self.settings.gravity;
+            let elapsed = dt * steps as f64;
+            sl.fall_asleep(&mut self.p, &self.nl, &self.buf, pl, w, wl, g, elapsed);
         }
         Ok(())
     }
@@ -820,6 +924,15 @@ impl ParticleSolver for NativeDem {
 
     fn contact_counts(&self) -> Option<(usize, usize)> {
         Some(NativeDem::contact_counts(self))
+    }
+
+    fn sleep_counts(&self) -> Option<(usize, SleepCounts)> {
+        NativeDem::sleep_counts(self)
+    }
+
+    fn asleep(&self) -> Option<Vec<bool>> {
+        self.sleep.as_ref()?;
+        Some(self.p.sleep.iter().map(|&s| s != state::AWAKE).collect())
     }
 
     fn fluid_force(&self) -> Option<Vec<Vec3>> {
@@ -1001,6 +1114,48 @@ mod tests {
         }
         println!("largest velocity difference {worst:.3e} m/s");
         assert!(worst < 1e-9, "velocities differ by {worst} m/s");
+    }
+
+    /// The checkpoint's layout is tied to [`crate::run::checkpoint::FORMAT`]: a field added,
+    /// removed or retyped in [`Checkpoint`] or the types it holds changes the bytes of a fixed
+    /// state, and this test asks for the format to be bumped with it.
+    #[test]
+    fn the_checkpoint_layout_is_that_of_its_format() {
+        let mut s = NativeDemSettings::new(material());
+        s.walls = vec![Plane::new(Vec3::zeros(), Vec3::z(), "bottom")];
+        s.sleep = Some(SleepSettings {
+            speed: 1.0,
+            time: 0.0,
+            wake_tolerance: 0.05,
+            wake_fluid_tolerance: 0.2,
+        });
+        let mut dem = NativeDem::new(s).unwrap();
+        let r = 0.165e-3;
+        let ps: Vec<NewParticle> = (0..3)
+            .map(|k| NewParticle {
+                id: k,
+                position: Vec3::new(k as f64 * 1.9 * r, 0.0, 0.99 * r),
+                velocity: Vec3::zeros(),
+                radius: r,
+            })
+            .collect();
+        dem.insert(&ps).unwrap();
+        dem.advance(1e-9, 3).unwrap();
+        dem.advance(1e-9, 3).unwrap();
+        assert_eq!(dem.sleep_counts().unwrap().0, 3, "the fixed state sleeps");
+        let dir = tempfile::tempdir().unwrap();
+        dem.save_checkpoint(dir.path()).unwrap();
+        let bytes = std::fs::read(dir.path().join(CHECKPOINT_FILE)).unwrap();
+        let layout = (crate::run::checkpoint::FORMAT, bytes.len());
+        assert_eq!(
+            layout,
+            (3, 1594),
+            "the native DEM's checkpoint layout changed: bump checkpoint::FORMAT and record its new length here"
+        );
+        let mut back = NativeDem::new(dem.settings.clone()).unwrap();
+        back.load_checkpoint(dir.path()).unwrap();
+        assert_eq!(by_id(&back), by_id(&dem));
+        assert_eq!(back.sleep_counts(), dem.sleep_counts());
     }
 
     #[test]

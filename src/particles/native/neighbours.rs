@@ -43,13 +43,25 @@ pub(crate) struct NeighbourList {
     pub low: Vec<u32>,
     /// Per particle, bit w set when wall w lies within r + skin (the walls to test).
     pub wall_mask: Vec<u8>,
+    /// Per particle, 1 where the last build changed its pair set (a pair gained or lost):
+    /// what wakes a sleeping particle at a build (sleep.rs).
+    #[serde(skip)]
+    pub changed: Vec<u8>,
+    // The previous list while a build carries its histories over, and the cell grid: scratch,
+    // not state (a checkpoint leaves them out).
+    #[serde(skip)]
     old_start: Vec<u32>,
+    #[serde(skip)]
     old_j: Vec<u32>,
+    #[serde(skip)]
     old_shear: Vec<Vec3>,
-    // Cell grid.
+    #[serde(skip)]
     cell_of: Vec<u32>,
+    #[serde(skip)]
     cell_start: Vec<u32>,
+    #[serde(skip)]
     order: Vec<u32>,
+    #[serde(skip)]
     scratch: Scratch,
     /// Builds so far.
     pub builds: u64,
@@ -79,6 +91,8 @@ impl NeighbourList {
         self.gather.clear();
         self.low.clear();
         self.wall_mask.clear();
+        self.changed.clear();
+        self.changed.resize(n, 0);
         if n == 0 {
             self.start.push(0);
             self.gather_start.push(0);
@@ -177,7 +191,12 @@ impl NeighbourList {
                             if jj > i {
                                 self.gather.push(self.j.len() as u32);
                                 self.j.push(jj as u32);
-                                self.shear.push(self.old_history(old_i, p.list_index[jj]));
+                                let old = self.old_history(old_i, p.list_index[jj]);
+                                if old.is_none() {
+                                    self.changed[i] = 1;
+                                    self.changed[jj] = 1;
+                                }
+                                self.shear.push(old.unwrap_or_else(Vec3::zeros));
                             } else {
                                 // The pair (jj, i), stored when jj was reached (the search
                                 // is symmetric: jj found i).
@@ -210,14 +229,23 @@ impl NeighbourList {
         for (i, li) in p.list_index.iter_mut().enumerate() {
             *li = i as u32;
         }
+        // With no pair gained, a particle with fewer pairs than before lost one.
+        for i in 0..n {
+            let pairs = self.gather_start[i + 1] - self.gather_start[i];
+            if pairs != p.pairs_at_build[i] {
+                self.changed[i] = 1;
+            }
+            p.pairs_at_build[i] = pairs;
+        }
         p.x_ref.copy_from_slice(&p.x);
         Ok(())
     }
 
-    /// The shear history of the pair (old_i, old_j) in the old list, seen from old_i, or zero.
-    fn old_history(&self, old_i: u32, old_j: u32) -> Vec3 {
+    /// The shear history of the pair (old_i, old_j) in the old list, seen from old_i, or None
+    /// where the old list did not hold the pair.
+    fn old_history(&self, old_i: u32, old_j: u32) -> Option<Vec3> {
         if old_i == NONE || old_j == NONE {
-            return Vec3::zeros();
+            return None;
         }
         let (lo, hi, sign) = if old_i < old_j {
             (old_i, old_j, 1.0)
@@ -225,21 +253,21 @@ impl NeighbourList {
             (old_j, old_i, -1.0)
         };
         if lo as usize + 1 >= self.old_start.len() {
-            return Vec3::zeros();
+            return None;
         }
         let s = self.old_start[lo as usize] as usize;
         let e = self.old_start[lo as usize + 1] as usize;
         for k in s..e {
             if self.old_j[k] == hi {
                 // Negation is exact: the upper index's side is the mirror image.
-                return if sign > 0.0 {
+                return Some(if sign > 0.0 {
                     self.old_shear[k]
                 } else {
                     -self.old_shear[k]
-                };
+                });
             }
         }
-        Vec3::zeros()
+        None
     }
 
     /// Bytes held by the list, its history and the grid (capacities).

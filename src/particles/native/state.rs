@@ -35,7 +35,26 @@ pub(crate) struct Particles {
     /// Tangential history of each particle-wall pair, `n_walls` per particle.
     pub wall_shear: Vec<Vec3>,
     pub n_walls: usize,
+    /// Sleep state (sleep.rs): [`AWAKE`], [`DROWSY`] or [`FROZEN`].
+    pub sleep: Vec<u8>,
+    /// How long the particle has been calm, s (awake particles).
+    pub calm_s: Vec<f64>,
+    /// At sleep: the contact force at rest, N; the sum of its contacts' force magnitudes, N
+    /// (its contact-force scale); its touching contacts; the fluid's force on it at rest, N.
+    pub sleep_force: Vec<Vec3>,
+    pub sleep_scale: Vec<f64>,
+    pub sleep_contacts: Vec<u32>,
+    pub sleep_fluid: Vec<Vec3>,
+    /// Neighbour-list pairs of the particle at the last build (a changed pair set wakes it).
+    pub pairs_at_build: Vec<u32>,
 }
+
+/// Sleep states: moving; asleep but its pairs not yet evaluated at rest (the next sub-step
+/// does it); asleep with its pairs evaluated at rest, so a pair of two frozen particles is
+/// skipped exactly.
+pub(crate) const AWAKE: u8 = 0;
+pub(crate) const DROWSY: u8 = 1;
+pub(crate) const FROZEN: u8 = 2;
 
 /// Scratch buffers for permuting the arrays without allocating once they have grown.
 #[derive(Debug, Default, Clone, serde::Serialize, serde::Deserialize)]
@@ -44,6 +63,7 @@ pub(crate) struct Scratch {
     f: Vec<f64>,
     u64s: Vec<u64>,
     u32s: Vec<u32>,
+    u8s: Vec<u8>,
 }
 
 fn gather<T: Copy>(a: &mut Vec<T>, tmp: &mut Vec<T>, order: &[u32]) {
@@ -77,11 +97,20 @@ impl Particles {
         self.list_index.push(NONE);
         self.wall_shear
             .extend(std::iter::repeat_n(Vec3::zeros(), self.n_walls));
+        self.sleep.push(AWAKE);
+        self.calm_s.push(0.0);
+        self.sleep_force.push(Vec3::zeros());
+        self.sleep_scale.push(0.0);
+        self.sleep_contacts.push(0);
+        self.sleep_fluid.push(Vec3::zeros());
+        self.pairs_at_build.push(0);
     }
 
     /// The per-particle `Vec3` arrays (all but `wall_shear`, which holds `n_walls` a particle).
-    fn vec3_arrays(&mut self) -> [&mut Vec<Vec3>; 8] {
+    fn vec3_arrays(&mut self) -> [&mut Vec<Vec3>; 10] {
         [
+            &mut self.sleep_force,
+            &mut self.sleep_fluid,
             &mut self.x,
             &mut self.v,
             &mut self.omega,
@@ -94,8 +123,10 @@ impl Particles {
     }
 
     /// The per-particle `f64` arrays.
-    fn f64_arrays(&mut self) -> [&mut Vec<f64>; 5] {
+    fn f64_arrays(&mut self) -> [&mut Vec<f64>; 7] {
         [
+            &mut self.calm_s,
+            &mut self.sleep_scale,
             &mut self.radius,
             &mut self.mass,
             &mut self.inv_mass,
@@ -104,16 +135,28 @@ impl Particles {
         ]
     }
 
+    /// The per-particle `u32` arrays.
+    fn u32_arrays(&mut self) -> [&mut Vec<u32>; 3] {
+        [
+            &mut self.list_index,
+            &mut self.sleep_contacts,
+            &mut self.pairs_at_build,
+        ]
+    }
+
     /// Reserve room for `extra` more particles in every array.
     pub fn reserve(&mut self, extra: usize) {
         self.id.reserve(extra);
+        self.sleep.reserve(extra);
         for a in self.vec3_arrays() {
             a.reserve(extra);
         }
         for a in self.f64_arrays() {
             a.reserve(extra);
         }
-        self.list_index.reserve(extra);
+        for a in self.u32_arrays() {
+            a.reserve(extra);
+        }
         self.wall_shear.reserve(extra * self.n_walls);
     }
 
@@ -136,7 +179,10 @@ impl Particles {
         for a in self.f64_arrays() {
             r(a, keep);
         }
-        r(&mut self.list_index, keep);
+        for a in self.u32_arrays() {
+            r(a, keep);
+        }
+        r(&mut self.sleep, keep);
         let nw = self.n_walls;
         let mut k = 0;
         for (i, &kp) in keep.iter().enumerate() {
@@ -159,7 +205,10 @@ impl Particles {
         for a in self.f64_arrays() {
             gather(a, &mut s.f, order);
         }
-        gather(&mut self.list_index, &mut s.u32s, order);
+        for a in self.u32_arrays() {
+            gather(a, &mut s.u32s, order);
+        }
+        gather(&mut self.sleep, &mut s.u8s, order);
         let nw = self.n_walls;
         s.v3.clear();
         for &o in order {
@@ -182,14 +231,22 @@ impl Particles {
                 + self.fluid_u.capacity()
                 + self.f_ext.capacity()
                 + self.x_ref.capacity()
+                + self.sleep_force.capacity()
+                + self.sleep_fluid.capacity()
                 + self.wall_shear.capacity())
                 * v3
             + (self.radius.capacity()
                 + self.mass.capacity()
                 + self.inv_mass.capacity()
                 + self.inv_inertia.capacity()
-                + self.drag_k.capacity())
+                + self.drag_k.capacity()
+                + self.calm_s.capacity()
+                + self.sleep_scale.capacity())
                 * 8
-            + self.list_index.capacity() * 4
+            + (self.list_index.capacity()
+                + self.sleep_contacts.capacity()
+                + self.pairs_at_build.capacity())
+                * 4
+            + self.sleep.capacity()
     }
 }
