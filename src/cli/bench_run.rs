@@ -56,6 +56,11 @@ pub struct RunBenchArgs {
     /// does: `--set fracture.height=0.0508` for a taller wedge.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<fracseal::case::Override>,
+    /// Time the state with resting particles asleep (`particles.sleep`, the case's
+    /// thresholds) against awake, in this one invocation: after the sleep hold time (plus 20
+    /// coupling steps, untimed) from a checkpoint of a run that did not sleep.
+    #[arg(long)]
+    pub sleep_compare: bool,
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
@@ -64,6 +69,9 @@ pub struct RunBenchArgs {
 #[derive(Debug, Serialize)]
 struct Figures {
     threads: usize,
+    /// Whether resting particles slept, and the share of particles asleep at the end.
+    sleep: bool,
+    asleep_share: f64,
     particles: usize,
     dem_steps_per_coupling_step: usize,
     seconds: f64,
@@ -94,6 +102,13 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
             case.particles.diameter,
         );
         c.step()?; // the first step builds the neighbour list
+        if case.particles.sleep {
+            // Time to fall asleep (a checkpoint of a run that slept is asleep at once).
+            let hold = (case.particles.sleep_time / case.time.cfd_step).ceil() as usize + 20;
+            for _ in 0..hold {
+                c.step()?;
+            }
+        }
         let (p0, d0) = (c.phase_seconds(), c.particle_solver().dem_phases());
         let mut sealing_s = 0.0;
         let start = Instant::now();
@@ -137,7 +152,10 @@ fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> 
             + (p1.insertion_s - p0.insertion_s);
         let cell_s = (p1.cell_fields_s - p0.cell_fields_s) + (p1.fluid_s - p0.fluid_s);
         let particle_steps = (n * steps_per * args.steps).max(1) as f64;
+        let asleep = c.particle_solver().sleep_counts().map_or(0, |c| c.0);
         Ok(Figures {
+            sleep: case.particles.sleep,
+            asleep_share: asleep as f64 / n.max(1) as f64,
             seconds_per_particle_step: particle_s / particle_steps,
             seconds_per_cell_step: cell_s / (args.steps as f64 * c.mesh_cells() as f64).max(1.0),
             threads,
@@ -328,6 +346,8 @@ fn time_liggghts_steps(
 #[derive(Debug, Serialize)]
 struct Report<'a> {
     runs: &'a [Figures],
+    /// With --sleep-compare: the same runs with resting particles asleep.
+    asleep: &'a [Figures],
     liggghts: Option<&'a LiggghtsFigures>,
 }
 
@@ -371,9 +391,22 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
         None => Case::from_toml_with("[injection]\nconcentration = 0.0\n", "bench run", &args.set)?,
     };
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut case = case;
+    if args.sleep_compare {
+        case.particles.sleep = false;
+    }
     let mut figures = vec![measure(&case, args, 1)?];
     if cpus > 1 {
         figures.push(measure(&case, args, cpus)?);
+    }
+    let mut asleep = Vec::new();
+    if args.sleep_compare {
+        let mut on = case.clone();
+        on.particles.sleep = true;
+        asleep.push(measure(&on, args, 1)?);
+        if cpus > 1 {
+            asleep.push(measure(&on, args, cpus)?);
+        }
     }
     // The cost model `check` uses (a sealed bed or a run's state: the costly end).
     let model = fracseal::run::cost::CostModel {
@@ -406,13 +439,16 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
     if args.json {
         return super::print_json(&serde_json::to_value(Report {
             runs: &figures,
+            asleep: &asleep,
             liggghts: liggghts.as_ref(),
         })?);
     }
-    for f in &figures {
+    for f in figures.iter().chain(&asleep) {
         outln!(
-            "{} thread(s): {} particles, {} DEM steps per coupling step; {:.3} s for {} coupling steps, {:.3} s each; {:.3} M particle-steps/s",
-            f.threads, f.particles, f.dem_steps_per_coupling_step, f.seconds, args.steps,
+            "{} thread(s){}: {} particles, {} DEM steps per coupling step; {:.3} s for {} coupling steps, {:.3} s each; {:.3} M particle-steps/s",
+            f.threads,
+            if f.sleep { format!(", sleeping ({:.1} % asleep)", 100.0 * f.asleep_share) } else { String::new() },
+            f.particles, f.dem_steps_per_coupling_step, f.seconds, args.steps,
             f.wall_per_coupling_step_s, 1e-6 * f.particle_steps_per_second
         );
         outln!(
@@ -429,6 +465,14 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
             "speedup {:.2}x on {} threads",
             figures[0].seconds / figures[1].seconds,
             figures[1].threads
+        );
+    }
+    for (off, on) in figures.iter().zip(&asleep) {
+        outln!(
+            "sleeping: {:.2}x faster per coupling step on {} thread(s) ({:.1} % of the particles asleep)",
+            off.wall_per_coupling_step_s / on.wall_per_coupling_step_s,
+            on.threads,
+            100.0 * on.asleep_share
         );
     }
     if let Some(l) = &liggghts {

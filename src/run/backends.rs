@@ -135,11 +135,20 @@ impl Backends {
     }
 
     /// The particle solver of a case's wedge (its walls, material and DEM step).
+    ///
+    /// Test hook: `FRACSEAL_PARALLEL_MIN=N` sets the native DEM's parallel threshold
+    /// ([`NativeDem::set_parallel_min`]; 0 = always parallel on a pool of several threads), so
+    /// that a test runs the parallel path on a case smaller than
+    /// [`crate::particles::native::PARALLEL_MIN`]. The results do not depend on it.
     pub fn wedge_particles(&self, case: &Case) -> Result<Box<dyn ParticleSolver>> {
         match self.particles {
-            ParticleBackend::Native => Ok(Box::new(NativeDem::new(NativeDemSettings::from_case(
-                case,
-            ))?)),
+            ParticleBackend::Native => {
+                let mut dem = NativeDem::new(NativeDemSettings::from_case(case))?;
+                if let Some(n) = parallel_min_override()? {
+                    dem.set_parallel_min(n);
+                }
+                Ok(Box::new(dem))
+            }
             ParticleBackend::Liggghts => {
                 let setup = Setup::from_case(case)?;
                 let options = Options {
@@ -233,5 +242,15 @@ impl Backends {
                 ))
             }
         }
+    }
+}
+
+/// `FRACSEAL_PARALLEL_MIN` ([`Backends::wedge_particles`]), where it is set.
+fn parallel_min_override() -> Result<Option<usize>> {
+    match std::env::var("FRACSEAL_PARALLEL_MIN") {
+        Ok(v) => v.trim().parse().map(Some).map_err(|_| {
+            anyhow::anyhow!("FRACSEAL_PARALLEL_MIN={v}: give a particle count (0 = always parallel)")
+        }),
+        Err(_) => Ok(None),
     }
 }

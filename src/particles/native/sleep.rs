@@ -45,6 +45,7 @@
 use super::contact::{hertz_contact, ContactLaw, Other, PairBuffer, Walls, MAX_WALLS};
 use super::neighbours::{NeighbourList, SECOND};
 use super::state::{Particles, AWAKE, DROWSY, FROZEN};
+use crate::physics::contact::pair_effective;
 use crate::Vec3;
 
 /// The thresholds of sleeping (the case keys `particles.sleep_*` and `particles.wake_*`).
@@ -119,9 +120,11 @@ struct Trace {
     speeds: Vec<f64>,
 }
 
-/// Every touching contact of particle i as `(force on i, |F_t|, |F_n|, friction coefficient)`:
-/// its pairs from the pair buffer, then its walls evaluated at their current history
-/// (without advancing it).
+/// Every touching contact of particle i as `(force on i, |F_t|, |F_n|, friction coefficient)`,
+/// the force as the last pass computed it (pairs from the pair buffer, walls evaluated at
+/// their current history without advancing it), the two magnitudes as the contact would hold
+/// them at rest: the tangential spring k_t |shear| and the normal spring k_n dn, the forces a
+/// frozen contact keeps (the damping terms vanish at rest).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn contacts_of(
     i: usize,
@@ -133,6 +136,7 @@ pub(crate) fn contacts_of(
     wall_law: &ContactLaw,
     mut each: impl FnMut(Vec3, f64, f64, f64),
 ) {
+    let (xi, ri, mi) = (p.x[i], p.radius[i], p.mass[i]);
     let (s, e) = (nl.gather_start[i] as usize, nl.gather_start[i + 1] as usize);
     for &g in &nl.gather[s..e] {
         let k = (g & !SECOND) as usize;
@@ -141,16 +145,16 @@ pub(crate) fn contacts_of(
         }
         let o = &buf.out[k];
         let force = if g & SECOND != 0 { -o.force } else { o.force };
-        // en is normal to F_t, so |en x F_t| = |F_t| and |F|^2 = F_n^2 + F_t^2.
-        let ft = o.cross.norm();
-        let fn_ = (o.force.norm_squared() - ft * ft).max(0.0).sqrt();
-        each(force, ft, fn_, pair_law.mu);
+        let j = partner(nl, g);
+        let dn = ri + p.radius[j] - (xi - p.x[j]).norm();
+        let (r_eff, m_eff) = pair_effective(ri, p.radius[j], mi, p.mass[j]);
+        let c = pair_law.coefficients(dn.max(0.0), r_eff, m_eff);
+        each(force, c.kt * nl.shear[k].norm(), c.kn * dn, pair_law.mu);
     }
     let mask = nl.wall_mask[i];
     if mask == 0 {
         return;
     }
-    let (xi, ri) = (p.x[i], p.radius[i]);
     let nw = walls.planes.len();
     let mut overlap = [0.0; MAX_WALLS];
     for (w, plane) in walls.planes.iter().enumerate() {
@@ -162,19 +166,20 @@ pub(crate) fn contacts_of(
         if mask & (1 << w) == 0 || overlap[w] <= 0.0 || walls.shadowed(w, mask, &overlap) {
             continue;
         }
+        let dn = overlap[w];
         let other = Other {
             en: plane.normal,
-            dn: overlap[w],
+            dn,
             v: Vec3::zeros(),
             r_omega: Vec3::zeros(),
             omega: Vec3::zeros(),
             r_eff: ri,
-            m_eff: p.mass[i],
+            m_eff: mi,
         };
         let mut shear = p.wall_shear[i * nw + w];
         let c = hertz_contact(wall_law, &p.v[i], &p.omega[i], ri, &other, &mut shear, 0.0);
-        let fn_ = c.force.dot(&plane.normal).abs();
-        each(c.force, c.ft.norm(), fn_, wall_law.mu);
+        let kt = c.coefficients.kt;
+        each(c.force, kt * shear.norm(), c.coefficients.kn * dn, wall_law.mu);
     }
 }
 
