@@ -38,7 +38,10 @@ fn same_files(a: &Path, b: &Path) {
     }
     assert!(names.len() > 3, "{names:?}");
     for n in &names {
-        let (x, y) = (std::fs::read(a.join(n)).unwrap(), std::fs::read(b.join(n)).unwrap());
+        let (x, y) = (
+            std::fs::read(a.join(n)).unwrap(),
+            std::fs::read(b.join(n)).unwrap(),
+        );
         assert!(x == y, "{n} differs between one thread and two");
     }
 }

@@ -249,7 +249,9 @@ impl Backends {
 fn parallel_min_override() -> Result<Option<usize>> {
     match std::env::var("FRACSEAL_PARALLEL_MIN") {
         Ok(v) => v.trim().parse().map(Some).map_err(|_| {
-            anyhow::anyhow!("FRACSEAL_PARALLEL_MIN={v}: give a particle count (0 = always parallel)")
+            anyhow::anyhow!(
+                "FRACSEAL_PARALLEL_MIN={v}: give a particle count (0 = always parallel)"
+            )
         }),
         Err(_) => Ok(None),
     }

@@ -1155,7 +1155,11 @@ mod tests {
         let mut back = NativeDem::new(dem.settings.clone()).unwrap();
         back.load_checkpoint(dir.path()).unwrap();
         assert_eq!(by_id(&back), by_id(&dem));
-        assert_eq!(back.sleep_counts(), dem.sleep_counts());
+        let kept = |d: &NativeDem| {
+            let (n, c) = d.sleep_counts().unwrap();
+            (n, c.particle_steps, c.asleep_steps, c.skipped_rows)
+        };
+        assert_eq!(kept(&back), kept(&dem));
     }
 
     #[test]

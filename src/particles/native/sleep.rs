@@ -11,8 +11,12 @@
 //!   magnitudes: in a 3 MPa seal the contact forces are about 1e6 m g, so m g is no scale);
 //!   and no contact, pair or wall, above 0.9 of its Coulomb limit (a seal at f = 0.2 fails by
 //!   sliding: a contact near the limit stays live).
-//! - **Falling asleep:** calm for `sleep_time` in a row, with every touching partner calm or
-//!   asleep. Its velocity and spin are set to zero (state [`DROWSY`]); the next sub-step
+//! - **Falling asleep:** calm for `sleep_time` in a row, with every touching partner still
+//!   (under `sleep_speed`) or asleep. A still partner with a contact near its Coulomb limit
+//!   stays awake itself, and the contact between them stays computed every sub-step, so a
+//!   slip there wakes the sleeper by its force; requiring the partners to be calm in every
+//!   rule would keep the neighbours of every such contact awake (in the paper's forming seal
+//!   40 % of the particles with three contacts or more have one above 0.9 of its limit). Its velocity and spin are set to zero (state [`DROWSY`]); the next sub-step
 //!   evaluates its pairs at rest and records its contact force, contact-force scale and
 //!   touching contacts ([`FROZEN`]). From then on a pair of two frozen particles is skipped:
 //!   its force, history and touching flag keep the values of that evaluation, which is what
@@ -84,6 +88,12 @@ pub struct SleepCounts {
     pub particle_steps: u64,
     pub asleep_steps: u64,
     pub skipped_rows: u64,
+    /// Particles put to sleep, and woken, since this process started or resumed the run (for
+    /// tests and tuning: not in a checkpoint, not an output).
+    #[serde(skip)]
+    pub sleeps: u64,
+    #[serde(skip)]
+    pub wakes: u64,
 }
 
 /// The native DEM's sleep bookkeeping.
@@ -98,7 +108,7 @@ pub(crate) struct Sleep {
     /// Per particle, what its last pass signalled ([`WAKE`] or 0).
     pub signal: Vec<u8>,
     pub counts: SleepCounts,
-    /// Scratch: per particle 1 where calm (or asleep) at the end of a coupling step.
+    /// Scratch: per particle 1 where still (or asleep) at the end of a coupling step.
     calm: Vec<u8>,
     /// Why particles in contact stayed awake, where `FRACSEAL_SLEEP_TRACE` is set.
     trace: Option<Trace>,
@@ -179,7 +189,12 @@ pub(crate) fn contacts_of(
         let mut shear = p.wall_shear[i * nw + w];
         let c = hertz_contact(wall_law, &p.v[i], &p.omega[i], ri, &other, &mut shear, 0.0);
         let kt = c.coefficients.kt;
-        each(c.force, kt * shear.norm(), c.coefficients.kn * dn, wall_law.mu);
+        each(
+            c.force,
+            kt * shear.norm(),
+            c.coefficients.kn * dn,
+            wall_law.mu,
+        );
     }
 }
 
@@ -208,6 +223,7 @@ impl Sleep {
             p.sleep[i] = AWAKE;
             p.calm_s[i] = 0.0;
             self.asleep -= 1;
+            self.counts.wakes += 1;
             self.active_current = false;
         }
     }
@@ -294,6 +310,7 @@ impl Sleep {
                     p.sleep[i] = AWAKE;
                     p.calm_s[i] = 0.0;
                     self.asleep -= 1;
+                    self.counts.wakes += 1;
                     changed = true;
                 }
                 _ => {}
@@ -365,7 +382,8 @@ impl Sleep {
                     }
                 }
             }
-            calm[i] = ok as u8;
+            // What a partner needs of it: to be still (its own contacts may be live).
+            calm[i] = still as u8;
             p.calm_s[i] = if ok { p.calm_s[i] + elapsed } else { 0.0 };
             if let Some(t) = &mut self.trace {
                 t.held += (ok && p.calm_s[i] >= s.time) as u64;
@@ -391,6 +409,7 @@ impl Sleep {
             p.sleep[i] = DROWSY;
             p.sleep_fluid[i] = p.drag_k[i] * p.fluid_u[i] + p.f_ext[i];
             self.asleep += 1;
+            self.counts.sleeps += 1;
             self.active_current = false;
         }
         self.calm = calm;
@@ -610,28 +629,38 @@ mod tests {
     #[test]
     fn a_static_pack_stays_asleep_and_its_frozen_forces_equal_recomputed_ones() {
         let mut dem = settled(0.5, false);
-        dem.advance(DT, SUB).unwrap();
-        let frozen: Vec<u64> = (0..dem.p.len())
-            .filter(|&i| dem.p.sleep[i] == FROZEN)
-            .map(|i| dem.p.id[i])
-            .collect();
-        let before = by_id(&dem);
-        // Under the same load, another 0.2 s: nothing that was frozen moves or wakes.
+        let frozen_bits = |d: &NativeDem| -> std::collections::HashMap<u64, [u64; 9]> {
+            let all = by_id(d);
+            all.into_iter()
+                .filter(|(id, _)| {
+                    let i = d.p.id.iter().position(|x| x == id).unwrap();
+                    d.p.sleep[i] == FROZEN
+                })
+                .collect()
+        };
+        let wakes = dem.sleep_counts().unwrap().1.wakes;
+        // Under the same load, another 0.2 s: a particle frozen before and after a coupling
+        // step (it cannot wake and freeze again within one) has not moved by a bit.
+        let mut checked = 0;
         for _ in 0..200 {
+            let before = frozen_bits(&dem);
             dem.advance(DT, SUB).unwrap();
-        }
-        let after = by_id(&dem);
-        for (x, y) in before.iter().zip(&after) {
-            if frozen.contains(&x.0) {
-                assert_eq!(x, y, "frozen particle {} moved", x.0);
+            let after = frozen_bits(&dem);
+            for (id, bits) in &after {
+                if let Some(b) = before.get(id) {
+                    assert_eq!(b, bits, "frozen particle {id} moved");
+                    checked += 1;
+                }
             }
         }
-        assert!(frozen.len() >= 140, "{} frozen", frozen.len());
-        for i in 0..dem.p.len() {
-            if frozen.contains(&dem.p.id[i]) {
-                assert_eq!(dem.p.sleep[i], FROZEN, "particle {} woke", dem.p.id[i]);
-            }
-        }
+        let woke = dem.sleep_counts().unwrap().1.wakes - wakes;
+        println!(
+            "{checked} frozen particle-steps unmoved; {woke} wakes; {} asleep of {}",
+            asleep(&dem),
+            dem.p.len()
+        );
+        assert!(checked > 200 * 130, "{checked}");
+        assert!(woke < 15, "{woke} wakes in a static pack");
         let c = dem.sleep_counts().unwrap().1;
         assert!(c.skipped_rows > 0, "no row skipped: {c:?}");
         // Every pair of two frozen particles, recomputed at rest without advancing its
