@@ -108,6 +108,7 @@ fn check_estimates_the_wall_time_from_the_cost_model() {
             state: "a test".into(),
             seconds_per_particle_step: vec![(1, 1e-7)],
             seconds_per_cell_step: 0.0,
+            sleeping: None,
         };
         std::fs::write(&model, serde_json::to_string(&m).unwrap()).unwrap();
     };

@@ -427,6 +427,13 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
             .iter()
             .map(|f| f.seconds_per_cell_step)
             .fold(f64::INFINITY, f64::min),
+        // The all-thread pair, as `check` estimates on all threads.
+        sleeping: figures.last().zip(asleep.last()).map(|(off, on)| {
+            fracseal::run::cost::SleepingCost {
+                ratio: on.wall_per_coupling_step_s / off.wall_per_coupling_step_s,
+                asleep_share: on.asleep_share,
+            }
+        }),
     };
     let saved = model.save();
     let liggghts = match args.particles {

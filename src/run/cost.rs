@@ -39,6 +39,18 @@ pub struct CostModel {
     pub seconds_per_particle_step: Vec<(usize, f64)>,
     /// The fluid and the cell fields per cell and coupling step, s.
     pub seconds_per_cell_step: f64,
+    /// With resting particles asleep (`bench run --sleep-compare`; absent in models measured
+    /// before it): what a coupling step of the state costs asleep against awake.
+    #[serde(default)]
+    pub sleeping: Option<SleepingCost>,
+}
+
+/// A coupling step's cost with sleeping against without, on the state `bench run
+/// --sleep-compare` timed (a sealed one: the share asleep is that state's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SleepingCost {
+    pub ratio: f64,
+    pub asleep_share: f64,
 }
 
 /// A case's estimated wall time on the calibrated machine.
@@ -102,14 +114,22 @@ pub fn seal_capacity(case: &Case) -> f64 {
 /// volumes); after that the count stays and each volume takes `1 / SEAL_POROSITY` times the
 /// clear `steps_per_volume`.
 fn held(per_volume: f64, capacity: f64, end: f64, steps_per_volume: f64) -> (f64, f64) {
+    let (filling, full) = held_phases(per_volume, capacity, end, steps_per_volume);
+    let mean = (0.5 * capacity.min(end * per_volume) * filling + capacity * full)
+        / (filling + full).max(f64::MIN_POSITIVE);
+    (mean, filling + full)
+}
+
+/// [`held`]'s coupling steps while the seal fills and once it is full.
+fn held_phases(per_volume: f64, capacity: f64, end: f64, steps_per_volume: f64) -> (f64, f64) {
     let full_at = capacity / per_volume.max(f64::MIN_POSITIVE);
     if end <= full_at {
-        return (0.5 * end * per_volume, end * steps_per_volume);
+        return (end * steps_per_volume, 0.0);
     }
-    let filling = full_at * steps_per_volume;
-    let full = (end - full_at) * steps_per_volume / SEAL_POROSITY;
-    let mean = (0.5 * capacity * filling + capacity * full) / (filling + full);
-    (mean, filling + full)
+    (
+        full_at * steps_per_volume,
+        (end - full_at) * steps_per_volume / SEAL_POROSITY,
+    )
 }
 
 impl CostModel {
@@ -179,10 +199,22 @@ impl CostModel {
             };
             d.cells * self.seconds_per_cell_step + n * d.dem_steps_per_coupling as f64 * s
         };
-        let (a, b) = (
-            d.coupling_steps * per_step(no_seal),
-            sealed_steps * per_step(sealed),
-        );
+        let a = d.coupling_steps * per_step(no_seal);
+        let b = match self.sleeping.as_ref().filter(|_| case.particles.sleep) {
+            None => sealed_steps * per_step(sealed),
+            // Sleeping: the full seal's steps at the measured ratio (a seal at rest; the
+            // filling one moves).
+            Some(sc) => {
+                let (filling, full) = held_phases(
+                    per_volume,
+                    capacity,
+                    end,
+                    d.coupling_steps_per_fracture_volume,
+                );
+                let fill_mean = 0.5 * capacity.min(end * per_volume);
+                filling * per_step(fill_mean) + full * per_step(capacity) * sc.ratio
+            }
+        };
         Some(Estimate {
             threads: t,
             particles_no_seal: no_seal,
@@ -259,6 +291,7 @@ mod tests {
             state: "test".into(),
             seconds_per_particle_step: vec![(1, 2e-7), (2, 1e-7)],
             seconds_per_cell_step: 1e-6,
+            sleeping: None,
         };
         let case = Case::from_toml("", "test").unwrap();
         let d = case.derived();
@@ -279,6 +312,31 @@ mod tests {
         assert!((e.low_s - a.min(b)).abs() <= 1e-9 * a.max(b));
         assert!((e.high_s - a.max(b)).abs() <= 1e-9 * a.max(b));
         assert!(e.particles_sealed > e.particles_no_seal);
+        // Sleeping: the full seal's steps at the measured ratio, the rest as without; a case
+        // without sleeping ignores it.
+        let asleep = CostModel {
+            sleeping: Some(SleepingCost {
+                ratio: 0.1,
+                asleep_share: 0.95,
+            }),
+            ..model.clone()
+        };
+        assert_eq!(asleep.estimate(&case, 2), Some(e));
+        let sleeping = Case::from_toml("[particles]\nsleep = true\n", "test").unwrap();
+        let s = asleep.estimate(&sleeping, 2).unwrap();
+        let (filling, full) = held_phases(
+            d.particles_per_fracture_volume,
+            seal_capacity(&case),
+            case.time.fracture_volumes,
+            d.coupling_steps_per_fracture_volume,
+        );
+        assert!(full > 0.0 && filling > 0.0);
+        let per_step = |n: f64| d.cells * 1e-6 + n * d.dem_steps_per_coupling as f64 * 1e-7;
+        let cap = seal_capacity(&case);
+        let by_hand = filling * per_step(0.5 * cap) + full * per_step(cap) * 0.1;
+        let near = |x: f64| (x - by_hand).abs() <= 1e-9 * by_hand;
+        assert!(near(s.low_s) || near(s.high_s), "{s:?} vs {by_hand}");
+        assert!(by_hand < 0.5 * b);
         // One thread asked: the one-thread figure; more than measured: the most measured.
         assert_eq!(model.estimate(&case, 1).unwrap().threads, 1);
         assert_eq!(model.estimate(&case, 64).unwrap().threads, 2);

@@ -128,6 +128,9 @@ struct Trace {
     held: u64,
     partners_restless: u64,
     speeds: Vec<f64>,
+    /// Asleep particles' fluid force against its value at sleep, |F - F_sleep| / |F_sleep|.
+    fluid_changes: Vec<f64>,
+    fluid_wakes: u64,
 }
 
 /// Every touching contact of particle i as `(force on i, |F_t|, |F_n|, friction coefficient)`,
@@ -419,7 +422,16 @@ impl Sleep {
                 c.set(k);
                 if k % 100 == 0 {
                     t.speeds.sort_by(f64::total_cmp);
+                    t.fluid_changes.sort_by(f64::total_cmp);
                     let q = |f: f64| t.speeds.get((f * t.speeds.len() as f64) as usize).copied();
+                    let fq = |f: f64| {
+                        let v = &t.fluid_changes;
+                        v.get((f * v.len() as f64) as usize).copied().unwrap_or(f64::NAN)
+                    };
+                    eprintln!(
+                        "sleep trace: fluid force of the asleep against its value at sleep, relative: median {:.3e}, 90 % {:.3e}, 99 % {:.3e}, 99.9 % {:.3e} over {} checks; {} fluid wakes; {} sleeps and {} wakes in all",
+                        fq(0.5), fq(0.9), fq(0.99), fq(0.999), t.fluid_changes.len(), t.fluid_wakes, self.counts.sleeps, self.counts.wakes
+                    );
                     eprintln!(
                         "sleep trace: {} asleep; of {} checks of particles with 3+ contacts: too fast {}, unbalanced {}, near Coulomb {}, calm {}; held {}, partners restless {}; speed quartiles {:?} {:?} {:?}",
                         self.asleep, t.in_contact, t.too_fast, t.unbalanced, t.near_coulomb, t.calm, t.held, t.partners_restless, q(0.25), q(0.5), q(0.75)
@@ -446,7 +458,15 @@ impl Sleep {
             }
             let now = fluid_at(p, i);
             let then = p.sleep_fluid[i];
-            if (now - then).norm() > tol * then.norm().max(mean) {
+            let wake = (now - then).norm() > tol * then.norm().max(mean);
+            if let Some(t) = &mut self.trace {
+                if t.fluid_changes.len() < 1_000_000 {
+                    t.fluid_changes
+                        .push((now - then).norm() / then.norm().max(1e-300));
+                }
+                t.fluid_wakes += wake as u64;
+            }
+            if wake {
                 self.wake(p, i);
             }
         }
