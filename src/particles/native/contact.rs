@@ -230,6 +230,29 @@ impl Walls {
         false
     }
 
+    /// The walls a particle at `x` of radius `r` with wall mask `mask` touches and is not
+    /// shadowed from, as (wall, plane, overlap): the contacts [`particle_forces`] computes.
+    pub fn touching(
+        &self,
+        x: &Vec3,
+        r: f64,
+        mask: u8,
+    ) -> impl Iterator<Item = (usize, &Plane, f64)> + '_ {
+        let mut overlap = [0.0; MAX_WALLS];
+        for (w, plane) in self.planes.iter().enumerate() {
+            if mask & (1 << w) != 0 {
+                overlap[w] = r - plane.distance(x);
+            }
+        }
+        self.planes
+            .iter()
+            .enumerate()
+            .filter_map(move |(w, plane)| {
+                let touch = mask & (1 << w) != 0 && overlap[w] > 0.0;
+                (touch && !self.shadowed(w, mask, &overlap)).then_some((w, plane, overlap[w]))
+            })
+    }
+
     pub fn new(planes: &[Plane]) -> Walls {
         debug_assert!(planes.len() <= MAX_WALLS);
         let mut shadow = [0u8; MAX_WALLS];

@@ -33,7 +33,7 @@
 //! and it runs the step as separate passes: it is a measurement, several times slower than a
 //! plain run.
 
-use super::contact::{hertz_contact, Contact, ContactLaw, Other, Walls, MAX_WALLS};
+use super::contact::{hertz_contact, Contact, ContactLaw, Other, Walls};
 use super::neighbours::NeighbourList;
 use super::state::Particles;
 use crate::physics::contact::pair_effective;
@@ -230,24 +230,11 @@ impl Ledger {
                 add(self, i, ri, &other, &c, &shear, Some((j, rj)));
                 self.sums.max_pair_overlap_m = self.sums.max_pair_overlap_m.max(other.dn);
             }
-            let mask = nl.wall_mask[i];
-            if mask == 0 {
-                continue;
-            }
             let nw = walls.planes.len();
-            let mut overlap = [0.0; MAX_WALLS];
-            for (w, plane) in walls.planes.iter().enumerate() {
-                if mask & (1 << w) != 0 {
-                    overlap[w] = ri - plane.distance(&xi);
-                }
-            }
-            for (w, plane) in walls.planes.iter().enumerate() {
-                if mask & (1 << w) == 0 || overlap[w] <= 0.0 || walls.shadowed(w, mask, &overlap) {
-                    continue;
-                }
+            for (w, plane, dn) in walls.touching(&xi, ri, nl.wall_mask[i]) {
                 let other = Other {
                     en: plane.normal,
-                    dn: overlap[w],
+                    dn,
                     v: Vec3::zeros(),
                     r_omega: Vec3::zeros(),
                     omega: Vec3::zeros(),

@@ -46,7 +46,7 @@
 //!   particle all of whose list partners are frozen computes nothing), and the parallel
 //!   threshold counts those rows.
 
-use super::contact::{hertz_contact, ContactLaw, Other, PairBuffer, Walls, MAX_WALLS};
+use super::contact::{hertz_contact, ContactLaw, Other, PairBuffer, Walls};
 use super::neighbours::{NeighbourList, SECOND};
 use super::state::{Particles, AWAKE, DROWSY, FROZEN};
 use crate::physics::contact::pair_effective;
@@ -164,22 +164,8 @@ pub(crate) fn contacts_of(
         let c = pair_law.coefficients(dn.max(0.0), r_eff, m_eff);
         each(force, c.kt * nl.shear[k].norm(), c.kn * dn, pair_law.mu);
     }
-    let mask = nl.wall_mask[i];
-    if mask == 0 {
-        return;
-    }
     let nw = walls.planes.len();
-    let mut overlap = [0.0; MAX_WALLS];
-    for (w, plane) in walls.planes.iter().enumerate() {
-        if mask & (1 << w) != 0 {
-            overlap[w] = ri - plane.distance(&xi);
-        }
-    }
-    for (w, plane) in walls.planes.iter().enumerate() {
-        if mask & (1 << w) == 0 || overlap[w] <= 0.0 || walls.shadowed(w, mask, &overlap) {
-            continue;
-        }
-        let dn = overlap[w];
+    for (w, plane, dn) in walls.touching(&xi, ri, nl.wall_mask[i]) {
         let other = Other {
             en: plane.normal,
             dn,
@@ -788,18 +774,31 @@ mod tests {
         assert_eq!(asleep(&dem), 0);
     }
 
-    /// Fires a grain down onto the pile's middle at 0.5 m/s; returns, every coupling step for
-    /// 10 ms, the pile's momentum (without the grain) and the grain's velocity.
-    fn impact(mut dem: NativeDem) -> Vec<(Vec3, Vec3)> {
+    /// The same state with sleeping off and every particle awake where it rests.
+    fn woken(mut dem: NativeDem) -> NativeDem {
+        dem.sleep = None;
+        dem.settings.sleep = None;
+        dem.p.sleep.iter_mut().for_each(|s| *s = AWAKE);
+        dem
+    }
+
+    /// Adds a grain above the pile's middle, `gap` radii over its top, falling at 0.5 m/s.
+    fn drop_grain(dem: &mut NativeDem, gap: f64) {
         let st = dem.state();
         let top = st.position.iter().map(|x| x.z).fold(0.0, f64::max);
         dem.insert(&[NewParticle {
             id: 999,
-            position: Vec3::new(6e-3, 6e-3, top + 2.5 * R),
+            position: Vec3::new(6e-3, 6e-3, top + gap * R),
             velocity: Vec3::new(0.0, 0.0, -0.5),
             radius: R,
         }])
         .unwrap();
+    }
+
+    /// Fires a grain down onto the pile's middle at 0.5 m/s; returns, every coupling step for
+    /// 10 ms, the pile's momentum (without the grain) and the grain's velocity.
+    fn impact(mut dem: NativeDem) -> Vec<(Vec3, Vec3)> {
+        drop_grain(&mut dem, 2.5);
         (0..10)
             .map(|_| {
                 dem.advance(DT, SUB).unwrap();
@@ -818,10 +817,7 @@ mod tests {
     #[test]
     fn an_impact_on_a_sleeping_pack_transfers_momentum_as_the_awake_pack_does() {
         let asleep_pack = settled(0.5, false);
-        let mut awake_pack = asleep_pack.clone();
-        awake_pack.sleep = None;
-        awake_pack.settings.sleep = None;
-        awake_pack.p.sleep.iter_mut().for_each(|s| *s = AWAKE);
+        let awake_pack = woken(asleep_pack.clone());
         let on = impact(asleep_pack);
         let off = impact(awake_pack);
         // The grain's momentum (0.5 m/s) is the scale: over the impact and the rebound the
@@ -898,15 +894,7 @@ mod tests {
         let run = |threads: usize| {
             let mut dem = settled(0.5, false);
             dem.set_parallel_min(0);
-            let st = dem.state();
-            let top = st.position.iter().map(|x| x.z).fold(0.0, f64::max);
-            dem.insert(&[NewParticle {
-                id: 999,
-                position: Vec3::new(6e-3, 6e-3, top + 3.0 * R),
-                velocity: Vec3::new(0.0, 0.0, -0.5),
-                radius: R,
-            }])
-            .unwrap();
+            drop_grain(&mut dem, 3.0);
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
