@@ -6,6 +6,7 @@
 //! and finds its line in the file text. SI units everywhere.
 
 mod derived;
+pub mod keys;
 pub mod locate;
 mod overrides;
 mod validate;

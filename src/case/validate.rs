@@ -107,7 +107,51 @@ pub(super) fn validate(case: &Case, ck: &Checker) -> Check {
 }
 
 /// A physical range: lowest, highest, unit, what the range is.
-type Limit = (f64, f64, &'static str, &'static str);
+pub(super) type Limit = (f64, f64, &'static str, &'static str);
+
+/// The range a real case key is checked against (None: not a real with a range).
+pub(super) fn limit(key: &str) -> Option<Limit> {
+    Some(match key {
+        "fracture.length" => FRACTURE_LENGTH,
+        "fracture.height" => FRACTURE_HEIGHT,
+        "fracture.inlet_width" => FRACTURE_INLET_WIDTH,
+        "fracture.outlet_width" => FRACTURE_OUTLET_WIDTH,
+        "fracture.inlet_channel_length" => FRACTURE_INLET_CHANNEL_LENGTH,
+        "fluid.density" => FLUID_DENSITY,
+        "fluid.viscosity" => FLUID_VISCOSITY,
+        "fluid.gravity" => FLUID_GRAVITY,
+        "inlet.velocity" => INLET_VELOCITY,
+        "particles.density" => PARTICLES_DENSITY,
+        "particles.diameter" => PARTICLES_DIAMETER,
+        "particles.youngs_modulus" => PARTICLES_YOUNGS_MODULUS,
+        "particles.poisson_ratio" => PARTICLES_POISSON_RATIO,
+        "particles.restitution" => PARTICLES_RESTITUTION,
+        "particles.friction" => PARTICLES_FRICTION,
+        "particles.wall_friction" => PARTICLES_WALL_FRICTION,
+        "particles.rolling_friction" => PARTICLES_ROLLING_FRICTION,
+        "particles.sleep_speed" => PARTICLES_SLEEP_SPEED,
+        "particles.sleep_time" => PARTICLES_SLEEP_TIME,
+        "particles.wake_tolerance" => PARTICLES_WAKE_TOLERANCE,
+        "particles.wake_fluid_tolerance" => PARTICLES_WAKE_FLUID_TOLERANCE,
+        "injection.concentration" => INJECTION_CONCENTRATION,
+        "time.cfd_step" => TIME_CFD_STEP,
+        "time.dem_step" => TIME_DEM_STEP,
+        "time.dem_step_max" => TIME_DEM_STEP_MAX,
+        "time.rayleigh_fraction" => TIME_RAYLEIGH_FRACTION,
+        "time.fracture_volumes" => TIME_FRACTURE_VOLUMES,
+        "coupling.min_void_fraction" => COUPLING_MIN_VOID_FRACTION,
+        "sealing.immobile_speed_fraction" => SEALING_IMMOBILE_SPEED_FRACTION,
+        "sealing.immobile_hold_time" => SEALING_IMMOBILE_HOLD_TIME,
+        "sealing.closed_coverage" => SEALING_CLOSED_COVERAGE,
+        "sealing.pressure_rise_factor" => SEALING_PRESSURE_RISE_FACTOR,
+        "output.sample_interval" => OUTPUT_SAMPLE_INTERVAL,
+        "output.checkpoint_interval" => OUTPUT_CHECKPOINT_INTERVAL,
+        "output.vtk_interval" => OUTPUT_VTK_INTERVAL,
+        "output.field_interval" => OUTPUT_FIELD_INTERVAL,
+        "external.timeout_s" => EXTERNAL_TIMEOUT_S,
+        _ => return None,
+    })
+}
 
 // The physical range of every property: no 1e-300, no 1e308, no NaN or infinity.
 const FRACTURE_LENGTH: Limit = (

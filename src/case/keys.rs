@@ -1,0 +1,133 @@
+//! Every key of a case file, defined once: its unit and meaning. Its default comes from
+//! [`Case::default`] and its range from the check that validates it, so `fracseal explain KEY`
+//! never drifts from what a case does; a test checks that every key a case writes is here.
+
+use super::Case;
+
+/// One case key: dotted name, unit ("-" for none), meaning.
+#[derive(Debug, Clone, Copy)]
+pub struct CaseKey {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub meaning: &'static str,
+}
+
+const fn k(name: &'static str, unit: &'static str, meaning: &'static str) -> CaseKey {
+    CaseKey {
+        name,
+        unit,
+        meaning,
+    }
+}
+
+/// Every key of a case file, in the order a resolved case lists them.
+#[rustfmt::skip]
+pub const CASE_KEYS: &[CaseKey] = &[
+    k("title", "-", "a name for the case, carried into the results"),
+    k("fracture.length", "m", "length of the wedge along the flow"),
+    k("fracture.height", "m", "height of the wedge (vertical, z)"),
+    k("fracture.inlet_width", "m", "aperture at the inlet, W_fi"),
+    k("fracture.outlet_width", "m", "aperture at the outlet"),
+    k("fracture.inlet_channel_length", "m", "straight inlet channel upstream of the fracture, where particles are inserted; its aperture is the inlet width"),
+    k("mesh.nx", "-", "cells along the fracture length"),
+    k("mesh.ny", "-", "cells across the aperture"),
+    k("mesh.nz", "-", "cells along the height"),
+    k("fluid.density", "kg/m3", "fluid density (the paper's table says kg/cm3; it means kg/m3)"),
+    k("fluid.viscosity", "Pa s", "dynamic viscosity (the paper's temperature lever)"),
+    k("fluid.gravity", "m/s2", "gravitational acceleration, down -z"),
+    k("inlet.velocity", "m/s", "interstitial fluid velocity at the inlet, along x"),
+    k("particles.density", "kg/m3", "particle density"),
+    k("particles.diameter", "m", "particle diameter"),
+    k("particles.youngs_modulus", "Pa", "Young's modulus E (Hertz-Mindlin)"),
+    k("particles.poisson_ratio", "-", "Poisson's ratio"),
+    k("particles.restitution", "-", "coefficient of restitution"),
+    k("particles.friction", "-", "particle-particle friction coefficient"),
+    k("particles.wall_friction", "-", "particle-wall friction coefficient"),
+    k("particles.rolling_friction", "-", "rolling friction coefficient (constant torque); 0 = off"),
+    k("particles.sleep", "-", "resting particles sleep (native DEM only; README \"Resting particles\")"),
+    k("particles.sleep_speed", "m/s", "a particle is still while its speed, and its spin times its radius, are under this"),
+    k("particles.sleep_time", "s", "how long a particle stays calm before it sleeps"),
+    k("particles.wake_tolerance", "-", "a sleeper wakes when its contact force moves by more than this times its contact-force scale; a calm particle's net force must be under it too"),
+    k("particles.wake_fluid_tolerance", "-", "a sleeper wakes when the fluid's force on it moves by more than this fraction of its value at sleep"),
+    k("injection.concentration", "-", "particle volume concentration of the slurry, V_p / (V_p + V_f); 0 = single phase"),
+    k("injection.seed", "-", "seed of the random insertion positions"),
+    k("time.cfd_step", "s", "CFD step; the phases couple every CFD step"),
+    k("time.dem_step", "s", "DEM step: \"auto\" (Rayleigh and Hertz limits, under dem_step_max) or seconds"),
+    k("time.dem_step_max", "s", "upper bound of the automatic DEM step (the paper's 1e-7 s)"),
+    k("time.rayleigh_fraction", "-", "largest automatic DEM step as a fraction of the Rayleigh time"),
+    k("time.fracture_volumes", "V_frac", "end of the run: fracture volumes of slurry injected"),
+    k("coupling.void_fraction", "-", "void-fraction model: \"divided\" or \"centre\""),
+    k("coupling.min_void_fraction", "-", "lower clamp of the void fraction"),
+    k("coupling.drag_law", "-", "drag law: \"difelice\" (the paper's) or \"gidaspow\""),
+    k("coupling.undisturbed_velocity", "-", "correct the fluid velocity at a particle for its own disturbance (dilute flows)"),
+    k("coupling.fluid_at_particle", "-", "\"cell\" or \"interpolated\": what a particle samples of the fluid, and where its drag goes"),
+    k("sealing.immobile_speed_fraction", "-", "a particle is slow under this fraction of the inlet velocity"),
+    k("sealing.immobile_hold_time", "s", "and immobile after staying slow this long"),
+    k("sealing.closed_coverage", "-", "share of every z-band of a slice that immobile particles must cover to close it"),
+    k("sealing.pressure_rise_factor", "-", "sealed needs the final pressure difference above this multiple of the single-phase one"),
+    k("output.sample_interval", "s", "simulated time between time-series rows"),
+    k("output.vtk_interval", "s", "simulated time between VTK snapshots; 0 = the first and last"),
+    k("output.side_views", "-", "side views in side-view.svg"),
+    k("output.field_interval", "s", "simulated time between an external fluid solver's full field outputs"),
+    k("output.checkpoint_interval", "s", "wall-clock seconds between checkpoints; 0 = only on a signal"),
+    k("external.timeout_s", "s", "longest wait for an answer from OpenFOAM or LIGGGHTS"),
+    k("external.liggghts_processes", "-", "MPI ranks of LIGGGHTS; 1 = without MPI"),
+    k("external.openfoam_processes", "-", "MPI ranks of the OpenFOAM solver; more than 1 decomposes the case"),
+];
+
+/// The key called `name`.
+pub fn case_key(name: &str) -> Option<&'static CaseKey> {
+    CASE_KEYS.iter().find(|k| k.name == name)
+}
+
+/// Every key a resolved case writes, dotted, in its order.
+fn written_keys(case: &Case) -> Vec<(String, toml::Value)> {
+    let t: toml::Table = toml::from_str(&case.to_toml()).expect("a case reads back");
+    let mut out = Vec::new();
+    for (section, v) in t {
+        match v {
+            toml::Value::Table(inner) => {
+                for (key, v) in inner {
+                    out.push((format!("{section}.{key}"), v));
+                }
+            }
+            v => out.push((section, v)),
+        }
+    }
+    out
+}
+
+/// The default of `name` (the paper's baseline), as TOML text.
+pub fn default_of(name: &str) -> Option<String> {
+    written_keys(&Case::default())
+        .into_iter()
+        .find(|(k, _)| k == name)
+        .map(|(_, v)| v.to_string())
+}
+
+/// The range `name` is checked against, as text ("lo to hi unit: what the range is").
+pub fn range_of(name: &str) -> Option<String> {
+    let (lo, hi, unit, why) = super::validate::limit(name)?;
+    Some(format!("{lo:e} to {hi:e}{unit} ({why})"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_key_a_case_writes_is_defined_once() {
+        let written: Vec<String> = written_keys(&Case::default())
+            .into_iter()
+            .map(|(k, _)| k)
+            .collect();
+        let defined: Vec<&str> = CASE_KEYS.iter().map(|k| k.name).collect();
+        let mut a = written.clone();
+        a.sort();
+        let mut b: Vec<String> = defined.iter().map(|s| s.to_string()).collect();
+        b.sort();
+        assert_eq!(a, b, "case keys written and defined differ");
+        assert!(default_of("particles.sleep_speed").is_some());
+        assert!(range_of("fluid.viscosity").unwrap().contains("Pa s"));
+    }
+}
