@@ -525,9 +525,12 @@ pub(crate) fn pair_pass(
             row(i)
         }
     };
+    // A frozen row skips its pairs with frozen partners in either form (a row of every
+    // particle with none frozen is `row`).
+    let any = |i: usize| listed(&(i as u32));
     match rows {
-        Rows::All if parallel => (0..n).into_par_iter().with_min_len(MIN_LEN).for_each(row),
-        Rows::All => (0..n).for_each(row),
+        Rows::All if parallel => (0..n).into_par_iter().with_min_len(MIN_LEN).for_each(any),
+        Rows::All => (0..n).for_each(any),
         Rows::Listed(l) if parallel => l.par_iter().with_min_len(MIN_LEN).for_each(listed),
         Rows::Listed(l) => l.iter().for_each(listed),
     }

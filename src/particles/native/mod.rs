@@ -436,10 +436,9 @@ impl NativeDem {
     /// Whether the passes run on the pool (enough rows to compute, and more than one thread).
     fn parallel(&mut self) -> bool {
         let rows = match &mut self.sleep {
-            Some(sl) if sl.asleep > 0 => {
-                sl.refresh_active(&self.p, &self.nl);
-                sl.active.len()
-            }
+            Some(sl) if sl.asleep > 0 => sl
+                .prepare(&self.p, &self.nl)
+                .map_or(self.p.len(), |a| a.len()),
             _ => self.p.len(),
         };
         rows >= self.parallel_min && rayon::current_num_threads() > 1
@@ -496,12 +495,15 @@ impl NativeDem {
     fn step_parts(&mut self, dt_shear: f64, dt: f64) -> StepParts<'_> {
         let (rows, sleep) = match &mut self.sleep {
             Some(sl) if sl.asleep > 0 => {
-                sl.refresh_active(&self.p, &self.nl);
+                let tolerance = sl.settings.wake_tolerance;
+                let listed = sl.prepare(&self.p, &self.nl).is_some();
                 let signal = contact::SyncPtr(sl.signal.as_mut_ptr());
-                (
-                    Rows::Listed(&sl.active),
-                    Some((sl.settings.wake_tolerance, signal)),
-                )
+                let rows = if listed {
+                    Rows::Listed(&sl.active)
+                } else {
+                    Rows::All
+                };
+                (rows, Some((tolerance, signal)))
             }
             _ => (Rows::All, None),
         };

@@ -107,6 +107,8 @@ pub(crate) struct Sleep {
     pub active_current: bool,
     /// Per particle, what its last pass signalled ([`WAKE`] or 0).
     pub signal: Vec<u8>,
+    /// Whether the passes run over the active rows (`active`) or over every row.
+    pub listed: bool,
     pub counts: SleepCounts,
     /// Scratch: per particle 1 where still (or asleep) at the end of a coupling step.
     calm: Vec<u8>,
@@ -195,6 +197,7 @@ impl Sleep {
             active: Vec::new(),
             active_current: false,
             signal: Vec::new(),
+            listed: false,
             counts: SleepCounts::default(),
             calm: Vec::new(),
             trace: std::env::var_os("FRACSEAL_SLEEP_TRACE").map(|_| Trace::default()),
@@ -222,6 +225,25 @@ impl Sleep {
         for i in 0..p.len() {
             self.wake(p, i);
         }
+    }
+
+    /// Before a pass while some sleep: the rows it runs over. Over the active rows once more
+    /// than half the particles sleep; below that, over every row (a frozen particle's row
+    /// still skips its pairs with frozen partners, and its pass finds its force unchanged:
+    /// the same results), which spares rebuilding the list at every sleep and wake while
+    /// few are asleep and many change (measured on the paper's seal at 3.65 volumes: 4 %
+    /// asleep, 80 sleeps and wakes a coupling step).
+    pub fn prepare(&mut self, p: &Particles, nl: &NeighbourList) -> Option<&[u32]> {
+        self.listed = 2 * self.asleep > p.len();
+        if self.listed {
+            self.refresh_active(p, nl);
+            return Some(&self.active);
+        }
+        if self.signal.len() != p.len() {
+            self.signal.clear();
+            self.signal.resize(p.len(), 0);
+        }
+        None
     }
 
     /// The rows a sub-step computes: every particle not frozen, and every frozen one with a
@@ -275,12 +297,21 @@ impl Sleep {
         if self.asleep == 0 {
             return;
         }
-        if counted {
+        if counted && self.listed {
             self.counts.skipped_rows += n - self.active.len() as u64;
         }
         let mut changed = false;
-        for a in 0..self.active.len() {
-            let i = self.active[a] as usize;
+        let rows = if self.listed {
+            self.active.len()
+        } else {
+            p.len()
+        };
+        for a in 0..rows {
+            let i = if self.listed {
+                self.active[a] as usize
+            } else {
+                a
+            };
             match p.sleep[i] {
                 DROWSY => {
                     let (mut scale, mut touching) = (0.0, 0u32);
