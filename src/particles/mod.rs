@@ -91,7 +91,7 @@ pub trait ParticleSolver {
         None
     }
     /// Per particle, in the order of `state()`: whether it is asleep (None where the backend
-    /// does not sleep).
+    /// cannot sleep; the native DEM answers with sleeping off too, all false).
     fn asleep(&self) -> Option<Vec<bool>> {
         None
     }

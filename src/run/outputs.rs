@@ -129,7 +129,7 @@ pub const OUTPUTS: &[Output] = &[
     o(P, "id", "-", "particle id (insertion order)"),
     o(P, "immobile", "-", "1 where the sealing monitor called the particle immobile at its last sample"),
     o(P, "coordination", "-", "particles this one overlaps (|x_i - x_j| < r_i + r_j; walls not counted)"),
-    o(P, "asleep", "-", "1 where the particle is asleep (native DEM with `particles.sleep` on)"),
+    o(P, "asleep", "-", "1 where the particle is asleep (native DEM only; 0 everywhere with `particles.sleep` off)"),
     o(P, "contact_force", "N", "|contact + wall force| of the last force evaluation (native DEM only)"),
     o(P, "fluid_force", "N", "the fluid's force on the particle, drag K (u - v) plus pressure gradient and viscous force (native DEM only)"),
     o(F, "voidfraction", "-", "void fraction eps handed to the fluid (CFDEM's name)"),

@@ -933,7 +933,7 @@ impl ParticleSolver for NativeDem {
     }
 
     fn asleep(&self) -> Option<Vec<bool>> {
-        self.sleep.as_ref()?;
+        // All false with sleeping off: the native DEM's snapshots always hold the array.
         Some(self.p.sleep.iter().map(|&s| s != state::AWAKE).collect())
     }
 
