@@ -133,3 +133,40 @@ fn thresholds_that_never_trigger_give_the_run_without_sleeping() {
         .skip(1)
         .all(|l| l.ends_with(",0")));
 }
+
+#[test]
+fn a_resume_changes_only_the_sleep_keys_and_records_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    run_with(&out, "1", &["time.fracture_volumes=0.3"]);
+    let case_before = std::fs::read(out.join("case.toml")).unwrap();
+    let resume = |set: &str| {
+        bin()
+            .args(["run", "--quiet", "--resume"])
+            .arg(&out)
+            .args(["--fracture-volumes", "0.4", "--set", set])
+            .output()
+            .unwrap()
+    };
+    let o = resume("particles.friction=0.2");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("particles.friction") && err.contains("particles.sleep"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(out.join("case.toml")).unwrap(), case_before);
+    let o = resume("particles.sleep=true");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let c = &s["changed_on_resume"][0];
+    assert_eq!(c["key"], "particles.sleep");
+    assert_eq!(
+        (c["from"].as_str(), c["to"].as_str()),
+        (Some("false"), Some("true"))
+    );
+    assert_eq!(s["sleep"], serde_json::json!(true));
+    let case = String::from_utf8(std::fs::read(out.join("case.toml")).unwrap()).unwrap();
+    assert!(case.contains("sleep = true"));
+}

@@ -45,7 +45,9 @@ pub struct RunArgs {
     #[arg(long, short)]
     pub quiet: bool,
     /// Set one case key over the file (repeatable), checked like the file's own keys and
-    /// kept in the resolved case: `--set particles.friction=0.4`.
+    /// kept in the resolved case: `--set particles.friction=0.4`. With --resume, only the
+    /// sleep keys (`particles.sleep`, `sleep_speed`, `sleep_time`, `wake_tolerance`,
+    /// `wake_fluid_tolerance`): a branch of the run from its checkpoint.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<fracseal::case::Override>,
 }
