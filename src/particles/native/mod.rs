@@ -453,8 +453,14 @@ impl NativeDem {
     /// `counted`: the pass was a sub-step.
     fn after_pass(&mut self, counted: bool) {
         if let Some(sl) = &mut self.sleep {
-            let (pl, w, wl) = (&self.pair_law, &self.walls, &self.wall_law);
-            sl.after_pass(&mut self.p, &self.nl, &self.buf, pl, w, wl, counted);
+            let c = sleep::Contacts {
+                nl: &self.nl,
+                buf: &self.buf,
+                pair_law: &self.pair_law,
+                walls: &self.walls,
+                wall_law: &self.wall_law,
+            };
+            sl.after_pass(&mut self.p, &c, counted);
         }
     }
 
@@ -878,10 +884,14 @@ impl ParticleSolver for NativeDem {
             self.steps += 1;
         }
         if let Some(sl) = &mut self.sleep {
-            let (pl, w, wl) = (&self.pair_law, &self.walls, &self.wall_law);
-            let g = self.settings.gravity;
-            let elapsed = dt * steps as f64;
-            sl.fall_asleep(&mut self.p, &self.nl, &self.buf, pl, w, wl, g, elapsed);
+            let c = sleep::Contacts {
+                nl: &self.nl,
+                buf: &self.buf,
+                pair_law: &self.pair_law,
+                walls: &self.walls,
+                wall_law: &self.wall_law,
+            };
+            sl.fall_asleep(&mut self.p, &c, self.settings.gravity, dt * steps as f64);
         }
         Ok(())
     }

@@ -135,22 +135,34 @@ struct Trace {
     fluid_wakes: u64,
 }
 
+/// What the sleep rules read of the contacts: the list, the pair buffer, the laws, the walls.
+#[derive(Clone, Copy)]
+pub(crate) struct Contacts<'a> {
+    pub nl: &'a NeighbourList,
+    pub buf: &'a PairBuffer,
+    pub pair_law: &'a ContactLaw,
+    pub walls: &'a Walls,
+    pub wall_law: &'a ContactLaw,
+}
+
 /// Every touching contact of particle i as `(force on i, |F_t|, |F_n|, friction coefficient)`,
 /// the force as the last pass computed it (pairs from the pair buffer, walls evaluated at
 /// their current history without advancing it), the two magnitudes as the contact would hold
 /// them at rest: the tangential spring k_t |shear| and the normal spring k_n dn, the forces a
 /// frozen contact keeps (the damping terms vanish at rest).
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn contacts_of(
     i: usize,
     p: &Particles,
-    nl: &NeighbourList,
-    buf: &PairBuffer,
-    pair_law: &ContactLaw,
-    walls: &Walls,
-    wall_law: &ContactLaw,
+    c: &Contacts,
     mut each: impl FnMut(Vec3, f64, f64, f64),
 ) {
+    let Contacts {
+        nl,
+        buf,
+        pair_law,
+        walls,
+        wall_law,
+    } = *c;
     let (xi, ri, mi) = (p.x[i], p.radius[i], p.mass[i]);
     let (s, e) = (nl.gather_start[i] as usize, nl.gather_start[i + 1] as usize);
     for &g in &nl.gather[s..e] {
@@ -278,17 +290,7 @@ impl Sleep {
 
     /// Between sub-steps: drowsy particles (just evaluated at rest) record their values at
     /// sleep and freeze; frozen ones that signalled wake. Counts the sub-step.
-    #[allow(clippy::too_many_arguments)]
-    pub fn after_pass(
-        &mut self,
-        p: &mut Particles,
-        nl: &NeighbourList,
-        buf: &PairBuffer,
-        pair_law: &ContactLaw,
-        walls: &Walls,
-        wall_law: &ContactLaw,
-        counted: bool,
-    ) {
+    pub fn after_pass(&mut self, p: &mut Particles, c: &Contacts, counted: bool) {
         let n = p.len() as u64;
         if counted {
             self.counts.particle_steps += n;
@@ -315,7 +317,7 @@ impl Sleep {
             match p.sleep[i] {
                 DROWSY => {
                     let (mut scale, mut touching) = (0.0, 0u32);
-                    contacts_of(i, p, nl, buf, pair_law, walls, wall_law, |f, _, _, _| {
+                    contacts_of(i, p, c, |f, _, _, _| {
                         scale += f.norm();
                         touching += 1;
                     });
@@ -327,11 +329,7 @@ impl Sleep {
                 }
                 FROZEN if self.signal[i] == WAKE => {
                     self.signal[i] = 0;
-                    p.sleep[i] = AWAKE;
-                    p.calm_s[i] = 0.0;
-                    self.asleep -= 1;
-                    self.counts.wakes += 1;
-                    changed = true;
+                    self.wake(p, i);
                 }
                 _ => {}
             }
@@ -343,19 +341,9 @@ impl Sleep {
 
     /// At the end of a coupling step of `elapsed` seconds: book each awake particle's calm
     /// time, and put to sleep those calm for the hold time whose touching partners are all
-    /// calm or asleep (module docs).
-    #[allow(clippy::too_many_arguments)]
-    pub fn fall_asleep(
-        &mut self,
-        p: &mut Particles,
-        nl: &NeighbourList,
-        buf: &PairBuffer,
-        pair_law: &ContactLaw,
-        walls: &Walls,
-        wall_law: &ContactLaw,
-        gravity: Vec3,
-        elapsed: f64,
-    ) {
+    /// still or asleep (module docs).
+    pub fn fall_asleep(&mut self, p: &mut Particles, c: &Contacts, gravity: Vec3, elapsed: f64) {
+        let (nl, buf) = (c.nl, c.buf);
         let s = self.settings;
         let n = p.len();
         let mut calm = std::mem::take(&mut self.calm);
@@ -370,20 +358,11 @@ impl Sleep {
             let mut ok = still;
             if still || self.trace.is_some() {
                 let (mut scale, mut touching, mut sliding) = (0.0, 0u32, false);
-                contacts_of(
-                    i,
-                    p,
-                    nl,
-                    buf,
-                    pair_law,
-                    walls,
-                    wall_law,
-                    |f, ft, fn_, mu| {
-                        scale += f.norm();
-                        touching += 1;
-                        sliding |= ft > COULOMB_FRACTION * mu * fn_;
-                    },
-                );
+                contacts_of(i, p, c, |f, ft, fn_, mu| {
+                    scale += f.norm();
+                    touching += 1;
+                    sliding |= ft > COULOMB_FRACTION * mu * fn_;
+                });
                 let fluid = p.drag_k[i] * (p.fluid_u[i] - p.v[i]) + p.f_ext[i];
                 let net = p.force[i] + fluid + gravity * p.mass[i];
                 let balanced = net.norm() < s.wake_tolerance * scale;
