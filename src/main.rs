@@ -7,8 +7,6 @@ use fracseal::run::StopToken;
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 
 #[macro_use]
 mod cli;
@@ -116,28 +114,17 @@ enum BenchWhat {
     Energy(cli::bench_energy::EnergyBenchArgs),
 }
 
-/// SIGINT, SIGTERM and SIGHUP stop a run through `stop` (it records which signal): the run
-/// ends at the next step with a true results folder. A second signal while the first is being
-/// handled ends the process at once (exit 128 + the signal).
-fn install_signal_handlers(stop: &StopToken) -> Result<()> {
-    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-    let signalled = Arc::new(AtomicBool::new(false));
-    for sig in [SIGINT, SIGTERM, SIGHUP] {
-        signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, signalled.clone())?;
-        signal_hook::flag::register(sig, signalled.clone())?;
-        signal_hook::flag::register_usize(sig, stop.cell(), sig as usize)?;
-    }
-    Ok(())
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let stop = StopToken::new();
     // Only `run` and `sweep` watch the token (they stop at the next step with a true results
     // folder); every other command keeps the default, so a signal ends it at once instead of
     // being swallowed.
+    // A run ends at once on a signal that comes more than REPEAT_GRACE_S after the first; a
+    // sweep never does: it passes every signal on to its runs and waits for them.
     if matches!(cli.command, Command::Run(_) | Command::Sweep(_)) {
-        if let Err(e) = install_signal_handlers(&stop) {
+        let force = matches!(cli.command, Command::Run(_));
+        if let Err(e) = stop.install_signal_handlers(force) {
             eprintln!("error: installing the signal handlers: {e:#}");
             return ExitCode::FAILURE;
         }

@@ -144,7 +144,7 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
     );
     check_mem(&args.mem)?;
     let case = Case::load_with(case_path, &args.set)?;
-    fracseal::run::results::claim_folder(out, args.overwrite, Some(case_path))?;
+    let _lock = fracseal::run::results::claim_folder(out, args.overwrite, Some(case_path))?;
     let dir = write_case(
         &case,
         &case_path.display().to_string(),

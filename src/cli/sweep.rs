@@ -92,12 +92,20 @@ pub fn run(args: SweepArgs, stop: &StopToken) -> Result<Exit> {
 }
 
 fn collect(dir: &Path, quiet: bool) -> Result<Exit> {
-    if let Some(pid) = sweep::local::running_sweep(dir) {
+    anyhow::ensure!(
+        dir.is_dir(),
+        "{} is not a folder: give a sweep folder (fracseal sweep FILE --out DIR made it)",
+        dir.display()
+    );
+    if let Some(h) = sweep::local::running_sweep(dir) {
         anyhow::bail!(
-            "a sweep (pid {pid}) is running in {}; it writes the tables, figures and report when it ends",
-            dir.display()
+            "a sweep is running in {}: {}; it writes the tables, figures and report when it ends",
+            dir.display(),
+            h.describe()
         );
     }
+    // One writer: the tables are written under the folder's lock.
+    let _lock = fracseal::io::lock::FolderLock::acquire(dir)?;
     let (c, figures) = sweep::write_outputs(dir, None)?;
     let incomplete: Vec<&sweep::collect::RunRow> =
         c.runs.iter().filter(|r| !r.complete()).collect();

@@ -3,6 +3,7 @@
 //! decided by `run/`.
 
 pub mod foam;
+pub mod lock;
 pub mod vtk;
 
 use anyhow::{anyhow, Context, Result};

@@ -146,6 +146,16 @@ impl RunSpec {
                 dir.display()
             )
         })?;
+        // A live writer (its lock: on this machine the same process since the same boot, on
+        // another its heartbeat fresh) is named; a dead one's "running" is a crash's.
+        if let Some(h) = crate::io::lock::live_holder(dir) {
+            bail!(
+                "the run in {} is still running: {}; stop it first (`kill -TERM {}` leaves a checkpoint)",
+                dir.display(),
+                h.describe(),
+                h.pid
+            );
+        }
         let case_toml = dir.join("case.toml");
         let mut case = Case::load(&case_toml)?;
         let end = case.time.fracture_volumes;
@@ -154,18 +164,6 @@ impl RunSpec {
                 "the run in {} is complete (at {end} fracture volumes): nothing to resume; to run it on, give `--fracture-volumes V` with V above {end}",
                 dir.display()
             ),
-            Some("running") => {
-                let pid = summary["pid"].as_u64();
-                let here = summary["host"].as_str() == Some(results::host_name().as_str());
-                if let (Some(pid), true) = (pid, here) {
-                    ensure!(
-                        pid == std::process::id() as u64
-                            || !Path::new(&format!("/proc/{pid}")).exists(),
-                        "the run in {} is still running (pid {pid} on this machine); stop it first (kill -TERM {pid} leaves a checkpoint)",
-                        dir.display()
-                    );
-                }
-            }
             _ => {}
         }
         let case_before = case.clone();
@@ -545,6 +543,9 @@ fn fresh_start(
 /// restored before the folder is touched, so a refused resume changes nothing.
 fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
     let dir = &spec.out;
+    // One writer: before anything reads the checkpoint (a second resume at once is refused
+    // here, with the first named) or a backend writes its case into the folder.
+    let lock = crate::io::lock::FolderLock::acquire(dir)?;
     let ckpt = checkpoint::find(dir)?;
     let manifest = checkpoint::manifest(&ckpt)?;
     // The checkpoint is of the folder's case as it stands, with its own end volume where
@@ -628,7 +629,7 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
         immobile,
         next_view,
     } = output;
-    let results = ResultsFolder::reopen(dir, info.clone(), folder)?;
+    let results = ResultsFolder::reopen(dir, info.clone(), folder, lock)?;
     results.log(&format!(
         "fracseal {} resumed the run from its checkpoint at coupling step {steps} (t = {:.6e} s, {:.4} fracture volumes; {} fluid, {} particles, {})",
         version(),

@@ -43,6 +43,8 @@ pub struct ResultsFolder {
     info: Value,
     /// When the running summary's heartbeat was last written.
     beat: Instant,
+    /// One writer per folder, for the run's life.
+    _lock: crate::io::lock::FolderLock,
 }
 
 /// Where a results folder stands at a checkpoint: what [`ResultsFolder::reopen`] needs to
@@ -118,70 +120,192 @@ pub fn utc_now() -> String {
     humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string()
 }
 
-/// This machine's host name ("unknown" where it cannot be read).
-pub fn host_name() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .map(|h| h.trim().to_string())
-        .ok()
-        .filter(|h| !h.is_empty())
-        .or_else(|| std::env::var("HOSTNAME").ok())
-        .unwrap_or_else(|| "unknown".into())
-}
+pub use crate::io::lock::host_name;
 
-/// The file that says fracseal made a folder: `--overwrite` removes no folder without it.
+/// The file that says fracseal made a folder: `--overwrite` removes no folder without it. It
+/// names the folder it was written for, so a marker copied into another folder does not make
+/// that one fracseal's.
 pub const MARKER: &str = ".fracseal";
 
-/// Make `dir` ready to be written by fracseal: create it, or accept it empty; a non-empty
-/// folder is removed only with `overwrite` and only if fracseal made it (it holds [`MARKER`])
-/// and it is none of the folders that hold a user's files: the folder of `keep` (the case
-/// file), the current folder, the home folder, `/`. Then write the marker.
-pub fn claim_folder(dir: &Path, overwrite: bool, keep: Option<&Path>) -> Result<()> {
-    if dir.exists() {
-        ensure!(dir.is_dir(), "{} exists and is not a folder", dir.display());
-        let empty = dir
-            .read_dir()
+/// The names fracseal writes at the top of the folders it makes (run, sweep and generated
+/// folders), besides hidden `.*.tmp` files and SLURM's `*.out` logs: anything else in a folder
+/// is a user's, and `--overwrite` refuses to remove it.
+const WRITTEN: &[&str] = &[
+    MARKER,
+    crate::io::lock::LOCK_FILE,
+    ".fracseal-sweep",
+    ".sweep.lock",
+    "case.toml",
+    "timeseries.csv",
+    "summary.json",
+    "run.log",
+    "flow.svg",
+    "side-view.svg",
+    "view.py",
+    "view.png",
+    "vtk",
+    "checkpoint",
+    "checkpoint.tmp",
+    "checkpoint.old",
+    "openfoam",
+    "liggghts",
+    "job.slurm",
+    "manifest.toml",
+    "manifest.json",
+    "sweep.toml",
+    "sweep.slurm",
+    "runs.txt",
+    "runs",
+    "cases",
+    "logs",
+    "figures",
+    "sweep.csv",
+    "points.csv",
+    "regime.csv",
+    "report.html",
+];
+
+/// The marker's text for `dir` (its canonical path).
+fn marker_text(dir: &Path) -> String {
+    format!(
+        "This folder was written by fracseal; `--overwrite` may remove it whole.\nfolder: {}\n",
+        dir.display()
+    )
+}
+
+/// Entries at the top of `dir` that fracseal does not write (its lock files apart).
+fn foreign_entries(dir: &Path) -> Result<Vec<String>> {
+    let mut foreign = Vec::new();
+    for e in dir
+        .read_dir()
+        .with_context(|| format!("reading {}", dir.display()))?
+    {
+        let name = e
             .with_context(|| format!("reading {}", dir.display()))?
-            .next()
-            .is_none();
-        if !empty {
-            ensure!(
-                overwrite,
-                "the folder {} exists and is not empty; choose another --out or pass --overwrite",
-                dir.display()
-            );
-            let real = dir
-                .canonicalize()
-                .with_context(|| format!("resolving {}", dir.display()))?;
-            let mut protected: Vec<PathBuf> = vec![PathBuf::from("/")];
-            protected.extend(std::env::current_dir().ok());
-            protected.extend(std::env::var_os("HOME").map(PathBuf::from));
-            if let Some(k) = keep.and_then(|k| k.canonicalize().ok()) {
-                protected.extend(k.parent().map(Path::to_path_buf));
-            }
-            for p in protected {
-                if p.canonicalize()
-                    .is_ok_and(|p| p == real || p.starts_with(&real))
-                {
-                    bail!(
-                        "--overwrite refuses to remove {}: it holds {} (the current, home or case file's folder); choose another --out",
-                        dir.display(),
-                        p.display()
-                    );
-                }
-            }
-            ensure!(
-                dir.join(MARKER).is_file(),
-                "--overwrite refuses to remove {}: fracseal did not make it (no {MARKER} file in it); remove it yourself or choose another --out",
-                dir.display()
-            );
-            std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
+            .file_name()
+            .to_string_lossy()
+            .into_owned();
+        let ours = WRITTEN.contains(&name.as_str())
+            || name.starts_with(".fracseal.lock.")
+            || (name.starts_with('.') && name.ends_with(".tmp"))
+            || name.ends_with(".out");
+        if !ours {
+            foreign.push(name);
         }
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    write_atomic(
-        &dir.join(MARKER),
-        b"This folder was written by fracseal; `--overwrite` may remove it whole.\n",
-    )
+    foreign.sort();
+    Ok(foreign)
+}
+
+/// A live writer's lock anywhere under `dir` (a sweep's runs sit two levels down).
+fn live_lock_under(dir: &Path, depth: usize) -> Option<(PathBuf, crate::io::lock::Holder)> {
+    for e in dir.read_dir().ok()?.flatten() {
+        let path = e.path();
+        if e.file_type().is_ok_and(|t| t.is_dir()) {
+            if let Some(h) = crate::io::lock::live_holder(&path) {
+                return Some((path, h));
+            }
+            if depth > 0 {
+                if let Some(found) = live_lock_under(&path, depth - 1) {
+                    return Some(found);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Make `dir` ready to be written by fracseal and take its lock ([`FolderLock`]: one writer
+/// per folder, held until the returned lock is dropped): create it, or accept it empty; a
+/// non-empty folder is cleared only with `overwrite`, only if fracseal made it (it holds a
+/// [`MARKER`] written for this folder), holds nothing fracseal did not write, no live writer
+/// works under it, and it is none of the folders that hold a user's files: the folder of
+/// `keep` (the case file), the current folder, the home folder, `/`. Then write the marker.
+///
+/// [`FolderLock`]: crate::io::lock::FolderLock
+pub fn claim_folder(
+    dir: &Path,
+    overwrite: bool,
+    keep: Option<&Path>,
+) -> Result<crate::io::lock::FolderLock> {
+    ensure!(
+        !dir.exists() || dir.is_dir(),
+        "{} exists and is not a folder",
+        dir.display()
+    );
+    let lock = crate::io::lock::FolderLock::acquire(dir)?;
+    let real = dir
+        .canonicalize()
+        .with_context(|| format!("resolving {}", dir.display()))?;
+    let entries: Vec<PathBuf> = dir
+        .read_dir()
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.file_name() != Some(std::ffi::OsStr::new(crate::io::lock::LOCK_FILE)))
+        .collect();
+    if !entries.is_empty() {
+        ensure!(
+            overwrite,
+            "the folder {} exists and is not empty; choose another --out or pass --overwrite",
+            dir.display()
+        );
+        let mut protected: Vec<PathBuf> = vec![PathBuf::from("/")];
+        protected.extend(std::env::current_dir().ok());
+        protected.extend(std::env::var_os("HOME").map(PathBuf::from));
+        if let Some(k) = keep.and_then(|k| k.canonicalize().ok()) {
+            protected.extend(k.parent().map(Path::to_path_buf));
+        }
+        for p in protected {
+            if p.canonicalize()
+                .is_ok_and(|p| p == real || p.starts_with(&real))
+            {
+                bail!(
+                    "--overwrite refuses to remove {}: it holds {} (the current, home or case file's folder); choose another --out",
+                    dir.display(),
+                    p.display()
+                );
+            }
+        }
+        let marker = std::fs::read_to_string(dir.join(MARKER)).map_err(|_| {
+            anyhow::anyhow!(
+                "--overwrite refuses to remove {}: fracseal did not make it (no {MARKER} file in it); remove it yourself or choose another --out",
+                dir.display()
+            )
+        })?;
+        // Markers of fracseal builds before this one name no folder.
+        if let Some(made_for) = marker.lines().find_map(|l| l.strip_prefix("folder: ")) {
+            ensure!(
+                Path::new(made_for) == real,
+                "--overwrite refuses to remove {}: its {MARKER} was written for {made_for} (copied or moved here); remove the folder yourself or choose another --out",
+                dir.display()
+            );
+        }
+        let foreign = foreign_entries(dir)?;
+        ensure!(
+            foreign.is_empty(),
+            "--overwrite refuses to remove {}: it holds files fracseal did not write: {}; move them out (or remove the folder yourself) and run again",
+            dir.display(),
+            foreign.join(", ")
+        );
+        if let Some((sub, h)) = live_lock_under(dir, 2) {
+            bail!(
+                "--overwrite refuses to remove {}: {} is in use by {}; wait for it to end or stop it",
+                dir.display(),
+                sub.display(),
+                h.describe()
+            );
+        }
+        for p in entries {
+            let removed = if p.is_dir() && !p.is_symlink() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            removed.with_context(|| format!("clearing {}", p.display()))?;
+        }
+    }
+    write_atomic(&dir.join(MARKER), marker_text(&real).as_bytes())?;
+    Ok(lock)
 }
 
 impl ResultsFolder {
@@ -195,7 +319,7 @@ impl ResultsFolder {
         overwrite: bool,
         info: Value,
     ) -> Result<Self> {
-        claim_folder(dir, overwrite, case_file)?;
+        let lock = claim_folder(dir, overwrite, case_file)?;
         std::fs::create_dir_all(dir.join("vtk"))
             .with_context(|| format!("creating {}", dir.display()))?;
         write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
@@ -213,6 +337,7 @@ impl ResultsFolder {
             side_views: Vec::new(),
             info,
             beat: Instant::now(),
+            _lock: lock,
         };
         folder.write_summary("running", None, None)?;
         Ok(folder)
@@ -221,7 +346,13 @@ impl ResultsFolder {
     /// Open the folder of a run to go on from a checkpoint's `state`: timeseries.csv is cut
     /// back to the checkpoint's rows (whatever the lost part of the run wrote after it goes),
     /// the .pvd series to its snapshots, and the summary says "running" again with `info`.
-    pub fn reopen(dir: &Path, info: Value, state: FolderState) -> Result<Self> {
+    /// `lock` is the folder's, taken by the caller before it read the checkpoint.
+    pub fn reopen(
+        dir: &Path,
+        info: Value,
+        state: FolderState,
+        lock: crate::io::lock::FolderLock,
+    ) -> Result<Self> {
         let path = dir.join("timeseries.csv");
         let csv_file = std::fs::OpenOptions::new()
             .append(true)
@@ -289,6 +420,7 @@ impl ResultsFolder {
             side_views: state.side_views,
             info,
             beat: Instant::now(),
+            _lock: lock,
         };
         folder.write_summary("running", None, None)?;
         Ok(folder)
@@ -533,6 +665,39 @@ pub fn run_parameters(case: &Case) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// b78a3a1: the marker was the same text everywhere, so a copied marker let `--overwrite`
+    /// wipe any folder, and a user's files in a results folder went with it unannounced.
+    #[test]
+    fn an_overwrite_refuses_a_copied_marker_and_a_folder_with_a_users_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = dir.path().join("run");
+        drop(claim_folder(&run, false, None).unwrap());
+        std::fs::write(run.join("summary.json"), "{}").unwrap();
+        // A user's notes beside the outputs: listed, and nothing is removed.
+        std::fs::write(run.join("notes.txt"), "mine").unwrap();
+        let e = claim_folder(&run, true, None).unwrap_err().to_string();
+        assert!(e.contains("files fracseal did not write: notes.txt"), "{e}");
+        assert!(run.join("notes.txt").is_file() && run.join("summary.json").is_file());
+        std::fs::remove_file(run.join("notes.txt")).unwrap();
+        // The marker copied into another folder does not make that one fracseal's.
+        let other = dir.path().join("other");
+        std::fs::create_dir(&other).unwrap();
+        std::fs::copy(run.join(MARKER), other.join(MARKER)).unwrap();
+        std::fs::write(other.join("case.toml"), "").unwrap();
+        let e = claim_folder(&other, true, None).unwrap_err().to_string();
+        assert!(e.contains("was written for"), "{e}");
+        assert!(other.join("case.toml").is_file());
+        // Its own folder is cleared (the lock apart, released after).
+        drop(claim_folder(&run, true, None).unwrap());
+        let left: Vec<_> = run
+            .read_dir()
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(left, [std::ffi::OsString::from(MARKER)]);
+    }
 
     /// The figure's parameter line says what was run, whatever the title says.
     #[test]

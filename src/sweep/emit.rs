@@ -31,7 +31,7 @@ pub fn emit_slurm(
     opts: &LocalOptions,
     slurm: &SlurmOptions,
 ) -> Result<PathBuf> {
-    prepare(dir, sweep, opts.overwrite)?;
+    let _lock = prepare(dir, sweep, opts.overwrite)?;
     let manifest = Manifest::of(sweep);
     write_atomic(&dir.join("sweep.toml"), sweep.text.as_bytes())?;
     write_atomic(

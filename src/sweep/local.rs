@@ -4,7 +4,7 @@
 //! - **The folder.** `--out DIR` gets fracseal's marker and a sweep marker
 //!   ([`SWEEP_MARKER`]). A folder holding the sweep marker is resumed; any other non-empty
 //!   folder is refused, and `--overwrite` removes it only under [`claim_folder`]'s rules. A
-//!   lock file holding the sweep's pid keeps two sweeps out of one folder.
+//!   folder lock ([`crate::io::lock`]) keeps a second writer out of it.
 //! - **Each run** gets `DIR/cases/<run>.toml` (its resolved case) and is started as
 //!   `fracseal run DIR/cases/<run>.toml --out DIR/runs/<run> --threads T --quiet`, its stderr
 //!   in `DIR/logs/<run>.log`. Children get their own process group, so a terminal's Ctrl-C
@@ -35,8 +35,6 @@ use std::time::{Duration, Instant};
 
 /// The file that says a folder is a sweep folder.
 pub const SWEEP_MARKER: &str = ".fracseal-sweep";
-/// The lock file of a running sweep: its pid.
-const LOCK: &str = ".sweep.lock";
 
 /// How to run a sweep locally.
 #[derive(Debug, Clone)]
@@ -158,23 +156,18 @@ fn action(
     })
 }
 
-/// The pid of a sweep running in `dir` (its lock file names a live process).
-pub fn running_sweep(dir: &Path) -> Option<i32> {
-    let pid: i32 = std::fs::read_to_string(dir.join(LOCK))
-        .ok()?
-        .trim()
-        .parse()
-        .ok()?;
-    process_alive(pid).then_some(pid)
+/// The sweep (or other writer) alive in `dir`, by its folder lock.
+pub fn running_sweep(dir: &Path) -> Option<crate::io::lock::Holder> {
+    crate::io::lock::live_holder(dir)
 }
 
-fn process_alive(pid: i32) -> bool {
-    // SAFETY: kill with signal 0 only checks that the process exists.
-    pid > 0 && unsafe { libc::kill(pid, 0) } == 0
-}
-
-/// Make `dir` the sweep's folder (module docs) and take its lock.
-pub(crate) fn prepare(dir: &Path, sweep: &Sweep, overwrite: bool) -> Result<()> {
+/// Make `dir` the sweep's folder (module docs) and take its lock (held until the returned
+/// lock drops).
+pub(crate) fn prepare(
+    dir: &Path,
+    sweep: &Sweep,
+    overwrite: bool,
+) -> Result<crate::io::lock::FolderLock> {
     let nonempty = dir
         .read_dir()
         .map(|mut d| d.next().is_some())
@@ -186,27 +179,20 @@ pub(crate) fn prepare(dir: &Path, sweep: &Sweep, overwrite: bool) -> Result<()> 
             dir.display()
         );
     }
-    if let Ok(pid) = std::fs::read_to_string(dir.join(LOCK)) {
-        let pid: i32 = pid.trim().parse().unwrap_or(0);
-        ensure!(
-            !process_alive(pid) || pid == std::process::id() as i32,
-            "another sweep (pid {pid}) is running in {}; wait for it or stop it first",
-            dir.display()
-        );
-    }
-    if overwrite || !nonempty {
-        claim_folder(dir, overwrite, Some(&sweep.file))?;
-    }
+    let lock = if overwrite || !nonempty {
+        claim_folder(dir, overwrite, Some(&sweep.file))?
+    } else {
+        crate::io::lock::FolderLock::acquire(dir)?
+    };
     write_atomic(
         &dir.join(SWEEP_MARKER),
         b"This folder holds a fracseal sweep; `fracseal sweep` resumes it.\n",
     )?;
-    write_atomic(&dir.join(LOCK), std::process::id().to_string().as_bytes())?;
     for sub in ["runs", "cases", "logs"] {
         std::fs::create_dir_all(dir.join(sub))
             .with_context(|| format!("creating {}", dir.join(sub).display()))?;
     }
-    Ok(())
+    Ok(lock)
 }
 
 /// The last injected volume a running run's timeseries.csv holds, in fracture volumes.
@@ -258,10 +244,8 @@ pub fn run_local(
             action(dir, planned(&manifest, &run.name), &run.case, opts)?;
         }
     }
-    prepare(dir, sweep, opts.overwrite)?;
-    let result = run_in(sweep, dir, &manifest, opts, stop);
-    let _ = std::fs::remove_file(dir.join(LOCK));
-    result
+    let _lock = prepare(dir, sweep, opts.overwrite)?;
+    run_in(sweep, dir, &manifest, opts, stop)
 }
 
 fn run_in(
@@ -322,26 +306,45 @@ fn run_in(
         .progress_chars("=> ");
     let mut active: Vec<Active> = Vec::new();
     let mut queue = queue.into_iter();
-    let mut forwarded = false;
+    // Signals passed on so far: every one the sweep receives goes on to every running run
+    // (a run takes quick repeats as one request), and the sweep waits for them to end.
+    let mut forwarded = 0;
     let mut done = outcome.skipped;
     loop {
-        if stop.is_stopped() && !forwarded {
-            forwarded = true;
+        let received = stop.signals_received().max(usize::from(stop.is_stopped()));
+        if received > forwarded {
             let sig = stop.signal().unwrap_or(libc::SIGTERM);
-            for a in &active {
-                // SAFETY: signalling our own child by its pid.
-                unsafe { libc::kill(a.child.id() as i32, sig) };
+            for _ in forwarded..received {
+                for a in &active {
+                    // SAFETY: signalling our own child by its pid.
+                    unsafe { libc::kill(a.child.id() as i32, sig) };
+                }
             }
-            say(format!(
-                "sweep: {}; stopping {} running runs",
-                stop.reason(),
-                active.len()
-            ));
+            if forwarded == 0 {
+                say(format!(
+                    "sweep: {}; stopping {} running runs",
+                    stop.reason(),
+                    active.len()
+                ));
+            }
+            forwarded = received;
         }
         while active.len() < opts.jobs && !stop.is_stopped() {
             let Some((act, name, end)) = queue.next() else {
                 break;
             };
+            // A run still alive in its folder (left by an earlier sweep that was killed, or
+            // started by hand) is never started a second time.
+            if let Some(h) = crate::io::lock::live_holder(&dir.join("runs").join(&name)) {
+                done += 1;
+                overall.set_position(done as u64);
+                say(format!(
+                    "[{done}/{total}] {name}: not started: still running as {}",
+                    h.describe()
+                ));
+                outcome.failed.push(name);
+                continue;
+            }
             let child = match spawn(dir, &name, act, end, opts) {
                 Ok(c) => c,
                 Err(e) => {
@@ -472,11 +475,29 @@ fn spawn(dir: &Path, name: &str, act: Action, end: f64, opts: &LocalOptions) -> 
         .append(true)
         .open(dir.join("logs").join(format!("{name}.log")))
         .context("opening the run's log")?;
+    let sweep_pid = std::process::id() as libc::pid_t;
     cmd.stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(log)
         // Its own process group: a terminal's Ctrl-C reaches it through the sweep only.
         .process_group(0);
+    // The run dies with the sweep: SIGTERM (a checkpoint, then partial) when the sweep ends
+    // without stopping it, even by SIGKILL. The parent-death signal fires when the thread
+    // that spawned the child exits: runs are spawned from the sweep's main thread, which
+    // lives as long as the process. A sweep that died before the prctl leaves the child
+    // orphaned already: it ends at once.
+    // SAFETY: prctl, getppid and _exit are async-signal-safe, as pre_exec requires.
+    unsafe {
+        cmd.pre_exec(move || {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            if libc::getppid() != sweep_pid {
+                libc::_exit(143);
+            }
+            Ok(())
+        });
+    }
     cmd.spawn()
         .with_context(|| format!("starting {} for {name}", opts.exe.display()))
 }
