@@ -302,33 +302,54 @@ fn resume_refuses_what_it_cannot_continue() {
 fn a_corrupt_checkpoint_is_refused_and_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let (_, out) = stopped_by_sigterm(dir.path(), "corrupt");
-    let fluid = out.join("checkpoint/fluid/native-fluid.bin");
-    let mut bytes = std::fs::read(&fluid).unwrap();
-    let at = bytes.len() / 2;
-    for b in &mut bytes[at..at + 8] {
-        *b = !*b;
+    // Every file of the checkpoint, the manifest included (issue 30: b78a3a1 resumed 8 bytes
+    // overwritten in fluid/native-fluid.bin into other results without a warning).
+    let mut files: Vec<PathBuf> = Vec::new();
+    let mut stack = vec![out.join("checkpoint")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                files.push(p);
+            }
+        }
     }
-    std::fs::write(&fluid, &bytes).unwrap();
+    files.sort();
+    assert!(files.len() >= 4, "{files:?}");
     let (csv, sum, log) = (
         std::fs::read(out.join("timeseries.csv")).unwrap(),
         std::fs::read(out.join("summary.json")).unwrap(),
         std::fs::read(out.join("run.log")).unwrap(),
     );
-    let o = resume(&out, "1");
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("is corrupt") && err.contains("fluid/native-fluid.bin's checksum"),
-        "{err}"
-    );
-    assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), csv);
-    assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), sum);
-    assert_eq!(std::fs::read(out.join("run.log")).unwrap(), log);
-    // Restored, it resumes.
-    for b in &mut bytes[at..at + 8] {
-        *b = !*b;
+    for file in &files {
+        let rel = file
+            .strip_prefix(out.join("checkpoint"))
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let good = std::fs::read(file).unwrap();
+        let mut bytes = good.clone();
+        let at = bytes.len() / 2;
+        for b in &mut bytes[at..at + 8] {
+            *b = !*b;
+        }
+        std::fs::write(file, &bytes).unwrap();
+        let o = resume(&out, "1");
+        assert!(!o.status.success(), "{rel}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("is corrupt") && err.contains(&rel),
+            "{rel}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), csv);
+        assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), sum);
+        assert_eq!(std::fs::read(out.join("run.log")).unwrap(), log);
+        std::fs::write(file, &good).unwrap();
     }
-    std::fs::write(&fluid, &bytes).unwrap();
+    // Restored, it resumes.
     let o = resume(&out, "1");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(summary(&out)["status"], "complete");

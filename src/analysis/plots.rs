@@ -471,6 +471,18 @@ fn event_entries(runs: &[FlowRun], single: bool) -> Vec<(Mark, String)> {
 /// than 60 px, with a 1 mm scale bar in each direction). Colour: speed over `v_ref` (the
 /// inlet velocity) on the colour bar; immobile particles black.
 pub fn side_views(path: &Path, views: &[SideView], fracture: &Fracture, v_ref: f64) -> Result<()> {
+    // Drawn in memory and written whole (a full disk leaves the old figure, not a torn one).
+    let mut svg = String::new();
+    draw_side_views(&mut svg, views, fracture, v_ref)?;
+    crate::io::write_atomic(path, svg.as_bytes())
+}
+
+fn draw_side_views(
+    svg: &mut String,
+    views: &[SideView],
+    fracture: &Fracture,
+    v_ref: f64,
+) -> Result<()> {
     let shape = Shape::Wedge {
         length: fracture.length,
         height: fracture.height,
@@ -492,7 +504,7 @@ pub fn side_views(path: &Path, views: &[SideView], fracture: &Fracture, v_ref: f
     let caption_h = 30u32;
     let view_h = caption_h + 2 * frame + xz_plot_h as u32 + xy_plot_h as u32 + 10;
     let n = views.len().max(1) as u32;
-    let root = SVGBackend::new(path, (style::WIDTH, view_h * n)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (style::WIDTH, view_h * n)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (left, bar) = root.split_horizontally(chart_w);
     style::speed_colour_bar(&bar.margin(20, 0, 0, 0), "speed / inlet velocity")?;

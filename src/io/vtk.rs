@@ -46,6 +46,14 @@ impl Array<'_> {
     }
 }
 
+/// Write `v` as VTK XML through [`write_atomic`] (whole, or the old file left).
+fn export(path: &Path, v: Vtk) -> Result<()> {
+    let mut bytes = Vec::new();
+    v.write_xml(&mut bytes)
+        .with_context(|| format!("encoding {}", path.display()))?;
+    write_atomic(path, &bytes)
+}
+
 /// A point cloud (.vtp): one vertex per position, with per-point arrays.
 pub fn write_points(path: &Path, position: &[Vec3], arrays: Vec<Array>) -> Result<()> {
     let n = position.len() as u64;
@@ -61,9 +69,7 @@ pub fn write_points(path: &Path, position: &[Vec3], arrays: Vec<Array>) -> Resul
         },
         ..Default::default()
     };
-    vtk("fracseal particles", DataSet::inline(piece))
-        .export(path)
-        .with_context(|| format!("writing {}", path.display()))
+    export(path, vtk("fracseal particles", DataSet::inline(piece)))
 }
 
 /// A surface of quadrilaterals (.vtp): `quads` index `points` counter-clockwise.
@@ -76,9 +82,7 @@ pub fn write_quads(path: &Path, points: &[Vec3], quads: &[[u64; 4]]) -> Result<(
         }),
         ..Default::default()
     };
-    vtk("fracseal walls", DataSet::inline(piece))
-        .export(path)
-        .with_context(|| format!("writing {}", path.display()))
+    export(path, vtk("fracseal walls", DataSet::inline(piece)))
 }
 
 /// The mesh's cells as hexahedra (.vtu), with per-cell arrays.
@@ -117,9 +121,7 @@ pub fn write_cells(path: &Path, mesh: &Mesh, arrays: Vec<Array>) -> Result<()> {
             cell: arrays.into_iter().map(Array::attribute).collect(),
         },
     };
-    vtk("fracseal fluid", DataSet::inline(piece))
-        .export(path)
-        .with_context(|| format!("writing {}", path.display()))
+    export(path, vtk("fracseal fluid", DataSet::inline(piece)))
 }
 
 /// A ParaView collection (.pvd) of time steps; rewritten whole (atomically) on each addition,

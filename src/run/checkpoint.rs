@@ -155,6 +155,22 @@ pub struct Manifest {
     pub final_step: bool,
     /// Every other file of the checkpoint with its size and checksum ([`FileSum`]).
     pub files: Vec<FileSum>,
+    /// The manifest's own FNV-1a 64, of its JSON with this field empty
+    /// ([`Manifest::own_sum`]): a damaged manifest is named as such. Empty in the format-3
+    /// manifests written before it (issue 30), which are read unchecked.
+    #[serde(default)]
+    pub manifest_fnv1a64: String,
+}
+
+impl Manifest {
+    /// The checksum [`Manifest::manifest_fnv1a64`] holds.
+    fn own_sum(&self) -> Result<String> {
+        let bare = Manifest {
+            manifest_fnv1a64: String::new(),
+            ..self.clone()
+        };
+        Ok(fnv1a64(serde_json::to_string_pretty(&bare)?.as_bytes()))
+    }
 }
 
 /// The run loop's state at a checkpoint.
@@ -240,6 +256,24 @@ impl Checkpointer {
             self.enabled,
             "the backends of this run cannot write checkpoints"
         );
+        // A failed checkpoint (a full disk) is tried again at the next interval, not at
+        // every step, and leaves no half-written folder behind to fill the disk further.
+        self.last = Instant::now();
+        let written = self.write_parts(coupler, steps, monitor, output, final_step);
+        if written.is_err() {
+            let _ = std::fs::remove_dir_all(self.dir.join(TMP));
+        }
+        written
+    }
+
+    fn write_parts(
+        &mut self,
+        coupler: &mut Coupler,
+        steps: u64,
+        monitor: &SealingMonitor,
+        output: &mut Output,
+        final_step: bool,
+    ) -> Result<()> {
         let tmp = self.dir.join(TMP);
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp).with_context(|| format!("clearing {}", tmp.display()))?;
@@ -268,6 +302,11 @@ impl Checkpointer {
             written_utc: super::results::utc_now(),
             final_step,
             files: file_sums(&tmp)?,
+            manifest_fnv1a64: String::new(),
+        };
+        let manifest = Manifest {
+            manifest_fnv1a64: manifest.own_sum()?,
+            ..manifest
         };
         write_atomic(
             &tmp.join("manifest.json"),
@@ -286,7 +325,6 @@ impl Checkpointer {
         if old.exists() {
             std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
         }
-        self.last = Instant::now();
         Ok(())
     }
 }
@@ -317,8 +355,14 @@ pub fn manifest(checkpoint: &Path) -> Result<Manifest> {
         #[serde(default)]
         fracseal_version: String,
     }
-    let f: Format =
-        serde_json::from_slice(&text).with_context(|| format!("reading {}", path.display()))?;
+    let corrupt = |what: &str| {
+        anyhow::anyhow!(
+            "the checkpoint in {} is corrupt: {what}; it cannot be resumed (run the case again, or resume from a copy made before the damage)",
+            checkpoint.display()
+        )
+    };
+    let f: Format = serde_json::from_slice(&text)
+        .map_err(|e| corrupt(&format!("manifest.json does not read ({e})")))?;
     ensure!(
         f.format == FORMAT,
         "{} is a checkpoint of format {} (fracseal {}); this fracseal reads format {FORMAT}: resume it with that version, or run the case again",
@@ -326,8 +370,15 @@ pub fn manifest(checkpoint: &Path) -> Result<Manifest> {
         f.format,
         f.fracseal_version
     );
-    let m: Manifest =
-        serde_json::from_slice(&text).with_context(|| format!("reading {}", path.display()))?;
+    let m: Manifest = serde_json::from_slice(&text)
+        .map_err(|e| corrupt(&format!("manifest.json does not read ({e})")))?;
+    if !m.manifest_fnv1a64.is_empty() && m.own_sum()? != m.manifest_fnv1a64 {
+        return Err(corrupt(&format!(
+            "manifest.json's own checksum is {}, it says {}",
+            m.own_sum()?,
+            m.manifest_fnv1a64
+        )));
+    }
     verify(checkpoint, &m.files)?;
     Ok(m)
 }

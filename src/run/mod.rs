@@ -424,26 +424,40 @@ fn run_on_current_pool(
         eprintln!("{w}");
         output.folder.log(&w)?;
     }
-    output.folder.log(&match &status {
-        Status::Complete => format!("complete after {steps} coupling steps, {wall:.1} s"),
-        Status::Partial(r) => format!("partial after {steps} coupling steps, {wall:.1} s: {r}"),
-    })?;
     if let Some(note) = &checkpoint_note {
-        output.folder.log(note)?;
         extra["resume"] = json!(note);
     }
-    let summary = output.folder.finish(
+    let dir = output.folder.dir().to_path_buf();
+    // The end is logged once the summary says it: a folder whose summary could not be
+    // written (a full disk) ends partial, and run.log says that instead.
+    let finished = output.folder.finish(
         status.clone(),
         &case.sealing,
         Some(checkpointer.single_phase_dp),
         extra,
         case,
-    )?;
+    );
     if let Some(e) = failure {
         return Err(e).context(format!(
             "the run stopped; the results in {} are partial",
             spec.out.display()
         ));
+    }
+    let summary = finished.with_context(|| {
+        format!(
+            "the run ended, but its results could not be written; {} is marked partial where the disk allowed",
+            spec.out.display()
+        )
+    })?;
+    let mut end = vec![match &status {
+        Status::Complete => format!("complete after {steps} coupling steps, {wall:.1} s"),
+        Status::Partial(r) => format!("partial after {steps} coupling steps, {wall:.1} s: {r}"),
+    }];
+    end.extend(checkpoint_note);
+    for line in end {
+        if let Err(e) = results::log_line(&dir, &line) {
+            eprintln!("warning: {e:#}");
+        }
     }
     Ok(RunOutcome { status, summary })
 }

@@ -34,7 +34,7 @@ pub enum Status {
 /// An open results folder.
 pub struct ResultsFolder {
     dir: PathBuf,
-    csv: CsvWriter<File>,
+    csv: CsvWriter<crate::io::Guarded<File>>,
     rows: Vec<Row>,
     particles_pvd: PvdSeries,
     fluid_pvd: PvdSeries,
@@ -308,6 +308,14 @@ pub fn claim_folder(
     Ok(lock)
 }
 
+/// Append a line, stamped with the time, to `dir`/run.log.
+pub fn log_line(dir: &Path, line: &str) -> Result<()> {
+    crate::io::append(
+        &dir.join("run.log"),
+        format!("{} {line}\n", utc_now()).as_bytes(),
+    )
+}
+
 impl ResultsFolder {
     /// Create `dir` (see [`claim_folder`]; `case_file`'s folder is never removed) and write
     /// the resolved case. `info` goes into the summary as is (backends, versions, case
@@ -329,7 +337,9 @@ impl ResultsFolder {
             File::create(dir.join("timeseries.csv")).context("creating timeseries.csv")?;
         let folder = ResultsFolder {
             dir: dir.to_path_buf(),
-            csv: CsvWriter::new(csv_file)?,
+            csv: CsvWriter::new(crate::io::Guarded(csv_file)).with_context(|| {
+                format!("cannot write {}", dir.join("timeseries.csv").display())
+            })?,
             rows: Vec::new(),
             particles_pvd: PvdSeries::new(dir.join("vtk/particles.pvd")),
             fluid_pvd: PvdSeries::new(dir.join("vtk/fluid.pvd")),
@@ -412,7 +422,7 @@ impl ResultsFolder {
         }
         let folder = ResultsFolder {
             dir: dir.to_path_buf(),
-            csv: CsvWriter::append(csv_file),
+            csv: CsvWriter::append(crate::io::Guarded(csv_file)),
             rows,
             particles_pvd: PvdSeries::resume(dir.join("vtk/particles.pvd"), state.particles_pvd)?,
             fluid_pvd: PvdSeries::resume(dir.join("vtk/fluid.pvd"), state.fluid_pvd)?,
@@ -428,7 +438,9 @@ impl ResultsFolder {
 
     /// Where the folder stands now, for a checkpoint (flushes timeseries.csv).
     pub fn state(&mut self) -> Result<FolderState> {
-        self.csv.flush().context("writing timeseries.csv")?;
+        self.csv.flush().with_context(|| {
+            format!("cannot write {}", self.dir.join("timeseries.csv").display())
+        })?;
         let path = self.dir.join("timeseries.csv");
         let timeseries_bytes = std::fs::metadata(&path)
             .with_context(|| format!("reading {}", path.display()))?
@@ -453,14 +465,7 @@ impl ResultsFolder {
     /// Append a line to run.log (what the run reported: start, warnings, backends and their
     /// logs, the end and its reason).
     pub fn log(&self, line: &str) -> Result<()> {
-        use std::io::Write as _;
-        let mut f = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(self.dir.join("run.log"))
-            .context("writing run.log")?;
-        f.write_all(format!("{} {line}\n", utc_now()).as_bytes())
-            .context("writing run.log")
+        log_line(&self.dir, line)
     }
 
     /// Refresh the running summary's heartbeat if [`HEARTBEAT_S`] have passed: a "running"
@@ -475,7 +480,9 @@ impl ResultsFolder {
 
     /// Append a time-series row.
     pub fn record(&mut self, row: Row) -> Result<()> {
-        self.csv.write(&row).context("writing timeseries.csv")?;
+        self.csv.write(&row).with_context(|| {
+            format!("cannot write {}", self.dir.join("timeseries.csv").display())
+        })?;
         self.rows.push(row);
         Ok(())
     }
@@ -572,7 +579,9 @@ impl ResultsFolder {
     }
 
     /// Close the folder: flush the series, draw the figures, write the summary with the metrics
-    /// and `extra` fields (wall time, step counts...). Returns the summary.
+    /// and `extra` fields (wall time, step counts...). Returns the summary. Where a file
+    /// cannot be written (a full disk), the run ends partial instead, with the reason naming
+    /// the file in summary.json and run.log as far as the disk allows, and the error.
     pub fn finish(
         mut self,
         status: Status,
@@ -581,7 +590,32 @@ impl ResultsFolder {
         extra: Value,
         case: &Case,
     ) -> Result<Value> {
-        self.csv.flush().context("writing timeseries.csv")?;
+        match self.write_final(&status, criteria, single_phase_dp, extra, case) {
+            Ok(summary) => Ok(summary),
+            Err(e) => {
+                let reason = match &status {
+                    Status::Partial(r) => format!("{r}; then {e:#}"),
+                    Status::Complete => format!("failed to write the results: {e:#}"),
+                };
+                let _ = self.write_summary("partial", Some(&reason), None);
+                let _ = self.log(&format!("partial: {reason}"));
+                Err(e)
+            }
+        }
+    }
+
+    fn write_final(
+        &mut self,
+        status: &Status,
+        criteria: &SealingCriteria,
+        single_phase_dp: Option<f64>,
+        extra: Value,
+        case: &Case,
+    ) -> Result<Value> {
+        let csv = self.dir.join("timeseries.csv");
+        self.csv
+            .flush()
+            .with_context(|| format!("cannot write {}", csv.display()))?;
         let metrics = summarize(&self.rows, criteria, FILTER_WINDOW_S, single_phase_dp);
         let mut m = serde_json::to_value(&metrics)?;
         // The Di Felice bed estimate of the final seal (zone, porosity, final outlet flow).
@@ -629,7 +663,7 @@ impl ResultsFolder {
                 case.inlet.velocity,
             )?;
         }
-        let (status, reason) = match &status {
+        let (status, reason) = match status {
             Status::Complete => ("complete", None),
             Status::Partial(r) => ("partial", Some(r.as_str())),
         };

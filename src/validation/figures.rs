@@ -38,7 +38,13 @@ fn curve_u_star(d_star: f64, cd: fn(f64) -> f64) -> f64 {
 /// Fig. 3: u* against d*, log-log, over an error panel (simulated against the drag law and
 /// against Concha, %), with d* and u* defined under the panels.
 pub fn settling(path: &Path, rows: &[SettlingResult]) -> Result<()> {
-    let root = SVGBackend::new(path, (style::WIDTH, 900)).into_drawing_area();
+    let mut svg = String::new();
+    draw_settling(&mut svg, rows)?;
+    crate::io::write_atomic(path, svg.as_bytes())
+}
+
+fn draw_settling(svg: &mut String, rows: &[SettlingResult]) -> Result<()> {
+    let root = SVGBackend::with_string(svg, (style::WIDTH, 900)).into_drawing_area();
     let body = style::titled(
         &root,
         "Single-sphere settling (the box walls' effect left out, as in the paper)",
@@ -231,7 +237,13 @@ pub fn settling(path: &Path, rows: &[SettlingResult]) -> Result<()> {
 
 /// Fig. 4: dp/L against the superficial velocity.
 pub fn ergun(path: &Path, r: &ErgunResult) -> Result<()> {
-    let root = SVGBackend::new(path, (style::WIDTH, 640)).into_drawing_area();
+    let mut svg = String::new();
+    draw_ergun(&mut svg, r)?;
+    crate::io::write_atomic(path, svg.as_bytes())
+}
+
+fn draw_ergun(svg: &mut String, r: &ErgunResult) -> Result<()> {
+    let root = SVGBackend::with_string(svg, (style::WIDTH, 640)).into_drawing_area();
     let body = style::titled(
         &root,
         &format!(
