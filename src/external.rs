@@ -71,6 +71,30 @@ pub fn mpi_argv(
     (first.clone(), args)
 }
 
+/// OpenMPI's mpirun refuses to start as root unless two environment variables allow it, and
+/// its refusal names only the first. Before starting `processes` ranks for the case key
+/// `key`: an error naming both, where that refusal would come (fracseal leaves the choice to
+/// the user, README "External programs").
+pub fn check_mpi_as_root(key: &str, processes: usize) -> anyhow::Result<()> {
+    let launcher = mpi_launcher();
+    let name = std::path::Path::new(&launcher[0])
+        .file_name()
+        .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+    let allowed = |v: &str| std::env::var(v).is_ok_and(|x| !x.is_empty() && x != "0");
+    // SAFETY: geteuid has no preconditions.
+    let root = unsafe { libc::geteuid() } == 0;
+    if processes > 1
+        && root
+        && matches!(name.as_str(), "mpirun" | "mpiexec" | "orterun")
+        && !(allowed("OMPI_ALLOW_RUN_AS_ROOT") && allowed("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"))
+    {
+        anyhow::bail!(
+            "`{key}` = {processes}: OpenMPI's {name} refuses to run as root; run as another user, or allow it with OMPI_ALLOW_RUN_AS_ROOT=1 and OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 in the environment (fracseal does not set them for you), or name another launcher in ${MPI_LAUNCHER_ENV}"
+        );
+    }
+    Ok(())
+}
+
 /// [`mpi_argv`] as a command, with this machine's CPUs and `$FRACSEAL_MPIRUN`.
 pub fn mpi_command(processes: usize, program: &str) -> Command {
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());

@@ -4,7 +4,7 @@
 //! here); shell completions and the man page are generated.
 
 mod support;
-use support::results::{bin, case_path};
+use support::results::{bin, case_path, fracseal, stderr};
 
 fn closed_pipe(args: &[&str]) {
     support::results::assert_quiet_on_closed_pipe(args);
@@ -185,4 +185,69 @@ fn a_signal_ends_a_benchmark_at_once() {
         std::thread::sleep(Duration::from_millis(20));
     };
     assert_eq!(status.signal(), Some(libc::SIGTERM), "{status:?}");
+}
+
+/// Issue 30's smaller points: b78a3a1 read `check /dev/zero` without limit and hung on a
+/// FIFO, ignored `run CASE --fracture-volumes 2`, and leaked serde's words
+/// (`data did not match any variant of untagged enum DemStep`, `invalid type: string
+/// "99999999999999999999", expected u64`). Each is now a plain refusal naming the file or
+/// key, at once.
+#[test]
+fn bad_input_is_refused_in_plain_words_without_hanging() {
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("case.fifo");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo reads the C string it is given.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let ci = support::results::case_path("wedge-ci.toml");
+    let ci = ci.to_str().unwrap();
+    let bad_step = dir.path().join("step.toml");
+    std::fs::write(&bad_step, "[time]\ndem_step = \"fast\"\n").unwrap();
+    let out = dir.path().join("never");
+    for (args, said) in [
+        (vec!["check", "/dev/zero"], "is not a regular file"),
+        (
+            vec!["check", fifo.to_str().unwrap()],
+            "is not a regular file",
+        ),
+        (
+            vec![
+                "run",
+                ci,
+                "--fracture-volumes",
+                "2",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            "--set time.fracture_volumes=2",
+        ),
+        (
+            vec!["check", bad_step.to_str().unwrap()],
+            "\"fast\" is not a DEM step: give \"auto\" or a step in seconds",
+        ),
+        (
+            vec!["check", ci, "--set", "injection.seed=99999999999999999999"],
+            "99999999999999999999 is too large for this key",
+        ),
+        (
+            vec!["check", ci, "--set", "injection.seed=abc"],
+            "got the text \"abc\"; expected a whole number",
+        ),
+    ] {
+        let t = Instant::now();
+        let o = fracseal(&args);
+        let err = stderr(&o);
+        assert!(
+            t.elapsed() < Duration::from_secs(10),
+            "{args:?} took {:?}",
+            t.elapsed()
+        );
+        assert!(!o.status.success(), "{args:?}");
+        assert!(err.contains(said), "{args:?}: {err}");
+        for leak in ["untagged enum", "invalid type", "expected u64", "Os {"] {
+            assert!(!err.contains(leak), "{args:?}: {err}");
+        }
+    }
+    assert!(!out.exists(), "the ignored --fracture-volumes run started");
 }

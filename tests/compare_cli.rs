@@ -145,15 +145,86 @@ fn compare_refuses_partial_runs_other_cases_and_foreign_figure_files() {
         "--vary",
         "particles.friction",
     ]));
-    assert!(
-        !ok && err.contains("not a figure of fracseal compare"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("ending in .svg"), "{err}");
     assert_eq!(
         std::fs::read(&summary).unwrap(),
         before,
         "the summary is untouched"
     );
+}
+
+/// Issue 30's compare points, each refused with the reason and nothing written. b78a3a1:
+/// `--figure` onto a folder left a `.somedir.tmp`, onto an input run's summary.json (with
+/// --overwrite) destroyed it; a run with no rows compared as "max abs diff 0, rms NaN";
+/// `compare A A` and `--vary nonsense.key` passed silently.
+#[test]
+fn compare_refuses_what_would_destroy_an_input_or_read_as_agreement() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    folder(Path::new(&path("a")), 0.6, true);
+    folder(Path::new(&path("b")), 0.6, true);
+    std::fs::write(dir.path().join("a/flow.svg"), "<svg></svg>\n").unwrap();
+    let run = |list: &[&str]| {
+        let os: Vec<&std::ffi::OsStr> = list.iter().map(|a| a.as_ref()).collect();
+        compare(&os)
+    };
+    let (a, b) = (path("a"), path("b"));
+    let summary = format!("{a}/summary.json");
+    let flow = format!("{a}/flow.svg");
+    let before = (
+        std::fs::read(&summary).unwrap(),
+        std::fs::read(&flow).unwrap(),
+    );
+    let folder_figure = path("somedir.svg");
+    std::fs::create_dir(&folder_figure).unwrap();
+    for (list, said) in [
+        (
+            vec![&a, &b, "--figure", &summary, "--overwrite"],
+            "ending in .svg",
+        ),
+        (
+            vec![&a, &b, "--figure", &flow, "--overwrite"],
+            "is a file of the run",
+        ),
+        (vec![&a, &b, "--figure", &folder_figure], "is a folder"),
+        (
+            vec![&a, &a, "--figure", &path("f.svg")],
+            "the same results folder",
+        ),
+        (
+            vec![&a, &b, "--figure", &path("f.svg"), "--vary", "nonsense.key"],
+            "no such case key",
+        ),
+    ] {
+        let (ok, err) = run(&list);
+        assert!(!ok && err.contains(said), "{list:?}: {err}");
+    }
+    assert_eq!(
+        (
+            std::fs::read(&summary).unwrap(),
+            std::fs::read(&flow).unwrap()
+        ),
+        before
+    );
+    let stray: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(stray.is_empty(), "{stray:?}");
+    assert!(!dir.path().join("f.svg").exists());
+    // A run with no rows: nothing to compare, said so.
+    let c = path("c");
+    folder(Path::new(&c), 0.6, true);
+    let header = std::fs::read_to_string(format!("{c}/timeseries.csv")).unwrap();
+    std::fs::write(
+        format!("{c}/timeseries.csv"),
+        header.lines().next().unwrap().to_string() + "\n",
+    )
+    .unwrap();
+    let (ok, err) = run(&[&a, &c, "--figure", &path("f.svg")]);
+    assert!(!ok && err.contains("has no rows"), "{err}");
 }
 
 /// A run of an older fracseal, whose case.toml lacks keys added since (here the `[external]`

@@ -74,3 +74,35 @@ fn liggghts_on_two_ranks_runs_the_ci_case_inside_the_band() {
     );
     band.assert_inside();
 }
+
+/// b78a3a1: `external.liggghts_processes = 2` as root failed with OpenMPI's own refusal,
+/// which names one of the two variables it needs. Now fracseal's error names the key and
+/// both, before anything starts. (As root only: elsewhere mpirun does not refuse.)
+#[test]
+fn two_ranks_as_root_without_openmpis_permission_name_both_variables() {
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } != 0 {
+        eprintln!("not root: OpenMPI's run-as-root refusal does not apply here");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("root");
+    let o = bin()
+        .args(["run", "--quiet", "--particles", "liggghts", "--out"])
+        .arg(&out)
+        .arg(case_path("wedge-ci.toml"))
+        .args(["--set", "external.liggghts_processes=2"])
+        .env_remove("OMPI_ALLOW_RUN_AS_ROOT")
+        .env_remove("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM")
+        .env_remove("FRACSEAL_MPIRUN")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("`external.liggghts_processes` = 2")
+            && err.contains("OMPI_ALLOW_RUN_AS_ROOT=1")
+            && err.contains("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"),
+        "{err}"
+    );
+}

@@ -450,3 +450,45 @@ fn a_sweep_given_a_larger_end_volume_runs_its_complete_runs_on() {
         }
     }
 }
+
+/// b78a3a1: a sweep run whose checkpoint was corrupt was resumed again at every rerun, each
+/// refused the same way, the console showing the run's old reason. Now a checkpoint that
+/// does not read is no resume point: the rerun starts that run again, and it completes.
+#[test]
+fn a_run_with_a_corrupt_checkpoint_is_started_again_not_retried_for_ever() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = sweep_file(
+        dir.path(),
+        "[vary]\n\"particles.poisson_ratio\" = [0.2]\n[set]\n\"time.fracture_volumes\" = 3.0\n",
+    );
+    let out = dir.path().join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["sweep", file.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .args(["--jobs", "1"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let run = out.join("runs/poisson_ratio-0.2-seed-1");
+    let t0 = Instant::now();
+    while std::fs::metadata(run.join("timeseries.csv")).map_or(true, |m| m.len() < 400) {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no rows");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
+    let bin = run.join("checkpoint/run.bin");
+    let mut bytes = std::fs::read(&bin).unwrap();
+    let at = bytes.len() / 2;
+    for b in &mut bytes[at..at + 8] {
+        *b = !*b;
+    }
+    std::fs::write(&bin, &bytes).unwrap();
+    let o = run_sweep(&file, &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "complete", "{s}");
+    assert!(s.get("resumed_at_steps").is_none(), "it was resumed: {s}");
+}

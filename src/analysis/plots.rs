@@ -71,7 +71,8 @@ pub fn flow_parameters(
 /// Several runs overlaid (`compare`): the three panels of [`flow_parameters`], one colour
 /// per run, labelled with `RunData::label`; `legend_title` heads the legend of runs (what
 /// the runs share, for example).
-pub fn overlay(path: &Path, runs: &[RunData], title: &str, legend_title: &str) -> Result<()> {
+/// The overlay figure's SVG text (`compare` writes it with its own first line).
+pub fn overlay(runs: &[RunData], title: &str, legend_title: &str) -> Result<String> {
     let runs: Vec<FlowRun> = runs
         .iter()
         .map(|r| FlowRun {
@@ -81,7 +82,7 @@ pub fn overlay(path: &Path, runs: &[RunData], title: &str, legend_title: &str) -
             seal_losses_s: &[],
         })
         .collect();
-    draw_flow_panels(path, &runs, title, Some(legend_title))
+    flow_panels_svg(&runs, title, Some(legend_title))
 }
 
 struct FlowRun<'a> {
@@ -128,10 +129,14 @@ fn draw_flow_panels(
     title: &str,
     legend_title: Option<&str>,
 ) -> Result<()> {
+    crate::io::write_atomic(path, flow_panels_svg(runs, title, legend_title)?.as_bytes())
+}
+
+fn flow_panels_svg(runs: &[FlowRun], title: &str, legend_title: Option<&str>) -> Result<String> {
     let mut svg = String::new();
     let mut tags = style::SeriesTags::default();
     draw_flow_svg(&mut svg, &mut tags, runs, title, legend_title)?;
-    crate::io::write_atomic(path, tags.apply(&svg).as_bytes())
+    Ok(tags.apply(&svg))
 }
 
 /// [`draw_flow_panels`] into `svg`; an overlay's runs each in a group of `tags` per panel.

@@ -251,7 +251,7 @@ impl Default for Injection {
 }
 
 /// The DEM step: automatic (the default) or an explicit value in seconds.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum DemStep {
     /// `"auto"`.
@@ -270,6 +270,39 @@ pub enum AutoTag {
 impl Default for DemStep {
     fn default() -> Self {
         DemStep::Auto(AutoTag::Auto)
+    }
+}
+
+// By hand rather than untagged: serde's untagged error ("data did not match any variant of
+// untagged enum DemStep") says nothing a user can act on.
+impl<'de> Deserialize<'de> for DemStep {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = DemStep;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"auto\" or a step in seconds (a number such as 1e-7)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<DemStep, E> {
+                if v == "auto" {
+                    Ok(DemStep::default())
+                } else {
+                    Err(E::custom(format!(
+                        "\"{v}\" is not a DEM step: give \"auto\" or a step in seconds (a number such as 1e-7)"
+                    )))
+                }
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<DemStep, E> {
+                Ok(DemStep::Fixed(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<DemStep, E> {
+                Ok(DemStep::Fixed(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<DemStep, E> {
+                Ok(DemStep::Fixed(v as f64))
+            }
+        }
+        d.deserialize_any(Visitor)
     }
 }
 
@@ -535,14 +568,86 @@ impl Case {
     }
 }
 
-/// The text of a case file, or an error naming it.
+/// The largest case file read, bytes: a case is a page of keys; anything larger is not one
+/// (`check /dev/zero` read without end before this).
+pub const CASE_FILE_MAX_BYTES: u64 = 1 << 20;
+
+/// The text of a case file, or an error naming it: a regular file (a FIFO or a device would
+/// block or never end) of at most [`CASE_FILE_MAX_BYTES`], UTF-8.
 pub fn read_case_file(path: &Path) -> Result<String, CaseError> {
-    std::fs::read_to_string(path).map_err(|e| CaseError {
+    let error = |message: String| CaseError {
         file: path.display().to_string(),
         key: "(file)".into(),
         line: None,
-        message: format!("cannot read the case file: {e}"),
-    })
+        message,
+    };
+    let meta = std::fs::metadata(path)
+        .map_err(|e| error(format!("cannot read the case file: {}", plain_io(&e))))?;
+    if !meta.is_file() {
+        return Err(error(
+            "is not a regular file (a folder, FIFO or device): give a case file (TOML)".into(),
+        ));
+    }
+    if meta.len() > CASE_FILE_MAX_BYTES {
+        return Err(error(format!(
+            "holds {} bytes; a case file is at most {CASE_FILE_MAX_BYTES}: is it a case file?",
+            meta.len()
+        )));
+    }
+    use std::io::Read as _;
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(CASE_FILE_MAX_BYTES + 1).read_to_string(&mut text))
+        .map_err(|e| error(format!("cannot read the case file: {}", plain_io(&e))))?;
+    Ok(text)
+}
+
+/// An io error in words, without Rust's debug form ("No such file or directory (os error 2)").
+pub fn plain_io(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::InvalidData => "it is not UTF-8 text".into(),
+        _ => e.to_string(),
+    }
+}
+
+/// The TOML parser's message in a user's words: the Rust type names and serde's phrasing of
+/// a wrong value (`invalid type: string "x", expected u64`) say what a key takes instead.
+pub fn plain_message(message: &str) -> String {
+    let mut m = message.trim().to_string();
+    for (rust, words) in [
+        ("expected u64", "expected a whole number (0 or more)"),
+        ("expected u32", "expected a whole number (0 or more)"),
+        ("expected usize", "expected a whole number (0 or more)"),
+        ("expected i64", "expected a whole number"),
+        ("expected f64", "expected a number"),
+        ("expected a boolean", "expected true or false"),
+        (
+            "number too large to fit in target type",
+            "the number is too large for this key",
+        ),
+        (
+            "invalid value: integer `-",
+            "a negative number is not allowed here: `-",
+        ),
+    ] {
+        m = m.replace(rust, words);
+    }
+    if let Some(rest) = m.strip_prefix("invalid type: string ") {
+        // A number too large for TOML reads back as text: say what it is.
+        if let Some((value, expected)) = rest.split_once(", ") {
+            let digits = value.trim_matches('"');
+            if !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()) {
+                return format!("{digits} is too large for this key ({expected})");
+            }
+            return format!("got the text {value}; {expected}");
+        }
+    }
+    if let Some(rest) = m.strip_prefix("invalid type: ") {
+        if let Some((got, expected)) = rest.split_once(", ") {
+            return format!("got {got}; {expected}");
+        }
+    }
+    m
 }
 
 /// A parser error as a [`CaseError`]: the key and line from the parser's spans (see `locate`).
@@ -564,7 +669,7 @@ fn parse_error(e: toml::de::Error, text: &str, file: &str) -> CaseError {
         file: file.to_string(),
         key: key.unwrap_or_else(|| "(case)".into()),
         line,
-        message: e.message().trim().to_string(),
+        message: plain_message(e.message()),
     }
 }
 

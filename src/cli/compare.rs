@@ -2,7 +2,7 @@
 //! against the first run, the spread over all runs, and an overlay figure. Runs are labelled by
 //! what differs between their resolved cases (`particles.friction = 0.2`).
 
-use anyhow::{bail, Result};
+use anyhow::{bail, ensure, Result};
 use comfy_table::{presets, CellAlignment, Table};
 use fracseal::analysis::compare::{
     difference, label_by_differences, load_run, metric_table, spread, RunData, SERIES,
@@ -77,8 +77,43 @@ fn check_honest(runs: &[RunData], differing: &[String], figure: &Path, h: &Hones
             unexpected.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
         );
     }
+    ensure!(
+        figure.extension().is_some_and(|e| e == "svg"),
+        "--figure {}: the overlay figure is SVG; give a path ending in .svg",
+        figure.display()
+    );
+    ensure!(
+        !figure.is_dir(),
+        "--figure {} is a folder; give a file path such as {}",
+        figure.display(),
+        figure.join("compare.svg").display()
+    );
+    // Never one of an input run's own files (its flow.svg), whatever --overwrite says.
+    if let Some(parent) = figure.parent().and_then(|p| {
+        let p = if p.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            p
+        };
+        p.canonicalize().ok()
+    }) {
+        for r in runs {
+            let name = figure.file_name().map(|n| n.to_string_lossy().into_owned());
+            if r.dir.canonicalize().is_ok_and(|d| d == parent)
+                && name.is_some_and(|n| fracseal::run::results::written_by_a_run(&n))
+            {
+                bail!(
+                    "--figure {} is a file of the run {} it compares; choose another --figure",
+                    figure.display(),
+                    r.dir.display()
+                );
+            }
+        }
+    }
     if figure.exists() && !h.overwrite {
-        let ours = std::fs::read_to_string(figure).is_ok_and(|t| t.starts_with(FIGURE_MARK));
+        // Ours: the mark first and a whole SVG after it (not a file that merely begins so).
+        let ours = std::fs::read_to_string(figure)
+            .is_ok_and(|t| t.starts_with(FIGURE_MARK) && t.trim_end().ends_with("</svg>"));
         if !ours {
             bail!(
                 "{} exists and is not a figure of fracseal compare; choose another --figure or pass --overwrite",
@@ -93,8 +128,39 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool, honesty: &Honesty) -
     if dirs.len() < 2 {
         bail!("compare needs at least two results folders");
     }
+    for (i, d) in dirs.iter().enumerate() {
+        let same = |e: &PathBuf| match (e.canonicalize(), d.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => e == d,
+        };
+        if let Some(e) = dirs[..i].iter().find(|e| same(e)) {
+            bail!(
+                "{} and {} are the same results folder: a run compared with itself agrees by construction; give different runs",
+                e.display(),
+                d.display()
+            );
+        }
+    }
+    for key in &honesty.vary {
+        ensure!(
+            fracseal::case::keys::case_key(key).is_some(),
+            "--vary {key}: no such case key (`fracseal explain` lists them)"
+        );
+    }
     let mut runs: Vec<RunData> = dirs.iter().map(|d| load_run(d)).collect::<Result<_>>()?;
+    // A run without rows would compare as "max abs diff 0, rms NaN": agreement by absence.
+    if let Some(r) = runs.iter().find(|r| r.rows.is_empty()) {
+        bail!(
+            "{} has no rows in its timeseries.csv: there is nothing to compare (did it start?)",
+            r.dir.display()
+        );
+    }
     let differing = label_by_differences(&mut runs);
+    for key in &honesty.vary {
+        if !differing.contains(key) {
+            eprintln!("note: --vary {key}: the runs do not differ in it");
+        }
+    }
     check_honest(&runs, &differing, figure, honesty)?;
     let base = &runs[0];
     let diffs: Vec<_> = runs[1..]
@@ -119,8 +185,7 @@ pub fn run(dirs: &[PathBuf], figure: &Path, json_out: bool, honesty: &Honesty) -
         }
         _ => format!("compare: {} runs", runs.len()),
     };
-    plots::overlay(figure, &runs, &title, &legend_title)?;
-    let svg = std::fs::read_to_string(figure)?;
+    let svg = plots::overlay(&runs, &title, &legend_title)?;
     fracseal::io::write_atomic(figure, format!("{FIGURE_MARK}\n{svg}").as_bytes())?;
     if json_out {
         let out = json!({

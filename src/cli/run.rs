@@ -53,6 +53,13 @@ pub struct RunArgs {
 }
 
 pub fn run(args: RunArgs, stop: &StopToken) -> Result<Exit> {
+    // clap's `requires` does not fire beside the positional case file: checked here, or the
+    // value was silently ignored.
+    if let (Some(v), None) = (args.fracture_volumes, &args.resume) {
+        anyhow::bail!(
+            "--fracture-volumes {v} goes with --resume DIR (to run a run on); a new run takes its end from the case: --set time.fracture_volumes={v}"
+        );
+    }
     let mut spec = match (&args.resume, &args.case) {
         (Some(dir), _) => RunSpec::resume_changing(dir, args.fracture_volumes, &args.set)?,
         (None, Some(case)) => {

@@ -383,7 +383,7 @@ fn run_on_current_pool(
             Ok(()) => {
                 checkpoint_note = Some(format!(
                     "checkpoint at coupling step {steps}; continue with `fracseal run --resume {}`",
-                    spec.out.display()
+                    results::shell_quote(&spec.out)
                 ))
             }
             Err(e) => output

@@ -165,6 +165,11 @@ const WRITTEN: &[&str] = &[
     "report.html",
 ];
 
+/// Whether `name` is one of the files fracseal writes at the top of its folders.
+pub fn written_by_a_run(name: &str) -> bool {
+    WRITTEN.contains(&name)
+}
+
 /// The marker's text for `dir` (its canonical path).
 fn marker_text(dir: &Path) -> String {
     format!(
@@ -306,6 +311,18 @@ pub fn claim_folder(
     }
     write_atomic(&dir.join(MARKER), marker_text(&real).as_bytes())?;
     Ok(lock)
+}
+
+/// `path` as one shell word: as it is where that is safe, else in single quotes (a `'`
+/// inside as `'\''`), so a hint like `fracseal run --resume DIR` can be pasted.
+pub fn shell_quote(path: &Path) -> String {
+    let s = path.display().to_string();
+    let safe = |c: char| c.is_ascii_alphanumeric() || "_./-+=:,@%".contains(c);
+    if !s.is_empty() && s.chars().all(safe) {
+        s
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
 }
 
 /// Append a line, stamped with the time, to `dir`/run.log.
@@ -702,6 +719,14 @@ mod tests {
 
     /// b78a3a1: the marker was the same text everywhere, so a copied marker let `--overwrite`
     /// wipe any folder, and a user's files in a results folder went with it unannounced.
+    #[test]
+    fn a_path_is_quoted_for_the_shell_only_where_it_needs_it() {
+        assert_eq!(shell_quote(Path::new("results/ci-1")), "results/ci-1");
+        assert_eq!(shell_quote(Path::new("o u t2")), "'o u t2'");
+        assert_eq!(shell_quote(Path::new("it's")), "'it'\\''s'");
+        assert_eq!(shell_quote(Path::new("$HOME/x")), "'$HOME/x'");
+    }
+
     #[test]
     fn an_overwrite_refuses_a_copied_marker_and_a_folder_with_a_users_files() {
         let dir = tempfile::tempdir().unwrap();

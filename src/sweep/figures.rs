@@ -509,7 +509,8 @@ fn overlay_figure(
         legend_title.push_str("; ");
         legend_title.push_str(&note);
     }
-    plots::overlay(&dir.join(&file), &runs, &title, &legend_title)?;
+    let svg = plots::overlay(&runs, &title, &legend_title)?;
+    crate::io::write_atomic(&dir.join(&file), svg.as_bytes())?;
     Ok(Figure {
         file,
         kind: "overlay",

@@ -151,7 +151,15 @@ fn action(
             )
         }
         "other case" => Action::Restart,
-        _ if folder.join("checkpoint").is_dir() && same_backends => Action::Resume,
+        // A checkpoint that does not read (corrupt, another format) cannot be resumed, however
+        // often it is tried: the run starts again.
+        _ if same_backends
+            && crate::run::checkpoint::find(&folder)
+                .and_then(|c| crate::run::checkpoint::manifest(&c))
+                .is_ok() =>
+        {
+            Action::Resume
+        }
         _ => Action::Restart,
     })
 }
@@ -401,31 +409,34 @@ fn run_in(
                         0,
                     );
                     let secs = a.started.elapsed().as_secs_f64();
-                    let line =
-                        if row.summary.get("status").and_then(|s| s.as_str()) == Some("complete")
-                            && status.success()
-                        {
-                            outcome.completed += 1;
-                            let sealed = row.summary.get("sealed").and_then(|s| s.as_bool());
-                            format!(
-                                "[{done}/{total}] {}: complete in {secs:.0} s ({})",
-                                a.name,
-                                if sealed == Some(true) {
-                                    "sealed"
-                                } else {
-                                    "not sealed"
-                                }
-                            )
-                        } else {
-                            outcome.failed.push(a.name.clone());
-                            let why = row.reason.clone().unwrap_or_else(|| {
-                                format!("exit {status}; see logs/{}.log", a.name)
-                            });
-                            format!(
-                                "[{done}/{total}] {}: partial after {secs:.0} s: {why}",
-                                a.name
-                            )
-                        };
+                    let line = if row.summary.get("status").and_then(|s| s.as_str())
+                        == Some("complete")
+                        && status.success()
+                    {
+                        outcome.completed += 1;
+                        let sealed = row.summary.get("sealed").and_then(|s| s.as_bool());
+                        format!(
+                            "[{done}/{total}] {}: complete in {secs:.0} s ({})",
+                            a.name,
+                            if sealed == Some(true) {
+                                "sealed"
+                            } else {
+                                "not sealed"
+                            }
+                        )
+                    } else {
+                        outcome.failed.push(a.name.clone());
+                        // The run's own last error where it wrote one (a refused
+                        // resume leaves the summary's older reason in place).
+                        let why = last_error(&dir.join("logs").join(format!("{}.log", a.name)))
+                            .filter(|_| !status.success())
+                            .or_else(|| row.reason.clone())
+                            .unwrap_or_else(|| format!("{status}; see logs/{}.log", a.name));
+                        format!(
+                            "[{done}/{total}] {}: partial after {secs:.0} s: {why}",
+                            a.name
+                        )
+                    };
                     say(line);
                 }
             }
@@ -440,6 +451,21 @@ fn run_in(
     outcome.collected =
         Some(super::report::write_outputs(dir, Some(started.elapsed().as_secs_f64()))?.0);
     Ok(outcome)
+}
+
+/// The last `error: ...` line of a run's log (its stderr), if any in its last 16 kB.
+fn last_error(log: &Path) -> Option<String> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = std::fs::File::open(log).ok()?;
+    let len = f.metadata().ok()?.len();
+    f.seek(SeekFrom::Start(len.saturating_sub(16 * 1024)))
+        .ok()?;
+    let mut tail = String::new();
+    f.read_to_string(&mut tail).ok()?;
+    tail.lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("error: "))
+        .map(str::to_string)
 }
 
 /// Start the run `name` (`end`: its planned end volume).

@@ -362,6 +362,7 @@ fn solver_command(solver: &Path, dir: &Path, processes: usize) -> Command {
 /// Start the solver on `processes` processes; an MPI launcher that cannot start is named with
 /// the case key.
 fn start_solver(solver: &Path, dir: &Path, processes: usize, log: &Path) -> Result<SolverProcess> {
+    crate::external::check_mpi_as_root(case::PROCESSES_KEY, processes)?;
     let started = SolverProcess::start(solver_command(solver, dir, processes), SOLVER_NAME, log);
     if processes > 1 {
         started.with_context(|| {

@@ -199,6 +199,7 @@ impl LiggghtsSolver {
             .with_context(|| format!("cannot create {}", exchange.display()))?;
         let pipes = Pipes::create(&exchange)?;
         let state_pipe = StatePipe::create(&exchange.join(STATE_PIPE))?;
+        crate::external::check_mpi_as_root("external.liggghts_processes", options.processes)?;
         let proc = Process::spawn(dir, options.processes)?;
         let mut s = LiggghtsSolver {
             proc,
