@@ -996,8 +996,9 @@ fn results_folders_load_for_compare_or_an_error_naming_the_folder() {
                     let _ = spread(&runs);
                     compare_rows(&runs[1].rows, &runs[0].rows);
                     if *draw {
-                        fracseal::analysis::plots::overlay(&figure, &runs, "fuzz", "runs differ")
+                        let svg = fracseal::analysis::plots::overlay(&runs, "fuzz", "runs differ")
                             .map_err(|e| format!("the overlay figure fails: {e:#}"))?;
+                        std::fs::write(&figure, svg).unwrap();
                     }
                     Ok(true)
                 }
