@@ -149,13 +149,8 @@ fn overlay_labels_by_differences_and_keeps_text_inside() {
     assert_eq!(keys, vec!["particles.friction".to_string()]);
     assert_eq!(runs[1].label, "particles.friction = 0.2");
     let path: PathBuf = dir.path().join("overlay.svg");
-    plots::overlay(
-        &path,
-        &runs,
-        "compare: CI",
-        "runs differ in: particles.friction",
-    )
-    .unwrap();
+    let svg = plots::overlay(&runs, "compare: CI", "runs differ in: particles.friction").unwrap();
+    std::fs::write(&path, svg).unwrap();
     check(&path, &["particles.friction = 0.2", "runs differ in"]);
 }
 
