@@ -110,6 +110,19 @@ fn check_honest(runs: &[RunData], differing: &[String], figure: &Path, h: &Hones
             }
         }
     }
+    // Not into a folder a live run or sweep is writing (its lock: README "One writer per
+    // folder").
+    let parent = figure
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if let Some(holder) = fracseal::io::lock::live_holder(parent) {
+        bail!(
+            "--figure {}: its folder is being written by {}; choose another --figure",
+            figure.display(),
+            holder.describe()
+        );
+    }
     if figure.exists() && !h.overwrite {
         // Ours: the mark first and a whole SVG after it (not a file that merely begins so).
         let ours = std::fs::read_to_string(figure)
