@@ -413,9 +413,9 @@ impl Sleep {
         }
         self.calm = calm;
         if let Some(t) = &mut self.trace {
-            TRACE_CALLS.with(|c| {
-                let k = c.get() + 1;
-                c.set(k);
+            TRACE_CALLS.with(|calls| {
+                let k = calls.get() + 1;
+                calls.set(k);
                 if k % 100 == 0 {
                     t.speeds.sort_by(f64::total_cmp);
                     t.fluid_changes.sort_by(f64::total_cmp);
@@ -431,6 +431,28 @@ impl Sleep {
                     eprintln!(
                         "sleep trace: {} asleep; of {} checks of particles with 3+ contacts: too fast {}, unbalanced {}, near Coulomb {}, calm {}; held {}, partners restless {}; speed quartiles {:?} {:?} {:?}",
                         self.asleep, t.in_contact, t.too_fast, t.unbalanced, t.near_coulomb, t.calm, t.held, t.partners_restless, q(0.25), q(0.5), q(0.75)
+                    );
+                    // What the sweep would run over now: the active rows (a frozen particle
+                    // with an awake list partner stays a row), and the frozen ones whose
+                    // every touching contact is with a frozen partner or a wall.
+                    let n = p.len();
+                    let mut active = vec![false; n];
+                    for i in 0..n {
+                        let live_i = p.sleep[i] != FROZEN;
+                        active[i] |= live_i;
+                        for &j in &c.nl.j[c.nl.start[i] as usize..c.nl.start[i + 1] as usize] {
+                            if live_i || p.sleep[j as usize] != FROZEN {
+                                active[i] = true;
+                                active[j as usize] = true;
+                            }
+                        }
+                    }
+                    let rows = active.iter().filter(|&&a| a).count();
+                    eprintln!(
+                        "sleep trace: active rows {rows} of {n} ({:.1} %), {} frozen of them; listed {}",
+                        100.0 * rows as f64 / n.max(1) as f64,
+                        (0..n).filter(|&i| active[i] && p.sleep[i] == FROZEN).count(),
+                        self.listed
                     );
                     *t = Trace::default();
                 }
