@@ -79,21 +79,35 @@ enum Command {
         what: BenchWhat,
     },
     /// What each output of a run means: every column of timeseries.csv, key of summary.json
-    /// and VTK array, with its unit.
+    /// and VTK array, with its unit; one output or case key by name (`fracseal explain
+    /// fluid.viscosity`: unit, default, checked range); every case key with --cases.
     Explain {
-        /// One output's name (e.g. seal_depth_m); all of them without.
+        /// One output's or case key's name (e.g. seal_depth_m, particles.friction); all
+        /// outputs without.
         name: Option<String>,
-        /// Print the README's Markdown table.
+        /// Print the README's Markdown table (of the outputs, or with --cases of the case keys).
         #[arg(long)]
         markdown: bool,
+        /// Every case key (unit, default, meaning) instead of the outputs.
+        #[arg(long, conflicts_with = "name")]
+        cases: bool,
     },
     /// Print a shell completion script (e.g. `fracseal completions bash > /etc/bash_completion.d/fracseal`).
     Completions {
         /// The shell.
         shell: clap_complete::Shell,
     },
-    /// Print the man page (roff), e.g. `fracseal man | man -l -`.
-    Man,
+    /// Print the man page (roff) of fracseal or of one command (`fracseal man run | man -l -`),
+    /// or write every page into a folder (`fracseal man --dir /usr/local/share/man/man1`).
+    Man {
+        /// The command whose page to print (`run`, `bench run`...); fracseal's own without.
+        #[arg(num_args = 0..=2)]
+        command: Vec<String>,
+        /// Write fracseal.1 and one page per command (fracseal-run.1, fracseal-bench-run.1...)
+        /// into this folder.
+        #[arg(long, value_name = "DIR", conflicts_with = "command")]
+        dir: Option<PathBuf>,
+    },
 }
 
 #[derive(Subcommand)]
@@ -186,17 +200,45 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
         Command::Bench {
             what: BenchWhat::Energy(args),
         } => done(cli::bench_energy::run(&args)),
-        Command::Explain { name, markdown } => done(cli::explain::run(name.as_deref(), markdown)),
+        Command::Explain {
+            name,
+            markdown,
+            cases,
+        } => done(cli::explain::run(name.as_deref(), markdown, cases)),
         Command::Completions { shell } => {
             let mut out = Vec::new();
             clap_complete::generate(shell, &mut Cli::command(), "fracseal", &mut out);
             std::io::stdout().write_all(&out)?;
             Ok(Exit::Success)
         }
-        Command::Man => {
-            let mut out = Vec::new();
-            clap_mangen::Man::new(Cli::command()).render(&mut out)?;
-            std::io::stdout().write_all(&out)?;
+        Command::Man { command, dir } => {
+            let pages = cli::man::pages(Cli::command())?;
+            match dir {
+                Some(dir) => {
+                    for (name, roff) in &pages {
+                        fracseal::io::write_atomic(&dir.join(format!("{name}.1")), roff)?;
+                    }
+                    eprintln!("wrote {} man pages into {}", pages.len(), dir.display());
+                }
+                None => {
+                    let name = std::iter::once("fracseal".to_string())
+                        .chain(command.iter().cloned())
+                        .collect::<Vec<_>>()
+                        .join("-");
+                    let Some((_, roff)) = pages.iter().find(|(n, _)| *n == name) else {
+                        anyhow::bail!(
+                            "no command `{}`: the pages are {}",
+                            command.join(" "),
+                            pages
+                                .iter()
+                                .map(|(n, _)| n.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        );
+                    };
+                    std::io::stdout().write_all(roff)?;
+                }
+            }
             Ok(Exit::Success)
         }
     }

@@ -88,6 +88,61 @@ fn completions_and_man_page_name_every_command() {
         &man[..80.min(man.len())]
     );
     assert!(man.contains("fracseal"));
+    // One page per command (issue 31: b78a3a1's single page referred to fracseal-check(1)
+    // and others that did not exist): every page a SUBCOMMANDS section names is written,
+    // and each command's page prints alone.
+    let dir = tempfile::tempdir().unwrap();
+    let o = bin()
+        .arg("man")
+        .arg("--dir")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pages: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    for cmd in [
+        "check",
+        "run",
+        "compare",
+        "generate",
+        "validate",
+        "bench",
+        "bench-run",
+        "sweep",
+        "sweep-collect",
+        "explain",
+        "man",
+    ] {
+        assert!(
+            pages.contains(&format!("fracseal-{cmd}.1")),
+            "{cmd}: {pages:?}"
+        );
+    }
+    for page in &pages {
+        let text = std::fs::read_to_string(dir.path().join(page)).unwrap();
+        for (at, _) in text.match_indices("(1)") {
+            let start = text[..at]
+                .rfind(|c: char| c.is_whitespace())
+                .map_or(0, |i| i + 1);
+            let named = text[start..at].replace("\\-", "-");
+            if named.starts_with("fracseal") {
+                assert!(
+                    pages.contains(&format!("{named}.1")),
+                    "{page} names {named}(1), which has no page"
+                );
+            }
+        }
+    }
+    let o = bin().args(["man", "bench", "run"]).output().unwrap();
+    let page = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        page.contains(".TH fracseal-bench-run") && page.contains("sleep"),
+        "{page}"
+    );
 }
 
 /// `bench dem --count` beyond what fits is a clear error before anything is allocated.

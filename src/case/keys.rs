@@ -111,9 +111,38 @@ pub fn range_of(name: &str) -> Option<String> {
     Some(format!("{lo:e} to {hi:e}{unit} ({why})"))
 }
 
+/// The README's table of case keys (Markdown): key, unit, default, checked range, meaning.
+pub fn markdown() -> String {
+    let mut out =
+        String::from("| key | unit | default | range | meaning |\n|---|---|---|---|---|\n");
+    for key in CASE_KEYS {
+        let cell = |s: Option<String>| s.map_or_else(|| "-".to_string(), |s| s.replace('|', "\\|"));
+        out.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} |\n",
+            key.name,
+            key.unit,
+            cell(default_of(key.name).map(|d| format!("`{d}`"))),
+            cell(range_of(key.name)),
+            key.meaning.replace('|', "\\|"),
+        ));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_readmes_case_key_table_is_the_generated_one() {
+        let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+            .expect("README.md");
+        assert!(
+            readme.contains(&markdown()),
+            "README.md's table of case keys is stale: regenerate it with `fracseal explain --cases --markdown`"
+        );
+        assert_eq!(markdown().lines().count(), CASE_KEYS.len() + 2);
+    }
 
     #[test]
     fn every_key_a_case_writes_is_defined_once() {

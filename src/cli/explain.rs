@@ -1,14 +1,34 @@
-//! `fracseal explain [NAME]`: the table of outputs (`fracseal::run::outputs`), or one case key
-//! (`fracseal::case::keys`) with its unit, default and range.
+//! `fracseal explain [NAME]`: the table of outputs (`fracseal::run::outputs`), one output or
+//! case key (`fracseal::case::keys`) with its unit, default and range; `--cases`: every case
+//! key; `--markdown`: the README's table of either.
 
 use anyhow::{bail, Result};
 use fracseal::case::keys;
 use fracseal::run::outputs::{self, OUTPUTS};
 
-pub fn run(name: Option<&str>, markdown: bool) -> Result<()> {
-    if markdown {
-        out!("{}", outputs::markdown());
-        return Ok(());
+pub fn run(name: Option<&str>, markdown: bool, cases: bool) -> Result<()> {
+    match (cases, markdown) {
+        (true, true) => {
+            out!("{}", keys::markdown());
+            return Ok(());
+        }
+        (false, true) => {
+            out!("{}", outputs::markdown());
+            return Ok(());
+        }
+        (true, false) => {
+            for key in keys::CASE_KEYS {
+                outln!(
+                    "{:<36} [{}] default {}: {}",
+                    key.name,
+                    key.unit,
+                    keys::default_of(key.name).unwrap_or_else(|| "-".into()),
+                    key.meaning
+                );
+            }
+            return Ok(());
+        }
+        (false, false) => {}
     }
     let list: Vec<_> = match name {
         None => OUTPUTS.iter().collect(),

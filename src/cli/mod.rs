@@ -27,6 +27,7 @@ pub mod check;
 pub mod compare;
 pub mod explain;
 pub mod generate;
+pub mod man;
 pub mod run;
 pub mod sweep;
 pub mod validate;
