@@ -7,6 +7,7 @@
 #     scripts/setup-slurm.sh: Debian's slurm-wlm and munge as a one-node cluster on this machine,
 #     daemons started (tests/slurm.rs submits jobs to it and stops the daemons when it ends);
 #     scripts/setup-chromium.sh: Debian's chromium (the sweep report's headless browser test);
+#     scripts/setup-shellcheck.sh: Debian's shellcheck (the generated job scripts are checked clean);
 #  2. cargo test in release mode with debug assertions (physics tests need the speed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,4 +16,5 @@ scripts/setup-liggghts.sh
 scripts/setup-paraview.sh
 scripts/setup-slurm.sh
 scripts/setup-chromium.sh
+scripts/setup-shellcheck.sh
 cargo test --profile release-test --all-targets "$@"

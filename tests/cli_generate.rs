@@ -202,3 +202,79 @@ fn openfoam_on_two_ranks_is_counted_launched_and_not_requeued() {
         "{by_hand}"
     );
 }
+
+/// The files a folder holds, recursively.
+fn files_under(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(files_under(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Issue 31: the job scripts are shellcheck clean (b78a3a1: `cd "${SLURM_SUBMIT_DIR:-.}"`
+/// without `|| exit`, SC2164), and no generated file holds the path of the binary that wrote
+/// it (b78a3a1's sweep.slurm did: the nodes need fracseal on PATH or FRACSEAL). Needs
+/// scripts/setup-shellcheck.sh (scripts/test.sh runs it).
+#[test]
+fn job_scripts_are_shellcheck_clean_and_name_no_build_path() {
+    let version = Command::new("shellcheck").arg("--version").output();
+    assert!(
+        version.is_ok_and(|o| o.status.success()),
+        "shellcheck is not installed: run scripts/setup-shellcheck.sh"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let mut scripts = Vec::new();
+    for (name, args) in [
+        ("external", vec![]),
+        ("native", vec!["--fluid", "native", "--particles", "native"]),
+        ("mpi", vec!["--set", "external.liggghts_processes=2"]),
+    ] {
+        let out = dir.path().join(name);
+        generate(&out, &args);
+        scripts.push(out.join("job.slurm"));
+        scripts.push(out.join("openfoam/Allrun"));
+    }
+    let sweep = dir.path().join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        format!(
+            "base = {:?}\nseeds = 2\n[vary]\n\"particles.friction\" = [0.2, 0.4]\n",
+            case_path("wedge-ci.toml")
+        ),
+    )
+    .unwrap();
+    let array = dir.path().join("array");
+    let o = fracseal(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        array.to_str().unwrap(),
+        "--emit",
+        "slurm",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("at a time"),
+        "an emitted array runs nothing here: {}",
+        stderr(&o)
+    );
+    scripts.push(array.join("sweep.slurm"));
+    let o = Command::new("shellcheck").args(&scripts).output().unwrap();
+    assert!(
+        o.status.success(),
+        "shellcheck:\n{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let exe = env!("CARGO_BIN_EXE_fracseal");
+    for f in files_under(dir.path()) {
+        if let Ok(text) = std::fs::read_to_string(&f) {
+            assert!(!text.contains(exe), "{} names {exe}", f.display());
+        }
+    }
+}

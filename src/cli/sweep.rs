@@ -170,8 +170,13 @@ fn run_sweep(args: &SweepArgs, file: &Path, out: &Path, stop: &StopToken) -> Res
     let jobs = args.jobs.unwrap_or((cpus / threads.max(1)).max(1));
     let runs = sweep.runs().count();
     if !args.quiet {
+        // Only what this call does: an emitted array runs nothing here.
+        let how = match args.emit {
+            Some(Emit::Slurm) => format!("a SLURM array on {threads} thread(s) a task"),
+            None => format!("{jobs} at a time on {threads} thread(s) each"),
+        };
         eprintln!(
-            "sweep {}: {} points x {} seeds = {runs} runs ({}), {jobs} at a time on {threads} thread(s) each",
+            "sweep {}: {} points x {} seeds = {runs} runs ({}), {how}",
             file.display(),
             sweep.points.len(),
             sweep.seeds.len(),

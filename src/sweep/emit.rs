@@ -81,7 +81,6 @@ pub fn emit_slurm(
         runs => runs,
         last_task => runs.saturating_sub(1),
         folder_hint => dir.display().to_string(),
-        exe => opts.exe.display().to_string(),
         external => external,
         fluid => opts.fluid.name(),
         particles => opts.particles.name(),
