@@ -70,7 +70,17 @@ fn liggghts_on_two_ranks_is_counted_asked_for_and_launched_with_srun_under_slurm
 
     // The external pair (generate's default) with LIGGGHTS on 2 ranks: 3 processes.
     let dir = tmp.path().join("external-2");
-    let (job, m) = generate(&dir, &["--set", "external.liggghts_processes=2"]);
+    let (job, m) = generate(
+        &dir,
+        &[
+            "--fluid",
+            "openfoam",
+            "--particles",
+            "liggghts",
+            "--set",
+            "external.liggghts_processes=2",
+        ],
+    );
     assert_eq!(int(&m, "liggghts_processes"), Some(2), "{m}");
     assert_eq!(int(&m, "openfoam_processes"), Some(1), "{m}");
     assert_eq!(
@@ -138,7 +148,7 @@ fn liggghts_on_two_ranks_is_counted_asked_for_and_launched_with_srun_under_slurm
 
     // One LIGGGHTS process: no MPI, no launcher; the counts are still recorded.
     let dir = tmp.path().join("external-1");
-    let (job, m) = generate(&dir, &[]);
+    let (job, m) = generate(&dir, &["--fluid", "openfoam", "--particles", "liggghts"]);
     assert_eq!(int(&m, "liggghts_processes"), Some(1), "{m}");
     assert_eq!(int(&m, "openfoam_processes"), Some(1), "{m}");
     assert_eq!(int(&m, "cpus_per_task"), Some(2), "{m}");
@@ -231,9 +241,20 @@ fn job_scripts_are_shellcheck_clean_and_name_no_build_path() {
     let dir = tempfile::tempdir().unwrap();
     let mut scripts = Vec::new();
     for (name, args) in [
-        ("external", vec![]),
-        ("native", vec!["--fluid", "native", "--particles", "native"]),
-        ("mpi", vec!["--set", "external.liggghts_processes=2"]),
+        ("native", vec![]),
+        (
+            "external",
+            vec!["--fluid", "openfoam", "--particles", "liggghts"],
+        ),
+        (
+            "mpi",
+            vec![
+                "--particles",
+                "liggghts",
+                "--set",
+                "external.liggghts_processes=2",
+            ],
+        ),
     ] {
         let out = dir.path().join(name);
         generate(&out, &args);

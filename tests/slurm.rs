@@ -248,8 +248,8 @@ fn summary(out: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
 }
 
-/// `fracseal generate` of `case` into `dir` for a 2-CPU node, with the native pair, or
-/// generate's default (the external pair) where `pair` is None, and the `--set` overrides
+/// `fracseal generate` of `case` into `dir` for a 2-CPU node, with the pair `pair` (or
+/// generate's default, the native pair, where None), and the `--set` overrides
 /// `set`; returns job.slurm's text.
 fn generate(case: &Path, dir: &Path, pair: Option<[&str; 2]>, set: &[&str]) -> String {
     let mut cmd = bin();
@@ -500,7 +500,7 @@ fn slurm_job_runs_and_a_requeued_job_resumes() {
     let local = tmp.path().join("local-external");
     run_locally(&short, &local, ["openfoam", "liggghts"], "1");
     let dir = tmp.path().join("external");
-    let script = generate(&short, &dir, None, &[]);
+    let script = generate(&short, &dir, Some(["openfoam", "liggghts"]), &[]);
     for line in [
         "THREADS=1",
         "--fluid openfoam --particles liggghts --out results",
