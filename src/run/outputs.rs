@@ -57,7 +57,7 @@ pub const OUTPUTS: &[Output] = &[
     o(T, "seal_start_m", "m", "upstream end of the sealing zone from the inlet (negative: in the inlet channel; NaN: no zone)"),
     o(T, "seal_depth_m", "m", "downstream end of the sealing zone from the inlet: its depth (NaN: no zone)"),
     o(T, "seal_porosity", "-", "porosity of the sealing zone (NaN: no zone)"),
-    o(T, "bridge", "-", "bridge type in the most downstream closed slice: single, dual, multiple, or empty"),
+    o(T, "bridge", "-", "bridge type in the most downstream closed slice: single, dual, multiple, or none (no closed slice)"),
     o(T, "particle_bridges", "-", "particle bridges in the fracture: immobile particles touching both faces plus touching immobile pairs with one on each face"),
     o(T, "deepest_bridge_m", "m", "the deepest particle bridge's x from the inlet (NaN: none)"),
     o(T, "particles_asleep", "-", "particles asleep at the sample (native DEM with `particles.sleep` on; empty otherwise)"),
