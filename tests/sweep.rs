@@ -150,6 +150,19 @@ fn a_tiny_sweep_writes_its_tables_and_a_restart_runs_only_what_is_missing() {
     );
     let (head, rows) = csv_rows(&out.join("points.csv"));
     assert_eq!(rows.len(), 2, "one row per point");
+    // No statistics of settings (issue 31: b78a3a1 had cfd_step_s_mean/std/n).
+    for setting in ["cfd_step_s", "dem_step_s", "filter_window_s"] {
+        assert!(
+            !head.iter().any(|h| h.starts_with(setting)),
+            "{setting} in points.csv: {head:?}"
+        );
+    }
+    assert!(
+        head.iter()
+            .any(|h| h == "final_pressure_difference_pa_mean"),
+        "{head:?}"
+    );
+    assert!(!head.iter().any(|h| h == "sleep_mean"), "{head:?}");
     let (n, p, lo, hi) = (
         col(&head, "complete"),
         col(&head, "sealing_probability"),

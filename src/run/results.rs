@@ -82,6 +82,16 @@ pub const VOLATILE_KEYS: &[&str] = &[
     "extended_from_fracture_volumes",
 ];
 
+/// The summary's keys that restate the case's settings (the steps, the filter window, sleeping), not
+/// results: a sweep's points.csv gives no statistics of them (sweep.csv keeps them per run).
+pub const SETTING_KEYS: &[&str] = &[
+    "cfd_step_s",
+    "dem_step_s",
+    "dem_steps_per_coupling",
+    "filter_window_s",
+    "sleep",
+];
+
 /// The ParaView script written into every results folder (`pvbatch view.py --screenshot
 /// view.png`, or `paraview --script=view.py`).
 const VIEW_SCRIPT: &str = include_str!("../../templates/paraview/view.py");

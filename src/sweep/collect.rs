@@ -428,9 +428,14 @@ impl Collected {
         Ok(w.into_inner()?)
     }
 
-    /// points.csv.
+    /// points.csv: statistics of the results, not of the settings the summary restates
+    /// ([`crate::run::results::SETTING_KEYS`]).
     pub fn points_csv(&self) -> Result<Vec<u8>> {
-        let metrics = self.numeric_metrics();
+        let metrics: Vec<String> = self
+            .numeric_metrics()
+            .into_iter()
+            .filter(|m| !crate::run::results::SETTING_KEYS.contains(&m.as_str()))
+            .collect();
         let mut w = csv::Writer::from_writer(Vec::new());
         let mut head = vec!["point".to_string()];
         head.extend(self.manifest.vary.iter().map(|v| v.label.clone()));
