@@ -22,12 +22,19 @@
 //! wall order, so the results do not depend on the thread count.
 
 use super::neighbours::{NeighbourList, SECOND};
-use super::sleep::Rows;
 use super::state::{Particles, FROZEN};
 use crate::geometry::Plane;
 use crate::physics::contact::{pair_effective, HertzMindlin};
 use crate::Vec3;
 use rayon::prelude::*;
+
+/// The particles a pass works on: all, or the listed ones (the active rows while some sleep: sleep.rs),
+/// in increasing index order.
+#[derive(Clone, Copy)]
+pub(crate) enum Rows<'a> {
+    All,
+    Listed(&'a [u32]),
+}
 
 /// Material constants a contact needs, precomputed once.
 #[derive(Debug, Clone, Copy)]

@@ -13,11 +13,11 @@
 //! `NativeDem::set_split_phases` runs, timed one by one).
 
 use super::contact::{
-    pair_row, pair_row_frozen, particle_forces, ContactLaw, PairBuffer, Raw, SyncPtr, Walls,
+    pair_row, pair_row_frozen, particle_forces, ContactLaw, PairBuffer, Raw, Rows, SyncPtr, Walls,
     MIN_LEN,
 };
 use super::neighbours::NeighbourList;
-use super::sleep::{Rows, WAKE};
+use super::sleep::WAKE;
 use super::state::{Particles, AWAKE, FROZEN};
 use crate::Vec3;
 use rayon::prelude::*;

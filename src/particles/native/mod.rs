@@ -47,11 +47,12 @@ use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleStat
 use crate::physics::contact::Material;
 use crate::Vec3;
 use anyhow::{bail, ensure, Result};
+use contact::Rows;
 use contact::{ContactLaw, PairBuffer, Walls, MAX_WALLS};
 pub use energy::EnergyLedger;
 use integrate::{Kick, StepCtx, Then};
 use neighbours::NeighbourList;
-use sleep::{Rows, Sleep};
+use sleep::Sleep;
 pub use sleep::{SleepCounts, SleepSettings, COULOMB_FRACTION};
 use state::Particles;
 use std::borrow::Cow;

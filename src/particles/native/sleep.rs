@@ -73,14 +73,6 @@ pub const COULOMB_FRACTION: f64 = 0.9;
 /// An asleep particle's pass signals that it wakes.
 pub(crate) const WAKE: u8 = 1;
 
-/// The particles a pass works on: all, or the listed ones (the active rows while some sleep),
-/// in increasing index order.
-#[derive(Clone, Copy)]
-pub(crate) enum Rows<'a> {
-    All,
-    Listed(&'a [u32]),
-}
-
 /// How much of a run slept: sub-steps of every particle, of asleep ones, and rows the sweep
 /// left out (frozen particles whose partners were all frozen).
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -705,7 +697,15 @@ mod tests {
         // history, gives bitwise the force the buffer holds.
         let mut fresh = dem.clone();
         let (p, nl, buf) = (&mut fresh.p, &mut fresh.nl, &mut fresh.buf);
-        super::super::contact::pair_pass(p, nl, buf, &dem.pair_law, 0.0, false, Rows::All);
+        super::super::contact::pair_pass(
+            p,
+            nl,
+            buf,
+            &dem.pair_law,
+            0.0,
+            false,
+            super::super::contact::Rows::All,
+        );
         let mut checked = 0;
         for i in 0..dem.p.len() {
             for k in dem.nl.start[i] as usize..dem.nl.start[i + 1] as usize {
