@@ -298,3 +298,35 @@ fn two_quick_sigterms_to_a_sweep_stop_its_run_and_write_the_tables() {
     assert_eq!(status, ["partial", "not run"]);
     assert!(!out.join(LOCK).exists());
 }
+
+/// A bug (a panic in the run loop, through the fault hook `FRACSEAL_FAULT_PANIC_AT_STEP`)
+/// leaves the folder partial with the panic named, not "running", and its lock released
+/// (issue 30's note: seen once with the first sleeping bug).
+#[test]
+fn a_panic_ends_the_run_partial_with_its_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("panicked");
+    let o = support::results::bin()
+        .args(["run", "--quiet", "--threads", "1", "--out"])
+        .arg(&out)
+        .arg(case_path("wedge-ci.toml"))
+        .env("FRACSEAL_FAULT_PANIC_AT_STEP", "40")
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("internal error"), "{err}");
+    let s = summary(&out);
+    assert_eq!(s["status"], "partial", "{s}");
+    let reason = s["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("internal error") && reason.contains("coupling step 40"),
+        "{reason}"
+    );
+    let log = std::fs::read_to_string(out.join("run.log")).unwrap();
+    assert!(
+        log.lines().last().unwrap().contains("internal error"),
+        "{log}"
+    );
+    assert!(!out.join(LOCK).exists(), "the lock outlived the panic");
+}

@@ -34,6 +34,10 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// The tests' fault hook for a bug: `FRACSEAL_FAULT_PANIC_AT_STEP=N` panics the run loop at
+/// coupling step N (the folder must then say partial, not running).
+pub const FAULT_PANIC_AT_STEP: &str = "FRACSEAL_FAULT_PANIC_AT_STEP";
+
 /// Fluid steps the single-phase start-up may take, and its relative tolerance.
 const START_UP_STEPS: usize = 20_000;
 const START_UP_TOLERANCE: f64 = 1e-6;
@@ -276,7 +280,7 @@ pub fn run(
     stop: &StopToken,
     observers: &mut [&mut dyn Observer],
 ) -> Result<RunOutcome> {
-    match spec.threads {
+    let go = || match spec.threads {
         None => run_on_current_pool(spec, stop, observers),
         Some(n) => {
             let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -289,7 +293,44 @@ pub fn run(
                 .context("starting the worker threads")?
                 .install(|| run_on_current_pool(spec, stop, observers))
         }
+    };
+    // A panic (a bug) must not leave the folder saying "running": it ends partial with the
+    // panic's message, as any other failure does. The folder's lock is released by the
+    // unwind, before this writes.
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(go)) {
+        Ok(result) => result,
+        Err(payload) => {
+            let msg = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic".into());
+            let reason =
+                format!("failed: internal error (a bug in fracseal; please report it): {msg}");
+            mark_partial_after_panic(&spec.out, &reason);
+            bail!(
+                "{reason}; the results in {} are partial",
+                spec.out.display()
+            )
+        }
     }
+}
+
+/// After a panic: where the folder's summary still says this process's run is running, say
+/// partial with `reason` instead (summary.json and run.log, as far as they can be written).
+fn mark_partial_after_panic(dir: &Path, reason: &str) {
+    let Ok(mut summary) = read_summary(dir) else {
+        return;
+    };
+    if summary["status"] != "running" || summary["pid"] != json!(std::process::id()) {
+        return;
+    }
+    summary["status"] = json!("partial");
+    summary["reason"] = json!(reason);
+    if let Ok(text) = serde_json::to_string_pretty(&summary) {
+        let _ = crate::io::write_atomic(&dir.join("summary.json"), text.as_bytes());
+    }
+    let _ = results::log_line(dir, &format!("partial: {reason}"));
 }
 
 /// How the loop starts: fresh (after the single-phase start-up) or from a checkpoint.
@@ -721,6 +762,10 @@ fn time_loop(
     checkpointer: &mut checkpoint::Checkpointer,
 ) -> (u64, Option<anyhow::Error>, SealingMonitor) {
     let (mut monitor, mut steps, mut pending) = from;
+    // The tests' fault hook for a bug: a panic at this coupling step.
+    let panic_at: Option<u64> = std::env::var(FAULT_PANIC_AT_STEP)
+        .ok()
+        .and_then(|v| v.parse().ok());
     let sample_every = (case.output.sample_interval / case.time.cfd_step)
         .round()
         .max(1.0) as u64;
@@ -733,6 +778,10 @@ fn time_loop(
                 steps += 1;
                 record
             };
+            assert!(
+                panic_at != Some(steps),
+                "the fault hook {FAULT_PANIC_AT_STEP} at coupling step {steps}"
+            );
             let last = coupler.finished();
             if last && checkpointer.enabled {
                 if let Err(e) = checkpointer.write(coupler, steps, &monitor, output, true) {
