@@ -91,23 +91,12 @@ pub struct FolderLock {
     beat: Option<(Beat, std::thread::JoinHandle<()>)>,
 }
 
-/// The holder of `dir`'s lock where it is alive (a dead holder's lock is no lock).
+/// The holder of `dir`'s lock where it is alive (a dead holder's lock is no lock). A lock
+/// file that does not read as fracseal's names no holder here: [`FolderLock::acquire`]
+/// refuses it with its own message (and no pid to signal).
 pub fn live_holder(dir: &Path) -> Option<Holder> {
-    let path = dir.join(LOCK_FILE);
-    let (holder, age) = read_lock(&path).ok()??;
-    match holder {
-        Some(h) if h.alive(age) => Some(h),
-        Some(_) => None,
-        // Unreadable: foreign; alive while fresh (see `acquire`).
-        None => (age < Duration::from_secs(STALE_S)).then(|| Holder {
-            host: "?".into(),
-            pid: 0,
-            boot_id: String::new(),
-            start_time: 0,
-            command: format!("an unreadable lock file {}", path.display()),
-            since_utc: "?".into(),
-        }),
-    }
+    let (holder, age) = read_lock(&dir.join(LOCK_FILE)).ok()??;
+    holder.filter(|h| h.alive(age))
 }
 
 /// The lock file at `path`: its holder (None where it cannot be read as one) and the age of
@@ -361,6 +350,24 @@ mod tests {
             .unwrap();
         assert!(live_holder(dir.path()).is_none());
         FolderLock::acquire(dir.path()).unwrap();
+    }
+
+    #[test]
+    fn a_lock_file_that_is_not_fracseals_is_refused_while_fresh_and_names_no_pid() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join(LOCK_FILE), "something else\n").unwrap();
+        assert!(live_holder(dir.path()).is_none());
+        let e = FolderLock::acquire(dir.path()).unwrap_err().to_string();
+        assert!(e.contains("not fracseal's") && !e.contains("kill"), "{e}");
+        let old = SystemTime::now() - Duration::from_secs(STALE_S + 5);
+        File::options()
+            .append(true)
+            .open(dir.path().join(LOCK_FILE))
+            .unwrap()
+            .set_modified(old)
+            .unwrap();
+        drop(FolderLock::acquire(dir.path()).unwrap());
+        assert_eq!(dir.path().read_dir().unwrap().count(), 0);
     }
 
     #[test]
