@@ -162,8 +162,8 @@ impl Drop for Mounted {
     }
 }
 
-/// The same on a real 2 MB tmpfs (needs root to mount; CI runs as root). Without root the
-/// fault-hook test above covers it, and this one says so.
+/// The same on a real 2 MB tmpfs (needs root and the right to mount; CI runs as root). Where
+/// it cannot mount, the fault-hook test above covers it, and this one says so on stderr.
 #[test]
 fn a_run_on_a_full_tmpfs_ends_partial_with_the_file_named() {
     // SAFETY: geteuid has no preconditions.
@@ -174,12 +174,20 @@ fn a_run_on_a_full_tmpfs_ends_partial_with_the_file_named() {
     let dir = tempfile::tempdir().unwrap();
     let mnt = dir.path().join("tmpfs");
     std::fs::create_dir(&mnt).unwrap();
-    let status = std::process::Command::new("mount")
+    let mounted = std::process::Command::new("mount")
         .args(["-t", "tmpfs", "-o", "size=2m", "tmpfs"])
         .arg(&mnt)
-        .status()
+        .output()
         .unwrap();
-    assert!(status.success(), "mounting a 2 MB tmpfs as root failed");
+    if !mounted.status.success() {
+        // Root without the right to mount (a container without CAP_SYS_ADMIN): said, and the
+        // fault-hook test above makes the same checks.
+        eprintln!(
+            "root, but the 2 MB tmpfs cannot be mounted here ({}); the fault-hook test covers it",
+            String::from_utf8_lossy(&mounted.stderr).trim()
+        );
+        return;
+    }
     let _mounted = Mounted(mnt.clone());
     let text = std::fs::read_to_string(case_path("wedge-ci.toml")).unwrap();
     let case = dir.path().join("ci.toml");
