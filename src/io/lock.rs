@@ -283,6 +283,17 @@ fn command_line() -> String {
 mod tests {
     use super::*;
 
+    /// Age the lock's heartbeat past [`STALE_S`].
+    fn make_stale(dir: &Path) {
+        let old = SystemTime::now() - Duration::from_secs(STALE_S + 5);
+        File::options()
+            .append(true)
+            .open(dir.join(LOCK_FILE))
+            .unwrap()
+            .set_modified(old)
+            .unwrap();
+    }
+
     fn write_lock(dir: &Path, h: &Holder) {
         std::fs::write(dir.join(LOCK_FILE), serde_json::to_string(h).unwrap()).unwrap();
     }
@@ -341,13 +352,7 @@ mod tests {
         write_lock(dir.path(), &other);
         let e = FolderLock::acquire(dir.path()).unwrap_err().to_string();
         assert!(e.contains("on another-node"), "{e}");
-        let old = SystemTime::now() - Duration::from_secs(STALE_S + 5);
-        File::options()
-            .append(true)
-            .open(dir.path().join(LOCK_FILE))
-            .unwrap()
-            .set_modified(old)
-            .unwrap();
+        make_stale(dir.path());
         assert!(live_holder(dir.path()).is_none());
         FolderLock::acquire(dir.path()).unwrap();
     }
@@ -359,13 +364,7 @@ mod tests {
         assert!(live_holder(dir.path()).is_none());
         let e = FolderLock::acquire(dir.path()).unwrap_err().to_string();
         assert!(e.contains("not fracseal's") && !e.contains("kill"), "{e}");
-        let old = SystemTime::now() - Duration::from_secs(STALE_S + 5);
-        File::options()
-            .append(true)
-            .open(dir.path().join(LOCK_FILE))
-            .unwrap()
-            .set_modified(old)
-            .unwrap();
+        make_stale(dir.path());
         drop(FolderLock::acquire(dir.path()).unwrap());
         assert_eq!(dir.path().read_dir().unwrap().count(), 0);
     }

@@ -106,11 +106,16 @@ fn planned<'a>(manifest: &'a Manifest, name: &str) -> &'a ManifestRun {
         .expect("the manifest holds every run")
 }
 
+/// What to do with `run`. `verify`: read its checkpoint (every file's checksum) to choose
+/// between resuming and starting again; without, a checkpoint folder counts as resumable (the
+/// check before anything runs only looks for refusals, and reading every run's checkpoint
+/// twice would double the I/O of a large sweep's start).
 fn action(
     dir: &Path,
     run: &ManifestRun,
     case: &crate::case::Case,
     opts: &LocalOptions,
+    verify: bool,
 ) -> Result<Action> {
     let folder = dir.join("runs").join(&run.name);
     let empty = folder
@@ -154,9 +159,13 @@ fn action(
         // A checkpoint that does not read (corrupt, another format) cannot be resumed, however
         // often it is tried: the run starts again.
         _ if same_backends
-            && crate::run::checkpoint::find(&folder)
-                .and_then(|c| crate::run::checkpoint::manifest(&c))
-                .is_ok() =>
+            && if verify {
+                crate::run::checkpoint::find(&folder)
+                    .and_then(|c| crate::run::checkpoint::manifest(&c))
+                    .is_ok()
+            } else {
+                folder.join("checkpoint").is_dir()
+            } =>
         {
             Action::Resume
         }
@@ -249,7 +258,7 @@ pub fn run_local(
     // Refuse before touching anything: a folder of another sweep's complete runs.
     if dir.join(SWEEP_MARKER).is_file() && !opts.overwrite {
         for (_, run) in sweep.runs() {
-            action(dir, planned(&manifest, &run.name), &run.case, opts)?;
+            action(dir, planned(&manifest, &run.name), &run.case, opts, false)?;
         }
     }
     let _lock = prepare(dir, sweep, opts.overwrite)?;
@@ -277,7 +286,7 @@ fn run_in(
             &dir.join("cases").join(format!("{}.toml", run.name)),
             run.case.to_toml().as_bytes(),
         )?;
-        match action(dir, planned, &run.case, opts)? {
+        match action(dir, planned, &run.case, opts, true)? {
             Action::Skip => outcome.skipped += 1,
             a => queue.push((a, run.name.clone(), run.case.time.fracture_volumes)),
         }
