@@ -6,7 +6,7 @@
 
 use fracseal::analysis::compare::{label_by_differences, RunData};
 use fracseal::analysis::plots::{self, SideView, ViewParticle};
-use fracseal::analysis::style::text_outside_view_box;
+use fracseal::analysis::style::{overlapping_texts, text_outside_view_box};
 use fracseal::analysis::timeseries::{summarize, Row, SealingMetrics};
 use fracseal::case::{Case, Fracture};
 use fracseal::physics::drag::DragLaw;
@@ -60,6 +60,13 @@ fn check(path: &Path, must_contain: &[&str]) -> String {
         "{}: text outside the view box:\n{}",
         path.display(),
         bad.join("\n")
+    );
+    let overlaps = overlapping_texts(&svg);
+    assert!(
+        overlaps.is_empty(),
+        "{}: texts overlap:\n{}",
+        path.display(),
+        overlaps.join("\n")
     );
     assert!(
         svg.matches("<text").count() > 5,
@@ -154,6 +161,50 @@ fn overlay_labels_by_differences_and_keeps_text_inside() {
     check(&path, &["particles.friction = 0.2", "runs differ in"]);
 }
 
+/// An overlay of eight runs with long labels (a compare of seeds and parameters): every run is
+/// named in the legend, no two texts overlap (the legend beside the pressure panel once ran
+/// into the flow panel's), no tick label reads "600.0", and the events are in the axis's unit.
+#[test]
+fn overlay_of_many_runs_keeps_its_legends_apart() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut runs: Vec<RunData> = (0..8)
+        .map(|k| {
+            let rows: Vec<Row> = rows()
+                .into_iter()
+                .map(|mut r| {
+                    r.pressure_difference_pa *= 1.0 + 0.1 * k as f64;
+                    r
+                })
+                .collect();
+            let mut run = run_data(dir.path(), &format!("r{k}"), &format!("0.{k}"), rows);
+            run.label = format!(
+                "particles.friction = 0.{k}, particles.wall_friction = 0.{k}, seed {}",
+                k + 1
+            );
+            run
+        })
+        .collect();
+    runs[0].label = "the reference run of this comparison, with the longest label".into();
+    let svg = plots::overlay(
+        &runs,
+        "compare: eight runs",
+        "runs differ in: particles.friction, particles.wall_friction, injection.seed",
+    )
+    .unwrap();
+    let path = dir.path().join("overlay.svg");
+    std::fs::write(&path, &svg).unwrap();
+    let svg = check(&path, &["seed 8", "longest label", "bridging"]);
+    assert!(!svg.contains(".0\n</text>"), "a tick label ends in .0");
+    assert!(!svg.contains("more not shown"), "a legend left runs out");
+    // A single run's legend gives its events in fracture volumes.
+    let rows = rows();
+    let m = metrics(&rows);
+    let flow = dir.path().join("flow.svg");
+    plots::flow_parameters(&flow, &rows, "one run", &m, &[]).unwrap();
+    let svg = check(&flow, &["V_fracture (t = "]);
+    assert!(!svg.contains(".0\n</text>"), "a tick label ends in .0");
+}
+
 #[test]
 fn side_views_text_inside_walls_and_colour_bar() {
     let dir = tempfile::tempdir().unwrap();
@@ -191,7 +242,19 @@ fn side_views_text_inside_walls_and_colour_bar() {
             .collect();
         let path = dir.path().join(format!("{name}.svg"));
         plots::side_views(&path, &views, &fracture, 1.0).unwrap();
-        let svg = check(&path, &["speed / inlet", "immobile", "seen from above"]);
+        // Speeds up to 1.2 m/s on a 1 m/s inlet: the bar runs to 2 m/s (the next round
+        // number above the 99.5th percentile), in m/s, with the inlet marked.
+        let svg = check(
+            &path,
+            &[
+                "particle speed",
+                "(m/s)",
+                ">\n2\n</text>",
+                "1 inlet",
+                "immobile",
+                "seen from above",
+            ],
+        );
         // True aspect in the side (x-z) view: mm per pixel along x (ticks 0 and 10 mm) and
         // along z (ticks 0 and 5 mm) of the first view agree within a pixel's rounding.
         if name == "short" {
@@ -206,8 +269,8 @@ fn side_views_text_inside_walls_and_colour_bar() {
                 let i = tag.find(&key).unwrap() + key.len();
                 tag[i..i + tag[i..].find('"').unwrap()].parse().unwrap()
             };
-            let px_per_mm_x = (tick("10.0", "middle", "x") - tick("0.0", "middle", "x")) / 10.0;
-            let px_per_mm_z = (tick("0.0", "end", "y") - tick("5.0", "end", "y")) / 5.0;
+            let px_per_mm_x = (tick("10", "middle", "x") - tick("0", "middle", "x")) / 10.0;
+            let px_per_mm_z = (tick("0", "end", "y") - tick("5", "end", "y")) / 5.0;
             assert!(
                 (px_per_mm_x - px_per_mm_z).abs() * 5.0 <= 1.0,
                 "x {px_per_mm_x} px/mm, z {px_per_mm_z} px/mm"

@@ -253,4 +253,43 @@ fn report_opens_in_chromium_with_every_figure_and_one_series_per_point() {
         assert!(!dom.contains(bad), "{bad}");
     }
     assert!(dom.contains("not the paper's fracture"));
+    // Runs of 0.2 fracture volumes end before a bridge can be expected: the report warns
+    // above the points, on each point, and judges none of them against the paper.
+    assert!(dom.contains("id=\"early-end\""), "no early-end warning");
+    assert_eq!(
+        dom.matches("before one can be expected").count(),
+        // Each point's row in the points table and its regime note.
+        4,
+        "a warning per point and regime row"
+    );
+    // Headings and axes in words, not dotted keys.
+    assert!(dom.contains("sealing probability against particle and wall friction"));
+    assert!(!dom.contains("against particles.friction"));
+    // The chosen figures first, the rest one click away.
+    let more = dom
+        .find("<details class=\"more-figures\"")
+        .expect("no more-figures");
+    assert!(dom[..more].contains("seal_porosity.svg") && dom[more..].contains("seal_length_m.svg"));
+    // Markers and bars, no line joining the points of a metric figure: a series' range bars
+    // are vertical and their caps 12 px wide, the legend's marks 28 px; a polyline of a
+    // series' colour (not the axes' ink) longer than that joins points.
+    for b in blocks.iter().filter(|b| b.contains("data-kind=\"metric\"")) {
+        for pl in b.split("<polyline").skip(1) {
+            let pl = &pl[..pl.find('>').unwrap()];
+            if pl.contains("stroke=\"#141414\"") {
+                continue;
+            }
+            let pts = pl.split("points=\"").nth(1).unwrap();
+            let xs: Vec<f64> = pts[..pts.find('"').unwrap()]
+                .split_whitespace()
+                .filter_map(|p| p.split(',').next()?.parse().ok())
+                .collect();
+            let span = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                - xs.iter().copied().fold(f64::INFINITY, f64::min);
+            assert!(
+                span <= 30.0,
+                "a line through a metric figure's points: {pl}"
+            );
+        }
+    }
 }

@@ -188,9 +188,16 @@ fn a_tiny_sweep_writes_its_tables_and_a_restart_runs_only_what_is_missing() {
     let paper = col(&head, "paper");
     assert!(rows[0][paper].contains("f = 0.2"), "{rows:?}");
     assert!(rows[1][paper].contains("f >= 0.4"), "{rows:?}");
-    // Two seeds never call a verdict: the interval of 2/2 is [0.34, 1].
+    // Two seeds never call a regime: the interval of 2/2 is [0.34, 1].
     assert!(
-        rows.iter().all(|r| r[col(&head, "agrees")] == "indicative"),
+        rows.iter().all(|r| r[col(&head, "regime_called")] == "indicative"),
+        "{rows:?}"
+    );
+    // Runs of 0.2 fracture volumes end before a bridge can be expected: not judged against
+    // the paper, and the note says why.
+    assert!(
+        rows.iter().all(|r| r[col(&head, "agrees")] == "n.a."
+            && r[col(&head, "note")].contains("before one can be expected")),
         "{rows:?}"
     );
     assert!(rows[0][col(&head, "wedge")].contains("L 10 mm"));

@@ -147,7 +147,29 @@ fn draw_flow_svg(
     title: &str,
     legend_title: Option<&str>,
 ) -> Result<()> {
-    let root = SVGBackend::with_string(svg, (style::WIDTH, 1000)).into_drawing_area();
+    let single = runs.len() == 1;
+    let legend_entries = [
+        pressure_legend(runs, single),
+        flow_legend(single),
+        vec![(
+            Mark::Line(if single { style::colour(0) } else { style::INK }, 2),
+            "fluid out of the outlet".to_string(),
+        )],
+    ];
+    // Each panel is as tall as its legend needs (an overlay of many runs lists them all
+    // beside the pressure panel), and at least 300 px.
+    let panel_h = legend_entries
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let title = if k == 0 { legend_title } else { None };
+            style::legend_height(style::LEGEND_WIDTH, title, e)
+        })
+        .max()
+        .unwrap_or(0)
+        .max(300);
+    let height = style::title_height(title) + 3 * panel_h;
+    let root = SVGBackend::with_string(svg, (style::WIDTH, height)).into_drawing_area();
     let body = style::titled(&root, title)?;
     let (charts, legends) = body.split_horizontally(style::WIDTH - style::LEGEND_WIDTH);
     let panels = charts.split_evenly((3, 1));
@@ -160,7 +182,6 @@ fn draw_flow_svg(
         .fold(1e-12, f64::max)
         .min(AXIS_LIMIT);
     let xr = (0.0, x_max);
-    let single = runs.len() == 1;
     // Events per run: (injected volumes, what).
     let events: Vec<Vec<(f64, Event)>> = runs
         .iter()
@@ -256,53 +277,7 @@ fn draw_flow_svg(
             }
         }
         draw_events(&mut chart, &events, single, xr, (lo, hi))?;
-        let window_ms = runs[0].metrics.filter_window_s * 1e3;
-        let mut entries = vec![
-            (
-                Mark::Faint(style::colour(0)),
-                "raw (mean over each sample interval), clipped".to_string(),
-            ),
-            (
-                Mark::Line(style::colour(0), 2),
-                format!("filtered: sliding mean over {window_ms:.2} ms"),
-            ),
-            (
-                Mark::Dashed(if single {
-                    style::REFERENCE
-                } else {
-                    style::colour(0)
-                }),
-                match runs[0].metrics.single_phase_pressure_difference_pa {
-                    v if single && v.is_finite() => {
-                        format!("single phase (no particles): {:.3} kPa", v * 1e-3)
-                    }
-                    _ if single => "single phase (no particles): not known".to_string(),
-                    _ => "single phase (no particles)".to_string(),
-                },
-            ),
-        ];
-        if !single {
-            for e in entries.iter_mut() {
-                e.0 = match e.0 {
-                    Mark::Faint(_) => Mark::Faint(style::INK),
-                    Mark::Line(_, w) => Mark::Line(style::INK, w),
-                    Mark::Dashed(_) => Mark::Dashed(style::INK),
-                    m => m,
-                };
-            }
-        }
-        entries.extend(event_entries(runs, single));
-        if !single {
-            // The runs first: what a reader of an overlay looks up.
-            let mut all: Vec<(Mark, String)> = runs
-                .iter()
-                .enumerate()
-                .map(|(k, r)| (Mark::Line(style::colour(k), 3), r.label.clone()))
-                .collect();
-            all.extend(entries);
-            entries = all;
-        }
-        style::legend(&legend_areas[0], legend_title, &entries)?;
+        style::legend(&legend_areas[0], legend_title, &legend_entries[0])?;
     }
 
     // (2) Inlet and outlet flow, mL/s (1 mL/s = 1e-6 m3/s).
@@ -345,19 +320,7 @@ fn draw_flow_svg(
             }
         }
         draw_events(&mut chart, &events, single, xr, (lo, hi))?;
-        let (ci, co) = if single {
-            (style::colour(1), style::colour(0))
-        } else {
-            (style::INK, style::INK)
-        };
-        let entries = vec![
-            (
-                Mark::Dashed(ci),
-                "inlet (eps U A: falls as the inlet region packs)".to_string(),
-            ),
-            (Mark::Line(co, 1), "outlet (the fluid lost)".to_string()),
-        ];
-        style::legend(&legend_areas[1], None, &entries)?;
+        style::legend(&legend_areas[1], None, &legend_entries[1])?;
     }
 
     // (3) Cumulative loss, mL.
@@ -386,14 +349,77 @@ fn draw_flow_svg(
             }
         }
         draw_events(&mut chart, &events, single, xr, (lo, hi))?;
-        let c = if single { style::colour(0) } else { style::INK };
-        style::legend(
-            &legend_areas[2],
-            None,
-            &[(Mark::Line(c, 2), "fluid out of the outlet".into())],
-        )?;
+        style::legend(&legend_areas[2], None, &legend_entries[2])?;
     }
     root.present().map_err(err)
+}
+
+/// The pressure panel's legend: for an overlay the runs first (what its reader looks up),
+/// then the raw and filtered curves, the single-phase value and the events.
+fn pressure_legend(runs: &[FlowRun], single: bool) -> Vec<(Mark, String)> {
+    let window_ms = runs[0].metrics.filter_window_s * 1e3;
+    let mut entries = vec![
+        (
+            Mark::Faint(style::colour(0)),
+            "raw (mean over each sample interval), clipped".to_string(),
+        ),
+        (
+            Mark::Line(style::colour(0), 2),
+            format!("filtered: sliding mean over {window_ms:.2} ms"),
+        ),
+        (
+            Mark::Dashed(if single {
+                style::REFERENCE
+            } else {
+                style::colour(0)
+            }),
+            match runs[0].metrics.single_phase_pressure_difference_pa {
+                v if single && v.is_finite() => {
+                    format!("single phase (no particles): {:.3} kPa", v * 1e-3)
+                }
+                _ if single => "single phase (no particles): not known".to_string(),
+                _ => "single phase (no particles)".to_string(),
+            },
+        ),
+    ];
+    if !single {
+        for e in entries.iter_mut() {
+            e.0 = match e.0 {
+                Mark::Faint(_) => Mark::Faint(style::INK),
+                Mark::Line(_, w) => Mark::Line(style::INK, w),
+                Mark::Dashed(_) => Mark::Dashed(style::INK),
+                m => m,
+            };
+        }
+    }
+    entries.extend(event_entries(runs, single));
+    if !single {
+        // The runs first: what a reader of an overlay looks up.
+        let mut all: Vec<(Mark, String)> = runs
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (Mark::Line(style::colour(k), 3), r.label.clone()))
+            .collect();
+        all.extend(entries);
+        entries = all;
+    }
+    entries
+}
+
+/// The flow panel's legend.
+fn flow_legend(single: bool) -> Vec<(Mark, String)> {
+    let (ci, co) = if single {
+        (style::colour(1), style::colour(0))
+    } else {
+        (style::INK, style::INK)
+    };
+    vec![
+        (
+            Mark::Dashed(ci),
+            "inlet (eps U A: falls as the inlet region packs)".to_string(),
+        ),
+        (Mark::Line(co, 1), "outlet (the fluid lost)".to_string()),
+    ]
 }
 
 /// The events the flow figure marks.
@@ -446,23 +472,43 @@ fn draw_events<DB: DrawingBackend>(
 
 fn event_entries(runs: &[FlowRun], single: bool) -> Vec<(Mark, String)> {
     let c = if single { style::EVENT } else { style::INK };
+    // In the axis's unit (fracture volumes), the time after it.
+    let at = |v: Option<f64>, t: Option<f64>| match (v, t) {
+        (Some(v), Some(t)) => format!("at {v:.2} V_fracture (t = {t:.4} s)"),
+        (Some(v), None) => format!("at {v:.2} V_fracture"),
+        (None, Some(t)) => format!("at t = {t:.4} s"),
+        (None, None) => String::new(),
+    };
+    let m = runs[0].metrics;
     let mut e = vec![];
-    match (single, runs[0].metrics.first_bridge_time_s) {
-        (true, Some(t)) => e.push((
-            Mark::Line(c, 1),
-            format!("first particle bridge, t = {t:.4} s"),
-        )),
-        (true, None) => {}
-        (false, _) => {
-            if runs.iter().any(|r| r.metrics.first_bridge_time_s.is_some()) {
-                e.push((Mark::Line(c, 1), "first particle bridge (thin)".into()));
-            }
+    if single {
+        if m.first_bridge_time_s.is_some() {
+            e.push((
+                Mark::Line(c, 1),
+                format!(
+                    "first particle bridge {}",
+                    at(
+                        m.injected_fracture_volumes_at_first_bridge,
+                        m.first_bridge_time_s
+                    )
+                ),
+            ));
         }
-    }
-    match (single, runs[0].metrics.bridging_time_s) {
-        (true, Some(t)) => e.push((Mark::Event(c), format!("bridging, t = {t:.4} s"))),
-        (true, None) => e.push((Mark::Event(style::WALL), "no bridge formed".into())),
-        (false, _) => e.push((Mark::Event(c), "bridging (each run's colour)".into())),
+        match m.bridging_time_s {
+            Some(t) => e.push((
+                Mark::Event(c),
+                format!(
+                    "bridging (first closed cross-section) {}",
+                    at(m.injected_fracture_volumes_at_bridging, Some(t))
+                ),
+            )),
+            None => e.push((Mark::Event(style::WALL), "no bridge formed".into())),
+        }
+    } else {
+        if runs.iter().any(|r| r.metrics.first_bridge_time_s.is_some()) {
+            e.push((Mark::Line(c, 1), "first particle bridge (thin)".into()));
+        }
+        e.push((Mark::Event(c), "bridging (each run's colour)".into()));
     }
     if runs.iter().any(|r| !r.seal_losses_s.is_empty()) {
         e.push((Mark::Dashed(c), "seal lost".into()));
@@ -473,8 +519,9 @@ fn event_entries(runs: &[FlowRun], single: bool) -> Vec<(Mark, String)> {
 /// side-view.svg: for each view, the particles from the side (x-z, true aspect, discs of the
 /// particle radius) above a view from the top (x-y, between the fracture walls at +-w(x)/2;
 /// stretched across y by the factor its axis label states where the aperture would be thinner
-/// than 60 px, with a 1 mm scale bar in each direction). Colour: speed over `v_ref` (the
-/// inlet velocity) on the colour bar; immobile particles black.
+/// than 60 px, with a 1 mm scale bar in each direction). Colour: speed in m/s over the
+/// views' own range ([`speed_range`]), the inlet velocity `v_ref` marked on the bar;
+/// immobile particles grey.
 pub fn side_views(path: &Path, views: &[SideView], fracture: &Fracture, v_ref: f64) -> Result<()> {
     // Drawn in memory and written whole (a full disk leaves the old figure, not a torn one).
     let mut svg = String::new();
@@ -512,7 +559,8 @@ fn draw_side_views(
     let root = SVGBackend::with_string(svg, (style::WIDTH, view_h * n)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (left, bar) = root.split_horizontally(chart_w);
-    style::speed_colour_bar(&bar.margin(20, 0, 0, 0), "speed / inlet velocity")?;
+    let (top, clipped) = speed_range(views, v_ref);
+    style::speed_colour_bar(&bar.margin(20, 0, 0, 0), top, v_ref, clipped)?;
     let z_mm = fracture.height * 1e3;
     for (k, v) in views.iter().enumerate() {
         let area = left.margin(k as u32 * view_h, 0, 0, 0);
@@ -556,7 +604,7 @@ fn draw_side_views(
         sorted.sort_by_key(|p| p.immobile);
         chart
             .draw_series(sorted.iter().map(|p| {
-                let c = particle_colour(p, v_ref);
+                let c = particle_colour(p, top);
                 let r_px = (p.radius * 1e3 * px_mm).round().max(1.0) as i32;
                 Circle::new((p.x * 1e3, p.z * 1e3), r_px, c.filled())
             }))
@@ -608,7 +656,7 @@ fn draw_side_views(
         }
         chart
             .draw_series(sorted.iter().map(|p| {
-                let c = particle_colour(p, v_ref);
+                let c = particle_colour(p, top);
                 let pts: Vec<(f64, f64)> = (0..10)
                     .map(|i| {
                         let a = std::f64::consts::TAU * i as f64 / 10.0;
@@ -649,12 +697,38 @@ fn draw_side_views(
     root.present().map_err(err)
 }
 
-fn particle_colour(p: &ViewParticle, v_ref: f64) -> RGBColor {
+fn particle_colour(p: &ViewParticle, top: f64) -> RGBColor {
     if p.immobile {
         style::IMMOBILE
     } else {
-        style::speed_colour(p.speed / v_ref)
+        style::speed_colour(p.speed / top)
     }
+}
+
+/// The top of the speed colour bar (m/s) and whether faster particles are clipped to it: the
+/// 99.5th percentile of the moving particles' speeds over every view (a few particles flung
+/// off a collision do not wash out the rest) rounded up to a round number, and at least the
+/// inlet velocity `v_ref`, which the bar marks.
+fn speed_range(views: &[SideView], v_ref: f64) -> (f64, bool) {
+    let mut speeds: Vec<f64> = views
+        .iter()
+        .flat_map(|v| v.particles.iter())
+        .filter(|p| !p.immobile && p.speed.is_finite())
+        .map(|p| p.speed)
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    let high = speeds
+        .get(((speeds.len() as f64 * 0.995) as usize).min(speeds.len().saturating_sub(1)))
+        .copied()
+        .unwrap_or(0.0);
+    let v_ref = if v_ref.is_finite() && v_ref > 0.0 {
+        v_ref
+    } else {
+        0.0
+    };
+    let top = style::nice_ceil(high.max(v_ref));
+    let clipped = speeds.last().is_some_and(|&v| v > top);
+    (top, clipped)
 }
 
 #[cfg(test)]

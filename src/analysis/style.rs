@@ -54,11 +54,37 @@ pub const REFERENCE: RGBColor = RGBColor(60, 60, 60);
 pub const EVENT: RGBColor = RGBColor(200, 30, 30);
 /// Fracture walls (the rock).
 pub const WALL: RGBColor = RGBColor(150, 150, 150);
-/// Immobile particles.
-pub const IMMOBILE: RGBColor = RGBColor(0, 0, 0);
+/// Immobile particles: a neutral grey, apart from every colour of the speed map (viridis'
+/// slow end is a dark purple that black would pass for).
+pub const IMMOBILE: RGBColor = RGBColor(110, 110, 110);
 
 pub fn colour(k: usize) -> RGBColor {
     PALETTE[k % PALETTE.len()]
+}
+
+/// A tick label: a round number as a reader writes it ("600", "0.25", "2e-4"), never "600.0"
+/// nor float noise ("0.30000000000000004").
+pub fn tick_number(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x.abs() < 1e-12 {
+        return "0".into();
+    }
+    if (1e-3..1e6).contains(&x.abs()) {
+        let s = format!("{x:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        return s.to_string();
+    }
+    // Mantissa in at most 3 digits: "2e-4", "1.5e6".
+    let s = format!("{x:.2e}");
+    let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+    let m = if m.contains('.') {
+        m.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        m
+    };
+    format!("{m}e{e}")
 }
 
 /// A number in at most 3 significant digits, without trailing zeros.
@@ -83,6 +109,12 @@ pub fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing a figure: {e:?}")
 }
 
+/// The height of the band [`titled`] gives `title`, px.
+pub fn title_height(title: &str) -> u32 {
+    let extra = title.lines().count().saturating_sub(1) as u32;
+    40 + (CAPTION_SIZE as u32 + 6) * extra
+}
+
 /// A figure's page: white, with `title` centred in a 40 px band at the top. Returns the
 /// area below the band.
 pub fn titled<DB: DrawingBackend>(
@@ -96,7 +128,7 @@ pub fn titled<DB: DrawingBackend>(
     let first = lines.next().unwrap_or("");
     let rest: Vec<&str> = lines.collect();
     let line = CAPTION_SIZE as u32 + 6;
-    let (head, body) = root.split_vertically(40 + line * rest.len() as u32);
+    let (head, body) = root.split_vertically(title_height(title));
     let centred = |size: f64| {
         font(size).pos(text_anchor::Pos::new(
             text_anchor::HPos::Center,
@@ -139,7 +171,8 @@ pub fn chart<'a, 'b, DB: DrawingBackend>(
     b
 }
 
-/// The axis mesh in the shared style: light grid, tick labels and axis descriptions.
+/// The axis mesh in the shared style: light grid, tick labels ([`tick_number`]) and axis
+/// descriptions.
 pub fn mesh<DB, X, Y>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
     x_desc: &str,
@@ -147,8 +180,8 @@ pub fn mesh<DB, X, Y>(
 ) -> Result<()>
 where
     DB: DrawingBackend,
-    X: Ranged + ValueFormatter<X::ValueType>,
-    Y: Ranged + ValueFormatter<Y::ValueType>,
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     mesh_with(chart, x_desc, y_desc, None)
 }
@@ -165,13 +198,13 @@ pub fn mesh_with<DB, X, Y>(
 ) -> Result<()>
 where
     DB: DrawingBackend,
-    X: Ranged + ValueFormatter<X::ValueType>,
-    Y: Ranged + ValueFormatter<Y::ValueType>,
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let mut m = chart.configure_mesh();
-    if let Some(f) = x_label {
-        m.x_label_formatter(f);
-    }
+    let ticks = |v: &f64| tick_number(*v);
+    m.x_label_formatter(x_label.unwrap_or(&ticks));
+    m.y_label_formatter(&ticks);
     m.x_desc(x_desc)
         .y_desc(y_desc)
         .label_style(font(TICK_SIZE))
@@ -201,17 +234,39 @@ pub enum Mark {
     Event(RGBColor),
 }
 
+/// Line height and the characters per line of a legend `width` px wide (the text-box
+/// estimate of [`text_outside_view_box`], 0.6 em a character).
+fn legend_metrics(width: u32) -> (i32, usize) {
+    let line_h = (NOTE_SIZE * 1.1) as i32;
+    let max_chars = (((width as f64 - 44.0) / (0.6 * NOTE_SIZE / 1.24)) as usize).max(8);
+    (line_h, max_chars)
+}
+
+/// The height in px a [`legend`] of `width` px needs for all of its entries.
+pub fn legend_height(width: u32, title: Option<&str>, entries: &[(Mark, String)]) -> u32 {
+    let (line_h, max_chars) = legend_metrics(width);
+    let mut y = MARGIN_TOP as i32 + 6;
+    if let Some(t) = title {
+        y += wrap(t, max_chars + 4).len() as i32 * line_h + line_h / 3;
+    }
+    for (_, label) in entries {
+        y += wrap(label, max_chars).len() as i32 * line_h + 6;
+    }
+    y as u32 + MARGIN_BOTTOM
+}
+
 /// A legend in its own area (beside the charts, never on the data): one entry per line, long
-/// labels broken at spaces to the area's width.
+/// labels broken at spaces to the area's width. Entries that would run past the area's foot
+/// are left out and counted in a last line ("+ 3 more not shown"): a legend never runs into
+/// the next one. Callers that can grow the figure size it by [`legend_height`].
 pub fn legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: Option<&str>,
     entries: &[(Mark, String)],
 ) -> Result<()> {
-    let (w, _) = area.dim_in_pixel();
-    let line_h = (NOTE_SIZE * 1.1) as i32;
-    // Characters per line (the text-box estimate of `text_outside_view_box`, 0.6 em each).
-    let max_chars = (((w as f64 - 44.0) / (0.6 * NOTE_SIZE / 1.24)) as usize).max(8);
+    let (w, h) = area.dim_in_pixel();
+    let (line_h, max_chars) = legend_metrics(w);
+    let foot = h as i32 - MARGIN_BOTTOM as i32;
     let mut y = MARGIN_TOP as i32 + 6;
     if let Some(t) = title {
         for l in wrap(t, max_chars + 4) {
@@ -221,7 +276,21 @@ pub fn legend<DB: DrawingBackend>(
         }
         y += line_h / 3;
     }
-    for (mark, label) in entries {
+    for (k, (mark, label)) in entries.iter().enumerate() {
+        let lines = wrap(label, max_chars);
+        let needed = lines.len() as i32 * line_h + 6;
+        // Room for this entry, and for the "more" line after it unless it is the last.
+        let reserve = if k + 1 < entries.len() { line_h } else { 0 };
+        if y + needed + reserve > foot {
+            let more = entries.len() - k;
+            area.draw(&Text::new(
+                format!("+ {more} more not shown"),
+                (6, y + 2),
+                font(NOTE_SIZE),
+            ))
+            .map_err(err)?;
+            break;
+        }
         let cy = y + line_h / 2 - 1;
         let (x0, x1) = (6, 34);
         match *mark {
@@ -263,7 +332,6 @@ pub fn legend<DB: DrawingBackend>(
                 ))
                 .map_err(err)?,
         }
-        let lines = wrap(label, max_chars);
         for (i, l) in lines.iter().enumerate() {
             area.draw(&Text::new(
                 l.clone(),
@@ -272,7 +340,7 @@ pub fn legend<DB: DrawingBackend>(
             ))
             .map_err(err)?;
         }
-        y += lines.len() as i32 * line_h + 6;
+        y += needed;
     }
     Ok(())
 }
@@ -296,16 +364,21 @@ pub fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
-/// The speed colour map, as in the paper's snapshots: blue slow to red fast. `f` is the speed
-/// over the reference speed, clamped to [0, 1].
+/// The speed colour map: viridis (perceptually uniform, readable in grey and with the common
+/// colour-vision deficiencies), dark slow to yellow fast. `f` is the speed over the top of
+/// the bar, clamped to [0, 1].
 pub fn speed_colour(f: f64) -> RGBColor {
-    // RdYlBu reversed, five stops.
-    const STOPS: [(u8, u8, u8); 5] = [
-        (49, 54, 149),
-        (116, 173, 209),
-        (254, 224, 144),
-        (244, 109, 67),
-        (165, 0, 38),
+    // Viridis at nine evenly spaced stops (matplotlib's table).
+    const STOPS: [(u8, u8, u8); 9] = [
+        (68, 1, 84),
+        (71, 44, 122),
+        (59, 81, 139),
+        (44, 113, 142),
+        (33, 145, 140),
+        (39, 173, 129),
+        (92, 200, 99),
+        (170, 220, 50),
+        (253, 231, 37),
     ];
     let f = if f.is_finite() {
         f.clamp(0.0, 1.0)
@@ -320,17 +393,34 @@ pub fn speed_colour(f: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// A vertical colour bar of [`speed_colour`] in `area`, labelled from 0 to `1` (the reference
-/// speed), with a swatch for immobile particles under it.
+/// The smallest of 1, 2, 2.5, 5 times a power of ten at or above `x` (> 0): the top of a
+/// colour bar.
+pub fn nice_ceil(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&v| v >= x * (1.0 - 1e-12))
+        .unwrap_or(10.0 * p)
+}
+
+/// A vertical colour bar of [`speed_colour`] in `area` from 0 to `top` m/s (labelled "≥ top"
+/// where faster particles were clipped to it), the inlet velocity marked across it, and a
+/// swatch for immobile particles under it.
 pub fn speed_colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    label: &str,
+    top: f64,
+    inlet: f64,
+    clipped: bool,
 ) -> Result<()> {
     let (_, h) = area.dim_in_pixel();
     let (x0, x1) = (12, 32);
-    let top = MARGIN_TOP as i32 + 44;
-    let bottom = (h as i32 - 60).clamp(top + 120, top + 400);
-    for (i, l) in wrap(label, 14).into_iter().enumerate() {
+    let top_px = MARGIN_TOP as i32 + 44;
+    let bottom = (h as i32 - 60).clamp(top_px + 120, top_px + 400);
+    for (i, l) in wrap("particle speed (m/s)", 14).into_iter().enumerate() {
         area.draw(&Text::new(
             l,
             (6, MARGIN_TOP as i32 + i as i32 * 17),
@@ -338,46 +428,72 @@ pub fn speed_colour_bar<DB: DrawingBackend>(
         ))
         .map_err(err)?;
     }
-    let n = (bottom - top).max(1);
+    let n = (bottom - top_px).max(1);
     for k in 0..n {
         let f = 1.0 - k as f64 / n as f64;
         area.draw(&Rectangle::new(
-            [(x0, top + k), (x1, top + k + 1)],
+            [(x0, top_px + k), (x1, top_px + k + 1)],
             speed_colour(f).filled(),
         ))
         .map_err(err)?;
     }
     area.draw(&Rectangle::new(
-        [(x0, top), (x1, bottom)],
+        [(x0, top_px), (x1, bottom)],
         INK.stroke_width(1),
     ))
     .map_err(err)?;
-    for (f, text) in [(1.0, ">= 1"), (0.5, "0.5"), (0.0, "0")] {
-        let y = bottom - (f * n as f64) as i32;
+    let y_of = |v: f64| bottom - ((v / top).clamp(0.0, 1.0) * n as f64).round() as i32;
+    let left_centre = |size: f64| {
+        font(size).pos(text_anchor::Pos::new(
+            text_anchor::HPos::Left,
+            text_anchor::VPos::Center,
+        ))
+    };
+    let inlet_y = (inlet.is_finite() && inlet > 0.0).then(|| y_of(inlet));
+    let top_label = if clipped {
+        format!(">= {}", tick_number(top))
+    } else {
+        tick_number(top)
+    };
+    for (v, text) in [
+        (top, top_label),
+        (0.5 * top, tick_number(0.5 * top)),
+        (0.0, "0".to_string()),
+    ] {
+        let y = y_of(v);
         area.draw(&PathElement::new(vec![(x1, y), (x1 + 5, y)], INK))
             .map_err(err)?;
+        // A tick label gives way to the inlet's.
+        if inlet_y.is_some_and(|iy| (iy - y).abs() < 16) {
+            continue;
+        }
+        area.draw(&Text::new(text, (x1 + 8, y), left_centre(TICK_SIZE)))
+            .map_err(err)?;
+    }
+    if let Some(y) = inlet_y {
+        // A white-and-ink line across the bar: seen on its dark and light ends alike.
+        area.draw(&PathElement::new(
+            vec![(x0 - 4, y), (x1 + 5, y)],
+            WHITE.stroke_width(3),
+        ))
+        .map_err(err)?;
+        area.draw(&PathElement::new(
+            vec![(x0 - 4, y), (x1 + 5, y)],
+            INK.stroke_width(1),
+        ))
+        .map_err(err)?;
         area.draw(&Text::new(
-            text,
+            format!("{} inlet", tick_number(inlet)),
             (x1 + 8, y),
-            font(TICK_SIZE).pos(text_anchor::Pos::new(
-                text_anchor::HPos::Left,
-                text_anchor::VPos::Center,
-            )),
+            left_centre(TICK_SIZE),
         ))
         .map_err(err)?;
     }
     let sy = bottom + 22;
     area.draw(&Circle::new((x0 + 10, sy), 6, IMMOBILE.filled()))
         .map_err(err)?;
-    area.draw(&Text::new(
-        "immobile",
-        (x1 + 8, sy),
-        font(TICK_SIZE).pos(text_anchor::Pos::new(
-            text_anchor::HPos::Left,
-            text_anchor::VPos::Center,
-        )),
-    ))
-    .map_err(err)?;
+    area.draw(&Text::new("immobile", (x1 + 8, sy), left_centre(TICK_SIZE)))
+        .map_err(err)?;
     Ok(())
 }
 
@@ -481,6 +597,62 @@ pub type Chart2d<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Rang
 /// taking 1 ex = 0.5 em), `text-anchor` places the box horizontally, and a `rotate(a, x, y)`
 /// transform turns the box's corners about (x, y).
 pub fn text_outside_view_box(svg: &str) -> Vec<String> {
+    let (view_box, boxes, mut out) = text_boxes(svg);
+    let Some((vx0, vy0, vx1, vy1)) = view_box else {
+        return out;
+    };
+    let eps = 0.5;
+    for t in boxes {
+        let inside =
+            t.x0 >= vx0 - eps && t.x1 <= vx1 + eps && t.y0 >= vy0 - eps && t.y1 <= vy1 + eps;
+        if !inside {
+            out.push(format!(
+                "{:?}: box x {:.0}..{:.0}, y {:.0}..{:.0} outside the view box {vx0}..{vx1} x {vy0}..{vy1}",
+                t.text, t.x0, t.x1, t.y0, t.y1
+            ));
+        }
+    }
+    out
+}
+
+/// Pairs of text elements whose estimated boxes (as [`text_outside_view_box`] estimates them)
+/// overlap by more than a pixel each way, one per entry (empty: none overlap). Also the
+/// problems reading the SVG.
+pub fn overlapping_texts(svg: &str) -> Vec<String> {
+    let (_, boxes, mut out) = text_boxes(svg);
+    let overlap = |a: &TextBox, b: &TextBox| {
+        a.x0.max(b.x0) + 1.0 < a.x1.min(b.x1) && a.y0.max(b.y0) + 1.0 < a.y1.min(b.y1)
+    };
+    for (i, a) in boxes.iter().enumerate() {
+        for b in &boxes[i + 1..] {
+            if overlap(a, b) {
+                out.push(format!(
+                    "{:?} at x {:.0}..{:.0}, y {:.0}..{:.0} overlaps {:?} at x {:.0}..{:.0}, y {:.0}..{:.0}",
+                    a.text, a.x0, a.x1, a.y0, a.y1, b.text, b.x0, b.x1, b.y0, b.y1
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// An SVG's view box: x0, y0, x1, y1.
+type ViewBox = (f64, f64, f64, f64);
+
+/// The estimated box of one text element of an SVG, px.
+#[derive(Debug, Clone)]
+pub struct TextBox {
+    pub text: String,
+    pub x0: f64,
+    pub y0: f64,
+    pub x1: f64,
+    pub y1: f64,
+}
+
+/// The view box (x0, y0, x1, y1) of an SVG as plotters writes it, the estimated box of each
+/// of its text elements (the estimate of [`text_outside_view_box`]), and what could not be
+/// read.
+fn text_boxes(svg: &str) -> (Option<ViewBox>, Vec<TextBox>, Vec<String>) {
     let attr = |tag: &str, name: &str| -> Option<String> {
         let key = format!(" {name}=\"");
         let i = tag.find(&key)? + key.len();
@@ -488,8 +660,9 @@ pub fn text_outside_view_box(svg: &str) -> Vec<String> {
         Some(tag[i..j].to_string())
     };
     let mut out = Vec::new();
+    let mut boxes = Vec::new();
     let Some(start) = svg.find("<svg") else {
-        return vec!["no <svg> element".into()];
+        return (None, boxes, vec!["no <svg> element".into()]);
     };
     let head = &svg[start..start + svg[start..].find('>').unwrap_or(0)];
     let vb: Vec<f64> = attr(head, "viewBox")
@@ -498,9 +671,9 @@ pub fn text_outside_view_box(svg: &str) -> Vec<String> {
         .filter_map(|v| v.parse().ok())
         .collect();
     if vb.len() != 4 {
-        return vec![format!("no viewBox in {head}")];
+        return (None, boxes, vec![format!("no viewBox in {head}")]);
     }
-    let (vx0, vy0, vx1, vy1) = (vb[0], vb[1], vb[0] + vb[2], vb[1] + vb[3]);
+    let view_box = (vb[0], vb[1], vb[0] + vb[2], vb[1] + vb[3]);
     let mut rest = &svg[start..];
     while let Some(i) = rest.find("<text") {
         rest = &rest[i..];
@@ -558,24 +731,18 @@ pub fn text_outside_view_box(svg: &str) -> Vec<String> {
                 out.push(format!("unknown transform {t}"));
             }
         }
-        let eps = 0.5;
-        let inside = corners.iter().all(|&(cx, cy)| {
-            cx >= vx0 - eps && cx <= vx1 + eps && cy >= vy0 - eps && cy <= vy1 + eps
+        let (xs, ys): (Vec<f64>, Vec<f64>) = corners.iter().copied().unzip();
+        let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        boxes.push(TextBox {
+            text: content.to_string(),
+            x0: lo(&xs),
+            y0: lo(&ys),
+            x1: hi(&xs),
+            y1: hi(&ys),
         });
-        if !inside {
-            let (xs, ys): (Vec<f64>, Vec<f64>) = corners.iter().copied().unzip();
-            let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            out.push(format!(
-                "{content:?}: box x {:.0}..{:.0}, y {:.0}..{:.0} outside the view box {vx0}..{vx1} x {vy0}..{vy1}",
-                lo(&xs),
-                hi(&xs),
-                lo(&ys),
-                hi(&ys)
-            ));
-        }
     }
-    out
+    (Some(view_box), boxes, out)
 }
 
 /// Characters of SVG text content, an entity (`&amp;`, `&#955;`) counting once.
@@ -654,9 +821,36 @@ a &amp; b
     }
 
     #[test]
-    fn speed_colours_run_blue_to_red() {
-        assert_eq!(speed_colour(0.0), RGBColor(49, 54, 149));
-        assert_eq!(speed_colour(1.0), RGBColor(165, 0, 38));
+    fn speed_colours_are_viridis_and_clamped() {
+        assert_eq!(speed_colour(0.0), RGBColor(68, 1, 84));
+        assert_eq!(speed_colour(0.5), RGBColor(33, 145, 140));
+        assert_eq!(speed_colour(1.0), RGBColor(253, 231, 37));
         assert_eq!(speed_colour(7.0), speed_colour(1.0));
+        assert_eq!(speed_colour(f64::NAN), speed_colour(1.0));
+    }
+
+    #[test]
+    fn tick_numbers_and_bar_tops_read_as_written() {
+        for (x, want) in [
+            (600.0, "600"),
+            (0.25, "0.25"),
+            (0.1 + 0.2, "0.3"),
+            (-40.0, "-40"),
+            (1e-17, "0"),
+            (2e-4, "2e-4"),
+            (1.5e6, "1.5e6"),
+            (12000.0, "12000"),
+        ] {
+            assert_eq!(tick_number(x), want, "{x}");
+        }
+        for (x, want) in [
+            (2.4, 2.5),
+            (0.7, 1.0),
+            (1.0, 1.0),
+            (3.1, 5.0),
+            (0.013, 0.02),
+        ] {
+            assert!((nice_ceil(x) - want).abs() < 1e-12, "{x}: {}", nice_ceil(x));
+        }
     }
 }

@@ -75,6 +75,98 @@ pub const CASE_KEYS: &[CaseKey] = &[
     k("external.openfoam_processes", "-", "MPI ranks of the OpenFOAM solver; more than 1 decomposes the case"),
 ];
 
+/// Short names of the keys a study varies, as an axis or a heading reads them ("particle
+/// friction"); [`label`] falls back to the dotted key for the rest.
+#[rustfmt::skip]
+const LABELS: &[(&str, &str)] = &[
+    ("fracture.length", "fracture length"),
+    ("fracture.height", "fracture height"),
+    ("fracture.inlet_width", "inlet aperture W_fi"),
+    ("fracture.outlet_width", "outlet aperture"),
+    ("mesh.nx", "cells along x"),
+    ("mesh.nz", "cells along z"),
+    ("fluid.density", "fluid density"),
+    ("fluid.viscosity", "fluid viscosity"),
+    ("inlet.velocity", "inlet velocity"),
+    ("particles.density", "particle density"),
+    ("particles.diameter", "particle diameter"),
+    ("particles.youngs_modulus", "Young's modulus"),
+    ("particles.poisson_ratio", "Poisson's ratio"),
+    ("particles.restitution", "restitution"),
+    ("particles.friction", "particle friction"),
+    ("particles.wall_friction", "wall friction"),
+    ("particles.rolling_friction", "rolling friction"),
+    ("injection.concentration", "particle concentration"),
+    ("injection.seed", "seed"),
+    ("time.cfd_step", "CFD step"),
+    ("time.dem_step", "DEM step"),
+    ("time.fracture_volumes", "injected fracture volumes"),
+    ("coupling.min_void_fraction", "minimum void fraction"),
+    ("coupling.drag_law", "drag law"),
+];
+
+/// The short name of the key `name` with its unit ("fluid viscosity (Pa s)"); the dotted key
+/// where it has none.
+pub fn label(name: &str) -> String {
+    let base = LABELS
+        .iter()
+        .find(|(k, _)| *k == name)
+        .map_or(name, |(_, l)| l);
+    match case_key(name).map(|k| k.unit) {
+        Some(u) if u != "-" => format!("{base} ({u})"),
+        _ => base.to_string(),
+    }
+}
+
+/// The name of a sweep's `[vary]` label (keys joined by `+`, varied together): one key's
+/// [`label`]; keys sharing their last word and unit joined before it ("particles.friction+
+/// particles.wall_friction": "particle and wall friction"); otherwise the labels joined by
+/// " and ".
+pub fn vary_label(vary: &str) -> String {
+    let keys: Vec<&str> = vary.split('+').map(str::trim).collect();
+    if keys.len() == 1 {
+        return label(keys[0]);
+    }
+    let names: Vec<&str> = keys
+        .iter()
+        .map(|k| LABELS.iter().find(|(n, _)| n == k).map_or(*k, |(_, l)| l))
+        .collect();
+    let units: Vec<&str> = keys
+        .iter()
+        .map(|k| case_key(k).map_or("-", |c| c.unit))
+        .collect();
+    let last = |n: &str| {
+        n.rsplit_once(' ')
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+    };
+    let split: Vec<Option<(String, String)>> = names.iter().map(|n| last(n)).collect();
+    let same_unit = units.iter().all(|u| *u == units[0]);
+    let unit = if same_unit && units[0] != "-" {
+        format!(" ({})", units[0])
+    } else {
+        String::new()
+    };
+    if same_unit && split.iter().all(|s| s.is_some()) {
+        let parts: Vec<(String, String)> = split.into_iter().flatten().collect();
+        if parts.iter().all(|p| p.1 == parts[0].1) {
+            let heads: Vec<&str> = parts.iter().map(|p| p.0.as_str()).collect();
+            return format!("{} {}{unit}", and_list(&heads), parts[0].1);
+        }
+    }
+    let labels: Vec<String> = keys.iter().map(|k| label(k)).collect();
+    let refs: Vec<&str> = labels.iter().map(String::as_str).collect();
+    and_list(&refs)
+}
+
+/// "a", "a and b", "a, b and c".
+fn and_list(items: &[&str]) -> String {
+    match items {
+        [] => String::new(),
+        [a] => a.to_string(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
 /// The key called `name`.
 pub fn case_key(name: &str) -> Option<&'static CaseKey> {
     CASE_KEYS.iter().find(|k| k.name == name)
@@ -132,6 +224,29 @@ pub fn markdown() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn labels_read_as_names_with_units() {
+        assert_eq!(label("fluid.viscosity"), "fluid viscosity (Pa s)");
+        assert_eq!(label("particles.friction"), "particle friction");
+        assert_eq!(label("output.side_views"), "output.side_views");
+        assert_eq!(
+            vary_label("particles.friction+particles.wall_friction"),
+            "particle and wall friction"
+        );
+        assert_eq!(
+            vary_label("fracture.length+mesh.nx"),
+            "fracture length (m) and cells along x"
+        );
+        assert_eq!(
+            vary_label("fracture.inlet_width+fracture.outlet_width"),
+            "inlet aperture W_fi (m) and outlet aperture (m)"
+        );
+        // Every label names a key that exists.
+        for (k, _) in LABELS {
+            assert!(case_key(k).is_some(), "{k}");
+        }
+    }
 
     #[test]
     fn the_readmes_case_key_table_is_the_generated_one() {

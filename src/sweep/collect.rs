@@ -353,6 +353,32 @@ impl Collected {
     }
 
     /// The sealing probability of point `i`: (sealed, complete runs, Wilson interval).
+    /// Where some complete run of point `i` ended without a bridge before one can be
+    /// expected ([`paper::BRIDGING_EXPECTED_BY_VOLUMES`]): the latest such end, in injected
+    /// fracture volumes, and how many runs.
+    pub fn ended_before_bridging(&self, i: usize) -> Option<(f64, usize)> {
+        let early: Vec<f64> = self
+            .complete_runs(i)
+            .iter()
+            .filter(|r| r.number("bridging_time_s").is_none())
+            .filter_map(|r| r.number("injected_fracture_volumes"))
+            .filter(|&v| v < paper::BRIDGING_EXPECTED_BY_VOLUMES)
+            .collect();
+        let latest = early.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (!early.is_empty()).then_some((latest, early.len()))
+    }
+
+    /// The warning a reader of point `i` must see ("" where none): runs too short to judge.
+    pub fn early_end_warning(&self, i: usize) -> String {
+        match self.ended_before_bridging(i) {
+            Some((v, n)) => format!(
+                "{n} run(s) ended at {v:.2} fracture volumes or sooner without a bridge, before one can be expected ({} volumes): their \"no seal\" is not a result",
+                paper::BRIDGING_EXPECTED_BY_VOLUMES
+            ),
+            None => String::new(),
+        }
+    }
+
     pub fn sealing(&self, i: usize) -> (usize, usize, (f64, f64)) {
         let runs = self.complete_runs(i);
         let k = runs.iter().filter(|r| r.flag("sealed")).count();
@@ -547,11 +573,22 @@ impl Collected {
                 });
                 continue;
             }
+            let early = self.early_end_warning(i);
             for f in families {
                 let mut row = base.clone();
                 row.family = self.manifest.vary[f].label.clone();
                 row.value = cell(p.values.get(f));
                 self.judge(i, f, &mut row);
+                if !early.is_empty() {
+                    // Not judged: a run too short to bridge would count as "no seal".
+                    row.as_paper = None;
+                    row.agrees = "n.a.".into();
+                    row.note = if row.note.is_empty() {
+                        early.clone()
+                    } else {
+                        format!("{early}; {}", row.note)
+                    };
+                }
                 rows.push(row);
             }
         }

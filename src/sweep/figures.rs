@@ -102,6 +102,17 @@ pub const METRICS: &[Metric] = &[
     },
 ];
 
+/// The metrics whose figures the report shows first, beside the sealing probability: when
+/// and where the seal forms, how tight it is and what it holds back (issue 31's set).
+pub const HEADLINE: &[&str] = &[
+    "injected_fracture_volumes_at_bridging",
+    "seal_depth_m",
+    "seal_porosity",
+    "max_pressure_difference_filtered_pa",
+    "final_outlet_flow_m3_s",
+    "cumulative_loss_m3",
+];
+
 /// One figure of the sweep folder, as the report lists it.
 #[derive(Debug, Clone, Serialize)]
 pub struct Figure {
@@ -112,6 +123,11 @@ pub struct Figure {
     pub kind: &'static str,
     /// The swept parameter (a `[vary]` label).
     pub family: String,
+    /// Its name as a heading reads it ([`crate::case::keys::vary_label`]).
+    pub family_title: String,
+    /// One of the figures the report shows first ([`HEADLINE`]); the rest sit one click
+    /// away.
+    pub headline: bool,
     pub title: String,
     /// The label of each point drawn (one series each).
     pub series: Vec<String>,
@@ -125,6 +141,8 @@ struct Family {
     /// The `[vary]` entry.
     entry: usize,
     label: String,
+    /// The parameter's name and unit ("particle and wall friction").
+    title: String,
     /// Series: (label, points sorted by the parameter); one-at-a-time one unlabelled series.
     groups: Vec<(String, Vec<usize>)>,
 }
@@ -284,6 +302,7 @@ impl Collected {
                 Family {
                     entry: e,
                     label: m.vary[e].label.clone(),
+                    title: crate::case::keys::vary_label(&m.vary[e].label),
                     groups,
                 }
             })
@@ -349,7 +368,7 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
             })
             .collect();
         let file = format!("figures/{name}-sealing-probability.svg");
-        let title = format!("sealing probability against {}", fam.label);
+        let title = format!("sealing probability against {}", fam.title);
         metric_figure(
             &dir.join(&file),
             c,
@@ -372,6 +391,8 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
             file,
             kind: "probability",
             family: fam.label.clone(),
+            family_title: fam.title.clone(),
+            headline: true,
             title,
             series: series.clone(),
             note: String::new(),
@@ -407,7 +428,7 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
                 })
                 .collect();
             let file = format!("figures/{name}-{}.svg", m.key);
-            let title = format!("{} against {}", m.title, fam.label);
+            let title = format!("{} against {}", m.title, fam.title);
             metric_figure(
                 &dir.join(&file),
                 c,
@@ -431,6 +452,8 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
                 file,
                 kind: "metric",
                 family: fam.label.clone(),
+                family_title: fam.title.clone(),
+                headline: HEADLINE.contains(&m.key),
                 title,
                 series: series.clone(),
                 note: String::new(),
@@ -440,22 +463,35 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
         // A grid's overlay is drawn once, over all its points (below).
         if one_at_a_time {
             let points: Vec<usize> = fam.groups.iter().flat_map(|g| g.1.clone()).collect();
-            figures.push(overlay_figure(dir, c, &fam.label, &name, &points)?);
+            figures.push(overlay_figure(
+                dir,
+                c,
+                (&fam.label, &fam.title),
+                &name,
+                &points,
+            )?);
         }
     }
     if !one_at_a_time {
         let mut points: Vec<usize> = (0..c.manifest.points.len()).collect();
         points.sort_by_key(|&i| c.point_label(i));
-        figures.push(overlay_figure(dir, c, "the grid", "grid", &points)?);
+        figures.push(overlay_figure(
+            dir,
+            c,
+            ("the grid", "the grid"),
+            "grid",
+            &points,
+        )?);
     }
     Ok(figures)
 }
 
-/// The overlay of one family: the first complete seed of each point.
+/// The overlay of one family (its `[vary]` label and its name): the first complete seed of
+/// each point.
 fn overlay_figure(
     dir: &Path,
     c: &Collected,
-    family: &str,
+    (family, family_title): (&str, &str),
     name: &str,
     points: &[usize],
 ) -> Result<Figure> {
@@ -482,7 +518,7 @@ fn overlay_figure(
             },
         }
     }
-    let title = format!("{family}: flow against injected volume, one curve per point");
+    let title = format!("{family_title}: flow against injected volume, one curve per point");
     let note = if left_out.is_empty() {
         String::new()
     } else {
@@ -495,6 +531,8 @@ fn overlay_figure(
             file: String::new(),
             kind: "overlay",
             family: family.into(),
+            family_title: family_title.into(),
+            headline: false,
             title,
             series,
             note,
@@ -515,6 +553,8 @@ fn overlay_figure(
         file,
         kind: "overlay",
         family: family.into(),
+        family_title: family_title.into(),
+        headline: false,
         title,
         series,
         note,
@@ -598,8 +638,8 @@ fn metric_figure(
             .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)
             .map_err(err)?;
         let x_desc = match axis {
-            Axis::Log => format!("{} (log scale)", fam.label),
-            _ => fam.label.clone(),
+            Axis::Log => format!("{} (log scale)", fam.title),
+            _ => fam.title.clone(),
         };
         let tick = |x: &f64| axis.tick(*x);
         style::mesh_with(&mut chart, &x_desc, y_desc, Some(&tick))?;
@@ -616,17 +656,8 @@ fn metric_figure(
             if several {
                 legend.push((Mark::Line(colour, 2), fam.groups[g].0.clone()));
             }
-            // The means joined, where there are two or more.
-            let line: Vec<(f64, f64)> = points
-                .iter()
-                .filter_map(|p| p.centre.map(|c| (p.x, c.0)))
-                .filter(|p| p.0.is_finite())
-                .collect();
-            if line.len() > 1 {
-                chart
-                    .draw_series(LineSeries::new(line, colour.mix(0.5).stroke_width(1)))
-                    .map_err(err)?;
-            }
+            // Markers and bars only: a line joining the means would read as an interpolation
+            // between points that were not run.
             for p in points {
                 let label = c.point_label(p.point);
                 tags.begin(&root, &label)?;

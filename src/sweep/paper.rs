@@ -101,6 +101,13 @@ pub struct Finding {
 
 const INF: f64 = f64::INFINITY;
 
+/// Injected fracture volumes by which a bridge can be expected: the paper's baseline
+/// bridges near 1 volume (fracseal's runs of it: first bridge 0.8, bridging 1.1 volumes),
+/// its f = 0.2 at 1.8 (Fig. 12), the quick 10 mm wedge at about 2. A run that ended sooner
+/// without one says nothing about whether the point seals: the report warns and does not
+/// judge it against the paper.
+pub const BRIDGING_EXPECTED_BY_VOLUMES: f64 = 2.0;
+
 /// The paper's section 4, point by point.
 pub const FINDINGS: &[Finding] = &[
     Finding {

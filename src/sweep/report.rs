@@ -43,6 +43,8 @@ struct PointCtx {
     interval: String,
     verdict: &'static str,
     verdict_class: &'static str,
+    /// Runs too short to have bridged ([`Collected::early_end_warning`]).
+    warning: String,
 }
 
 #[derive(Serialize)]
@@ -66,6 +68,7 @@ struct RegimeCtx {
 #[derive(Serialize)]
 struct FigureCtx {
     title: String,
+    headline: bool,
     kind: &'static str,
     file: String,
     series: Vec<String>,
@@ -76,8 +79,12 @@ struct FigureCtx {
 
 #[derive(Serialize)]
 struct FamilyCtx {
+    /// The `[vary]` label.
+    #[serde(skip)]
+    key: String,
     name: String,
     figures: Vec<FigureCtx>,
+    more: Vec<FigureCtx>,
 }
 
 #[derive(Serialize)]
@@ -175,6 +182,7 @@ pub fn render(
                 },
                 verdict,
                 verdict_class: class,
+                warning: c.early_end_warning(i),
             }
         })
         .collect();
@@ -222,27 +230,30 @@ pub fn render(
         .filter(|r| r.complete())
         .filter_map(|r| r.summary.get("wall_time_s").and_then(|v| v.as_f64()))
         .collect();
+    // The runs' own wall times are the sweep's cost; the call's time counts only what this
+    // call ran (0 s where every run was complete before it).
     let runs_time = if complete.is_empty() {
-        "runs: no wall time recorded".to_string()
+        "no complete run records its wall time".to_string()
     } else {
         format!(
-            "complete runs: {} in all, the longest {} ({} runs with a wall time)",
+            "{} in all over {} complete runs, the longest {}",
             seconds(complete.iter().sum()),
+            complete.len(),
             seconds(complete.iter().copied().fold(0.0, f64::max)),
-            complete.len()
         )
     };
     let wall_time = match sweep_call_s {
         Some(s) => format!(
-            "{} (this call of fracseal sweep; runs completed before it are not counted)",
+            "this call of fracseal sweep: {} (runs complete before it are not counted)",
             seconds(s)
         ),
-        None => "not known (written by fracseal sweep collect, from runs made elsewhere)".into(),
+        None => "written by fracseal sweep collect, from runs made elsewhere".into(),
     };
     let mut families: Vec<FamilyCtx> = Vec::new();
     for f in figures {
         let ctx = FigureCtx {
             title: f.title.clone(),
+            headline: f.headline,
             kind: f.kind,
             file: f.file.clone(),
             series: f.series.clone(),
@@ -254,12 +265,22 @@ pub fn render(
                 String::new()
             },
         };
-        match families.iter_mut().find(|x| x.name == f.family) {
-            Some(x) => x.figures.push(ctx),
-            None => families.push(FamilyCtx {
-                name: f.family.clone(),
-                figures: vec![ctx],
-            }),
+        let at = match families.iter().position(|x| x.key == f.family) {
+            Some(at) => at,
+            None => {
+                families.push(FamilyCtx {
+                    key: f.family.clone(),
+                    name: f.family_title.clone(),
+                    figures: vec![],
+                    more: vec![],
+                });
+                families.len() - 1
+            }
+        };
+        if ctx.headline {
+            families[at].figures.push(ctx);
+        } else {
+            families[at].more.push(ctx);
         }
     }
     let regimes: Vec<RegimeCtx> = c.regimes().into_iter().map(regime_ctx).collect();
