@@ -190,7 +190,8 @@ fn a_tiny_sweep_writes_its_tables_and_a_restart_runs_only_what_is_missing() {
     assert!(rows[1][paper].contains("f >= 0.4"), "{rows:?}");
     // Two seeds never call a regime: the interval of 2/2 is [0.34, 1].
     assert!(
-        rows.iter().all(|r| r[col(&head, "regime_called")] == "indicative"),
+        rows.iter()
+            .all(|r| r[col(&head, "regime_called")] == "indicative"),
         "{rows:?}"
     );
     // Runs of 0.2 fracture volumes end before a bridge can be expected: not judged against
