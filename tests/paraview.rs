@@ -1,6 +1,7 @@
 //! A results folder opens in the programs researchers use: every VTK file loads with VTK's
 //! own XML readers (Debian's python3-vtk9) and holds every array the table of outputs lists
-//! for it; the folder's view.py renders offscreen in Debian's ParaView (pvbatch on an Xvfb)
+//! for it; the folder's view.py renders offscreen in Debian's ParaView (pvbatch on an Xvfb, and
+//! with no display at all, where it starts its own)
 //! and writes a screenshot that shows something. scripts/setup-paraview.sh (called by the
 //! test command) installs both; a missing program fails these tests, it does not skip them.
 
@@ -189,4 +190,45 @@ fn view_script_renders_the_run_offscreen() {
     // Particles coloured by speed on white, walls grey: many colours, some dark pixels.
     assert!(f[2] > 20, "a blank picture ({} colours)", f[2]);
     assert!(f[3] > 0, "no particle drawn: {line}");
+}
+
+/// Where there is no X display at all (a batch node), `pvbatch --force-offscreen-rendering
+/// view.py --screenshot` works as the script's header says: Debian's ParaView would abort
+/// with "bad X server connection", so the script starts itself again under xvfb-run and says
+/// so; the picture takes the fracture's aspect (1600 wide). Run beside the test above, whose
+/// own Xvfb starts at the same moment (`xvfb-run -a` raced it for the display).
+#[test]
+fn view_script_renders_without_any_display() {
+    let out = run_folder();
+    let png = out.join("view-nodisplay.png");
+    let o = Command::new("pvbatch")
+        .arg("--force-offscreen-rendering")
+        .arg(out.join("view.py"))
+        .arg("--screenshot")
+        .arg(&png)
+        .env_remove("DISPLAY")
+        .env_remove("FRACSEAL_VIEW_UNDER_XVFB")
+        .output()
+        .expect("pvbatch (scripts/setup-paraview.sh installs paraview)");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && png.is_file(),
+        "view.py without a display: {}{err}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(err.contains("rendering on a virtual one"), "{err}");
+    let p = Command::new(PYTHON)
+        .args(["-c", PIXELS])
+        .arg(&png)
+        .output()
+        .unwrap();
+    let line = String::from_utf8_lossy(&p.stdout).to_string();
+    let f: Vec<usize> = line
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // The CI wedge's walls are 12 mm (the 2 mm inlet channel with the 10 mm fracture) x 5 mm:
+    // 1600 x (1.1 * 0.8 * 1600 * 5 / 12) px.
+    assert_eq!((f[0], f[1]), (1600, 586), "{line}");
+    assert!(f[2] > 20, "a blank picture ({} colours)", f[2]);
 }

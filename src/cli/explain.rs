@@ -50,6 +50,9 @@ pub fn run(name: Option<&str>, markdown: bool, cases: bool) -> Result<()> {
             found
         }
     };
+    let vtk = list
+        .iter()
+        .any(|o| o.file.name().starts_with("vtk/"));
     for o in list {
         outln!(
             "{:<22} {:<40} [{}] {}",
@@ -58,6 +61,9 @@ pub fn run(name: Option<&str>, markdown: bool, cases: bool) -> Result<()> {
             o.unit,
             o.meaning
         );
+    }
+    if vtk {
+        outln!("\n{}", outputs::VTK_CONVENTION);
     }
     Ok(())
 }

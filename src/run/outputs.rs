@@ -126,18 +126,22 @@ pub const OUTPUTS: &[Output] = &[
     o(P, "speed", "m/s", "|velocity|"),
     o(P, "omega", "rad/s", "angular velocity"),
     o(P, "radius", "m", "particle radius"),
+    o(P, "diameter", "m", "particle diameter (2 radius)"),
     o(P, "id", "-", "particle id (insertion order)"),
     o(P, "immobile", "-", "1 where the sealing monitor called the particle immobile at its last sample"),
     o(P, "coordination", "-", "particles this one overlaps (|x_i - x_j| < r_i + r_j; walls not counted)"),
     o(P, "asleep", "-", "1 where the particle is asleep (native DEM only; 0 everywhere with `particles.sleep` off)"),
-    o(P, "contact_force", "N", "|contact + wall force| of the last force evaluation (native DEM only)"),
-    o(P, "fluid_force", "N", "the fluid's force on the particle, drag K (u - v) plus pressure gradient and viscous force (native DEM only)"),
+    o(P, "contact_force", "N", "contact + wall force of the last force evaluation, a vector (native DEM only)"),
+    o(P, "fluid_force", "N", "the fluid's force on the particle, drag K (u - v) plus pressure gradient and viscous force, a vector (native DEM only)"),
     o(F, "voidfraction", "-", "void fraction eps handed to the fluid (CFDEM's name)"),
     o(F, "U_interstitial", "m/s", "interstitial fluid velocity (the superficial velocity is eps U)"),
-    o(F, "p_rgh_Pa", "Pa", "dynamic pressure p - rho g.x in Pa (OpenFOAM's own p_rgh is kinematic, m2/s2)"),
+    o(F, "p_rgh", "Pa", "dynamic pressure p - rho g.x, in Pa for both fluid backends (OpenFOAM's own p_rgh field is kinematic, m2/s2)"),
     o(F, "Us", "m/s", "drag-weighted mean particle velocity in the cell"),
     o(F, "Ksl", "kg m^-3 s^-1", "momentum exchange coefficient: the drag per unit volume on the fluid is Ksl (u - Us)"),
 ];
+
+/// How the VTK arrays are named, printed by `fracseal explain` and in the README.
+pub const VTK_CONVENTION: &str = "VTK arrays: a vector is one 3-component array named by its quantity (velocity, omega, contact_force, fluid_force, U_interstitial, Us; ParaView colours by its Magnitude); `speed` (|velocity|, the colour of the paper's snapshots) is the one magnitude written on its own. No name carries a unit: each unit is here, the same in both backends' output (SI; p_rgh in Pa).";
 
 /// The entries named `name` (a name may live in two files, as `seal_depth_m`).
 pub fn lookup(name: &str) -> Vec<&'static Output> {

@@ -538,6 +538,7 @@ impl ResultsFolder {
             Array::Scalars("speed", p.velocity.iter().map(|v| v.norm()).collect()),
             Array::Vectors("omega", p.omega),
             Array::Scalars("radius", p.radius.to_vec()),
+            Array::Scalars("diameter", p.radius.iter().map(|r| 2.0 * r).collect()),
             Array::Ids("id", p.id),
             Array::Scalars("immobile", p.id.iter().map(flag).collect()),
             Array::Scalars(
@@ -549,11 +550,10 @@ impl ResultsFolder {
             let flags = a.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
             arrays.push(Array::Scalars("asleep", flags));
         }
+        // Vectors as vectors (ParaView shows their magnitude); `speed` is the one magnitude
+        // written on its own, the colour of the paper's snapshots.
         if let Some(f) = contact {
-            arrays.push(Array::Scalars(
-                "contact_force",
-                f.iter().map(|f| f.norm()).collect(),
-            ));
+            arrays.push(Array::Vectors("contact_force", f));
         }
         if let Some(f) = &fluid {
             arrays.push(Array::Vectors("fluid_force", f));
@@ -565,7 +565,7 @@ impl ResultsFolder {
             vec![
                 Array::Scalars("voidfraction", s.fields.void_fraction.clone()),
                 Array::Vectors("U_interstitial", s.velocity),
-                Array::Scalars("p_rgh_Pa", s.pressure.to_vec()),
+                Array::Scalars("p_rgh", s.pressure.to_vec()),
                 Array::Vectors("Us", &s.fields.us),
                 Array::Scalars("Ksl", s.fields.ksl.clone()),
             ],
