@@ -50,9 +50,7 @@ pub fn run(name: Option<&str>, markdown: bool, cases: bool) -> Result<()> {
             found
         }
     };
-    let vtk = list
-        .iter()
-        .any(|o| o.file.name().starts_with("vtk/"));
+    let vtk = list.iter().any(|o| o.file.name().starts_with("vtk/"));
     for o in list {
         outln!(
             "{:<22} {:<40} [{}] {}",
