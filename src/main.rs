@@ -32,6 +32,21 @@ enum Command {
         /// `--set particles.friction=0.4`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<fracseal::case::Override>,
+        /// Threads the wall-time estimate is for (as `run --threads`) [default: all cores].
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=4096))]
+        threads: Option<u64>,
+        /// Also check that the external programs these backends need are here (the job
+        /// scripts do, before they start): `--fluid openfoam` the fracsealFoam solver,
+        /// `--particles liggghts` LIGGGHTS. Exits non-zero naming what is missing.
+        #[arg(long, value_enum)]
+        fluid: Option<fracseal::run::FluidBackend>,
+        /// See --fluid.
+        #[arg(long, value_enum)]
+        particles: Option<fracseal::run::ParticleBackend>,
+        /// Skip the wall-time estimate (and the few seconds it measures where no cost model
+        /// is saved).
+        #[arg(long)]
+        no_estimate: bool,
     },
     /// Write the external programs' cases of a case file (DIR/openfoam/, DIR/liggghts/) and a
     /// SLURM job that runs it (DIR/job.slurm, DIR/manifest.toml).
@@ -164,7 +179,18 @@ fn main() -> ExitCode {
 fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
     let done = |r: Result<()>| r.map(|_| Exit::Success);
     match cli.command {
-        Command::Check { case, json, set } => done(cli::check::run(&case, &set, json)),
+        Command::Check {
+            case,
+            json,
+            set,
+            threads,
+            fluid,
+            particles,
+            no_estimate,
+        } => done(cli::check::programs(fluid, particles).and_then(|()| {
+            let threads = threads.map(|t| t as usize);
+            cli::check::run(&case, &set, json, (!no_estimate).then_some(threads))
+        })),
         Command::Generate(args) => done(cli::generate::run(&args)),
         Command::Compare {
             runs,

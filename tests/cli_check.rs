@@ -82,8 +82,9 @@ fn baseline_prints_the_rayleigh_fraction() {
 }
 
 /// With a cost model of this machine (as `bench run` saves it), `check` prints the estimated
-/// wall time as a range, the case's coupling steps times the modelled cost per step; without
-/// one it says how to calibrate; a model of another machine is not used.
+/// wall time as a range, the case's coupling steps times the modelled cost per step, widened
+/// by the model's two measured factors; without one (or with another machine's) it measures
+/// a few seconds itself and estimates all the same; `--no-estimate` measures nothing.
 #[test]
 fn check_estimates_the_wall_time_from_the_cost_model() {
     let dir = tempfile::tempdir().unwrap();
@@ -100,7 +101,19 @@ fn check_estimates_the_wall_time_from_the_cost_model() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
     };
-    assert!(run(&model)["estimate"].is_null(), "no model, no estimate");
+    let measured = run(&model);
+    assert!(
+        measured["estimate"]["high_s"].as_f64().unwrap() > 0.0,
+        "no model: an estimate from a measurement made now"
+    );
+    assert!(
+        measured["cost_model"]["state"]
+            .as_str()
+            .unwrap()
+            .contains("measured by `fracseal check` just now"),
+        "{measured}"
+    );
+    assert!(!model.exists(), "check saves no model");
     let write = |host: &str| {
         let m = fracseal::run::cost::CostModel {
             host: host.into(),
@@ -114,7 +127,7 @@ fn check_estimates_the_wall_time_from_the_cost_model() {
     };
     write("another-machine");
     assert!(
-        run(&model)["estimate"].is_null(),
+        run(&model)["cost_model"]["state"] != "a test",
         "another machine's model is ignored"
     );
     write(&fracseal::run::results::host_name());
@@ -128,7 +141,11 @@ fn check_estimates_the_wall_time_from_the_cost_model() {
         expect(e["particles_no_seal"].as_f64().unwrap()),
         expect(e["particles_sealed"].as_f64().unwrap()),
     );
-    assert!((lo - a.min(b)).abs() < 1e-6 * hi && (hi - a.max(b)).abs() < 1e-6 * hi);
+    use fracseal::run::cost::{RUN_OVER_BED, STREAM_OVER_BED};
+    assert!(
+        (lo - STREAM_OVER_BED * a.min(b)).abs() < 1e-6 * hi
+            && (hi - RUN_OVER_BED * a.max(b)).abs() < 1e-6 * hi
+    );
     assert!(hi > lo && lo > 0.0);
     let text = Command::new(env!("CARGO_BIN_EXE_fracseal"))
         .arg("check")
@@ -138,4 +155,42 @@ fn check_estimates_the_wall_time_from_the_cost_model() {
         .unwrap();
     let text = String::from_utf8_lossy(&text.stdout);
     assert!(text.contains("estimated wall time here"), "{text}");
+    let quiet = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["check", "--no-estimate"])
+        .arg(&case)
+        .env("FRACSEAL_COST_MODEL", dir.path().join("none.json"))
+        .output()
+        .unwrap();
+    assert!(quiet.status.success());
+    assert!(!String::from_utf8_lossy(&quiet.stdout).contains("estimated wall time"));
+    assert!(!String::from_utf8_lossy(&quiet.stderr).contains("measuring"));
+}
+
+/// `check --fluid openfoam` / `--particles liggghts` (what job.slurm runs before it starts an
+/// external pair) names the missing program and exits non-zero.
+#[test]
+fn check_names_a_missing_external_program() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("case.toml");
+    std::fs::write(&case, "").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["check", "--no-estimate", "--fluid", "openfoam"])
+        .arg(&case)
+        .env("FRACSEAL_OPENFOAM_SOLVER", dir.path().join("no-solver"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no-solver is not a file"));
+    let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["check", "--no-estimate", "--particles", "liggghts"])
+        .arg(&case)
+        .env("FRACSEAL_LIGGGHTS", dir.path().join("no-liggghts"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("is not on PATH") && err.contains("FRACSEAL_LIGGGHTS"),
+        "{err}"
+    );
 }

@@ -299,3 +299,58 @@ fn job_scripts_are_shellcheck_clean_and_name_no_build_path() {
         }
     }
 }
+
+/// Without `--time`, job.slurm asks for twice the estimate's high end on --cpus threads plus
+/// 10 minutes (the saved cost model's estimate here; a made-up model, so the figure is known),
+/// not a fixed 24 hours, and says how it came to it.
+#[test]
+fn the_default_time_limit_follows_the_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("cost.json");
+    let m = fracseal::run::cost::CostModel {
+        host: fracseal::run::results::host_name(),
+        measured_utc: "2026-12-24T00:00:00Z".into(),
+        state: "a test".into(),
+        seconds_per_particle_step: vec![(1, 2e-6), (2, 1e-6)],
+        seconds_per_cell_step: 0.0,
+        sleeping: None,
+    };
+    std::fs::write(&model, serde_json::to_string(&m).unwrap()).unwrap();
+    let ci = case_path("wedge-ci.toml");
+    let out = dir.path().join("job");
+    let o = Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["generate", ci.to_str().unwrap(), "--cpus", "2", "--out"])
+        .arg(&out)
+        .env("FRACSEAL_COST_MODEL", &model)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let case = fracseal::case::Case::load(&ci).unwrap();
+    let high = m.estimate(&case, 2).unwrap().high_s;
+    let want = fracseal::run::cost::job_time_limit(high, 300);
+    assert_ne!(want, "24:00:00");
+    let job = std::fs::read_to_string(out.join("job.slurm")).unwrap();
+    assert!(
+        job.contains(&format!("#SBATCH --time={want}\n")),
+        "{want}: {job}"
+    );
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("twice the estimate's high end"), "{said}");
+}
+
+/// The job of an external pair checks its programs on the node before it starts (`fracseal
+/// check --fluid openfoam`, which names a missing solver); the native pair's needs none.
+#[test]
+fn an_external_jobs_checks_its_programs_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let (job, _) = generate(&dir.path().join("foam"), &["--fluid", "openfoam"]);
+    let check = job
+        .find("check case.toml --fluid openfoam --particles native --no-estimate")
+        .expect("no program check");
+    assert!(
+        check < job.find("set -- run").unwrap(),
+        "checked after the run starts"
+    );
+    let (job, _) = generate(&dir.path().join("native"), &[]);
+    assert!(!job.contains("check case.toml"), "{job}");
+}

@@ -409,10 +409,7 @@ fn a_complete_run_runs_on_to_a_larger_end_volume() {
         std::fs::read_to_string(reference.join("case.toml")).unwrap()
     );
     let s = summary(&out);
-    assert_eq!(
-        s["extended_from_fracture_volumes"],
-        serde_json::json!([3.0])
-    );
+    assert_eq!(s["previous_end_fracture_volumes"], serde_json::json!([3.0]));
     let log = std::fs::read_to_string(out.join("run.log")).unwrap();
     assert!(
         log.contains("the end volume is now 6 fracture volumes (was 3"),

@@ -24,11 +24,10 @@
 //! wedge twice as tall, which holds about twice the baseline wedge's 47,000 particles).
 
 use anyhow::{Context, Result};
-use fracseal::analysis::sealing::SealingMonitor;
 use fracseal::case::Case;
 use fracseal::particles::liggghts::bench::as_new_particles;
-use fracseal::particles::packing::wedge_packing;
 use fracseal::particles::NewParticle;
+use fracseal::run::bench::{self, BedStart, Figures};
 use fracseal::run::{Backends, FluidBackend, ParticleBackend};
 use serde::Serialize;
 use std::time::Instant;
@@ -66,180 +65,6 @@ pub struct RunBenchArgs {
     pub json: bool,
 }
 
-#[derive(Debug, Serialize)]
-struct Figures {
-    threads: usize,
-    /// Whether resting particles slept, and the share of particles asleep at the end.
-    sleep: bool,
-    asleep_share: f64,
-    particles: usize,
-    dem_steps_per_coupling_step: usize,
-    seconds: f64,
-    wall_per_coupling_step_s: f64,
-    particle_steps_per_second: f64,
-    contacts_per_particle: f64,
-    wall_contacts_per_particle: f64,
-    /// (phase, share of the timed wall time).
-    phases: Vec<(String, f64)>,
-    /// The cost model's two figures: the per-particle phases (forces, DEM, insertion) per
-    /// particle-step, and the per-cell ones (cell fields, fluid) per cell and coupling step.
-    seconds_per_particle_step: f64,
-    seconds_per_cell_step: f64,
-}
-
-fn measure(case: &Case, args: &RunBenchArgs, threads: usize) -> Result<Figures> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("starting the worker threads")?;
-    pool.install(|| {
-        let mut c = Backends::native().coupler(case, "fracseal bench run")?;
-        start(&mut c, case, args, None)?;
-        let mut monitor = SealingMonitor::new(
-            case.sealing,
-            &case.fracture,
-            case.inlet.velocity,
-            case.particles.diameter,
-        );
-        c.step()?; // the first step builds the neighbour list
-        if case.particles.sleep {
-            // Time to fall asleep (a checkpoint of a run that slept is asleep at once).
-            let hold = (case.particles.sleep_time / case.time.cfd_step).ceil() as usize + 20;
-            for _ in 0..hold {
-                c.step()?;
-            }
-        }
-        let (p0, d0) = (c.phase_seconds(), c.particle_solver().dem_phases());
-        let mut sealing_s = 0.0;
-        let start = Instant::now();
-        for _ in 0..args.steps {
-            c.step()?;
-            let t = Instant::now();
-            let s = c.state();
-            monitor.sample(s.time, &s.particles);
-            sealing_s += t.elapsed().as_secs_f64();
-        }
-        let seconds = start.elapsed().as_secs_f64();
-        let (p1, d1) = (c.phase_seconds(), c.particle_solver().dem_phases());
-        let n = c.state().particles.len();
-        let (pairs, walls) = c.particle_solver().contact_counts().unwrap_or((0, 0));
-        let share = |x: f64| x / seconds;
-        let mut phases = vec![
-            (
-                "void fraction, Ksl, Us".to_string(),
-                share(p1.cell_fields_s - p0.cell_fields_s),
-            ),
-            ("fluid solve".to_string(), share(p1.fluid_s - p0.fluid_s)),
-            (
-                "particle forces (drag, exchange)".to_string(),
-                share(p1.particle_forces_s - p0.particle_forces_s),
-            ),
-            ("DEM sub-steps".to_string(), share(p1.dem_s - p0.dem_s)),
-        ];
-        for ((name, b), (_, a)) in d1.iter().zip(&d0) {
-            if b - a > 0.0 {
-                phases.push((format!("  of which {name}"), share(b - a)));
-            }
-        }
-        phases.push((
-            "insertion and removal".into(),
-            share(p1.insertion_s - p0.insertion_s),
-        ));
-        phases.push(("sealing analysis".into(), share(sealing_s)));
-        let steps_per = c.derived().dem_steps_per_coupling;
-        let particle_s = (p1.particle_forces_s - p0.particle_forces_s)
-            + (p1.dem_s - p0.dem_s)
-            + (p1.insertion_s - p0.insertion_s);
-        let cell_s = (p1.cell_fields_s - p0.cell_fields_s) + (p1.fluid_s - p0.fluid_s);
-        let particle_steps = (n * steps_per * args.steps).max(1) as f64;
-        let asleep = c.particle_solver().sleep_counts().map_or(0, |c| c.0);
-        Ok(Figures {
-            sleep: case.particles.sleep,
-            asleep_share: asleep as f64 / n.max(1) as f64,
-            seconds_per_particle_step: particle_s / particle_steps,
-            seconds_per_cell_step: cell_s / (args.steps as f64 * c.mesh_cells() as f64).max(1.0),
-            threads,
-            particles: n,
-            dem_steps_per_coupling_step: steps_per,
-            seconds,
-            wall_per_coupling_step_s: seconds / args.steps as f64,
-            particle_steps_per_second: (n * steps_per * args.steps) as f64 / seconds,
-            contacts_per_particle: 2.0 * pairs as f64 / n.max(1) as f64,
-            wall_contacts_per_particle: walls as f64 / n.max(1) as f64,
-            phases,
-        })
-    })
-}
-
-/// Bring a fresh coupler to the benchmark's start: the run's checkpoint (`--from`) or the
-/// packed bed with its single-phase flow. `particles` replaces the checkpoint's particle
-/// state with these particles (another particle backend on the same state).
-fn start(
-    c: &mut fracseal::coupling::Coupler,
-    case: &Case,
-    args: &RunBenchArgs,
-    particles: Option<&[NewParticle]>,
-) -> Result<()> {
-    match &args.from {
-        Some(dir) => {
-            let ckpt = fracseal::run::checkpoint::find(dir)?;
-            match particles {
-                None => c.load_checkpoint(&ckpt),
-                Some(p) => c.load_checkpoint_with_particles(&ckpt, p),
-            }
-            .with_context(|| format!("restoring {}", ckpt.display()))?;
-        }
-        None => {
-            c.insert_particles(&packed_bed(case, args)?)?;
-            flow_through_held_bed(c)?;
-        }
-    }
-    Ok(())
-}
-
-/// Let the fluid find its flow through the packed bed with the particles held in place
-/// ([`fracseal::coupling::Coupler::freeze_particles`]), from rest, until the pressure
-/// difference changes by less than 1e-4 (relative) over 10 steps.
-///
-/// The fluid's first step is through the bed (it takes eps^n = eps^(n+1): no volume source).
-/// A bed that appears in a flow already settled without it drops the void fraction from 1 to
-/// about 0.45 within one CFD step, a volume source of about 0.55 V / dt: with the particles
-/// free it blew the whole bed out of the wedge, and held, 100,000 spheres in a wedge three
-/// times as tall sent the fluid to 1e11 Pa on the first step and NaN by step 160. (A run's
-/// bed grows over thousands of steps instead.)
-fn flow_through_held_bed(c: &mut fracseal::coupling::Coupler) -> Result<()> {
-    const MAX_STEPS: usize = 5_000;
-    c.freeze_particles(true);
-    let mut previous = f64::NAN;
-    let mut settled = false;
-    for n in 1..=MAX_STEPS {
-        let dp = c.step()?.pressure_difference;
-        if n % 10 == 0 {
-            if (dp - previous).abs() <= 1e-4 * dp.abs() {
-                settled = true;
-                break;
-            }
-            previous = dp;
-        }
-    }
-    c.freeze_particles(false);
-    anyhow::ensure!(
-        settled,
-        "the flow through the packed bed did not settle within {MAX_STEPS} coupling steps"
-    );
-    Ok(())
-}
-
-fn packed_bed(case: &Case, args: &RunBenchArgs) -> Result<Vec<NewParticle>> {
-    wedge_packing(
-        &case.fracture,
-        case.particles.radius(),
-        args.count,
-        args.seed,
-    )
-    .context("packing the bed")
-}
-
 /// LIGGGHTS's loop on the benchmark's state (module docs).
 #[derive(Debug, Serialize)]
 struct LiggghtsFigures {
@@ -258,6 +83,17 @@ struct LiggghtsFigures {
     native_over_liggghts_coupled_step: f64,
 }
 
+/// Where the measurement starts: `--from`'s checkpoint or the packed bed.
+fn bed_start(args: &RunBenchArgs) -> BedStart {
+    match &args.from {
+        Some(dir) => BedStart::Checkpoint(dir.clone()),
+        None => BedStart::Packed {
+            count: args.count,
+            seed: args.seed,
+        },
+    }
+}
+
 fn measure_liggghts(case: &Case, args: &RunBenchArgs, native: &Figures) -> Result<LiggghtsFigures> {
     // The same particles the native measurement started from.
     let particles = match &args.from {
@@ -268,7 +104,7 @@ fn measure_liggghts(case: &Case, args: &RunBenchArgs, native: &Figures) -> Resul
                 .with_context(|| format!("restoring {}", ckpt.display()))?;
             as_new_particles(&c.state().particles)
         }
-        None => packed_bed(case, args)?,
+        None => bench::packed_bed(case, args.count, args.seed)?,
     };
     let dir = std::env::temp_dir().join(format!(
         "fracseal-bench-run-liggghts-{}",
@@ -289,8 +125,8 @@ fn time_liggghts_steps(
     let backends = Backends::new(FluidBackend::Native, ParticleBackend::Liggghts, dir);
     let mut c = backends.coupler(case, "fracseal bench run")?;
     match &args.from {
-        Some(_) => start(&mut c, case, args, Some(particles))?,
-        None => start(&mut c, case, args, None)?,
+        Some(_) => bench::start(&mut c, case, &bed_start(args), Some(particles))?,
+        None => bench::start(&mut c, case, &bed_start(args), None)?,
     }
     eprintln!(
         "timing LIGGGHTS on the same {} particles, {} coupling steps, in {} ...",
@@ -395,46 +231,31 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
     if args.sleep_compare {
         case.particles.sleep = false;
     }
-    let mut figures = vec![measure(&case, args, 1)?];
+    let mut figures = vec![bench::measure(&case, &bed_start(args), args.steps, 1)?];
     if cpus > 1 {
-        figures.push(measure(&case, args, cpus)?);
+        figures.push(bench::measure(&case, &bed_start(args), args.steps, cpus)?);
     }
     let mut asleep = Vec::new();
     if args.sleep_compare {
         let mut on = case.clone();
         on.particles.sleep = true;
-        asleep.push(measure(&on, args, 1)?);
+        asleep.push(bench::measure(&on, &bed_start(args), args.steps, 1)?);
         if cpus > 1 {
-            asleep.push(measure(&on, args, cpus)?);
+            asleep.push(bench::measure(&on, &bed_start(args), args.steps, cpus)?);
         }
     }
     // The cost model `check` uses (a sealed bed or a run's state: the costly end).
-    let model = fracseal::run::cost::CostModel {
-        host: fracseal::run::results::host_name(),
-        measured_utc: fracseal::run::results::utc_now(),
-        state: match &args.from {
+    let model = bench::cost_model(
+        &figures,
+        &asleep,
+        match &args.from {
             Some(dir) => format!("the checkpoint of {}", dir.display()),
             None => format!(
                 "a packed bed of {} spheres in the baseline wedge",
                 args.count
             ),
         },
-        seconds_per_particle_step: figures
-            .iter()
-            .map(|f| (f.threads, f.seconds_per_particle_step))
-            .collect(),
-        seconds_per_cell_step: figures
-            .iter()
-            .map(|f| f.seconds_per_cell_step)
-            .fold(f64::INFINITY, f64::min),
-        // The all-thread pair, as `check` estimates on all threads.
-        sleeping: figures.last().zip(asleep.last()).map(|(off, on)| {
-            fracseal::run::cost::SleepingCost {
-                ratio: on.wall_per_coupling_step_s / off.wall_per_coupling_step_s,
-                asleep_share: on.asleep_share,
-            }
-        }),
-    };
+    );
     let saved = model.save();
     let liggghts = match args.particles {
         ParticleBackend::Native => None,

@@ -1,17 +1,61 @@
 //! `fracseal check CASE`: the resolved case and its derived quantities.
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use fracseal::case::{Case, Override};
 use fracseal::run::cost::{human, CostModel};
+use fracseal::run::{FluidBackend, ParticleBackend};
 use std::path::Path;
 
-pub fn run(path: &Path, set: &[Override], json: bool) -> Result<()> {
+/// The external programs of the backends asked for, found or an error naming what is
+/// missing and how to get it.
+pub fn programs(fluid: Option<FluidBackend>, particles: Option<ParticleBackend>) -> Result<()> {
+    if fluid == Some(FluidBackend::Openfoam) {
+        let solver = fracseal::fluid::openfoam::solver_path()?;
+        eprintln!("check: fluid openfoam: {}", solver.display());
+    }
+    if particles == Some(ParticleBackend::Liggghts) {
+        let program = fracseal::particles::liggghts::process::program();
+        match fracseal::external::find_program(&program) {
+            Some(p) => eprintln!("check: particles liggghts: {}", p.display()),
+            None => bail!(
+                "LIGGGHTS (`{program}`) is not on PATH: install it (scripts/setup-liggghts.sh) or set FRACSEAL_LIGGGHTS=/path/to/liggghts"
+            ),
+        }
+    }
+    Ok(())
+}
+
+/// The saved cost model of this machine, or a short measurement made now (a few seconds:
+/// `run::bench::quick_cost_model`) where `fracseal bench run` never ran here.
+fn cost_model(case: &Case, threads: usize) -> Result<CostModel> {
+    if let Some(m) = CostModel::load()? {
+        return Ok(m);
+    }
+    eprintln!(
+        "check: no saved cost model here (`fracseal bench run` saves one); measuring a bed in this case's wedge for a few seconds ..."
+    );
+    fracseal::run::bench::quick_cost_model(case, threads)
+}
+
+/// `estimate`: None for no estimate; Some(threads) for one on that many threads (None: all).
+pub fn run(
+    path: &Path,
+    set: &[Override],
+    json: bool,
+    estimate: Option<Option<usize>>,
+) -> Result<()> {
     let case = Case::load_with(path, set)?;
     let d = case.derived();
+    let threads = estimate
+        .flatten()
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if json {
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let estimate = CostModel::load()?.and_then(|m| m.estimate(&case, threads));
-        let out = serde_json::json!({ "case": case, "derived": d, "estimate": estimate });
+        let model = match estimate {
+            Some(_) => Some(cost_model(&case, threads)?),
+            None => None,
+        };
+        let estimate = model.as_ref().and_then(|m| m.estimate(&case, threads));
+        let out = serde_json::json!({ "case": case, "derived": d, "estimate": estimate, "cost_model": model });
         outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
@@ -86,27 +130,25 @@ pub fn run(path: &Path, set: &[Override], json: bool) -> Result<()> {
     for (k, v) in rows.into_iter().chain(d.estimate_rows()) {
         outln!("{k:<36} {v}");
     }
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    match CostModel::load()? {
-        Some(m) => {
-            if let Some(e) = m.estimate(&case, threads) {
-                outln!(
-                    "{:<36} {} to {} on {} thread(s) (a mean {:.0} particles if it never seals, {:.0} if it seals at once; measured by `fracseal bench run` on {}, {})",
-                    "estimated wall time here",
-                    human(e.low_s),
-                    human(e.high_s),
-                    e.threads,
-                    e.particles_no_seal,
-                    e.particles_sealed,
-                    m.state,
-                    m.measured_utc
-                );
-            }
-        }
-        None => outln!(
-            "{:<36} unknown: run `fracseal bench run` once on this machine to calibrate",
-            "estimated wall time here"
-        ),
+    let m = match estimate {
+        Some(_) => Some(cost_model(&case, threads)?),
+        None => None,
+    };
+    if let Some((m, e)) = m
+        .as_ref()
+        .and_then(|m| Some((m, m.estimate(&case, threads)?)))
+    {
+        outln!(
+            "{:<36} {} to {} on {} thread(s) (a mean {:.0} particles if it never seals, {:.0} if it seals at once; cost measured on {}, {})",
+            "estimated wall time here",
+            human(e.low_s),
+            human(e.high_s),
+            e.threads,
+            e.particles_no_seal,
+            e.particles_sealed,
+            m.state,
+            m.measured_utc
+        );
     }
     for w in &d.warnings {
         outln!("warning: `{}`: {}", w.key, w.message);

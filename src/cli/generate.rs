@@ -80,9 +80,11 @@ pub struct GenerateArgs {
     #[arg(long, default_value = "4G")]
     pub mem: String,
     /// Time limit job.slurm asks for (--time): MINUTES, HH:MM:SS, D-HH or D-HH:MM:SS...
-    /// At least 5 minutes: SLURM warns the job 2 minutes before it.
-    #[arg(long, default_value = "24:00:00")]
-    pub time: String,
+    /// At least 5 minutes: SLURM warns the job 2 minutes before it. Default: the high end of
+    /// `fracseal check`'s estimate on --cpus threads, doubled, plus 10 minutes (three times
+    /// the native pair's for an external one), rounded up to 10 minutes.
+    #[arg(long)]
+    pub time: Option<String>,
 }
 
 /// Seconds in a SLURM time limit: "M", "M:S", "H:M:S", "D-H", "D-H:M", "D-H:M:S".
@@ -133,18 +135,54 @@ fn escape(s: &str) -> String {
         .replace(['\n', '\r'], " ")
 }
 
+/// A time limit for `case` from the wall-time estimate (see `GenerateArgs::time`), and how it
+/// was reached.
+fn time_from_estimate(case: &Case, threads: usize, external: bool) -> Result<(String, String)> {
+    let model = match fracseal::run::cost::CostModel::load()? {
+        Some(m) => m,
+        None => {
+            eprintln!("generate: no saved cost model here; measuring a bed of this case for a few seconds for --time ...");
+            fracseal::run::bench::quick_cost_model(case, threads)?
+        }
+    };
+    let e = model
+        .estimate(case, threads)
+        .context("no wall-time estimate for this case: give --time")?;
+    let factor = if external { 3.0 } else { 1.0 };
+    let text = fracseal::run::cost::job_time_limit(factor * e.high_s, MIN_TIME_S);
+    let why = format!(
+        "--time {text}: twice the estimate's high end ({}{}) plus 10 minutes",
+        fracseal::run::cost::human(e.high_s),
+        if external {
+            ", times 3 for the external pair"
+        } else {
+            ""
+        }
+    );
+    Ok((text, why))
+}
+
 pub fn run(args: &GenerateArgs) -> Result<()> {
     let (case_path, out) = (args.case.as_path(), args.out.as_path());
     // The job's requests are checked before anything is written.
-    let time_s = slurm_time_s(&args.time)?;
-    ensure!(
-        time_s >= MIN_TIME_S,
-        "--time {}: at least {} minutes (SLURM warns the job {WARNING_S} s before its limit, to checkpoint and requeue)",
-        args.time,
-        MIN_TIME_S / 60
-    );
+    if let Some(t) = &args.time {
+        let time_s = slurm_time_s(t)?;
+        ensure!(
+            time_s >= MIN_TIME_S,
+            "--time {t}: at least {} minutes (SLURM warns the job {WARNING_S} s before its limit, to checkpoint and requeue)",
+            MIN_TIME_S / 60
+        );
+    }
     check_mem(&args.mem)?;
     let case = Case::load_with(case_path, &args.set)?;
+    let external = args.fluid != FluidBackend::Native || args.particles != ParticleBackend::Native;
+    let (time, time_why) = match &args.time {
+        Some(t) => (t.clone(), None),
+        None => {
+            let (t, why) = time_from_estimate(&case, args.cpus as usize, external)?;
+            (t, Some(why))
+        }
+    };
     let _lock = fracseal::run::results::claim_folder(out, args.overwrite, Some(case_path))?;
     let dir = write_case(
         &case,
@@ -235,7 +273,7 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         threads => threads,
         threads_note => threads_note,
         mem => &args.mem,
-        time_limit => &args.time,
+        time_limit => &time,
         warning_s => WARNING_S,
     };
     let env = Environment::new();
@@ -256,9 +294,12 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         args.particles.name(),
         cpus,
         args.mem,
-        args.time,
+        time,
         out.join("manifest.toml").display()
     );
+    if let Some(why) = time_why {
+        outln!("  {why}");
+    }
     if cpus > args.cpus {
         outln!(
             "  {cpus} CPUs, not --cpus {}: one for each of the run's {}",

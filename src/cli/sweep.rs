@@ -52,9 +52,10 @@ pub struct SweepArgs {
     /// `fracseal sweep collect`.
     #[arg(long, value_enum, value_name = "KIND")]
     pub emit: Option<Emit>,
-    /// With --emit slurm: each task's time limit (SLURM's --time).
-    #[arg(long, default_value = "24:00:00", requires = "emit")]
-    pub time: String,
+    /// With --emit slurm: each task's time limit (SLURM's --time). Default: from the longest
+    /// run's wall-time estimate on --threads (`fracseal check`'s), doubled, plus 10 minutes.
+    #[arg(long, requires = "emit")]
+    pub time: Option<String>,
 }
 
 /// What `--emit` writes.
@@ -163,6 +164,35 @@ fn print_tables(c: &sweep::Collected) -> Result<()> {
     Ok(())
 }
 
+/// Each array task's time limit from the longest run's estimate (one measurement, on the base
+/// case's wedge, where no cost model is saved), three times that for an external pair.
+fn task_time_limit(sweep: &Sweep, threads: usize, args: &SweepArgs) -> Result<String> {
+    use fracseal::run::cost::{human, job_time_limit, CostModel};
+    let model = match CostModel::load()? {
+        Some(m) => m,
+        None => {
+            eprintln!("sweep: no saved cost model here; measuring a bed of the base case for a few seconds for --time ...");
+            fracseal::run::bench::quick_cost_model(&sweep.base_case, threads)?
+        }
+    };
+    let high = sweep
+        .runs()
+        .filter_map(|(_, r)| model.estimate(&r.case, threads))
+        .map(|e| e.high_s)
+        .fold(0.0, f64::max);
+    let external = args.fluid != fracseal::run::FluidBackend::Native
+        || args.particles != fracseal::run::ParticleBackend::Native;
+    let t = job_time_limit(if external { 3.0 } else { 1.0 } * high, 300);
+    if !args.quiet {
+        eprintln!(
+            "sweep: --time {t} a task: twice the longest run's estimated high end ({}{}) plus 10 minutes",
+            human(high),
+            if external { ", times 3 for the external pair" } else { "" }
+        );
+    }
+    Ok(t)
+}
+
 fn run_sweep(args: &SweepArgs, file: &Path, out: &Path, stop: &StopToken) -> Result<Exit> {
     let sweep = Sweep::load(file, &args.set)?;
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -193,8 +223,12 @@ fn run_sweep(args: &SweepArgs, file: &Path, out: &Path, stop: &StopToken) -> Res
         exe: std::env::current_exe().context("finding the fracseal binary")?,
     };
     if let Some(Emit::Slurm) = args.emit {
+        let time_limit = match &args.time {
+            Some(t) => t.clone(),
+            None => task_time_limit(&sweep, threads, args)?,
+        };
         let slurm = sweep::SlurmOptions {
-            time_limit: args.time.clone(),
+            time_limit,
             warning_s: 120,
         };
         let script = sweep::emit_slurm(&sweep, out, &opts, &slurm)?;

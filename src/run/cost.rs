@@ -1,6 +1,7 @@
 //! The cost model of a run on this machine (issue 12, point 4): `fracseal bench run` measures
-//! it and saves it ([`CostModel::save`]); `fracseal check` reads it and prints the estimated
-//! wall time of a case as a range ([`CostModel::estimate`]).
+//! it and saves it ([`CostModel::save`]); `fracseal check` reads it, or where none is saved
+//! measures a few seconds on the case's own wedge (`run::bench::quick_cost_model`), and
+//! prints the estimated wall time of a case as a range ([`CostModel::estimate`]).
 //!
 //! The model: a run's wall time is its coupling steps times
 //! `cells x seconds_per_cell_step + particles x DEM sub-steps x seconds_per_particle_step`,
@@ -17,10 +18,11 @@
 //!   coupling steps a volume against 6,700 before, 29,900 particles held; this bound gives
 //!   30,200 and 2.73e9 particle-coupling-steps to 10 volumes against the run's 2.77e9).
 //!
-//! The mean count over the run is taken for both, and the estimate is the range between them.
-//! The cost per particle-step is the benchmark's, on a dense wall-touching bed (a sealed
-//! state); a dilute stream costs less per particle-step, so the low end is an upper bound of
-//! the fast case.
+//! The mean count over the run is taken for both, and the estimate is the range between them,
+//! widened by two factors measured on runs ([`STREAM_OVER_BED`], [`RUN_OVER_BED`]): the cost
+//! per particle-step is the benchmark's, on a dense wall-touching bed (a sealed state); a
+//! dilute stream costs less, a run with its sealing analysis, insertion and a moving bed more.
+//! `scripts/bench-estimate.sh` checks the CI, quick and paper cases against the range.
 
 use crate::case::Case;
 use crate::particles::native::PARALLEL_MIN;
@@ -86,27 +88,53 @@ fn mean_in_transit(per_volume: f64, end: f64) -> f64 {
     }
 }
 
+/// The low end's factor: a dilute stream costs less per particle-step than the packed bed
+/// the model is measured on (the paper's fracture to 0.9 volumes, 1 thread: 60 ns a
+/// particle-step over the run against the bed's 87 ns, 0.69; BENCHMARKS.md "Estimates").
+pub const STREAM_OVER_BED: f64 = 0.6;
+
+/// The high end's factor: a run costs more than the bound's steps times the bed's cost (the
+/// quick case to 6 volumes, 1 thread: 233 s against the bound's 97 s, 2.4x; its particle
+/// count was the bound's, every particle injected held, but each particle-step cost 1.9x the
+/// bed's, the sealing analysis, insertion and a moving bed's neighbour rebuilds with it, and
+/// the inflow fell as the inlet packed, 1.32x the nominal coupling steps; BENCHMARKS.md
+/// "Estimates").
+pub const RUN_OVER_BED: f64 = 2.5;
+
 /// The porosity of a seal, for the sealed bound: fracseal's seals on the paper's fracture and
 /// on the quick wedges measure 0.49-0.51 (the paper: 0.461-0.489).
 pub const SEAL_POROSITY: f64 = 0.5;
 
 /// The particles a seal holds when it is full: the fracture upstream of where the aperture is
-/// 2 d (the whole wedge if it is wider than 2 d everywhere, none if the inlet is narrower)
-/// and the inlet channel, at the seal's packing.
-pub fn seal_capacity(case: &Case) -> f64 {
+/// `k` d and the inlet channel, at the seal's packing. With k = 2 (where the dual bridges
+/// form, [`seal_capacity`]) the paper's fracture held this once full (29,900); on a steep
+/// wedge the particles pack on past that, to where the aperture is one diameter (the quick
+/// wedge: immobile to its 0.34 mm outlet), so the estimate's high end takes k = 1
+/// ([`packed_capacity`]).
+fn capacity_to(case: &Case, k: f64) -> f64 {
     let f = &case.fracture;
-    let two_d = 2.0 * case.particles.diameter;
+    let kd = k * case.particles.diameter;
     // The wedge narrows linearly from inlet_width to outlet_width (Fracture::aperture).
-    let x2d = if f.outlet_width >= two_d {
+    let x = if f.outlet_width >= kd {
         f.length
-    } else if f.inlet_width <= two_d {
+    } else if f.inlet_width <= kd {
         0.0
     } else {
-        f.length * (f.inlet_width - two_d) / (f.inlet_width - f.outlet_width)
+        f.length * (f.inlet_width - kd) / (f.inlet_width - f.outlet_width)
     };
-    let upstream = x2d * f.height * 0.5 * (f.inlet_width + f.aperture(x2d));
+    let upstream = x * f.height * 0.5 * (f.inlet_width + f.aperture(x));
     let channel = f.inlet_channel_length * f.inlet_area();
     (1.0 - SEAL_POROSITY) * (upstream + channel) / case.particles.volume()
+}
+
+/// The particles a full seal holds up to where the aperture is 2 d (module docs).
+pub fn seal_capacity(case: &Case) -> f64 {
+    capacity_to(case, 2.0)
+}
+
+/// The most particles a seal can hold: packed up to where the aperture is one diameter.
+pub fn packed_capacity(case: &Case) -> f64 {
+    capacity_to(case, 1.0)
 }
 
 /// A run that seals at once, over `end` fracture volumes: (mean particles present, coupling
@@ -184,7 +212,7 @@ impl CostModel {
         let end = case.time.fracture_volumes;
         let per_volume = d.particles_per_fracture_volume;
         let no_seal = mean_in_transit(per_volume, end).min(d.max_particles_present);
-        let capacity = seal_capacity(case).min(d.max_particles_present);
+        let capacity = packed_capacity(case).min(d.max_particles_present);
         let (sealed, sealed_steps) = held(
             per_volume,
             capacity,
@@ -219,10 +247,19 @@ impl CostModel {
             threads: t,
             particles_no_seal: no_seal,
             particles_sealed: sealed,
-            low_s: a.min(b),
-            high_s: a.max(b),
+            low_s: STREAM_OVER_BED * a.min(b),
+            high_s: RUN_OVER_BED * a.max(b),
         })
     }
+}
+
+/// A SLURM time limit (H:MM:00) for a job whose estimate's high end is `high_s`: twice it
+/// plus 10 minutes, rounded up to 10 minutes, at least `min_s` (the margin covers a busy
+/// node and the model's spread; BENCHMARKS.md "Estimates").
+pub fn job_time_limit(high_s: f64, min_s: u64) -> String {
+    let s = 2.0 * high_s.max(0.0) + 600.0;
+    let s = ((s / 600.0).ceil() * 600.0).max(min_s as f64) as u64;
+    format!("{}:{:02}:00", s / 3600, (s % 3600) / 60)
 }
 
 /// A duration for people: seconds, minutes or hours.
@@ -239,6 +276,14 @@ pub fn human(seconds: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn job_time_limits_round_up_with_margin() {
+        assert_eq!(job_time_limit(0.0, 300), "0:10:00");
+        assert_eq!(job_time_limit(240.0, 300), "0:20:00");
+        assert_eq!(job_time_limit(3.0 * 3600.0, 300), "6:10:00");
+        assert_eq!(job_time_limit(10.0, 1800), "0:30:00");
+    }
 
     #[test]
     fn particle_means_by_hand() {
@@ -302,15 +347,15 @@ mod tests {
         };
         let (_, sealed_steps) = held(
             d.particles_per_fracture_volume,
-            seal_capacity(&case),
+            packed_capacity(&case),
             case.time.fracture_volumes,
             d.coupling_steps_per_fracture_volume,
         );
         assert!(sealed_steps > d.coupling_steps);
         let a = expect(e.particles_no_seal);
         let b = sealed_steps / d.coupling_steps * expect(e.particles_sealed);
-        assert!((e.low_s - a.min(b)).abs() <= 1e-9 * a.max(b));
-        assert!((e.high_s - a.max(b)).abs() <= 1e-9 * a.max(b));
+        assert!((e.low_s - STREAM_OVER_BED * a.min(b)).abs() <= 1e-9 * a.max(b));
+        assert!((e.high_s - RUN_OVER_BED * a.max(b)).abs() <= 1e-9 * a.max(b));
         assert!(e.particles_sealed > e.particles_no_seal);
         // Sleeping: the full seal's steps at the measured ratio, the rest as without; a case
         // without sleeping ignores it.
@@ -326,15 +371,18 @@ mod tests {
         let s = asleep.estimate(&sleeping, 2).unwrap();
         let (filling, full) = held_phases(
             d.particles_per_fracture_volume,
-            seal_capacity(&case),
+            packed_capacity(&case),
             case.time.fracture_volumes,
             d.coupling_steps_per_fracture_volume,
         );
         assert!(full > 0.0 && filling > 0.0);
         let per_step = |n: f64| d.cells * 1e-6 + n * d.dem_steps_per_coupling as f64 * 1e-7;
-        let cap = seal_capacity(&case);
+        let cap = packed_capacity(&case);
         let by_hand = filling * per_step(0.5 * cap) + full * per_step(cap) * 0.1;
-        let near = |x: f64| (x - by_hand).abs() <= 1e-9 * by_hand;
+        let near = |x: f64| {
+            (x - STREAM_OVER_BED * by_hand).abs() <= 1e-9 * by_hand
+                || (x - RUN_OVER_BED * by_hand).abs() <= 1e-9 * by_hand
+        };
         assert!(near(s.low_s) || near(s.high_s), "{s:?} vs {by_hand}");
         assert!(by_hand < 0.5 * b);
         // One thread asked: the one-thread figure; more than measured: the most measured.

@@ -11,6 +11,7 @@
 //! the reason, and keeps every completed row.
 
 pub mod backends;
+pub mod bench;
 pub mod checkpoint;
 pub mod cost;
 pub mod observer;
@@ -60,8 +61,8 @@ pub struct RunSpec {
     /// Go on from the checkpoint in `out` ([`RunSpec::resume`]) instead of starting.
     pub resume: bool,
     /// The end volumes (`time.fracture_volumes`) the run had before a resume changed them,
-    /// oldest first ([`RunSpec::resume_to`]; the summary's `extended_from_fracture_volumes`).
-    pub extended_from: Vec<f64>,
+    /// oldest first ([`RunSpec::resume_to`]; the summary's `previous_end_fracture_volumes`).
+    pub previous_ends: Vec<f64>,
     /// Where this resume changes the end volume: the folder case's own (the checkpoint's
     /// case hash is of the case with it).
     pub end_before: Option<f64>,
@@ -105,7 +106,7 @@ impl RunSpec {
             overwrite: false,
             threads: None,
             resume: false,
-            extended_from: Vec::new(),
+            previous_ends: Vec::new(),
             end_before: None,
             case_before: None,
             changed_keys: Vec::new(),
@@ -179,8 +180,12 @@ impl RunSpec {
             _ => e,
         })?;
         let manifest = checkpoint::manifest(&ckpt)?;
-        let mut extended_from: Vec<f64> = summary["extended_from_fracture_volumes"]
-            .as_array()
+        // `extended_from_fracture_volumes`: the key's name before it said that the end can
+        // move down too (folders written before).
+        let mut previous_ends: Vec<f64> = summary
+            .get("previous_end_fracture_volumes")
+            .or_else(|| summary.get("extended_from_fracture_volumes"))
+            .and_then(|v| v.as_array())
             .map(|a| a.iter().filter_map(|v| v.as_f64()).collect())
             .unwrap_or_default();
         let mut end_before = None;
@@ -199,7 +204,7 @@ impl RunSpec {
                 dir.display(),
                 manifest.injected_fracture_volumes
             );
-            extended_from.push(end);
+            previous_ends.push(end);
             end_before = Some(end);
         }
         let mut changed_keys = Vec::new();
@@ -232,7 +237,7 @@ impl RunSpec {
             overwrite: false,
             threads: None,
             resume: true,
-            extended_from,
+            previous_ends,
             end_before,
             case_before: (end_before.is_some() || !changed_keys.is_empty()).then_some(case_before),
             changed_keys,
@@ -643,8 +648,8 @@ fn resume_start(spec: &RunSpec, info: &mut Value) -> Result<Start> {
     let mut resumed = state.resumed_at_steps.clone();
     resumed.push(state.steps);
     info["resumed_at_steps"] = json!(resumed);
-    if !spec.extended_from.is_empty() {
-        info["extended_from_fracture_volumes"] = json!(spec.extended_from);
+    if !spec.previous_ends.is_empty() {
+        info["previous_end_fracture_volumes"] = json!(spec.previous_ends);
     }
     if !spec.changed_keys.is_empty() {
         let mut changes = read_summary(dir)

@@ -121,7 +121,7 @@ pub const OUTPUTS: &[Output] = &[
     o(S, "resume", "-", "a stopped run: the step of its checkpoint and the command that continues it (absent once complete)"),
     o(S, "resumed_at_steps", "-", "the coupling steps at which the run was resumed from a checkpoint (absent: never)"),
     o(S, "changed_on_resume", "-", "the keys `run --resume --set` changed (sleeping's, README), each with its coupling step and its old and new value, oldest first (absent: never changed)"),
-    o(S, "extended_from_fracture_volumes", "-", "the end volumes the run had before `run --resume --fracture-volumes` moved them, oldest first (absent: never moved)"),
+    o(S, "previous_end_fracture_volumes", "-", "the end volumes the run had before `run --resume --fracture-volumes` moved them (up or down), oldest first (absent: never moved)"),
     o(P, "velocity", "m/s", "particle velocity"),
     o(P, "speed", "m/s", "|velocity|"),
     o(P, "omega", "rad/s", "angular velocity"),

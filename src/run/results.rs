@@ -79,7 +79,7 @@ pub const VOLATILE_KEYS: &[&str] = &[
     "git_commit",
     "case_file",
     "resumed_at_steps",
-    "extended_from_fracture_volumes",
+    "previous_end_fracture_volumes",
 ];
 
 /// The summary's keys that restate the case's settings (the steps, the filter window, sleeping), not
