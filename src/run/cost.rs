@@ -89,9 +89,11 @@ fn mean_in_transit(per_volume: f64, end: f64) -> f64 {
 }
 
 /// The low end's factor: a dilute stream costs less per particle-step than the packed bed
-/// the model is measured on (the paper's fracture to 0.9 volumes, 1 thread: 60 ns a
-/// particle-step over the run against the bed's 87 ns, 0.69; BENCHMARKS.md "Estimates").
-pub const STREAM_OVER_BED: f64 = 0.6;
+/// the model is measured on (the paper's fracture to 0.9 volumes, 1 thread: 0.69 of the bed's
+/// cost against a bed measured on a quiet machine, 0.51 against one measured beside a build;
+/// a few seconds of measurement on a shared machine move by that much; BENCHMARKS.md
+/// "Estimates").
+pub const STREAM_OVER_BED: f64 = 0.4;
 
 /// The high end's factor: a run costs more than the bound's steps times the bed's cost (the
 /// quick case to 6 volumes, 1 thread: 233 s against the bound's 97 s, 2.4x; its particle
