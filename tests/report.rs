@@ -270,6 +270,23 @@ fn report_opens_in_chromium_with_every_figure_and_one_series_per_point() {
         .find("<details class=\"more-figures\"")
         .expect("no more-figures");
     assert!(dom[..more].contains("seal_porosity.svg") && dom[more..].contains("seal_length_m.svg"));
+    // In the order a reader asks: does it seal, when, where, how tight, what it holds back.
+    let at = |f: &str| {
+        dom.find(&format!("{f}.svg\""))
+            .unwrap_or_else(|| panic!("no {f}"))
+    };
+    let order = [
+        "sealing-probability",
+        "injected_fracture_volumes_at_bridging",
+        "seal_depth_m",
+        "seal_porosity",
+        "max_pressure_difference_filtered_pa",
+        "final_outlet_flow_m3_s",
+        "cumulative_loss_m3",
+    ];
+    for w in order.windows(2) {
+        assert!(at(w[0]) < at(w[1]), "{} after {}", w[0], w[1]);
+    }
     // Markers and bars, no line joining the points of a metric figure: a series' range bars
     // are vertical and their caps 12 px wide, the legend's marks 28 px; a polyline of a
     // series' colour (not the axes' ink) longer than that joins points.

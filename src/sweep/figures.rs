@@ -128,6 +128,9 @@ pub struct Figure {
     /// One of the figures the report shows first ([`HEADLINE`]); the rest sit one click
     /// away.
     pub headline: bool,
+    /// Its place among them: the sealing probability first, then [`HEADLINE`]'s order.
+    #[serde(skip)]
+    pub order: usize,
     pub title: String,
     /// The label of each point drawn (one series each).
     pub series: Vec<String>,
@@ -393,6 +396,7 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
             family: fam.label.clone(),
             family_title: fam.title.clone(),
             headline: true,
+            order: 0,
             title,
             series: series.clone(),
             note: String::new(),
@@ -454,6 +458,10 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
                 family: fam.label.clone(),
                 family_title: fam.title.clone(),
                 headline: HEADLINE.contains(&m.key),
+                order: 1 + HEADLINE
+                    .iter()
+                    .position(|k| *k == m.key)
+                    .unwrap_or(HEADLINE.len()),
                 title,
                 series: series.clone(),
                 note: String::new(),
@@ -533,6 +541,7 @@ fn overlay_figure(
             family: family.into(),
             family_title: family_title.into(),
             headline: false,
+            order: usize::MAX,
             title,
             series,
             note,
@@ -555,6 +564,7 @@ fn overlay_figure(
         family: family.into(),
         family_title: family_title.into(),
         headline: false,
+        order: usize::MAX,
         title,
         series,
         note,

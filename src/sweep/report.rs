@@ -250,6 +250,9 @@ pub fn render(
         None => "written by fracseal sweep collect, from runs made elsewhere".into(),
     };
     let mut families: Vec<FamilyCtx> = Vec::new();
+    let mut figures: Vec<&Figure> = figures.iter().collect();
+    // Stable: the metrics' own order among equals (the rest after the headline).
+    figures.sort_by_key(|f| f.order);
     for f in figures {
         let ctx = FigureCtx {
             title: f.title.clone(),
