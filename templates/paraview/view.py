@@ -128,12 +128,31 @@ t = args.time if args.time is not None else (times[-1] if times else 0.0)
 view.ViewTime = t
 GetAnimationScene().AnimationTime = t
 
-# Spheres at true size: glyphs scaled by the diameter array.
+# Spheres at true size: glyphs scaled by the diameter array (twice the radius in folders
+# written before fracseal wrote a diameter).
+particles.UpdatePipeline(t)
+has_diameter = "diameter" in particles.PointData.keys()
 glyph = Glyph(Input=particles, GlyphType="Sphere")
-glyph.ScaleArray = ["POINTS", "diameter"]
-glyph.ScaleFactor = 1.0
+glyph.ScaleArray = ["POINTS", "diameter" if has_diameter else "radius"]
+glyph.ScaleFactor = 1.0 if has_diameter else 2.0
 glyph.GlyphMode = "All Points"
-gd = Show(glyph, view)
+
+
+def immobile_band(lo, hi):
+    """The glyphs whose `immobile` flag lies in [lo, hi]."""
+    band = Threshold(Input=glyph)
+    band.Scalars = ["POINTS", "immobile"]
+    try:
+        band.LowerThreshold = lo
+        band.UpperThreshold = hi
+    except AttributeError:  # ParaView before 5.10
+        band.ThresholdRange = [lo, hi]
+    return band
+
+
+# Moving and immobile particles apart (one sphere drawn twice would flicker between colours).
+moving = immobile_band(-0.5, 0.5)
+gd = Show(moving, view)
 ColorBy(gd, ("POINTS", "speed"))
 lut = GetColorTransferFunction("speed")
 lut.ApplyPreset("Viridis (matplotlib)", True)
@@ -163,14 +182,8 @@ bar.Position = [0.84, 0.1]
 bar.ScalarBarLength = 0.72
 bar.ScalarBarThickness = 20
 
-# Immobile particles (the sealing monitor's definition) drawn over them in grey.
-immobile = Threshold(Input=glyph)
-immobile.Scalars = ["POINTS", "immobile"]
-try:
-    immobile.LowerThreshold = 0.5
-    immobile.UpperThreshold = 1.5
-except AttributeError:
-    immobile.ThresholdRange = [0.5, 1.5]
+# Immobile particles (the sealing monitor's definition) in grey.
+immobile = immobile_band(0.5, 1.5)
 idisp = Show(immobile, view)
 idisp.ColorArrayName = ["POINTS", ""]
 idisp.DiffuseColor = IMMOBILE
@@ -192,6 +205,10 @@ else:
     h = int(min(1400, max(400, 1.1 * 0.8 * w * (z1 - z0) / max(x1 - x0, 1e-12))))
 view.ViewSize = [w, h]  # fonts in pixels of the picture, not of a default window
 aspect = 0.8 * w / h  # the share of the width left of the bar
+# A first render first: paraview.simple resets the camera on a view's first render, which
+# would undo the framing below.
+view.ViewSize = [w, h]
+Render(view)
 cx, cz = 0.5 * (x0 + x1), 0.5 * (z0 + z1)
 view.CameraPosition = [cx, y0 - 10.0 * (x1 - x0), cz]
 # The focus right of the box's centre: the box sits in the frame's left 80 %.
