@@ -535,6 +535,13 @@ impl NativeDem {
     /// [`NativeDem::step_passes`] as one fused sweep (timed as `fused_s`).
     fn fused_step(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
         let t0 = Instant::now();
+        let d2 = self.fused_sweep(dt_shear, dt, then, parallel);
+        self.times.fused_s += t0.elapsed().as_secs_f64();
+        d2
+    }
+
+    /// The fused sweep itself, untimed (the caller books it).
+    fn fused_sweep(&mut self, dt_shear: f64, dt: f64, then: Then, parallel: bool) -> f64 {
         let nb = if parallel {
             rayon::current_num_threads()
         } else {
@@ -545,9 +552,7 @@ impl NativeDem {
             // Only when the thread count changes.
             s.blocks.resize(nb, (0.0, 0));
         }
-        let d2 = integrate::sweep(s.p, s.nl, s.buf, &s.ctx, then, s.blocks, s.rows);
-        self.times.fused_s += t0.elapsed().as_secs_f64();
-        d2
+        integrate::sweep(s.p, s.nl, s.buf, &s.ctx, then, s.blocks, s.rows)
     }
 
     /// [`NativeDem::step_passes`] as separate passes, each timed.
@@ -844,10 +849,10 @@ impl ParticleSolver for NativeDem {
         }
         let parallel = self.parallel();
         if self.dirty {
+            // Booked once, as other work (not a step's sweep): one clock read.
             let t0 = Instant::now();
-            self.fused_step(0.0, dt, Then::Nothing, parallel);
+            self.fused_sweep(0.0, dt, Then::Nothing, parallel);
             self.after_pass(false);
-            self.times.fused_s -= t0.elapsed().as_secs_f64();
             self.times.other_s += t0.elapsed().as_secs_f64();
             self.dirty = false;
         }
@@ -1096,10 +1101,21 @@ mod tests {
         assert_eq!(a.steps, 100);
         assert!(a.fused_s > 0.0 && a.contacts_s == 0.0);
         dem.set_split_phases(true);
+        // An insertion re-evaluates the forces before the next step: booked as other work,
+        // once, so that split mode books nothing as fused (it once went negative here).
+        let far = dem.state().position.iter().map(|p| p.x).fold(0.0, f64::max) + 1e-3;
+        dem.insert(&[NewParticle {
+            id: 1_000_000,
+            position: Vec3::new(far, 0.0, 0.0),
+            velocity: Vec3::zeros(),
+            radius: dem.state().radius[0],
+        }])
+        .unwrap();
         run_on(&mut dem, 1, 100);
         let b = dem.phase_times() - a;
         assert_eq!(b.steps, 100);
         assert!(b.contacts_s > 0.0 && b.walls_s > 0.0 && b.integration_s > 0.0);
+        assert!(b.other_s > 0.0);
         assert_eq!(b.fused_s, 0.0);
     }
 
