@@ -43,3 +43,71 @@ impl ExchangeTiming {
         })
     }
 }
+
+/// The fields of `/proc/PID/stat` (`self` for this process) after the command name, which is in
+/// parentheses and may hold spaces: field k of the whole line (1-based, `man 5 proc`) is at
+/// `k - 3`. None where the file cannot be read (not Linux, no such process).
+pub fn proc_stat_fields(pid: &str) -> Option<Vec<String>> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    let rest = &stat[stat.rfind(')')? + 1..];
+    Some(rest.split_whitespace().map(str::to_string).collect())
+}
+
+/// Clock ticks per second of the times in /proc/PID/stat (sysconf(_SC_CLK_TCK); 100 on
+/// common Linux builds, but not by law).
+pub fn clock_ticks_per_second() -> f64 {
+    // SAFETY: sysconf reads a constant of the system; no memory is passed.
+    let t = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    if t > 0 {
+        t as f64
+    } else {
+        100.0
+    }
+}
+
+/// Seconds in the sum of /proc/self/stat fields `fields` (1-based), 0 where unreadable.
+fn self_ticks_s(fields: [usize; 2]) -> f64 {
+    let Some(f) = proc_stat_fields("self") else {
+        return 0.0;
+    };
+    let ticks: f64 = fields
+        .iter()
+        .filter_map(|&k| f.get(k - 3).and_then(|v| v.parse::<f64>().ok()))
+        .sum();
+    ticks / clock_ticks_per_second()
+}
+
+/// User + system CPU time of this process, s (fields 14 and 15; 0 where unavailable).
+pub fn process_cpu_seconds() -> f64 {
+    self_ticks_s([14, 15])
+}
+
+/// User + system CPU time of this process's waited-for children, s (fields 16 and 17).
+pub fn children_cpu_seconds() -> f64 {
+    self_ticks_s([16, 17])
+}
+
+#[cfg(test)]
+mod proc_tests {
+    use super::*;
+
+    #[test]
+    fn this_process_has_cpu_time_and_a_start_time() {
+        let t0 = process_cpu_seconds();
+        let mut x = 0u64;
+        let start = std::time::Instant::now();
+        while start.elapsed().as_millis() < 50 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+        }
+        assert!(x != 7);
+        assert!(
+            process_cpu_seconds() > t0,
+            "50 ms of work booked no CPU time"
+        );
+        let f = proc_stat_fields("self").unwrap();
+        // Field 3 is the state, field 22 the start time in ticks after boot.
+        assert!(f[0].len() == 1, "{f:?}");
+        assert!(f[22 - 3].parse::<u64>().is_ok(), "{f:?}");
+        assert!(clock_ticks_per_second() >= 1.0);
+    }
+}

@@ -179,11 +179,11 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
         let mut copy = dem.clone();
         let builds0 = copy.neighbour_builds();
         let p = pool(threads)?;
-        let c0 = process_cpu_seconds();
+        let c0 = fracseal::timing::process_cpu_seconds();
         let t0 = Instant::now();
         p.install(|| copy.advance(dt, args.steps))?;
         let seconds = t0.elapsed().as_secs_f64();
-        let cpu_seconds = process_cpu_seconds() - c0;
+        let cpu_seconds = fracseal::timing::process_cpu_seconds() - c0;
         runs.push(Timing {
             threads,
             seconds,
@@ -218,14 +218,14 @@ pub fn run_dem(args: &DemBenchArgs) -> Result<()> {
     };
     let identical = finals.windows(2).all(|w| w[0] == w[1]);
     let (arrays, lists) = dem.memory_bytes();
-    let (c0, t0) = (children_cpu_seconds(), Instant::now());
+    let (c0, t0) = (fracseal::timing::children_cpu_seconds(), Instant::now());
     let liggghts = match args.particles {
         ParticleBackend::Native => None,
         ParticleBackend::Liggghts => Some(bench_liggghts(&case, &dem, dt, args)?),
     };
     let (lig_cpu, lig_wall) = match liggghts {
         Some(_) => (
-            Some(children_cpu_seconds() - c0),
+            Some(fracseal::timing::children_cpu_seconds() - c0),
             Some(t0.elapsed().as_secs_f64()),
         ),
         None => (None, None),
@@ -430,37 +430,6 @@ fn cpu_model() -> String {
                 .map(|m| m.trim().to_string())
         })
         .unwrap_or_else(|| "unknown".into())
-}
-
-/// User + system CPU time of this process, s (from /proc/self/stat; 0 where unavailable).
-fn process_cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
-        return 0.0;
-    };
-    // Fields after the command name (which is in parentheses and may hold spaces).
-    let rest = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    // utime and stime are fields 14 and 15 of the whole line, 12 and 13 after the name.
-    let ticks: f64 = [11, 12]
-        .iter()
-        .filter_map(|&k| f.get(k).and_then(|v| v.parse::<f64>().ok()))
-        .sum();
-    ticks / 100.0
-}
-
-/// User + system CPU time of this process's waited-for children, s (0 where unavailable).
-fn children_cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
-        return 0.0;
-    };
-    let rest = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    // cutime and cstime are fields 16 and 17 of the whole line, 14 and 15 after the name.
-    let ticks: f64 = [13, 14]
-        .iter()
-        .filter_map(|&k| f.get(k).and_then(|v| v.parse::<f64>().ok()))
-        .sum();
-    ticks / 100.0
 }
 
 /// Time LIGGGHTS on the native benchmark's settled packing, in the case's wedge (its STL faces

@@ -261,10 +261,10 @@ fn boot_id() -> String {
 
 /// Field 22 of /proc/PID/stat, the process's start time; None where no such process runs.
 pub fn start_time(pid: u32) -> Option<u64> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    // Field 2 (the command) is in parentheses and may hold spaces: count after the last ')'.
-    let rest = &stat[stat.rfind(')')? + 1..];
-    rest.split_whitespace().nth(22 - 3)?.parse().ok()
+    crate::timing::proc_stat_fields(&pid.to_string())?
+        .get(22 - 3)?
+        .parse()
+        .ok()
 }
 
 fn command_line() -> String {
