@@ -58,22 +58,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn concha_closed_form_matches_the_force_balance_root() {
-        // The six settling cases of the validation.
-        for c in crate::validation::settling::cases() {
-            let (d, rp, rf, mu) = (c.diameter, c.particle_density, c.fluid_density, c.viscosity);
-            let closed = concha_terminal_velocity(d, rp, rf, mu, 9.81);
-            let root = terminal_velocity(d, rp, rf, mu, 9.81, concha_cd);
-            let err = closed / root - 1.0;
-            println!(
-                "d {d:e} mu {mu}: closed {closed:.6e} root {root:.6e} ({:.4} %)",
-                100.0 * err
-            );
-            assert!(err.abs() < 1e-3, "{d} {mu}: {closed} vs {root}");
-        }
-    }
-
-    #[test]
     fn stokes_limit_of_the_root_solve() {
         // C_d = 24/Re gives Stokes: u = (rho_p - rho_f) g d^2 / (18 mu).
         let (d, rp, rf, mu) = (0.2e-3, 2700.0, 1000.0, 1.0);

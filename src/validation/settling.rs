@@ -370,3 +370,25 @@ pub fn table(rows: &[SettlingResult]) -> String {
     ));
     t
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::reference;
+
+    #[test]
+    fn concha_closed_form_matches_the_force_balance_root() {
+        // The six settling cases of the validation (here, above the physics layer it checks).
+        for c in cases() {
+            let (d, rp, rf, mu) = (c.diameter, c.particle_density, c.fluid_density, c.viscosity);
+            let closed = reference::concha_terminal_velocity(d, rp, rf, mu, 9.81);
+            let root = reference::terminal_velocity(d, rp, rf, mu, 9.81, reference::concha_cd);
+            let err = closed / root - 1.0;
+            println!(
+                "d {d:e} mu {mu}: closed {closed:.6e} root {root:.6e} ({:.4} %)",
+                100.0 * err
+            );
+            assert!(err.abs() < 1e-3, "{d} {mu}: {closed} vs {root}");
+        }
+    }
+}
