@@ -794,7 +794,7 @@ mod tests {
     }
 }
 
-/// Issue 14's cases that ran to "complete" with meaningless results: each is now an error
+/// Cases that once ran to "complete" with meaningless results: each is an error
 /// naming its key and line; the paper's Table 3 extremes still pass.
 #[cfg(test)]
 mod meaningless_cases {

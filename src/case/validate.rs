@@ -220,7 +220,7 @@ const MAX_CELLS_PER_AXIS: usize = 1 << 20;
 /// The shortest inlet channel, in particle diameters: the insertion zone
 /// (`coupling::insertion`) is then at least one diameter long and a new particle lies wholly
 /// in the channel. Shorter, the particles straddle the inlet and each insertion is a volume
-/// source in the first cells (the pressure swings of issue 14).
+/// source in the first cells (pressure swings).
 pub const MIN_CHANNEL_DIAMETERS: f64 = 2.0;
 /// At least this many coupling steps per fracture volume injected: the run's end (a whole
 /// step) then overshoots its fracture volumes by at most 1 % of one.

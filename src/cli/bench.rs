@@ -465,7 +465,7 @@ fn bench_liggghts(
     Ok(t)
 }
 
-/// `fracseal bench exchange`: the LIGGGHTS backend's exchange overhead (issue 7) on the
+/// `fracseal bench exchange`: the LIGGGHTS backend's exchange overhead on the
 /// baseline wedge, as tests/external_overhead.rs measures it.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ExchangeBenchArgs {

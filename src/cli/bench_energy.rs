@@ -1,4 +1,4 @@
-//! `fracseal bench energy`: the energy balance of the DEM step (issue 17, point 3). From the
+//! `fracseal bench energy`: the energy balance of the DEM step. From the
 //! checkpoint of a native run, the same state is run on for `--steps` coupling steps at each
 //! `--dem-step`, with the native DEM's contact energy ledger on
 //! (`particles::native::EnergyLedger`): the work of the contacts, of the fluid and of

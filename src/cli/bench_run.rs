@@ -1,5 +1,5 @@
 //! `fracseal bench run`: the coupled native run's cost on a dense, wall-touching bed in the
-//! baseline wedge with flow (issue 12, point 1, first form): `--count` spheres packed from the
+//! baseline wedge with flow: `--count` spheres packed from the
 //! bottom of the wedge (`particles::packing::wedge_packing`), the baseline fluid at its inlet
 //! velocity, no injection, for `--steps` coupling steps at the case's automatic DEM step, on a
 //! 1-thread pool and on an all-thread pool, from the same start. It prints particle-steps per

@@ -40,8 +40,8 @@ pub const DIR: &str = "checkpoint";
 const TMP: &str = "checkpoint.tmp";
 const OLD: &str = "checkpoint.old";
 /// Bumped when the layout of the state changes: an older checkpoint is refused by name.
-/// 2: the manifest's checksums, and the coupler's `fluid_at_particle` (issue 28).
-/// 3: the backends' states as named structs, the native DEM's sleep state (issue 29).
+/// 2: the manifest's checksums, and the coupler's `fluid_at_particle`.
+/// 3: the backends' states as named structs, the native DEM's sleep state.
 pub const FORMAT: u32 = 3;
 
 /// One file of a checkpoint as its manifest lists it.
@@ -157,7 +157,7 @@ pub struct Manifest {
     pub files: Vec<FileSum>,
     /// The manifest's own FNV-1a 64, of its JSON with this field empty
     /// ([`Manifest::own_sum`]): a damaged manifest is named as such. Empty in the format-3
-    /// manifests written before it (issue 30), which are read unchecked.
+    /// manifests written before it, which are read unchecked.
     #[serde(default)]
     pub manifest_fnv1a64: String,
 }

@@ -1,4 +1,4 @@
-//! The cost model of a run on this machine (issue 12, point 4): `fracseal bench run` measures
+//! The cost model of a run on this machine: `fracseal bench run` measures
 //! it and saves it ([`CostModel::save`]); `fracseal check` reads it, or where none is saved
 //! measures a few seconds on the case's own wedge (`run::bench::quick_cost_model`), and
 //! prints the estimated wall time of a case as a range ([`CostModel::estimate`]).

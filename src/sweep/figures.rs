@@ -103,7 +103,7 @@ pub const METRICS: &[Metric] = &[
 ];
 
 /// The metrics whose figures the report shows first, beside the sealing probability: when
-/// and where the seal forms, how tight it is and what it holds back (issue 31's set).
+/// and where the seal forms, how tight it is and what it holds back.
 pub const HEADLINE: &[&str] = &[
     "injected_fracture_volumes_at_bridging",
     "seal_depth_m",

@@ -59,7 +59,7 @@ pub struct SettlingCase {
     pub viscosity: f64,
 }
 
-/// The six cases of issue 4, terminal Re from about 1e-5 to 1e3.
+/// The six settling cases, terminal Re from about 1e-5 to 1e3.
 pub fn cases() -> Vec<SettlingCase> {
     [
         (0.2e-3, 2700.0, 1000.0, 1.0),

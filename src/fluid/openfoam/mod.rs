@@ -62,7 +62,7 @@
 //! every rank; only rank 0 answers, and only once every rank has written its files; the flows
 //! and the continuity error in `done` are global sums.
 //!
-//! **The exchange is per processor, mapped by fracseal** (the documented choice of issue 16,
+//! **The exchange is per processor, mapped by fracseal** (the documented choice,
 //! point 4). At the start fracseal reads each processor's
 //! `processorK/constant/polyMesh/cellProcAddressing` ([`Decomposition`]: processor K's cell
 //! i is native cell `cells[K][i]`; together they must hold every cell once). Each step it

@@ -1,4 +1,4 @@
-//! The contact energy ledger (issue 17, point 3: the energy balance of the DEM step study).
+//! The contact energy ledger: the energy balance of the DEM step study.
 //!
 //! Where the energy of the particles goes, summed over the sub-steps since the ledger was
 //! switched on ([`super::NativeDem::set_energy_ledger`]). Every term is the **work** of a force
