@@ -121,6 +121,21 @@ for i in range(0, n, 7):
 print(dims[0], dims[1], len(distinct), dark)
 "#;
 
+/// PIXELS's figures of a PNG: width, height, distinct colours, dark pixels (and the line).
+fn pixels(png: &Path) -> (Vec<usize>, String) {
+    let p = Command::new(PYTHON)
+        .args(["-c", PIXELS])
+        .arg(png)
+        .output()
+        .unwrap();
+    let line = String::from_utf8_lossy(&p.stdout).to_string();
+    let f = line
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    (f, line)
+}
+
 #[test]
 fn view_script_renders_the_run_offscreen() {
     let out = run_folder();
@@ -176,16 +191,7 @@ fn view_script_renders_the_run_offscreen() {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
-    let p = Command::new(PYTHON)
-        .args(["-c", PIXELS])
-        .arg(&png)
-        .output()
-        .unwrap();
-    let line = String::from_utf8_lossy(&p.stdout).to_string();
-    let f: Vec<usize> = line
-        .split_whitespace()
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let (f, line) = pixels(&png);
     assert_eq!((f[0], f[1]), (800, 300), "the asked size: {line}");
     // Particles coloured by speed on white, walls grey: many colours, some dark pixels.
     assert!(f[2] > 20, "a blank picture ({} colours)", f[2]);
@@ -217,16 +223,7 @@ fn view_script_renders_without_any_display() {
         String::from_utf8_lossy(&o.stdout)
     );
     assert!(err.contains("rendering on a virtual one"), "{err}");
-    let p = Command::new(PYTHON)
-        .args(["-c", PIXELS])
-        .arg(&png)
-        .output()
-        .unwrap();
-    let line = String::from_utf8_lossy(&p.stdout).to_string();
-    let f: Vec<usize> = line
-        .split_whitespace()
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let (f, line) = pixels(&png);
     // The CI wedge's walls are 12 mm (the 2 mm inlet channel with the 10 mm fracture) x 5 mm:
     // 1600 x (1.1 * 0.8 * 1600 * 5 / 12) px.
     assert_eq!((f[0], f[1]), (1600, 586), "{line}");
