@@ -238,8 +238,10 @@ pub struct SealingMetrics {
     /// The largest single sample: raw, the step-to-step noise of the void-fraction source
     /// included (the filtered maximum is the headline).
     #[serde(alias = "max_pressure_difference_pa")]
+    #[serde(deserialize_with = "nan_if_null")]
     pub max_pressure_difference_raw_pa: f64,
     /// Maximum of the pressure difference averaged over a sliding window of `filter_window_s`.
+    #[serde(deserialize_with = "nan_if_null")]
     pub max_pressure_difference_filtered_pa: f64,
     /// The pressure noise before bridging ([`pressure_noise`]): the raw samples' standard
     /// deviation about their sliding mean, and the sliding mean's own standard deviation.
@@ -251,15 +253,21 @@ pub struct SealingMetrics {
     /// how far the pressure half of "sealed" stands above the noise.
     #[serde(default)]
     pub seal_margin_over_noise: Option<f64>,
+    #[serde(deserialize_with = "nan_if_null")]
     pub filter_window_s: f64,
     /// Mean over the last `filter_window_s` of the run.
+    #[serde(deserialize_with = "nan_if_null")]
     pub final_pressure_difference_pa: f64,
     /// The steady single-phase pressure difference the run started from.
+    #[serde(deserialize_with = "nan_if_null")]
     pub single_phase_pressure_difference_pa: f64,
     /// Mean over the last `filter_window_s` of the run.
+    #[serde(deserialize_with = "nan_if_null")]
     pub final_outlet_flow_m3_s: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub cumulative_loss_m3: f64,
     /// Fluid out of the outlet until the bridging time (the whole loss if no bridge forms).
+    #[serde(deserialize_with = "nan_if_null")]
     pub loss_before_seal_m3: f64,
     pub bridge_type: String,
     /// Seal losses after the seal formed (`sealing::seal_losses`): how many, and whether the
@@ -280,6 +288,12 @@ pub struct SealingMetrics {
     pub injected_fracture_volumes_at_first_bridge: Option<f64>,
     #[serde(default)]
     pub first_bridge_depth_m: Option<f64>,
+}
+
+/// A number that JSON wrote as null where it was not finite (serde_json writes NaN so): read
+/// back as NaN, as it was.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// Sealed needs the final pressure difference at least this many filtered-noise standard

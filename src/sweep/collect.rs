@@ -21,6 +21,7 @@
 use super::paper::{self, Expect, Parameter};
 use super::stats::{self, Call};
 use super::Sweep;
+use crate::analysis::timeseries::SealingMetrics;
 use crate::io::write_atomic;
 use crate::run::results::VOLATILE_KEYS;
 use anyhow::{Context, Result};
@@ -213,32 +214,73 @@ pub struct RunRow {
     pub reason: Option<String>,
     /// summary.json (empty where there is none).
     pub summary: Map<String, Value>,
+    /// Its sealing metrics, typed (None without a summary; a complete run's summary that does
+    /// not hold them makes the run "unreadable").
+    pub metrics: Option<SealingMetrics>,
+    /// Fracture volumes injected by the end.
+    pub injected_fracture_volumes: Option<f64>,
 }
 
 impl RunRow {
     pub fn complete(&self) -> bool {
         self.status == "complete"
     }
+    /// A numeric summary key by name, for the tables that list every metric (points.csv);
+    /// named metrics are read through [`RunRow::metrics`].
     pub fn number(&self, key: &str) -> Option<f64> {
         match self.summary.get(key)? {
             Value::Bool(b) => Some(f64::from(u8::from(*b))),
             v => v.as_f64(),
         }
     }
-    fn flag(&self, key: &str) -> bool {
-        self.summary.get(key).and_then(Value::as_bool) == Some(true)
+    pub fn sealed(&self) -> bool {
+        self.metrics.as_ref().is_some_and(|m| m.sealed)
     }
     pub fn regime(&self) -> Regime {
-        if self.flag("sealed") && !self.flag("seal_lost") {
-            Regime::Stable
-        } else if self.number("collapses").unwrap_or(0.0) >= 1.0 {
-            Regime::Collapsed
-        } else {
-            Regime::NoSeal
+        match &self.metrics {
+            Some(m) if m.sealed && !m.seal_lost => Regime::Stable,
+            Some(m) if m.collapses >= 1 => Regime::Collapsed,
+            _ => Regime::NoSeal,
         }
     }
     pub fn bridge(&self) -> Option<&str> {
-        self.summary.get("bridge_type").and_then(Value::as_str)
+        self.metrics.as_ref().map(|m| m.bridge_type.as_str())
+    }
+    /// A metric of the run, None where it has none (not a number, or no metrics).
+    pub fn metric(&self, f: impl Fn(&SealingMetrics) -> Option<f64>) -> Option<f64> {
+        self.metrics.as_ref().and_then(f).filter(|v| v.is_finite())
+    }
+    pub fn seal_depth_m(&self) -> Option<f64> {
+        self.metric(|m| m.seal_depth_m)
+    }
+
+    /// The row of a summary: its status against the planned case hash, its metrics.
+    fn from_summary(point: usize, run: &ManifestRun, m: Map<String, Value>) -> RunRow {
+        let status = m.get("status").and_then(Value::as_str).unwrap_or("unknown");
+        let hash = m.get("case_hash").and_then(Value::as_str);
+        let mut row = RunRow {
+            point,
+            name: run.name.clone(),
+            seed: run.seed,
+            status: if hash.is_some_and(|h| h != run.case_hash) {
+                "other case".into()
+            } else {
+                status.into()
+            },
+            reason: m.get("reason").and_then(Value::as_str).map(str::to_string),
+            metrics: None,
+            injected_fracture_volumes: m.get("injected_fracture_volumes").and_then(Value::as_f64),
+            summary: m,
+        };
+        match serde_json::from_value::<SealingMetrics>(Value::Object(row.summary.clone())) {
+            Ok(metrics) => row.metrics = Some(metrics),
+            Err(e) if row.complete() => {
+                row.status = "unreadable".into();
+                row.reason = Some(format!("summary.json holds no sealing metrics: {e}"));
+            }
+            Err(_) => {}
+        }
+        row
     }
 }
 
@@ -251,33 +293,19 @@ pub struct Collected {
 
 /// The state of one run folder, from its summary.json.
 pub fn read_run(dir: &Path, run: &ManifestRun, point: usize) -> RunRow {
-    let mut row = RunRow {
-        point,
-        name: run.name.clone(),
-        seed: run.seed,
-        status: "not run".into(),
-        reason: None,
-        summary: Map::new(),
-    };
     let path = dir.join("runs").join(&run.name).join("summary.json");
+    let mut row = RunRow::from_summary(point, run, Map::new());
+    row.status = "not run".into();
     let Ok(bytes) = std::fs::read(&path) else {
         return row;
     };
     match serde_json::from_slice::<Value>(&bytes) {
-        Ok(Value::Object(m)) => {
-            let status = m.get("status").and_then(Value::as_str).unwrap_or("unknown");
-            let hash = m.get("case_hash").and_then(Value::as_str);
-            row.status = if hash.is_some_and(|h| h != run.case_hash) {
-                "other case".into()
-            } else {
-                status.into()
-            };
-            row.reason = m.get("reason").and_then(Value::as_str).map(str::to_string);
-            row.summary = m;
+        Ok(Value::Object(m)) => RunRow::from_summary(point, run, m),
+        _ => {
+            row.status = "unreadable".into();
+            row
         }
-        _ => row.status = "unreadable".into(),
     }
-    row
 }
 
 /// Read a sweep folder: its manifest and every planned run's state and summary.
@@ -360,8 +388,8 @@ impl Collected {
         let early: Vec<f64> = self
             .complete_runs(i)
             .iter()
-            .filter(|r| r.number("bridging_time_s").is_none())
-            .filter_map(|r| r.number("injected_fracture_volumes"))
+            .filter(|r| r.metric(|m| m.bridging_time_s).is_none())
+            .filter_map(|r| r.injected_fracture_volumes)
             .filter(|&v| v < paper::BRIDGING_EXPECTED_BY_VOLUMES)
             .collect();
         let latest = early.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -381,7 +409,7 @@ impl Collected {
 
     pub fn sealing(&self, i: usize) -> (usize, usize, (f64, f64)) {
         let runs = self.complete_runs(i);
-        let k = runs.iter().filter(|r| r.flag("sealed")).count();
+        let k = runs.iter().filter(|r| r.sealed()).count();
         (k, runs.len(), stats::wilson(k, runs.len()))
     }
 
@@ -529,10 +557,7 @@ impl Collected {
                 .max_by_key(|(_, c)| **c)
                 .map(|(b, _)| b.to_string())
                 .unwrap_or_default();
-            let depths: Vec<f64> = runs
-                .iter()
-                .filter_map(|r| r.number("seal_depth_m"))
-                .collect();
+            let depths: Vec<f64> = runs.iter().filter_map(|r| r.seal_depth_m()).collect();
             let base = RegimeRow {
                 point: p.name.clone(),
                 family: String::new(),
@@ -639,7 +664,7 @@ impl Collected {
                     })
                     .flat_map(|&j| self.complete_runs(j))
                     .filter(|r| r.regime() == Regime::Stable)
-                    .filter_map(|r| r.number("seal_depth_m"))
+                    .filter_map(|r| r.seal_depth_m())
                     .collect();
                 match stats::mean_std(&stiff).0 {
                     Some(m) => {
@@ -701,7 +726,7 @@ impl Collected {
         };
         let as_paper = |r: &RunRow| -> bool {
             let stable = r.regime() == Regime::Stable;
-            let depth = r.number("seal_depth_m");
+            let depth = r.seal_depth_m();
             match finding.expect {
                 Expect::NoSeal => r.regime() == Regime::NoSeal,
                 Expect::Collapses => r.regime() == Regime::Collapsed,
@@ -716,9 +741,9 @@ impl Collected {
                 Expect::NoEffect => r.regime() == family_mode,
                 Expect::SoonerShallowerLower => {
                     let v = [
-                        r.number("injected_fracture_volumes_at_bridging"),
+                        r.metric(|m| m.injected_fracture_volumes_at_bridging),
                         depth,
-                        r.number("max_pressure_difference_filtered_pa"),
+                        r.metric(|m| Some(m.max_pressure_difference_filtered_pa)),
                     ];
                     v.iter()
                         .zip(&reference)
@@ -904,17 +929,28 @@ mod tests {
         }
     }
 
+    /// A complete run whose summary is `summary` over a run that did not seal (the metrics a
+    /// summary always holds).
     fn run(point: usize, seed: u64, summary: Value) -> RunRow {
-        let mut s = summary.as_object().unwrap().clone();
-        s.insert("status".into(), json!("complete"));
-        RunRow {
-            point,
+        let mut s = json!({
+            "status": "complete", "sealed": false, "bridge_type": "none",
+            "max_pressure_difference_raw_pa": 0.0, "max_pressure_difference_filtered_pa": 0.0,
+            "filter_window_s": 5e-4, "final_pressure_difference_pa": 0.0,
+            "single_phase_pressure_difference_pa": 0.0, "final_outlet_flow_m3_s": 0.0,
+            "cumulative_loss_m3": 0.0, "loss_before_seal_m3": 0.0,
+        })
+        .as_object()
+        .unwrap()
+        .clone();
+        s.extend(summary.as_object().unwrap().clone());
+        let planned = ManifestRun {
             name: format!("p{point}-seed-{seed}"),
             seed,
-            status: "complete".into(),
-            reason: None,
-            summary: s,
-        }
+            case_hash: String::new(),
+        };
+        let row = RunRow::from_summary(point, &planned, s);
+        assert!(row.complete(), "{:?}", row.reason);
+        row
     }
 
     fn stable(depth: f64, bridge: &str) -> Value {

@@ -21,6 +21,7 @@ use super::stats;
 use crate::analysis::compare::load_run;
 use crate::analysis::plots;
 use crate::analysis::style::{self, err, font, Mark};
+use crate::analysis::timeseries::SealingMetrics;
 use crate::io::write_atomic;
 use anyhow::{Context, Result};
 use plotters::prelude::*;
@@ -29,13 +30,14 @@ use serde::Serialize;
 use serde_json::Value;
 use std::path::Path;
 
-/// A metric drawn against the swept parameter: summary.json key, title, axis and the factor
-/// from the key's SI unit to the axis's.
+/// A metric drawn against the swept parameter: its summary.json key (the figure's file name),
+/// title, axis, the factor from its SI unit to the axis's, and the field it reads.
 pub struct Metric {
     pub key: &'static str,
     pub title: &'static str,
     pub axis: &'static str,
     pub scale: f64,
+    pub value: fn(&SealingMetrics) -> Option<f64>,
 }
 
 /// The metrics drawn for every swept parameter (the list), in the report's order.
@@ -45,60 +47,70 @@ pub const METRICS: &[Metric] = &[
         title: "maximum pressure difference (filtered)",
         axis: "max. pressure difference, filtered (kPa)",
         scale: 1e-3,
+        value: |m| Some(m.max_pressure_difference_filtered_pa),
     },
     Metric {
         key: "final_pressure_difference_pa",
         title: "final pressure difference",
         axis: "final pressure difference (kPa)",
         scale: 1e-3,
+        value: |m| Some(m.final_pressure_difference_pa),
     },
     Metric {
         key: "final_outlet_flow_m3_s",
         title: "final outlet flow",
         axis: "final outlet flow (mL/s)",
         scale: 1e6,
+        value: |m| Some(m.final_outlet_flow_m3_s),
     },
     Metric {
         key: "cumulative_loss_m3",
         title: "cumulative loss",
         axis: "cumulative loss (mL)",
         scale: 1e6,
+        value: |m| Some(m.cumulative_loss_m3),
     },
     Metric {
         key: "seal_depth_m",
         title: "seal depth",
         axis: "seal depth (mm)",
         scale: 1e3,
+        value: |m| m.seal_depth_m,
     },
     Metric {
         key: "seal_length_m",
         title: "seal length",
         axis: "seal length (mm)",
         scale: 1e3,
+        value: |m| m.seal_length_m,
     },
     Metric {
         key: "seal_porosity",
         title: "seal porosity",
         axis: "seal porosity (-)",
         scale: 1.0,
+        value: |m| m.seal_porosity,
     },
     Metric {
         key: "injected_fracture_volumes_at_first_bridge",
         title: "first bridge in fracture volumes",
         axis: "injected at the first bridge / V_fracture",
         scale: 1.0,
+        value: |m| m.injected_fracture_volumes_at_first_bridge,
     },
     Metric {
         key: "first_bridge_depth_m",
         title: "first bridge depth",
         axis: "first bridge depth (mm)",
         scale: 1e3,
+        value: |m| m.first_bridge_depth_m,
     },
     Metric {
         key: "injected_fracture_volumes_at_bridging",
         title: "bridging time in fracture volumes",
         axis: "injected at bridging / V_fracture",
         scale: 1.0,
+        value: |m| m.injected_fracture_volumes_at_bridging,
     },
 ];
 
@@ -412,7 +424,7 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
                             let runs = c.complete_runs(i);
                             let seeds: Vec<f64> = runs
                                 .iter()
-                                .filter_map(|r| r.number(m.key))
+                                .filter_map(|r| r.metric(m.value))
                                 .map(|v| v * m.scale)
                                 .filter(|v| v.is_finite())
                                 .collect();
@@ -746,6 +758,37 @@ fn metric_figure(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each metric's field is the one its key (the figure's file name, the summary's key)
+    /// names: a summary with a distinct value in every field reads back each under its key.
+    #[test]
+    fn every_metric_reads_the_field_its_key_names() {
+        let mut summary = serde_json::Map::new();
+        let m: SealingMetrics = {
+            let base = serde_json::json!({
+                "sealed": true, "bridge_type": "dual", "bridging_time_s": 0.5,
+                "injected_fracture_volumes_at_bridging": 1.5, "seal_depth_m": 2.5,
+                "seal_length_m": 3.5, "seal_porosity": 4.5,
+                "max_pressure_difference_raw_pa": 5.5,
+                "max_pressure_difference_filtered_pa": 6.5, "filter_window_s": 7.5,
+                "final_pressure_difference_pa": 8.5,
+                "single_phase_pressure_difference_pa": 9.5, "final_outlet_flow_m3_s": 10.5,
+                "cumulative_loss_m3": 11.5, "loss_before_seal_m3": 12.5,
+                "injected_fracture_volumes_at_first_bridge": 13.5,
+                "first_bridge_depth_m": 14.5, "first_bridge_time_s": 15.5,
+            });
+            summary.extend(base.as_object().unwrap().clone());
+            serde_json::from_value(base).unwrap()
+        };
+        for metric in METRICS {
+            assert_eq!(
+                (metric.value)(&m),
+                summary[metric.key].as_f64(),
+                "{}",
+                metric.key
+            );
+        }
+    }
 
     #[test]
     fn short_numbers_and_slugs() {
