@@ -18,7 +18,7 @@
 //! A point's regime is the most common over its complete runs; it is *called* where the 95 %
 //! Wilson interval of that share lies above one half, and "indicative" otherwise.
 
-use super::paper::{self, Expect, Parameter};
+use super::paper;
 use super::stats::{self, Call};
 use super::Sweep;
 use crate::analysis::timeseries::SealingMetrics;
@@ -198,7 +198,25 @@ impl Regime {
             Regime::NoSeal => "no seal",
         }
     }
-    const ALL: [Regime; 3] = [Regime::Stable, Regime::Collapsed, Regime::NoSeal];
+    pub const ALL: [Regime; 3] = [Regime::Stable, Regime::Collapsed, Regime::NoSeal];
+
+    /// The most common regime of `runs` and how many runs have it; a tie goes to the first of
+    /// [`Regime::ALL`] (stable before collapsed before none). No runs: (Stable, 0).
+    pub fn mode<'a>(runs: impl IntoIterator<Item = &'a RunRow>) -> (Regime, usize) {
+        let mut counts = [0usize; 3];
+        for r in runs {
+            counts[Regime::ALL
+                .iter()
+                .position(|&g| g == r.regime())
+                .unwrap_or(2)] += 1;
+        }
+        let (best, &k) = counts
+            .iter()
+            .enumerate()
+            .max_by_key(|(j, c)| (**c, usize::MAX - j))
+            .expect("three regimes");
+        (Regime::ALL[best], k)
+    }
 }
 
 /// One run of a sweep folder, as its results folder says.
@@ -371,16 +389,16 @@ impl Collected {
             .collect()
     }
 
-    fn mean(&self, i: usize, key: &str) -> Option<f64> {
+    /// The mean of a metric over point `i`'s complete runs that have it.
+    pub(super) fn mean(&self, i: usize, f: impl Fn(&SealingMetrics) -> Option<f64>) -> Option<f64> {
         let v: Vec<f64> = self
             .complete_runs(i)
             .iter()
-            .filter_map(|r| r.number(key))
+            .filter_map(|r| r.metric(&f))
             .collect();
         stats::mean_std(&v).0
     }
 
-    /// The sealing probability of point `i`: (sealed, complete runs, Wilson interval).
     /// Where some complete run of point `i` ended without a bridge before one can be
     /// expected ([`paper::BRIDGING_EXPECTED_BY_VOLUMES`]): the latest such end, in injected
     /// fracture volumes, and how many runs.
@@ -407,6 +425,7 @@ impl Collected {
         }
     }
 
+    /// The sealing probability of point `i`: (sealed, complete runs, Wilson interval).
     pub fn sealing(&self, i: usize) -> (usize, usize, (f64, f64)) {
         let runs = self.complete_runs(i);
         let k = runs.iter().filter(|r| r.sealed()).count();
@@ -541,12 +560,8 @@ impl Collected {
             let runs = self.complete_runs(i);
             let n = runs.len();
             let counts = Regime::ALL.map(|g| runs.iter().filter(|r| r.regime() == g).count());
-            let (best, &k) = counts
-                .iter()
-                .enumerate()
-                .max_by_key(|(j, c)| (**c, usize::MAX - j))
-                .expect("three regimes");
-            let regime = (n > 0).then_some(Regime::ALL[best]);
+            let (mode, k) = Regime::mode(runs.iter().copied());
+            let regime = (n > 0).then_some(mode);
             let (lo, hi) = stats::wilson(k, n);
             let mut bridges: BTreeMap<&str, usize> = BTreeMap::new();
             for r in &runs {
@@ -618,155 +633,6 @@ impl Collected {
             }
         }
         rows
-    }
-
-    /// Fill `row`'s paper columns: point `i` in family `f`.
-    fn judge(&self, i: usize, f: usize, row: &mut RegimeRow) {
-        let p = &self.manifest.points[i];
-        let parameter = match Parameter::of_keys(&self.manifest.vary[f].keys) {
-            Ok(x) => x,
-            Err(why) => {
-                row.note = why;
-                return;
-            }
-        };
-        let Some(value) = p.parameters.get(parameter.key()).copied() else {
-            row.note = "the manifest lacks the point's parameters".into();
-            return;
-        };
-        let Some(finding) = paper::finding(parameter, value) else {
-            row.note = "the paper has no finding at this value".into();
-            return;
-        };
-        row.paper = finding.text.into();
-        row.paper_section = finding.section.into();
-        let runs = self.complete_runs(i);
-        let d = p
-            .parameters
-            .get("particles.diameter")
-            .copied()
-            .unwrap_or(0.0);
-        let members = self.members(f);
-        let family_runs: Vec<&RunRow> = members
-            .iter()
-            .flat_map(|&j| self.complete_runs(j))
-            .collect();
-        // The reference a comparing finding needs.
-        let reference: Option<Vec<f64>> = match finding.expect {
-            Expect::DeeperThanStiff => {
-                let stiff: Vec<f64> = members
-                    .iter()
-                    .filter(|&&j| {
-                        self.manifest.points[j]
-                            .parameters
-                            .get("particles.youngs_modulus")
-                            .is_some_and(|&e| e >= 10e9)
-                    })
-                    .flat_map(|&j| self.complete_runs(j))
-                    .filter(|r| r.regime() == Regime::Stable)
-                    .filter_map(|r| r.seal_depth_m())
-                    .collect();
-                match stats::mean_std(&stiff).0 {
-                    Some(m) => {
-                        row.note = format!("against the mean seal depth of E >= 10 GPa, {m:.4e} m");
-                        Some(vec![m])
-                    }
-                    None => None,
-                }
-            }
-            Expect::SoonerShallowerLower => {
-                let higher = members
-                    .iter()
-                    .filter_map(|&j| {
-                        let v = *self.manifest.points[j].parameters.get("fluid.viscosity")?;
-                        (v > value * (1.0 + 1e-9)).then_some((j, v))
-                    })
-                    .min_by(|a, b| a.1.total_cmp(&b.1));
-                match higher {
-                    Some((j, v)) => {
-                        let keys = [
-                            "injected_fracture_volumes_at_bridging",
-                            "seal_depth_m",
-                            "max_pressure_difference_filtered_pa",
-                        ];
-                        let means: Vec<Option<f64>> =
-                            keys.iter().map(|k| self.mean(j, k)).collect();
-                        if means.iter().all(Option::is_some) {
-                            row.note = format!(
-                                "against viscosity {v} Pa s ({})",
-                                self.manifest.points[j].name
-                            );
-                            Some(means.into_iter().flatten().collect())
-                        } else {
-                            None
-                        }
-                    }
-                    None => {
-                        row.note =
-                            "the highest viscosity of the sweep: nothing to compare with".into();
-                        return;
-                    }
-                }
-            }
-            _ => Some(vec![]),
-        };
-        let Some(reference) = reference else {
-            if row.note.is_empty() {
-                row.note = "no complete reference runs to compare with".into();
-            }
-            return;
-        };
-        let family_mode = {
-            let counts =
-                Regime::ALL.map(|g| family_runs.iter().filter(|r| r.regime() == g).count());
-            let best = (0..3)
-                .max_by_key(|&j| (counts[j], usize::MAX - j))
-                .unwrap_or(0);
-            Regime::ALL[best]
-        };
-        let as_paper = |r: &RunRow| -> bool {
-            let stable = r.regime() == Regime::Stable;
-            let depth = r.seal_depth_m();
-            match finding.expect {
-                Expect::NoSeal => r.regime() == Regime::NoSeal,
-                Expect::Collapses => r.regime() == Regime::Collapsed,
-                Expect::Stable => stable,
-                Expect::NoStableSeal | Expect::NoCompleteSeal => !stable,
-                Expect::DeeperThanStiff => stable && depth.is_some_and(|x| x > reference[0]),
-                Expect::OutsideInlet => stable && depth.is_some_and(|x| x <= d),
-                Expect::SingleInside => {
-                    stable && r.bridge() == Some("single") && depth.is_some_and(|x| x > d)
-                }
-                Expect::DualNear | Expect::Dual => stable && r.bridge() == Some("dual"),
-                Expect::NoEffect => r.regime() == family_mode,
-                Expect::SoonerShallowerLower => {
-                    let v = [
-                        r.metric(|m| m.injected_fracture_volumes_at_bridging),
-                        depth,
-                        r.metric(|m| Some(m.max_pressure_difference_filtered_pa)),
-                    ];
-                    v.iter()
-                        .zip(&reference)
-                        .all(|(x, m)| x.is_some_and(|x| x < *m))
-                }
-            }
-        };
-        let k = runs.iter().filter(|r| as_paper(r)).count();
-        let n = runs.len();
-        row.as_paper = Some((k, n, stats::wilson(k, n)));
-        row.agrees = match stats::call(k, n) {
-            Call::Yes => "yes",
-            Call::No => "no",
-            Call::Indicative => "indicative",
-            Call::Unknown => "n.a.",
-        }
-        .into();
-        if finding.expect == Expect::NoEffect && row.note.is_empty() {
-            row.note = format!(
-                "against the family's most common regime, {}",
-                family_mode.name()
-            );
-        }
     }
 
     /// regime.csv.

@@ -8,6 +8,9 @@
 //! behave as the paper says and calls the agreement only where the 95 % Wilson interval of
 //! that share lies wholly above one half (yes) or below it (no); otherwise it is "indicative".
 
+use super::collect::{Collected, Regime, RegimeRow, RunRow};
+use super::stats::{self, Call};
+
 /// A parameter the paper swept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Parameter {
@@ -223,6 +226,150 @@ pub fn finding(parameter: Parameter, value: f64) -> Option<&'static Finding> {
     FINDINGS
         .iter()
         .find(|f| f.parameter == parameter && value >= f.from - tol && value <= f.to + tol)
+}
+
+/// How a point's runs are judged against the paper's finding there (beside the findings and
+/// their `Expect`s): the regime table's paper columns.
+impl Collected {
+    /// Fill `row`'s paper columns: point `i` in family `f`.
+    pub(super) fn judge(&self, i: usize, f: usize, row: &mut RegimeRow) {
+        let p = &self.manifest.points[i];
+        let parameter = match Parameter::of_keys(&self.manifest.vary[f].keys) {
+            Ok(x) => x,
+            Err(why) => {
+                row.note = why;
+                return;
+            }
+        };
+        let Some(value) = p.parameters.get(parameter.key()).copied() else {
+            row.note = "the manifest lacks the point's parameters".into();
+            return;
+        };
+        let Some(finding) = finding(parameter, value) else {
+            row.note = "the paper has no finding at this value".into();
+            return;
+        };
+        row.paper = finding.text.into();
+        row.paper_section = finding.section.into();
+        let runs = self.complete_runs(i);
+        let d = p
+            .parameters
+            .get("particles.diameter")
+            .copied()
+            .unwrap_or(0.0);
+        let members = self.members(f);
+        let family_runs: Vec<&RunRow> = members
+            .iter()
+            .flat_map(|&j| self.complete_runs(j))
+            .collect();
+        // The reference a comparing finding needs.
+        let reference: Option<Vec<f64>> = match finding.expect {
+            Expect::DeeperThanStiff => {
+                let stiff: Vec<f64> = members
+                    .iter()
+                    .filter(|&&j| {
+                        self.manifest.points[j]
+                            .parameters
+                            .get("particles.youngs_modulus")
+                            .is_some_and(|&e| e >= 10e9)
+                    })
+                    .flat_map(|&j| self.complete_runs(j))
+                    .filter(|r| r.regime() == Regime::Stable)
+                    .filter_map(|r| r.seal_depth_m())
+                    .collect();
+                match stats::mean_std(&stiff).0 {
+                    Some(m) => {
+                        row.note = format!("against the mean seal depth of E >= 10 GPa, {m:.4e} m");
+                        Some(vec![m])
+                    }
+                    None => None,
+                }
+            }
+            Expect::SoonerShallowerLower => {
+                let higher = members
+                    .iter()
+                    .filter_map(|&j| {
+                        let v = *self.manifest.points[j].parameters.get("fluid.viscosity")?;
+                        (v > value * (1.0 + 1e-9)).then_some((j, v))
+                    })
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                match higher {
+                    Some((j, v)) => {
+                        let means = [
+                            self.mean(j, |m| m.injected_fracture_volumes_at_bridging),
+                            self.mean(j, |m| m.seal_depth_m),
+                            self.mean(j, |m| Some(m.max_pressure_difference_filtered_pa)),
+                        ];
+                        if means.iter().all(Option::is_some) {
+                            row.note = format!(
+                                "against viscosity {v} Pa s ({})",
+                                self.manifest.points[j].name
+                            );
+                            Some(means.into_iter().flatten().collect())
+                        } else {
+                            None
+                        }
+                    }
+                    None => {
+                        row.note =
+                            "the highest viscosity of the sweep: nothing to compare with".into();
+                        return;
+                    }
+                }
+            }
+            _ => Some(vec![]),
+        };
+        let Some(reference) = reference else {
+            if row.note.is_empty() {
+                row.note = "no complete reference runs to compare with".into();
+            }
+            return;
+        };
+        let family_mode = Regime::mode(family_runs.iter().copied()).0;
+        let as_paper = |r: &RunRow| -> bool {
+            let stable = r.regime() == Regime::Stable;
+            let depth = r.seal_depth_m();
+            match finding.expect {
+                Expect::NoSeal => r.regime() == Regime::NoSeal,
+                Expect::Collapses => r.regime() == Regime::Collapsed,
+                Expect::Stable => stable,
+                Expect::NoStableSeal | Expect::NoCompleteSeal => !stable,
+                Expect::DeeperThanStiff => stable && depth.is_some_and(|x| x > reference[0]),
+                Expect::OutsideInlet => stable && depth.is_some_and(|x| x <= d),
+                Expect::SingleInside => {
+                    stable && r.bridge() == Some("single") && depth.is_some_and(|x| x > d)
+                }
+                Expect::DualNear | Expect::Dual => stable && r.bridge() == Some("dual"),
+                Expect::NoEffect => r.regime() == family_mode,
+                Expect::SoonerShallowerLower => {
+                    let v = [
+                        r.metric(|m| m.injected_fracture_volumes_at_bridging),
+                        depth,
+                        r.metric(|m| Some(m.max_pressure_difference_filtered_pa)),
+                    ];
+                    v.iter()
+                        .zip(&reference)
+                        .all(|(x, m)| x.is_some_and(|x| x < *m))
+                }
+            }
+        };
+        let k = runs.iter().filter(|r| as_paper(r)).count();
+        let n = runs.len();
+        row.as_paper = Some((k, n, stats::wilson(k, n)));
+        row.agrees = match stats::call(k, n) {
+            Call::Yes => "yes",
+            Call::No => "no",
+            Call::Indicative => "indicative",
+            Call::Unknown => "n.a.",
+        }
+        .into();
+        if finding.expect == Expect::NoEffect && row.note.is_empty() {
+            row.note = format!(
+                "against the family's most common regime, {}",
+                family_mode.name()
+            );
+        }
+    }
 }
 
 #[cfg(test)]
