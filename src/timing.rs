@@ -23,6 +23,20 @@ pub struct ExchangeTiming {
     pub solver_s: f64,
 }
 
+/// What was timed between two readings (the later minus the earlier).
+impl std::ops::Sub for ExchangeTiming {
+    type Output = ExchangeTiming;
+    fn sub(self, a: ExchangeTiming) -> ExchangeTiming {
+        ExchangeTiming {
+            steps: self.steps - a.steps,
+            write_s: self.write_s - a.write_s,
+            handshake_s: self.handshake_s - a.handshake_s,
+            read_s: self.read_s - a.read_s,
+            solver_s: self.solver_s - a.solver_s,
+        }
+    }
+}
+
 impl ExchangeTiming {
     /// Exchange time (write + handshake + read), summed, s.
     pub fn exchange_s(&self) -> f64 {

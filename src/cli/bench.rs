@@ -522,20 +522,6 @@ struct ExchangeReport {
     logical_cpus: usize,
 }
 
-/// The difference `b - a` of two timing sums.
-fn timing_between(
-    a: &fracseal::timing::ExchangeTiming,
-    b: &fracseal::timing::ExchangeTiming,
-) -> fracseal::timing::ExchangeTiming {
-    fracseal::timing::ExchangeTiming {
-        steps: b.steps - a.steps,
-        write_s: b.write_s - a.write_s,
-        handshake_s: b.handshake_s - a.handshake_s,
-        read_s: b.read_s - a.read_s,
-        solver_s: b.solver_s - a.solver_s,
-    }
-}
-
 pub fn run_exchange(args: &ExchangeBenchArgs) -> Result<()> {
     use fracseal::coupling::Coupler;
     use fracseal::fluid::native::{NativeFluid, NativeFluidSettings, NativeProbe};
@@ -619,9 +605,9 @@ fn measure_exchange(
     Ok(ExchangeReport {
         particles: c.state().particles.len(),
         dem_steps_per_coupling_step: c.derived().dem_steps_per_coupling,
-        first_step: ExchangeFigures::new(&timing_between(&zero, &first)),
-        without_insertion: ExchangeFigures::new(&timing_between(&first, &plain)),
-        with_insertion: ExchangeFigures::new(&timing_between(&plain, &inserting)),
+        first_step: ExchangeFigures::new(&(first - zero)),
+        without_insertion: ExchangeFigures::new(&(plain - first)),
+        with_insertion: ExchangeFigures::new(&(inserting - plain)),
         liggghts_version: c.particle_solver().version(),
         cpu: cpu_model(),
         logical_cpus: std::thread::available_parallelism().map_or(1, |n| n.get()),

@@ -56,13 +56,7 @@ fn balance(args: &EnergyBenchArgs, dem_step: &str) -> Result<Balance> {
     let case = Case::load_with(&args.from.join("case.toml"), &[set])?;
     let ckpt = fracseal::run::checkpoint::find(&args.from)?;
     let m = fracseal::run::checkpoint::manifest(&ckpt)?;
-    anyhow::ensure!(
-        (m.fluid_backend.as_str(), m.particle_backend.as_str()) == ("native", "native"),
-        "{} is a checkpoint of the {} and {} backends; the energy ledger is the native DEM's",
-        ckpt.display(),
-        m.fluid_backend,
-        m.particle_backend
-    );
+    m.ensure_native_pair(&ckpt, "the energy ledger is the native DEM's")?;
     let mut c = Backends::native().coupler(&case, "fracseal bench energy")?;
     c.load_checkpoint(&ckpt)
         .with_context(|| format!("restoring {}", ckpt.display()))?;

@@ -154,8 +154,8 @@ fn time_liggghts_steps(
     );
     let steps_per = c.derived().dem_steps_per_coupling;
     let particle_steps = 0.5 * (n0 + n1) as f64 * (steps_per * args.steps) as f64;
-    let loop_seconds = t1.solver_s - t0.solver_s;
-    let exchange_seconds = t1.exchange_s() - t0.exchange_s();
+    let timed = t1 - t0;
+    let (loop_seconds, exchange_seconds) = (timed.solver_s, timed.exchange_s());
     let native_dem_s = native
         .phases
         .iter()
@@ -197,13 +197,7 @@ pub fn run(args: &RunBenchArgs) -> Result<()> {
             let case = Case::load(&dir.join("case.toml"))?;
             let ckpt = fracseal::run::checkpoint::find(dir)?;
             let m = fracseal::run::checkpoint::manifest(&ckpt)?;
-            anyhow::ensure!(
-                (m.fluid_backend.as_str(), m.particle_backend.as_str()) == ("native", "native"),
-                "{} is a checkpoint of the {} and {} backends; bench run times the native pair",
-                ckpt.display(),
-                m.fluid_backend,
-                m.particle_backend
-            );
+            m.ensure_native_pair(&ckpt, "bench run times the native pair")?;
             // A benchmark changes nothing in the folder: a case that hashes differently (edited
             // since, or written by another fracseal version with other keys) is timed as it
             // is now, with a warning; a state that does not fit it (another mesh) is an error

@@ -54,6 +54,13 @@ impl FluidBackend {
         }
     }
 
+    /// The backend called `name` (as [`FluidBackend::name`] writes it, in a manifest).
+    pub fn from_name(name: &str) -> Option<FluidBackend> {
+        [FluidBackend::Native, FluidBackend::Openfoam]
+            .into_iter()
+            .find(|b| b.name() == name)
+    }
+
     /// Whether this backend's solver writes checkpoints (its `FluidSolver::checkpoints`),
     /// for what must know before a solver exists (the job script of `fracseal generate`).
     pub fn checkpoints(self) -> bool {
@@ -67,6 +74,13 @@ impl ParticleBackend {
             ParticleBackend::Native => "native",
             ParticleBackend::Liggghts => "liggghts",
         }
+    }
+
+    /// The backend called `name` (as [`ParticleBackend::name`] writes it, in a manifest).
+    pub fn from_name(name: &str) -> Option<ParticleBackend> {
+        [ParticleBackend::Native, ParticleBackend::Liggghts]
+            .into_iter()
+            .find(|b| b.name() == name)
     }
 
     /// Whether this backend's solver writes checkpoints (its `ParticleSolver::checkpoints`).

@@ -163,6 +163,19 @@ pub struct Manifest {
 }
 
 impl Manifest {
+    /// An error unless this is a checkpoint of the native pair (`ckpt`, `what` needs it: the
+    /// benchmarks and the energy ledger restore it into native backends).
+    pub fn ensure_native_pair(&self, ckpt: &Path, what: &str) -> Result<()> {
+        anyhow::ensure!(
+            (self.fluid_backend.as_str(), self.particle_backend.as_str()) == ("native", "native"),
+            "{} is a checkpoint of the {} and {} backends; {what}",
+            ckpt.display(),
+            self.fluid_backend,
+            self.particle_backend
+        );
+        Ok(())
+    }
+
     /// The checksum [`Manifest::manifest_fnv1a64`] holds.
     fn own_sum(&self) -> Result<String> {
         let bare = Manifest {

@@ -221,11 +221,21 @@ impl RunSpec {
             case = Case::load_with(&case_toml, &all)?;
             changed_keys = set.iter().map(|o| o.key.clone()).collect();
         }
-        let fluid = <FluidBackend as clap::ValueEnum>::from_str(&manifest.fluid_backend, false)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", ckpt.display()))?;
+        let fluid = FluidBackend::from_name(&manifest.fluid_backend).ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: unknown fluid backend {:?}",
+                ckpt.display(),
+                manifest.fluid_backend
+            )
+        })?;
         let particles =
-            <ParticleBackend as clap::ValueEnum>::from_str(&manifest.particle_backend, false)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", ckpt.display()))?;
+            ParticleBackend::from_name(&manifest.particle_backend).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: unknown particle backend {:?}",
+                    ckpt.display(),
+                    manifest.particle_backend
+                )
+            })?;
         Ok(RunSpec {
             case_file: summary["case_file"]
                 .as_str()
