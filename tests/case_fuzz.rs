@@ -298,7 +298,25 @@ fn one_mutated_key_is_named_with_its_line_or_the_case_is_valid() {
 #[test]
 fn the_baseline_has_every_key_on_its_own_line() {
     let keys = key_lines();
-    assert!(keys.len() >= 38, "{}", keys.len());
+    // The baseline writes every case key but the drag law's two options and the external
+    // programs' three, which the paper's case leaves at their defaults: the fuzzing below
+    // covers all the rest.
+    let left_out = [
+        "coupling.drag_law",
+        "coupling.undisturbed_velocity",
+        "external.liggghts_processes",
+        "external.openfoam_processes",
+        "external.timeout_s",
+    ];
+    let mut want: Vec<&str> = fracseal::case::keys::CASE_KEYS
+        .iter()
+        .map(|k| k.name)
+        .filter(|k| !left_out.contains(k))
+        .collect();
+    let mut have: Vec<&str> = keys.iter().map(|k| k.key.as_str()).collect();
+    want.sort_unstable();
+    have.sort_unstable();
+    assert_eq!(have, want, "the baseline's keys against the case keys");
     Case::from_toml(BASELINE, "baseline").unwrap();
     for k in &keys {
         // Every syntax breakage of every line names it.

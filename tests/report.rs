@@ -72,9 +72,15 @@ fn collect_writes_the_files_the_sweep_wrote() {
     let tmp = tempfile::tempdir().unwrap();
     let outputs = ["sweep.csv", "points.csv", "regime.csv"];
     let figures = figure_files(out);
-    // 1 sealing probability + 10 metrics + 1 overlay for the one family (the raw maximum has
-    // no figure).
-    assert_eq!(figures.len(), 12, "{figures:?}");
+    // The sealing probability, one per metric and the overlay, for the one family.
+    let metrics = fracseal::sweep::figures::METRICS.len();
+    assert_eq!(figures.len(), 1 + metrics + 1, "{figures:?}");
+    assert!(
+        !figures
+            .iter()
+            .any(|f| f.contains("max_pressure_difference_raw_pa")),
+        "the noise-driven raw maximum has no figure"
+    );
 
     // (a) The same folder, its outputs removed; (b) only sweep.json and the run folders, as
     // a SLURM array's runs copied into a folder.
