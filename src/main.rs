@@ -188,8 +188,7 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
             particles,
             no_estimate,
         } => done(cli::check::programs(fluid, particles).and_then(|()| {
-            let threads = threads.map(|t| t as usize);
-            cli::check::run(&case, &set, json, (!no_estimate).then_some(threads))
+            cli::check::run(&case, &set, json, !no_estimate, threads.map(|t| t as usize))
         })),
         Command::Generate(args) => done(cli::generate::run(&args)),
         Command::Compare {

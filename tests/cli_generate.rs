@@ -327,7 +327,7 @@ fn the_default_time_limit_follows_the_estimate() {
     assert!(o.status.success(), "{}", stderr(&o));
     let case = fracseal::case::Case::load(&ci).unwrap();
     let high = m.estimate(&case, 2).unwrap().high_s;
-    let want = fracseal::run::cost::job_time_limit(high, 300);
+    let want = fracseal::run::cost::job_time_limit(high, false, 300);
     assert_ne!(want, "24:00:00");
     let job = std::fs::read_to_string(out.join("job.slurm")).unwrap();
     assert!(

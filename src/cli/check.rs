@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Result};
 use fracseal::case::{Case, Override};
-use fracseal::run::cost::{human, CostModel};
+use fracseal::run::cost::human;
 use fracseal::run::{FluidBackend, ParticleBackend};
 use std::path::Path;
 
@@ -25,35 +25,25 @@ pub fn programs(fluid: Option<FluidBackend>, particles: Option<ParticleBackend>)
     Ok(())
 }
 
-/// The saved cost model of this machine, or a short measurement made now (a few seconds:
-/// `run::bench::quick_cost_model`) where `fracseal bench run` never ran here.
-fn cost_model(case: &Case, threads: usize) -> Result<CostModel> {
-    if let Some(m) = CostModel::load()? {
-        return Ok(m);
-    }
-    eprintln!(
-        "check: no saved cost model here (`fracseal bench run` saves one); measuring a bed in this case's wedge for a few seconds ..."
-    );
-    fracseal::run::bench::quick_cost_model(case, threads)
-}
-
-/// `estimate`: None for no estimate; Some(threads) for one on that many threads (None: all).
+/// `estimate`: print the wall-time estimate on `threads` threads (None: all cores).
 pub fn run(
     path: &Path,
     set: &[Override],
     json: bool,
-    estimate: Option<Option<usize>>,
+    estimate: bool,
+    threads: Option<usize>,
 ) -> Result<()> {
     let case = Case::load_with(path, set)?;
     let d = case.derived();
-    let threads = estimate
-        .flatten()
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let model = match estimate {
+        true => Some(fracseal::run::bench::cost_model_here(
+            &case, threads, "check",
+        )?),
+        false => None,
+    };
     if json {
-        let model = match estimate {
-            Some(_) => Some(cost_model(&case, threads)?),
-            None => None,
-        };
         let estimate = model.as_ref().and_then(|m| m.estimate(&case, threads));
         let out = serde_json::json!({ "case": case, "derived": d, "estimate": estimate, "cost_model": model });
         outln!("{}", serde_json::to_string_pretty(&out)?);
@@ -130,11 +120,7 @@ pub fn run(
     for (k, v) in rows.into_iter().chain(d.estimate_rows()) {
         outln!("{k:<36} {v}");
     }
-    let m = match estimate {
-        Some(_) => Some(cost_model(&case, threads)?),
-        None => None,
-    };
-    if let Some((m, e)) = m
+    if let Some((m, e)) = model
         .as_ref()
         .and_then(|m| Some((m, m.estimate(&case, threads)?)))
     {

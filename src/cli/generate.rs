@@ -138,18 +138,11 @@ fn escape(s: &str) -> String {
 /// A time limit for `case` from the wall-time estimate (see `GenerateArgs::time`), and how it
 /// was reached.
 fn time_from_estimate(case: &Case, threads: usize, external: bool) -> Result<(String, String)> {
-    let model = match fracseal::run::cost::CostModel::load()? {
-        Some(m) => m,
-        None => {
-            eprintln!("generate: no saved cost model here; measuring a bed of this case for a few seconds for --time ...");
-            fracseal::run::bench::quick_cost_model(case, threads)?
-        }
-    };
+    let model = fracseal::run::bench::cost_model_here(case, threads, "generate")?;
     let e = model
         .estimate(case, threads)
         .context("no wall-time estimate for this case: give --time")?;
-    let factor = if external { 3.0 } else { 1.0 };
-    let text = fracseal::run::cost::job_time_limit(factor * e.high_s, MIN_TIME_S);
+    let text = fracseal::run::cost::job_time_limit(e.high_s, external, MIN_TIME_S);
     let why = format!(
         "--time {text}: twice the estimate's high end ({}{}) plus 10 minutes",
         fracseal::run::cost::human(e.high_s),

@@ -167,14 +167,8 @@ fn print_tables(c: &sweep::Collected) -> Result<()> {
 /// Each array task's time limit from the longest run's estimate (one measurement, on the base
 /// case's wedge, where no cost model is saved), three times that for an external pair.
 fn task_time_limit(sweep: &Sweep, threads: usize, args: &SweepArgs) -> Result<String> {
-    use fracseal::run::cost::{human, job_time_limit, CostModel};
-    let model = match CostModel::load()? {
-        Some(m) => m,
-        None => {
-            eprintln!("sweep: no saved cost model here; measuring a bed of the base case for a few seconds for --time ...");
-            fracseal::run::bench::quick_cost_model(&sweep.base_case, threads)?
-        }
-    };
+    use fracseal::run::cost::{human, job_time_limit};
+    let model = fracseal::run::bench::cost_model_here(&sweep.base_case, threads, "sweep")?;
     let high = sweep
         .runs()
         .filter_map(|(_, r)| model.estimate(&r.case, threads))
@@ -182,7 +176,7 @@ fn task_time_limit(sweep: &Sweep, threads: usize, args: &SweepArgs) -> Result<St
         .fold(0.0, f64::max);
     let external = args.fluid != fracseal::run::FluidBackend::Native
         || args.particles != fracseal::run::ParticleBackend::Native;
-    let t = job_time_limit(if external { 3.0 } else { 1.0 } * high, 300);
+    let t = job_time_limit(high, external, 300);
     if !args.quiet {
         eprintln!(
             "sweep: --time {t} a task: twice the longest run's estimated high end ({}{}) plus 10 minutes",

@@ -251,3 +251,16 @@ pub fn quick_cost_model(case: &Case, threads: usize) -> Result<CostModel> {
         format!("a packed bed of {count} spheres in this case's wedge, measured by `fracseal check` just now"),
     ))
 }
+
+/// The cost model `check`, `generate` and `sweep --emit` estimate with: this machine's saved
+/// one, else [`quick_cost_model`] of `case` measured now (`who` says so on stderr first: the
+/// few seconds are the caller's).
+pub fn cost_model_here(case: &Case, threads: usize, who: &str) -> Result<CostModel> {
+    if let Some(m) = CostModel::load()? {
+        return Ok(m);
+    }
+    eprintln!(
+        "{who}: no saved cost model here (`fracseal bench run` saves one); measuring a bed in this case's wedge for a few seconds ..."
+    );
+    quick_cost_model(case, threads)
+}

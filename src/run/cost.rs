@@ -255,10 +255,21 @@ impl CostModel {
     }
 }
 
-/// A SLURM time limit (H:MM:00) for a job whose estimate's high end is `high_s`: twice it
-/// plus 10 minutes, rounded up to 10 minutes, at least `min_s` (the margin covers a busy
-/// node and the model's spread; BENCHMARKS.md "Estimates").
-pub fn job_time_limit(high_s: f64, min_s: u64) -> String {
+/// How much longer than the native pair a job of an external pair (OpenFOAM or LIGGGHTS)
+/// is given: LIGGGHTS's loop is about half the native DEM's speed per thread, and the
+/// exchange adds to it (BENCHMARKS.md).
+pub const EXTERNAL_OVER_NATIVE: f64 = 3.0;
+
+/// A SLURM time limit (H:MM:00) for a job whose native estimate's high end is `high_s`
+/// ([`EXTERNAL_OVER_NATIVE`] times it for an `external` pair): twice it plus 10 minutes,
+/// rounded up to 10 minutes, at least `min_s` (the margin covers a busy node and the model's
+/// spread; BENCHMARKS.md "Estimates").
+pub fn job_time_limit(high_s: f64, external: bool, min_s: u64) -> String {
+    let high_s = if external {
+        EXTERNAL_OVER_NATIVE * high_s
+    } else {
+        high_s
+    };
     let s = 2.0 * high_s.max(0.0) + 600.0;
     let s = ((s / 600.0).ceil() * 600.0).max(min_s as f64) as u64;
     format!("{}:{:02}:00", s / 3600, (s % 3600) / 60)
@@ -281,10 +292,11 @@ mod tests {
 
     #[test]
     fn job_time_limits_round_up_with_margin() {
-        assert_eq!(job_time_limit(0.0, 300), "0:10:00");
-        assert_eq!(job_time_limit(240.0, 300), "0:20:00");
-        assert_eq!(job_time_limit(3.0 * 3600.0, 300), "6:10:00");
-        assert_eq!(job_time_limit(10.0, 1800), "0:30:00");
+        assert_eq!(job_time_limit(0.0, false, 300), "0:10:00");
+        assert_eq!(job_time_limit(240.0, false, 300), "0:20:00");
+        assert_eq!(job_time_limit(3.0 * 3600.0, false, 300), "6:10:00");
+        assert_eq!(job_time_limit(3600.0, true, 300), "6:10:00");
+        assert_eq!(job_time_limit(10.0, false, 1800), "0:30:00");
     }
 
     #[test]

@@ -312,17 +312,22 @@ pub struct Collected {
 /// The state of one run folder, from its summary.json.
 pub fn read_run(dir: &Path, run: &ManifestRun, point: usize) -> RunRow {
     let path = dir.join("runs").join(&run.name).join("summary.json");
-    let mut row = RunRow::from_summary(point, run, Map::new());
-    row.status = "not run".into();
+    let without = |status: &str| RunRow {
+        point,
+        name: run.name.clone(),
+        seed: run.seed,
+        status: status.into(),
+        reason: None,
+        summary: Map::new(),
+        metrics: None,
+        injected_fracture_volumes: None,
+    };
     let Ok(bytes) = std::fs::read(&path) else {
-        return row;
+        return without("not run");
     };
     match serde_json::from_slice::<Value>(&bytes) {
         Ok(Value::Object(m)) => RunRow::from_summary(point, run, m),
-        _ => {
-            row.status = "unreadable".into();
-            row
-        }
+        _ => without("unreadable"),
     }
 }
 
