@@ -8,7 +8,7 @@ it gives the superficial velocity U(x) = Q / (w(x) H). Integrated along the zone
 - Ergun (1952), the law of the paper's own bed check (its Fig. 4):
   grad p = 150 mu (1-eps)^2 U / (eps^3 d^2) + 1.75 rho (1-eps) U^2 / (eps^3 d).
 
-The inputs are the final states of the runs in README "The paper's fracture" (zone, porosity,
+The inputs are the final states of the runs in studies/README.md "The paper's fracture" (zone, porosity,
 final flow, measured pressure difference). The second part asks which zone, under the same law,
 gives the paper's stable pressure differences from the paper's porosity and outlet flow.
 

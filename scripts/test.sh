@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The test entry point (README, CI): installs what the tests need, then runs every test.
+# The test entry point (README.md's test command, CI): installs what the tests need, then runs every test.
 #  1. scripts/setup-openfoam.sh: Debian's OpenFOAM, its headers, and the project's solver
 #     (cached: a second run takes a fraction of a second);
 #     scripts/setup-liggghts.sh: Debian's LIGGGHTS 3.8.0;

@@ -44,7 +44,7 @@ pub const CASE_KEYS: &[CaseKey] = &[
     k("particles.friction", "-", "particle-particle friction coefficient"),
     k("particles.wall_friction", "-", "particle-wall friction coefficient"),
     k("particles.rolling_friction", "-", "rolling friction coefficient (constant torque); 0 = off"),
-    k("particles.sleep", "-", "resting particles sleep (native DEM only; README \"Resting particles\")"),
+    k("particles.sleep", "-", "resting particles sleep (native DEM only; docs/case-files.md)"),
     k("particles.sleep_speed", "m/s", "a particle is still while its speed, and its spin times its radius, are under this"),
     k("particles.sleep_time", "s", "how long a particle stays calm before it sleeps"),
     k("particles.wake_tolerance", "-", "a sleeper wakes when its contact force moves by more than this times its contact-force scale; a calm particle's net force must be under it too"),
@@ -203,7 +203,7 @@ pub fn range_of(name: &str) -> Option<String> {
     Some(format!("{lo:e} to {hi:e}{unit} ({why})"))
 }
 
-/// The README's table of case keys (Markdown): key, unit, default, checked range, meaning.
+/// The table of case keys in docs/case-keys.md (Markdown): key, unit, default, checked range, meaning.
 pub fn markdown() -> String {
     let mut out =
         String::from("| key | unit | default | range | meaning |\n|---|---|---|---|---|\n");
@@ -249,12 +249,11 @@ mod tests {
     }
 
     #[test]
-    fn the_readmes_case_key_table_is_the_generated_one() {
-        let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
-            .expect("README.md");
+    fn the_documented_case_key_table_is_the_generated_one() {
+        let doc = include_str!("../../docs/case-keys.md");
         assert!(
-            readme.contains(&markdown()),
-            "README.md's table of case keys is stale: regenerate it with `fracseal explain --cases --markdown`"
+            doc.contains(&markdown()),
+            "docs/case-keys.md's table of case keys is stale: regenerate it with `fracseal explain --cases --markdown`"
         );
         assert_eq!(markdown().lines().count(), CASE_KEYS.len() + 2);
     }

@@ -1,5 +1,5 @@
 //! Every output of a run, defined once: each column of timeseries.csv, each key of
-//! summary.json and each VTK array, with its unit and meaning. The README's table is
+//! summary.json and each VTK array, with its unit and meaning. The table in docs/outputs.md is
 //! generated from this list (`fracseal explain --markdown`), `fracseal explain NAME` prints
 //! one entry, and a test checks that a run emits nothing that is not here.
 
@@ -52,7 +52,7 @@ pub const OUTPUTS: &[Output] = &[
     o(T, "outlet_flow_m3_s", "m3/s", "fluid flux out through the outlet, mean over the sample interval"),
     o(T, "cumulative_loss_m3", "m3", "fluid out of the outlet since the start"),
     o(T, "particles_in_fracture", "-", "particles with centres inside the fracture, 0 <= x <= L"),
-    o(T, "immobile_in_fracture", "-", "immobile particles (README: sealing definitions) inside the fracture, 0 <= x <= L"),
+    o(T, "immobile_in_fracture", "-", "immobile particles (docs/outputs.md: sealing definitions) inside the fracture, 0 <= x <= L"),
     o(T, "closed_slices", "-", "closed cross-sections, inlet channel and fracture"),
     o(T, "seal_start_m", "m", "upstream end of the sealing zone from the inlet (negative: in the inlet channel; NaN: no zone)"),
     o(T, "seal_depth_m", "m", "downstream end of the sealing zone from the inlet: its depth (NaN: no zone)"),
@@ -120,7 +120,7 @@ pub const OUTPUTS: &[Output] = &[
     o(S, "particle_rows_skipped_fraction", "-", "share of the particle sub-steps whose contact row the DEM skipped: asleep with every list partner asleep (absent without sleeping)"),
     o(S, "resume", "-", "a stopped run: the step of its checkpoint and the command that continues it (absent once complete)"),
     o(S, "resumed_at_steps", "-", "the coupling steps at which the run was resumed from a checkpoint (absent: never)"),
-    o(S, "changed_on_resume", "-", "the keys `run --resume --set` changed (sleeping's, README), each with its coupling step and its old and new value, oldest first (absent: never changed)"),
+    o(S, "changed_on_resume", "-", "the keys `run --resume --set` changed (sleeping's, docs/checkpoints.md), each with its coupling step and its old and new value, oldest first (absent: never changed)"),
     o(S, "previous_end_fracture_volumes", "-", "the end volumes the run had before `run --resume --fracture-volumes` moved them (up or down), oldest first (absent: never moved)"),
     o(P, "velocity", "m/s", "particle velocity"),
     o(P, "speed", "m/s", "|velocity|"),
@@ -140,7 +140,7 @@ pub const OUTPUTS: &[Output] = &[
     o(F, "Ksl", "kg m^-3 s^-1", "momentum exchange coefficient: the drag per unit volume on the fluid is Ksl (u - Us)"),
 ];
 
-/// How the VTK arrays are named, printed by `fracseal explain` and in the README.
+/// How the VTK arrays are named, printed by `fracseal explain` and in docs/outputs.md.
 pub const VTK_CONVENTION: &str = "VTK arrays: a vector is one 3-component array named by its quantity (velocity, omega, contact_force, fluid_force, U_interstitial, Us; ParaView colours by its Magnitude); `speed` (|velocity|, the colour of the paper's snapshots) is the one magnitude written on its own. No name carries a unit: each unit is here, the same in both backends' output (SI; p_rgh in Pa).";
 
 /// The entries named `name` (a name may live in two files, as `seal_depth_m`).
@@ -148,7 +148,7 @@ pub fn lookup(name: &str) -> Vec<&'static Output> {
     OUTPUTS.iter().filter(|o| o.name == name).collect()
 }
 
-/// The README's table of outputs (Markdown), one row per output.
+/// The table of outputs in docs/outputs.md (Markdown), one row per output.
 pub fn markdown() -> String {
     let mut s = String::from("| file | name | unit | meaning |\n|---|---|---|---|\n");
     for o in OUTPUTS {
@@ -197,11 +197,11 @@ mod tests {
     }
 
     #[test]
-    fn the_readme_holds_the_generated_table() {
-        let readme = include_str!("../../README.md");
+    fn the_outputs_guide_holds_the_generated_table() {
+        let doc = include_str!("../../docs/outputs.md");
         assert!(
-            readme.contains(&markdown()),
-            "README.md's table of outputs is stale: regenerate it with `fracseal explain --markdown`"
+            doc.contains(&markdown()),
+            "docs/outputs.md's table of outputs is stale: regenerate it with `fracseal explain --markdown`"
         );
     }
 }
