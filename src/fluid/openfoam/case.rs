@@ -35,7 +35,7 @@ use crate::geometry::mesh::{PatchKind, Side};
 use crate::geometry::Mesh;
 use crate::Vec3;
 use anyhow::{bail, Context, Result};
-use minijinja::{context, Environment, UndefinedBehavior};
+use minijinja::{context, Environment, UndefinedBehavior, Value};
 use std::path::{Path, PathBuf};
 
 /// The template files, by their path inside the case.
@@ -44,10 +44,7 @@ const TEMPLATES: &[(&str, &str)] = &[
         "system/blockMeshDict",
         include_str!("../../../templates/openfoam/case/system/blockMeshDict"),
     ),
-    (
-        "system/controlDict",
-        include_str!("../../../templates/openfoam/case/system/controlDict"),
-    ),
+    CONTROL_DICT,
     (
         "system/fvSchemes",
         include_str!("../../../templates/openfoam/case/system/fvSchemes"),
@@ -87,6 +84,13 @@ const TEMPLATES: &[(&str, &str)] = &[
         include_str!("../../../templates/openfoam/case/0/Us"),
     ),
 ];
+
+/// system/controlDict: the times of the case and the time the solver starts from
+/// ([`Controls`]); rendered again on a restart ([`write_controls`]).
+const CONTROL_DICT: (&str, &str) = (
+    "system/controlDict",
+    include_str!("../../../templates/openfoam/case/system/controlDict"),
+);
 
 /// system/decomposeParDict, written only for a decomposed case
 /// (`external.openfoam_processes` > 1): a serial case's files stay as they were.
@@ -225,6 +229,80 @@ pub fn foam_patches(mesh: &Mesh) -> Result<Vec<FoamPatch>> {
     Ok(out)
 }
 
+/// What system/controlDict is rendered from: the case's times, and where the solver starts.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Controls {
+    /// The case file, named in the generated files' banners.
+    case_file: String,
+    end_time: String,
+    delta_t: String,
+    write_interval: String,
+    keep_times: usize,
+    /// The time folder the solver starts from: `0`, or a checkpoint's time on a restart.
+    start_time: String,
+    /// A restart from a checkpoint: `fracsealRestart yes;`, so that the solver takes the
+    /// checkpoint's void fraction as the first step's old time level.
+    restart: bool,
+}
+
+impl Controls {
+    /// The controls of `case` from time 0; `source` names the case file in the banners.
+    pub fn of_case(case: &Case, source: &str) -> Controls {
+        let end = case.derived().end_time_s;
+        let end_time = if end.is_finite() && end > 0.0 {
+            end
+        } else {
+            NO_END
+        };
+        Controls {
+            case_file: source.to_string(),
+            end_time: num(end_time),
+            delta_t: num(case.time.cfd_step),
+            write_interval: num(case.output.field_interval),
+            keep_times: KEEP_TIMES,
+            start_time: "0".to_string(),
+            restart: false,
+        }
+    }
+
+    /// The same controls for a restart from the checkpoint's time folder `time` (the solver's
+    /// own name of it).
+    pub fn restarted_at(&self, time: &str) -> Controls {
+        Controls {
+            start_time: time.to_string(),
+            restart: true,
+            ..self.clone()
+        }
+    }
+}
+
+/// The template environment: a missing value is an error, and the files keep their last
+/// newline.
+fn environment() -> Environment<'static> {
+    let mut env = Environment::new();
+    env.set_undefined_behavior(UndefinedBehavior::Strict);
+    env.set_keep_trailing_newline(true);
+    env
+}
+
+/// system/controlDict of `controls`.
+pub fn render_controls(controls: &Controls) -> Result<String> {
+    let mut env = environment();
+    let (name, text) = CONTROL_DICT;
+    env.add_template(name, text)
+        .with_context(|| format!("template {name} does not parse"))?;
+    env.get_template(name)?
+        .render(controls)
+        .with_context(|| format!("rendering {name}"))
+}
+
+/// Write system/controlDict of `controls` into the case `dir`, through a temporary file and a
+/// rename (a restart rewrites it in a case the solver has read).
+pub fn write_controls(dir: &Path, controls: &Controls) -> Result<()> {
+    let text = render_controls(controls)?;
+    crate::io::write_atomic(&dir.join(CONTROL_DICT.0), text.as_bytes())
+}
+
 /// Write the OpenFOAM case of `case`'s wedge into `dir` (created if needed) and return `dir`.
 /// `source` names the case file in the generated files' banners.
 pub fn write_case(case: &Case, source: &str, dir: &Path) -> Result<PathBuf> {
@@ -247,9 +325,7 @@ pub fn write_mesh_case(
     source: &str,
     dir: &Path,
 ) -> Result<PathBuf> {
-    let mut env = Environment::new();
-    env.set_undefined_behavior(UndefinedBehavior::Strict);
-    env.set_keep_trailing_newline(true);
+    let mut env = environment();
     for (name, text) in TEMPLATES {
         env.add_template(name, text)
             .with_context(|| format!("template {name} does not parse"))?;
@@ -259,28 +335,18 @@ pub fn write_mesh_case(
         .map(|v| v.iter().map(|x| num(*x)).collect())
         .collect();
     let vector = |v: &Vec3| format!("({} {} {})", num(v.x), num(v.y), num(v.z));
-    let end = case.derived().end_time_s;
-    let end_time = if end.is_finite() && end > 0.0 {
-        end
-    } else {
-        NO_END
-    };
     let ctx = context! {
-        case_file => source,
         vertices => vertices,
         nx => mesh.nx,
         ny => mesh.ny,
         nz => mesh.nz,
         patches => foam_patches(mesh)?,
-        end_time => num(end_time),
-        delta_t => num(case.time.cfd_step),
-        write_interval => num(case.output.field_interval),
-        keep_times => KEEP_TIMES,
         convection => CONVECTION,
         nu => num(props.viscosity / props.density),
         rho => num(props.density),
         g => vector(&props.gravity),
         u_in => vector(&props.inlet_velocity),
+        ..Value::from_serialize(Controls::of_case(case, source))
     };
     let processes = case.external.openfoam_processes;
     let mut names: Vec<&str> = TEMPLATES.iter().map(|(name, _)| *name).collect();
@@ -406,6 +472,47 @@ mod tests {
         assert!(d.contains("method          simple;"), "{d}");
         assert!(d.contains("(4 1 2)"), "{d}");
         assert!(!d.contains("{{"), "{d}");
+    }
+
+    /// What the restart wrote before it rendered the template: the case's controlDict with
+    /// its `startTime` line set to the checkpoint's time and `fracsealRestart yes;` appended.
+    fn controls_edited_by_line(text: &str, time: &str) -> String {
+        let mut out: String = text
+            .lines()
+            .filter(|l| l.split_whitespace().next() != Some("fracsealRestart"))
+            .map(|l| {
+                if l.split_whitespace().next() == Some("startTime") {
+                    format!("startTime       {time};\n")
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect();
+        out.push_str("fracsealRestart yes;\n");
+        out
+    }
+
+    #[test]
+    fn a_restart_renders_the_controls_the_line_edit_wrote() {
+        let dir = tempfile::tempdir().unwrap();
+        let case = Case::default();
+        write_case(&case, "cases/x.toml", dir.path()).unwrap();
+        let written = std::fs::read_to_string(dir.path().join("system/controlDict")).unwrap();
+        let fresh = Controls::of_case(&case, "cases/x.toml");
+        assert_eq!(render_controls(&fresh).unwrap(), written);
+        assert!(written.contains("\nstartTime       0;\n"), "{written}");
+        assert!(!written.contains("fracsealRestart"), "{written}");
+        for time in ["0.00012", "1e-05", "0.5"] {
+            let restart = render_controls(&fresh.restarted_at(time)).unwrap();
+            assert_eq!(restart, controls_edited_by_line(&written, time), "{time}");
+            // A second restart starts from the first one's file, not from both.
+            let again = render_controls(&fresh.restarted_at(time).restarted_at("0.75")).unwrap();
+            assert_eq!(again, controls_edited_by_line(&restart, "0.75"));
+        }
+        write_controls(dir.path(), &fresh.restarted_at("0.001")).unwrap();
+        let on_disk = std::fs::read_to_string(dir.path().join("system/controlDict")).unwrap();
+        assert!(on_disk.contains("\nstartFrom       startTime;\nstartTime       0.001;\n"));
+        assert!(on_disk.ends_with("runTimeModifiable false;\nfracsealRestart yes;\n"));
     }
 
     #[test]

@@ -96,176 +96,30 @@
 //! process behind.
 
 pub mod case;
+mod decomposition;
+mod exchange;
+mod install;
+mod launch;
 mod process;
+mod restart;
+
+pub use decomposition::{processor_dir, Decomposition};
+pub use exchange::is_time_name;
+pub use install::{
+    foam_command, installed_version, parse_build_line, run_utility, solver_path, SOLVER_NAME,
+    WM_PROJECT_DIR,
+};
+pub use launch::Timeouts;
 
 use crate::case::Case;
 use crate::fluid::{CouplingFields, FluidProperties, FluidSolver, FluidStepReport};
 use crate::geometry::Mesh;
-use crate::io::foam::{self, dims, Boundary, Format};
 use crate::timing::ExchangeTiming;
 use crate::Vec3;
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{Context, Result};
+use launch::start_solver;
 use process::SolverProcess;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::time::{Duration, Instant};
-
-/// The solver application's name.
-pub const SOLVER_NAME: &str = "fracsealFoam";
-
-/// Where Debian's OpenFOAM keeps its etc/ folder; its binaries need it.
-pub const WM_PROJECT_DIR: &str = "/usr/share/openfoam";
-
-const SETUP_HINT: &str = "run scripts/setup-openfoam.sh";
-
-/// The compiled solver: `$FRACSEAL_OPENFOAM_SOLVER` if set, else `bin/fracsealFoam` in
-/// `$FRACSEAL_OPENFOAM_CACHE` (default: the repository's `.cache/openfoam`, where
-/// scripts/setup-openfoam.sh builds it).
-pub fn solver_path() -> Result<PathBuf> {
-    if let Some(p) = std::env::var_os("FRACSEAL_OPENFOAM_SOLVER") {
-        let p = PathBuf::from(p);
-        if p.is_file() {
-            return Ok(p);
-        }
-        bail!(
-            "FRACSEAL_OPENFOAM_SOLVER={} is not a file ({SETUP_HINT})",
-            p.display()
-        );
-    }
-    let cache = std::env::var_os("FRACSEAL_OPENFOAM_CACHE")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/openfoam"));
-    let p = cache.join("bin").join(SOLVER_NAME);
-    if p.is_file() {
-        Ok(p)
-    } else {
-        bail!(
-            "the OpenFOAM solver {SOLVER_NAME} is not installed (no {}): {SETUP_HINT}",
-            p.display()
-        )
-    }
-}
-
-/// An OpenFOAM program (`blockMesh`, `checkMesh`, ...) or the solver, for the case `dir`,
-/// with the environment Debian's build needs.
-pub fn foam_command(program: impl AsRef<std::ffi::OsStr>, dir: &Path) -> Command {
-    let mut c = Command::new(program);
-    if std::env::var_os("WM_PROJECT_DIR").is_none() {
-        c.env("WM_PROJECT_DIR", WM_PROJECT_DIR);
-    }
-    c.arg("-case").arg(dir);
-    c
-}
-
-/// Run an OpenFOAM utility on the case `dir`, with its output in `dir/log.<name>`; an error
-/// carries the log's last lines.
-pub fn run_utility(name: &str, args: &[&str], dir: &Path) -> Result<String> {
-    let out = foam_command(name, dir)
-        .args(args)
-        .output()
-        .map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => {
-                anyhow!("OpenFOAM's {name} is not installed: {SETUP_HINT}")
-            }
-            _ => anyhow!("cannot run {name}: {e}"),
-        })?;
-    let mut log = String::from_utf8_lossy(&out.stdout).into_owned();
-    log.push_str(&String::from_utf8_lossy(&out.stderr));
-    let _ = std::fs::write(dir.join(format!("log.{name}")), &log);
-    if !out.status.success() {
-        let tail: Vec<&str> = log.lines().rev().take(20).collect();
-        let tail: Vec<&str> = tail.into_iter().rev().collect();
-        bail!(
-            "{name} {} failed ({}) in {}:\n{}",
-            args.join(" "),
-            out.status,
-            dir.display(),
-            tail.join("\n")
-        );
-    }
-    Ok(log)
-}
-
-/// Whether the solver's time name `time` (`want TIME`) can name a time folder of the case:
-/// one path component that is not `.` or `..`, which would put the exchange files in the case
-/// folder or above it.
-pub fn is_time_name(time: &str) -> bool {
-    !(time.is_empty() || time.contains(['/', '\0']) || time == "." || time == "..")
-}
-
-/// OpenFOAM's version from a log's banner line `Build  : OPENFOAM=1912 patch=200626`, as
-/// `v1912 (patch 200626)`.
-pub fn parse_build_line(log: &str) -> Option<String> {
-    let line = log.lines().find(|l| l.trim_start().starts_with("Build"))?;
-    let rest = line.split_once(':')?.1;
-    let mut version = None;
-    let mut patch = None;
-    for word in rest.split_whitespace() {
-        if let Some(v) = word.strip_prefix("OPENFOAM=") {
-            version = Some(v.to_string());
-        } else if let Some(p) = word.strip_prefix("patch=") {
-            patch = Some(p.to_string());
-        }
-    }
-    let v = version?;
-    Some(match patch {
-        Some(p) => format!("OpenFOAM v{v} (patch {p})"),
-        None => format!("OpenFOAM v{v}"),
-    })
-}
-
-/// The installed OpenFOAM's version, as its utilities report it (`blockMesh -help`: `Using:
-/// OpenFOAM- (1912)`, `Build:  (patch=200626)`), e.g. `v1912 (patch 200626)`.
-pub fn installed_version() -> Result<String> {
-    let out = foam_command("blockMesh", Path::new("."))
-        .arg("-help")
-        .output()
-        .map_err(|e| anyhow!("cannot run OpenFOAM's blockMesh -help ({e}): {SETUP_HINT}"))?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    let inside = |l: &str, key: &str| -> Option<String> {
-        let l = l.split_once(key)?.1;
-        let (a, b) = (l.find('(')?, l.find(')')?);
-        Some(l[a + 1..b].trim().to_string())
-    };
-    let version = text
-        .lines()
-        .find_map(|l| inside(l, "Using:"))
-        .ok_or_else(|| anyhow!("blockMesh -help printed no `Using: OpenFOAM- (...)` line"))?;
-    let patch = text
-        .lines()
-        .find_map(|l| inside(l, "Build:"))
-        .and_then(|p| p.strip_prefix("patch=").map(str::to_string));
-    Ok(match patch {
-        Some(p) => format!("OpenFOAM v{version} (patch {p})"),
-        None => format!("OpenFOAM v{version}"),
-    })
-}
-
-/// Timeouts of the watched solver process.
-#[derive(Debug, Clone, Copy)]
-pub struct Timeouts {
-    /// Start-up: libraries, mesh and fields read.
-    pub start: Duration,
-    /// One answer during a step.
-    pub step: Duration,
-}
-
-impl Timeouts {
-    /// The same limit for the start and each answer (the case's `external.timeout_s`).
-    pub fn uniform(seconds: f64) -> Self {
-        let d = Duration::from_secs_f64(seconds);
-        Timeouts { start: d, step: d }
-    }
-}
-
-impl Default for Timeouts {
-    fn default() -> Self {
-        Timeouts {
-            start: Duration::from_secs(60),
-            step: Duration::from_secs(60),
-        }
-    }
-}
 
 /// The `openfoam` backend.
 pub struct OpenFoamFluid {
@@ -284,98 +138,8 @@ pub struct OpenFoamFluid {
     version: Option<String>,
     /// The decomposition of a case on several processes (`external.openfoam_processes` > 1).
     decomposition: Option<Decomposition>,
-}
-
-/// A decomposed case's cell addressing (decomposePar's
-/// `processorK/constant/polyMesh/cellProcAddressing`): for each processor K, the native
-/// (global) cell of each of its cells, in its own order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Decomposition {
-    pub cells: Vec<Vec<usize>>,
-}
-
-impl Decomposition {
-    /// Read the addressing of `processors` processors of the case `dir`: together they must
-    /// hold each of the `n_cells` cells exactly once.
-    pub fn read(dir: &Path, processors: usize, n_cells: usize) -> Result<Decomposition> {
-        let mut seen = vec![false; n_cells];
-        let mut cells = Vec::with_capacity(processors);
-        for k in 0..processors {
-            let path = processor_dir(dir, k).join("constant/polyMesh/cellProcAddressing");
-            let list = foam::read_label_list(&path)?;
-            let mut local = Vec::with_capacity(list.len());
-            for c in list {
-                let ok = usize::try_from(c).ok().filter(|&c| c < n_cells);
-                let Some(c) = ok.filter(|&c| !std::mem::replace(&mut seen[c], true)) else {
-                    bail!(
-                        "{}: cell {c} is not a cell of the {n_cells}-cell mesh or is held twice",
-                        path.display()
-                    );
-                };
-                local.push(c);
-            }
-            cells.push(local);
-        }
-        if let Some(c) = seen.iter().position(|s| !s) {
-            bail!(
-                "the decomposition of {} into {processors} processors leaves cell {c} out",
-                dir.display()
-            );
-        }
-        Ok(Decomposition { cells })
-    }
-
-    /// Processor `k`'s values of the global list `global`.
-    fn local<T: Copy>(&self, k: usize, global: &[T]) -> Vec<T> {
-        self.cells[k].iter().map(|&c| global[c]).collect()
-    }
-
-    /// Put processor `k`'s values `local` into the global list `global`.
-    fn put<T: Copy>(&self, k: usize, local: &[T], global: &mut [T]) {
-        for (&c, v) in self.cells[k].iter().zip(local) {
-            global[c] = *v;
-        }
-    }
-}
-
-/// `<case>/processorK`.
-pub fn processor_dir(dir: &Path, k: usize) -> PathBuf {
-    dir.join(format!("processor{k}"))
-}
-
-/// The solver's command: the program alone on one process; on more, under
-/// `mpirun -n N ... -parallel` ([`crate::external::mpi_command`]).
-fn solver_command(solver: &Path, dir: &Path, processes: usize) -> Command {
-    if processes <= 1 {
-        return foam_command(solver, dir);
-    }
-    let mut c = crate::external::mpi_command(processes, &solver.to_string_lossy());
-    // An absolute case path: ranks on other nodes need not start in fracseal's folder.
-    let dir = std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf());
-    c.arg("-parallel").arg("-case").arg(dir);
-    if std::env::var_os("WM_PROJECT_DIR").is_none() {
-        c.env("WM_PROJECT_DIR", WM_PROJECT_DIR);
-    }
-    c
-}
-
-/// Start the solver on `processes` processes; an MPI launcher that cannot start is named with
-/// the case key.
-fn start_solver(solver: &Path, dir: &Path, processes: usize, log: &Path) -> Result<SolverProcess> {
-    crate::external::check_mpi_as_root(case::PROCESSES_KEY, processes)?;
-    let started = SolverProcess::start(solver_command(solver, dir, processes), SOLVER_NAME, log);
-    if processes > 1 {
-        started.with_context(|| {
-            format!(
-                "`{}` = {processes}: cannot start `{} -n {processes} {SOLVER_NAME} -parallel` (OpenMPI's mpirun, or the launcher ${} names)",
-                case::PROCESSES_KEY,
-                crate::external::mpi_launcher().join(" "),
-                crate::external::MPI_LAUNCHER_ENV
-            )
-        })
-    } else {
-        started
-    }
+    /// What system/controlDict was rendered from; a restart renders it again.
+    controls: case::Controls,
 }
 
 impl OpenFoamFluid {
@@ -460,6 +224,7 @@ impl OpenFoamFluid {
             timing: ExchangeTiming::default(),
             version,
             decomposition,
+            controls: case::Controls::of_case(case, source),
         })
     }
 
@@ -502,174 +267,6 @@ impl OpenFoamFluid {
         let t = self.timeouts.step;
         self.process.finish("end", t)
     }
-
-    fn check_fields(&self, fields: &CouplingFields) -> Result<()> {
-        fields.check(self.mesh.n_cells())
-    }
-}
-
-/// The fields a checkpoint copies from the solver's time folder: the solver's own (U, p_rgh
-/// and the face flux phi, written by `write`) and the coupler's of that step (the void
-/// fraction becomes the old time level of the first step after a restart).
-const CHECKPOINT_FIELDS: [&str; 6] = ["U", "p_rgh", "phi", "voidfraction", "Ksl", "Us"];
-/// The backend's own state in a checkpoint.
-const CHECKPOINT_STATE: &str = "openfoam.bin";
-
-/// fracseal's side of an OpenFOAM checkpoint (the fields themselves are OpenFOAM's files):
-/// the time folder, the fields last read back, and the exchange's time so far.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct SavedState<'a> {
-    time_name: std::borrow::Cow<'a, str>,
-    velocity: std::borrow::Cow<'a, [Vec3]>,
-    pressure: std::borrow::Cow<'a, [f64]>,
-    pressure_gradient: std::borrow::Cow<'a, [Vec3]>,
-    div_tau: std::borrow::Cow<'a, [Vec3]>,
-    timing: ExchangeTiming,
-}
-
-impl OpenFoamFluid {
-    /// Restart the solver from the time folder `time` (its fields in place): `startTime` in
-    /// system/controlDict, a new process, and its `ready` must name that time.
-    fn restart_at(&mut self, time: &str) -> Result<()> {
-        let t = self.timeouts.step;
-        self.process
-            .finish("end", t)
-            .context("stopping the solver before the restart")?;
-        let dict = self.dir.join("system/controlDict");
-        let text = std::fs::read_to_string(&dict)
-            .with_context(|| format!("reading {}", dict.display()))?;
-        let mut found = false;
-        let mut text: String = text
-            .lines()
-            .filter(|l| l.split_whitespace().next() != Some("fracsealRestart"))
-            .map(|l| {
-                if l.split_whitespace().next() == Some("startTime") {
-                    found = true;
-                    format!("startTime       {time};\n")
-                } else {
-                    format!("{l}\n")
-                }
-            })
-            .collect();
-        // The checkpoint's void fraction is the first step's old time level (the solver
-        // otherwise takes eps^n = eps^(n+1) on its first step).
-        text.push_str("fracsealRestart yes;\n");
-        if !found {
-            bail!("{} has no startTime entry", dict.display());
-        }
-        crate::io::write_atomic(&dict, text.as_bytes())?;
-        let log = self.dir.join(format!("log.{SOLVER_NAME}"));
-        self.process = start_solver(&self.solver, &self.dir, self.processes(), &log)?;
-        let ready = self.process.expect("ready", self.timeouts.start)?;
-        if ready.trim() != time {
-            return Err(self.process.failure(&format!(
-                "restarted at time `{}`, not the checkpoint's `{time}`",
-                ready.trim()
-            )));
-        }
-        Ok(())
-    }
-}
-
-impl OpenFoamFluid {
-    fn refuse_decomposed_checkpoint(&self) -> Result<()> {
-        if self.decomposition.is_some() {
-            bail!(
-                "the OpenFOAM fluid on {} processes (`{}`) writes no checkpoints; run it on 1 to checkpoint",
-                self.processes(),
-                case::PROCESSES_KEY
-            );
-        }
-        Ok(())
-    }
-
-    /// Write the coupler's fields of the step to `time`: into `<case>/<time>/` on one
-    /// process; on several, each processor's cells into `<case>/processorK/<time>/`.
-    fn write_coupling_fields(&self, time: &str, fields: &CouplingFields) -> Result<()> {
-        let write = |folder: &Path, eps: &[f64], ksl: &[f64], us: &[Vec3], b: Boundary| {
-            std::fs::create_dir_all(folder)
-                .with_context(|| format!("cannot create {}", folder.display()))?;
-            foam::write_scalar_field_with(
-                &folder.join("voidfraction"),
-                "voidfraction",
-                time,
-                dims::NONE,
-                eps,
-                Format::Binary,
-                b,
-            )?;
-            foam::write_scalar_field_with(
-                &folder.join("Ksl"),
-                "Ksl",
-                time,
-                dims::KSL,
-                ksl,
-                Format::Binary,
-                b,
-            )?;
-            foam::write_vector_field_with(
-                &folder.join("Us"),
-                "Us",
-                time,
-                dims::VELOCITY,
-                us,
-                Format::Binary,
-                b,
-            )
-        };
-        match &self.decomposition {
-            None => write(
-                &self.dir.join(time),
-                &fields.void_fraction,
-                &fields.ksl,
-                &fields.us,
-                Boundary::ZeroGradient,
-            ),
-            Some(d) => (0..d.cells.len()).try_for_each(|k| {
-                write(
-                    &processor_dir(&self.dir, k).join(time),
-                    &d.local(k, &fields.void_fraction),
-                    &d.local(k, &fields.ksl),
-                    &d.local(k, &fields.us),
-                    Boundary::Decomposed,
-                )
-            }),
-        }
-    }
-
-    /// Read the solver's results of `time` (from `<case>/<time>/`, or every
-    /// `<case>/processorK/<time>/`) in the native cell order, in SI dynamic units.
-    fn read_results(&mut self, time: &str) -> Result<()> {
-        let rho = self.props.density;
-        let n = self.mesh.n_cells();
-        match &self.decomposition {
-            None => {
-                let folder = self.dir.join(time);
-                self.velocity = foam::read_vector_field(&folder.join("U"), n)?;
-                self.pressure = foam::read_scalar_field(&folder.join("p_rgh"), n)?;
-                self.pressure_gradient = foam::read_vector_field(&folder.join("gradp_rgh"), n)?;
-                self.div_tau = foam::read_vector_field(&folder.join("divTau"), n)?;
-            }
-            Some(d) => {
-                for k in 0..d.cells.len() {
-                    let folder = processor_dir(&self.dir, k).join(time);
-                    let m = d.cells[k].len();
-                    let u = foam::read_vector_field(&folder.join("U"), m)?;
-                    d.put(k, &u, &mut self.velocity);
-                    let p = foam::read_scalar_field(&folder.join("p_rgh"), m)?;
-                    d.put(k, &p, &mut self.pressure);
-                    let g = foam::read_vector_field(&folder.join("gradp_rgh"), m)?;
-                    d.put(k, &g, &mut self.pressure_gradient);
-                    let t = foam::read_vector_field(&folder.join("divTau"), m)?;
-                    d.put(k, &t, &mut self.div_tau);
-                }
-            }
-        }
-        self.pressure.iter_mut().for_each(|p| *p *= rho);
-        self.pressure_gradient.iter_mut().for_each(|g| *g *= rho);
-        self.div_tau.iter_mut().for_each(|g| *g *= rho);
-        Ok(())
-    }
 }
 
 impl FluidSolver for OpenFoamFluid {
@@ -683,63 +280,11 @@ impl FluidSolver for OpenFoamFluid {
     }
 
     fn save_checkpoint(&mut self, dir: &Path) -> Result<()> {
-        self.refuse_decomposed_checkpoint()?;
-        self.process.send("write")?;
-        let wrote = self.process.expect("wrote", self.timeouts.step)?;
-        if wrote.trim() != self.time_name {
-            return Err(self.process.failure(&format!(
-                "wrote time `{}`, expected `{}`",
-                wrote.trim(),
-                self.time_name
-            )));
-        }
-        let folder = self.dir.join(&self.time_name);
-        for name in CHECKPOINT_FIELDS {
-            let from = folder.join(name);
-            std::fs::copy(&from, dir.join(name))
-                .with_context(|| format!("copying {} into the checkpoint", from.display()))?;
-        }
-        use std::borrow::Cow::Borrowed;
-        let state = SavedState {
-            time_name: Borrowed(&self.time_name),
-            velocity: Borrowed(&self.velocity),
-            pressure: Borrowed(&self.pressure),
-            pressure_gradient: Borrowed(&self.pressure_gradient),
-            div_tau: Borrowed(&self.div_tau),
-            timing: self.timing,
-        };
-        crate::io::write_state(&dir.join(CHECKPOINT_STATE), &state)
+        self.write_checkpoint(dir)
     }
 
     fn load_checkpoint(&mut self, dir: &Path) -> Result<()> {
-        self.refuse_decomposed_checkpoint()?;
-        let saved: SavedState = crate::io::read_state(&dir.join(CHECKPOINT_STATE))?;
-        let time = saved.time_name.into_owned();
-        let (velocity, pressure) = (saved.velocity.into_owned(), saved.pressure.into_owned());
-        let pressure_gradient = saved.pressure_gradient.into_owned();
-        let div_tau = saved.div_tau.into_owned();
-        let timing = saved.timing;
-        let n = self.mesh.n_cells();
-        if time.is_empty() || time.contains('/') || velocity.len() != n || pressure.len() != n {
-            bail!(
-                "{} is not a checkpoint of this case's OpenFOAM fluid ({n} cells)",
-                dir.display()
-            );
-        }
-        let folder = self.dir.join(&time);
-        std::fs::create_dir_all(&folder)
-            .with_context(|| format!("creating {}", folder.display()))?;
-        for name in CHECKPOINT_FIELDS {
-            let from = dir.join(name);
-            std::fs::copy(&from, folder.join(name))
-                .with_context(|| format!("restoring {}", from.display()))?;
-        }
-        self.restart_at(&time)?;
-        self.time_name = time;
-        (self.velocity, self.pressure) = (velocity, pressure);
-        (self.pressure_gradient, self.div_tau) = (pressure_gradient, div_tau);
-        self.timing = timing;
-        Ok(())
+        self.read_checkpoint(dir)
     }
 
     fn mesh(&self) -> &Mesh {
@@ -747,71 +292,7 @@ impl FluidSolver for OpenFoamFluid {
     }
 
     fn step(&mut self, dt: f64, fields: &CouplingFields) -> Result<FluidStepReport> {
-        if !(dt.is_finite() && dt > 0.0) {
-            bail!("the CFD step must be positive, got {dt}");
-        }
-        self.check_fields(fields)?;
-        let t0 = Instant::now();
-        self.process.send(&format!("step {dt:?}"))?;
-        let time = self
-            .process
-            .expect("want", self.timeouts.step)?
-            .trim()
-            .to_string();
-        if !is_time_name(&time) {
-            return Err(self.process.failure(&format!(
-                "bad time name `{time}` (not a time folder's name)"
-            )));
-        }
-        let t1 = Instant::now();
-        self.write_coupling_fields(&time, fields)?;
-        let t2 = Instant::now();
-        self.process.send("go")?;
-        let done = self.process.expect("done", self.timeouts.step)?;
-        let parts: Vec<&str> = done.split_whitespace().collect();
-        let report = (|| -> Option<FluidStepReport> {
-            if parts.len() != 5 || parts[0] != time {
-                return None;
-            }
-            Some(FluidStepReport {
-                inlet_flow: parts[1].parse().ok()?,
-                outlet_flow: parts[2].parse().ok()?,
-                continuity_error: parts[3].parse().ok()?,
-                pressure_iterations: parts[4].parse().ok()?,
-            })
-        })()
-        .ok_or_else(|| anyhow!("malformed answer `done {done}` to the step to {time}"))?;
-
-        let t3 = Instant::now();
-        self.read_results(&time)?;
-        let t4 = Instant::now();
-        self.timing.steps += 1;
-        self.timing.handshake_s += (t1 - t0).as_secs_f64();
-        self.timing.write_s += (t2 - t1).as_secs_f64();
-        self.timing.solver_s += (t3 - t2).as_secs_f64();
-        self.timing.read_s += (t4 - t3).as_secs_f64();
-        // Divergence: a NaN or infinity in what the solver returned ends the run.
-        let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
-        let bad3 = |v: &[Vec3]| v.iter().position(|x| !x.iter().all(|c| c.is_finite()));
-        for (name, cell) in [
-            ("U", bad3(&self.velocity)),
-            ("p_rgh", bad(&self.pressure)),
-            ("gradp_rgh", bad3(&self.pressure_gradient)),
-            ("divTau", bad3(&self.div_tau)),
-        ] {
-            if let Some(c) = cell {
-                return Err(self.process.failure(&format!(
-                    "diverged: {name} is not finite in cell {c} at time {time}"
-                )));
-            }
-        }
-        if !(report.inlet_flow.is_finite() && report.outlet_flow.is_finite()) {
-            return Err(self.process.failure(&format!(
-                "diverged: non-finite flows `done {done}` at time {time}"
-            )));
-        }
-        self.time_name = time;
-        Ok(report)
+        self.exchange(dt, fields)
     }
 
     fn velocity(&self) -> &[Vec3] {
@@ -836,74 +317,5 @@ impl FluidSolver for OpenFoamFluid {
 
     fn exchange_timing(&self) -> Option<ExchangeTiming> {
         Some(self.timing)
-    }
-}
-
-#[cfg(test)]
-mod decomposition_tests {
-    use super::*;
-
-    fn write_addressing(dir: &Path, k: usize, cells: &[i32]) {
-        let folder = processor_dir(dir, k).join("constant/polyMesh");
-        std::fs::create_dir_all(&folder).unwrap();
-        let list: Vec<String> = cells.iter().map(|c| c.to_string()).collect();
-        let text = format!(
-            "FoamFile {{ version 2.0; format ascii; class labelList; object cellProcAddressing; }}\n{}\n(\n{}\n)\n",
-            cells.len(),
-            list.join("\n")
-        );
-        std::fs::write(folder.join("cellProcAddressing"), text).unwrap();
-    }
-
-    #[test]
-    fn addressing_maps_each_processor_to_native_cells() {
-        let dir = tempfile::tempdir().unwrap();
-        write_addressing(dir.path(), 0, &[0, 1, 5]);
-        write_addressing(dir.path(), 1, &[2, 3, 4]);
-        let d = Decomposition::read(dir.path(), 2, 6).unwrap();
-        assert_eq!(d.cells, vec![vec![0, 1, 5], vec![2, 3, 4]]);
-        let global: Vec<f64> = (0..6).map(|c| c as f64 * 10.0).collect();
-        assert_eq!(d.local(0, &global), vec![0.0, 10.0, 50.0]);
-        let mut back = vec![0.0; 6];
-        for k in 0..2 {
-            let local = d.local(k, &global);
-            d.put(k, &local, &mut back);
-        }
-        assert_eq!(back, global);
-        // A cell held twice, a cell out of the mesh, a cell left out: refused.
-        write_addressing(dir.path(), 1, &[2, 3, 5]);
-        let e = format!("{:#}", Decomposition::read(dir.path(), 2, 6).unwrap_err());
-        assert!(e.contains("cell 5") && e.contains("held twice"), "{e}");
-        write_addressing(dir.path(), 1, &[2, 3, 6]);
-        let e = format!("{:#}", Decomposition::read(dir.path(), 2, 6).unwrap_err());
-        assert!(e.contains("cell 6"), "{e}");
-        write_addressing(dir.path(), 1, &[2, 3]);
-        let e = format!("{:#}", Decomposition::read(dir.path(), 2, 6).unwrap_err());
-        assert!(e.contains("leaves cell 4 out"), "{e}");
-        let e = format!("{:#}", Decomposition::read(dir.path(), 3, 6).unwrap_err());
-        assert!(e.contains("processor2"), "{e}");
-    }
-}
-
-#[cfg(test)]
-mod version_tests {
-    #[test]
-    fn time_names_stay_inside_the_case() {
-        for t in ["0.001", "1e-05", "0"] {
-            assert!(super::is_time_name(t), "{t}");
-        }
-        for t in ["", ".", "..", "../x", "/tmp", "a\0b"] {
-            assert!(!super::is_time_name(t), "{t:?}");
-        }
-    }
-
-    #[test]
-    fn build_line_parses() {
-        let log = "| Version:   |\nBuild  : OPENFOAM=1912 patch=200626\nArch   : x\n";
-        assert_eq!(
-            super::parse_build_line(log).as_deref(),
-            Some("OpenFOAM v1912 (patch 200626)")
-        );
-        assert_eq!(super::parse_build_line("nothing"), None);
     }
 }
