@@ -587,3 +587,6 @@ fn work(case: &Case, d: &Derived, ck: &Checker) -> Check {
         ),
     ))
 }
+
+#[cfg(test)]
+mod meaningless_cases;

@@ -1,0 +1,433 @@
+//! The sections of the case file: one typed struct per `[section]`, each key defaulting to the
+//! paper's baseline (Table 3 and section 3.3). SI units everywhere.
+
+use serde::{Deserialize, Serialize};
+
+/// The wedge fracture (paper Fig. 2). x runs along the fracture from the inlet, y across the
+/// aperture, z up the height. The wedge is symmetric about the mid-plane y = 0: both faces
+/// lean in by half the taper. (Single-phase pressure drops agree to 1e-5 with a one-flat-face
+/// wedge; every backend gets this same shape.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Fracture {
+    /// Length along the flow, m.
+    pub length: f64,
+    /// Height (vertical), m.
+    pub height: f64,
+    /// Aperture at the inlet W_fi, m.
+    pub inlet_width: f64,
+    /// Aperture at the outlet, m.
+    pub outlet_width: f64,
+    /// Length of the straight inlet channel upstream of the fracture entrance, where the
+    /// coupler inserts particles, m. Its aperture is the inlet width.
+    pub inlet_channel_length: f64,
+}
+
+impl Default for Fracture {
+    fn default() -> Self {
+        Fracture {
+            length: 0.1,
+            height: 0.0254,
+            inlet_width: 1.0e-3,
+            outlet_width: 0.34e-3,
+            inlet_channel_length: 2.0e-3,
+        }
+    }
+}
+
+impl Fracture {
+    /// Aperture w(x) of the linear wedge, m.
+    pub fn aperture(&self, x: f64) -> f64 {
+        self.inlet_width + (self.outlet_width - self.inlet_width) * (x / self.length)
+    }
+    /// V_fracture = L H (w_in + w_out) / 2.
+    pub fn volume(&self) -> f64 {
+        self.length * self.height * 0.5 * (self.inlet_width + self.outlet_width)
+    }
+    /// Inlet cross-section area W_fi H.
+    pub fn inlet_area(&self) -> f64 {
+        self.inlet_width * self.height
+    }
+}
+
+/// The structured hex mesh of the fracture: nx along, ny across the aperture, nz up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MeshSpec {
+    pub nx: usize,
+    pub ny: usize,
+    pub nz: usize,
+}
+
+impl Default for MeshSpec {
+    fn default() -> Self {
+        MeshSpec {
+            nx: 50,
+            ny: 1,
+            nz: 13,
+        }
+    }
+}
+
+/// The drilling fluid: Newtonian, laminar, incompressible.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Fluid {
+    /// Density, kg/m3 (the paper's table says kg/cm3; it means kg/m3).
+    pub density: f64,
+    /// Dynamic viscosity, Pa s.
+    pub viscosity: f64,
+    /// Gravitational acceleration, m/s2, pointing down the fracture height (-z).
+    pub gravity: f64,
+}
+
+impl Default for Fluid {
+    fn default() -> Self {
+        Fluid {
+            density: 1700.0,
+            viscosity: 0.01,
+            gravity: 9.81,
+        }
+    }
+}
+
+/// The inlet: a fixed interstitial velocity along the fracture, void fraction zeroGradient.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Inlet {
+    /// Interstitial velocity along x, m/s.
+    pub velocity: f64,
+}
+
+impl Default for Inlet {
+    fn default() -> Self {
+        Inlet { velocity: 1.0 }
+    }
+}
+
+/// The LCM particles: monodisperse spheres of one material.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Particles {
+    /// Density, kg/m3.
+    pub density: f64,
+    /// Diameter, m (baseline 0.33 W_fi).
+    pub diameter: f64,
+    /// Young's modulus E, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson's ratio.
+    pub poisson_ratio: f64,
+    /// Coefficient of restitution.
+    pub restitution: f64,
+    /// Particle-particle friction coefficient.
+    pub friction: f64,
+    /// Particle-wall friction coefficient.
+    pub wall_friction: f64,
+    /// Rolling friction coefficient (the paper's T_r); 0 = off.
+    pub rolling_friction: f64,
+    /// Resting particles sleep (native DEM only; DESIGN.md section 7): their contacts with
+    /// other sleeping particles are held at their value at rest instead of recomputed.
+    pub sleep: bool,
+    /// A particle is calm while its speed, and its spin times its radius, stay under this,
+    /// m/s.
+    pub sleep_speed: f64,
+    /// How long a particle stays calm before it sleeps, s.
+    pub sleep_time: f64,
+    /// A sleeping particle wakes when its contact force moves from its value at sleep by more
+    /// than this times its contact-force scale (the sum of its contact forces' magnitudes at
+    /// sleep); a calm particle's net force must also be under it to fall asleep.
+    pub wake_tolerance: f64,
+    /// A sleeping particle wakes when the fluid's force on it moves from its value at sleep by
+    /// more than this fraction of it (with a floor of this fraction of the mean fluid force on
+    /// a particle, for stagnant ones).
+    pub wake_fluid_tolerance: f64,
+}
+
+impl Default for Particles {
+    fn default() -> Self {
+        Particles {
+            density: 2700.0,
+            diameter: 0.33e-3,
+            youngs_modulus: 70e9,
+            poisson_ratio: 0.3,
+            restitution: 0.5,
+            friction: 0.6,
+            wall_friction: 0.6,
+            rolling_friction: 0.0,
+            sleep: false,
+            sleep_speed: 1e-4,
+            sleep_time: 1e-3,
+            wake_tolerance: 0.05,
+            wake_fluid_tolerance: 0.2,
+        }
+    }
+}
+
+impl Particles {
+    pub fn radius(&self) -> f64 {
+        0.5 * self.diameter
+    }
+    /// Particle volume pi d^3 / 6.
+    pub fn volume(&self) -> f64 {
+        crate::physics::sphere_volume(self.radius())
+    }
+    pub fn material(&self) -> crate::physics::contact::Material {
+        crate::physics::contact::Material {
+            youngs_modulus: self.youngs_modulus,
+            poisson_ratio: self.poisson_ratio,
+            restitution: self.restitution,
+            density: self.density,
+        }
+    }
+}
+
+/// The slurry: particle volume concentration c = V_p / (V_p + V_f).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Injection {
+    /// Particle volume concentration c, 0 <= c < 1. 0 is a single-phase run.
+    pub concentration: f64,
+    /// Seed of the random insertion positions.
+    pub seed: u64,
+}
+
+/// The largest `injection.concentration` the coupler's insertion delivers (see
+/// tests/case_insertion_bound.rs).
+pub const MAX_CONCENTRATION: f64 = 0.2;
+
+impl Default for Injection {
+    fn default() -> Self {
+        Injection {
+            concentration: 0.1,
+            seed: 1,
+        }
+    }
+}
+
+/// The DEM step: automatic (the default) or an explicit value in seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum DemStep {
+    /// `"auto"`.
+    Auto(AutoTag),
+    /// An explicit step, s.
+    Fixed(f64),
+}
+
+/// The literal string `auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AutoTag {
+    Auto,
+}
+
+impl Default for DemStep {
+    fn default() -> Self {
+        DemStep::Auto(AutoTag::Auto)
+    }
+}
+
+// By hand rather than untagged: serde's untagged error ("data did not match any variant of
+// untagged enum DemStep") says nothing a user can act on.
+impl<'de> Deserialize<'de> for DemStep {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = DemStep;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"auto\" or a step in seconds (a number such as 1e-7)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<DemStep, E> {
+                if v == "auto" {
+                    Ok(DemStep::default())
+                } else {
+                    Err(E::custom(format!(
+                        "\"{v}\" is not a DEM step: give \"auto\" or a step in seconds (a number such as 1e-7)"
+                    )))
+                }
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<DemStep, E> {
+                Ok(DemStep::Fixed(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<DemStep, E> {
+                Ok(DemStep::Fixed(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<DemStep, E> {
+                Ok(DemStep::Fixed(v as f64))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+/// Time stepping and the end of the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Time {
+    /// CFD step, s. Coupling happens every CFD step.
+    pub cfd_step: f64,
+    /// DEM step: "auto" or seconds.
+    pub dem_step: DemStep,
+    /// Upper bound of the automatic DEM step, s (the paper's 1e-7 s).
+    pub dem_step_max: f64,
+    /// Largest automatic DEM step as a fraction of the Rayleigh time.
+    pub rayleigh_fraction: f64,
+    /// End of the run: fracture volumes of slurry injected.
+    pub fracture_volumes: f64,
+}
+
+/// Default fraction of the Rayleigh time for the automatic DEM step. Chosen from the collision
+/// tests (tests/dem_collisions.rs, `step_size_study`, worst case over the contact's start
+/// within a step): at 0.2 the head-on restitution (e = 0.5) stays within 1.7 % and the
+/// contact time within 1.2 % of Hertz at 1 m/s, pair and wall; at 0.25 the restitution error
+/// reaches 2.4 %, at 0.35 2.7 %, and at the paper's 1e-7 s (0.56) 5.9 %. Elastic impacts
+/// (e = 1) stay within 0.8 % at any of these steps: the error is the damping's.
+pub const DEFAULT_RAYLEIGH_FRACTION: f64 = 0.2;
+
+impl Default for Time {
+    fn default() -> Self {
+        Time {
+            cfd_step: 1e-5,
+            dem_step: DemStep::default(),
+            dem_step_max: 1e-7,
+            rayleigh_fraction: DEFAULT_RAYLEIGH_FRACTION,
+            fracture_volumes: 10.0,
+        }
+    }
+}
+
+/// Void-fraction model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VoidFractionModel {
+    /// Each particle's whole volume goes to the cell holding its centre.
+    Centre,
+    /// The volume is divided among satellite points over the sphere.
+    Divided,
+}
+
+/// Where a particle takes the fluid's values from, and where its drag reaction goes
+/// (`coupling::exchange`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FluidAtParticle {
+    /// The cells its volume lies in, weighted by the void-fraction model's shares.
+    #[default]
+    Cell,
+    /// Interpolated to its centre, bilinear in x and z between the cell centres; the drag
+    /// reaction spread with the same weights.
+    Interpolated,
+}
+
+/// Settings of the coupler.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Coupling {
+    pub void_fraction: VoidFractionModel,
+    /// Lower clamp of the void fraction.
+    pub min_void_fraction: f64,
+    /// Drag law: "difelice" (the paper's) or "gidaspow" (Ergun / Wen & Yu).
+    pub drag_law: crate::physics::drag::DragLaw,
+    /// Correct the fluid velocity at a particle for the particle's own disturbance of its cell
+    /// (the undisturbed-velocity estimate of `coupling::exchange`). Meant for dilute flows such
+    /// as single-particle settling; off by default.
+    pub undisturbed_velocity: bool,
+    /// "cell" (default) or "interpolated": the fluid velocity, void fraction, pressure
+    /// gradient and viscous force a particle sees, and the cells its drag reaction goes to.
+    pub fluid_at_particle: FluidAtParticle,
+}
+
+impl Default for Coupling {
+    fn default() -> Self {
+        Coupling {
+            void_fraction: VoidFractionModel::Divided,
+            min_void_fraction: 0.1,
+            drag_law: crate::physics::drag::DragLaw::DiFelice,
+            undisturbed_velocity: false,
+            fluid_at_particle: FluidAtParticle::Cell,
+        }
+    }
+}
+
+/// `[sealing]`: the thresholds of the sealing definitions (see `analysis::sealing`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SealingCriteria {
+    /// A particle is slow below this fraction of the inlet velocity.
+    pub immobile_speed_fraction: f64,
+    /// ... and immobile after staying slow this long, s.
+    pub immobile_hold_time: f64,
+    /// Fraction of every z-band of a slice that immobile particles must cover to close it.
+    pub closed_coverage: f64,
+    /// Sealed needs the final pressure difference above this multiple of the single-phase one.
+    pub pressure_rise_factor: f64,
+}
+
+impl Default for SealingCriteria {
+    fn default() -> Self {
+        SealingCriteria {
+            immobile_speed_fraction: 0.02,
+            immobile_hold_time: 2e-4,
+            closed_coverage: 0.7,
+            pressure_rise_factor: 2.0,
+        }
+    }
+}
+
+/// `[output]`: what a run writes, and how often.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Interval between time-series rows (and sealing samples), s of simulated time.
+    pub sample_interval: f64,
+    /// Interval between VTK snapshots, s; 0 = only the first and last.
+    pub vtk_interval: f64,
+    /// Number of side views in the figure (evenly spaced in time, the last at the end).
+    pub side_views: usize,
+    /// Interval between full field outputs of an external fluid solver (the OpenFOAM case's
+    /// writeInterval), s. The exchanged fields are written every step regardless.
+    pub field_interval: f64,
+    /// Wall-clock seconds between checkpoints of a run (`run --resume` continues from the
+    /// last); 0 = only when stopped by a signal. It changes no result.
+    pub checkpoint_interval: f64,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            sample_interval: 5e-5,
+            vtk_interval: 0.01,
+            side_views: 4,
+            field_interval: 0.01,
+            checkpoint_interval: 600.0,
+        }
+    }
+}
+
+/// `[external]`: how fracseal watches the external programs (OpenFOAM, LIGGGHTS).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct External {
+    /// Longest wait, in seconds, for an answer from an external process: OpenFOAM's start-up
+    /// and each of its answers, LIGGGHTS's start-up and each read of its coupling pipes. A
+    /// LIGGGHTS run may take this plus a per-particle-step allowance. A process that does not
+    /// answer in time is stopped and the run ends with an error (results marked partial).
+    pub timeout_s: f64,
+    /// MPI ranks of LIGGGHTS (`$FRACSEAL_MPIRUN -n N liggghts`, mpirun by default; rank 0 on
+    /// this machine: the exchange goes through named pipes here); 1 runs it without MPI.
+    pub liggghts_processes: usize,
+    /// MPI ranks of the OpenFOAM solver: more than 1 decomposes the case (`decomposePar`,
+    /// method `simple`) and runs `$FRACSEAL_MPIRUN -n N fracsealFoam -parallel`, with the coupling
+    /// fields written and read per processor (src/fluid/openfoam/mod.rs); 1 runs it serial.
+    pub openfoam_processes: usize,
+}
+
+impl Default for External {
+    fn default() -> Self {
+        External {
+            timeout_s: 60.0,
+            liggghts_processes: 1,
+            openfoam_processes: 1,
+        }
+    }
+}

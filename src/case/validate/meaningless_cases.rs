@@ -1,0 +1,239 @@
+//! Cases that once ran to "complete" with meaningless results: each is an error naming its key
+//! and line; the paper's Table 3 extremes still pass.
+
+use crate::case::{Case, CaseError, MAX_CONCENTRATION};
+use std::path::Path;
+
+fn refused(text: &str, key: &str, line: usize) -> CaseError {
+    let e = Case::from_toml(text, "t").expect_err(text);
+    assert_eq!((e.key.as_str(), e.line), (key, Some(line)), "{e}");
+    e
+}
+
+#[test]
+fn cfd_step_of_one_second_is_refused_by_the_courant_number() {
+    let e = refused("[time]\ncfd_step = 1.0\n", "time.cfd_step", 2);
+    assert!(e.message.contains("Courant"), "{e}");
+}
+
+#[test]
+fn too_few_coupling_steps_per_fracture_volume_are_refused() {
+    // One cell along: the Courant number is 0.03, but 60 steps per fracture volume.
+    let e = refused(
+        "[mesh]\nnx = 1\n[time]\ncfd_step = 1e-3\n",
+        "time.cfd_step",
+        4,
+    );
+    assert!(e.message.contains("per fracture volume"), "{e}");
+    assert!(e.message.contains("`inlet.velocity`"), "{e}");
+}
+
+#[test]
+fn inlet_channel_of_zero_length_is_refused() {
+    let e = refused(
+        "[fracture]\ninlet_channel_length = 0\n",
+        "fracture.inlet_channel_length",
+        2,
+    );
+    assert!(e.message.contains("diameters"), "{e}");
+    // Two diameters pass (the paper's d = W_fi = 1 mm with the default 2 mm channel).
+    Case::from_toml("[particles]\ndiameter = 1e-3\n", "t").unwrap();
+}
+
+#[test]
+fn concentration_the_insertion_cannot_deliver_is_refused() {
+    refused(
+        "[injection]\nconcentration = 0.59\n",
+        "injection.concentration",
+        2,
+    );
+    Case::from_toml(
+        &format!("[injection]\nconcentration = {MAX_CONCENTRATION}\n"),
+        "t",
+    )
+    .unwrap();
+}
+
+#[test]
+fn particle_taller_than_the_fracture_is_refused() {
+    let e = refused(
+        "[fracture]\nheight = 0.3e-3\n[particles]\ndiameter = 0.33e-3\n",
+        "particles.diameter",
+        4,
+    );
+    assert!(e.message.contains("`fracture.height` (line 2)"), "{e}");
+    // Wider than the channel: the default diameter has no line; the message names the key
+    // that is set.
+    let e = Case::from_toml(
+        "[fracture]\ninlet_width = 0.3e-3\noutlet_width = 0.2e-3\n",
+        "t",
+    )
+    .unwrap_err();
+    assert_eq!(
+        (e.key.as_str(), e.line),
+        ("particles.diameter", None),
+        "{e}"
+    );
+    assert!(e.message.contains("`fracture.inlet_width` (line 2)"), "{e}");
+}
+
+#[test]
+fn absurd_magnitudes_are_refused() {
+    refused("[inlet]\nvelocity = 1e-300\n", "inlet.velocity", 2);
+    refused(
+        "[particles]\nyoungs_modulus = 1e308\n",
+        "particles.youngs_modulus",
+        2,
+    );
+    refused("[fluid]\nviscosity = 1e300\n", "fluid.viscosity", 2);
+    refused(
+        "[particles]\nrestitution = 1e-300\n",
+        "particles.restitution",
+        2,
+    );
+    refused("[fracture]\nlength = inf\n", "fracture.length", 2);
+    refused("[fluid]\ndensity = nan\n", "fluid.density", 2);
+}
+
+#[test]
+fn mesh_of_4096_cubed_is_refused_by_memory() {
+    let e = refused("[mesh]\nnx = 4096\nny = 4096\nnz = 4096\n", "mesh.nx", 2);
+    assert!(e.message.contains("bytes"), "{e}");
+    assert!(e.message.contains("`mesh.nz` (line 4)"), "{e}");
+}
+
+#[test]
+fn poisson_ratio_of_one_half_is_accepted_and_hertz_mindlin_stays_finite() {
+    let c = Case::from_toml("[particles]\npoisson_ratio = 0.5\n", "t").unwrap();
+    refused(
+        "[particles]\npoisson_ratio = 0.51\n",
+        "particles.poisson_ratio",
+        2,
+    );
+    for nu in [0.0, 0.5] {
+        let mut p = c.particles.clone();
+        p.poisson_ratio = nu;
+        let m = p.material();
+        let (r, mass) = (p.radius(), m.sphere_mass(p.radius()));
+        let (r_eff, m_eff) = crate::physics::contact::pair_effective(r, r, mass, mass);
+        let hm = crate::physics::contact::HertzMindlin::at_overlap(
+            1e-7 * r,
+            r_eff,
+            m_eff,
+            m.effective_youngs(),
+            m.effective_shear(),
+            m.damping_beta(),
+        );
+        let t_h =
+            crate::physics::contact::hertz_contact_time(m_eff, r_eff, m.effective_youngs(), 1.0);
+        for v in [
+            m.shear_modulus(),
+            m.effective_youngs(),
+            m.effective_shear(),
+            m.rayleigh_time(r),
+            hm.kn,
+            hm.kt,
+            hm.gamma_n,
+            hm.gamma_t,
+            t_h,
+        ] {
+            assert!(v.is_finite() && v != 0.0, "nu = {nu}: {v}");
+        }
+        let d = Case {
+            particles: p,
+            ..Case::default()
+        }
+        .derived();
+        assert!(d.dem_step_s.is_finite() && d.dem_steps_per_coupling >= 1);
+    }
+}
+
+#[test]
+fn table_3_extremes_pass_with_their_estimates() {
+    // d = 0.1 mm: about 330,000 particles per fracture volume, no refusal, no size warning.
+    let c = Case::from_toml("[particles]\ndiameter = 0.1e-3\n", "t").unwrap();
+    let d = c.derived();
+    assert!(
+        (d.particles_per_fracture_volume - 3.3e5).abs() < 0.1e5,
+        "{}",
+        d.particles_per_fracture_volume
+    );
+    assert!(!d
+        .warnings
+        .iter()
+        .any(|w| w.message.contains("particles per fracture volume")));
+    // d = 0.1 mm at 100 GPa: about 1,100 DEM steps per coupling step.
+    let c = Case::from_toml(
+        "[particles]\ndiameter = 0.1e-3\nyoungs_modulus = 100e9\n",
+        "t",
+    )
+    .unwrap();
+    let d = c.derived();
+    assert!(
+        (1000..1200).contains(&d.dem_steps_per_coupling),
+        "{}",
+        d.dem_steps_per_coupling
+    );
+    assert!(!d
+        .warnings
+        .iter()
+        .any(|w| w.message.contains("DEM steps per coupling")));
+    for text in [
+        "[particles]\ndiameter = 1.0e-3\n",
+        "[particles]\nyoungs_modulus = 0.1e9\n",
+        "[particles]\npoisson_ratio = 0.1\n",
+        "[particles]\nfriction = 0.0\nwall_friction = 1.0\n",
+        "[fluid]\nviscosity = 0.0001\n",
+        "[fluid]\nviscosity = 0.15\n",
+    ] {
+        Case::from_toml(text, "t").unwrap_or_else(|e| panic!("{text}: {e}"));
+    }
+    for f in ["wedge-baseline.toml", "wedge-quick.toml", "wedge-ci.toml"] {
+        Case::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(f)).unwrap();
+    }
+}
+
+#[test]
+fn estimates_are_reported_and_cfdem_checks_warn() {
+    let d = Case::default().derived();
+    assert_eq!(d.cells, 650.0);
+    assert!(
+        (d.courant_number - 1e-5 / 2e-3 / 0.34).abs() < 1e-6,
+        "{}",
+        d.courant_number
+    );
+    assert!(
+        (d.coupling_steps_per_fracture_volume - 6030.0).abs() < 10.0,
+        "{}",
+        d.coupling_steps_per_fracture_volume
+    );
+    assert!(d.memory_estimate_bytes > 650.0 * 200.0 && d.memory_estimate_bytes < 1e9);
+    assert!(d.acceleration_number < 0.1 && d.cell_per_particle_volume > 10.0);
+    assert!(d.warnings.is_empty(), "{:?}", d.warnings);
+    // CFDEM's acceleration number: d = 0.1 mm in 150 mPa s relaxes in about one step.
+    let c = Case::from_toml(
+        "[particles]\ndiameter = 0.1e-3\n[fluid]\nviscosity = 0.15\n",
+        "t",
+    )
+    .unwrap();
+    let d = c.derived();
+    assert!(d.acceleration_number > 0.1);
+    assert!(
+        d.warnings
+            .iter()
+            .any(|w| w.message.contains("acceleration number")),
+        "{:?}",
+        d.warnings
+    );
+    // Cell-to-particle volume: d = W_fi leaves 2.5 particle volumes in an outlet cell.
+    let d = Case::from_toml("[particles]\ndiameter = 1.0e-3\n", "t")
+        .unwrap()
+        .derived();
+    assert!(
+        d.warnings
+            .iter()
+            .any(|w| w.message.contains("minAllowedVcellByVparcel")),
+        "{:?}",
+        d.warnings
+    );
+}
