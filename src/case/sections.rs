@@ -36,9 +36,14 @@ impl Default for Fracture {
 }
 
 impl Fracture {
-    /// Aperture w(x) of the linear wedge, m.
+    /// Aperture w(x) of the linear wedge, m ([`crate::geometry::aperture`], x over the length
+    /// first).
     pub fn aperture(&self, x: f64) -> f64 {
-        self.inlet_width + (self.outlet_width - self.inlet_width) * (x / self.length)
+        crate::geometry::wedge_aperture_at_fraction(
+            self.inlet_width,
+            self.outlet_width,
+            x / self.length,
+        )
     }
     /// V_fracture = L H (w_in + w_out) / 2.
     pub fn volume(&self) -> f64 {

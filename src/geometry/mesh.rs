@@ -54,24 +54,20 @@ pub enum Shape {
 
 impl Shape {
     /// The aperture (extent across y) at `x`; for the wedge, x is clamped to [0, length], so
-    /// upstream of the inlet (the inlet channel) it is the inlet width.
+    /// upstream of the inlet (the inlet channel) it is the inlet width (as
+    /// [`super::aperture_along`]).
     #[inline]
     pub fn aperture(&self, x: f64) -> f64 {
         match *self {
             Shape::Wedge {
                 length,
-                height,
                 inlet_width,
                 outlet_width,
-            } => super::aperture_along(
-                &crate::case::Fracture {
-                    length,
-                    height,
-                    inlet_width,
-                    outlet_width,
-                    inlet_channel_length: 0.0,
-                },
-                x,
+                ..
+            } => super::wedge_aperture_at_fraction(
+                inlet_width,
+                outlet_width,
+                x.clamp(0.0, length) / length,
             ),
             Shape::Box { size, .. } => size.y,
         }
@@ -172,7 +168,7 @@ impl Mesh {
         };
         let point = |i: usize, j: usize, k: usize| {
             let x = length * i as f64 / nx as f64;
-            let w = w_in + (w_out - w_in) * x / length;
+            let w = super::wedge_aperture(w_in, w_out, x, length);
             Vec3::new(
                 x,
                 w * (j as f64 / ny as f64 - 0.5),

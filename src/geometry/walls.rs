@@ -37,7 +37,7 @@ impl Plane {
 /// has one) the two side walls of the straight inlet channel upstream of x = 0.
 pub fn wedge_walls(f: &Fracture) -> Vec<Plane> {
     // Face y = +(w_in/2 + s x) with s = (w_out - w_in) / (2 L) < 0.
-    let s = (f.outlet_width - f.inlet_width) / (2.0 * f.length);
+    let s = super::face_slope(f.inlet_width, f.outlet_width, f.length);
     let half = 0.5 * f.inlet_width;
     let mut walls = vec![
         Plane::new(Vec3::new(0.0, half, 0.0), Vec3::new(s, -1.0, 0.0), "face+"),

@@ -116,14 +116,7 @@ pub const SEAL_POROSITY: f64 = 0.5;
 fn capacity_to(case: &Case, k: f64) -> f64 {
     let f = &case.fracture;
     let kd = k * case.particles.diameter;
-    // The wedge narrows linearly from inlet_width to outlet_width (Fracture::aperture).
-    let x = if f.outlet_width >= kd {
-        f.length
-    } else if f.inlet_width <= kd {
-        0.0
-    } else {
-        f.length * (f.inlet_width - kd) / (f.inlet_width - f.outlet_width)
-    };
+    let x = crate::geometry::x_where_aperture_is(f, kd);
     let upstream = x * f.height * 0.5 * (f.inlet_width + f.aperture(x));
     let channel = f.inlet_channel_length * f.inlet_area();
     (1.0 - SEAL_POROSITY) * (upstream + channel) / case.particles.volume()
@@ -323,7 +316,7 @@ mod tests {
         let case = Case::from_toml("", "test").unwrap();
         let f = &case.fracture;
         let d = case.particles.diameter;
-        let x2d = f.length * (f.inlet_width - 2.0 * d) / (f.inlet_width - f.outlet_width);
+        let x2d = crate::geometry::x_where_aperture_is(f, 2.0 * d);
         let v = x2d * f.height * 0.5 * (f.inlet_width + 2.0 * d)
             + f.inlet_channel_length * f.inlet_width * f.height;
         let by_hand = 0.5 * v / (std::f64::consts::PI / 6.0 * d * d * d);
