@@ -5,9 +5,9 @@
 //! case into runs/<run>/, so a task's results equal the local sweep's run of the same name;
 //! `fracseal sweep collect DIR` then writes the same tables.
 
-use super::collect::{self, Manifest};
 use super::file::Sweep;
 use super::local::{prepare, LocalOptions};
+use super::manifest::{Manifest, MANIFEST};
 use crate::io::write_atomic;
 use anyhow::{Context, Result};
 use minijinja::{context, Environment};
@@ -35,7 +35,7 @@ pub fn emit_slurm(
     let manifest = Manifest::of(sweep);
     write_atomic(&dir.join("sweep.toml"), sweep.text.as_bytes())?;
     write_atomic(
-        &dir.join(collect::MANIFEST),
+        &dir.join(MANIFEST),
         serde_json::to_string_pretty(&manifest)?.as_bytes(),
     )?;
     let mut names = String::new();

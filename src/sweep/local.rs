@@ -22,7 +22,8 @@
 //!   tables, figures and report are written from what is there, and the sweep says what is
 //!   left.
 
-use super::collect::{self, Collected, Manifest, ManifestRun};
+use super::collect::{self, Collected};
+use super::manifest::{Manifest, ManifestRun, MANIFEST};
 use super::Sweep;
 use crate::io::write_atomic;
 use crate::run::results::claim_folder;
@@ -274,7 +275,7 @@ fn run_in(
 ) -> Result<SweepOutcome> {
     write_atomic(&dir.join("sweep.toml"), sweep.text.as_bytes())?;
     write_atomic(
-        &dir.join(collect::MANIFEST),
+        &dir.join(MANIFEST),
         serde_json::to_string_pretty(manifest)?.as_bytes(),
     )?;
     let started = Instant::now();

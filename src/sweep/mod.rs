@@ -4,8 +4,11 @@
 //!   before anything runs;
 //! - [`local`]: the runs on this machine, one `fracseal run` process and one results folder
 //!   each, N at a time, resumable;
+//! - [`manifest`]: the sweep manifest (`DIR/sweep.json`): the points and runs a sweep folder
+//!   is meant to hold;
 //! - [`collect`]: a sweep folder's runs read back as rows ([`collect::read_runs`]), whoever
-//!   ran them, and the tables made from them (sweep.csv, points.csv, regime.csv);
+//!   ran them, and their regimes;
+//! - [`tables`]: the tables made from the rows (sweep.csv, points.csv, regime.csv);
 //! - [`figures`]: each metric against each swept parameter with the seed spread, the sealing
 //!   probability with its Wilson interval, and the paper-style overlays (`DIR/figures/`);
 //! - [`report`]: `DIR/report.html`, one self-contained page of the tables and figures, and
@@ -22,12 +25,16 @@ pub mod emit;
 pub mod figures;
 pub mod file;
 pub mod local;
+pub mod manifest;
 pub mod paper;
 pub mod report;
 pub mod stats;
+pub mod tables;
 
-pub use collect::{read_runs, write_tables, Collected, Manifest};
+pub use collect::{read_runs, Collected};
 pub use emit::{emit_slurm, SlurmOptions};
 pub use file::{Mode, Point, Sweep};
 pub use local::{run_local, LocalOptions, SweepOutcome};
+pub use manifest::Manifest;
 pub use report::write_outputs;
+pub use tables::write_tables;

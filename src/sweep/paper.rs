@@ -1,10 +1,11 @@
-//! The paper's findings (its section 4), as one table, and how a run is judged against them.
+//! The paper's findings (its section 4), as one table, how a run is judged against them, and
+//! which runs ended too early to be judged.
 //!
 //! Each finding covers a range of one swept parameter and says what the paper saw there. A
 //! finding about one point ("f = 0 never seals") is judged run by run; a finding that compares
 //! points ("E = 1 GPa seals deeper than the stiff ones", "lower viscosity seals sooner") is
 //! judged run by run against the mean of the other points of the same sweep family. The
-//! regime table (`regime.csv`, [`super::collect`]) then counts the runs of a point that
+//! regime table (`regime.csv`, [`super::tables`]) then counts the runs of a point that
 //! behave as the paper says and calls the agreement only where the 95 % Wilson interval of
 //! that share lies wholly above one half (yes) or below it (no); otherwise it is "indicative".
 
@@ -47,7 +48,7 @@ impl Parameter {
         Err(format!("the paper did not vary {}", keys.join(" + ")))
     }
 
-    /// The key of [`super::collect::Manifest`]'s point parameters that holds this one.
+    /// The key of [`super::manifest::Manifest`]'s point parameters that holds this one.
     pub fn key(self) -> &'static str {
         match self {
             Parameter::Viscosity => "fluid.viscosity",
@@ -368,6 +369,36 @@ impl Collected {
                 "against the family's most common regime, {}",
                 family_mode.name()
             );
+        }
+    }
+}
+
+/// Runs that ended before a bridge can be expected ([`BRIDGING_EXPECTED_BY_VOLUMES`]): the
+/// paper's findings are not judged on them.
+impl Collected {
+    /// Where some complete run of point `i` ended without a bridge before one can be
+    /// expected ([`BRIDGING_EXPECTED_BY_VOLUMES`]): the latest such end, in injected
+    /// fracture volumes, and how many runs.
+    pub fn ended_before_bridging(&self, i: usize) -> Option<(f64, usize)> {
+        let early: Vec<f64> = self
+            .complete_runs(i)
+            .iter()
+            .filter(|r| r.metric(|m| m.bridging_time_s).is_none())
+            .filter_map(|r| r.injected_fracture_volumes)
+            .filter(|&v| v < BRIDGING_EXPECTED_BY_VOLUMES)
+            .collect();
+        let latest = early.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (!early.is_empty()).then_some((latest, early.len()))
+    }
+
+    /// The warning a reader of point `i` must see ("" where none): runs too short to judge.
+    pub fn early_end_warning(&self, i: usize) -> String {
+        match self.ended_before_bridging(i) {
+            Some((v, n)) => format!(
+                "{n} run(s) ended at {v:.2} fracture volumes or sooner without a bridge, before one can be expected ({} volumes): their \"no seal\" is not a result",
+                BRIDGING_EXPECTED_BY_VOLUMES
+            ),
+            None => String::new(),
         }
     }
 }

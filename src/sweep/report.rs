@@ -7,9 +7,10 @@
 //! calls it at the end, `fracseal sweep collect` on a folder whose runs were made elsewhere;
 //! the two give the same files but for the report's wall time of the sweep call.
 
-use super::collect::{write_tables, Collected, RegimeRow};
+use super::collect::{Collected, RegimeRow};
 use super::figures::{write_figures, Figure};
 use super::stats::{self, Call};
+use super::tables::write_tables;
 use crate::io::write_atomic;
 use anyhow::{Context, Result};
 use minijinja::{context, Environment};
