@@ -1,7 +1,8 @@
 //! Sweeps (DESIGN.md sections 1 and 8): the paper's sensitivity study as one command.
 //!
 //! - [`file`]: the sweep file, expanded into points and runs, every run's case validated
-//!   before anything runs;
+//!   before anything runs; [`entries`]: its `[vary]` and `[set]` entries, and the points'
+//!   names;
 //! - [`local`]: the runs on this machine, one `fracseal run` process and one results folder
 //!   each, N at a time, resumable;
 //! - [`manifest`]: the sweep manifest (`DIR/sweep.json`): the points and runs a sweep folder
@@ -22,6 +23,7 @@
 
 pub mod collect;
 pub mod emit;
+pub mod entries;
 pub mod figures;
 pub mod file;
 pub mod local;
