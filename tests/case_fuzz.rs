@@ -6,10 +6,14 @@
 //!
 //! Short run (the test suite): 2,000 cases. Long run:
 //! `PROPTEST_CASES=100000 cargo test --profile release-test --test case_fuzz`
-//! (figures in BENCHMARKS.md).
+//! (figures in BENCHMARKS.md). The run's seed is printed (`-- --nocapture`) and named by a
+//! failure; `FRACSEAL_TEST_SEED=N` replays it.
+
+mod support;
 
 use fracseal::case::Case;
 use proptest::prelude::*;
+use support::seed::{replay, test_seed};
 
 const BASELINE: &str = include_str!("../cases/wedge-baseline.toml");
 
@@ -261,12 +265,14 @@ impl Tally {
 
 #[test]
 fn one_mutated_key_is_named_with_its_line_or_the_case_is_valid() {
-    use proptest::test_runner::{Config, TestRunner};
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
     let keys = key_lines();
     let tally = std::cell::RefCell::new(Tally::default());
+    let seed = test_seed("case_fuzz");
     let mut runner = TestRunner::new(Config {
         cases: cases(),
         failure_persistence: None,
+        rng_seed: RngSeed::Fixed(seed),
         ..Config::default()
     });
     let start = std::time::Instant::now();
@@ -291,7 +297,7 @@ fn one_mutated_key_is_named_with_its_line_or_the_case_is_valid() {
         t[3]
     );
     if let Err(e) = result {
-        panic!("{e}");
+        panic!("{e} ({})", replay(seed));
     }
 }
 

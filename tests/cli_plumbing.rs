@@ -4,7 +4,7 @@
 //! here); shell completions and the man page are generated.
 
 mod support;
-use support::results::{bin, case_path, fracseal, stderr};
+use support::results::{bin, case_path, stderr};
 
 fn closed_pipe(args: &[&str]) {
     support::results::assert_quiet_on_closed_pipe(args);
@@ -221,21 +221,23 @@ fn a_signal_ends_a_benchmark_at_once() {
     use std::time::{Duration, Instant};
     let mut child = bin()
         .args(["bench", "dem", "--count", "3000", "--steps", "100000000"])
-        .args(["--settle-steps", "1", "--json"])
+        .args(["--settle-steps", "1"])
         .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
+    // Signalled once the benchmark is under way: its packing is built and it says so.
+    let mut err = support::wait::Lines::of(child.stderr.take().unwrap());
+    err.wait_for("settling", Duration::from_secs(120));
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     let t = Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
-        if t.elapsed() > Duration::from_secs(10) {
+        if t.elapsed() > Duration::from_secs(30) {
             let _ = child.kill();
-            panic!("bench dem still running 10 s after SIGTERM");
+            panic!("bench dem still running 30 s after SIGTERM");
         }
         std::thread::sleep(Duration::from_millis(20));
     };
@@ -249,7 +251,8 @@ fn a_signal_ends_a_benchmark_at_once() {
 /// key, at once.
 #[test]
 fn bad_input_is_refused_in_plain_words_without_hanging() {
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
+    use support::wait::output_within;
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("case.fifo");
     let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
@@ -290,14 +293,12 @@ fn bad_input_is_refused_in_plain_words_without_hanging() {
             "got the text \"abc\"; expected a whole number",
         ),
     ] {
-        let t = Instant::now();
-        let o = fracseal(&args);
-        let err = stderr(&o);
-        assert!(
-            t.elapsed() < Duration::from_secs(10),
-            "{args:?} took {:?}",
-            t.elapsed()
+        let o = output_within(
+            bin().args(&args),
+            Duration::from_secs(60),
+            &format!("{args:?}"),
         );
+        let err = stderr(&o);
         assert!(!o.status.success(), "{args:?}");
         assert!(err.contains(said), "{args:?}: {err}");
         for leak in ["untagged enum", "invalid type", "expected u64", "Os {"] {

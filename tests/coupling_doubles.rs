@@ -16,6 +16,7 @@ use fracseal::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use support::doubles::{Ballistic, UniformFluid};
+use support::seed::{test_seed_or, NamedOnFailure};
 
 /// The particle volume the divided model counts in a wedge of length `l`, computed here
 /// independently of the mesh: each of the 29 satellites carries V_p / 29 as a cube of side
@@ -36,11 +37,16 @@ fn inside_volume(x: &Vec3, r: f64, l: f64) -> f64 {
 
 /// Random particle centres in the baseline wedge: `inner` wholly inside (clear of the inlet,
 /// the outlet and the walls by r), plus `straddling` ones across the inlet and the outlet, and a
-/// few overlapping a fracture face by 10 % of r.
-fn wedge_particles(case: &Case, inner: usize, straddling: usize) -> (Vec<Vec3>, Vec<f64>) {
+/// few overlapping a fracture face by 10 % of r; drawn from `seed`.
+fn wedge_particles(
+    case: &Case,
+    inner: usize,
+    straddling: usize,
+    seed: u64,
+) -> (Vec<Vec3>, Vec<f64>) {
     let f = &case.fracture;
     let r = case.particles.radius();
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut pos = Vec::new();
     let at = |x: f64, rng: &mut ChaCha8Rng, overlap: bool| {
         let half = 0.5 * f.aperture(x.clamp(0.0, f.length));
@@ -93,8 +99,10 @@ fn divided_void_fraction_conserves_particle_volume() {
     let case = Case::default();
     let mesh = Mesh::wedge(&case);
     let f = &case.fracture;
+    let seed = test_seed_or(11, "divided_void_fraction_conserves_particle_volume");
+    let _named = NamedOnFailure(seed);
     // 1000 inner particles: about 2 per cell on average, no cell near the clamp.
-    let (pos, rad) = wedge_particles(&case, 1000, 0);
+    let (pos, rad) = wedge_particles(&case, 1000, 0, seed);
     let n = pos.len();
     let id: Vec<u64> = (0..n as u64).collect();
     let vel = vec![Vec3::zeros(); n];
@@ -110,7 +118,7 @@ fn divided_void_fraction_conserves_particle_volume() {
     assert!(err < 1e-9, "{err}");
 
     // Straddling the inlet and outlet: the parts of the satellite cubes with 0 <= x <= L count.
-    let (pos, rad) = wedge_particles(&case, 600, 200);
+    let (pos, rad) = wedge_particles(&case, 600, 200, seed);
     let n = pos.len();
     let id: Vec<u64> = (0..n as u64).collect();
     let vel = vec![Vec3::zeros(); n];

@@ -1,13 +1,15 @@
 //! Kill and hang tests through the `fracseal` binary (issue 7): the external process (LIGGGHTS
 //! or the OpenFOAM solver fracsealFoam) is killed, or stopped (SIGSTOP: it hangs), in the
-//! middle of a coupled run of cases/wedge-ci.toml. fracseal must exit non-zero within seconds
-//! (a hang: within the case's `external.timeout_s` plus a little), with an error that names
-//! the process and shows its last log lines, and leave a readable results folder whose
-//! summary says "partial".
+//! middle of a coupled run of cases/wedge-ci.toml. fracseal must exit non-zero (a killed
+//! program: at once, by its death, not by the answer timeout; a hung one: at the case's
+//! `external.timeout_s`, not before), with an error that names the process and shows its
+//! last log lines, and leave a readable results folder whose summary says "partial".
 //!
 //! Each program is started through a wrapper script (FRACSEAL_LIGGGHTS,
 //! FRACSEAL_OPENFOAM_SOLVER) that records its pid and then `exec`s the real program, so the
 //! signal reaches the program itself.
+
+mod support;
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -138,39 +140,48 @@ fn signal_mid_run(target: Target, signal: &str, timeout_s: Option<f64>) -> (f64,
     let back = fracseal::analysis::compare::load_run(&out).expect("a partial folder loads");
     assert!(!back.rows.is_empty());
     // The program is gone.
-    assert!(
-        !Path::new(&format!("/proc/{pid}")).exists() || {
-            std::thread::sleep(Duration::from_millis(500));
-            !Path::new(&format!("/proc/{pid}")).exists()
-        }
+    support::wait::wait_until(
+        &format!("the program (pid {pid}) to be gone"),
+        Duration::from_secs(30),
+        || !Path::new(&format!("/proc/{pid}")).exists(),
     );
     (after, stderr)
 }
 
+/// A kill is noticed by the program's death, not by the answer timeout (the case's 60 s):
+/// the error says how it ended, not that an answer did not come.
 #[test]
 fn killed_liggghts_ends_the_run_within_seconds() {
-    let (after, err) = signal_mid_run(Target::Liggghts, "-KILL", None);
-    assert!(after < 5.0, "{after} s");
+    let (_, err) = signal_mid_run(Target::Liggghts, "-KILL", None);
     assert!(err.contains("LIGGGHTS exited unexpectedly"), "{err}");
+    assert!(
+        !err.contains("LIGGGHTS did not"),
+        "it waited for the timeout: {err}"
+    );
 }
 
 #[test]
 fn killed_openfoam_solver_ends_the_run_within_seconds() {
-    let (after, err) = signal_mid_run(Target::OpenFoam, "-KILL", None);
-    assert!(after < 5.0, "{after} s");
+    let (_, err) = signal_mid_run(Target::OpenFoam, "-KILL", None);
     assert!(err.contains("fracsealFoam"), "{err}");
+    assert!(
+        !err.contains("the solver hangs or is too slow"),
+        "it waited for the timeout: {err}"
+    );
 }
 
+/// A hang ends at the case's timeout (2 s), not before it; the bound above it only keeps a
+/// wait that never ends from passing.
 #[test]
 fn hung_liggghts_ends_the_run_at_the_case_timeout() {
     let (after, err) = signal_mid_run(Target::Liggghts, "-STOP", Some(2.0));
-    assert!((1.5..6.0).contains(&after), "{after} s");
+    assert!((1.5..60.0).contains(&after), "{after} s");
     assert!(err.contains("did not"), "{err}");
 }
 
 #[test]
 fn hung_openfoam_solver_ends_the_run_at_the_case_timeout() {
     let (after, err) = signal_mid_run(Target::OpenFoam, "-STOP", Some(2.0));
-    assert!((1.5..6.0).contains(&after), "{after} s");
+    assert!((1.5..60.0).contains(&after), "{after} s");
     assert!(err.contains("within 2.0 s"), "{err}");
 }

@@ -9,6 +9,7 @@ mod support;
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
+use support::wait::{process_state, wait_until};
 
 fn signal(pid: u32, sig: &str) {
     let ok = Command::new("kill")
@@ -59,8 +60,23 @@ fn a_run_stopped_longer_than_its_timeout_goes_on() {
     for &k in &kids {
         signal(k, "-STOP");
     }
+    // The stop is timed from when all of them show as stopped.
+    for &p in std::iter::once(&pid).chain(&kids) {
+        wait_until(
+            &format!("process {p} to show as stopped"),
+            Duration::from_secs(30),
+            || process_state(p) == Some('T'),
+        );
+    }
+    // How long they stay stopped is what the test is about: longer than the timeout.
     std::thread::sleep(Duration::from_secs_f64(2.5 * timeout_s));
     signal(pid, "-CONT");
+    wait_until(
+        "fracseal to show as running again",
+        Duration::from_secs(30),
+        || process_state(pid) != Some('T'),
+    );
+    // A moment for fracseal alone, the programs still stopped: it checks its waits first.
     std::thread::sleep(Duration::from_millis(300));
     for &k in &kids {
         signal(k, "-CONT");

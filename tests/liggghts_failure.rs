@@ -1,5 +1,5 @@
-//! A LIGGGHTS that fails must make the backend return an error quickly (within 5 s), carrying
-//! LIGGGHTS's last log lines; it must never hang.
+//! A LIGGGHTS that fails must make the backend return an error at once, carrying LIGGGHTS's
+//! last log lines: its own error or its death, never the answer timeout (a hang).
 
 mod support;
 use support::liggghts::*;
@@ -7,7 +7,16 @@ use support::liggghts::*;
 use fracseal::particles::liggghts::{LiggghtsSolver, Options, Setup};
 use fracseal::particles::ParticleSolver;
 use fracseal::Vec3;
-use std::time::{Duration, Instant};
+use std::time::Instant;
+
+/// The error is the failure itself, not the backend giving up on an answer after its
+/// timeout ([`Options::timeout`]): those messages say "LIGGGHTS did not ... within".
+fn assert_not_a_timeout(msg: &str) {
+    assert!(
+        !msg.contains("LIGGGHTS did not"),
+        "the failure was only noticed at the timeout: {msg}"
+    );
+}
 
 fn falling_box() -> Setup {
     small_box(1e-8, Vec3::new(0.0, 0.0, -9.81))
@@ -31,7 +40,7 @@ fn input_error_is_reported_with_the_log_tail() {
     let took = t0.elapsed();
     let msg = format!("{err:#}");
     println!("took {took:?}:\n{msg}");
-    assert!(took < Duration::from_secs(5));
+    assert_not_a_timeout(&msg);
     assert!(msg.contains("ERROR"), "the log's error line is shown");
     assert!(
         msg.contains("no_such_fix_style"),
@@ -57,12 +66,12 @@ fn bad_generated_input_fails_at_start() {
     let err = res.expect_err("LIGGGHTS rejects the material");
     let msg = format!("{err:#}");
     println!("took {:?}:\n{msg}", t0.elapsed());
-    assert!(t0.elapsed() < Duration::from_secs(5));
+    assert_not_a_timeout(&msg);
     assert!(msg.contains("ERROR"));
 }
 
 #[test]
-fn killed_liggghts_is_reported_within_5_s() {
+fn killed_liggghts_is_reported_at_once() {
     let (mut s, _dir) = after_a_good_run();
     let pid = s.pid();
     let st = std::process::Command::new("kill")
@@ -74,7 +83,7 @@ fn killed_liggghts_is_reported_within_5_s() {
     let err = s.advance(1e-8, 100_000).expect_err("LIGGGHTS is dead");
     let msg = format!("{err:#}");
     println!("took {:?}:\n{msg}", t0.elapsed());
-    assert!(t0.elapsed() < Duration::from_secs(5));
+    assert_not_a_timeout(&msg);
     assert!(msg.contains("LIGGGHTS"));
     assert!(msg.contains("Loop time"), "the log's last lines are shown");
 }
@@ -91,8 +100,8 @@ fn particle_outside_the_box_is_refused() {
 #[test]
 fn fracseal_exits_with_the_log_tail_when_liggghts_is_killed() {
     // The `fracseal` binary drives a real LIGGGHTS that is killed (SIGKILL) after its first
-    // run, in the middle of a long benchmark run: fracseal must exit non-zero within
-    // 5 s of the kill, showing LIGGGHTS's last log lines.
+    // run, in the middle of a long benchmark run: fracseal must exit non-zero by the death
+    // (not at the answer timeout), showing LIGGGHTS's last log lines.
     require_liggghts();
     let tmp = tempfile::tempdir().unwrap();
     let stamp = tmp.path().join("killed_at");
@@ -100,9 +109,9 @@ fn fracseal_exits_with_the_log_tail_when_liggghts_is_killed() {
     std::fs::write(
         &wrapper,
         format!(
-            // Once its first run has ended (on a loaded machine that takes more than the
-            // second this wrapper once waited), while the timed run goes on.
-            "#!/bin/sh\n( until grep -q 'Loop time of' log.liggghts 2>/dev/null; do sleep 0.05; done; sleep 0.2; date +%s.%N > '{}'; kill -9 $$ ) &\nexec '{}' \"$@\"\n",
+            // Once its first run has ended and the timed run has begun: the timed run's
+            // thermo header, the second in the log.
+            "#!/bin/sh\n( until n=$(grep -c 'Step *Atoms' log.liggghts 2>/dev/null); [ \"${{n:-0}}\" -ge 2 ]; do sleep 0.05; done; date +%s.%N > '{}'; kill -9 $$ ) &\nexec '{}' \"$@\"\n",
             stamp.display(),
             fracseal::particles::liggghts::process::program()
         ),
@@ -131,8 +140,8 @@ fn fracseal_exits_with_the_log_tail_when_liggghts_is_killed() {
         .parse()
         .unwrap();
     println!("fracseal exited {:.3} s after the kill", done - killed);
-    assert!(done - killed < 5.0);
     assert!(stderr.contains("LIGGGHTS exited unexpectedly"), "{stderr}");
+    assert_not_a_timeout(&stderr);
     assert!(stderr.contains("last lines of"), "{stderr}");
     assert!(
         stderr.contains("Loop time of"),

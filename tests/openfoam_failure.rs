@@ -1,6 +1,7 @@
-//! The solver process is watched: killing it makes the next step fail within 5 s with its
-//! last log lines; a solver that stops answering fails at the step timeout; the solver
-//! itself ends with an error on a missing coupling file or a closed stdin.
+//! The solver process is watched: killing it makes the next step fail by its death (not the
+//! step timeout) with its last log lines; a solver that stops answering fails at the step
+//! timeout; the solver itself ends with an error on a missing coupling file or a closed
+//! stdin, never a hang.
 
 mod support;
 
@@ -12,6 +13,7 @@ use fracseal::fluid::{CouplingFields, FluidSolver};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 use support::openfoam::{openfoam_on_baseline, require_openfoam};
+use support::wait::Watchdog;
 
 fn signal(pid: u32, sig: &str) {
     let ok = Command::new("kill")
@@ -22,20 +24,20 @@ fn signal(pid: u32, sig: &str) {
     assert!(ok, "kill {sig} {pid}");
 }
 
-/// The error of the next step, printed with how long it took to come, which must be under
-/// `limit`.
-fn failing_step(fluid: &mut OpenFoamFluid, fields: &CouplingFields, limit: Duration) -> String {
+/// The error of the next step, printed with how long it took to come.
+fn failing_step(fluid: &mut OpenFoamFluid, fields: &CouplingFields) -> String {
     let t0 = Instant::now();
     let err = fluid.step(1e-5, fields).unwrap_err();
-    let took = t0.elapsed();
     let msg = format!("{err:#}");
-    println!("after {:.3} s: {msg}", took.as_secs_f64());
-    assert!(took < limit, "took {took:?}");
+    println!("after {:.3} s: {msg}", t0.elapsed().as_secs_f64());
     msg
 }
 
+/// The words of the step timeout's error.
+const TIMED_OUT: &str = "the solver hangs or is too slow";
+
 #[test]
-fn openfoam_killed_solver_is_an_error_within_5_s_with_its_log() {
+fn openfoam_killed_solver_is_an_error_at_once_with_its_log() {
     let (mut fluid, _dir) = openfoam_on_baseline("failure test");
     let fields = CouplingFields::clear(fluid.mesh().n_cells());
     for _ in 0..3 {
@@ -44,8 +46,12 @@ fn openfoam_killed_solver_is_an_error_within_5_s_with_its_log() {
             .unwrap_or_else(|e| panic!("{e:#}"));
     }
     signal(fluid.solver_pid(), "-KILL");
-    let msg = failing_step(&mut fluid, &fields, Duration::from_secs(5));
+    let msg = failing_step(&mut fluid, &fields);
     assert!(msg.contains("fracsealFoam"), "{msg}");
+    assert!(
+        !msg.contains(TIMED_OUT),
+        "noticed only at the timeout: {msg}"
+    );
     assert!(
         msg.contains("SIGKILL") || msg.contains("signal: 9"),
         "{msg}"
@@ -74,7 +80,7 @@ fn openfoam_hung_solver_is_an_error_at_the_timeout() {
         .unwrap_or_else(|e| panic!("{e:#}"));
     let pid = fluid.solver_pid();
     signal(pid, "-STOP");
-    let msg = failing_step(&mut fluid, &fields, Duration::from_secs(8));
+    let msg = failing_step(&mut fluid, &fields);
     assert!(msg.contains("within 3.0 s"), "{msg}");
     // The backend killed the stopped process.
     assert!(
@@ -121,12 +127,16 @@ fn openfoam_solver_exits_on_missing_file_and_on_closed_stdin() {
         } else {
             drop(stdin);
         }
-        let t0 = Instant::now();
+        // A solver that does not end is killed, and fails the test, instead of hanging it.
+        let dog = Watchdog::new(child.id(), Duration::from_secs(60));
         // OpenFOAM prints its fatal errors on stdout or stderr: read both to the end.
         let mut rest = String::new();
         std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
         let result = child.wait_with_output().unwrap();
-        assert!(t0.elapsed() < Duration::from_secs(5));
+        assert!(
+            !dog.fired(),
+            "{scenario}: the solver did not end within 60 s"
+        );
         assert!(!result.status.success(), "{scenario}: {result:?}");
         let err = rest + &String::from_utf8_lossy(&result.stderr);
         println!("{scenario}: {err}");

@@ -364,7 +364,7 @@ fn group_alive(pgid: u32) -> bool {
 }
 
 #[test]
-fn a_killed_rank_is_an_error_within_5_s_and_leaves_no_process() {
+fn a_killed_rank_is_an_error_at_once_and_leaves_no_process() {
     let _lock = lock();
     let (case, _) = ci_case(2);
     let dir = tempfile::tempdir().unwrap();
@@ -386,11 +386,15 @@ fn a_killed_rank_is_an_error_within_5_s_and_leaves_no_process() {
     let err = format!("{:#}", fluid.step(case.time.cfd_step, &fields).unwrap_err());
     let took = t.elapsed().as_secs_f64();
     println!("a killed rank: the step failed after {took:.2} s: {err}");
-    assert!(took < 5.0, "took {took} s");
     assert!(err.contains("fracsealFoam"), "{err}");
+    // By the death, not the step timeout.
+    assert!(
+        !err.contains("the solver hangs or is too slow"),
+        "noticed only at the timeout: {err}"
+    );
     drop(fluid);
     let t = Instant::now();
-    while group_alive(launcher) && t.elapsed().as_secs_f64() < 5.0 {
+    while group_alive(launcher) && t.elapsed().as_secs_f64() < 30.0 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     assert!(

@@ -6,11 +6,18 @@
 //! solver at that time, whose first step keeps the checkpoint's void fraction as its old
 //! level (`fracsealRestart`). Needs scripts/setup-openfoam.sh (fails, saying so, without it).
 
-use std::time::Duration;
+use rand::{Rng, SeedableRng};
+use std::path::Path;
 
 mod support;
 use support::openfoam::require_openfoam;
 use support::resume::*;
+use support::seed::{replay, test_seed, NamedOnFailure};
+
+/// The lines of the run's timeseries.csv so far.
+fn rows(out: &Path) -> usize {
+    std::fs::read_to_string(out.join("timeseries.csv")).map_or(0, |t| t.lines().count())
+}
 
 #[test]
 fn openfoam_run_killed_after_a_checkpoint_resumes_byte_identical() {
@@ -25,11 +32,19 @@ fn openfoam_run_killed_after_a_checkpoint_resumes_byte_identical() {
     wait_for_run(&mut killed, &out, "the first checkpoint", 900, || {
         out.join("checkpoint/manifest.json").is_file()
     });
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .subsec_nanos();
-    std::thread::sleep(Duration::from_millis(300 + u64::from(nanos % 2000)));
+    // A moment after it, drawn from the seed, so that the kill lands anywhere between
+    // checkpoints: that many more rows of the time series.
+    let seed = test_seed("openfoam_run_killed_after_a_checkpoint_resumes_byte_identical");
+    let _named = NamedOnFailure(seed);
+    let more = rand_chacha::ChaCha8Rng::seed_from_u64(seed).gen_range(0..150);
+    let at = rows(&out) + more;
+    wait_for_run(
+        &mut killed,
+        &out,
+        &format!("{more} more rows, {}", replay(seed)),
+        900,
+        || rows(&out) >= at,
+    );
     killed.kill().unwrap();
     killed.wait().unwrap();
     let step = checkpoint_step(&out);

@@ -15,7 +15,10 @@
 //!
 //! Short run (the test suite): 2,000 cases per reader. Long run:
 //! `PROPTEST_CASES=100000 cargo test --profile release-test --test reader_fuzz -- --nocapture`
-//! (figures in BENCHMARKS.md).
+//! (figures in BENCHMARKS.md). Each reader's seed is printed and named by a failure;
+//! `FRACSEAL_TEST_SEED=N` replays it.
+
+mod support;
 
 use fracseal::analysis::compare::{self, difference, label_by_differences, load_run, spread};
 use fracseal::analysis::sealing::SealingCriteria;
@@ -25,11 +28,12 @@ use fracseal::io::foam::{self, Format, Values};
 use fracseal::particles::liggghts::{bench, exchange, process};
 use fracseal::Vec3;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+use support::seed::{replay, test_seed};
 
 /// A place in a collection of any size, as proptest's `Index` (which tests cannot build):
 /// a fraction of the size in 64-bit fixed point, so it shrinks towards the start.
@@ -285,7 +289,7 @@ struct Watchdog {
 }
 
 impl Watchdog {
-    fn new(name: &'static str, limit: Duration) -> Self {
+    fn new(name: &'static str, seed: u64, limit: Duration) -> Self {
         let started_ms = Arc::new(AtomicU64::new(u64::MAX));
         let case = Arc::new(Mutex::new(String::new()));
         let t0 = Instant::now();
@@ -299,7 +303,8 @@ impl Watchdog {
             let now = t0.elapsed().as_millis() as u64;
             if started != u64::MAX && now.saturating_sub(started) > limit.as_millis() as u64 {
                 eprintln!(
-                    "{name}: a case has run for more than {limit:?} (a reader that hangs):\n{}",
+                    "{name}: a case has run for more than {limit:?} (a reader that hangs; {}):\n{}",
+                    replay(seed),
                     c.lock().unwrap()
                 );
                 std::process::abort();
@@ -336,12 +341,14 @@ fn fuzz<S: Strategy>(
 ) where
     S::Value: std::fmt::Debug,
 {
+    let seed = test_seed(name);
     let mut runner = TestRunner::new(Config {
         cases: cases(),
         failure_persistence: None,
+        rng_seed: RngSeed::Fixed(seed),
         ..Config::default()
     });
-    let dog = Watchdog::new(name, Duration::from_secs(60));
+    let dog = Watchdog::new(name, seed, Duration::from_secs(60));
     let (accepted, refused) = (AtomicU64::new(0), AtomicU64::new(0));
     let start = Instant::now();
     let result = runner.run(&strategy, |input| {
@@ -363,7 +370,7 @@ fn fuzz<S: Strategy>(
         refused.into_inner()
     );
     if let Err(e) = result {
-        panic!("{name}: {e}");
+        panic!("{name}: {e} ({})", replay(seed));
     }
 }
 

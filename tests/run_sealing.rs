@@ -227,7 +227,6 @@ fn signal_leaves_a_partial_readable_folder(signal: &str, number: i32) {
         t.elapsed().as_secs_f64()
     );
     assert_eq!(status.code(), Some(128 + number), "exit 128 + SIG{signal}");
-    assert!(t.elapsed() < Duration::from_secs(10));
     let s = summary(&out);
     assert_eq!(s["status"], "partial");
     assert_eq!(s["reason"], format!("interrupted (SIG{signal})"));

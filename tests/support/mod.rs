@@ -6,7 +6,9 @@
 //! - [`openfoam`]: the OpenFOAM tests' set-up;
 //! - [`results`]: the `fracseal` binary and the cases folder for the CLI tests;
 //! - [`resume`]: runs stopped and resumed, compared with runs that never stopped;
-//! - [`sweep`]: the test sweeps, and a sweep folder compared with the local sweep's.
+//! - [`seed`]: the seed of a test's random choices (`FRACSEAL_TEST_SEED` replays it);
+//! - [`sweep`]: the test sweeps, and a sweep folder compared with the local sweep's;
+//! - [`wait`]: waits on a line of output, a file or a process state, with a deadline.
 #![allow(dead_code, unused_imports)]
 
 pub mod doubles;
@@ -15,7 +17,9 @@ pub mod liggghts;
 pub mod openfoam;
 pub mod results;
 pub mod resume;
+pub mod seed;
 pub mod sweep;
+pub mod wait;
 
 use fracseal::physics::contact::Material;
 
