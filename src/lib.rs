@@ -12,13 +12,15 @@
 //!   comparisons of results folders;
 //! - [`coupling`]: the one coupler over both traits (void fraction, exchange, insertion);
 //! - [`run`]: the run loop, the backend factory, the results folder;
-//! - [`validation`]: the paper's validation cases, on the same factory.
+//! - [`validation`]: the paper's validation cases, on the same factory;
+//! - [`bench`]: the benchmarks, on the same factory, as typed reports `fracseal bench` prints.
 
 // Cell and particle loops index several arrays at one index, as the discretised equations
 // read (`eps[c]`, `b[c]`, `x[c]`); an iterator over one of them would hide the others.
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod bench;
 pub mod case;
 pub mod coupling;
 pub mod external;
