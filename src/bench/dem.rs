@@ -334,3 +334,48 @@ fn bench_liggghts(case: &Case, dem: &NativeDem, dt: f64, spec: &DemSpec) -> Resu
     );
     Ok(t)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small packing: the same state on every thread count and in the split-pass run, a
+    /// positions file that reads back, and phase shares that add up (no timing asserted).
+    #[test]
+    fn a_small_packing_times_the_same_state_on_every_pool() {
+        let dir = tempfile::tempdir().unwrap();
+        let positions = dir.path().join("packing.txt");
+        let spec = DemSpec {
+            count: 60,
+            steps: 5,
+            settle_steps: 8,
+            seed: 1,
+            liggghts: false,
+            positions: Some(positions.clone()),
+            overwrite: false,
+            parallel_min: Some(0),
+            progress: false,
+        };
+        let r = dem(&spec).unwrap();
+        assert_eq!(r.particles, 60);
+        assert_eq!((r.settle_steps, r.timed_steps), (8, 5));
+        assert!(r.identical_across_thread_counts);
+        assert!(r
+            .runs
+            .iter()
+            .all(|t| t.state_hash == r.phases_1_thread.state_hash));
+        let ph = &r.phases_1_thread;
+        let sum = ph.contacts + ph.contact_gather_and_walls + ph.integration;
+        let sum = sum + ph.neighbour_builds + ph.other;
+        assert!((sum - 1.0).abs() < 1e-12, "{ph:?}");
+        assert!(r.liggghts.is_none() && r.native_over_liggghts.is_empty());
+        let text = std::fs::read_to_string(&positions).unwrap();
+        assert!(text.starts_with(POSITIONS_HEADER));
+        assert_eq!(text.lines().count(), 61);
+        // Its own file is replaced; another program's is not, without `overwrite`.
+        assert!(dem(&spec).is_ok());
+        std::fs::write(&positions, "someone else's\n").unwrap();
+        let e = dem(&spec).unwrap_err().to_string();
+        assert!(e.contains("not a packing of bench dem"), "{e}");
+    }
+}
