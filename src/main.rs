@@ -38,10 +38,10 @@ enum Command {
         /// Also check that the external programs these backends need are here (the job
         /// scripts do, before they start): `--fluid openfoam` the fracsealFoam solver,
         /// `--particles liggghts` LIGGGHTS. Exits non-zero naming what is missing.
-        #[arg(long, value_enum)]
+        #[arg(long, value_parser = cli::backends::fluid())]
         fluid: Option<fracseal::run::FluidBackend>,
         /// See --fluid.
-        #[arg(long, value_enum)]
+        #[arg(long, value_parser = cli::backends::particles())]
         particles: Option<fracseal::run::ParticleBackend>,
         /// Skip the wall-time estimate (and the few seconds it measures where no cost model
         /// is saved).

@@ -49,7 +49,7 @@ pub struct RunBenchArgs {
     pub from: Option<std::path::PathBuf>,
     /// Particle backend: `native` alone, or `liggghts` to also time LIGGGHTS's loop on the
     /// same state and print the ratio.
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::particles(), default_value = "native")]
     pub particles: ParticleBackend,
     /// Set a key of the bench case (the baseline case without injection), as `run --set`
     /// does: `--set fracture.height=0.0508` for a taller wedge.

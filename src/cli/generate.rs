@@ -66,10 +66,10 @@ pub struct GenerateArgs {
     pub set: Vec<Override>,
     /// The fluid backend job.slurm runs (the native one by default: it needs nothing on the
     /// node but fracseal; `--fluid openfoam` needs the fracsealFoam solver built there).
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::fluid(), default_value = "native")]
     pub fluid: FluidBackend,
     /// The particle backend job.slurm runs (`--particles liggghts` needs LIGGGHTS on the node).
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::particles(), default_value = "native")]
     pub particles: ParticleBackend,
     /// CPUs job.slurm asks for (--cpus-per-task): the native pair's worker threads; with an
     /// external program, at least one for each of its processes (more are asked for where

@@ -20,6 +20,7 @@ macro_rules! out {
     }};
 }
 
+pub mod backends;
 pub mod bench;
 pub mod bench_energy;
 pub mod bench_run;

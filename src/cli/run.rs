@@ -29,10 +29,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "V", requires = "resume")]
     pub fracture_volumes: Option<f64>,
     /// Fluid backend.
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::fluid(), default_value = "native")]
     pub fluid: FluidBackend,
     /// Particle backend.
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::particles(), default_value = "native")]
     pub particles: ParticleBackend,
     /// Replace the results folder if fracseal made it (never the case file's, the current
     /// or the home folder).

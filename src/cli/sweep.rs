@@ -32,10 +32,10 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
     /// Fluid backend of every run.
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::fluid(), default_value = "native")]
     pub fluid: FluidBackend,
     /// Particle backend of every run.
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::particles(), default_value = "native")]
     pub particles: ParticleBackend,
     /// Start the sweep folder again: remove it whole (only a folder fracseal made).
     #[arg(long)]

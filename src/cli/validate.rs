@@ -36,10 +36,10 @@ pub struct ValidateArgs {
     #[arg(long)]
     pub json: bool,
     /// Fluid backend (openfoam: fracsealFoam on the same box meshes, in OUT/openfoam).
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::fluid(), default_value = "native")]
     pub fluid: FluidBackend,
     /// Particle backend (liggghts: closed box walls, in OUT/liggghts).
-    #[arg(long, value_enum, default_value = "native")]
+    #[arg(long, value_parser = super::backends::particles(), default_value = "native")]
     pub particles: ParticleBackend,
 }
 

@@ -27,7 +27,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 /// The fluid phase's backend.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FluidBackend {
     /// The built-in volume-averaged PISO solver.
@@ -37,7 +37,7 @@ pub enum FluidBackend {
 }
 
 /// The particle phase's backend.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ParticleBackend {
     /// The built-in Hertz-Mindlin DEM.
@@ -47,6 +47,9 @@ pub enum ParticleBackend {
 }
 
 impl FluidBackend {
+    /// Every fluid backend.
+    pub const ALL: [FluidBackend; 2] = [FluidBackend::Native, FluidBackend::Openfoam];
+
     pub fn name(self) -> &'static str {
         match self {
             FluidBackend::Native => "native",
@@ -56,9 +59,7 @@ impl FluidBackend {
 
     /// The backend called `name` (as [`FluidBackend::name`] writes it, in a manifest).
     pub fn from_name(name: &str) -> Option<FluidBackend> {
-        [FluidBackend::Native, FluidBackend::Openfoam]
-            .into_iter()
-            .find(|b| b.name() == name)
+        FluidBackend::ALL.into_iter().find(|b| b.name() == name)
     }
 
     /// Whether this backend's solver writes checkpoints (its `FluidSolver::checkpoints`),
@@ -69,6 +70,9 @@ impl FluidBackend {
 }
 
 impl ParticleBackend {
+    /// Every particle backend.
+    pub const ALL: [ParticleBackend; 2] = [ParticleBackend::Native, ParticleBackend::Liggghts];
+
     pub fn name(self) -> &'static str {
         match self {
             ParticleBackend::Native => "native",
@@ -78,9 +82,7 @@ impl ParticleBackend {
 
     /// The backend called `name` (as [`ParticleBackend::name`] writes it, in a manifest).
     pub fn from_name(name: &str) -> Option<ParticleBackend> {
-        [ParticleBackend::Native, ParticleBackend::Liggghts]
-            .into_iter()
-            .find(|b| b.name() == name)
+        ParticleBackend::ALL.into_iter().find(|b| b.name() == name)
     }
 
     /// Whether this backend's solver writes checkpoints (its `ParticleSolver::checkpoints`).
