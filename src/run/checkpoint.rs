@@ -27,6 +27,7 @@
 //! ([`Manifest::final_step`]), from which `run --resume DIR --fracture-volumes V` goes on.
 
 use super::output::{Output, OutputState};
+use super::summary::CaseChange;
 use crate::analysis::sealing::SealingMonitor;
 use crate::coupling::Coupler;
 use crate::io::{read_state, write_atomic, write_state};
@@ -42,7 +43,9 @@ const OLD: &str = "checkpoint.old";
 /// Bumped when the layout of the state changes: an older checkpoint is refused by name.
 /// 2: the manifest's checksums, and the coupler's `fluid_at_particle`.
 /// 3: the backends' states as named structs, the native DEM's sleep state.
-pub const FORMAT: u32 = 3;
+/// 4: the run's case file and its resumes' record in run.bin ([`LoopState`]): a resume reads
+/// nothing back from summary.json.
+pub const FORMAT: u32 = 4;
 
 /// One file of a checkpoint as its manifest lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -186,19 +189,26 @@ impl Manifest {
     }
 }
 
-/// The run loop's state at a checkpoint.
+/// The run loop's state at a checkpoint (run.bin): with the backends' and the coupler's, all
+/// a resume reads. `M` is the sealing monitor, borrowed where the state is written.
 #[derive(Serialize, Deserialize)]
-pub struct LoopState {
+pub struct LoopState<M = SealingMonitor> {
     /// Coupling steps done.
     pub steps: u64,
-    pub monitor: SealingMonitor,
+    pub monitor: M,
     pub output: OutputState,
     /// The single-phase pressure difference of the start-up (the summary's reference).
     pub single_phase_dp: f64,
     /// Wall time of the run before this part, s.
     pub wall_time_s: f64,
+    /// The case file the run started from, as it was given (the summary's `case_file`).
+    pub case_file: PathBuf,
     /// The coupling steps at which the run was resumed so far.
     pub resumed_at_steps: Vec<u64>,
+    /// The end volumes resumes moved away from so far, oldest first.
+    pub previous_end_fracture_volumes: Vec<f64>,
+    /// The case keys resumes changed so far, oldest first.
+    pub changed_on_resume: Vec<CaseChange>,
 }
 
 /// Writes the checkpoints of one run: every `interval` of wall time, and when asked.
@@ -213,7 +223,6 @@ pub struct Checkpointer {
     /// Wall time before this part of the run and when this part started.
     pub wall_before: f64,
     pub started: Instant,
-    pub resumed_at_steps: Vec<u64>,
     /// False where a backend cannot write checkpoints.
     pub enabled: bool,
 }
@@ -237,7 +246,6 @@ impl Checkpointer {
             single_phase_dp: f64::NAN,
             wall_before: 0.0,
             started: Instant::now(),
-            resumed_at_steps: Vec::new(),
             enabled,
         }
     }
@@ -294,14 +302,20 @@ impl Checkpointer {
         std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         coupler.save_checkpoint(&tmp)?;
         let rec = *coupler.last_record();
-        let state = (
+        let output_state = output.state()?;
+        // The resumes' record is the summary's (the run's info), carried on from here.
+        let info = output.folder.info();
+        let state = LoopState {
             steps,
             monitor,
-            output.state()?,
-            self.single_phase_dp,
-            self.wall_time_s(),
-            &self.resumed_at_steps,
-        );
+            output: output_state,
+            single_phase_dp: self.single_phase_dp,
+            wall_time_s: self.wall_time_s(),
+            case_file: info.case_file.clone(),
+            resumed_at_steps: info.resumed_at_steps.clone(),
+            previous_end_fracture_volumes: info.previous_end_fracture_volumes.clone(),
+            changed_on_resume: info.changed_on_resume.clone(),
+        };
         write_state(&tmp.join("run.bin"), &state)?;
         let manifest = Manifest {
             format: FORMAT,
@@ -312,7 +326,7 @@ impl Checkpointer {
             coupling_steps: steps,
             time_s: rec.time,
             injected_fracture_volumes: rec.injected_volumes,
-            written_utc: super::results::utc_now(),
+            written_utc: super::summary::utc_now(),
             final_step,
             files: file_sums(&tmp)?,
             manifest_fnv1a64: String::new(),
@@ -398,17 +412,7 @@ pub fn manifest(checkpoint: &Path) -> Result<Manifest> {
 
 /// Read a checkpoint's run-loop state.
 pub fn loop_state(checkpoint: &Path) -> Result<LoopState> {
-    type Saved = (u64, SealingMonitor, OutputState, f64, f64, Vec<u64>);
-    let (steps, monitor, output, single_phase_dp, wall_time_s, resumed_at_steps): Saved =
-        read_state(&checkpoint.join("run.bin"))?;
-    Ok(LoopState {
-        steps,
-        monitor,
-        output,
-        single_phase_dp,
-        wall_time_s,
-        resumed_at_steps,
-    })
+    read_state(&checkpoint.join("run.bin"))
 }
 
 #[cfg(test)]
@@ -421,6 +425,87 @@ mod tests {
         assert_eq!(fnv1a64(b""), "cbf29ce484222325");
         assert_eq!(fnv1a64(b"a"), "af63dc4c8601ec8c");
         assert_eq!(fnv1a64(b"foobar"), "85944171f73967e8");
+    }
+
+    /// A checkpoint of an older format is named as such before anything of it is read: its
+    /// run.bin lacks what this format's resume reads.
+    #[test]
+    fn an_older_format_is_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("manifest.json"),
+            r#"{"format": 3, "fracseal_version": "0.1.0"}"#,
+        )
+        .unwrap();
+        let e = format!("{:#}", manifest(dir.path()).unwrap_err());
+        assert!(
+            e.contains("a checkpoint of format 3 (fracseal 0.1.0)")
+                && e.contains(&format!("this fracseal reads format {FORMAT}")),
+            "{e}"
+        );
+    }
+
+    /// run.bin's layout is tied to [`FORMAT`]: a field added, removed or retyped in
+    /// [`LoopState`] changes the bytes of a fixed state, and this test asks for the format to
+    /// be bumped with it. The state written with the monitor borrowed reads back whole.
+    #[test]
+    fn the_loop_state_layout_is_that_of_its_format() {
+        let case = crate::case::Case::default();
+        let monitor = SealingMonitor::new(
+            case.sealing,
+            &case.fracture,
+            case.inlet.velocity,
+            case.particles.diameter,
+        );
+        let output = OutputState {
+            folder: super::super::results::FolderState {
+                rows: 2,
+                timeseries_bytes: 300,
+                particles_pvd: vec![(0.0, "particles_00000.vtp".into())],
+                fluid_pvd: vec![(0.0, "fluid_00000.vtu".into())],
+                snapshots: 1,
+                side_views: Vec::new(),
+            },
+            immobile: vec![3, 5],
+            next_view: 2,
+        };
+        let state = LoopState {
+            steps: 40,
+            monitor: &monitor,
+            output,
+            single_phase_dp: 1234.5,
+            wall_time_s: 6.5,
+            case_file: PathBuf::from("cases/wedge-ci.toml"),
+            resumed_at_steps: vec![20],
+            previous_end_fracture_volumes: vec![3.0],
+            changed_on_resume: vec![CaseChange {
+                coupling_step: 20,
+                key: "particles.sleep".into(),
+                from: "false".into(),
+                to: "true".into(),
+            }],
+        };
+        let dir = tempfile::tempdir().unwrap();
+        write_state(&dir.path().join("run.bin"), &state).unwrap();
+        let bytes = std::fs::read(dir.path().join("run.bin")).unwrap();
+        assert_eq!(
+            (FORMAT, bytes.len()),
+            (4, 15861),
+            "run.bin's layout changed: bump checkpoint::FORMAT and record its new length here"
+        );
+        let back = loop_state(dir.path()).unwrap();
+        assert_eq!(
+            (back.steps, back.output.immobile, back.output.next_view),
+            (40, vec![3, 5], 2)
+        );
+        assert_eq!(back.case_file, state.case_file);
+        assert_eq!(back.resumed_at_steps, [20]);
+        assert_eq!(back.previous_end_fracture_volumes, [3.0]);
+        assert_eq!(back.changed_on_resume, state.changed_on_resume);
+        assert_eq!(
+            bincode::serialize(&back.monitor).unwrap(),
+            bincode::serialize(&monitor).unwrap()
+        );
     }
 
     #[test]

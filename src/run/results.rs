@@ -17,11 +17,15 @@ use crate::case::Case;
 use crate::coupling::CouplerState;
 use crate::io::vtk::{self, Array, PvdSeries};
 use crate::io::write_atomic;
-use anyhow::{bail, ensure, Context, Result};
+use anyhow::{ensure, Context, Result};
 use serde_json::{json, Value};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+pub use super::folder::{claim_folder, shell_quote, written_by_a_run, MARKER};
+pub use super::summary::{utc_now, RunEnd, RunInfo, SETTING_KEYS, VOLATILE_KEYS};
+pub use crate::io::lock::host_name;
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,7 +44,7 @@ pub struct ResultsFolder {
     fluid_pvd: PvdSeries,
     snapshots: usize,
     side_views: Vec<SideView>,
-    info: Value,
+    info: RunInfo,
     /// When the running summary's heartbeat was last written.
     beat: Instant,
     /// One writer per folder, for the run's life.
@@ -61,36 +65,6 @@ pub struct FolderState {
     pub snapshots: usize,
     pub side_views: Vec<SideView>,
 }
-
-/// The summary's keys that differ between two identical runs (wall times and timings, the
-/// process, the machine, when, from which build, where): every identity check (resume, a
-/// sweep against its SLURM array, refactors) compares the rest. README "Results of a run"
-/// lists them.
-pub const VOLATILE_KEYS: &[&str] = &[
-    "wall_time_s",
-    "wall_time_per_step_s",
-    "fluid_exchange",
-    "particle_exchange",
-    "threads",
-    "pid",
-    "host",
-    "heartbeat_utc",
-    "started_utc",
-    "git_commit",
-    "case_file",
-    "resumed_at_steps",
-    "previous_end_fracture_volumes",
-];
-
-/// The summary's keys that restate the case's settings (the steps, the filter window, sleeping), not
-/// results: a sweep's points.csv gives no statistics of them (sweep.csv keeps them per run).
-pub const SETTING_KEYS: &[&str] = &[
-    "cfd_step_s",
-    "dem_step_s",
-    "dem_steps_per_coupling",
-    "filter_window_s",
-    "sleep",
-];
 
 /// The ParaView script written into every results folder (`pvbatch view.py --screenshot
 /// view.png`, or `paraview --script=view.py`).
@@ -125,216 +99,6 @@ fn write_walls(path: &Path, f: &crate::case::Fracture) -> Result<()> {
 /// How often a running summary's `heartbeat_utc` is refreshed, s of wall time.
 pub const HEARTBEAT_S: f64 = 10.0;
 
-/// Now, as RFC 3339 UTC to the second.
-pub fn utc_now() -> String {
-    humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string()
-}
-
-pub use crate::io::lock::host_name;
-
-/// The file that says fracseal made a folder: `--overwrite` removes no folder without it. It
-/// names the folder it was written for, so a marker copied into another folder does not make
-/// that one fracseal's.
-pub const MARKER: &str = ".fracseal";
-
-/// The names fracseal writes at the top of the folders it makes (run, sweep and generated
-/// folders), besides hidden `.*.tmp` files and SLURM's `*.out` logs: anything else in a folder
-/// is a user's, and `--overwrite` refuses to remove it.
-const WRITTEN: &[&str] = &[
-    MARKER,
-    crate::io::lock::LOCK_FILE,
-    ".fracseal-sweep",
-    ".sweep.lock",
-    "case.toml",
-    "timeseries.csv",
-    "summary.json",
-    "run.log",
-    "flow.svg",
-    "side-view.svg",
-    "view.py",
-    "view.png",
-    "vtk",
-    "checkpoint",
-    "checkpoint.tmp",
-    "checkpoint.old",
-    "openfoam",
-    "liggghts",
-    "job.slurm",
-    "manifest.toml",
-    "manifest.json",
-    "sweep.toml",
-    "sweep.slurm",
-    "runs.txt",
-    "runs",
-    "cases",
-    "logs",
-    "figures",
-    "sweep.csv",
-    "points.csv",
-    "regime.csv",
-    "report.html",
-];
-
-/// Whether `name` is one of the files fracseal writes at the top of its folders.
-pub fn written_by_a_run(name: &str) -> bool {
-    WRITTEN.contains(&name)
-}
-
-/// The marker's text for `dir` (its canonical path).
-fn marker_text(dir: &Path) -> String {
-    format!(
-        "This folder was written by fracseal; `--overwrite` may remove it whole.\nfolder: {}\n",
-        dir.display()
-    )
-}
-
-/// Entries at the top of `dir` that fracseal does not write (its lock files apart).
-fn foreign_entries(dir: &Path) -> Result<Vec<String>> {
-    let mut foreign = Vec::new();
-    for e in dir
-        .read_dir()
-        .with_context(|| format!("reading {}", dir.display()))?
-    {
-        let name = e
-            .with_context(|| format!("reading {}", dir.display()))?
-            .file_name()
-            .to_string_lossy()
-            .into_owned();
-        let ours = WRITTEN.contains(&name.as_str())
-            || name.starts_with(".fracseal.lock.")
-            || (name.starts_with('.') && name.ends_with(".tmp"))
-            || name.ends_with(".out");
-        if !ours {
-            foreign.push(name);
-        }
-    }
-    foreign.sort();
-    Ok(foreign)
-}
-
-/// A live writer's lock anywhere under `dir` (a sweep's runs sit two levels down).
-fn live_lock_under(dir: &Path, depth: usize) -> Option<(PathBuf, crate::io::lock::Holder)> {
-    for e in dir.read_dir().ok()?.flatten() {
-        let path = e.path();
-        if e.file_type().is_ok_and(|t| t.is_dir()) {
-            if let Some(h) = crate::io::lock::live_holder(&path) {
-                return Some((path, h));
-            }
-            if depth > 0 {
-                if let Some(found) = live_lock_under(&path, depth - 1) {
-                    return Some(found);
-                }
-            }
-        }
-    }
-    None
-}
-
-/// Make `dir` ready to be written by fracseal and take its lock ([`FolderLock`]: one writer
-/// per folder, held until the returned lock is dropped): create it, or accept it empty; a
-/// non-empty folder is cleared only with `overwrite`, only if fracseal made it (it holds a
-/// [`MARKER`] written for this folder), holds nothing fracseal did not write, no live writer
-/// works under it, and it is none of the folders that hold a user's files: the folder of
-/// `keep` (the case file), the current folder, the home folder, `/`. Then write the marker.
-///
-/// [`FolderLock`]: crate::io::lock::FolderLock
-pub fn claim_folder(
-    dir: &Path,
-    overwrite: bool,
-    keep: Option<&Path>,
-) -> Result<crate::io::lock::FolderLock> {
-    ensure!(
-        !dir.exists() || dir.is_dir(),
-        "{} exists and is not a folder",
-        dir.display()
-    );
-    let lock = crate::io::lock::FolderLock::acquire(dir)?;
-    let real = dir
-        .canonicalize()
-        .with_context(|| format!("resolving {}", dir.display()))?;
-    let entries: Vec<PathBuf> = dir
-        .read_dir()
-        .with_context(|| format!("reading {}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.file_name() != Some(std::ffi::OsStr::new(crate::io::lock::LOCK_FILE)))
-        .collect();
-    if !entries.is_empty() {
-        ensure!(
-            overwrite,
-            "the folder {} exists and is not empty; choose another --out or pass --overwrite",
-            dir.display()
-        );
-        let mut protected: Vec<PathBuf> = vec![PathBuf::from("/")];
-        protected.extend(std::env::current_dir().ok());
-        protected.extend(std::env::var_os("HOME").map(PathBuf::from));
-        if let Some(k) = keep.and_then(|k| k.canonicalize().ok()) {
-            protected.extend(k.parent().map(Path::to_path_buf));
-        }
-        for p in protected {
-            if p.canonicalize()
-                .is_ok_and(|p| p == real || p.starts_with(&real))
-            {
-                bail!(
-                    "--overwrite refuses to remove {}: it holds {} (the current, home or case file's folder); choose another --out",
-                    dir.display(),
-                    p.display()
-                );
-            }
-        }
-        let marker = std::fs::read_to_string(dir.join(MARKER)).map_err(|_| {
-            anyhow::anyhow!(
-                "--overwrite refuses to remove {}: fracseal did not make it (no {MARKER} file in it); remove it yourself or choose another --out",
-                dir.display()
-            )
-        })?;
-        // Markers of fracseal builds before this one name no folder.
-        if let Some(made_for) = marker.lines().find_map(|l| l.strip_prefix("folder: ")) {
-            ensure!(
-                Path::new(made_for) == real,
-                "--overwrite refuses to remove {}: its {MARKER} was written for {made_for} (copied or moved here); remove the folder yourself or choose another --out",
-                dir.display()
-            );
-        }
-        let foreign = foreign_entries(dir)?;
-        ensure!(
-            foreign.is_empty(),
-            "--overwrite refuses to remove {}: it holds files fracseal did not write: {}; move them out (or remove the folder yourself) and run again",
-            dir.display(),
-            foreign.join(", ")
-        );
-        if let Some((sub, h)) = live_lock_under(dir, 2) {
-            bail!(
-                "--overwrite refuses to remove {}: {} is in use by {}; wait for it to end or stop it",
-                dir.display(),
-                sub.display(),
-                h.describe()
-            );
-        }
-        for p in entries {
-            let removed = if p.is_dir() && !p.is_symlink() {
-                std::fs::remove_dir_all(&p)
-            } else {
-                std::fs::remove_file(&p)
-            };
-            removed.with_context(|| format!("clearing {}", p.display()))?;
-        }
-    }
-    write_atomic(&dir.join(MARKER), marker_text(&real).as_bytes())?;
-    Ok(lock)
-}
-
-/// `path` as one shell word: as it is where that is safe, else in single quotes (a `'`
-/// inside as `'\''`), so a hint like `fracseal run --resume DIR` can be pasted.
-pub fn shell_quote(path: &Path) -> String {
-    let s = path.display().to_string();
-    let safe = |c: char| c.is_ascii_alphanumeric() || "_./-+=:,@%".contains(c);
-    if !s.is_empty() && s.chars().all(safe) {
-        s
-    } else {
-        format!("'{}'", s.replace('\'', "'\\''"))
-    }
-}
-
 /// Append a line, stamped with the time, to `dir`/run.log.
 pub fn log_line(dir: &Path, line: &str) -> Result<()> {
     crate::io::append(
@@ -345,14 +109,13 @@ pub fn log_line(dir: &Path, line: &str) -> Result<()> {
 
 impl ResultsFolder {
     /// Create `dir` (see [`claim_folder`]; `case_file`'s folder is never removed) and write
-    /// the resolved case. `info` goes into the summary as is (backends, versions, case
-    /// hash...).
+    /// the resolved case. `info` goes into the summary (backends, versions, case hash...).
     pub fn create(
         dir: &Path,
         case: &Case,
         case_file: Option<&Path>,
         overwrite: bool,
-        info: Value,
+        info: RunInfo,
     ) -> Result<Self> {
         let lock = claim_folder(dir, overwrite, case_file)?;
         std::fs::create_dir_all(dir.join("vtk"))
@@ -386,7 +149,7 @@ impl ResultsFolder {
     /// `lock` is the folder's, taken by the caller before it read the checkpoint.
     pub fn reopen(
         dir: &Path,
-        info: Value,
+        info: RunInfo,
         state: FolderState,
         lock: crate::io::lock::FolderLock,
     ) -> Result<Self> {
@@ -485,6 +248,10 @@ impl ResultsFolder {
     pub fn dir(&self) -> &Path {
         &self.dir
     }
+    /// The run's info, as its summary says it (a checkpoint carries the resumes' record on).
+    pub fn info(&self) -> &RunInfo {
+        &self.info
+    }
     pub fn rows(&self) -> &[Row] {
         &self.rows
     }
@@ -581,24 +348,14 @@ impl ResultsFolder {
         self.side_views.push(view);
     }
 
+    /// The summary of the run as it stands (see [`super::summary::compose`]).
     fn write_summary(
         &self,
         status: &str,
         reason: Option<&str>,
         metrics: Option<Value>,
     ) -> Result<()> {
-        let mut s = json!({ "status": status, "heartbeat_utc": utc_now() });
-        if let Some(r) = reason {
-            s["reason"] = json!(r);
-        }
-        if let (Some(Value::Object(m)), Value::Object(o)) = (metrics, &mut s) {
-            o.extend(m);
-        }
-        if let (Value::Object(info), Value::Object(o)) = (&self.info, &mut s) {
-            for (k, v) in info {
-                o.insert(k.clone(), v.clone());
-            }
-        }
+        let s = super::summary::compose(status, reason, metrics, &self.info)?;
         write_atomic(
             &self.dir.join("summary.json"),
             serde_json::to_string_pretty(&s)?.as_bytes(),
@@ -606,7 +363,8 @@ impl ResultsFolder {
     }
 
     /// Close the folder: flush the series, draw the figures, write the summary with the metrics
-    /// and `extra` fields (wall time, step counts...). Returns the summary. Where a file
+    /// and the run's `end` (wall time, step counts...; none where the run never started).
+    /// Returns the summary. Where a file
     /// cannot be written (a full disk), the run ends partial instead, with the reason naming
     /// the file in summary.json and run.log as far as the disk allows, and the error.
     pub fn finish(
@@ -614,10 +372,10 @@ impl ResultsFolder {
         status: Status,
         criteria: &SealingCriteria,
         single_phase_dp: Option<f64>,
-        extra: Value,
+        end: Option<&RunEnd>,
         case: &Case,
     ) -> Result<Value> {
-        match self.write_final(&status, criteria, single_phase_dp, extra, case) {
+        match self.write_final(&status, criteria, single_phase_dp, end, case) {
             Ok(summary) => Ok(summary),
             Err(e) => {
                 let reason = match &status {
@@ -636,7 +394,7 @@ impl ResultsFolder {
         status: &Status,
         criteria: &SealingCriteria,
         single_phase_dp: Option<f64>,
-        extra: Value,
+        end: Option<&RunEnd>,
         case: &Case,
     ) -> Result<Value> {
         let csv = self.dir.join("timeseries.csv");
@@ -662,7 +420,9 @@ impl ResultsFolder {
                 case.particles.diameter,
             ));
         }
-        if let (Value::Object(o), Value::Object(e)) = (&mut m, extra) {
+        if let (Value::Object(o), Some(Value::Object(e))) =
+            (&mut m, end.map(serde_json::to_value).transpose()?)
+        {
             o.extend(e);
         }
         let title = if case.title.is_empty() {
@@ -726,47 +486,6 @@ pub fn run_parameters(case: &Case) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// b78a3a1: the marker was the same text everywhere, so a copied marker let `--overwrite`
-    /// wipe any folder, and a user's files in a results folder went with it unannounced.
-    #[test]
-    fn a_path_is_quoted_for_the_shell_only_where_it_needs_it() {
-        assert_eq!(shell_quote(Path::new("results/ci-1")), "results/ci-1");
-        assert_eq!(shell_quote(Path::new("o u t2")), "'o u t2'");
-        assert_eq!(shell_quote(Path::new("it's")), "'it'\\''s'");
-        assert_eq!(shell_quote(Path::new("$HOME/x")), "'$HOME/x'");
-    }
-
-    #[test]
-    fn an_overwrite_refuses_a_copied_marker_and_a_folder_with_a_users_files() {
-        let dir = tempfile::tempdir().unwrap();
-        let run = dir.path().join("run");
-        drop(claim_folder(&run, false, None).unwrap());
-        std::fs::write(run.join("summary.json"), "{}").unwrap();
-        // A user's notes beside the outputs: listed, and nothing is removed.
-        std::fs::write(run.join("notes.txt"), "mine").unwrap();
-        let e = claim_folder(&run, true, None).unwrap_err().to_string();
-        assert!(e.contains("files fracseal did not write: notes.txt"), "{e}");
-        assert!(run.join("notes.txt").is_file() && run.join("summary.json").is_file());
-        std::fs::remove_file(run.join("notes.txt")).unwrap();
-        // The marker copied into another folder does not make that one fracseal's.
-        let other = dir.path().join("other");
-        std::fs::create_dir(&other).unwrap();
-        std::fs::copy(run.join(MARKER), other.join(MARKER)).unwrap();
-        std::fs::write(other.join("case.toml"), "").unwrap();
-        let e = claim_folder(&other, true, None).unwrap_err().to_string();
-        assert!(e.contains("was written for"), "{e}");
-        assert!(other.join("case.toml").is_file());
-        // Its own folder is cleared (the lock apart, released after).
-        drop(claim_folder(&run, true, None).unwrap());
-        let left: Vec<_> = run
-            .read_dir()
-            .unwrap()
-            .flatten()
-            .map(|e| e.file_name())
-            .collect();
-        assert_eq!(left, [std::ffi::OsString::from(MARKER)]);
-    }
 
     /// The figure's parameter line says what was run, whatever the title says.
     #[test]
