@@ -198,10 +198,10 @@ fn sigint_during_the_start_up_leaves_nothing_to_resume() {
     std::fs::write(&case, text).unwrap();
     let out = dir.path().join("fine");
     let mut child = start(&case, &out, "1", &[]);
-    wait_for_run(&mut child, &out, "the results folder", 60, || {
-        out.join("summary.json").is_file()
-    });
-    std::thread::sleep(Duration::from_millis(300));
+    // The run's first line in run.log is written just before its start-up begins.
+    let started =
+        || std::fs::read_to_string(out.join("run.log")).is_ok_and(|l| l.contains(" run of "));
+    wait_for_run(&mut child, &out, "the run's start in run.log", 120, started);
     let log = std::fs::read_to_string(out.join("run.log")).unwrap();
     assert!(
         !log.contains("coupling starts"),
