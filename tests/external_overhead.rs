@@ -83,7 +83,7 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
     c.insert_particles(&bed).unwrap();
     let t = Instant::now();
     c.step().unwrap();
-    let first = c.particle_solver().exchange_timing().unwrap();
+    let first = c.particle_solver().external().unwrap().exchange;
     println!(
         "first step (creates the particles): exchange {:.1} ms, LIGGGHTS loop {:.1} ms",
         1e3 * first.exchange_s(),
@@ -94,7 +94,7 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
     }
     let wall = t.elapsed().as_secs_f64();
     let n = c.state().particles.len();
-    let all = c.particle_solver().exchange_timing().unwrap();
+    let all = c.particle_solver().external().unwrap().exchange;
     println!(
         "whole run incl. the first step: exchange {:.2} % of the loop",
         100.0 * all.exchange_s() / all.solver_s
@@ -117,7 +117,7 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
     let mut ins = ExchangeTiming::default();
     let mut plain = ins;
     for k in 0..6u64 {
-        let t0 = c.particle_solver().exchange_timing().unwrap();
+        let t0 = c.particle_solver().external().unwrap().exchange;
         let insert = k % 2 == 0;
         if insert {
             c.insert_particles(&[NewParticle {
@@ -129,7 +129,7 @@ fn liggghts_exchange_is_under_10_percent_of_its_step_at_5000_particles() {
             .unwrap();
         }
         c.step().unwrap();
-        let t1 = c.particle_solver().exchange_timing().unwrap();
+        let t1 = c.particle_solver().external().unwrap().exchange;
         let sum = if insert { &mut ins } else { &mut plain };
         let step = zip(&t1, &t0, 1, |a, b| a - b);
         *sum = zip(sum, &step, sum.steps + 1, |a, b| a + b);

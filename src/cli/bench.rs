@@ -575,7 +575,8 @@ fn measure_exchange(
     c.insert_particles(&bed)?;
     let timing = |c: &Coupler| {
         c.particle_solver()
-            .exchange_timing()
+            .external()
+            .map(|e| e.exchange)
             .context("the LIGGGHTS backend reports no exchange timing")
     };
     let zero = fracseal::timing::ExchangeTiming::default();
@@ -608,7 +609,7 @@ fn measure_exchange(
         first_step: ExchangeFigures::new(&(first - zero)),
         without_insertion: ExchangeFigures::new(&(plain - first)),
         with_insertion: ExchangeFigures::new(&(inserting - plain)),
-        liggghts_version: c.particle_solver().version(),
+        liggghts_version: c.particle_solver().external().and_then(|e| e.version),
         cpu: cpu_model(),
         logical_cpus: std::thread::available_parallelism().map_or(1, |n| n.get()),
     })

@@ -76,7 +76,8 @@ fn balance(args: &EnergyBenchArgs, dem_step: &str) -> Result<Balance> {
     }
     let ledger = c
         .particle_solver()
-        .energy_ledger()
+        .diagnostics()
+        .and_then(|d| d.energy_ledger())
         .context("the ledger went off")?;
     let diameter = case.particles.diameter;
     Ok(Balance {

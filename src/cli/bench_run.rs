@@ -137,7 +137,8 @@ fn time_liggghts_steps(
     c.step()?; // creates the particles in LIGGGHTS and sets its run up
     let t0 = c
         .particle_solver()
-        .exchange_timing()
+        .external()
+        .map(|e| e.exchange)
         .context("the LIGGGHTS backend reports no exchange timing")?;
     let n0 = c.state().particles.len();
     let start = Instant::now();
@@ -145,7 +146,7 @@ fn time_liggghts_steps(
         c.step()?;
     }
     let seconds = start.elapsed().as_secs_f64();
-    let t1 = c.particle_solver().exchange_timing().unwrap_or_default();
+    let t1 = c.particle_solver().external().unwrap_or_default().exchange;
     let n1 = c.state().particles.len();
     anyhow::ensure!(
         n1 + 100 >= n0,
@@ -164,7 +165,7 @@ fn time_liggghts_steps(
     let native_particle_steps =
         (native.particles * native.dem_steps_per_coupling_step * args.steps) as f64;
     Ok(LiggghtsFigures {
-        version: c.particle_solver().version(),
+        version: c.particle_solver().external().and_then(|e| e.version),
         particles: n1,
         seconds,
         wall_per_coupling_step_s: seconds / args.steps as f64,

@@ -7,6 +7,7 @@ pub mod native;
 pub mod packing;
 
 use crate::Vec3;
+pub use native::DemDiagnostics;
 
 /// A particle the coupler asks the solver to create.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -54,7 +55,17 @@ pub struct CouplingForces {
     pub explicit_force: Vec<Vec3>,
 }
 
-/// A particle backend.
+/// What an external particle program reports ([`ParticleSolver::external`]).
+#[derive(Debug, Clone, Default)]
+pub struct ExternalReport {
+    /// The program's version as it reports it (None where it did not).
+    pub version: Option<String>,
+    /// Time spent on the exchange with it.
+    pub exchange: crate::timing::ExchangeTiming,
+}
+
+/// A particle backend: what the coupler drives (insert, remove, set_coupling, advance, state,
+/// checkpoints), and the backend's reports beside it.
 pub trait ParticleSolver {
     /// "native" or "liggghts".
     fn name(&self) -> &'static str;
@@ -67,44 +78,6 @@ pub trait ParticleSolver {
     /// Advance `steps` DEM steps of `dt` seconds.
     fn advance(&mut self, dt: f64, steps: usize) -> anyhow::Result<()>;
     fn state(&self) -> ParticleState<'_>;
-    /// Per particle, in the order of `state()`: the contact and wall force of the last force
-    /// evaluation, N (None where the backend does not expose it: LIGGGHTS).
-    fn contact_force(&self) -> Option<&[Vec3]> {
-        None
-    }
-    /// Per particle: the fluid's force at the particle's current velocity, K (u - v) + F, N,
-    /// from the coupling forces last set (None where the backend does not expose it).
-    fn fluid_force(&self) -> Option<Vec<Vec3>> {
-        None
-    }
-    /// Seconds in the DEM's own phases so far, named (empty where the backend does not time
-    /// them), and its particle-particle and particle-wall contacts now.
-    fn dem_phases(&self) -> Vec<(&'static str, f64)> {
-        Vec::new()
-    }
-    fn contact_counts(&self) -> Option<(usize, usize)> {
-        None
-    }
-    /// Sleeping (the native DEM, where it is on): particles asleep now and the sub-step
-    /// counts so far (None where the backend does not sleep).
-    fn sleep_counts(&self) -> Option<(usize, native::SleepCounts)> {
-        None
-    }
-    /// Per particle, in the order of `state()`: whether it is asleep (None where the backend
-    /// cannot sleep; the native DEM answers with sleeping off too, all false).
-    fn asleep(&self) -> Option<Vec<bool>> {
-        None
-    }
-    /// Keep the contact energy ledger from now on, from zero (`on`), or stop; false where
-    /// the backend keeps none (the native DEM does: `native::EnergyLedger`).
-    fn set_energy_ledger(&mut self, _on: bool) -> bool {
-        false
-    }
-    /// The ledger's sums since it was switched on.
-    fn energy_ledger(&self) -> Option<native::EnergyLedger> {
-        None
-    }
-    /// The external program's version as it reports it (None for the native DEM).
     /// Whether [`ParticleSolver::save_checkpoint`] works on this backend.
     fn checkpoints(&self) -> bool {
         false
@@ -129,11 +102,24 @@ pub trait ParticleSolver {
             self.name()
         )
     }
-    fn version(&self) -> Option<String> {
+
+    // What a backend reports beside its state, for the outputs and the measurements; the
+    // coupler reads none of it.
+
+    /// The native DEM's report on its inside: per-particle contact and fluid forces, phase
+    /// times, contact and sleep counts, the energy ledger (None for the other backends).
+    fn diagnostics(&self) -> Option<DemDiagnostics<'_>> {
         None
     }
-    /// Time spent on the exchange with an external program (None for the native DEM).
-    fn exchange_timing(&self) -> Option<crate::timing::ExchangeTiming> {
+    /// Keep the contact energy ledger from now on, from zero (`on`), or stop; false where
+    /// the backend keeps none (the native DEM does: its sums are in
+    /// [`DemDiagnostics::energy_ledger`]).
+    fn set_energy_ledger(&mut self, _on: bool) -> bool {
+        false
+    }
+    /// An external program's report: its version and the time of the exchange with it (None
+    /// for the native DEM).
+    fn external(&self) -> Option<ExternalReport> {
         None
     }
 }

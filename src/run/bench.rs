@@ -73,7 +73,13 @@ pub fn measure(case: &Case, from: &BedStart, steps: usize, threads: usize) -> Re
                 c.step()?;
             }
         }
-        let (p0, d0) = (c.phase_seconds(), c.particle_solver().dem_phases());
+        let (p0, d0) = (
+            c.phase_seconds(),
+            c.particle_solver()
+                .diagnostics()
+                .map(|d| d.phases())
+                .unwrap_or_default(),
+        );
         let mut sealing_s = 0.0;
         let start = Instant::now();
         for _ in 0..steps {
@@ -84,9 +90,18 @@ pub fn measure(case: &Case, from: &BedStart, steps: usize, threads: usize) -> Re
             sealing_s += t.elapsed().as_secs_f64();
         }
         let seconds = start.elapsed().as_secs_f64();
-        let (p1, d1) = (c.phase_seconds(), c.particle_solver().dem_phases());
+        let (p1, d1) = (
+            c.phase_seconds(),
+            c.particle_solver()
+                .diagnostics()
+                .map(|d| d.phases())
+                .unwrap_or_default(),
+        );
         let n = c.state().particles.len();
-        let (pairs, walls) = c.particle_solver().contact_counts().unwrap_or((0, 0));
+        let (pairs, walls) = c
+            .particle_solver()
+            .diagnostics()
+            .map_or((0, 0), |d| d.contact_counts());
         let share = |x: f64| x / seconds;
         let mut phases = vec![
             (
@@ -116,7 +131,11 @@ pub fn measure(case: &Case, from: &BedStart, steps: usize, threads: usize) -> Re
             + (p1.insertion_s - p0.insertion_s);
         let cell_s = (p1.cell_fields_s - p0.cell_fields_s) + (p1.fluid_s - p0.fluid_s);
         let particle_steps = (n * steps_per * steps).max(1) as f64;
-        let asleep = c.particle_solver().sleep_counts().map_or(0, |c| c.0);
+        let asleep = c
+            .particle_solver()
+            .diagnostics()
+            .and_then(|d| d.sleep_counts())
+            .map_or(0, |c| c.0);
         Ok(Figures {
             sleep: case.particles.sleep,
             asleep_share: asleep as f64 / n.max(1) as f64,

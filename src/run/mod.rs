@@ -449,9 +449,9 @@ fn run_on_current_pool(
     }
     let mut extra = json!({
         "fluid_version": coupler.fluid().version(),
-        "particle_version": coupler.particle_solver().version(),
+        "particle_version": coupler.particle_solver().external().and_then(|e| e.version),
         "fluid_exchange": coupler.fluid().exchange_timing().map(|t| t.to_json()),
-        "particle_exchange": coupler.particle_solver().exchange_timing().map(|t| t.to_json()),
+        "particle_exchange": coupler.particle_solver().external().map(|e| e.exchange.to_json()),
         "wall_time_s": wall,
         "coupling_steps": steps,
         "simulated_time_s": rec.time,
@@ -465,7 +465,10 @@ fn run_on_current_pool(
     if !checkpointer.resumed_at_steps.is_empty() {
         extra["resumed_at_steps"] = json!(checkpointer.resumed_at_steps);
     }
-    let sleep = coupler.particle_solver().sleep_counts();
+    let sleep = coupler
+        .particle_solver()
+        .diagnostics()
+        .and_then(|d| d.sleep_counts());
     extra["sleep"] = json!(sleep.is_some());
     if let Some((_, c)) = sleep {
         let share = |k: u64| k as f64 / c.particle_steps.max(1) as f64;
@@ -826,7 +829,12 @@ fn time_loop(
                     outlet_flow_m3_s: means.outlet_flow,
                     cumulative_loss_m3: record.cumulative_loss,
                     particles_in_fracture: record.particles_in_fracture,
-                    particles_asleep: step.state.solver.sleep_counts().map(|c| c.0),
+                    particles_asleep: step
+                        .state
+                        .solver
+                        .diagnostics()
+                        .and_then(|d| d.sleep_counts())
+                        .map(|c| c.0),
                     // The seal columns: all of them from the monitor's sample.
                     ..Row::default()
                 };

@@ -531,8 +531,16 @@ impl ResultsFolder {
         let p = &s.particles;
         let flag = |id: &u64| if immobile.contains(id) { 1.0 } else { 0.0 };
         let coordination = coordination_numbers(p);
-        let contact = s.solver.contact_force().filter(|f| f.len() == p.len());
-        let fluid = s.solver.fluid_force().filter(|f| f.len() == p.len());
+        let contact = s
+            .solver
+            .diagnostics()
+            .map(|d| d.contact_force())
+            .filter(|f| f.len() == p.len());
+        let fluid = s
+            .solver
+            .diagnostics()
+            .map(|d| d.fluid_force())
+            .filter(|f| f.len() == p.len());
         let mut arrays = vec![
             Array::Vectors("velocity", p.velocity),
             Array::Scalars("speed", p.velocity.iter().map(|v| v.norm()).collect()),
@@ -546,7 +554,12 @@ impl ResultsFolder {
                 coordination.iter().map(|&c| c as f64).collect(),
             ),
         ];
-        if let Some(a) = s.solver.asleep().filter(|a| a.len() == p.len()) {
+        if let Some(a) = s
+            .solver
+            .diagnostics()
+            .map(|d| d.asleep())
+            .filter(|a| a.len() == p.len())
+        {
             let flags = a.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
             arrays.push(Array::Scalars("asleep", flags));
         }

@@ -83,7 +83,9 @@ pub mod setup;
 pub use generate::generate;
 pub use setup::{Friction, Setup, Standalone, Wall};
 
-use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
+use crate::particles::{
+    CouplingForces, ExternalReport, NewParticle, ParticleSolver, ParticleState,
+};
 use crate::timing::ExchangeTiming;
 use crate::Vec3;
 use anyhow::{bail, ensure, Context, Result};
@@ -852,18 +854,17 @@ impl ParticleSolver for LiggghtsSolver {
         Ok(())
     }
 
-    fn version(&self) -> Option<String> {
-        self.proc.version.clone()
-    }
-
-    /// LIGGGHTS's solve is its own `Loop time` summed from its log; the handshake is the rest
-    /// of the wait for its state dump (reading the pipes, `create_atoms`, `pre yes` set-up,
-    /// the dump itself).
-    fn exchange_timing(&self) -> Option<ExchangeTiming> {
+    /// LIGGGHTS's version as it reports it; in the exchange's time, LIGGGHTS's solve is its
+    /// own `Loop time` summed from its log, and the handshake is the rest of the wait for its
+    /// state dump (reading the pipes, `create_atoms`, `pre yes` set-up, the dump itself).
+    fn external(&self) -> Option<ExternalReport> {
         let mut t = self.timing;
         t.solver_s = self.proc.loop_time_s;
         t.handshake_s = (self.wait_s - t.solver_s).max(0.0);
-        Some(t)
+        Some(ExternalReport {
+            version: self.proc.version.clone(),
+            exchange: t,
+        })
     }
 
     fn state(&self) -> ParticleState<'_> {

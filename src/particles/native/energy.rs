@@ -29,13 +29,16 @@
 //! part: it appears in `unbooked_j`.
 //!
 //! The ledger evaluates every contact a second time, before the kernel does, from the same
-//! state with its own copy of the history (the kernel's results are not touched, bit for bit),
-//! and it runs the step as separate passes: it is a measurement, several times slower than a
-//! plain run.
+//! state with its own copy of the history (the kernel's results are not touched, bit for bit).
+//! It watches the solver's one step loop (step.rs), which runs each step as separate passes
+//! for it, the half kicks one by one ([`NativeDem::watched_step`]): it is a measurement,
+//! several times slower than a plain run.
 
 use super::contact::{hertz_contact, Contact, ContactLaw, Other, Walls};
+use super::integrate::{self, Then};
 use super::neighbours::NeighbourList;
 use super::state::Particles;
+use super::NativeDem;
 use crate::physics::contact::pair_effective;
 use crate::Vec3;
 
@@ -159,7 +162,9 @@ pub(crate) struct Ledger {
     /// order, evaluated as the kernel did).
     pub current: bool,
     /// The Hertz and spring energies of the last evaluation.
-    pub stored: (f64, f64),
+    stored: (f64, f64),
+    /// Those when the current advance began.
+    stored_at_start: (f64, f64),
     /// The velocities and spins before the current half kick.
     v_before: Vec<Vec3>,
     omega_before: Vec<Vec3>,
@@ -252,6 +257,20 @@ impl Ledger {
         stored
     }
 
+    /// At the start of an advance's steps, after the evaluation of the contacts as they are:
+    /// remember what they hold.
+    pub fn begin(&mut self) {
+        self.stored_at_start = self.stored;
+    }
+
+    /// At the end of an advance's steps: book the change of the elastic energies over it.
+    pub fn end(&mut self) {
+        let (stored, at_start) = (self.stored, self.stored_at_start);
+        self.sums.normal_elastic_change_j += stored.0 - at_start.0;
+        self.sums.tangential_spring_change_j += stored.1 - at_start.1;
+        self.sums.elastic_now_j = stored.0 + stored.1;
+    }
+
     /// Remember the velocities before a half kick, to weigh its work against (module docs);
     /// the buffers are kept between kicks.
     pub fn before_kick(&mut self, p: &Particles) {
@@ -283,5 +302,47 @@ impl Ledger {
             s.kinetic_change_j += 0.5 * m * (v1.norm_squared() - v0.norm_squared())
                 + 0.5 * inertia * (w1.norm_squared() - w0.norm_squared());
         }
+    }
+}
+
+impl NativeDem {
+    /// Evaluate every contact into the ledger's parts ([`Ledger::evaluate`]).
+    pub(super) fn evaluate_ledger(&self, l: &mut Ledger, dt_shear: f64) {
+        l.evaluate(
+            &self.p,
+            &self.nl,
+            &self.pair_law,
+            &self.walls,
+            &self.wall_law,
+            dt_shear,
+        );
+    }
+
+    /// One step of the step loop as the ledger watches it: every contact evaluated by the
+    /// ledger before the kernel computes it, the contacts and forces as the split form of a
+    /// step computes them, then each half kick of `then` on its own so that its work can be
+    /// booked: the same passes in the same order as the split step. Returns the largest
+    /// squared displacement after a drift (else 0).
+    pub(super) fn watched_step(
+        &mut self,
+        l: &mut Ledger,
+        dt: f64,
+        then: Then,
+        parallel: bool,
+    ) -> f64 {
+        let (h, gravity) = (0.5 * dt, self.settings.gravity);
+        self.evaluate_ledger(l, dt);
+        self.split_step(dt, dt, Then::Nothing, parallel);
+        l.before_kick(&self.p);
+        integrate::kick_pass(&mut self.p, &self.kick, dt, Then::Kick, parallel, false);
+        l.book(&self.p, h, gravity);
+        let mut d2 = 0.0;
+        if then == Then::KickDrift {
+            l.before_kick(&self.p);
+            d2 = integrate::kick_drift(&mut self.p, &self.kick, dt, parallel, false);
+            l.book(&self.p, h, gravity);
+        }
+        l.sums.sub_steps += 1;
+        d2
     }
 }
