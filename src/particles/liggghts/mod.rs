@@ -75,11 +75,14 @@
 //! under CFDEM too. The explicit drag needs dt below about twice m/K (DESIGN.md section 3).
 
 pub mod bench;
+mod checkpoint;
 pub mod exchange;
 pub mod generate;
 pub mod process;
+mod run;
 pub mod setup;
 
+pub use checkpoint::{RESTART_FILE, STATE_FILE};
 pub use generate::generate;
 pub use setup::{Friction, Setup, Standalone, Wall};
 
@@ -88,15 +91,14 @@ use crate::particles::{
 };
 use crate::timing::ExchangeTiming;
 use crate::Vec3;
-use anyhow::{bail, ensure, Context, Result};
-use exchange::{DumpRow, Pipes, StatePipe, DUMP_COLUMNS, PIPES, STATE_PIPE};
-use generate::{num, EXCHANGE_DIR, RESUME_INPUT};
+use anyhow::{bail, Context, Result};
+use exchange::{Pipes, StatePipe, STATE_PIPE};
+use generate::{EXCHANGE_DIR, RESUME_INPUT};
 use process::Process;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap, HashSet};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Driver options.
 #[derive(Debug, Clone)]
@@ -289,164 +291,6 @@ impl LiggghtsSolver {
             .filter_map(|(&tag, id)| self.coupling.get(id).map(|c| (tag, *c)))
             .collect()
     }
-
-    /// LIGGGHTS's restart file of its state now, moved to `target` (see
-    /// [`ParticleSolver::save_checkpoint`]).
-    fn write_restart(&mut self, target: &Path) -> Result<()> {
-        let local = self.dir.join(LOCAL_RESTART);
-        if local.exists() {
-            std::fs::remove_file(&local)
-                .with_context(|| format!("cannot remove the stale {}", local.display()))?;
-        }
-        self.proc.send(&format!(
-            "write_restart {LOCAL_RESTART}\nwrite_dump all custom {EXCHANGE_DIR}/{STATE_PIPE} {DUMP_COLUMNS}"
-        ))?;
-        let timeout = self.options.timeout;
-        self.state_pipe
-            .wait(&mut self.proc, timeout, "write its restart file")?;
-        let rows = self.state_pipe.finish(&mut self.proc, timeout)?;
-        self.proc.refresh();
-        if let Some(tag) = unknown_tag(&rows, &self.id_of) {
-            bail!(
-                "LIGGGHTS holds atom tag {tag} that fracseal never created, at the checkpoint (tag bookkeeping broke)"
-            );
-        }
-        let size = std::fs::metadata(&local).map(|m| m.len()).unwrap_or(0);
-        ensure!(
-            size > 0,
-            "LIGGGHTS wrote no restart file {} (log: {})",
-            local.display(),
-            self.dir.join("log.liggghts").display()
-        );
-        // The LIGGGHTS folder and the checkpoint lie in one results folder, so a rename
-        // normally does; a copy where they are on different file systems.
-        if std::fs::rename(&local, target).is_err() {
-            std::fs::copy(&local, target).with_context(|| {
-                format!("cannot copy {} to {}", local.display(), target.display())
-            })?;
-            let _ = std::fs::remove_file(&local);
-        }
-        Ok(())
-    }
-
-    /// Replace the local state by the dump's rows.
-    fn read_state(&mut self, rows: Vec<DumpRow>) -> Result<()> {
-        let mut by_id: Vec<(u64, DumpRow)> = Vec::with_capacity(rows.len());
-        for row in rows {
-            let Some(&id) = self.id_of.get(&row.tag) else {
-                bail!(
-                    "LIGGGHTS holds atom tag {} that fracseal never created (tag bookkeeping broke)",
-                    row.tag
-                );
-            };
-            by_id.push((id, row));
-        }
-        // Tags missing from the dump left the box (a dump lists each tag once, so equal
-        // counts mean none is missing).
-        let mut gone: Vec<u64> = Vec::new();
-        if by_id.len() != self.id_of.len() {
-            let mut seen: Vec<u64> = by_id.iter().map(|(_, r)| r.tag).collect();
-            seen.sort_unstable();
-            gone = self
-                .id_of
-                .keys()
-                .filter(|t| seen.binary_search(t).is_err())
-                .copied()
-                .collect();
-        }
-        for tag in gone {
-            let id = self.id_of.remove(&tag).expect("listed");
-            self.tag_of.remove(&id);
-            self.coupling.remove(&id);
-            self.lost.push(id);
-        }
-        // Divergence: LIGGGHTS writes nan/inf for a particle that blew up.
-        if let Some((id, row)) = by_id.iter().find(|(_, r)| {
-            !(r.position
-                .iter()
-                .chain(r.velocity.iter())
-                .chain(r.omega.iter()))
-            .all(|x| x.is_finite())
-        }) {
-            return Err(self.proc.failure(&format!(
-                "LIGGGHTS diverged: particle {id} (tag {}) has a non-finite state (x {:?}, v {:?})",
-                row.tag, row.position, row.velocity
-            )));
-        }
-        by_id.sort_by_key(|(id, _)| *id);
-        // Check the id map: each particle must keep the radius it was created with.
-        for (id, row) in &by_id {
-            if let Some(i) = self.index_of(*id) {
-                let r = self.radius[i];
-                if (row.radius - r).abs() > 1e-9 * r {
-                    bail!(
-                        "LIGGGHTS atom {} (fracseal id {id}) has radius {} where {r} was set: tag bookkeeping broke",
-                        row.tag,
-                        row.radius
-                    );
-                }
-            }
-        }
-        self.id = by_id.iter().map(|(id, _)| *id).collect();
-        self.position = by_id.iter().map(|(_, r)| r.position).collect();
-        self.velocity = by_id.iter().map(|(_, r)| r.velocity).collect();
-        self.omega = by_id.iter().map(|(_, r)| r.omega).collect();
-        self.radius = by_id.iter().map(|(_, r)| r.radius).collect();
-        Ok(())
-    }
-}
-
-/// The files of a LIGGGHTS checkpoint, in the checkpoint's `particles/` folder: LIGGGHTS's
-/// own restart file and fracseal's side of the backend.
-pub const RESTART_FILE: &str = "liggghts.restart";
-pub const STATE_FILE: &str = "liggghts.bin";
-/// The restart file's name inside the LIGGGHTS folder, where LIGGGHTS writes and reads it: a
-/// relative name its parser takes whole (a results folder may have blanks in its path).
-const LOCAL_RESTART: &str = "checkpoint.restart";
-
-/// A tag in the dump `rows` that `id_of` does not map, if any. Fewer tags are fine: LIGGGHTS
-/// drops an atom already outside its box when it writes a restart file (as at its next
-/// neighbour-list build), and the next state dump reports it lost as usual.
-fn unknown_tag(rows: &[DumpRow], id_of: &BTreeMap<u64, u64>) -> Option<u64> {
-    rows.iter().map(|r| r.tag).find(|t| !id_of.contains_key(t))
-}
-
-/// Whether a resume of `saved` restarts LIGGGHTS from the restart file (it holds atoms).
-fn fresh_is_restarted(saved: &Saved) -> bool {
-    !saved.id_of.is_empty()
-}
-
-/// fracseal's side of the backend in a checkpoint (`liggghts.bin`); LIGGGHTS's side is its
-/// restart file.
-#[derive(Serialize, Deserialize)]
-struct Saved {
-    /// The set-up it was made for, to refuse a checkpoint of another box or material.
-    box_lo: Vec3,
-    box_hi: Vec3,
-    density: f64,
-    liggghts_version: Option<String>,
-    dt: f64,
-    first_run: bool,
-    force_pre: bool,
-    tag_of: HashMap<u64, u64>,
-    id_of: BTreeMap<u64, u64>,
-    used: HashSet<u64>,
-    pending_delete: Vec<u64>,
-    pending_create: Vec<(u64, NewParticle)>,
-    coupling: HashMap<u64, Coupling>,
-    lost: Vec<u64>,
-    id: Vec<u64>,
-    position: Vec<Vec3>,
-    velocity: Vec<Vec3>,
-    omega: Vec<Vec3>,
-    radius: Vec<f64>,
-    runs: usize,
-    liggghts_step: u64,
-    binned_radius: f64,
-    timing: ExchangeTiming,
-    wait_s: f64,
-    loop_time_s: f64,
-    loop_runs: u64,
 }
 
 impl ParticleSolver for LiggghtsSolver {
@@ -567,291 +411,21 @@ impl ParticleSolver for LiggghtsSolver {
     }
 
     fn advance(&mut self, dt: f64, steps: usize) -> Result<()> {
-        if !(dt.is_finite() && dt > 0.0) {
-            bail!("DEM step must be positive, got {dt}");
-        }
-        let t0 = Instant::now();
-        let mut cmd = String::new();
-        let mut pre = self.first_run || self.options.always_pre;
-        if (dt - self.dt).abs() > 1e-12 * self.dt {
-            let _ = writeln!(cmd, "timestep {}", num(dt));
-            self.dt = dt;
-            pre = true;
-        }
-        if !self.pending_delete.is_empty() {
-            cmd.push_str("group del id");
-            for id in std::mem::take(&mut self.pending_delete) {
-                let tag = self.tag_of.remove(&id).expect("alive ids have tags");
-                self.id_of.remove(&tag);
-                let _ = write!(cmd, " {tag}");
-            }
-            cmd.push_str("\ndelete_atoms group del compress no\n");
-            pre = true;
-        }
-        let mut resize_bins = false;
-        for (id, p) in std::mem::take(&mut self.pending_create) {
-            let tag = self.next_tag();
-            self.tag_of.insert(id, tag);
-            self.id_of.insert(tag, id);
-            let (x, v) = (p.position, p.velocity);
-            let _ = writeln!(
-                cmd,
-                "create_atoms 1 single {} {} {} units box\nset atom {tag} diameter {} density {} vx {} vy {} vz {}",
-                num(x.x),
-                num(x.y),
-                num(x.z),
-                num(2.0 * p.radius),
-                num(self.density),
-                num(v.x),
-                num(v.y),
-                num(v.z)
-            );
-            pre = true;
-            if p.radius > self.binned_radius {
-                self.binned_radius = p.radius;
-                resize_bins = true;
-            }
-        }
-        if resize_bins {
-            // Bins as wide as the neighbour cut-off, twice LIGGGHTS's default (module docs).
-            let _ = writeln!(
-                cmd,
-                "neigh_modify binsize {}",
-                num(2.0 * self.binned_radius + self.setup.skin)
-            );
-        }
-        if self.tag_of.is_empty() {
-            // LIGGGHTS cannot run without atoms ("Atom sorting has bin size = 0.0"), and
-            // there is nothing to move: send the deletions, keep the step for the next run.
-            if !cmd.is_empty() {
-                self.proc.send(&cmd)?;
-            }
-            self.force_pre = true;
-            self.id.clear();
-            self.position.clear();
-            self.velocity.clear();
-            self.omega.clear();
-            self.radius.clear();
-            return Ok(());
-        }
-        if std::mem::take(&mut self.force_pre) {
-            pre = true;
-        }
-        let _ = writeln!(cmd, "next {}", PIPES.join(" "));
-        let _ = writeln!(
-            cmd,
-            "run {steps} pre {} post no",
-            if pre { "yes" } else { "no" }
-        );
-        // Binary (the name ends in .bin): raw doubles, exact, and no formatting on either
-        // side. Unsorted: read_state orders by id itself. Into the state pipe, which
-        // fracseal reads as LIGGGHTS writes.
-        let _ = writeln!(
-            cmd,
-            "write_dump all custom {EXCHANGE_DIR}/{STATE_PIPE} {DUMP_COLUMNS}"
-        );
-        self.proc.send(&cmd)?;
-        let rows = self.coupling_rows();
-        let comp: [fn(&Coupling) -> f64; PIPES.len()] = [|c| c.k, |c| c.g.x, |c| c.g.y, |c| c.g.z];
-        let block = |i: usize| {
-            let get = comp[i];
-            exchange::atomfile_block(rows.iter().map(|(t, c)| (*t, get(c))))
-        };
-        let timeout = self.options.timeout;
-        self.pipes.write_blocks(block, &mut self.proc, timeout)?;
-        let t1 = Instant::now();
-        let work = steps as f64 * (self.tag_of.len().max(1)) as f64;
-        let limit =
-            timeout + Duration::from_secs_f64(work * self.options.seconds_per_particle_step);
-        self.state_pipe
-            .wait(&mut self.proc, limit, "finish the run")?;
-        let t2 = Instant::now();
-        self.first_run = false;
-        self.runs += 1;
-        self.liggghts_step += steps as u64;
-        let rows = self.state_pipe.finish(&mut self.proc, timeout)?;
-        self.read_state(rows)?;
-        self.proc.refresh();
-        self.timing.steps += 1;
-        self.timing.write_s += (t1 - t0).as_secs_f64();
-        self.wait_s += (t2 - t1).as_secs_f64();
-        self.timing.read_s += t2.elapsed().as_secs_f64();
-        Ok(())
+        self.run(dt, steps)
     }
 
     fn checkpoints(&self) -> bool {
         true
     }
 
-    /// LIGGGHTS writes a restart file (`write_restart`: atoms in their order with tags, x,
-    /// v, omega, radius and density, the timestep, and the per-atom data of its fixes: the
-    /// pair's contact histories, each mesh's contact tracker, the primitive walls'
-    /// histories); fracseal adds its own side (the tag maps, used ids, pending creations and
-    /// deletions, the coupling data, the run flags, the neighbour-bin radius and the state
-    /// arrays). A state dump sent after `write_restart` marks its end: LIGGGHTS runs its
-    /// commands in order, so once the dump arrives the restart file is complete and closed,
-    /// and the dump's tags must be the ones fracseal holds.
+    /// LIGGGHTS's restart file and fracseal's side (checkpoint.rs).
     fn save_checkpoint(&mut self, dir: &Path) -> Result<()> {
-        // An empty LIGGGHTS has no per-atom data, and refuses to write a restart file once
-        // its atoms are gone ("Atom types must start from 1"): fracseal's side is all.
-        if !self.id_of.is_empty() {
-            self.write_restart(&dir.join(RESTART_FILE))?;
-        }
-        let saved = Saved {
-            box_lo: self.setup.box_lo,
-            box_hi: self.setup.box_hi,
-            density: self.density,
-            liggghts_version: self.proc.version.clone(),
-            dt: self.dt,
-            first_run: self.first_run,
-            force_pre: self.force_pre,
-            tag_of: self.tag_of.clone(),
-            id_of: self.id_of.clone(),
-            used: self.used.clone(),
-            pending_delete: self.pending_delete.clone(),
-            pending_create: self.pending_create.clone(),
-            coupling: self.coupling.clone(),
-            lost: self.lost.clone(),
-            id: self.id.clone(),
-            position: self.position.clone(),
-            velocity: self.velocity.clone(),
-            omega: self.omega.clone(),
-            radius: self.radius.clone(),
-            runs: self.runs,
-            liggghts_step: self.liggghts_step,
-            binned_radius: self.binned_radius,
-            timing: self.timing,
-            wait_s: self.wait_s,
-            loop_time_s: self.proc.loop_time_s,
-            loop_runs: self.proc.loop_runs,
-        };
-        crate::io::write_state(&dir.join(STATE_FILE), &saved)
+        self.write_checkpoint(dir)
     }
 
-    /// LIGGGHTS cannot read a restart file into a running box: the LIGGGHTS started for
-    /// the case is stopped and a new one started on the same folder with `in.resume`
-    /// (`read_restart`, then every fix of `in.setup` and `in.coupling` with its id and
-    /// style, so LIGGGHTS restores their per-atom data) and a `run 0`, then fracseal's side
-    /// is put back. The next run is a `pre yes` set-up: the README says what that changes.
-    /// A checkpoint of an empty LIGGGHTS keeps the one just started, at the saved step.
+    /// A LIGGGHTS restarted from the checkpoint's restart file (checkpoint.rs).
     fn load_checkpoint(&mut self, dir: &Path) -> Result<()> {
-        let state_path = dir.join(STATE_FILE);
-        let saved: Saved = crate::io::read_state(&state_path)?;
-        ensure!(
-            saved.box_lo == self.setup.box_lo
-                && saved.box_hi == self.setup.box_hi
-                && saved.density == self.density,
-            "{} is a checkpoint of a LIGGGHTS box {:?} .. {:?} (density {}); this case has {:?} .. {:?} (density {})",
-            state_path.display(),
-            saved.box_lo,
-            saved.box_hi,
-            saved.density,
-            self.setup.box_lo,
-            self.setup.box_hi,
-            self.density
-        );
-        let restart = dir.join(RESTART_FILE);
-        let local = self.dir.join(LOCAL_RESTART);
-        let mut fresh = None;
-        let mut cmd = String::new();
-        if saved.id_of.is_empty() {
-            // No atom, so no per-atom data: the LIGGGHTS just started for the case is the
-            // one, given the step counter (which times LIGGGHTS's atom sorting).
-            let _ = writeln!(cmd, "reset_timestep {}", saved.liggghts_step);
-        } else {
-            ensure!(
-                restart.is_file(),
-                "the checkpoint has no LIGGGHTS restart file {}",
-                restart.display()
-            );
-            // A copy: the checkpoint stays whole if this resume fails.
-            std::fs::copy(&restart, &local).with_context(|| {
-                format!("cannot copy {} to {}", restart.display(), local.display())
-            })?;
-            self.proc.close();
-            fresh = Some(
-                Self::launch(
-                    &self.setup,
-                    &self.dir,
-                    self.options.clone(),
-                    Some(LOCAL_RESTART),
-                )
-                .with_context(|| {
-                    format!(
-                        "restarting LIGGGHTS from {} (log: {})",
-                        restart.display(),
-                        self.dir.join("log.liggghts").display()
-                    )
-                })?,
-            );
-        }
-        let s = match fresh.as_mut() {
-            Some(f) => f,
-            None => &mut *self,
-        };
-        // The neighbour bins and the step are not in a restart file.
-        if saved.binned_radius > 0.0 {
-            let _ = writeln!(
-                cmd,
-                "neigh_modify binsize {}",
-                num(2.0 * saved.binned_radius + s.setup.skin)
-            );
-        }
-        if saved.dt != s.setup.dt {
-            let _ = writeln!(cmd, "timestep {}", num(saved.dt));
-        }
-        if fresh_is_restarted(&saved) {
-            // The pair's contact-history fix is made, and given its restart data, by the
-            // first run's init, and LIGGGHTS refuses `create_atoms` until a run has used the
-            // restart data up. A `run 0` does both and moves nothing; the next run is a
-            // set-up as it would be anyway. (An init alone, as `write_restart` does, loses
-            // the pair's histories: checked by hand, README.)
-            cmd.push_str("run 0 post no\n");
-        }
-        // Check that LIGGGHTS holds the atoms fracseal expects (a dump, as after a run).
-        let _ = writeln!(
-            cmd,
-            "write_dump all custom {EXCHANGE_DIR}/{STATE_PIPE} {DUMP_COLUMNS}"
-        );
-        s.proc.send(&cmd)?;
-        let timeout = s.options.timeout;
-        s.state_pipe
-            .wait(&mut s.proc, timeout, "read its restart file")?;
-        let rows = s.state_pipe.finish(&mut s.proc, timeout)?;
-        s.proc.refresh();
-        if let (Some(was), Some(now)) = (&saved.liggghts_version, &s.proc.version) {
-            ensure!(
-                was == now,
-                "{} was written by LIGGGHTS {was}; this is LIGGGHTS {now}",
-                restart.display()
-            );
-        }
-        if let Some(tag) = unknown_tag(&rows, &saved.id_of) {
-            bail!(
-                "{} holds atom tag {tag}, which {} does not know (not the restart file of this checkpoint?)",
-                restart.display(),
-                state_path.display()
-            );
-        }
-        let _ = std::fs::remove_file(&local);
-        s.dt = saved.dt;
-        // After read_restart LIGGGHTS sets up the next run whatever it is told; say so.
-        s.first_run = saved.first_run || fresh_is_restarted(&saved);
-        s.force_pre = saved.force_pre;
-        (s.tag_of, s.id_of, s.used) = (saved.tag_of, saved.id_of, saved.used);
-        (s.pending_delete, s.pending_create) = (saved.pending_delete, saved.pending_create);
-        (s.coupling, s.lost) = (saved.coupling, saved.lost);
-        (s.id, s.position, s.velocity) = (saved.id, saved.position, saved.velocity);
-        (s.omega, s.radius) = (saved.omega, saved.radius);
-        (s.runs, s.liggghts_step) = (saved.runs, saved.liggghts_step);
-        s.binned_radius = saved.binned_radius;
-        (s.timing, s.wait_s) = (saved.timing, saved.wait_s);
-        s.proc.loop_time_s += saved.loop_time_s;
-        s.proc.loop_runs += saved.loop_runs;
-        if let Some(f) = fresh {
-            *self = f;
-        }
-        Ok(())
+        self.read_checkpoint(dir)
     }
 
     /// LIGGGHTS's version as it reports it; in the exchange's time, LIGGGHTS's solve is its
