@@ -91,7 +91,8 @@ fn balance(spec: &EnergySpec, dem_step: &str) -> Result<Balance> {
     }
     let ledger = c
         .particle_solver()
-        .energy_ledger()
+        .diagnostics()
+        .and_then(|d| d.energy_ledger())
         .context("the ledger went off")?;
     let diameter = case.particles.diameter;
     Ok(Balance {

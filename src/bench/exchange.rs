@@ -103,7 +103,8 @@ fn measure(mut c: Coupler, case: &Case, spec: &ExchangeSpec) -> Result<ExchangeR
     c.insert_particles(&bed)?;
     let timing = |c: &Coupler| {
         c.particle_solver()
-            .exchange_timing()
+            .external()
+            .map(|e| e.exchange)
             .context("the LIGGGHTS backend reports no exchange timing")
     };
     let zero = ExchangeTiming::default();
@@ -136,7 +137,7 @@ fn measure(mut c: Coupler, case: &Case, spec: &ExchangeSpec) -> Result<ExchangeR
         first_step: ExchangeFigures::new(&(first - zero)),
         without_insertion: ExchangeFigures::new(&(plain - first)),
         with_insertion: ExchangeFigures::new(&(inserting - plain)),
-        liggghts_version: c.particle_solver().version(),
+        liggghts_version: c.particle_solver().external().and_then(|e| e.version),
         cpu: cpu_model(),
         logical_cpus: logical_cpus(),
         bed: bed.len(),

@@ -104,7 +104,12 @@ impl Run<'_> {
                 outlet_flow_m3_s: means.outlet_flow,
                 cumulative_loss_m3: record.cumulative_loss,
                 particles_in_fracture: record.particles_in_fracture,
-                particles_asleep: step.state.solver.sleep_counts().map(|c| c.0),
+                particles_asleep: step
+                    .state
+                    .solver
+                    .diagnostics()
+                    .and_then(|d| d.sleep_counts())
+                    .map(|c| c.0),
                 // The seal columns: all of them from the monitor's sample.
                 ..Row::default()
             };
@@ -183,15 +188,19 @@ impl Run<'_> {
             }
         }
         let coupler = &self.coupler;
-        let sleep = coupler.particle_solver().sleep_counts();
+        let sleep = coupler
+            .particle_solver()
+            .diagnostics()
+            .and_then(|d| d.sleep_counts());
         let share = |k: u64, of: u64| k as f64 / of.max(1) as f64;
         let end = RunEnd {
             fluid_version: coupler.fluid().version(),
-            particle_version: coupler.particle_solver().version(),
+            particle_version: coupler.particle_solver().external().and_then(|e| e.version),
             fluid_exchange: coupler.fluid().exchange_timing().map(|t| t.to_json()),
             particle_exchange: coupler
                 .particle_solver()
-                .exchange_timing()
+                .external()
+                .map(|e| e.exchange)
                 .map(|t| t.to_json()),
             wall_time_s: wall,
             coupling_steps: steps,
