@@ -74,7 +74,7 @@ pub fn mpi_argv(
 /// OpenMPI's mpirun refuses to start as root unless two environment variables allow it, and
 /// its refusal names only the first. Before starting `processes` ranks for the case key
 /// `key`: an error naming both, where that refusal would come (fracseal leaves the choice to
-/// the user, README "External programs").
+/// the user, docs/clusters.md).
 pub fn check_mpi_as_root(key: &str, processes: usize) -> anyhow::Result<()> {
     let launcher = mpi_launcher();
     let name = std::path::Path::new(&launcher[0])

@@ -100,7 +100,7 @@ enum Command {
         /// One output's or case key's name (e.g. seal_depth_m, particles.friction); all
         /// outputs without.
         name: Option<String>,
-        /// Print the README's Markdown table (of the outputs, or with --cases of the case keys).
+        /// Print the Markdown table of the outputs (docs/outputs.md), or with --cases of the case keys (docs/case-keys.md).
         #[arg(long)]
         markdown: bool,
         /// Every case key (unit, default, meaning) instead of the outputs.

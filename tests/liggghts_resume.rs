@@ -9,7 +9,7 @@
 //!   run: LIGGGHTS sets up the first run after `read_restart` whatever it is told), the
 //!   resumed backend gives the original's states bit for bit. That needs every history back:
 //!   dropping the pair's, the primitive walls' or the mesh's histories changes the forces by
-//!   15 to 160 % at the first step (the by-hand experiment in the README).
+//!   15 to 160 % at the first step (the by-hand experiment in docs/checkpoints.md).
 //! - Where the next run would have been `pre no`, the resumed one is a set-up all the same,
 //!   which re-evaluates the velocity-dependent forces at the end-of-step velocities: the
 //!   states differ, by far less than a particle radius after a run.

@@ -453,8 +453,8 @@ mod tests {
         assert_eq!((same[0].label.as_str(), same[1].label.as_str()), ("a", "b"));
     }
 
-    /// A corrupt summary.json used to be read as no summary (status "unknown", the
-    /// single-phase pressure from the first row): now an error naming the file.
+    /// A corrupt summary.json is an error naming the file, not a run without a summary
+    /// (status "unknown", the single-phase pressure from the first row).
     #[test]
     fn a_corrupt_summary_is_an_error_naming_the_file() {
         let dir = tempfile::tempdir().unwrap();

@@ -201,7 +201,7 @@ impl Derived {
             warn(
                 "time.dem_step",
                 format!(
-                    "the DEM step is {:.0} % of the Rayleigh time, above the accurate {:.0} %; a seal under load stiffens its contacts (on the paper's fracture at 0.15 Pa s, 56 % let the seal's contacts go unstable: README \"The paper's fracture\")",
+                    "the DEM step is {:.0} % of the Rayleigh time, above the accurate {:.0} %; a seal under load stiffens its contacts (on the paper's fracture at 0.15 Pa s, 56 % let the seal's contacts go unstable: studies/README.md)",
                     100.0 * dt / t_r,
                     100.0 * t.rayleigh_fraction
                 ),

@@ -110,7 +110,7 @@ fn check_honest(runs: &[RunData], differing: &[String], figure: &Path, h: &Hones
             }
         }
     }
-    // Not into a folder a live run or sweep is writing (its lock: README "One writer per
+    // Not into a folder a live run or sweep is writing (its lock: docs/outputs.md, "One writer per
     // folder").
     let parent = figure
         .parent()

@@ -1,6 +1,6 @@
 //! `fracseal explain [NAME]`: the table of outputs (`fracseal::run::outputs`), one output or
 //! case key (`fracseal::case::keys`) with its unit, default and range; `--cases`: every case
-//! key; `--markdown`: the README's table of either.
+//! key; `--markdown`: the Markdown table of either (docs/outputs.md, docs/case-keys.md).
 
 use anyhow::{bail, Result};
 use fracseal::case::keys;

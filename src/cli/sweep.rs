@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 pub struct SweepArgs {
     #[command(subcommand)]
     pub command: Option<SweepCommand>,
-    /// The sweep file (TOML; README "Sweeps").
+    /// The sweep file (TOML; docs/sweeps.md).
     #[arg(required = true)]
     pub sweep: Option<PathBuf>,
     /// The sweep folder: runs/, cases/, logs/, sweep.csv, points.csv, regime.csv, figures/,

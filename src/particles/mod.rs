@@ -126,12 +126,11 @@ pub trait ParticleSolver {
 
 /// The neighbour skin of both particle backends, in particle diameters (0.033 mm at the
 /// baseline's 0.33 mm). A numerical setting, not physics: a thinner skin screens fewer pairs
-/// that do not touch, and the list is rebuilt when a particle has moved half of it. At 0.1 d
-/// the native DEM ran 10-15 % faster than at 0.3 d on a sealed and on a flowing state of the
-/// paper's fracture, LIGGGHTS 7 % faster on the sealed one, and under 0.1 d there was little
-/// more to gain (BENCHMARKS.md, "2026-12-17 (tenth session)"). The list is rebuilt more
-/// often where particles flow (the builds' share of a flowing state's step rose from about
-/// 4.5 % to 8 %), less often than the screening saves; a seal barely moves.
+/// that do not touch, and the list is rebuilt when a particle has moved half of it. 0.1 d is
+/// where a thinner skin stopped paying on both backends, on a sealed and on a flowing state
+/// of the paper's fracture (BENCHMARKS.md, "a thinner neighbour skin"): where particles
+/// flow the list is rebuilt more often, which the screening saves several times over; a
+/// seal barely moves.
 pub const SKIN_PER_DIAMETER: f64 = 0.1;
 
 /// What both particle backends take from a case, read in one place: the material, the

@@ -10,7 +10,7 @@
 //! - a run that never seals holds about one fracture volume's worth of particles in transit
 //!   once the first volume is in, for the case's nominal coupling steps (the clear inflow);
 //! - a run that seals at once holds every particle injected until its seal is full: the
-//!   fracture upstream of where the aperture is 2 d (where the dual bridges form, README "The
+//!   fracture upstream of where the aperture is 2 d (where the dual bridges form, studies/README.md, "The
 //!   quick cases against the paper's fracture") and the inlet channel, at the seal's packing
 //!   `1 - SEAL_POROSITY`. From then on the seal reaches the inlet, and the inflow eps U A
 //!   through it is `SEAL_POROSITY` times the clear one, so each further fracture volume takes

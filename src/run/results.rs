@@ -281,7 +281,7 @@ impl ResultsFolder {
         Ok(())
     }
 
-    /// Write a VTK snapshot (the README's table of outputs lists every array): particles with
+    /// Write a VTK snapshot (docs/outputs.md's table of outputs lists every array): particles with
     /// velocity, speed, omega, radius, id and the immobile flag (`immobile`: 1 for the ids the
     /// sealing monitor called immobile at its last sample); cells with the void fraction, the
     /// interstitial velocity, p_rgh in Pa, and the coupling fields Us and Ksl.

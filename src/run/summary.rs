@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 /// The summary's keys that differ between two identical runs (wall times and timings, the
 /// process, the machine, when, from which build, where): every identity check (resume, a
-/// sweep against its SLURM array, refactors) compares the rest. README "Results of a run"
+/// sweep against its SLURM array, refactors) compares the rest. docs/outputs.md
 /// lists them.
 pub const VOLATILE_KEYS: &[&str] = &[
     "wall_time_s",

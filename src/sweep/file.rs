@@ -1,4 +1,4 @@
-//! The sweep file (README "Sweeps"): a base case, the keys to vary, the mode, the seeds and
+//! The sweep file (docs/sweeps.md): a base case, the keys to vary, the mode, the seeds and
 //! overrides for every point.
 //!
 //! ```toml

@@ -156,7 +156,7 @@ impl LiggghtsSolver {
     /// the case is stopped and a new one started on the same folder with `in.resume`
     /// (`read_restart`, then every fix of `in.setup` and `in.coupling` with its id and
     /// style, so LIGGGHTS restores their per-atom data) and a `run 0`, then fracseal's side
-    /// is put back. The next run is a `pre yes` set-up: the README says what that changes.
+    /// is put back. The next run is a `pre yes` set-up: docs/checkpoints.md says what that changes.
     /// A checkpoint of an empty LIGGGHTS keeps the one just started, at the saved step.
     pub(super) fn read_checkpoint(&mut self, dir: &Path) -> Result<()> {
         let state_path = dir.join(STATE_FILE);
@@ -229,7 +229,7 @@ impl LiggghtsSolver {
             // first run's init, and LIGGGHTS refuses `create_atoms` until a run has used the
             // restart data up. A `run 0` does both and moves nothing; the next run is a
             // set-up as it would be anyway. (An init alone, as `write_restart` does, loses
-            // the pair's histories: checked by hand, README.)
+            // the pair's histories: checked by hand, docs/checkpoints.md.)
             cmd.push_str("run 0 post no\n");
         }
         // Check that LIGGGHTS holds the atoms fracseal expects (a dump, as after a run).

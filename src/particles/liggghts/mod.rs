@@ -117,7 +117,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             timeout: Duration::from_secs(30),
-            // About 20 times slower than LIGGGHTS measured here (2.2 million particle-steps/s).
+            // A generous bound on LIGGGHTS's cost per particle-step: a hang, not a slow machine, should trip it.
             seconds_per_particle_step: 1e-5,
             always_pre: false,
             processes: 1,
