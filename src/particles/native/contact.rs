@@ -90,6 +90,24 @@ pub(crate) struct Other {
     pub m_eff: f64,
 }
 
+impl Other {
+    /// A wall at rest with unit normal `en` (towards the particle), overlapping a particle
+    /// of radius `r` and mass `m` by `dn`: a wall's effective radius and mass are the
+    /// particle's own.
+    #[inline(always)]
+    pub(crate) fn wall(en: Vec3, dn: f64, r: f64, m: f64) -> Other {
+        Other {
+            en,
+            dn,
+            v: Vec3::zeros(),
+            r_omega: Vec3::zeros(),
+            omega: Vec3::zeros(),
+            r_eff: r,
+            m_eff: m,
+        }
+    }
+}
+
 /// What one contact computes, seen from particle i: the force on i, `en x F_t` (i's torque is
 /// `-(en x F_t) r_i`), the rolling-friction term `w_rel |...|` that i's torque loses (zero
 /// without rolling friction or at zero relative spin), and the parts the energy ledger
@@ -618,15 +636,7 @@ pub(crate) unsafe fn particle_forces(
                 *sh = Vec3::zeros();
                 continue;
             }
-            let other = Other {
-                en: plane.normal,
-                dn: ov,
-                v: Vec3::zeros(),
-                r_omega: Vec3::zeros(),
-                omega: Vec3::zeros(),
-                r_eff: ri,
-                m_eff: mi,
-            };
+            let other = Other::wall(plane.normal, ov, ri, mi);
             let core = hertz_core(wall_law, vi, wi, ri, &other, sh, dt_shear);
             let (df, dt) = force_and_torque(wall_law, ri, core);
             f += df;

@@ -237,15 +237,7 @@ impl Ledger {
             }
             let nw = walls.planes.len();
             for (w, plane, dn) in walls.touching(&xi, ri, nl.wall_mask[i]) {
-                let other = Other {
-                    en: plane.normal,
-                    dn,
-                    v: Vec3::zeros(),
-                    r_omega: Vec3::zeros(),
-                    omega: Vec3::zeros(),
-                    r_eff: ri,
-                    m_eff: mi,
-                };
+                let other = Other::wall(plane.normal, dn, ri, mi);
                 let mut shear = p.wall_shear[i * nw + w];
                 let c = hertz_contact(wall_law, &vi, &wi, ri, &other, &mut shear, dt_shear);
                 add(self, i, ri, &other, &c, &shear, None);

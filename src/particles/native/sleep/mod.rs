@@ -161,15 +161,7 @@ pub(crate) fn contacts_of(
     }
     let nw = walls.planes.len();
     for (w, plane, dn) in walls.touching(&xi, ri, nl.wall_mask[i]) {
-        let other = Other {
-            en: plane.normal,
-            dn,
-            v: Vec3::zeros(),
-            r_omega: Vec3::zeros(),
-            omega: Vec3::zeros(),
-            r_eff: ri,
-            m_eff: mi,
-        };
+        let other = Other::wall(plane.normal, dn, ri, mi);
         let mut shear = p.wall_shear[i * nw + w];
         let c = hertz_contact(wall_law, &p.v[i], &p.omega[i], ri, &other, &mut shear, 0.0);
         let kt = c.coefficients.kt;
