@@ -46,13 +46,11 @@ fn sigkill_after_a_checkpoint_then_resume_is_byte_identical() {
     wait_for_run(&mut child, &out, "the first checkpoint", 120, || {
         out.join("checkpoint/manifest.json").is_file()
     });
-    // A random moment after it (the clock's nanoseconds), so the kill lands anywhere in a
-    // step, a row or a checkpoint.
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .subsec_nanos();
-    std::thread::sleep(Duration::from_millis(200 + u64::from(nanos % 1500)));
+    // A random moment after it, so the kill lands anywhere in a step, a row or a
+    // checkpoint (the seed, printed, replays the delay; the moment it lands in the run
+    // still depends on the machine's speed).
+    let seed = support::seed::test_seed("the kill's delay");
+    std::thread::sleep(Duration::from_millis(200 + seed % 1500));
     child.kill().unwrap();
     child.wait().unwrap();
     assert_eq!(
