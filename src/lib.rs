@@ -1,9 +1,9 @@
 //! fracseal: unresolved CFD-DEM of lost-circulation material (LCM) sealing a drilling fracture.
 //!
-//! The layers point one way (DESIGN.md section 1), bottom up:
+//! The layers point one way, bottom up:
 //! - [`physics`]: closure laws shared by every backend (contact, drag, reference formulas);
 //!   [`timing`]: the exchange counters of the external backends; [`steady`]: the one
-//!   run-to-steady loop;
+//!   run-to-steady loop; [`wedge`]: the wedge's aperture formula;
 //! - [`case`]: the case file, its defaults (the paper's baseline) and derived quantities;
 //! - [`geometry`]: the wedge fracture and validation boxes as structured hex meshes, and the walls;
 //! - [`io`]: file formats only (OpenFOAM fields, VTK, atomic writes);
@@ -34,6 +34,7 @@ pub mod steady;
 pub mod sweep;
 pub mod timing;
 pub mod validation;
+pub mod wedge;
 
 /// Small 3-vectors: positions, velocities, forces (SI units).
 pub type Vec3 = nalgebra::Vector3<f64>;

@@ -36,10 +36,10 @@ impl Default for Fracture {
 }
 
 impl Fracture {
-    /// Aperture w(x) of the linear wedge, m ([`crate::geometry::aperture`], x over the length
+    /// Aperture w(x) of the linear wedge, m ([`crate::wedge`], x over the length
     /// first).
     pub fn aperture(&self, x: f64) -> f64 {
-        crate::geometry::wedge_aperture_at_fraction(
+        crate::wedge::wedge_aperture_at_fraction(
             self.inlet_width,
             self.outlet_width,
             x / self.length,

@@ -1,26 +1,12 @@
-//! The aperture of the wedge: its width across y as a function of x along the flow. The one
-//! definition: the case's [`Fracture::aperture`], the mesh (its vertices and the shape that
-//! locates points), the walls, the sealing monitor and the flow references all call it.
+//! The aperture of the wedge along the whole flow path: the inlet channel, the wedge, the
+//! outlet. The wedge's own formula lives on the bottom floor ([`crate::wedge`]: the case and
+//! the flow references below this floor use it too); the case's [`Fracture::aperture`], the
+//! mesh (its vertices and the shape that locates points), the walls, the sealing monitor and
+//! the flow references all come to it.
 
 use crate::case::Fracture;
 
-/// The aperture of a linear wedge from `inlet_width` at x = 0 to `outlet_width` at x =
-/// `length`: w_in + (w_out - w_in) x / length, m (not clamped: beyond either end the straight
-/// line goes on). The product (w_out - w_in) x is rounded before the division, as the mesh's
-/// vertices are placed; [`wedge_aperture_at_fraction`] divides x by the length first.
-#[inline]
-pub fn wedge_aperture(inlet_width: f64, outlet_width: f64, x: f64, length: f64) -> f64 {
-    inlet_width + (outlet_width - inlet_width) * x / length
-}
-
-/// The aperture at the fraction `t` = x / length of the wedge's length: w_in + (w_out - w_in) t.
-/// This is [`wedge_aperture`] over a unit length (dividing by 1 is exact, so the rounding is
-/// that of the fraction taken first, as the fracture's aperture and the located points have
-/// it). The two roundings differ in the last bit at some x, so each keeps its own.
-#[inline]
-pub fn wedge_aperture_at_fraction(inlet_width: f64, outlet_width: f64, t: f64) -> f64 {
-    wedge_aperture(inlet_width, outlet_width, t, 1.0)
-}
+pub use crate::wedge::{face_slope, wedge_aperture, wedge_aperture_at_fraction};
 
 /// The aperture at `x` along the whole flow path: the wedge's ([`Fracture::aperture`]), with
 /// the straight inlet channel upstream of the entrance (x < 0: the inlet width) and the outlet
@@ -41,13 +27,6 @@ pub fn x_where_aperture_is(f: &Fracture, w: f64) -> f64 {
     } else {
         f.length * (f.inlet_width - w) / (f.inlet_width - f.outlet_width)
     }
-}
-
-/// The slope dy/dx of each wedge face, (w_out - w_in) / (2 length): half the aperture's, the
-/// faces leaning in symmetrically about y = 0 (negative for a narrowing wedge).
-#[inline]
-pub fn face_slope(inlet_width: f64, outlet_width: f64, length: f64) -> f64 {
-    (outlet_width - inlet_width) / (2.0 * length)
 }
 
 #[cfg(test)]

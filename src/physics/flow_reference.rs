@@ -58,7 +58,7 @@ impl Wedge {
     }
 
     fn aperture(&self, x: f64) -> f64 {
-        crate::geometry::wedge_aperture(self.w_in, self.w_out, x, self.length)
+        crate::wedge::wedge_aperture(self.w_in, self.w_out, x, self.length)
     }
 
     /// Lubrication (local plate flow) integral: int 12 mu q / w^3 dx
