@@ -100,8 +100,8 @@ fn particle_outside_the_box_is_refused() {
 #[test]
 fn fracseal_exits_with_the_log_tail_when_liggghts_is_killed() {
     // The `fracseal` binary drives a real LIGGGHTS that is killed (SIGKILL) after its first
-    // run, in the middle of a long benchmark run: fracseal must exit non-zero by the death
-    // (not at the answer timeout), showing LIGGGHTS's last log lines.
+    // run, in the middle of a long benchmark: fracseal must exit non-zero by the death (not
+    // at the answer timeout), showing LIGGGHTS's last log lines.
     require_liggghts();
     let tmp = tempfile::tempdir().unwrap();
     let stamp = tmp.path().join("killed_at");
@@ -109,9 +109,10 @@ fn fracseal_exits_with_the_log_tail_when_liggghts_is_killed() {
     std::fs::write(
         &wrapper,
         format!(
-            // Once its first run has ended and the timed run has begun: the timed run's
-            // thermo header, the second in the log.
-            "#!/bin/sh\n( until n=$(grep -c 'Step *Atoms' log.liggghts 2>/dev/null); [ \"${{n:-0}}\" -ge 2 ]; do sleep 0.05; done; date +%s.%N > '{}'; kill -9 $$ ) &\nexec '{}' \"$@\"\n",
+            // Once its set-up run has ended (its `Loop time of` line, which LIGGGHTS writes
+            // out at the end of a run; the start of the next run stays buffered), with the
+            // timed run next.
+            "#!/bin/sh\n( until grep -q 'Loop time of' log.liggghts 2>/dev/null; do sleep 0.05; done; date +%s.%N > '{}'; kill -9 $$ ) &\nexec '{}' \"$@\"\n",
             stamp.display(),
             fracseal::particles::liggghts::process::program()
         ),
