@@ -17,10 +17,10 @@
 //! overlay curve) sit in one `<g class="series" data-series="LABEL">` group
 //! ([`style::SeriesTags`]), which the report's browser test counts.
 //!
-//! - [`families`]: the swept parameters as the figures draw them: their points, series and
+//! - `families`: the swept parameters as the figures draw them: their points, series and
 //!   x axis;
-//! - [`metric`]: one metric's (or the sealing probability's) figure against a parameter;
-//! - [`overlay`]: the paper-style overlay of one family.
+//! - `metric`: one metric's (or the sealing probability's) figure against a parameter;
+//! - `overlay`: the paper-style overlay of one family.
 
 mod families;
 mod metric;
