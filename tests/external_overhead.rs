@@ -1,10 +1,10 @@
 //! The exchange of the LIGGGHTS backend at 5,000 particles, measured by the library function
 //! `fracseal bench exchange` prints ([`fracseal::bench::exchange`]): the baseline case (70 GPa,
-//! the automatic DEM step: 0.2 Rayleigh times, 286 DEM steps per coupling step) with 5,100
-//! spheres packed at the bottom of its wedge at the start, no injection, native fluid; the
-//! first coupling step (which also creates the bed in LIGGGHTS: one `create_atoms` + `set`
-//! each, and the first `pre yes` set-up), 29 plain steps, then steps that each insert a
-//! particle in the inlet channel, as an injecting run does.
+//! the automatic DEM step: 0.2 Rayleigh times) with 5,100 spheres packed at the bottom of its
+//! wedge at the start, no injection, native fluid; the first coupling step (which also creates
+//! the bed in LIGGGHTS: one `create_atoms` + `set` each, and the first `pre yes` set-up), 29
+//! plain steps, then steps that each insert a particle in the inlet channel, as an injecting
+//! run does.
 //!
 //! How large the exchange is against LIGGGHTS's loop is the benchmark's figure, printed here,
 //! not asserted (a speed on a shared machine). Asserted: the steps each stretch timed, the
