@@ -2,9 +2,30 @@
 //! provenance in every results folder's summary.json.
 
 fn main() {
-    println!("cargo:rerun-if-changed=.git/HEAD");
-    println!("cargo:rerun-if-changed=.git/refs/heads");
-    println!("cargo:rerun-if-changed=.git/index");
+    // Where git keeps them: `.git/...` in a clone, elsewhere in a worktree (whose `.git` is
+    // a file: a path under it would never exist, and cargo would rerun this on every build).
+    let watched = ["HEAD", "refs/heads", "index"];
+    let paths = std::process::Command::new("git")
+        .arg("rev-parse")
+        .args(watched.iter().flat_map(|p| ["--git-path", p]))
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .map(String::from)
+                .collect()
+        })
+        .unwrap_or_else(|| {
+            watched
+                .iter()
+                .map(|p| format!(".git/{p}"))
+                .collect::<Vec<_>>()
+        });
+    for p in paths {
+        println!("cargo:rerun-if-changed={p}");
+    }
     let commit = std::process::Command::new("git")
         .args(["rev-parse", "HEAD"])
         .output()
