@@ -126,6 +126,18 @@ pub struct Derived {
     pub warnings: Vec<Warning>,
 }
 
+/// The interstitial inlet velocity the estimates use: `inlet.velocity` in modes velocity and
+/// pressure (where the flow is not known before the run), and the clear-fluid velocity of the
+/// pump's rate, (1 - c) rate / W_fi H, in mode rate.
+pub fn expected_inlet_velocity(case: &Case) -> f64 {
+    match case.inlet.mode {
+        crate::case::InletMode::Rate => {
+            (1.0 - case.injection.concentration) * case.inlet.rate / case.fracture.inlet_area()
+        }
+        _ => case.inlet.velocity,
+    }
+}
+
 impl Derived {
     pub fn of(case: &Case) -> Derived {
         let f = &case.fracture;
@@ -134,7 +146,7 @@ impl Derived {
         let mat = p.material();
         let v_p = p.volume();
         let v_frac = f.volume();
-        let q_f = case.inlet.velocity * f.inlet_area();
+        let q_f = expected_inlet_velocity(case) * f.inlet_area();
         let slurry = q_f / (1.0 - c);
         let r = p.radius();
         let m = mat.sphere_mass(r);
@@ -142,7 +154,12 @@ impl Derived {
         let t_r = mat.rayleigh_time(r);
         // Head-on pair closing at twice the inlet speed is the hardest common impact; use the
         // inlet speed as the reference relative speed.
-        let t_h = hertz_contact_time(m_eff, r_eff, mat.effective_youngs(), case.inlet.velocity);
+        let t_h = hertz_contact_time(
+            m_eff,
+            r_eff,
+            mat.effective_youngs(),
+            expected_inlet_velocity(case),
+        );
         let eps_min = case.coupling.min_void_fraction;
         // m / K with the drag law's coefficient at zero slip (the Stokes limit, chi = 3.7).
         let k_stokes = crate::physics::drag::di_felice_coefficient(
@@ -326,7 +343,8 @@ impl Work {
         let tau_p = p.density * p.diameter * p.diameter / (18.0 * case.fluid.viscosity);
         let o = &case.output;
         Work {
-            courant: case.inlet.velocity * (f.inlet_width / f.outlet_width) * t.cfd_step / dx,
+            courant: expected_inlet_velocity(case) * (f.inlet_width / f.outlet_width) * t.cfd_step
+                / dx,
             steps_per_volume: time_per_volume / t.cfd_step,
             coupling_steps: end / t.cfd_step,
             dem_steps_per_coupling,

@@ -13,12 +13,12 @@ mod read;
 mod sections;
 mod validate;
 
-pub use derived::{Derived, Warning};
+pub use derived::{expected_inlet_velocity, Derived, Warning};
 pub use overrides::{parse_value, Override};
 pub use read::{plain_io, plain_message, read_case_file, CASE_FILE_MAX_BYTES};
 pub use sections::{
     AutoTag, Coupling, DemStep, External, Fluid, FluidAtParticle, Fracture, Injection, Inlet,
-    MeshSpec, Output, Particles, SealingCriteria, Time, VoidFractionModel,
+    InletMode, MeshSpec, Output, Particles, PressureTest, SealingCriteria, Time, VoidFractionModel,
     DEFAULT_RAYLEIGH_FRACTION, MAX_CONCENTRATION,
 };
 
@@ -50,6 +50,7 @@ pub struct Case {
     pub particles: Particles,
     pub injection: Injection,
     pub time: Time,
+    pub pressure_test: PressureTest,
     pub coupling: Coupling,
     pub sealing: SealingCriteria,
     pub output: Output,

@@ -96,18 +96,92 @@ impl Default for Fluid {
     }
 }
 
-/// The inlet: a fixed interstitial velocity along the fracture, void fraction zeroGradient.
+/// How the inlet drives the flow (`[inlet] mode`, docs/case-files.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InletMode {
+    /// A fixed interstitial velocity `velocity` (the flux eps U A falls as the inlet packs),
+    /// as CFDEM and the paper have it.
+    #[default]
+    Velocity,
+    /// A fixed volume rate of slurry `rate` (the pump): the inlet velocity is set every step
+    /// to (1 - c) rate / (eps_in A), the pressure rises as the seal demands.
+    Rate,
+    /// A given inlet pressure (`pressure`, `pressure_ramp` or `pressure_table`): the flow
+    /// follows.
+    Pressure,
+}
+
+impl InletMode {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            InletMode::Velocity => "velocity",
+            InletMode::Rate => "rate",
+            InletMode::Pressure => "pressure",
+        }
+    }
+}
+
+/// The inlet (x = 0): its mode and the value the mode fixes; the void fraction is
+/// zeroGradient.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Inlet {
-    /// Interstitial velocity along x, m/s.
+    pub mode: InletMode,
+    /// Interstitial velocity along x, m/s: fixed in mode `velocity`; in mode `pressure` only
+    /// the expected velocity the step estimates and the end-time estimate use.
     pub velocity: f64,
+    /// Volume rate of slurry (fluid and particles), m3/s, in mode `rate`.
+    pub rate: f64,
+    /// Inlet dynamic pressure over the outlet's, Pa, in mode `pressure`: the constant, or the
+    /// ramp's value at t = 0.
+    pub pressure: f64,
+    /// Rise of the inlet pressure, Pa/s, in mode `pressure` (0: constant).
+    pub pressure_ramp: f64,
+    /// Inlet pressure against time in mode `pressure`, rows [t s, p Pa] with t increasing,
+    /// linear between rows and the last value held after the last row; instead of
+    /// `pressure` and `pressure_ramp` where it has rows.
+    pub pressure_table: Vec<[f64; 2]>,
 }
 
 impl Default for Inlet {
     fn default() -> Self {
-        Inlet { velocity: 1.0 }
+        Inlet {
+            mode: InletMode::Velocity,
+            velocity: 1.0,
+            rate: 0.0,
+            pressure: 0.0,
+            pressure_ramp: 0.0,
+            pressure_table: Vec::new(),
+        }
     }
+}
+
+impl Inlet {
+    /// The inlet dynamic pressure at time `t` in mode `pressure`, Pa (None in the other
+    /// modes).
+    pub fn pressure_at(&self, t: f64) -> Option<f64> {
+        if self.mode != InletMode::Pressure {
+            return None;
+        }
+        table_value(&self.pressure_table, t).or(Some(self.pressure + self.pressure_ramp * t))
+    }
+}
+
+/// Linear interpolation in a table of rows [t, value] with t increasing; the first value
+/// before the first row, the last after the last.
+pub fn table_value(table: &[[f64; 2]], t: f64) -> Option<f64> {
+    let first = table.first()?;
+    if t <= first[0] {
+        return Some(first[1]);
+    }
+    for w in table.windows(2) {
+        let ([t0, v0], [t1, v1]) = (w[0], w[1]);
+        if t <= t1 {
+            return Some(v0 + (v1 - v0) * (t - t0) / (t1 - t0));
+        }
+    }
+    table.last().map(|r| r[1])
 }
 
 /// The LCM particles: monodisperse spheres of one material.
@@ -297,6 +371,36 @@ impl Default for Time {
             dem_step_max: 1e-7,
             rayleigh_fraction: DEFAULT_RAYLEIGH_FRACTION,
             fracture_volumes: 10.0,
+        }
+    }
+}
+
+/// A pressure test after the injection (docs/case-files.md): the inlet switches to clean
+/// fluid at a pressure rising at `ramp` until the seal fails (src/run/pressure_test.rs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PressureTest {
+    /// Run the test once the case's fracture volumes are injected.
+    pub enabled: bool,
+    /// Rise of the inlet pressure, Pa/s.
+    pub ramp: f64,
+    /// The seal has failed once its hydraulic resistance (pressure difference over inflow,
+    /// mean over `window`) falls under this fraction of its value at the start of the test.
+    pub resistance_fraction: f64,
+    /// Averaging window of the resistance, s.
+    pub window: f64,
+    /// The test ends with the seal holding at this inlet pressure, Pa.
+    pub max_pressure: f64,
+}
+
+impl Default for PressureTest {
+    fn default() -> Self {
+        PressureTest {
+            enabled: false,
+            ramp: 1e9,
+            resistance_fraction: 0.5,
+            window: 2e-4,
+            max_pressure: 1e8,
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use super::locate::KeyMap;
 use super::overrides::Override;
-use super::{Case, CaseError, DemStep, Derived, MAX_CONCENTRATION};
+use super::{Case, CaseError, DemStep, Derived, InletMode, MAX_CONCENTRATION};
 
 type Check = Result<(), CaseError>;
 
@@ -96,6 +96,7 @@ pub(super) fn validate(case: &Case, ck: &Checker) -> Check {
     particles(case, ck)?;
     injection(case, ck)?;
     time(case, ck)?;
+    pressure_test(case, ck)?;
     coupling(case, ck)?;
     sealing(case, ck)?;
     output(case, ck)?;
@@ -121,6 +122,13 @@ pub(super) fn limit(key: &str) -> Option<Limit> {
         "fluid.viscosity" => FLUID_VISCOSITY,
         "fluid.gravity" => FLUID_GRAVITY,
         "inlet.velocity" => INLET_VELOCITY,
+        "inlet.rate" => INLET_RATE,
+        "inlet.pressure" => INLET_PRESSURE,
+        "inlet.pressure_ramp" => INLET_PRESSURE_RAMP,
+        "pressure_test.ramp" => PRESSURE_TEST_RAMP,
+        "pressure_test.resistance_fraction" => PRESSURE_TEST_RESISTANCE_FRACTION,
+        "pressure_test.window" => PRESSURE_TEST_WINDOW,
+        "pressure_test.max_pressure" => PRESSURE_TEST_MAX_PRESSURE,
         "particles.density" => PARTICLES_DENSITY,
         "particles.diameter" => PARTICLES_DIAMETER,
         "particles.youngs_modulus" => PARTICLES_YOUNGS_MODULUS,
@@ -173,6 +181,19 @@ const FLUID_DENSITY: Limit = (0.1, 3e4, " kg/m3", "gases to the densest liquids"
 const FLUID_VISCOSITY: Limit = (1e-6, 1e3, " Pa s", "gases to pastes");
 const FLUID_GRAVITY: Limit = (0.0, 100.0, " m/s2", "it points down -z");
 const INLET_VELOCITY: Limit = (1e-6, 100.0, " m/s", "an injection velocity");
+const INLET_RATE: Limit = (1e-15, 1e3, " m3/s", "a pump's rate");
+const INLET_PRESSURE: Limit = (
+    -1e9,
+    1e9,
+    " Pa",
+    "a pressure difference, to 1 GPa either way",
+);
+const INLET_PRESSURE_RAMP: Limit = (0.0, 1e15, " Pa/s", "a pressure that rises or holds");
+const PRESSURE_TEST_RAMP: Limit = (1e-3, 1e15, " Pa/s", "a rising pressure");
+const PRESSURE_TEST_RESISTANCE_FRACTION: Limit =
+    (1e-3, 0.999, "", "a fraction of the resistance at the start");
+const PRESSURE_TEST_WINDOW: Limit = (1e-9, 10.0, " s", "an averaging window");
+const PRESSURE_TEST_MAX_PRESSURE: Limit = (1.0, 1e10, " Pa", "a pressure to stop at");
 const PARTICLES_DENSITY: Limit = (10.0, 3e4, " kg/m3", "hollow beads to tungsten");
 const PARTICLES_DIAMETER: Limit = (1e-6, 0.1, " m", "a particle");
 const PARTICLES_YOUNGS_MODULUS: Limit = (1e4, 1.2e12, " Pa", "soft gels to diamond");
@@ -282,7 +303,115 @@ fn fluid(case: &Case, ck: &Checker) -> Check {
 }
 
 fn inlet(case: &Case, ck: &Checker) -> Check {
-    ck.within("inlet.velocity", case.inlet.velocity, INLET_VELOCITY)
+    let i = &case.inlet;
+    ck.within("inlet.velocity", i.velocity, INLET_VELOCITY)?;
+    let mode = format!("{} is \"{}\"", ck.at("inlet.mode"), i.mode.as_str());
+    let unused = |key: &str, set: bool, wants: &str| -> Check {
+        if set {
+            return Err(ck.error(
+                key,
+                format!("is set, but {mode}: set `inlet.mode = \"{wants}\"`, or leave it out"),
+            ));
+        }
+        Ok(())
+    };
+    if i.mode != InletMode::Rate {
+        unused("inlet.rate", i.rate != 0.0, "rate")?;
+    }
+    if i.mode != InletMode::Pressure {
+        unused("inlet.pressure", i.pressure != 0.0, "pressure")?;
+        unused("inlet.pressure_ramp", i.pressure_ramp != 0.0, "pressure")?;
+        unused(
+            "inlet.pressure_table",
+            !i.pressure_table.is_empty(),
+            "pressure",
+        )?;
+    }
+    match i.mode {
+        InletMode::Velocity => Ok(()),
+        InletMode::Rate if i.rate == 0.0 => Err(ck.error(
+            "inlet.rate",
+            format!("is needed: {mode}; set the slurry volume rate in m3/s"),
+        )),
+        InletMode::Rate => ck.within("inlet.rate", i.rate, INLET_RATE),
+        InletMode::Pressure if !i.pressure_table.is_empty() => {
+            for key in ["inlet.pressure", "inlet.pressure_ramp"] {
+                let set = if key == "inlet.pressure" {
+                    i.pressure
+                } else {
+                    i.pressure_ramp
+                };
+                if set != 0.0 {
+                    return Err(ck.error(
+                        key,
+                        format!(
+                            "is set beside {}: give the pressure either as a table or as `pressure` and `pressure_ramp`",
+                            ck.at("inlet.pressure_table")
+                        ),
+                    ));
+                }
+            }
+            let mut last = f64::NEG_INFINITY;
+            for (n, [t, p]) in i.pressure_table.iter().enumerate() {
+                let row = n + 1;
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                if !(t.is_finite() && *t >= 0.0 && *t > last) {
+                    return Err(ck.error(
+                        "inlet.pressure_table",
+                        format!(
+                            "row {row}: time {t:e} s must be finite, not negative, and after the row before ({last:e} s): the table's times must increase"
+                        ),
+                    ));
+                }
+                last = *t;
+                let (lo, hi, unit, why) = INLET_PRESSURE;
+                if !(p.is_finite() && (lo..=hi).contains(p)) {
+                    return Err(ck.error(
+                        "inlet.pressure_table",
+                        format!("row {row}: pressure {p:e} Pa must lie between {lo:e} and {hi:e}{unit} ({why})"),
+                    ));
+                }
+            }
+            Ok(())
+        }
+        InletMode::Pressure => {
+            ck.within("inlet.pressure", i.pressure, INLET_PRESSURE)?;
+            ck.within("inlet.pressure_ramp", i.pressure_ramp, INLET_PRESSURE_RAMP)?;
+            if i.pressure == 0.0 && i.pressure_ramp == 0.0 {
+                return Err(ck.error(
+                    "inlet.pressure",
+                    format!("is 0 with no ramp and no table ({mode}): the inlet drives no flow; set `inlet.pressure`, `inlet.pressure_ramp` or `inlet.pressure_table`"),
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
+fn pressure_test(case: &Case, ck: &Checker) -> Check {
+    let t = &case.pressure_test;
+    ck.within("pressure_test.ramp", t.ramp, PRESSURE_TEST_RAMP)?;
+    ck.within(
+        "pressure_test.resistance_fraction",
+        t.resistance_fraction,
+        PRESSURE_TEST_RESISTANCE_FRACTION,
+    )?;
+    ck.within("pressure_test.window", t.window, PRESSURE_TEST_WINDOW)?;
+    ck.within(
+        "pressure_test.max_pressure",
+        t.max_pressure,
+        PRESSURE_TEST_MAX_PRESSURE,
+    )?;
+    if t.enabled && case.injection.concentration == 0.0 {
+        return Err(ck.error(
+            "pressure_test.enabled",
+            format!(
+                "no particles are injected ({} = 0): there is no seal to test",
+                ck.at("injection.concentration")
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn particles(case: &Case, ck: &Checker) -> Check {

@@ -30,18 +30,20 @@
 //! fracture inlet (by centre, net) is in `particle_volume_entered`.
 
 pub mod exchange;
+pub mod inlet;
 pub mod insertion;
 pub mod self_response;
 pub mod void_fraction;
 
 use crate::case::{Case, Derived};
-use crate::fluid::{CouplingFields, FluidProbe, FluidSolver, FluidStepReport};
+use crate::fluid::{CouplingFields, FluidProbe, FluidSolver, FluidStepReport, InletBoundary};
 use crate::geometry::mesh::PatchKind;
 use crate::geometry::{Mesh, Side};
 use crate::particles::{CouplingForces, ParticleSolver, ParticleState};
 use crate::Vec3;
 use anyhow::Context;
 use exchange::{Exchange, ExchangeSettings};
+use inlet::{InletControl, PressureRamp};
 use insertion::{Insertion, InsertionSettings};
 use serde::Serialize;
 use std::sync::Arc;
@@ -163,6 +165,10 @@ pub struct Coupler {
     window: WindowMeans,
     frozen: bool,
     seconds: PhaseSeconds,
+    /// The inlet's condition step by step (`[inlet] mode`, a pressure test's ramp).
+    inlet: InletControl,
+    /// The condition of the last fluid step.
+    inlet_now: InletBoundary,
 }
 
 impl Coupler {
@@ -234,7 +240,11 @@ impl Coupler {
                 derived.dem_step_s
             );
         }
+        let inlet = InletControl::new(&case, &mesh);
+        let inlet_now = inlet.boundary(0.0, &vec![1.0; n]);
         Ok(Coupler {
+            inlet,
+            inlet_now,
             fields: CouplingFields::clear(n),
             forces: CouplingForces::default(),
             eps_old: vec![1.0; n],
@@ -368,8 +378,16 @@ impl Coupler {
         Ok(())
     }
 
-    /// Phase 2: the fluid step on those fields; its flows must be finite.
+    /// Phase 2: the inlet's condition for the step, and the fluid step on those fields; its
+    /// flows must be finite. Where the inlet's velocity is not fixed, the inlet channel's
+    /// drag and the new particles follow the inlet's velocity of this step.
     fn advance_fluid(&mut self, dt: f64) -> anyhow::Result<FluidStepReport> {
+        self.inlet_now = self
+            .inlet
+            .boundary(self.time + dt, &self.fields.void_fraction);
+        self.fluid
+            .set_inlet(self.inlet_now)
+            .with_context(|| format!("setting the inlet for fluid step {}", self.step + 1))?;
         let report: FluidStepReport = self
             .fluid
             .step(dt, &self.fields)
@@ -381,7 +399,33 @@ impl Coupler {
                 self.step + 1
             );
         }
+        if !self.inlet.fixed_velocity() {
+            let u = self.inlet.interstitial_velocity(
+                self.inlet_now,
+                report.inlet_flow,
+                &self.fields.void_fraction,
+            );
+            self.exchange.settings.inlet_velocity = u;
+            self.insertion.settings.velocity = u;
+        }
         Ok(report)
+    }
+
+    /// Start a pressure test (src/run/pressure_test.rs): from the next step on, the inlet
+    /// pressure rises from `start_pressure` at `rate` (Pa/s), and no more particles are
+    /// inserted (clean fluid).
+    pub fn start_pressure_ramp(&mut self, start_pressure: f64, rate: f64) {
+        self.inlet.start_ramp(PressureRamp {
+            start_time: self.time,
+            start_pressure,
+            rate,
+        });
+        self.insertion.settings.enabled = false;
+    }
+
+    /// The condition of the last fluid step (before the first: of the start).
+    pub fn inlet_boundary(&self) -> InletBoundary {
+        self.inlet_now
     }
 
     /// Phase 3: per-particle forces from the new fluid field, handed to the particle solver.
@@ -508,7 +552,8 @@ impl Coupler {
     /// Write the coupled state into the empty folder `dir`: the coupler's own (`coupler.bin`:
     /// the fields handed to the fluid, the forces, the old void fraction, time and step,
     /// the cumulative flows, the window accumulators, the void-fraction entries, the
-    /// exchange's arrays, the insertion's RNG position, queue and counters), then each
+    /// exchange's arrays, the insertion's RNG position, queue and counters, a pressure test's
+    /// ramp and the inlet's last condition), then each
     /// backend's in `fluid/` and `particles/`.
     pub fn save_checkpoint(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
         for sub in ["fluid", "particles"] {
@@ -532,6 +577,7 @@ impl Coupler {
             ),
             (&self.last, &self.window, self.frozen, &self.seconds),
             (&self.void_fraction, &self.exchange, &self.insertion),
+            (self.inlet.ramp(), &self.inlet_now),
         );
         crate::io::write_state(&dir.join("coupler.bin"), &state)
     }
@@ -568,9 +614,10 @@ impl Coupler {
             (f64, u64, f64, f64),
             (StepRecord, WindowMeans, bool, PhaseSeconds),
             (VoidFraction, Exchange, Insertion),
+            (Option<PressureRamp>, InletBoundary),
         );
         let path = dir.join("coupler.bin");
-        let (n, fields, clock, records, parts): Saved = crate::io::read_state(&path)?;
+        let (n, fields, clock, records, parts, inlet): Saved = crate::io::read_state(&path)?;
         anyhow::ensure!(
             n == self.mesh.n_cells() && fields.0.void_fraction.len() == n,
             "{} holds a coupling of {n} cells; this case's mesh has {}",
@@ -599,6 +646,12 @@ impl Coupler {
         self.void_fraction = void_fraction;
         self.exchange.restore(exchange);
         self.insertion = insertion;
+        // The mode is the case's (a resume may change it); a pressure test's ramp is the run's.
+        let (ramp, inlet_now) = inlet;
+        if let Some(r) = ramp {
+            self.inlet.start_ramp(r);
+        }
+        self.inlet_now = inlet_now;
         Ok(())
     }
 
@@ -630,6 +683,10 @@ impl Coupler {
                 if stop() {
                     anyhow::bail!("interrupted during the single-phase start-up (step {n})");
                 }
+                cp.inlet_now = cp.inlet.boundary(0.0, &clear.void_fraction);
+                cp.fluid
+                    .set_inlet(cp.inlet_now)
+                    .context("setting the inlet for the single-phase start-up")?;
                 cp.fluid
                     .step(dt, &clear)
                     .with_context(|| format!("single-phase start-up step {}", n + 1))?;
@@ -668,6 +725,8 @@ impl Coupler {
     /// Inlet minus outlet p_rgh: the inlet-face-area weighted mean over the first cell column
     /// (the inlet pressure is zeroGradient) minus the outlet's fixed p_rgh = 0 (or the last
     /// column's mean where the x+ side is not an outlet).
+    ///
+    /// At a pressure inlet the inlet's value is the pressure fixed on its faces.
     pub fn pressure_difference(&self) -> f64 {
         let m = &self.mesh;
         let p = self.fluid.pressure();
@@ -688,6 +747,10 @@ impl Coupler {
         } else {
             mean_column(m.nx - 1, m.nx)
         };
-        mean_column(0, 0) - outlet
+        let inlet = match self.inlet_now {
+            InletBoundary::Pressure(p) if m.patch(Side::XMin).kind == PatchKind::Inlet => p,
+            _ => mean_column(0, 0),
+        };
+        inlet - outlet
     }
 }

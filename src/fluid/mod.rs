@@ -79,6 +79,19 @@ impl CouplingFields {
     }
 }
 
+/// The inlet patch's condition for the next fluid step. The coupler sets it before every
+/// step from the case's `[inlet] mode` (`coupling::inlet`); both backends apply it the same
+/// way (src/fluid/native/mod.rs, Boundaries).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum InletBoundary {
+    /// U fixedValue: the interstitial velocity, m/s; p_rgh zeroGradient. The flux in is
+    /// eps_P U . S.
+    Velocity(Vec3),
+    /// p_rgh fixedValue: the dynamic pressure on the inlet faces over the outlet's, Pa; U
+    /// zeroGradient (either way through the face).
+    Pressure(f64),
+}
+
 /// Physical settings of a fluid solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FluidProperties {
@@ -142,7 +155,9 @@ pub trait FluidSolver {
     fn pressure_gradient(&self) -> &[Vec3];
     /// div(tau) per cell (the viscous stress divergence of the interstitial flow), N/m3.
     fn viscous_stress_divergence(&self) -> &[Vec3];
-    /// The external program's version as it reports it (None for the native solver).
+    /// The inlet condition from the next step on (until set again). A backend whose case
+    /// fixes the inlet's boundary type (OpenFOAM) refuses the other type with an error.
+    fn set_inlet(&mut self, inlet: InletBoundary) -> anyhow::Result<()>;
     /// Whether [`FluidSolver::save_checkpoint`] works on this backend.
     fn checkpoints(&self) -> bool {
         false
@@ -162,6 +177,7 @@ pub trait FluidSolver {
             self.name()
         )
     }
+    /// The external program's version as it reports it (None for the native solver).
     fn version(&self) -> Option<String> {
         None
     }

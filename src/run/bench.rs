@@ -62,7 +62,7 @@ pub fn measure(case: &Case, from: &BedStart, steps: usize, threads: usize) -> Re
         let mut monitor = SealingMonitor::new(
             case.sealing,
             &case.fracture,
-            case.inlet.velocity,
+            crate::case::expected_inlet_velocity(case),
             case.particles.diameter,
         );
         c.step()?; // the first step builds the neighbour list

@@ -45,7 +45,9 @@ const OLD: &str = "checkpoint.old";
 /// 3: the backends' states as named structs, the native DEM's sleep state.
 /// 4: the run's case file and its resumes' record in run.bin ([`LoopState`]): a resume reads
 /// nothing back from summary.json.
-pub const FORMAT: u32 = 4;
+/// 5: the coupler's inlet (a pressure test's ramp, the inlet's last condition) in
+/// coupler.bin, and the pressure test's state in run.bin.
+pub const FORMAT: u32 = 5;
 
 /// One file of a checkpoint as its manifest lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -454,7 +456,7 @@ mod tests {
         let monitor = SealingMonitor::new(
             case.sealing,
             &case.fracture,
-            case.inlet.velocity,
+            crate::case::expected_inlet_velocity(&case),
             case.particles.diameter,
         );
         let output = OutputState {
@@ -490,7 +492,7 @@ mod tests {
         let bytes = std::fs::read(dir.path().join("run.bin")).unwrap();
         assert_eq!(
             (FORMAT, bytes.len()),
-            (4, 15861),
+            (5, 15861),
             "run.bin's layout changed: bump checkpoint::FORMAT and record its new length here"
         );
         let back = loop_state(dir.path()).unwrap();

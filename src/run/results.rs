@@ -460,7 +460,7 @@ impl ResultsFolder {
                 &self.dir.join("side-view.svg"),
                 &self.side_views,
                 &case.fracture,
-                case.inlet.velocity,
+                crate::case::expected_inlet_velocity(case),
             )?;
         }
         let (status, reason) = match status {

@@ -3,7 +3,7 @@
 
 #![allow(dead_code)]
 
-use fracseal::fluid::{CouplingFields, FluidSolver, FluidStepReport};
+use fracseal::fluid::{CouplingFields, FluidSolver, FluidStepReport, InletBoundary};
 use fracseal::geometry::mesh::PatchKind;
 use fracseal::geometry::{Mesh, Side};
 use fracseal::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
@@ -84,6 +84,13 @@ impl FluidSolver for UniformFluid {
     }
     fn viscous_stress_divergence(&self) -> &[Vec3] {
         &self.div_tau
+    }
+    /// The field is given: a velocity inlet changes nothing, a pressure inlet is refused.
+    fn set_inlet(&mut self, inlet: InletBoundary) -> anyhow::Result<()> {
+        match inlet {
+            InletBoundary::Velocity(_) => Ok(()),
+            InletBoundary::Pressure(_) => anyhow::bail!("the uniform double has no pressure inlet"),
+        }
     }
 }
 

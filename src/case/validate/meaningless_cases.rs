@@ -237,3 +237,62 @@ fn estimates_are_reported_and_cfdem_checks_warn() {
         d.warnings
     );
 }
+
+#[test]
+fn inlet_modes_and_the_pressure_test_refuse_what_they_cannot_run() {
+    // A key of another mode.
+    let e = refused("[inlet]\nrate = 1e-5\n", "inlet.rate", 2);
+    assert!(e.message.contains("`inlet.mode = \"rate\"`"), "{e}");
+    refused("[inlet]\npressure_ramp = 1e6\n", "inlet.pressure_ramp", 2);
+    // A rate inlet needs its rate; a pressure inlet a pressure that drives a flow.
+    let e = Case::from_toml("[inlet]\nmode = \"rate\"\n", "t").unwrap_err();
+    assert_eq!(e.key, "inlet.rate", "{e}");
+    assert!(e.message.contains("`inlet.mode` (line 2)"), "{e}");
+    refused("[inlet]\nmode = \"rate\"\nrate = -1e-5\n", "inlet.rate", 3);
+    let e = Case::from_toml("[inlet]\nmode = \"pressure\"\n", "t").unwrap_err();
+    assert_eq!(e.key, "inlet.pressure", "{e}");
+    assert!(e.message.contains("drives no flow"), "{e}");
+    // A negative ramp, a table not increasing in time, a table beside a pressure.
+    refused(
+        "[inlet]\nmode = \"pressure\"\npressure = 1e5\npressure_ramp = -1e6\n",
+        "inlet.pressure_ramp",
+        4,
+    );
+    let e = refused(
+        "[inlet]\nmode = \"pressure\"\npressure_table = [[0.0, 1e5], [2e-3, 2e5], [1e-3, 3e5]]\n",
+        "inlet.pressure_table",
+        3,
+    );
+    assert!(
+        e.message.contains("row 3") && e.message.contains("increase"),
+        "{e}"
+    );
+    refused(
+        "[inlet]\nmode = \"pressure\"\npressure = 1e5\npressure_table = [[0.0, 1e5]]\n",
+        "inlet.pressure",
+        3,
+    );
+    let e = Case::from_toml("[inlet]\nmode = \"pump\"\n", "t").unwrap_err();
+    assert_eq!(e.key, "inlet.mode", "{e}");
+    // The pressure test: a negative ramp, and no seal to test.
+    refused(
+        "[pressure_test]\nenabled = true\nramp = -1e9\n",
+        "pressure_test.ramp",
+        3,
+    );
+    let e = refused(
+        "[pressure_test]\nenabled = true\n[injection]\nconcentration = 0.0\n",
+        "pressure_test.enabled",
+        2,
+    );
+    assert!(e.message.contains("no seal to test"), "{e}");
+    // What runs.
+    for ok in [
+        "[inlet]\nmode = \"rate\"\nrate = 1.1e-5\n",
+        "[inlet]\nmode = \"pressure\"\npressure = 3e4\npressure_ramp = 1e8\n",
+        "[inlet]\nmode = \"pressure\"\npressure_table = [[0.0, 1e4], [1e-2, 1e6]]\n",
+        "[pressure_test]\nenabled = true\nramp = 5e8\n",
+    ] {
+        Case::from_toml(ok, "t").unwrap_or_else(|e| panic!("{ok}: {e}"));
+    }
+}

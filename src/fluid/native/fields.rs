@@ -48,6 +48,8 @@ pub struct StepInputs<'a> {
     pub settings: &'a super::NativeFluidSettings,
     pub dt: f64,
     pub fields: &'a crate::fluid::CouplingFields,
+    /// The inlet's condition for this step.
+    pub inlet: crate::fluid::InletBoundary,
 }
 
 impl<'a> StepInputs<'a> {
@@ -238,9 +240,24 @@ impl State {
     }
 }
 
+/// The kinematic p_rgh fixed on the inlet faces (m2/s2), where the inlet is a pressure
+/// inlet.
+pub fn inlet_pressure(inlet: crate::fluid::InletBoundary, density: f64) -> Option<f64> {
+    match inlet {
+        crate::fluid::InletBoundary::Pressure(p) => Some(p / density),
+        crate::fluid::InletBoundary::Velocity(_) => None,
+    }
+}
+
 /// Gauss linear gradient of a cell scalar with the pressure's boundary values (zeroGradient
-/// on inlet and walls, 0 on the outlet).
-pub fn pressure_gradient(mesh: &Mesh, faces: &Faces, p: &[f64], grad: &mut [Vec3]) {
+/// on walls and a velocity inlet, `inlet_p` on a pressure inlet, 0 on the outlet).
+pub fn pressure_gradient(
+    mesh: &Mesh,
+    faces: &Faces,
+    p: &[f64],
+    inlet_p: Option<f64>,
+    grad: &mut [Vec3],
+) {
     grad.fill(Vec3::zeros());
     for f in &faces.internal {
         let pf = f.weight * p[f.owner] + (1.0 - f.weight) * p[f.neighbour];
@@ -250,7 +267,8 @@ pub fn pressure_gradient(mesh: &Mesh, faces: &Faces, p: &[f64], grad: &mut [Vec3
     for b in &faces.boundary {
         let pb = match b.kind {
             PatchKind::Outlet => 0.0,
-            PatchKind::Inlet | PatchKind::Wall => p[b.cell],
+            PatchKind::Inlet => inlet_p.unwrap_or(p[b.cell]),
+            PatchKind::Wall => p[b.cell],
         };
         grad[b.cell] += pb * b.s_out;
     }

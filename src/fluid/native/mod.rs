@@ -107,7 +107,9 @@ pub mod linear;
 mod p_eqn;
 mod u_eqn;
 
-use crate::fluid::{CouplingFields, FluidProbe, FluidProperties, FluidSolver, FluidStepReport};
+use crate::fluid::{
+    CouplingFields, FluidProbe, FluidProperties, FluidSolver, FluidStepReport, InletBoundary,
+};
 use crate::geometry::mesh::PatchKind;
 use crate::geometry::Mesh;
 use crate::Vec3;
@@ -182,6 +184,8 @@ pub struct NativeFluid {
     p_matrix: Matrix7,
     ws: Workspace,
     last_change: f64,
+    /// The inlet's condition (the properties' velocity until the coupler sets it).
+    inlet: InletBoundary,
 }
 
 /// The native solver with default settings as the coupler's [`FluidProbe`].
@@ -260,6 +264,7 @@ impl NativeFluid {
             p_matrix: Matrix7::new(nx, ny, nz),
             ws: Workspace::new(n),
             last_change: f64::INFINITY,
+            inlet: InletBoundary::Velocity(props.inlet_velocity),
             mesh,
         })
     }
@@ -273,14 +278,17 @@ impl NativeFluid {
     }
 
     /// Area-weighted mean p_rgh on the inlet patch faces minus that on the outlet's, Pa.
-    /// The inlet's face values are the cells' (zeroGradient); the outlet's are 0.
+    /// The inlet's face values are the cells' (zeroGradient) at a velocity inlet and the set
+    /// pressure at a pressure inlet; the outlet's are 0.
     pub fn inlet_outlet_pressure_difference(&self) -> f64 {
+        let inlet_p = fields::inlet_pressure(self.inlet, self.props.density);
         let mean = |kind: PatchKind| {
             let (mut s, mut a) = (0.0, 0.0);
             for face in self.faces.boundary.iter().filter(|f| f.kind == kind) {
                 let pb = match kind {
                     PatchKind::Outlet => 0.0,
-                    _ => self.st.p[face.cell],
+                    PatchKind::Inlet => inlet_p.unwrap_or(self.st.p[face.cell]),
+                    PatchKind::Wall => self.st.p[face.cell],
                 };
                 s += pb * face.mag_s;
                 a += face.mag_s;
@@ -354,11 +362,13 @@ impl NativeFluid {
             st.viscous[f.neighbour] -= g;
         }
         for (b, f) in self.faces.boundary.iter().enumerate() {
-            let ub = match f.kind {
-                PatchKind::Wall => Vec3::zeros(),
-                PatchKind::Inlet => self.props.inlet_velocity,
-                PatchKind::Outlet if st.phi_b[b] >= 0.0 => continue,
-                PatchKind::Outlet => Vec3::zeros(),
+            let ub = match (f.kind, self.inlet) {
+                (PatchKind::Wall, _) => Vec3::zeros(),
+                (PatchKind::Inlet, InletBoundary::Velocity(u)) => u,
+                // zeroGradient: no viscous flux through the face.
+                (PatchKind::Inlet, InletBoundary::Pressure(_)) => continue,
+                (PatchKind::Outlet, _) if st.phi_b[b] >= 0.0 => continue,
+                (PatchKind::Outlet, _) => Vec3::zeros(),
             };
             st.viscous[f.cell] += mu * f.mag_s * f.delta_coeff * (ub - st.u[f.cell]);
         }
@@ -436,6 +446,7 @@ impl FluidSolver for NativeFluid {
             settings: &self.settings,
             dt,
             fields,
+            inlet: self.inlet,
         };
         u_eqn::assemble(&inputs, &mut self.st, &mut self.u_matrix);
         u_eqn::predict(
@@ -512,5 +523,19 @@ impl FluidSolver for NativeFluid {
 
     fn viscous_stress_divergence(&self) -> &[Vec3] {
         &self.st.viscous
+    }
+
+    fn set_inlet(&mut self, inlet: InletBoundary) -> Result<()> {
+        match inlet {
+            InletBoundary::Velocity(u) => ensure!(
+                u.iter().all(|x| x.is_finite()),
+                "inlet velocity must be finite, got {u:?}"
+            ),
+            InletBoundary::Pressure(p) => {
+                ensure!(p.is_finite(), "inlet pressure must be finite, got {p}")
+            }
+        }
+        self.inlet = inlet;
+        Ok(())
     }
 }

@@ -9,8 +9,9 @@
 //! phiHbyA = interpolate(HbyA) . S + interpolate(rAU eps^n / dt) (phi^n / eps_f^n
 //!           - interpolate(U^n) . S), zero on the fixed-velocity patches.
 
-use super::fields::{pressure_gradient, State, StepInputs};
+use super::fields::{inlet_pressure, pressure_gradient, State, StepInputs};
 use super::linear::{Matrix7, Workspace};
+use crate::fluid::InletBoundary;
 use crate::geometry::mesh::PatchKind;
 use anyhow::{Context, Result};
 
@@ -91,30 +92,45 @@ pub fn correct(
         pm.upper[face.dir][o] -= a;
         pm.lower[face.dir][n] -= a;
     }
+    let inlet_p = inlet_pressure(inputs.inlet, props.density);
     for (b, face) in faces.boundary.iter().enumerate() {
         let c = face.cell;
-        let (fs, a) = match face.kind {
-            PatchKind::Wall => (0.0, 0.0),
-            PatchKind::Inlet => (eps[c] * props.inlet_velocity.dot(&face.s_out), 0.0),
-            PatchKind::Outlet => {
-                // ddtCorr as on internal faces; U^n on the face is inletOutlet's value at the
-                // end of the last step (zeroGradient where phi^n left, 0 where it entered).
+        // ddtCorr as on internal faces where U is not fixed on the face (the outlet, a
+        // pressure inlet); U^n on the face is its condition's value at the end of the last
+        // step: zeroGradient where phi^n left (and everywhere on a pressure inlet), 0 where it
+        // entered the outlet.
+        let open_face = |u_old_b: crate::Vec3| {
+            let ddt_corr = st.rau[c] * eps_old[c] / dt
+                * (st.phi_b_old[b] / eps_old[c] - u_old_b.dot(&face.s_out));
+            (
+                eps[c] * (st.hbya[c].dot(&face.s_out) + ddt_corr),
+                st.rau_eps2[c] * face.mag_s * face.delta_coeff,
+            )
+        };
+        let (fs, a, pb) = match (face.kind, inputs.inlet) {
+            (PatchKind::Wall, _) => (0.0, 0.0, 0.0),
+            (PatchKind::Inlet, InletBoundary::Velocity(u)) => {
+                (eps[c] * u.dot(&face.s_out), 0.0, 0.0)
+            }
+            (PatchKind::Inlet, InletBoundary::Pressure(_)) => {
+                let (fs, a) = open_face(st.u_old[c]);
+                (fs, a, inlet_p.expect("a pressure inlet"))
+            }
+            (PatchKind::Outlet, _) => {
                 let u_old_b = if st.phi_b_old[b] >= 0.0 {
                     st.u_old[c]
                 } else {
                     crate::Vec3::zeros()
                 };
-                let ddt_corr = st.rau[c] * eps_old[c] / dt
-                    * (st.phi_b_old[b] / eps_old[c] - u_old_b.dot(&face.s_out));
-                (
-                    eps[c] * (st.hbya[c].dot(&face.s_out) + ddt_corr),
-                    st.rau_eps2[c] * face.mag_s * face.delta_coeff,
-                )
+                let (fs, a) = open_face(u_old_b);
+                (fs, a, 0.0)
             }
         };
         st.flux_star_b[b] = fs;
         st.p_coeff_b[b] = a;
         st.rhs[c] -= fs;
+        // Fixed p_b: the face's part a (p_c - p_b) of the flux out, p_b on the right.
+        st.rhs[c] += a * pb;
         pm.diag[c] += a;
     }
 
@@ -138,11 +154,16 @@ pub fn correct(
         st.phi[f] = st.flux_star[f] - st.p_coeff[f] * (st.p[face.neighbour] - st.p[face.owner]);
     }
     for (b, face) in faces.boundary.iter().enumerate() {
-        // Outlet p_b = 0; other patches carry no pressure flux (coefficient 0).
-        st.phi_b[b] = st.flux_star_b[b] + st.p_coeff_b[b] * st.p[face.cell];
+        // Fixed p_b on the outlet (0) and a pressure inlet; the other patches carry no
+        // pressure flux (coefficient 0).
+        let pb = match face.kind {
+            PatchKind::Inlet => inlet_p.unwrap_or(0.0),
+            _ => 0.0,
+        };
+        st.phi_b[b] = st.flux_star_b[b] + st.p_coeff_b[b] * (st.p[face.cell] - pb);
     }
 
-    pressure_gradient(mesh, faces, &st.p, &mut st.grad_p);
+    pressure_gradient(mesh, faces, &st.p, inlet_p, &mut st.grad_p);
     for c in 0..n_cells {
         st.u[c] = st.hbya[c] - eps[c] * st.rau[c] * st.grad_p[c];
     }

@@ -14,7 +14,7 @@
 use super::fields::{State, StepInputs};
 use super::linear::{Matrix7, Workspace};
 use super::{ConvectionScheme, NativeFluidSettings};
-use crate::fluid::CouplingFields;
+use crate::fluid::{CouplingFields, InletBoundary};
 use crate::geometry::mesh::PatchKind;
 use crate::geometry::Mesh;
 use anyhow::{Context, Result};
@@ -73,13 +73,17 @@ pub fn assemble(inputs: &StepInputs, st: &mut State, m: &mut Matrix7) {
                 // Fixed U = 0: no convective source, half-cell wall gradient.
                 m.diag[c] += a;
             }
-            PatchKind::Inlet => {
-                let ub = props.inlet_velocity;
-                m.diag[c] += a;
-                for d in 0..3 {
-                    st.source[d][c] += -flux * ub[d] + a * ub[d];
+            PatchKind::Inlet => match inputs.inlet {
+                InletBoundary::Velocity(ub) => {
+                    m.diag[c] += a;
+                    for d in 0..3 {
+                        st.source[d][c] += -flux * ub[d] + a * ub[d];
+                    }
                 }
-            }
+                // Pressure inlet, U zeroGradient either way through the face: the face
+                // carries the cell's U (upwind or not), and no viscous flux.
+                InletBoundary::Pressure(_) => m.diag[c] += flux,
+            },
             PatchKind::Outlet => {
                 if flux >= 0.0 {
                     // inletOutlet, outflow: zeroGradient.

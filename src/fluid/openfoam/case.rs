@@ -20,7 +20,9 @@
 //!   (x = 0), `outlet` (x = length) and one `walls` patch for both fracture faces, the bottom
 //!   and the top;
 //! - boundary conditions per kind, as the native solver sets them (src/fluid/native/mod.rs):
-//!   inlet: U fixedValue (the fluid properties' inlet velocity), p_rgh zeroGradient; outlet:
+//!   inlet: U fixedValue (the fluid properties' inlet velocity), p_rgh zeroGradient, or with
+//!   `inlet.mode = "pressure"` p_rgh fixedValue (the case's pressure at t = 0, kinematic) and
+//!   U zeroGradient (the coupler sets either value every step); outlet:
 //!   p_rgh fixedValue 0, U inletOutlet (0 where fluid enters); walls: U noSlip, p_rgh
 //!   zeroGradient; the coupling fields zeroGradient everywhere;
 //! - gravity `constant/g` is the fluid properties' gravity vector: it drops out of the fluid
@@ -303,6 +305,23 @@ pub fn write_controls(dir: &Path, controls: &Controls) -> Result<()> {
     crate::io::write_atomic(&dir.join(CONTROL_DICT.0), text.as_bytes())
 }
 
+/// Whether the OpenFOAM case of `case` on `mesh` has a pressure inlet (p_rgh fixedValue, U
+/// zeroGradient): `inlet.mode = "pressure"` on a mesh with an inlet. Modes `velocity` and
+/// `rate` give a velocity inlet whose value the coupler sets each step.
+pub fn pressure_inlet(case: &Case, mesh: &Mesh) -> bool {
+    case.inlet.mode == crate::case::InletMode::Pressure
+        && [
+            Side::XMin,
+            Side::XMax,
+            Side::YMin,
+            Side::YMax,
+            Side::ZMin,
+            Side::ZMax,
+        ]
+        .iter()
+        .any(|s| mesh.patch(*s).kind == PatchKind::Inlet)
+}
+
 /// Write the OpenFOAM case of `case`'s wedge into `dir` (created if needed) and return `dir`.
 /// `source` names the case file in the generated files' banners.
 pub fn write_case(case: &Case, source: &str, dir: &Path) -> Result<PathBuf> {
@@ -346,6 +365,9 @@ pub fn write_mesh_case(
         rho => num(props.density),
         g => vector(&props.gravity),
         u_in => vector(&props.inlet_velocity),
+        inlet_mode => if pressure_inlet(case, mesh) { "pressure" } else { "velocity" },
+        // Kinematic, as every pressure in the case.
+        p_in => num(case.inlet.pressure_at(0.0).unwrap_or(0.0) / props.density),
         ..Value::from_serialize(Controls::of_case(case, source))
     };
     let processes = case.external.openfoam_processes;

@@ -4,7 +4,7 @@
 
 use super::decomposition::processor_dir;
 use super::OpenFoamFluid;
-use crate::fluid::{CouplingFields, FluidStepReport};
+use crate::fluid::{CouplingFields, FluidStepReport, InletBoundary};
 use crate::io::foam::{self, dims, Boundary, Format};
 use crate::Vec3;
 use anyhow::{anyhow, bail, Context, Result};
@@ -26,7 +26,21 @@ impl OpenFoamFluid {
         }
         self.check_fields(fields)?;
         let t0 = Instant::now();
-        self.process.send(&format!("step {dt:?}"))?;
+        let next = self.inlet_next.take();
+        let command = match next {
+            None => format!("step {dt:?}"),
+            Some(InletBoundary::Velocity(u)) => {
+                format!("step {dt:?} inlet-velocity {:?} {:?} {:?}", u.x, u.y, u.z)
+            }
+            // Kinematic, as every pressure in the case.
+            Some(InletBoundary::Pressure(p)) => {
+                format!("step {dt:?} inlet-pressure {:?}", p / self.props.density)
+            }
+        };
+        self.process.send(&command)?;
+        if next.is_some() {
+            self.inlet_sent = next;
+        }
         let time = self
             .process
             .expect("want", self.timeouts.step)?

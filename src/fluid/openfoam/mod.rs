@@ -112,11 +112,11 @@ pub use install::{
 pub use launch::Timeouts;
 
 use crate::case::Case;
-use crate::fluid::{CouplingFields, FluidProperties, FluidSolver, FluidStepReport};
+use crate::fluid::{CouplingFields, FluidProperties, FluidSolver, FluidStepReport, InletBoundary};
 use crate::geometry::Mesh;
 use crate::timing::ExchangeTiming;
 use crate::Vec3;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use launch::start_solver;
 use process::SolverProcess;
 use std::path::{Path, PathBuf};
@@ -140,6 +140,13 @@ pub struct OpenFoamFluid {
     decomposition: Option<Decomposition>,
     /// What system/controlDict was rendered from; a restart renders it again.
     controls: case::Controls,
+    /// Whether the case's inlet is a pressure inlet (p_rgh fixedValue, U zeroGradient; the
+    /// case's `inlet.mode`), else a velocity inlet.
+    pressure_inlet: bool,
+    /// The inlet condition the solver holds (None: the case's 0/ files' value).
+    inlet_sent: Option<InletBoundary>,
+    /// The condition to send with the next step, where it differs from `inlet_sent`.
+    inlet_next: Option<InletBoundary>,
 }
 
 impl OpenFoamFluid {
@@ -208,6 +215,7 @@ impl OpenFoamFluid {
             .ok()
             .and_then(|t| parse_build_line(&t));
         let n = mesh.n_cells();
+        let pressure_inlet = case::pressure_inlet(case, &mesh);
         Ok(OpenFoamFluid {
             solver,
             mesh,
@@ -225,6 +233,9 @@ impl OpenFoamFluid {
             version,
             decomposition,
             controls: case::Controls::of_case(case, source),
+            pressure_inlet,
+            inlet_sent: None,
+            inlet_next: None,
         })
     }
 
@@ -313,6 +324,20 @@ impl FluidSolver for OpenFoamFluid {
 
     fn version(&self) -> Option<String> {
         self.version.clone()
+    }
+
+    fn set_inlet(&mut self, inlet: InletBoundary) -> Result<()> {
+        let (wanted, have) = match (inlet, self.pressure_inlet) {
+            (InletBoundary::Velocity(_), true) => ("a velocity", "pressure"),
+            (InletBoundary::Pressure(_), false) => ("a pressure", "velocity"),
+            _ => {
+                self.inlet_next = (self.inlet_sent != Some(inlet)).then_some(inlet);
+                return Ok(());
+            }
+        };
+        bail!(
+            "the OpenFOAM case was generated with a {have} inlet (`inlet.mode`); it cannot take {wanted} inlet during the run"
+        )
     }
 
     fn exchange_timing(&self) -> Option<ExchangeTiming> {

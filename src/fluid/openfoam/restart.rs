@@ -40,6 +40,8 @@ impl OpenFoamFluid {
         let log = self.dir.join(format!("log.{SOLVER_NAME}"));
         self.process = start_solver(&self.solver, &self.dir, self.processes(), &log)?;
         let ready = self.process.expect("ready", self.timeouts.start)?;
+        // The new process holds the checkpoint's inlet value; send the next one again.
+        self.inlet_sent = None;
         if ready.trim() != time {
             return Err(self.process.failure(&format!(
                 "restarted at time `{}`, not the checkpoint's `{time}`",

@@ -16,7 +16,9 @@
   The exchange with the coupler (stdin/stdout, one line each; stdout also
   carries OpenFOAM's log, so protocol lines start with "FRACSEAL "):
       solver:  FRACSEAL ready <time>            (mesh and fields read)
-      coupler: step <dt>
+      coupler: step <dt> [inlet-velocity <ux> <uy> <uz> | inlet-pressure <p>]
+               (the inlet patch's fixed U, or its fixed kinematic p_rgh, from
+               this step on; the case's 0/ files set which one it has)
       solver:  FRACSEAL want <time>             (the new time's name)
       coupler: writes <time>/voidfraction, Ksl, Us atomically, then: go
       solver:  FRACSEAL done <time> <inflow> <outflow> <continuity error>
@@ -40,6 +42,7 @@
 
 #include "fvCFD.H"
 #include "pisoControl.H"
+#include "fixedValueFvPatchFields.H"
 
 #include <deque>
 #include <iostream>
@@ -157,6 +160,67 @@ int main(int argc, char *argv[])
         {
             FatalErrorInFunction
                 << "'step' needs a positive time step" << exit(FatalError);
+        }
+
+        std::string inletWhat;
+        if (command >> inletWhat)
+        {
+            const label inletI = mesh.boundaryMesh().findPatchID("inlet");
+            if (inletI < 0)
+            {
+                FatalErrorInFunction
+                    << "'" << inletWhat.c_str() << "' but the case has no inlet patch"
+                    << exit(FatalError);
+            }
+            if (inletWhat == "inlet-velocity")
+            {
+                double ux = 0, uy = 0, uz = 0;
+                if
+                (
+                    !(command >> ux >> uy >> uz)
+                 || !std::isfinite(ux) || !std::isfinite(uy) || !std::isfinite(uz)
+                )
+                {
+                    FatalErrorInFunction
+                        << "'inlet-velocity' needs three finite numbers"
+                        << exit(FatalError);
+                }
+                if (!isA<fixedValueFvPatchVectorField>(U.boundaryField()[inletI]))
+                {
+                    FatalErrorInFunction
+                        << "'inlet-velocity' but the inlet's U is "
+                        << U.boundaryField()[inletI].type()
+                        << " (the case was generated for another inlet mode)"
+                        << exit(FatalError);
+                }
+                U.boundaryFieldRef()[inletI] == vector(ux, uy, uz);
+            }
+            else if (inletWhat == "inlet-pressure")
+            {
+                double pk = 0;
+                if (!(command >> pk) || !std::isfinite(pk))
+                {
+                    FatalErrorInFunction
+                        << "'inlet-pressure' needs a finite number"
+                        << exit(FatalError);
+                }
+                if (!isA<fixedValueFvPatchScalarField>(p_rgh.boundaryField()[inletI]))
+                {
+                    FatalErrorInFunction
+                        << "'inlet-pressure' but the inlet's p_rgh is "
+                        << p_rgh.boundaryField()[inletI].type()
+                        << " (the case was generated for another inlet mode)"
+                        << exit(FatalError);
+                }
+                p_rgh.boundaryFieldRef()[inletI] == pk;
+            }
+            else
+            {
+                FatalErrorInFunction
+                    << "unknown inlet condition '" << inletWhat.c_str()
+                    << "' (expected inlet-velocity or inlet-pressure)"
+                    << exit(FatalError);
+            }
         }
 
         runTime.setDeltaT(dt, false);
