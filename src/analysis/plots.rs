@@ -545,3 +545,116 @@ mod tests {
         assert!(std::fs::metadata(&path).unwrap().len() < 2_000_000);
     }
 }
+
+/// One averaging window of a pressure test, as [`pressure_test`] draws it.
+#[derive(Debug, Clone, Copy)]
+pub struct TestWindow {
+    /// End of the window, s.
+    pub time_s: f64,
+    /// Mean inlet pressure, Pa.
+    pub pressure_pa: f64,
+    /// Hydraulic resistance, Pa s/m3.
+    pub resistance_pa_s_m3: f64,
+}
+
+/// pressure-test.svg: (1) the inlet pressure and (2) the seal's hydraulic resistance over
+/// its value in the first window, against time since the test started, with the failure
+/// threshold `fraction` and the failure (`breakdown`: time, pressure, what) marked.
+pub fn pressure_test(
+    path: &Path,
+    windows: &[TestWindow],
+    start_time_s: f64,
+    fraction: f64,
+    breakdown: Option<(f64, f64, &str)>,
+    title: &str,
+) -> Result<()> {
+    let mut svg = String::new();
+    {
+        let panel_h = 320;
+        let height = style::title_height(title) + 2 * panel_h;
+        let root = SVGBackend::with_string(&mut svg, (style::WIDTH, height)).into_drawing_area();
+        let body = style::titled(&root, title)?;
+        let (charts, legends) = body.split_horizontally(style::WIDTH - style::LEGEND_WIDTH);
+        let panels = charts.split_evenly((2, 1));
+        let legend_areas = legends.split_evenly((2, 1));
+        let ms = |t: f64| 1e3 * (t - start_time_s);
+        let x_max = windows
+            .iter()
+            .map(|w| ms(w.time_s))
+            .chain(breakdown.map(|b| ms(b.0)))
+            .filter(|x| x.is_finite())
+            .fold(1e-9, f64::max);
+        let xr = (0.0, x_max);
+        let x_desc = "time since the test started (ms)";
+        let r0 = windows.first().map_or(f64::NAN, |w| w.resistance_pa_s_m3);
+        let panels_data: [(&str, Vec<(f64, f64)>); 2] = [
+            (
+                "inlet pressure (MPa)",
+                windows
+                    .iter()
+                    .map(|w| (ms(w.time_s), 1e-6 * w.pressure_pa))
+                    .collect(),
+            ),
+            (
+                "resistance / first window's",
+                windows
+                    .iter()
+                    .map(|w| (ms(w.time_s), w.resistance_pa_s_m3 / r0))
+                    .collect(),
+            ),
+        ];
+        for (k, (y_desc, pts)) in panels_data.iter().enumerate() {
+            let threshold = (k == 1).then_some(fraction);
+            let (lo, hi) = range(pts.iter().map(|p| p.1).chain(threshold));
+            let mut chart = style::chart(&panels[k])
+                .build_cartesian_2d(0.0..x_max, lo..hi)
+                .map_err(err)?;
+            style::mesh(&mut chart, x_desc, y_desc)?;
+            let clip = |(x, y): (f64, f64)| (inside(xr, x), inside((lo, hi), y));
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter()
+                        .copied()
+                        .filter(|p| p.0.is_finite() && p.1.is_finite())
+                        .map(clip),
+                    style::colour(0).stroke_width(2),
+                ))
+                .map_err(err)?;
+            let mut entries = vec![(
+                Mark::Line(style::colour(0), 2),
+                if k == 0 {
+                    "mean over each window".to_string()
+                } else {
+                    "pressure over inflow".to_string()
+                },
+            )];
+            if let Some(f) = threshold {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(0.0, f), (x_max, f)],
+                        8,
+                        5,
+                        style::REFERENCE.stroke_width(2),
+                    ))
+                    .map_err(err)?;
+                entries.push((Mark::Dashed(style::REFERENCE), format!("failure below {f}")));
+            }
+            if let Some((t, p, what)) = breakdown {
+                let x = inside(xr, ms(t));
+                chart
+                    .draw_series(LineSeries::new(
+                        [(x, lo), (x, hi)],
+                        style::EVENT.stroke_width(2),
+                    ))
+                    .map_err(err)?;
+                entries.push((
+                    Mark::Event(style::EVENT),
+                    format!("failure ({what}) at {:.3} MPa", 1e-6 * p),
+                ));
+            }
+            style::legend(&legend_areas[k], None, &entries)?;
+        }
+        root.present().map_err(err)?;
+    }
+    crate::io::write_atomic(path, svg.as_bytes())
+}

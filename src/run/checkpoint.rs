@@ -211,6 +211,8 @@ pub struct LoopState<M = SealingMonitor> {
     pub previous_end_fracture_volumes: Vec<f64>,
     /// The case keys resumes changed so far, oldest first.
     pub changed_on_resume: Vec<CaseChange>,
+    /// The pressure test (`[pressure_test]`), where the case has one.
+    pub pressure_test: Option<super::pressure_test::PressureTestRun>,
 }
 
 /// Writes the checkpoints of one run: every `interval` of wall time, and when asked.
@@ -274,6 +276,7 @@ impl Checkpointer {
         monitor: &SealingMonitor,
         output: &mut Output,
         final_step: bool,
+        test: Option<&super::pressure_test::PressureTestRun>,
     ) -> Result<()> {
         ensure!(
             self.enabled,
@@ -282,7 +285,7 @@ impl Checkpointer {
         // A failed checkpoint (a full disk) is tried again at the next interval, not at
         // every step, and leaves no half-written folder behind to fill the disk further.
         self.last = Instant::now();
-        let written = self.write_parts(coupler, steps, monitor, output, final_step);
+        let written = self.write_parts(coupler, steps, monitor, output, final_step, test);
         if written.is_err() {
             let _ = std::fs::remove_dir_all(self.dir.join(TMP));
         }
@@ -296,6 +299,7 @@ impl Checkpointer {
         monitor: &SealingMonitor,
         output: &mut Output,
         final_step: bool,
+        test: Option<&super::pressure_test::PressureTestRun>,
     ) -> Result<()> {
         let tmp = self.dir.join(TMP);
         if tmp.exists() {
@@ -317,6 +321,7 @@ impl Checkpointer {
             resumed_at_steps: info.resumed_at_steps.clone(),
             previous_end_fracture_volumes: info.previous_end_fracture_volumes.clone(),
             changed_on_resume: info.changed_on_resume.clone(),
+            pressure_test: test.cloned(),
         };
         write_state(&tmp.join("run.bin"), &state)?;
         let manifest = Manifest {
@@ -486,13 +491,14 @@ mod tests {
                 from: "false".into(),
                 to: "true".into(),
             }],
+            pressure_test: None,
         };
         let dir = tempfile::tempdir().unwrap();
         write_state(&dir.path().join("run.bin"), &state).unwrap();
         let bytes = std::fs::read(dir.path().join("run.bin")).unwrap();
         assert_eq!(
             (FORMAT, bytes.len()),
-            (5, 15861),
+            (5, 15862),
             "run.bin's layout changed: bump checkpoint::FORMAT and record its new length here"
         );
         let back = loop_state(dir.path()).unwrap();

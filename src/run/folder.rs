@@ -26,6 +26,8 @@ const WRITTEN: &[&str] = &[
     "run.log",
     "flow.svg",
     "side-view.svg",
+    "pressure-test.csv",
+    "pressure-test.svg",
     "view.py",
     "view.png",
     "vtk",

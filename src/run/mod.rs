@@ -24,6 +24,7 @@ pub mod folder;
 pub mod observer;
 pub mod output;
 pub mod outputs;
+pub mod pressure_test;
 pub mod results;
 mod run_loop;
 pub mod spec;

@@ -5,7 +5,9 @@
 //! - `summary.json`: `"status"` is `"running"` while the run goes, then `"complete"` or
 //!   `"partial"` (stopped or failed, with the reason); the sealing metrics, backends, wall time;
 //! - `vtk/particles.pvd`, `vtk/fluid.pvd`: ParaView series;
-//! - `flow.svg`, `side-view.svg`: figures.
+//! - `flow.svg`, `side-view.svg`: figures;
+//! - `pressure-test.csv`, `pressure-test.svg`: a pressure test's windows and figure
+//!   (src/run/pressure_test.rs), where the case has one.
 //!
 //! A folder whose summary does not say `"complete"` is not a finished run.
 
@@ -414,7 +416,16 @@ impl ResultsFolder {
         self.csv
             .flush()
             .with_context(|| format!("cannot write {}", csv.display()))?;
-        let metrics = summarize(&self.rows, criteria, FILTER_WINDOW_S, single_phase_dp);
+        // The sealing metrics are of the injection: a pressure test's rows (its own report)
+        // come after it.
+        let injection_rows = match end
+            .and_then(|e| e.pressure_test.as_ref())
+            .and_then(|t| t.pressure_test_start_time_s)
+        {
+            Some(t0) => &self.rows[..self.rows.partition_point(|r| r.time_s <= t0)],
+            None => &self.rows[..],
+        };
+        let metrics = summarize(injection_rows, criteria, FILTER_WINDOW_S, single_phase_dp);
         let mut m = serde_json::to_value(&metrics)?;
         // The Di Felice bed estimate of the final seal (zone, porosity, final outlet flow).
         if let (Some(depth), Some(length), Some(porosity)) = (

@@ -5,6 +5,7 @@
 use super::checkpoint::Checkpointer;
 use super::observer::{Observer, Sample, Step};
 use super::output::Output;
+use super::pressure_test::PressureTestRun;
 use super::results::{self, Status};
 use super::summary::RunEnd;
 use super::{RunOutcome, RunSpec, StopToken, FAULT_PANIC_AT_STEP};
@@ -24,9 +25,17 @@ pub(super) struct Run<'s> {
     pub(super) checkpointer: Checkpointer,
     /// The last step is coupled but not yet sampled or written (a final checkpoint's).
     pub(super) pending: bool,
+    /// The pressure test after the injection (`[pressure_test]`), where the case has one.
+    pub(super) test: Option<PressureTestRun>,
 }
 
 impl Run<'_> {
+    /// Whether the run is over: the case's fracture volumes injected, and a pressure test, if
+    /// any, ended.
+    fn finished(&self) -> bool {
+        self.coupler.finished() && self.test.as_ref().is_none_or(|t| t.ended())
+    }
+
     /// Step the coupler to the end of the case (or until `stop` or an error), sampling the
     /// seal every `output.sample_interval` and writing a checkpoint when one is due. A
     /// pending step (a final checkpoint's) is sampled and written first.
@@ -49,7 +58,7 @@ impl Run<'_> {
         let sample_every = (case.output.sample_interval / case.time.cfd_step)
             .round()
             .max(1.0) as u64;
-        while self.pending || (!self.coupler.finished() && !stop.is_stopped()) {
+        while self.pending || (!self.finished() && !stop.is_stopped()) {
             self.step(observers, sample_every, panic_at)?;
         }
         Ok(())
@@ -68,6 +77,9 @@ impl Run<'_> {
         } else {
             let record = self.coupler.step()?;
             self.steps += 1;
+            if let Some(test) = &mut self.test {
+                test.after_step(&mut self.coupler, &record);
+            }
             record
         };
         let steps = self.steps;
@@ -75,7 +87,7 @@ impl Run<'_> {
             panic_at != Some(steps),
             "the fault hook {FAULT_PANIC_AT_STEP} at coupling step {steps}"
         );
-        let last = self.coupler.finished();
+        let last = self.finished();
         if last && self.checkpointer.enabled {
             if let Err(e) = self.checkpoint(true) {
                 // The run completes; it only cannot be given a larger end volume.
@@ -114,6 +126,14 @@ impl Run<'_> {
                 ..Row::default()
             };
             row.set_seal(&seal);
+            if let Some(test) = &mut self.test {
+                test.after_sample(
+                    &record,
+                    seal.closed_slices,
+                    seal.zone,
+                    means.pressure_difference,
+                );
+            }
             let sample = Sample {
                 step: &step,
                 row: &row,
@@ -148,6 +168,7 @@ impl Run<'_> {
             &self.monitor,
             &mut self.output,
             final_step,
+            self.test.as_ref(),
         )
     }
 
@@ -164,7 +185,7 @@ impl Run<'_> {
         let wall = self.checkpointer.wall_time_s();
         let rec = *self.coupler.last_record();
         // A signal during the last step stops nothing: the run is complete.
-        let stopped = stop.is_stopped() && !self.coupler.finished();
+        let stopped = stop.is_stopped() && !self.finished();
         let status = match (&failure, stopped) {
             (Some(e), _) => Status::Partial(format!("failed: {e:#}")),
             (None, true) => Status::Partial(stop.reason()),
@@ -217,7 +238,11 @@ impl Run<'_> {
             particle_rows_skipped_fraction: sleep
                 .map(|(_, c)| share(c.skipped_rows, c.particle_steps)),
             resume: checkpoint_note.clone(),
+            pressure_test: self.test.as_ref().map(|t| t.report(coupler)),
         };
+        if let Some(test) = &self.test {
+            test.write_outputs(self.output.folder.dir())?;
+        }
         if rec.queued > 0 {
             let w = format!(
                 "warning: {} particles were still queued for room in the inlet channel at the end (particles_queued): the injected concentration fell short",

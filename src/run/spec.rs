@@ -36,14 +36,20 @@ pub struct RunSpec {
 
 /// The case keys a resume may change (`run --resume DIR --set KEY=VALUE`): how the native DEM
 /// treats resting particles, which a checkpoint continues under either way (a branch of the
-/// same state with sleeping on and off is how sleeping is validated). Every other key would
-/// make the checkpoint's state the answer to another question.
+/// same state with sleeping on and off is how sleeping is validated), and the pressure test
+/// after the injection (a sealed run's checkpoint tested, at several ramps from one state).
+/// Every other key would make the checkpoint's state the answer to another question.
 pub const RESUME_KEYS: &[&str] = &[
     "particles.sleep",
     "particles.sleep_speed",
     "particles.sleep_time",
     "particles.wake_tolerance",
     "particles.wake_fluid_tolerance",
+    "pressure_test.enabled",
+    "pressure_test.ramp",
+    "pressure_test.resistance_fraction",
+    "pressure_test.window",
+    "pressure_test.max_pressure",
 ];
 
 impl RunSpec {
@@ -130,9 +136,14 @@ impl RunSpec {
         let case_toml = dir.join("case.toml");
         let mut case = Case::load(&case_toml)?;
         let end = case.time.fracture_volumes;
+        // A complete run goes on with a pressure test switched on by this resume.
+        let tests_now = !case.pressure_test.enabled
+            && set
+                .iter()
+                .any(|o| o.key == "pressure_test.enabled" && o.value == toml::Value::Boolean(true));
         match status.as_deref() {
-            Some("complete") if fracture_volumes.is_none_or(|v| v == end) => bail!(
-                "the run in {} is complete (at {end} fracture volumes): nothing to resume; to run it on, give `--fracture-volumes V` with V above {end}",
+            Some("complete") if fracture_volumes.is_none_or(|v| v == end) && !tests_now => bail!(
+                "the run in {} is complete (at {end} fracture volumes): nothing to resume; to run it on, give `--fracture-volumes V` with V above {end}, or test its seal with `--set pressure_test.enabled=true`",
                 dir.display()
             ),
             _ => {}

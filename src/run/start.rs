@@ -5,6 +5,7 @@
 use super::backends::{Backends, FluidBackend, ParticleBackend};
 use super::checkpoint::{self, Checkpointer};
 use super::output::{self, Output};
+use super::pressure_test::PressureTestRun;
 use super::results::{ResultsFolder, Status};
 use super::run_loop::Run;
 use super::summary::{CaseChange, RunInfo};
@@ -28,6 +29,7 @@ impl<'s> Run<'s> {
         info: RunInfo,
     ) -> Result<std::result::Result<Run<'s>, RunOutcome>> {
         let case = &spec.case;
+        refuse_unsupported(spec)?;
         let results =
             ResultsFolder::create(&spec.out, case, Some(&spec.case_file), spec.overwrite, info)?;
         results.log(&format!(
@@ -109,6 +111,7 @@ impl<'s> Run<'s> {
             steps: 0,
             checkpointer,
             pending: false,
+            test: PressureTestRun::of_case(case),
         }))
     }
 
@@ -117,6 +120,7 @@ impl<'s> Run<'s> {
     /// coupler restored before the folder is touched, so a refused resume changes nothing.
     pub(super) fn resume(spec: &'s RunSpec, mut info: RunInfo) -> Result<Run<'s>> {
         let dir = &spec.out;
+        refuse_unsupported(spec)?;
         // One writer: before anything reads the checkpoint (a second resume at once is refused
         // here, with the first named) or a backend writes its case into the folder.
         let lock = crate::io::lock::FolderLock::acquire(dir)?;
@@ -169,7 +173,11 @@ impl<'s> Run<'s> {
             mut resumed_at_steps,
             mut previous_end_fracture_volumes,
             mut changed_on_resume,
+            pressure_test,
         } = state;
+        // A test under way goes on; one switched on by this resume starts once the injection
+        // is done (at once on a complete run, after its pending last step is sampled).
+        let test = pressure_test.or_else(|| PressureTestRun::of_case(&spec.case));
         resumed_at_steps.push(steps);
         previous_end_fracture_volumes.extend(spec.end_before);
         for key in &spec.changed_keys {
@@ -240,8 +248,20 @@ impl<'s> Run<'s> {
             steps,
             checkpointer,
             pending: manifest.final_step,
+            test,
         })
     }
+}
+
+/// What a backend pair cannot run, refused before the folder is touched: a pressure test on
+/// the OpenFOAM fluid, whose generated case fixes the inlet's boundary type for the whole run
+/// (the test switches a velocity inlet to a pressure inlet).
+fn refuse_unsupported(spec: &RunSpec) -> Result<()> {
+    ensure!(
+        !(spec.case.pressure_test.enabled && spec.fluid == FluidBackend::Openfoam),
+        "`pressure_test.enabled`: the pressure test runs on the native fluid only (the OpenFOAM case's inlet keeps its boundary type for the whole run); run it with `--fluid native`"
+    );
+    Ok(())
 }
 
 fn checkpointer_for(spec: &RunSpec, coupler: &Coupler) -> Checkpointer {

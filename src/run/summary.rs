@@ -136,6 +136,9 @@ pub struct RunEnd {
     /// A stopped run's checkpoint step and the command that continues it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub resume: Option<String>,
+    /// The pressure test's keys, where the case has one.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub pressure_test: Option<super::pressure_test::PressureTestReport>,
 }
 
 /// The content of summary.json: the status (and a partial run's reason), then the metrics
@@ -231,6 +234,7 @@ mod tests {
             particle_steps_asleep_fraction: None,
             particle_rows_skipped_fraction: None,
             resume: None,
+            pressure_test: None,
         };
         let e = serde_json::to_value(&end).unwrap();
         assert_eq!(e["fluid_version"], Value::Null);
