@@ -240,6 +240,35 @@ impl SealingMonitor {
         state
     }
 
+    /// The closed slices counting every particle, moving or not, and the zone they span:
+    /// the blockage alone, for a seal under a rising load (src/run/pressure_test.rs), whose
+    /// particles creep faster than the immobility rule allows while they still close the
+    /// fracture. Leaves the immobility state as it was; call it after [`SealingMonitor::sample`]
+    /// (it reuses the sample's scratch).
+    pub fn covered(&mut self, p: &ParticleState) -> (usize, Option<(f64, f64)>) {
+        self.by_x.clear();
+        self.by_x.extend((0..p.len()).map(|n| (p.position[n].x, n)));
+        self.by_x.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+        let (mut closed, mut first, mut last) = (0, None, None);
+        if !self.by_x.is_empty() {
+            for s in 0..self.n_slices {
+                let xa = self.x0 + s as f64 * self.slice_width;
+                if self.slice_is_closed(p, xa, xa + self.slice_width, r_max) {
+                    closed += 1;
+                    first.get_or_insert(s);
+                    last = Some(s);
+                }
+            }
+        }
+        let zone = first.zip(last).map(|(a, b)| {
+            let xa = self.x0 + a as f64 * self.slice_width;
+            let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
+            (xa, xb)
+        });
+        (closed, zone)
+    }
+
     /// Rasterise the immobile particles reaching into [xa, xb) and test every z-band's coverage.
     fn slice_is_closed(&mut self, p: &ParticleState, xa: f64, xb: f64, r_max: f64) -> bool {
         let lo = self.by_x.partition_point(|e| e.0 < xa - r_max);

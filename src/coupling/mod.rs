@@ -169,6 +169,8 @@ pub struct Coupler {
     inlet: InletControl,
     /// The condition of the last fluid step.
     inlet_now: InletBoundary,
+    /// Injected fracture volumes before the last step.
+    injected_before: f64,
 }
 
 impl Coupler {
@@ -245,6 +247,7 @@ impl Coupler {
         Ok(Coupler {
             inlet,
             inlet_now,
+            injected_before: 0.0,
             fields: CouplingFields::clear(n),
             forces: CouplingForces::default(),
             eps_old: vec![1.0; n],
@@ -302,6 +305,11 @@ impl Coupler {
     /// True once the case's fracture volumes of slurry have been injected.
     pub fn finished(&self) -> bool {
         self.last.injected_volumes >= self.case.time.fracture_volumes
+    }
+
+    /// True where the last step is the one that finished the injection.
+    pub fn finished_at_last_step(&self) -> bool {
+        self.finished() && self.injected_before < self.case.time.fracture_volumes
     }
 
     pub fn state(&self) -> CouplerState<'_> {
@@ -513,6 +521,7 @@ impl Coupler {
             }
         }
         let c = self.case.injection.concentration;
+        self.injected_before = self.last.injected_volumes;
         self.last = StepRecord {
             step: self.step,
             time: self.time,
@@ -577,7 +586,7 @@ impl Coupler {
             ),
             (&self.last, &self.window, self.frozen, &self.seconds),
             (&self.void_fraction, &self.exchange, &self.insertion),
-            (self.inlet.ramp(), &self.inlet_now),
+            (self.inlet.ramp(), &self.inlet_now, self.injected_before),
         );
         crate::io::write_state(&dir.join("coupler.bin"), &state)
     }
@@ -614,7 +623,7 @@ impl Coupler {
             (f64, u64, f64, f64),
             (StepRecord, WindowMeans, bool, PhaseSeconds),
             (VoidFraction, Exchange, Insertion),
-            (Option<PressureRamp>, InletBoundary),
+            (Option<PressureRamp>, InletBoundary, f64),
         );
         let path = dir.join("coupler.bin");
         let (n, fields, clock, records, parts, inlet): Saved = crate::io::read_state(&path)?;
@@ -647,7 +656,8 @@ impl Coupler {
         self.exchange.restore(exchange);
         self.insertion = insertion;
         // The mode is the case's (a resume may change it); a pressure test's ramp is the run's.
-        let (ramp, inlet_now) = inlet;
+        let (ramp, inlet_now, injected_before) = inlet;
+        self.injected_before = injected_before;
         if let Some(r) = ramp {
             self.inlet.start_ramp(r);
         }

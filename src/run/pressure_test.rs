@@ -1,7 +1,11 @@
 //! The pressure test of a seal (`[pressure_test]`, docs/case-files.md): once the case's
 //! fracture volumes are injected, the inlet switches to clean fluid (no more particles) at a
-//! pressure that starts at the last sampled pressure difference and rises at `ramp` until the
-//! seal fails, as a laboratory plugging test pumps until the plug breaks down.
+//! pressure that starts at the pressure difference of the sample at the injection's end (the
+//! mean since the row before) and rises at `ramp` until the seal fails, as a laboratory
+//! plugging test pumps until the plug breaks down. The step that ends the injection is always
+//! sampled, so a run that ended there and is resumed with the test switched on
+//! (`run --resume DIR --set pressure_test.enabled=true`) is the run that had it from the
+//! start.
 //!
 //! The test reads the seal's hydraulic resistance R = dp / Q_in (pressure difference over
 //! inflow, `analysis::sealing::hydraulic_resistance`), averaged over windows of `window`
@@ -13,8 +17,12 @@
 //! - **extrusion**: a particle removed past the outlet after the first window (the seal is
 //!   pushed out of the fracture);
 //! - **cross-section**: no closed cross-section at the samples of at least `window` seconds
-//!   (the bridge broke; as `analysis::sealing::seal_losses` reads a broken bridge: a single
-//!   sample without one is a compacting seal's particles moving, not yet a failure).
+//!   (the bridge broke; as `analysis::sealing::seal_losses` reads a broken bridge). During
+//!   the test a cross-section counts as closed where particles cover it, moving or not
+//!   (`SealingMonitor::covered`): the injection's immobility rule (2 % of the inlet velocity
+//!   held for 0.2 ms) reads a seal that compacts under the ramp, creeping a few micrometres
+//!   per window, as open. With that rule the quick case "failed" at 1.03 MPa with its
+//!   resistance at 1.21 times the start's.
 //!
 //! The breakdown pressure is the inlet pressure when the failure is seen: at a window's end
 //! for the resistance (a resolution of `ramp` x `window`), at the step of the extrusion, and
@@ -121,13 +129,17 @@ pub struct PressureTestRun {
     pub windows: Vec<Window>,
     /// Particles removed at the end of the first window.
     removed_after_first: Option<u64>,
+    /// The test started at the last sample; its ramp is switched on after that step.
+    start_pending: bool,
     /// The first sample of the current run of samples without a closed cross-section during
     /// the test: its time and inlet pressure.
     open_since: Option<(f64, f64)>,
-    /// The last sample's closed slices, zone and mean pressure difference.
+    /// What run.log should say of the test since the last call: its start, its end.
+    #[serde(skip)]
+    log: Option<String>,
+    /// The last sample's closed slices and zone with a closed cross-section.
     last_closed: usize,
     last_zone: Option<(f64, f64)>,
-    last_pressure_pa: f64,
 }
 
 /// What the summary says of the test.
@@ -170,10 +182,11 @@ impl PressureTestRun {
             sums: [0.0; 4],
             windows: Vec::new(),
             removed_after_first: None,
+            start_pending: false,
+            log: None,
             open_since: None,
             last_closed: 0,
             last_zone: None,
-            last_pressure_pa: f64::NAN,
         })
     }
 
@@ -192,6 +205,20 @@ impl PressureTestRun {
     }
 
     fn finish_at(&mut self, record: &StepRecord, time: f64, pressure: f64, outcome: Outcome) {
+        self.log = Some(match outcome {
+            Outcome::NoSeal => format!(
+                "pressure test: no closed cross-section at the injection's end (t = {:.6e} s): no seal to test",
+                record.time
+            ),
+            Outcome::Held => format!(
+                "pressure test: the seal held to {:.6e} Pa (pressure_test.max_pressure) at t = {time:.6e} s",
+                pressure
+            ),
+            o => format!(
+                "pressure test: the seal failed ({}) at {pressure:.6e} Pa, t = {time:.6e} s",
+                outcome_name(o)
+            ),
+        });
         self.end = Some(End {
             time_s: time,
             pressure_pa: pressure,
@@ -201,30 +228,11 @@ impl PressureTestRun {
         });
     }
 
-    /// After each coupled step: start the test once the injection is done, then follow it.
-    pub fn after_step(&mut self, coupler: &mut Coupler, record: &StepRecord) {
-        if self.ended() {
+    /// After each coupled step of the test: its windows, an extrusion, the end.
+    pub fn after_step(&mut self, coupler: &Coupler, record: &StepRecord) {
+        if self.ended() || self.start.is_none() || self.start_pending {
             return;
         }
-        let Some(start) = self.start else {
-            if !coupler.finished() {
-                return;
-            }
-            if self.last_closed == 0 || !self.last_pressure_pa.is_finite() {
-                self.finish(record, f64::NAN, Outcome::NoSeal);
-                return;
-            }
-            let p0 = self.last_pressure_pa;
-            coupler.start_pressure_ramp(p0, self.settings.ramp);
-            self.start = Some(Start {
-                time_s: record.time,
-                pressure_pa: p0,
-                removed: record.removed,
-                cumulative_loss_m3: record.cumulative_loss,
-                zone: self.last_zone,
-            });
-            return;
-        };
         let dt = coupler.case().time.cfd_step;
         let s = &mut self.sums;
         s[0] += dt;
@@ -254,7 +262,6 @@ impl PressureTestRun {
         self.windows.push(w);
         if self.windows.len() == 1 {
             self.removed_after_first = Some(record.removed);
-            let _ = start;
             return;
         }
         let r0 = self.windows[0].resistance_pa_s_m3;
@@ -267,10 +274,13 @@ impl PressureTestRun {
     }
 
     /// At each sample: the seal's closed slices and zone, and the row's mean pressure
-    /// difference (the test starts from the last one). No closed cross-section at the samples
-    /// of `window` seconds during the test ends it.
+    /// difference. The first sample once the injection is done starts the test from its
+    /// pressure ([`PressureTestRun::begin`] then switches the inlet), or finds no seal to
+    /// test. During the test, no closed cross-section at the samples of `window` seconds ends
+    /// it.
     pub fn after_sample(
         &mut self,
+        injection_done: bool,
         record: &StepRecord,
         closed: usize,
         zone: Option<(f64, f64)>,
@@ -279,24 +289,59 @@ impl PressureTestRun {
         if self.ended() {
             return;
         }
-        if self.start.is_some() {
-            if closed > 0 {
-                self.open_since = None;
-            } else {
-                let (t0, p0) = *self
-                    .open_since
-                    .get_or_insert((record.time, record.pressure_difference));
-                if record.time - t0 >= self.settings.window {
-                    self.finish_at(record, t0, p0, Outcome::CrossSection);
-                    return;
-                }
-                // The zone before the loss is the failure's place.
+        if self.start.is_none() {
+            (self.last_closed, self.last_zone) = (closed, zone);
+            if !injection_done {
                 return;
             }
+            if closed == 0 || !mean_pressure_pa.is_finite() {
+                self.finish(record, f64::NAN, Outcome::NoSeal);
+                return;
+            }
+            self.start = Some(Start {
+                time_s: record.time,
+                pressure_pa: mean_pressure_pa,
+                removed: record.removed,
+                cumulative_loss_m3: record.cumulative_loss,
+                zone,
+            });
+            self.start_pending = true;
+            return;
         }
-        self.last_closed = closed;
-        self.last_zone = zone;
-        self.last_pressure_pa = mean_pressure_pa;
+        if closed > 0 {
+            self.open_since = None;
+            (self.last_closed, self.last_zone) = (closed, zone);
+            return;
+        }
+        // The zone before the loss stays the failure's place.
+        let (t0, p0) = *self
+            .open_since
+            .get_or_insert((record.time, record.pressure_difference));
+        if record.time - t0 >= self.settings.window {
+            self.finish_at(record, t0, p0, Outcome::CrossSection);
+        }
+    }
+
+    /// Switch the coupler's inlet to the test's rising pressure where the test has just
+    /// started (after the step's outputs, so that the ramp starts with the next step).
+    pub fn begin(&mut self, coupler: &mut Coupler) {
+        if let (true, Some(start)) = (std::mem::take(&mut self.start_pending), self.start) {
+            coupler.start_pressure_ramp(start.pressure_pa, self.settings.ramp);
+            self.log = Some(format!(
+                "pressure test: clean fluid from t = {:.6e} s at an inlet pressure rising from {:.6e} Pa at {:e} Pa/s",
+                start.time_s, start.pressure_pa, self.settings.ramp
+            ));
+        }
+    }
+
+    /// Whether the test is under way.
+    pub fn testing(&self) -> bool {
+        self.start.is_some() && !self.ended()
+    }
+
+    /// The line run.log should get, once.
+    pub fn take_log(&mut self) -> Option<String> {
+        self.log.take()
     }
 
     /// pressure-test.csv (the windows) and pressure-test.svg (pressure and resistance against

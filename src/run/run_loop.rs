@@ -78,7 +78,7 @@ impl Run<'_> {
             let record = self.coupler.step()?;
             self.steps += 1;
             if let Some(test) = &mut self.test {
-                test.after_step(&mut self.coupler, &record);
+                test.after_step(&self.coupler, &record);
             }
             record
         };
@@ -98,7 +98,10 @@ impl Run<'_> {
         }
         // Means over the steps since the last row: the instantaneous pressure carries the
         // fluid's inertial answer to each step's change of void fraction.
-        let sampled = steps.is_multiple_of(sample_every) || last;
+        // The step that ends the injection is sampled: a pressure test starts from its row.
+        let injection_done = self.coupler.finished();
+        let sampled =
+            steps.is_multiple_of(sample_every) || last || self.coupler.finished_at_last_step();
         let means = sampled.then(|| self.coupler.take_window_means());
         let step = Step {
             steps,
@@ -127,10 +130,17 @@ impl Run<'_> {
             };
             row.set_seal(&seal);
             if let Some(test) = &mut self.test {
+                // During the test the blockage counts, moving or not (pressure_test.rs).
+                let (closed, zone) = if test.testing() {
+                    self.monitor.covered(&step.state.particles)
+                } else {
+                    (seal.closed_slices, seal.zone)
+                };
                 test.after_sample(
+                    injection_done,
                     &record,
-                    seal.closed_slices,
-                    seal.zone,
+                    closed,
+                    zone,
                     means.pressure_difference,
                 );
             }
@@ -147,6 +157,12 @@ impl Run<'_> {
         self.output.step(&step)?;
         for o in observers.iter_mut() {
             o.step(&step)?;
+        }
+        if let Some(test) = &mut self.test {
+            test.begin(&mut self.coupler);
+            if let Some(line) = test.take_log() {
+                self.output.folder.log(&line)?;
+            }
         }
         if !last && self.checkpointer.due() {
             if let Err(e) = self.checkpoint(false) {

@@ -11,6 +11,10 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SealingMetrics {
     pub sealed: bool,
+    /// A pressure test's breakdown pressure, Pa (src/run/pressure_test.rs: the run's end
+    /// writes it; never a time series'), read back from summary.json for the sweeps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub breakdown_pressure_pa: Option<f64>,
     pub bridging_time_s: Option<f64>,
     #[serde(alias = "injected_volumes_at_bridging")]
     pub injected_fracture_volumes_at_bridging: Option<f64>,
@@ -202,6 +206,7 @@ pub fn summarize(
     let at_end = |f: fn(&Row) -> f64| last.and_then(|r| finite(f(r)));
     SealingMetrics {
         sealed,
+        breakdown_pressure_pa: None,
         bridging_time_s: bridging.map(|i| rows[i].time_s),
         injected_fracture_volumes_at_bridging: bridging.map(|i| rows[i].injected_fracture_volumes),
         seal_depth_m: at_end(|r| r.seal_depth_m),

@@ -46,6 +46,8 @@ pub struct Metric {
     pub axis: &'static str,
     pub scale: f64,
     pub value: fn(&SealingMetrics) -> Option<f64>,
+    /// Drawn only where some run has a value (a pressure test's metric).
+    pub optional: bool,
 }
 
 /// The metrics drawn for every swept parameter (the list), in the report's order.
@@ -56,6 +58,7 @@ pub const METRICS: &[Metric] = &[
         axis: "max. pressure difference, filtered (kPa)",
         scale: 1e-3,
         value: |m| Some(m.max_pressure_difference_filtered_pa),
+        optional: false,
     },
     Metric {
         key: "final_pressure_difference_pa",
@@ -63,6 +66,7 @@ pub const METRICS: &[Metric] = &[
         axis: "final pressure difference (kPa)",
         scale: 1e-3,
         value: |m| Some(m.final_pressure_difference_pa),
+        optional: false,
     },
     Metric {
         key: "final_outlet_flow_m3_s",
@@ -70,6 +74,7 @@ pub const METRICS: &[Metric] = &[
         axis: "final outlet flow (mL/s)",
         scale: 1e6,
         value: |m| Some(m.final_outlet_flow_m3_s),
+        optional: false,
     },
     Metric {
         key: "cumulative_loss_m3",
@@ -77,6 +82,7 @@ pub const METRICS: &[Metric] = &[
         axis: "cumulative loss (mL)",
         scale: 1e6,
         value: |m| Some(m.cumulative_loss_m3),
+        optional: false,
     },
     Metric {
         key: "seal_depth_m",
@@ -84,6 +90,7 @@ pub const METRICS: &[Metric] = &[
         axis: "seal depth (mm)",
         scale: 1e3,
         value: |m| m.seal_depth_m,
+        optional: false,
     },
     Metric {
         key: "seal_length_m",
@@ -91,6 +98,7 @@ pub const METRICS: &[Metric] = &[
         axis: "seal length (mm)",
         scale: 1e3,
         value: |m| m.seal_length_m,
+        optional: false,
     },
     Metric {
         key: "seal_porosity",
@@ -98,6 +106,7 @@ pub const METRICS: &[Metric] = &[
         axis: "seal porosity (-)",
         scale: 1.0,
         value: |m| m.seal_porosity,
+        optional: false,
     },
     Metric {
         key: "injected_fracture_volumes_at_first_bridge",
@@ -105,6 +114,7 @@ pub const METRICS: &[Metric] = &[
         axis: "injected at the first bridge / V_fracture",
         scale: 1.0,
         value: |m| m.injected_fracture_volumes_at_first_bridge,
+        optional: false,
     },
     Metric {
         key: "first_bridge_depth_m",
@@ -112,6 +122,7 @@ pub const METRICS: &[Metric] = &[
         axis: "first bridge depth (mm)",
         scale: 1e3,
         value: |m| m.first_bridge_depth_m,
+        optional: false,
     },
     Metric {
         key: "injected_fracture_volumes_at_bridging",
@@ -119,6 +130,15 @@ pub const METRICS: &[Metric] = &[
         axis: "injected at bridging / V_fracture",
         scale: 1.0,
         value: |m| m.injected_fracture_volumes_at_bridging,
+        optional: false,
+    },
+    Metric {
+        key: "breakdown_pressure_pa",
+        title: "breakdown pressure (pressure test)",
+        axis: "breakdown pressure (MPa)",
+        scale: 1e-6,
+        value: |m| m.breakdown_pressure_pa,
+        optional: true,
     },
 ];
 
@@ -235,6 +255,9 @@ pub fn write_figures(dir: &Path, c: &Collected) -> Result<Vec<Figure>> {
             missing: None,
         });
         for m in METRICS {
+            if m.optional && !c.runs.iter().any(|r| r.metric(m.value).is_some()) {
+                continue;
+            }
             let groups: Vec<Vec<PointValues>> = fam
                 .groups
                 .iter()
