@@ -125,3 +125,53 @@ fn a_rate_inlet_holds_the_slurry_rate_while_the_seal_forms() {
         "and ends above it"
     );
 }
+
+/// A rate-inlet run (its inlet velocity set every step from the void fraction) and a pressure
+/// inlet on a table, each stopped and resumed: the run that never stopped.
+#[test]
+fn rate_and_pressure_inlets_resume_into_the_same_run() {
+    use support::resume::{resume, signal, start, wait_for_run};
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(case_path("wedge-ci.toml")).unwrap();
+    let text = text.replacen("[output]", "[output]\ncheckpoint_interval = 1000.0", 1);
+    for (name, inlet) in [
+        ("rate", "mode = \"rate\"\nrate = 5.6e-6"),
+        (
+            "pressure",
+            "mode = \"pressure\"\npressure_table = [[0.0, 2.5e3], [0.02, 6e4], [0.04, 1e5]]",
+        ),
+    ] {
+        let case = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&case, format!("{text}\n[inlet]\n{inlet}\n")).unwrap();
+        let (whole, stopped) = (
+            dir.path().join(format!("{name}-whole")),
+            dir.path().join(format!("{name}-stopped")),
+        );
+        let o = bin()
+            .args(["run", "--quiet", "--threads", "1"])
+            .arg(&case)
+            .arg("--out")
+            .arg(&whole)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut child = start(&case, &stopped, "1", &[]);
+        wait_for_run(&mut child, &stopped, "200 rows", 300, || {
+            std::fs::read_to_string(stopped.join("timeseries.csv"))
+                .is_ok_and(|t| t.lines().count() > 200)
+        });
+        signal(&child, "TERM");
+        assert!(!child.wait().unwrap().success());
+        let o = resume(&stopped, "1");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (a, b) = (
+            std::fs::read(whole.join("timeseries.csv")).unwrap(),
+            std::fs::read(stopped.join("timeseries.csv")).unwrap(),
+        );
+        assert!(a == b, "{name}: the resumed run differs from the whole one");
+        println!(
+            "{name} inlet: resumed run identical ({} rows)",
+            a.split(|c| *c == b'\n').count()
+        );
+    }
+}
