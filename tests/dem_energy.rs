@@ -246,3 +246,35 @@ fn on_a_bed_the_ledger_books_every_joule_and_changes_nothing() {
     // The integration error is small against what the bed dissipates at 0.17 t_Rayleigh.
     assert!(l.normal_residual_j().abs() < 1e-2 * l.dissipated_j());
 }
+
+/// Particles inserted, then an advance of no steps (the force pass alone), then steps: the
+/// ledger evaluates the new particles' contacts before it books (it read the old particle
+/// count and indexed past its parts before).
+#[test]
+fn an_insertion_followed_by_an_advance_of_no_steps_keeps_the_ledger() {
+    let (mut dem, _) = bed(Some(0));
+    let n = dem.state().len() as u64;
+    dem.insert(&[NewParticle {
+        id: n,
+        position: Vec3::new(1e-3, 0.5e-3, 3.7e-3),
+        velocity: Vec3::zeros(),
+        radius: R,
+    }])
+    .unwrap();
+    dem.set_coupling(&CouplingForces {
+        drag_coefficient: vec![2e-5; n as usize + 1],
+        fluid_velocity: vec![Vec3::new(0.02, 0.0, 0.0); n as usize + 1],
+        explicit_force: vec![Vec3::new(0.0, 1e-7, 0.0); n as usize + 1],
+    })
+    .unwrap();
+    dem.advance(3e-8, 0).unwrap();
+    dem.advance(3e-8, 250).unwrap();
+    let l = dem.energy_ledger().expect("the ledger is on");
+    // The balance still closes: the kinetic energy change is the booked work.
+    let scale = l.gravity_work_j.abs() + l.fluid_work_j.abs() + l.contact_work_j.abs();
+    assert!(
+        l.kinetic_residual_j().abs() < 1e-10 * scale,
+        "kinetic residual {:e} of {scale:e} J",
+        l.kinetic_residual_j()
+    );
+}

@@ -50,6 +50,11 @@ impl NativeDem {
             self.after_pass(false);
             self.times.other_s += t0.elapsed().as_secs_f64();
             self.dirty = false;
+            // The ledger's parts are of the particles before the change: evaluate them
+            // again at the next steps, even where this advance takes none.
+            if let Some(l) = &mut self.ledger {
+                l.current = false;
+            }
         }
         if steps == 0 {
             return Ok(());

@@ -370,6 +370,7 @@ mod tests {
                 "cumulative_loss_m3": 11.5, "loss_before_seal_m3": 12.5,
                 "injected_fracture_volumes_at_first_bridge": 13.5,
                 "first_bridge_depth_m": 14.5, "first_bridge_time_s": 15.5,
+                "breakdown_pressure_pa": 16.5,
             });
             summary.extend(base.as_object().unwrap().clone());
             serde_json::from_value(base).unwrap()
