@@ -5,14 +5,13 @@
 use crate::particles::ParticleState;
 use std::collections::HashMap;
 
-/// The coordination number of every particle, in the state's order. A hash grid of cells as
-/// wide as the largest diameter: O(n).
-pub fn coordination_numbers(p: &ParticleState) -> Vec<u32> {
+/// Every pair of particles (i < j) in the same or neighbouring cells of a hash grid as wide
+/// as the largest diameter (every overlapping pair among them), each once: O(n).
+fn near_pairs(p: &ParticleState, mut f: impl FnMut(usize, usize)) {
     let n = p.len();
-    let mut count = vec![0u32; n];
     let r_max = p.radius.iter().copied().fold(0.0, f64::max);
     if n < 2 || r_max <= 0.0 || !r_max.is_finite() {
-        return count;
+        return;
     }
     let h = 2.0 * r_max;
     let key = |i: usize| {
@@ -35,17 +34,24 @@ pub fn coordination_numbers(p: &ParticleState) -> Vec<u32> {
                     let Some(cell) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
                         continue;
                     };
-                    for &j in cell {
-                        if j != i
-                            && (p.position[i] - p.position[j]).norm() < p.radius[i] + p.radius[j]
-                        {
-                            count[i] += 1;
-                        }
+                    for &j in cell.iter().filter(|&&j| j > i) {
+                        f(i, j);
                     }
                 }
             }
         }
     }
+}
+
+/// The coordination number of every particle, in the state's order ([`near_pairs`]).
+pub fn coordination_numbers(p: &ParticleState) -> Vec<u32> {
+    let mut count = vec![0u32; p.len()];
+    near_pairs(p, |i, j| {
+        if (p.position[i] - p.position[j]).norm() < p.radius[i] + p.radius[j] {
+            count[i] += 1;
+            count[j] += 1;
+        }
+    });
     count
 }
 
@@ -81,8 +87,7 @@ impl LargestOverlaps {
     }
 }
 
-/// [`LargestOverlaps`] of `p` in `fracture`, with the hash grid of
-/// [`coordination_numbers`].
+/// [`LargestOverlaps`] of `p` in `fracture` (the pairs from [`near_pairs`]).
 pub fn largest_overlaps(p: &ParticleState, fracture: &crate::case::Fracture) -> LargestOverlaps {
     let mut out = LargestOverlaps::default();
     let n = p.len();
@@ -98,41 +103,12 @@ pub fn largest_overlaps(p: &ParticleState, fracture: &crate::case::Fracture) -> 
             (out.wall, out.wall_radius) = (r - gap, r);
         }
     }
-    let r_max = p.radius.iter().copied().fold(0.0, f64::max);
-    if n < 2 || r_max <= 0.0 || !r_max.is_finite() {
-        return out;
-    }
-    let h = 2.0 * r_max;
-    let key = |i: usize| {
-        let x = p.position[i];
-        [
-            (x.x / h).floor() as i64,
-            (x.y / h).floor() as i64,
-            (x.z / h).floor() as i64,
-        ]
-    };
-    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-    for i in 0..n {
-        grid.entry(key(i)).or_default().push(i);
-    }
-    for i in 0..n {
-        let c = key(i);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    let Some(cell) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
-                        continue;
-                    };
-                    for &j in cell.iter().filter(|&&j| j > i) {
-                        let d = p.radius[i] + p.radius[j] - (p.position[i] - p.position[j]).norm();
-                        if d > out.pair {
-                            (out.pair, out.pair_radius) = (d, p.radius[i].min(p.radius[j]));
-                        }
-                    }
-                }
-            }
+    near_pairs(p, |i, j| {
+        let d = p.radius[i] + p.radius[j] - (p.position[i] - p.position[j]).norm();
+        if d > out.pair {
+            (out.pair, out.pair_radius) = (d, p.radius[i].min(p.radius[j]));
         }
-    }
+    });
     out
 }
 

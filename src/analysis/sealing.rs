@@ -199,21 +199,9 @@ impl SealingMonitor {
             .filter(|(x, _)| (0.0..=length).contains(x))
             .count();
         self.by_x.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut first = None;
-        let mut last = None;
-        let mut closed = 0;
         // The largest radius: how far a sphere reaches past its centre, for every search below.
         let r_max = p.radius.iter().copied().fold(0.0, f64::max);
-        if immobile > 0 {
-            for s in 0..self.n_slices {
-                let xa = self.x0 + s as f64 * self.slice_width;
-                if self.slice_is_closed(p, xa, xa + self.slice_width, r_max) {
-                    closed += 1;
-                    first.get_or_insert(s);
-                    last = Some(s);
-                }
-            }
-        }
+        let (closed, first, last) = self.closed_slices(p, r_max);
         let mut state = SealState {
             immobile,
             immobile_in_fracture,
@@ -250,6 +238,21 @@ impl SealingMonitor {
         self.by_x.extend((0..p.len()).map(|n| (p.position[n].x, n)));
         self.by_x.sort_by(|a, b| a.0.total_cmp(&b.0));
         let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+        let (closed, first, last) = self.closed_slices(p, r_max);
+        let zone = first.zip(last).map(|(a, b)| {
+            let xa = self.x0 + a as f64 * self.slice_width;
+            let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
+            (xa, xb)
+        });
+        (closed, zone)
+    }
+
+    /// The closed slices of the particles in `by_x`: their count, the first and the last.
+    fn closed_slices(
+        &mut self,
+        p: &ParticleState,
+        r_max: f64,
+    ) -> (usize, Option<usize>, Option<usize>) {
         let (mut closed, mut first, mut last) = (0, None, None);
         if !self.by_x.is_empty() {
             for s in 0..self.n_slices {
@@ -261,12 +264,7 @@ impl SealingMonitor {
                 }
             }
         }
-        let zone = first.zip(last).map(|(a, b)| {
-            let xa = self.x0 + a as f64 * self.slice_width;
-            let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
-            (xa, xb)
-        });
-        (closed, zone)
+        (closed, first, last)
     }
 
     /// Rasterise the immobile particles reaching into [xa, xb) and test every z-band's coverage.
