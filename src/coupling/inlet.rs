@@ -81,6 +81,11 @@ impl InletControl {
         self.inlet.mode == InletMode::Velocity && self.ramp.is_none()
     }
 
+    /// Whether the mesh has an inlet (the validation boxes have none: nothing to set).
+    pub fn has_inlet(&self) -> bool {
+        !self.faces.is_empty()
+    }
+
     /// The pressure test's ramp, once it started.
     pub fn ramp(&self) -> Option<PressureRamp> {
         self.ramp

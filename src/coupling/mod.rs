@@ -390,12 +390,14 @@ impl Coupler {
     /// flows must be finite. Where the inlet's velocity is not fixed, the inlet channel's
     /// drag and the new particles follow the inlet's velocity of this step.
     fn advance_fluid(&mut self, dt: f64) -> anyhow::Result<FluidStepReport> {
-        self.inlet_now = self
-            .inlet
-            .boundary(self.time + dt, &self.fields.void_fraction);
-        self.fluid
-            .set_inlet(self.inlet_now)
-            .with_context(|| format!("setting the inlet for fluid step {}", self.step + 1))?;
+        if self.inlet.has_inlet() {
+            self.inlet_now = self
+                .inlet
+                .boundary(self.time + dt, &self.fields.void_fraction);
+            self.fluid
+                .set_inlet(self.inlet_now)
+                .with_context(|| format!("setting the inlet for fluid step {}", self.step + 1))?;
+        }
         let report: FluidStepReport = self
             .fluid
             .step(dt, &self.fields)
@@ -693,10 +695,12 @@ impl Coupler {
                 if stop() {
                     anyhow::bail!("interrupted during the single-phase start-up (step {n})");
                 }
-                cp.inlet_now = cp.inlet.boundary(0.0, &clear.void_fraction);
-                cp.fluid
-                    .set_inlet(cp.inlet_now)
-                    .context("setting the inlet for the single-phase start-up")?;
+                if cp.inlet.has_inlet() {
+                    cp.inlet_now = cp.inlet.boundary(0.0, &clear.void_fraction);
+                    cp.fluid
+                        .set_inlet(cp.inlet_now)
+                        .context("setting the inlet for the single-phase start-up")?;
+                }
                 cp.fluid
                     .step(dt, &clear)
                     .with_context(|| format!("single-phase start-up step {}", n + 1))?;
