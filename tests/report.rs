@@ -72,8 +72,12 @@ fn collect_writes_the_files_the_sweep_wrote() {
     let tmp = tempfile::tempdir().unwrap();
     let outputs = ["sweep.csv", "points.csv", "regime.csv"];
     let figures = figure_files(out);
-    // The sealing probability, one per metric and the overlay, for the one family.
-    let metrics = fracseal::sweep::figures::METRICS.len();
+    // The sealing probability, one per metric and the overlay, for the one family (the
+    // pressure test's metric only where a run has a test: none here).
+    let metrics = fracseal::sweep::figures::METRICS
+        .iter()
+        .filter(|m| !m.optional)
+        .count();
     assert_eq!(figures.len(), 1 + metrics + 1, "{figures:?}");
     assert!(
         !figures
