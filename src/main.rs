@@ -187,9 +187,13 @@ fn dispatch(cli: Cli, stop: &StopToken) -> Result<Exit> {
             fluid,
             particles,
             no_estimate,
-        } => done(cli::check::programs(fluid, particles).and_then(|()| {
-            cli::check::run(&case, &set, json, !no_estimate, threads.map(|t| t as usize))
-        })),
+        } => done(
+            cli::check::programs(fluid, particles)
+                .and_then(|()| cli::check::backends(&case, &set, fluid))
+                .and_then(|()| {
+                    cli::check::run(&case, &set, json, !no_estimate, threads.map(|t| t as usize))
+                }),
+        ),
         Command::Generate(args) => done(cli::generate::run(&args)),
         Command::Compare {
             runs,

@@ -235,4 +235,15 @@ fn no_seal_is_no_test_and_the_openfoam_fluid_refuses_one() {
     assert!(!o.status.success());
     assert!(err.contains("`pressure_test.enabled`"), "{err}");
     assert!(!refused.exists(), "nothing written: {}", refused.display());
+    // `check --fluid openfoam` says so too.
+    let o = bin()
+        .args(["check", "--no-estimate", "--fluid", "openfoam"])
+        .arg(dir.path().join("of.toml"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("`pressure_test.enabled`"),
+        "{err}"
+    );
 }

@@ -25,6 +25,15 @@ pub fn programs(fluid: Option<FluidBackend>, particles: Option<ParticleBackend>)
     Ok(())
 }
 
+/// What the backends asked for cannot run of the case (`run::backends::refuse_unsupported`).
+pub fn backends(path: &Path, set: &[Override], fluid: Option<FluidBackend>) -> Result<()> {
+    if let Some(fluid) = fluid {
+        let case = Case::load_with(path, set)?;
+        fracseal::run::backends::refuse_unsupported(&case, fluid)?;
+    }
+    Ok(())
+}
+
 /// `estimate`: print the wall-time estimate on `threads` threads (None: all cores).
 pub fn run(
     path: &Path,

@@ -272,3 +272,15 @@ fn parallel_min_override() -> Result<Option<usize>> {
         Err(_) => Ok(None),
     }
 }
+
+/// What a backend pair cannot run, refused before a results folder is touched (and by
+/// `fracseal check --fluid`): a pressure test on the OpenFOAM fluid, whose generated case
+/// fixes the inlet's boundary type for the whole run (the test switches a velocity inlet to a
+/// pressure inlet).
+pub fn refuse_unsupported(case: &crate::case::Case, fluid: FluidBackend) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        !(case.pressure_test.enabled && fluid == FluidBackend::Openfoam),
+        "`pressure_test.enabled`: the pressure test runs on the native fluid only (the OpenFOAM case's inlet keeps its boundary type for the whole run); run it with `--fluid native`"
+    );
+    Ok(())
+}

@@ -29,7 +29,7 @@ impl<'s> Run<'s> {
         info: RunInfo,
     ) -> Result<std::result::Result<Run<'s>, RunOutcome>> {
         let case = &spec.case;
-        refuse_unsupported(spec)?;
+        super::backends::refuse_unsupported(&spec.case, spec.fluid)?;
         let results =
             ResultsFolder::create(&spec.out, case, Some(&spec.case_file), spec.overwrite, info)?;
         results.log(&format!(
@@ -120,7 +120,7 @@ impl<'s> Run<'s> {
     /// coupler restored before the folder is touched, so a refused resume changes nothing.
     pub(super) fn resume(spec: &'s RunSpec, mut info: RunInfo) -> Result<Run<'s>> {
         let dir = &spec.out;
-        refuse_unsupported(spec)?;
+        super::backends::refuse_unsupported(&spec.case, spec.fluid)?;
         // One writer: before anything reads the checkpoint (a second resume at once is refused
         // here, with the first named) or a backend writes its case into the folder.
         let lock = crate::io::lock::FolderLock::acquire(dir)?;
@@ -251,17 +251,6 @@ impl<'s> Run<'s> {
             test,
         })
     }
-}
-
-/// What a backend pair cannot run, refused before the folder is touched: a pressure test on
-/// the OpenFOAM fluid, whose generated case fixes the inlet's boundary type for the whole run
-/// (the test switches a velocity inlet to a pressure inlet).
-fn refuse_unsupported(spec: &RunSpec) -> Result<()> {
-    ensure!(
-        !(spec.case.pressure_test.enabled && spec.fluid == FluidBackend::Openfoam),
-        "`pressure_test.enabled`: the pressure test runs on the native fluid only (the OpenFOAM case's inlet keeps its boundary type for the whole run); run it with `--fluid native`"
-    );
-    Ok(())
 }
 
 fn checkpointer_for(spec: &RunSpec, coupler: &Coupler) -> Checkpointer {
