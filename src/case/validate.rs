@@ -364,6 +364,12 @@ fn inlet(case: &Case, ck: &Checker) -> Check {
                     ));
                 }
                 last = *t;
+                if row == i.pressure_table.len() && !(*p > 0.0) {
+                    return Err(ck.error(
+                        "inlet.pressure_table",
+                        format!("row {row}: the last pressure, {p:e} Pa, holds after the table and must be positive: without inflow the run never reaches `time.fracture_volumes`"),
+                    ));
+                }
                 let (lo, hi, unit, why) = INLET_PRESSURE;
                 if !(p.is_finite() && (lo..=hi).contains(p)) {
                     return Err(ck.error(
@@ -377,10 +383,10 @@ fn inlet(case: &Case, ck: &Checker) -> Check {
         InletMode::Pressure => {
             ck.within("inlet.pressure", i.pressure, INLET_PRESSURE)?;
             ck.within("inlet.pressure_ramp", i.pressure_ramp, INLET_PRESSURE_RAMP)?;
-            if i.pressure == 0.0 && i.pressure_ramp == 0.0 {
+            if i.pressure <= 0.0 && i.pressure_ramp == 0.0 {
                 return Err(ck.error(
                     "inlet.pressure",
-                    format!("is 0 with no ramp and no table ({mode}): the inlet drives no flow; set `inlet.pressure`, `inlet.pressure_ramp` or `inlet.pressure_table`"),
+                    format!("is {:e} Pa with no ramp and no table ({mode}): the inlet drives no flow in, and the run would never reach `time.fracture_volumes`; set a positive `inlet.pressure`, an `inlet.pressure_ramp` or an `inlet.pressure_table`", i.pressure),
                 ));
             }
             Ok(())

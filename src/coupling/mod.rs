@@ -468,7 +468,7 @@ impl Coupler {
     }
 
     /// Phase 5: schedule insertion from the inlet flow, remove the particles that left, insert
-    /// the new ones.
+    /// the new ones (none while the inflow is not positive).
     fn remove_and_insert(&mut self, inlet_flow: f64, dt: f64) -> anyhow::Result<()> {
         self.insertion.schedule(inlet_flow, dt);
         self.insertion.plan_removals(&self.particles.state());
@@ -477,7 +477,12 @@ impl Coupler {
                 .remove(&self.insertion.remove_ids)
                 .context("removing particles")?;
         }
-        self.insertion.plan_insertions(&self.particles.state());
+        if inlet_flow > 0.0 {
+            self.insertion.plan_insertions(&self.particles.state());
+        } else {
+            // No inflow (a pressure inlet the fluid leaves through): the queue waits.
+            self.insertion.new_particles.clear();
+        }
         if !self.insertion.new_particles.is_empty() {
             self.particles
                 .insert(&self.insertion.new_particles)

@@ -272,6 +272,18 @@ fn inlet_modes_and_the_pressure_test_refuse_what_they_cannot_run() {
         "inlet.pressure",
         3,
     );
+    // A pressure that ends at or below the outlet's: no inflow, no end.
+    refused(
+        "[inlet]\nmode = \"pressure\"\npressure = -1e4\n",
+        "inlet.pressure",
+        3,
+    );
+    let e = refused(
+        "[inlet]\nmode = \"pressure\"\npressure_table = [[0.0, 1e5], [1e-3, -1e3]]\n",
+        "inlet.pressure_table",
+        3,
+    );
+    assert!(e.message.contains("must be positive"), "{e}");
     let e = Case::from_toml("[inlet]\nmode = \"pump\"\n", "t").unwrap_err();
     assert_eq!(e.key, "inlet.mode", "{e}");
     // The pressure test: a negative ramp, and no seal to test.
