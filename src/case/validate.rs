@@ -364,6 +364,8 @@ fn inlet(case: &Case, ck: &Checker) -> Check {
                     ));
                 }
                 last = *t;
+                // `!(p > 0)` refuses a NaN as well.
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
                 if row == i.pressure_table.len() && !(*p > 0.0) {
                     return Err(ck.error(
                         "inlet.pressure_table",
