@@ -102,7 +102,6 @@ pub struct Window {
 struct Start {
     time_s: f64,
     pressure_pa: f64,
-    removed: u64,
     cumulative_loss_m3: f64,
     zone: Option<(f64, f64)>,
 }
@@ -193,11 +192,6 @@ impl PressureTestRun {
     /// Whether the test is over (or never ran: no seal).
     pub fn ended(&self) -> bool {
         self.end.is_some()
-    }
-
-    /// The time the test started, s.
-    pub fn start_time(&self) -> Option<f64> {
-        self.start.map(|s| s.time_s)
     }
 
     fn finish(&mut self, record: &StepRecord, pressure: f64, outcome: Outcome) {
@@ -301,7 +295,6 @@ impl PressureTestRun {
             self.start = Some(Start {
                 time_s: record.time,
                 pressure_pa: mean_pressure_pa,
-                removed: record.removed,
                 cumulative_loss_m3: record.cumulative_loss,
                 zone,
             });

@@ -310,16 +310,9 @@ pub fn write_controls(dir: &Path, controls: &Controls) -> Result<()> {
 /// `rate` give a velocity inlet whose value the coupler sets each step.
 pub fn pressure_inlet(case: &Case, mesh: &Mesh) -> bool {
     case.inlet.mode == crate::case::InletMode::Pressure
-        && [
-            Side::XMin,
-            Side::XMax,
-            Side::YMin,
-            Side::YMax,
-            Side::ZMin,
-            Side::ZMax,
-        ]
-        .iter()
-        .any(|s| mesh.patch(*s).kind == PatchKind::Inlet)
+        && SIDES
+            .iter()
+            .any(|s| mesh.patch(*s).kind == PatchKind::Inlet)
 }
 
 /// Write the OpenFOAM case of `case`'s wedge into `dir` (created if needed) and return `dir`.
