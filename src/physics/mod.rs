@@ -4,6 +4,7 @@ pub mod contact;
 pub mod drag;
 pub mod flow_reference;
 pub mod reference;
+pub mod size_distribution;
 
 use std::f64::consts::PI;
 
