@@ -86,6 +86,12 @@ pub struct SealState {
     /// deepest bridge's middle, m from the inlet; None without one).
     pub particle_bridges: usize,
     pub deepest_bridge: Option<f64>,
+    /// D10, D50 and D90 by volume of the particles with centres in the sealing zone (the
+    /// porosity's particles), m (None without a zone).
+    pub zone_percentiles: Option<[f64; 3]>,
+    /// The mean diameter of the particles that form the particle bridges (each bridge's one
+    /// or two), m (None without a bridge).
+    pub bridge_diameter: Option<f64>,
 }
 
 /// Tracks immobility over time and evaluates the seal each sample.
@@ -109,6 +115,21 @@ pub struct SealingMonitor {
     /// (x, index) of immobile particles, sorted by x.
     by_x: Vec<(f64, usize)>,
     raster: Vec<bool>,
+    /// The sizes in the seal over the injection ([`SealingMonitor::sizes`]).
+    sizes: SealSizes,
+}
+
+/// What the seal is made of, by size: the summary's `seal_d10_m` ... and
+/// `first_bridge_diameter_m`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SealSizes {
+    /// D10, D50, D90 by volume of the zone's particles at the injection's last sample (None
+    /// without a zone there).
+    pub zone: Option<[f64; 3]>,
+    /// The mean diameter of the particles of the particle bridges at the first sample with one.
+    pub first_bridge_diameter: Option<f64>,
+    /// Set when the injection ends (a pressure test's samples change nothing here).
+    pub frozen: bool,
 }
 
 impl SealingMonitor {
@@ -141,7 +162,18 @@ impl SealingMonitor {
             immobile_now: Vec::new(),
             by_x: Vec::new(),
             raster: vec![false; ny_max * nz_pix],
+            sizes: SealSizes::default(),
         }
+    }
+
+    /// The seal's sizes over the injection's samples.
+    pub fn sizes(&self) -> SealSizes {
+        self.sizes
+    }
+
+    /// Keep the seal's sizes as they are from now on (the injection is over).
+    pub fn freeze_sizes(&mut self) {
+        self.sizes.frozen = true;
     }
 
     pub fn criteria(&self) -> &SealingCriteria {
@@ -211,8 +243,12 @@ impl SealingMonitor {
             bridge: None,
             particle_bridges: 0,
             deepest_bridge: None,
+            zone_percentiles: None,
+            bridge_diameter: None,
         };
-        (state.particle_bridges, state.deepest_bridge) = self.particle_bridges(p, r_max);
+        let bridges = self.particle_bridges(p, r_max);
+        (state.particle_bridges, state.deepest_bridge) = (bridges.0, bridges.1);
+        state.bridge_diameter = bridges.2;
         if let (Some(a), Some(b)) = (first, last) {
             let xa = self.x0 + a as f64 * self.slice_width;
             let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
@@ -220,10 +256,22 @@ impl SealingMonitor {
                 .filter(|&n| (xa..xb).contains(&p.position[n].x))
                 .map(|n| crate::physics::sphere_volume(p.radius[n]))
                 .sum();
+            let in_zone: Vec<f64> = (0..p.len())
+                .filter(|&n| (xa..xb).contains(&p.position[n].x))
+                .map(|n| 2.0 * p.radius[n])
+                .collect();
+            state.zone_percentiles =
+                crate::physics::size_distribution::volume_percentiles(&in_zone);
             state.zone = Some((xa, xb));
             state.porosity = 1.0 - solid / self.zone_volume(xa, xb);
             let most_downstream = xa + (b - a) as f64 * self.slice_width;
             state.bridge = Some(self.bridge_type(p, most_downstream, r_max));
+        }
+        if !self.sizes.frozen {
+            self.sizes.zone = state.zone_percentiles;
+            if self.sizes.first_bridge_diameter.is_none() {
+                self.sizes.first_bridge_diameter = state.bridge_diameter;
+            }
         }
         state
     }
@@ -360,13 +408,19 @@ impl SealingMonitor {
     /// The particle bridges in the fracture (module docs) and the deepest one's x. The
     /// immobile particles are in `by_x`, sorted by x; the lower-face ones are binned by
     /// slice and searched by z, so a sample costs O(immobile) and not O(upper x lower).
-    fn particle_bridges(&self, p: &ParticleState, r_max: f64) -> (usize, Option<f64>) {
+    /// The particle bridges: their count, the deepest's x, and the mean diameter of their
+    /// particles.
+    fn particle_bridges(&self, p: &ParticleState, r_max: f64) -> (usize, Option<f64>, Option<f64>) {
         let length = self.fracture.length;
         let mut count = 0;
         let mut deepest: Option<f64> = None;
-        let mut found = |x: f64| {
+        // Diameters summed over the bridges' particles, and their number.
+        let (mut d_sum, mut d_n) = (0.0, 0usize);
+        let mut found = |x: f64, diameters: &[f64]| {
             count += 1;
             deepest = Some(deepest.map_or(x, |d: f64| d.max(x)));
+            d_sum += diameters.iter().sum::<f64>();
+            d_n += diameters.len();
         };
         let mut upper = Vec::new();
         // (slice, z, index) of the lower-face particles.
@@ -376,7 +430,7 @@ impl SealingMonitor {
                 continue;
             }
             match self.touches_faces(p, n) {
-                (true, true) => found(x),
+                (true, true) => found(x, &[2.0 * p.radius[n]]),
                 (true, false) => upper.push(n),
                 (false, true) => lower.push(((x / self.slice_width) as usize, p.position[n].z, n)),
                 (false, false) => {}
@@ -395,12 +449,15 @@ impl SealingMonitor {
                 let hi = lower.partition_point(|e| (e.0, e.1) <= (t, zi + reach));
                 for &(_, _, j) in &lower[lo..hi] {
                     if Self::touching(p, i, j) {
-                        found(0.5 * (xi + p.position[j].x));
+                        found(
+                            0.5 * (xi + p.position[j].x),
+                            &[2.0 * p.radius[i], 2.0 * p.radius[j]],
+                        );
                     }
                 }
             }
         }
-        (count, deepest)
+        (count, deepest, (d_n > 0).then(|| d_sum / d_n as f64))
     }
 }
 

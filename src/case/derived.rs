@@ -148,7 +148,10 @@ impl Derived {
         let v_frac = f.volume();
         let q_f = expected_inlet_velocity(case) * f.inlet_area();
         let slurry = q_f / (1.0 - c);
-        let r = p.radius();
+        // The step limits of the smallest particles (the stiffest and lightest contacts).
+        let d_small = p.smallest_diameter();
+        let (d_large, d_median) = (p.largest_diameter(), p.median_diameter());
+        let r = 0.5 * d_small;
         let m = mat.sphere_mass(r);
         let (r_eff, m_eff) = pair_effective(r, r, m, m);
         let t_r = mat.rayleigh_time(r);
@@ -163,7 +166,7 @@ impl Derived {
         let eps_min = case.coupling.min_void_fraction;
         // m / K with the drag law's coefficient at zero slip (the Stokes limit, chi = 3.7).
         let k_stokes = crate::physics::drag::di_felice_coefficient(
-            p.diameter,
+            d_small,
             eps_min,
             case.fluid.density,
             case.fluid.viscosity,
@@ -202,16 +205,22 @@ impl Derived {
         if p.sleep {
             warn("particles.sleep", "resting particles sleep in the native DEM only: a run with `--particles liggghts` computes every particle (its summary says sleep: false)".into());
         }
-        if dx < 3.0 * p.diameter {
-            warn("mesh.nx", format!("cells are {:.2} particle diameters along x; unresolved CFD-DEM wants at least 3", dx / p.diameter));
+        // Cells against the largest particles (a blend's say "largest").
+        let largest = if p.sizes().is_monodisperse() {
+            ""
+        } else {
+            "largest "
+        };
+        if dx < 3.0 * d_large {
+            warn("mesh.nx", format!("cells are {:.2} {largest}particle diameters along x; unresolved CFD-DEM wants at least 3", dx / d_large));
         }
-        if dz < 3.0 * p.diameter {
-            warn("mesh.nz", format!("cells are {:.2} particle diameters along z; unresolved CFD-DEM wants at least 3", dz / p.diameter));
+        if dz < 3.0 * d_large {
+            warn("mesh.nz", format!("cells are {:.2} {largest}particle diameters along z; unresolved CFD-DEM wants at least 3", dz / d_large));
         }
-        if p.diameter > f.outlet_width {
+        if d_large > f.outlet_width {
             warn(
-                "particles.diameter",
-                format!("particles ({} m) are wider than the outlet aperture ({} m): they cannot leave the fracture", p.diameter, f.outlet_width),
+                p.size_key(),
+                format!("{}particles ({d_large} m) are wider than the outlet aperture ({} m): they cannot leave the fracture", if largest.is_empty() { "" } else { "the largest " }, f.outlet_width),
             );
         }
         if dt > t.rayleigh_fraction * t_r {
@@ -230,7 +239,7 @@ impl Derived {
                 format!("the DEM step exceeds twice the drag relaxation time ({tau_drag:.2e} s) at the void-fraction clamp: an explicit drag (LIGGGHTS) is unstable"),
             );
         }
-        if case.mesh.ny > 1 && p.diameter > 0.5 * dy_in {
+        if case.mesh.ny > 1 && d_large > 0.5 * dy_in {
             warn("mesh.ny", "cells across the aperture are narrower than two particle diameters: the void fraction will be noisy".into());
         }
         let w = Work::of(case, n_sub_exact, v_frac / slurry);
@@ -264,11 +273,11 @@ impl Derived {
             dem_step_rayleigh_fraction: dt / t_r,
             dem_steps_per_contact: t_h / dt,
             dem_steps_per_coupling: n_sub,
-            cell_x_over_d: dx / p.diameter,
-            cell_z_over_d: dz / p.diameter,
-            cell_y_inlet_over_d: dy_in / p.diameter,
-            d_over_outlet_width: p.diameter / f.outlet_width,
-            d_over_inlet_width: p.diameter / f.inlet_width,
+            cell_x_over_d: dx / d_large,
+            cell_z_over_d: dz / d_large,
+            cell_y_inlet_over_d: dy_in / d_large,
+            d_over_outlet_width: d_median / f.outlet_width,
+            d_over_inlet_width: d_median / f.inlet_width,
             warnings,
         }
     }
@@ -340,7 +349,9 @@ impl Work {
         let cells = m.nx as f64 * m.ny as f64 * m.nz as f64;
         let held = f.volume() + f.inlet_channel_length * f.inlet_area();
         let max_particles = CLOSE_PACKING * held / v_p;
-        let tau_p = p.density * p.diameter * p.diameter / (18.0 * case.fluid.viscosity);
+        // The fastest-relaxing particles: the smallest.
+        let d = p.smallest_diameter();
+        let tau_p = p.density * d * d / (18.0 * case.fluid.viscosity);
         let o = &case.output;
         Work {
             courant: expected_inlet_velocity(case) * (f.inlet_width / f.outlet_width) * t.cfd_step
@@ -377,7 +388,7 @@ impl Work {
             );
         }
         if above(per_volume, WARN_PARTICLES_PER_FRACTURE_VOLUME) {
-            warn("particles.diameter", format!("{per_volume:.3e} particles per fracture volume (above {WARN_PARTICLES_PER_FRACTURE_VOLUME:e}): a long run"));
+            warn(case.particles.size_key(), format!("{per_volume:.3e} particles per fracture volume (above {WARN_PARTICLES_PER_FRACTURE_VOLUME:e}): a long run"));
         }
         if above(self.dem_steps_per_coupling, WARN_DEM_STEPS_PER_COUPLING) {
             warn("time.dem_step", format!("{:.3e} DEM steps per coupling step (above {WARN_DEM_STEPS_PER_COUPLING:e}): a long run", self.dem_steps_per_coupling));
@@ -420,7 +431,7 @@ impl Work {
         if self.cell_per_particle < WARN_CELL_PER_PARTICLE_VOLUME {
             warn("mesh", format!("the smallest cell holds {:.2} particle volumes, below {WARN_CELL_PER_PARTICLE_VOLUME} (CFDEM's minAllowedVcellByVparcel): the void fraction is coarse", self.cell_per_particle));
         }
-        let channel_d = case.fracture.inlet_channel_length / case.particles.diameter;
+        let channel_d = case.fracture.inlet_channel_length / case.particles.largest_diameter();
         if channel_d < WARN_CHANNEL_DIAMETERS {
             warn("fracture.inlet_channel_length", format!("the inlet channel is {channel_d:.2} particle diameters long, below {WARN_CHANNEL_DIAMETERS}: the insertion zone is shorter than 2 d"));
         }

@@ -42,7 +42,14 @@ pub const CASE_KEYS: &[CaseKey] = &[
     k("inlet.pressure_ramp", "Pa/s", "rise of the inlet pressure (mode pressure); 0 = constant"),
     k("inlet.pressure_table", "[s, Pa]", "inlet pressure against time, rows [t, p] with t increasing, linear between rows, the last held (mode pressure; instead of pressure and pressure_ramp)"),
     k("particles.density", "kg/m3", "particle density"),
-    k("particles.diameter", "m", "particle diameter"),
+    k("particles.size_distribution", "-", "how the sizes are given: \"monodisperse\" (diameter), \"discrete\" (diameters, volume_fractions) or \"lognormal\" (d50, geometric_sd, d_min, d_max); by volume, drawn by count (docs/case-files.md)"),
+    k("particles.diameter", "m", "particle diameter (size_distribution monodisperse)"),
+    k("particles.diameters", "m", "the diameters of a discrete distribution"),
+    k("particles.volume_fractions", "-", "each diameter's fraction of the solid volume, summing to 1 (discrete)"),
+    k("particles.d50", "m", "median diameter by volume of a log-normal distribution"),
+    k("particles.geometric_sd", "-", "geometric standard deviation of the log-normal, D84/D50 (> 1)"),
+    k("particles.d_min", "m", "smallest diameter: the log-normal is truncated here"),
+    k("particles.d_max", "m", "largest diameter: the log-normal is truncated here"),
     k("particles.youngs_modulus", "Pa", "Young's modulus E (Hertz-Mindlin)"),
     k("particles.poisson_ratio", "-", "Poisson's ratio"),
     k("particles.restitution", "-", "coefficient of restitution"),
@@ -100,6 +107,8 @@ const LABELS: &[(&str, &str)] = &[
     ("inlet.velocity", "inlet velocity"),
     ("particles.density", "particle density"),
     ("particles.diameter", "particle diameter"),
+    ("particles.d50", "D50 by volume"),
+    ("particles.geometric_sd", "geometric standard deviation"),
     ("particles.youngs_modulus", "Young's modulus"),
     ("particles.poisson_ratio", "Poisson's ratio"),
     ("particles.restitution", "restitution"),
@@ -184,7 +193,10 @@ pub fn case_key(name: &str) -> Option<&'static CaseKey> {
 
 /// Every key a resolved case writes, dotted, in its order.
 fn written_keys(case: &Case) -> Vec<(String, toml::Value)> {
-    let t: toml::Table = toml::from_str(&case.to_toml()).expect("a case reads back");
+    // Every key, those of the other kinds of size distribution too (`Case::to_toml` leaves
+    // them out of a resolved case).
+    let text = toml::to_string_pretty(case).expect("a case always serialises");
+    let t: toml::Table = toml::from_str(&text).expect("a case reads back");
     let mut out = Vec::new();
     for (section, v) in t {
         match v {

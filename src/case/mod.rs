@@ -18,8 +18,8 @@ pub use overrides::{parse_value, Override};
 pub use read::{plain_io, plain_message, read_case_file, CASE_FILE_MAX_BYTES};
 pub use sections::{
     AutoTag, Coupling, DemStep, External, Fluid, FluidAtParticle, Fracture, Injection, Inlet,
-    InletMode, MeshSpec, Output, Particles, PressureTest, SealingCriteria, Time, VoidFractionModel,
-    DEFAULT_RAYLEIGH_FRACTION, MAX_CONCENTRATION,
+    InletMode, MeshSpec, Output, Particles, PressureTest, SealingCriteria, SizeKind, Time,
+    VoidFractionModel, DEFAULT_RAYLEIGH_FRACTION, MAX_CONCENTRATION,
 };
 
 use serde::{Deserialize, Serialize};
@@ -59,8 +59,19 @@ pub struct Case {
 
 impl Case {
     /// The case as TOML, with every default filled in.
+    /// The resolved case as TOML: every key, except the size keys of the other kinds of size
+    /// distribution (a monodisperse case writes no `size_distribution`, `diameters`, `d50`,
+    /// ...: its file, and so its hash, are what they were before blends existed).
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).expect("a case always serialises")
+        let text = toml::to_string_pretty(self).expect("a case always serialises");
+        let unused = self.particles.unused_size_keys();
+        let mut doc: toml_edit::DocumentMut = text.parse().expect("the case's own TOML parses");
+        if let Some(t) = doc.get_mut("particles").and_then(|i| i.as_table_mut()) {
+            for k in unused {
+                t.remove(k);
+            }
+        }
+        doc.to_string()
     }
 
     /// Check ranges and consistency, section by section (see `case/validate.rs`). `text` is

@@ -1,6 +1,7 @@
 //! The sections of the case file: one typed struct per `[section]`, each key defaulting to the
 //! paper's baseline (Table 3 and section 3.3). SI units everywhere.
 
+use crate::physics::size_distribution::SizeDistribution;
 use serde::{Deserialize, Serialize};
 
 /// The wedge fracture (paper Fig. 2). x runs along the fracture from the inlet, y across the
@@ -184,14 +185,48 @@ pub fn table_value(table: &[[f64; 2]], t: f64) -> Option<f64> {
     table.last().map(|r| r[1])
 }
 
-/// The LCM particles: monodisperse spheres of one material.
+/// How the particle sizes are given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SizeKind {
+    /// One diameter, `diameter` (the paper's).
+    #[default]
+    Monodisperse,
+    /// Diameters with their volume fractions (`diameters`, `volume_fractions`).
+    Discrete,
+    /// Log-normal by volume (`d50`, `geometric_sd`), truncated to [`d_min`, `d_max`].
+    Lognormal,
+}
+
+impl SizeKind {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SizeKind::Monodisperse => "monodisperse",
+            SizeKind::Discrete => "discrete",
+            SizeKind::Lognormal => "lognormal",
+        }
+    }
+}
+
+/// The LCM particles: spheres of one material, of one size or a size distribution.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Particles {
     /// Density, kg/m3.
     pub density: f64,
-    /// Diameter, m (baseline 0.33 W_fi).
+    /// How the sizes are given (physics::size_distribution).
+    pub size_distribution: SizeKind,
+    /// Diameter, m (baseline 0.33 W_fi); size_distribution "monodisperse".
     pub diameter: f64,
+    /// Diameters, m, and their fractions of the solid volume; size_distribution "discrete".
+    pub diameters: Vec<f64>,
+    pub volume_fractions: Vec<f64>,
+    /// Median diameter by volume, m, and geometric standard deviation; truncated to
+    /// [d_min, d_max], m; size_distribution "lognormal".
+    pub d50: f64,
+    pub geometric_sd: f64,
+    pub d_min: f64,
+    pub d_max: f64,
     /// Young's modulus E, Pa.
     pub youngs_modulus: f64,
     /// Poisson's ratio.
@@ -226,7 +261,14 @@ impl Default for Particles {
     fn default() -> Self {
         Particles {
             density: 2700.0,
+            size_distribution: SizeKind::Monodisperse,
             diameter: 0.33e-3,
+            diameters: Vec::new(),
+            volume_fractions: Vec::new(),
+            d50: 0.0,
+            geometric_sd: 0.0,
+            d_min: 0.0,
+            d_max: 0.0,
             youngs_modulus: 70e9,
             poisson_ratio: 0.3,
             restitution: 0.5,
@@ -243,12 +285,87 @@ impl Default for Particles {
 }
 
 impl Particles {
-    pub fn radius(&self) -> f64 {
-        0.5 * self.diameter
+    /// The size distribution the keys give.
+    pub fn sizes(&self) -> SizeDistribution {
+        match self.size_distribution {
+            SizeKind::Monodisperse => SizeDistribution::Monodisperse {
+                diameter: self.diameter,
+            },
+            SizeKind::Discrete => {
+                SizeDistribution::discrete(&self.diameters, &self.volume_fractions)
+            }
+            SizeKind::Lognormal => SizeDistribution::LogNormal {
+                d50: self.d50,
+                geometric_sd: self.geometric_sd,
+                d_min: self.d_min,
+                d_max: self.d_max,
+            },
+        }
     }
-    /// Particle volume pi d^3 / 6.
+    /// The diameter that sets the length scales of a blend (the neighbour skin, the sealing
+    /// slices): D50 by volume; the diameter of a monodisperse case.
+    pub fn median_diameter(&self) -> f64 {
+        self.sizes().volume_percentile(0.5)
+    }
+    /// The largest diameter: what must fit the fracture and the cells.
+    pub fn largest_diameter(&self) -> f64 {
+        self.sizes().largest()
+    }
+    /// The smallest diameter: what sets the DEM step.
+    pub fn smallest_diameter(&self) -> f64 {
+        self.sizes().smallest()
+    }
+    /// Half the median diameter (the radius of a monodisperse case).
+    pub fn radius(&self) -> f64 {
+        0.5 * self.median_diameter()
+    }
+    /// The key that sets the sizes, for warnings and errors about them: `particles.diameter`,
+    /// `particles.diameters` or `particles.d50`.
+    pub fn size_key(&self) -> &'static str {
+        match self.size_distribution {
+            SizeKind::Monodisperse => "particles.diameter",
+            SizeKind::Discrete => "particles.diameters",
+            SizeKind::Lognormal => "particles.d50",
+        }
+    }
+    /// The size keys (in `[particles]`) that the kind of distribution does not use, left out
+    /// of a resolved case.
+    pub fn unused_size_keys(&self) -> &'static [&'static str] {
+        match self.size_distribution {
+            SizeKind::Monodisperse => &[
+                "size_distribution",
+                "diameters",
+                "volume_fractions",
+                "d50",
+                "geometric_sd",
+                "d_min",
+                "d_max",
+            ],
+            SizeKind::Discrete => &["diameter", "d50", "geometric_sd", "d_min", "d_max"],
+            SizeKind::Lognormal => &["diameter", "diameters", "volume_fractions"],
+        }
+    }
+    /// The key that sets the largest diameter (`particles.d_max` for a log-normal).
+    pub fn largest_key(&self) -> &'static str {
+        match self.size_distribution {
+            SizeKind::Lognormal => "particles.d_max",
+            _ => self.size_key(),
+        }
+    }
+    /// The key that sets the smallest diameter (`particles.d_min` for a log-normal).
+    pub fn smallest_key(&self) -> &'static str {
+        match self.size_distribution {
+            SizeKind::Lognormal => "particles.d_min",
+            _ => self.size_key(),
+        }
+    }
+    /// The Sauter mean diameter d32 (Ergun's diameter of a mixture), m.
+    pub fn sauter_diameter(&self) -> f64 {
+        self.sizes().sauter_diameter()
+    }
+    /// The mean volume of one particle, m3 (pi d^3 / 6 for one size).
     pub fn volume(&self) -> f64 {
-        crate::physics::sphere_volume(self.radius())
+        self.sizes().mean_particle_volume()
     }
     pub fn material(&self) -> crate::physics::contact::Material {
         crate::physics::contact::Material {

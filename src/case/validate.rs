@@ -65,6 +65,11 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Whether the file or an override sets `key` (a key at its default value counts).
+    pub(super) fn sets(&self, key: &str) -> bool {
+        self.overridden(key).is_some() || self.keys.line_of(key).is_some()
+    }
+
     /// [`Checker::at`] of several keys, comma-separated.
     fn refs(&self, keys: &[&str]) -> String {
         keys.iter()
@@ -131,6 +136,8 @@ pub(super) fn limit(key: &str) -> Option<Limit> {
         "pressure_test.max_pressure" => PRESSURE_TEST_MAX_PRESSURE,
         "particles.density" => PARTICLES_DENSITY,
         "particles.diameter" => PARTICLES_DIAMETER,
+        "particles.d50" | "particles.d_min" | "particles.d_max" => PARTICLES_DIAMETER,
+        "particles.geometric_sd" => PARTICLES_GEOMETRIC_SD,
         "particles.youngs_modulus" => PARTICLES_YOUNGS_MODULUS,
         "particles.poisson_ratio" => PARTICLES_POISSON_RATIO,
         "particles.restitution" => PARTICLES_RESTITUTION,
@@ -196,6 +203,10 @@ const PRESSURE_TEST_WINDOW: Limit = (1e-9, 10.0, " s", "an averaging window");
 const PRESSURE_TEST_MAX_PRESSURE: Limit = (1.0, 1e10, " Pa", "a pressure to stop at");
 const PARTICLES_DENSITY: Limit = (10.0, 3e4, " kg/m3", "hollow beads to tungsten");
 const PARTICLES_DIAMETER: Limit = (1e-6, 0.1, " m", "a particle");
+// 1 is one size (give `diameter`); 5 spans more than two decades between D10 and D90.
+const PARTICLES_GEOMETRIC_SD: Limit = (1.0001, 5.0, "", "a size distribution's spread");
+/// A truncated log-normal must keep this share of its volume inside its bounds.
+const MIN_LOGNORMAL_MASS_INSIDE: f64 = 0.05;
 const PARTICLES_YOUNGS_MODULUS: Limit = (1e4, 1.2e12, " Pa", "soft gels to diamond");
 // Hertz-Mindlin (physics::contact) is finite over [0, 0.5]; 0.5 is incompressible.
 const PARTICLES_POISSON_RATIO: Limit = (0.0, 0.5, "", "Hertz-Mindlin's range");
@@ -425,7 +436,7 @@ fn pressure_test(case: &Case, ck: &Checker) -> Check {
 fn particles(case: &Case, ck: &Checker) -> Check {
     let p = &case.particles;
     ck.within("particles.density", p.density, PARTICLES_DENSITY)?;
-    ck.within("particles.diameter", p.diameter, PARTICLES_DIAMETER)?;
+    sizes(p, ck)?;
     ck.within(
         "particles.youngs_modulus",
         p.youngs_modulus,
@@ -498,18 +509,167 @@ fn time(case: &Case, ck: &Checker) -> Check {
     Ok(())
 }
 
+/// The size distribution's keys: those of its kind set and in range, those of the other
+/// kinds left out.
+fn sizes(p: &super::Particles, ck: &Checker) -> Check {
+    use super::SizeKind;
+    let kind = format!(
+        "{} is \"{}\"",
+        ck.at("particles.size_distribution"),
+        p.size_distribution.as_str()
+    );
+    let keys_of = |k: SizeKind| -> &'static [&'static str] {
+        match k {
+            SizeKind::Monodisperse => &["particles.diameter"],
+            SizeKind::Discrete => &["particles.diameters", "particles.volume_fractions"],
+            SizeKind::Lognormal => &[
+                "particles.d50",
+                "particles.geometric_sd",
+                "particles.d_min",
+                "particles.d_max",
+            ],
+        }
+    };
+    for other in [
+        SizeKind::Monodisperse,
+        SizeKind::Discrete,
+        SizeKind::Lognormal,
+    ] {
+        if other == p.size_distribution {
+            continue;
+        }
+        for key in keys_of(other) {
+            if ck.sets(key) {
+                return Err(ck.error(
+                    key,
+                    format!(
+                        "is set, but {kind}: set `particles.size_distribution = \"{}\"`, or leave it out",
+                        other.as_str()
+                    ),
+                ));
+            }
+        }
+    }
+    match p.size_distribution {
+        SizeKind::Monodisperse => ck.within("particles.diameter", p.diameter, PARTICLES_DIAMETER),
+        SizeKind::Discrete => {
+            let (d, f) = (&p.diameters, &p.volume_fractions);
+            if d.is_empty() {
+                return Err(ck.error(
+                    "particles.diameters",
+                    format!("is needed: {kind}; list the diameters in m"),
+                ));
+            }
+            if f.len() != d.len() {
+                return Err(ck.error(
+                    "particles.volume_fractions",
+                    format!(
+                        "lists {} fractions for the {} diameters of {}: give one volume fraction per diameter",
+                        f.len(),
+                        d.len(),
+                        ck.at("particles.diameters")
+                    ),
+                ));
+            }
+            let (lo, hi, unit, why) = PARTICLES_DIAMETER;
+            for (n, x) in d.iter().enumerate() {
+                if !(x.is_finite() && (lo..=hi).contains(x)) {
+                    return Err(ck.error(
+                        "particles.diameters",
+                        format!(
+                            "entry {}: {x:e} must lie between {lo:e} and {hi:e}{unit} ({why})",
+                            n + 1
+                        ),
+                    ));
+                }
+                if d[..n].contains(x) {
+                    return Err(ck.error(
+                        "particles.diameters",
+                        format!("entry {}: {x:e} m is listed twice; give each diameter once with its whole fraction", n + 1),
+                    ));
+                }
+            }
+            for (n, x) in f.iter().enumerate() {
+                // `!(x > 0)` refuses a NaN as well.
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                if !(x.is_finite() && *x > 0.0) {
+                    return Err(ck.error(
+                        "particles.volume_fractions",
+                        format!("entry {}: {x:e} must be a positive fraction of the solid volume (leave a size out instead of giving it 0)", n + 1),
+                    ));
+                }
+            }
+            let total: f64 = f.iter().sum();
+            if (total - 1.0).abs() > 1e-6 {
+                return Err(ck.error(
+                    "particles.volume_fractions",
+                    format!("sum to {total}, not 1: they are fractions of the solid volume"),
+                ));
+            }
+            Ok(())
+        }
+        SizeKind::Lognormal => {
+            for key in keys_of(SizeKind::Lognormal) {
+                if !ck.sets(key) {
+                    return Err(ck.error(
+                        key,
+                        format!("is needed: {kind}, which takes `d50`, `geometric_sd`, `d_min` and `d_max`"),
+                    ));
+                }
+            }
+            ck.within("particles.d50", p.d50, PARTICLES_DIAMETER)?;
+            ck.within("particles.d_min", p.d_min, PARTICLES_DIAMETER)?;
+            ck.within("particles.d_max", p.d_max, PARTICLES_DIAMETER)?;
+            ck.within(
+                "particles.geometric_sd",
+                p.geometric_sd,
+                PARTICLES_GEOMETRIC_SD,
+            )?;
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            if !(p.d_min < p.d50 && p.d50 < p.d_max) {
+                return Err(ck.error(
+                    "particles.d50",
+                    format!(
+                        "{:e} m must lie between {} ({:e} m) and {} ({:e} m)",
+                        p.d50,
+                        ck.at("particles.d_min"),
+                        p.d_min,
+                        ck.at("particles.d_max"),
+                        p.d_max
+                    ),
+                ));
+            }
+            let inside = p.sizes().mass_inside_bounds();
+            if inside < MIN_LOGNORMAL_MASS_INSIDE {
+                return Err(ck.error(
+                    "particles.d_min",
+                    format!(
+                        "the bounds {} and {} keep {:.2} % of the log-normal's volume (under {:.0} %): the distribution drawn would not be the one given; widen them",
+                        ck.at("particles.d_min"),
+                        ck.at("particles.d_max"),
+                        100.0 * inside,
+                        100.0 * MIN_LOGNORMAL_MASS_INSIDE
+                    ),
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
 /// An explicit DEM step: below the Rayleigh time and the CFD step.
 fn fixed_dem_step(case: &Case, ck: &Checker, dt: f64) -> Check {
     ck.within("time.dem_step", dt, TIME_DEM_STEP)?;
     let p = &case.particles;
-    let t_r = p.material().rayleigh_time(p.radius());
+    // The smallest particles have the shortest Rayleigh time.
+    let t_r = p.material().rayleigh_time(0.5 * p.smallest_diameter());
     if dt > t_r {
         return Err(ck.error(
             "time.dem_step",
             format!(
                 "{dt} s is {:.0} % of the Rayleigh time {t_r:.3e} s ({}); a step above 100 % is unstable",
                 100.0 * dt / t_r,
-                ck.refs(&["particles.diameter", "particles.youngs_modulus", "particles.density", "particles.poisson_ratio"])
+                ck.refs(&[p.smallest_key(), "particles.youngs_modulus", "particles.density", "particles.poisson_ratio"])
             ),
         ));
     }
@@ -611,10 +771,12 @@ fn external(case: &Case, ck: &Checker) -> Check {
 
 /// The particle fits the inlet channel: its aperture, the fracture height, the channel length.
 fn particle_fits(case: &Case, ck: &Checker) -> Check {
-    let (f, d) = (&case.fracture, case.particles.diameter);
+    // The largest particle must fit.
+    let (f, d) = (&case.fracture, case.particles.largest_diameter());
+    let key = case.particles.largest_key();
     if d > f.inlet_width {
         return Err(ck.error(
-            "particles.diameter",
+            key,
             format!(
                 "a particle of {d} m does not fit the inlet channel of aperture {} m ({})",
                 f.inlet_width,
@@ -624,7 +786,7 @@ fn particle_fits(case: &Case, ck: &Checker) -> Check {
     }
     if d >= f.height {
         return Err(ck.error(
-            "particles.diameter",
+            key,
             format!("a particle of {d} m is not below the fracture height {} m ({}): none can be inserted", f.height, ck.at("fracture.height")),
         ));
     }
@@ -633,7 +795,7 @@ fn particle_fits(case: &Case, ck: &Checker) -> Check {
             "fracture.inlet_channel_length",
             format!(
                 "{} m is {:.2} particle diameters ({}); the insertion needs at least {MIN_CHANNEL_DIAMETERS}, or each insertion is a volume source in the first cells",
-                f.inlet_channel_length, f.inlet_channel_length / d, ck.at("particles.diameter")
+                f.inlet_channel_length, f.inlet_channel_length / d, ck.at(key)
             ),
         ));
     }

@@ -28,6 +28,7 @@
 //! - Ids start at 0 and increase by one per created particle; they are never reused.
 
 use crate::particles::{NewParticle, ParticleState};
+use crate::physics::size_distribution::SizeDistribution;
 use crate::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -43,7 +44,8 @@ pub struct InsertionSettings {
     pub height: f64,
     /// x of the outlet, m.
     pub outlet_x: f64,
-    /// Particle radius, m.
+    /// Particle radius, m: of every particle in a monodisperse stream, the largest of a
+    /// blend's (what the zone and the bounds make room for).
     pub radius: f64,
     /// Particle volume concentration c of the slurry.
     pub concentration: f64,
@@ -76,11 +78,22 @@ pub struct Insertion {
     /// Particles removed as lost (non-finite or escaped).
     pub lost: u64,
     next_id: u64,
+    /// A blend's size distribution (None: every particle of `settings.radius`), and the radius
+    /// drawn for the particle at the head of the queue: drawn once and kept until it is
+    /// placed, so a large particle that finds no room is not traded for a small one (which
+    /// would shift the injected volume towards the fines).
+    sizes: Option<SizeDistribution>,
+    next_radius: Option<f64>,
+    /// A blend's created diameters, m, in creation order (empty for one size): the
+    /// injected D10, D50 and D90.
+    injected_diameters: Vec<f64>,
     /// Particles to create this step (buffer).
     pub new_particles: Vec<NewParticle>,
     /// Ids to remove this step (buffer).
     pub remove_ids: Vec<u64>,
-    near: Vec<Vec3>,
+    /// Scratch: the particles near the zone, with their radii.
+    #[serde(skip)]
+    near: Vec<(Vec3, f64)>,
 }
 
 impl Insertion {
@@ -94,9 +107,34 @@ impl Insertion {
             removed_volume: 0.0,
             lost: 0,
             next_id: 0,
+            sizes: None,
+            next_radius: None,
+            injected_diameters: Vec::new(),
             new_particles: Vec::new(),
             remove_ids: Vec::new(),
             near: Vec::new(),
+        }
+    }
+
+    /// An insertion of a blend: each particle's diameter drawn from `sizes` (by count, so
+    /// that each size gets its volume fraction), the rate counted in the mean particle
+    /// volume. A monodisperse distribution is [`Insertion::new`].
+    pub fn with_sizes(settings: InsertionSettings, sizes: SizeDistribution) -> Self {
+        let mut ins = Insertion::new(settings);
+        if !sizes.is_monodisperse() {
+            ins.sizes = Some(sizes);
+        }
+        ins
+    }
+
+    /// D10, D50 and D90 by volume of the particles created so far, m (None before the
+    /// first).
+    pub fn injected_percentiles(&self) -> Option<[f64; 3]> {
+        match self.sizes {
+            None => (self.created > 0).then_some([2.0 * self.settings.radius; 3]),
+            Some(_) => {
+                crate::physics::size_distribution::volume_percentiles(&self.injected_diameters)
+            }
         }
     }
 
@@ -105,9 +143,12 @@ impl Insertion {
         (self.scheduled.floor() as u64).saturating_sub(self.created)
     }
 
-    /// Volume of one particle, m3.
+    /// Volume of one particle, m3 (of a blend: the mean by count).
     pub fn particle_volume(&self) -> f64 {
-        crate::physics::sphere_volume(self.settings.radius)
+        match &self.sizes {
+            None => crate::physics::sphere_volume(self.settings.radius),
+            Some(sizes) => sizes.mean_particle_volume(),
+        }
     }
 
     /// Add the particles that `fluid_inflow` (m3/s) over `dt` carries.
@@ -158,22 +199,32 @@ impl Insertion {
             return;
         }
         let s = self.settings;
-        let r = s.radius;
-        let d = 2.0 * r;
+        let blend = self.sizes.is_some();
+        // The zone makes room for the largest particle; y and z for each particle's own.
         let (x_lo, x_hi) = self.zone();
-        let half_y = (0.5 * s.channel_width - r).max(0.0);
-        let (z_lo, z_hi) = (r, (s.height - r).max(r));
+        let r_max = s.radius;
         // Candidates for overlap: particles near the zone, collected once per step.
         self.near.clear();
         for p in 0..state.len() {
             let x = state.position[p];
-            let reach = r + state.radius[p];
+            // Monodisperse stream: other particles of the near list may differ in radius
+            // only if a backend changed them (a text dump's last digit); use this stream's
+            // radius for both. A blend uses each particle's own.
+            let rq = if blend { state.radius[p] } else { r_max };
+            let reach = r_max + state.radius[p];
             if x.x > x_lo - reach && x.x < x_hi + reach {
-                self.near.push(x);
+                self.near.push((x, rq));
             }
         }
-        let min_dist2 = d * d;
         for _ in 0..due {
+            let r = match &self.sizes {
+                None => r_max,
+                Some(sizes) => *self
+                    .next_radius
+                    .get_or_insert_with(|| 0.5 * sizes.sample(&mut self.rng)),
+            };
+            let half_y = (0.5 * s.channel_width - r).max(0.0);
+            let (z_lo, z_hi) = (r, (s.height - r).max(r));
             let mut placed = None;
             for _ in 0..s.attempts {
                 let cand = Vec3::new(
@@ -193,22 +244,23 @@ impl Insertion {
                         z_lo
                     },
                 );
-                // Monodisperse stream: other particles of the near list may differ in radius
-                // only if a backend changed them; use this stream's radius for both.
-                if self
-                    .near
-                    .iter()
-                    .all(|q| (q - cand).norm_squared() >= min_dist2)
-                {
+                if self.near.iter().all(|(q, rq)| {
+                    let reach = r + rq;
+                    (q - cand).norm_squared() >= reach * reach
+                }) {
                     placed = Some(cand);
                     break;
                 }
             }
             let Some(pos) = placed else {
-                // No room: the rest stay queued.
+                // No room: the rest stay queued (a blend's drawn radius with them).
                 break;
             };
-            self.near.push(pos);
+            self.next_radius = None;
+            if blend {
+                self.injected_diameters.push(2.0 * r);
+            }
+            self.near.push((pos, r));
             self.new_particles.push(NewParticle {
                 id: self.next_id,
                 position: pos,

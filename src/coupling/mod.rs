@@ -215,24 +215,27 @@ impl Coupler {
             // The DEM-only inlet channel upstream of the mesh.
             lo.x -= f.inlet_channel_length;
         }
-        let insertion = Insertion::new(InsertionSettings {
-            channel_length: f.inlet_channel_length,
-            channel_width: f.inlet_width,
-            height: hi.z - lo.z,
-            outlet_x: if mesh.patch(Side::XMax).kind == PatchKind::Outlet {
-                x_max
-            } else {
-                f64::INFINITY
+        let insertion = Insertion::with_sizes(
+            InsertionSettings {
+                channel_length: f.inlet_channel_length,
+                channel_width: f.inlet_width,
+                height: hi.z - lo.z,
+                outlet_x: if mesh.patch(Side::XMax).kind == PatchKind::Outlet {
+                    x_max
+                } else {
+                    f64::INFINITY
+                },
+                radius: 0.5 * case.particles.largest_diameter(),
+                concentration: case.injection.concentration,
+                velocity: inlet_velocity,
+                seed: case.injection.seed,
+                attempts: 30,
+                enabled: has_inlet && case.injection.concentration > 0.0,
+                bounds_lo: lo,
+                bounds_hi: hi,
             },
-            radius: case.particles.radius(),
-            concentration: case.injection.concentration,
-            velocity: inlet_velocity,
-            seed: case.injection.seed,
-            attempts: 30,
-            enabled: has_inlet && case.injection.concentration > 0.0,
-            bounds_lo: lo,
-            bounds_hi: hi,
-        });
+            case.particles.sizes(),
+        );
         if derived.dem_steps_per_coupling == 0
             || derived.dem_step_s.is_nan()
             || derived.dem_step_s <= 0.0

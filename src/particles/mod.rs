@@ -124,7 +124,8 @@ pub trait ParticleSolver {
     }
 }
 
-/// The neighbour skin of both particle backends, in particle diameters (0.033 mm at the
+/// The neighbour skin of both particle backends, in particle diameters (of a blend, in D50 by
+/// volume: one length for every pair, as the list needs) (0.033 mm at the
 /// baseline's 0.33 mm). A numerical setting, not physics: a thinner skin screens fewer pairs
 /// that do not touch, and the list is rebuilt when a particle has moved half of it. 0.1 d is
 /// where a thinner skin stopped paying on both backends, on a sealed and on a flowing state
@@ -157,7 +158,7 @@ impl DemCase {
             wall_friction: p.wall_friction,
             rolling_friction: p.rolling_friction,
             gravity: Vec3::new(0.0, 0.0, -case.fluid.gravity),
-            skin: SKIN_PER_DIAMETER * p.diameter,
+            skin: SKIN_PER_DIAMETER * p.median_diameter(),
             sleep: p.sleep.then_some(native::SleepSettings {
                 speed: p.sleep_speed,
                 time: p.sleep_time,

@@ -18,7 +18,7 @@ use statrs::distribution::{ContinuousCDF, Normal};
 use std::f64::consts::PI;
 
 /// A size distribution by volume.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum SizeDistribution {
     /// Every particle of one diameter, m.
     Monodisperse { diameter: f64 },
@@ -196,6 +196,10 @@ impl SizeDistribution {
     /// The Sauter mean diameter d32 = 1 / E3[1/D] (the diameter of equal specific surface:
     /// Ergun's diameter for a mixture), m.
     pub fn sauter_diameter(&self) -> f64 {
+        if let SizeDistribution::Monodisperse { diameter } = self {
+            // 1 / (1 / d) is not always d in floating point.
+            return *diameter;
+        }
         1.0 / self.volume_mean_inverse_power(1)
     }
 

@@ -246,12 +246,13 @@ impl Backends {
             }
             ParticleBackend::Liggghts => {
                 let p = &case.particles;
-                let setup = Setup::closed_box(origin, size, p.material(), dem_step, p.diameter)
-                    .with_friction(Friction {
-                        particle: p.friction,
-                        wall: p.wall_friction,
-                    })
-                    .with_gravity(Vec3::new(0.0, 0.0, -case.fluid.gravity));
+                let setup =
+                    Setup::closed_box(origin, size, p.material(), dem_step, p.median_diameter())
+                        .with_friction(Friction {
+                            particle: p.friction,
+                            wall: p.wall_friction,
+                        })
+                        .with_gravity(Vec3::new(0.0, 0.0, -case.fluid.gravity));
                 Ok(Box::new(
                     LiggghtsSolver::start(&setup, &self.dir.join("liggghts"), Options::default())
                         .context("starting LIGGGHTS (scripts/setup-liggghts.sh installs it)")?,

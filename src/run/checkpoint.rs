@@ -47,7 +47,9 @@ const OLD: &str = "checkpoint.old";
 /// nothing back from summary.json.
 /// 5: the coupler's inlet (a pressure test's ramp, the inlet's last condition) in
 /// coupler.bin, and the pressure test's state in run.bin.
-pub const FORMAT: u32 = 5;
+/// 6: a blend's insertion (its size distribution, the queued particle's radius, the created
+/// diameters) in coupler.bin, the seal's sizes in the sealing monitor (run.bin).
+pub const FORMAT: u32 = 6;
 
 /// One file of a checkpoint as its manifest lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -498,7 +500,7 @@ mod tests {
         let bytes = std::fs::read(dir.path().join("run.bin")).unwrap();
         assert_eq!(
             (FORMAT, bytes.len()),
-            (5, 15862),
+            (6, 15865),
             "run.bin's layout changed: bump checkpoint::FORMAT and record its new length here"
         );
         let back = loop_state(dir.path()).unwrap();

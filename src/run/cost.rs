@@ -115,7 +115,7 @@ pub const SEAL_POROSITY: f64 = 0.5;
 /// ([`packed_capacity`]).
 fn capacity_to(case: &Case, k: f64) -> f64 {
     let f = &case.fracture;
-    let kd = k * case.particles.diameter;
+    let kd = k * case.particles.median_diameter();
     let x = crate::geometry::x_where_aperture_is(f, kd);
     let upstream = x * f.height * 0.5 * (f.inlet_width + f.aperture(x));
     let channel = f.inlet_channel_length * f.inlet_area();

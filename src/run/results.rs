@@ -441,7 +441,8 @@ impl ResultsFolder {
                 metrics.final_outlet_flow_m3_s,
                 case.fluid.density,
                 case.fluid.viscosity,
-                case.particles.diameter,
+                // A blend's bed is Ergun's at the Sauter diameter.
+                case.particles.sauter_diameter(),
             ));
         }
         if let (Value::Object(o), Some(Value::Object(e))) =
@@ -495,10 +496,15 @@ pub fn run_parameters(case: &Case) -> String {
         crate::case::DemStep::Fixed(s) => format!("{s:e} s"),
     };
     let milli = |x: f64| crate::analysis::style::short_number(1e3 * x);
+    let size = if case.particles.sizes().is_monodisperse() {
+        "d"
+    } else {
+        "D50"
+    };
     format!(
-        "{} mPa s, d = {} mm, fracture {} x {} mm ({} to {} mm), DEM step {step}, seed {}",
+        "{} mPa s, {size} = {} mm, fracture {} x {} mm ({} to {} mm), DEM step {step}, seed {}",
         milli(case.fluid.viscosity),
-        milli(case.particles.diameter),
+        milli(case.particles.median_diameter()),
         milli(f.length),
         milli(f.height),
         milli(f.inlet_width),

@@ -129,6 +129,10 @@ impl Run<'_> {
                 ..Row::default()
             };
             row.set_seal(&seal);
+            if injection_done {
+                // The seal's sizes are the injection's.
+                self.monitor.freeze_sizes();
+            }
             if let Some(test) = &mut self.test {
                 // During the test the blockage counts, moving or not (pressure_test.rs).
                 let (closed, zone) = if test.testing() {
@@ -255,6 +259,10 @@ impl Run<'_> {
                 .map(|(_, c)| share(c.skipped_rows, c.particle_steps)),
             resume: checkpoint_note.clone(),
             pressure_test: self.test.as_ref().map(|t| t.report(coupler)),
+            sizes: super::summary::SizeReport::new(
+                coupler.insertion.injected_percentiles(),
+                self.monitor.sizes(),
+            ),
         };
         if let Some(test) = &self.test {
             test.write_outputs(self.output.folder.dir())?;

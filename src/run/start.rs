@@ -268,7 +268,7 @@ fn new_monitor(case: &Case) -> SealingMonitor {
         case.sealing,
         &case.fracture,
         case.inlet.velocity,
-        case.particles.diameter,
+        case.particles.median_diameter(),
     )
 }
 

@@ -139,6 +139,39 @@ pub struct RunEnd {
     /// The pressure test's keys, where the case has one.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub pressure_test: Option<super::pressure_test::PressureTestReport>,
+    /// What was injected and what the seal holds, by size.
+    #[serde(flatten)]
+    pub sizes: SizeReport,
+}
+
+/// The sizes of what was injected and of what stopped (docs/outputs.md): D10, D50 and D90
+/// by volume, m; null where there is none (no particle injected, no sealing zone, no bridge).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct SizeReport {
+    pub injected_d10_m: Option<f64>,
+    pub injected_d50_m: Option<f64>,
+    pub injected_d90_m: Option<f64>,
+    pub seal_d10_m: Option<f64>,
+    pub seal_d50_m: Option<f64>,
+    pub seal_d90_m: Option<f64>,
+    pub first_bridge_diameter_m: Option<f64>,
+}
+
+impl SizeReport {
+    pub fn new(
+        injected: Option<[f64; 3]>,
+        seal: crate::analysis::sealing::SealSizes,
+    ) -> SizeReport {
+        SizeReport {
+            injected_d10_m: injected.map(|d| d[0]),
+            injected_d50_m: injected.map(|d| d[1]),
+            injected_d90_m: injected.map(|d| d[2]),
+            seal_d10_m: seal.zone.map(|d| d[0]),
+            seal_d50_m: seal.zone.map(|d| d[1]),
+            seal_d90_m: seal.zone.map(|d| d[2]),
+            first_bridge_diameter_m: seal.first_bridge_diameter,
+        }
+    }
 }
 
 /// The content of summary.json: the status (and a partial run's reason), then the metrics
@@ -235,8 +268,15 @@ mod tests {
             particle_rows_skipped_fraction: None,
             resume: None,
             pressure_test: None,
+            sizes: SizeReport::new(
+                Some([0.1e-3, 0.2e-3, 0.3e-3]),
+                crate::analysis::sealing::SealSizes::default(),
+            ),
         };
         let e = serde_json::to_value(&end).unwrap();
+        // The sizes: flat keys, null where there is no seal.
+        assert_eq!(e["injected_d50_m"], json!(0.2e-3));
+        assert_eq!(e["seal_d50_m"], Value::Null);
         assert_eq!(e["fluid_version"], Value::Null);
         assert_eq!(e["simulated_time_s"], Value::Null);
         assert!(e.get("particle_steps_asleep_fraction").is_none() && e.get("resume").is_none());

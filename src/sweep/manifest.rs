@@ -99,10 +99,14 @@ impl Manifest {
                 let c = &p.runs[0].case;
                 let parameters = BTreeMap::from([
                     ("fluid.viscosity".to_string(), c.fluid.viscosity),
-                    ("particles.diameter".to_string(), c.particles.diameter),
+                    // A blend's D50 by volume.
+                    (
+                        "particles.diameter".to_string(),
+                        c.particles.median_diameter(),
+                    ),
                     (
                         "particles.diameter_over_inlet_width".to_string(),
-                        c.particles.diameter / c.fracture.inlet_width,
+                        c.particles.median_diameter() / c.fracture.inlet_width,
                     ),
                     (
                         "particles.youngs_modulus".to_string(),

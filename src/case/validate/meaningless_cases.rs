@@ -308,3 +308,116 @@ fn inlet_modes_and_the_pressure_test_refuse_what_they_cannot_run() {
         Case::from_toml(ok, "t").unwrap_or_else(|e| panic!("{ok}: {e}"));
     }
 }
+
+/// A blend's keys: each mistake is an error naming its key and line, and a well-formed blend
+/// passes with its sizes as given.
+#[test]
+fn size_distribution_mistakes_are_refused_by_key() {
+    let lognormal = "[particles]\nsize_distribution = \"lognormal\"\nd50 = 0.3e-3\ngeometric_sd = 1.4\nd_min = 0.1e-3\nd_max = 0.6e-3\n";
+    let c = Case::from_toml(lognormal, "t").unwrap();
+    assert_eq!(c.particles.largest_diameter(), 0.6e-3);
+    assert_eq!(c.particles.smallest_diameter(), 0.1e-3);
+    // The resolved case writes the log-normal's keys only, and reads back the same.
+    let written = c.to_toml();
+    assert!(
+        written.contains("d50 = ") && !written.contains("diameter = "),
+        "{written}"
+    );
+    assert_eq!(Case::from_toml(&written, "case.toml").unwrap(), c);
+    // A monodisperse case writes none of them.
+    let mono = Case::default().to_toml();
+    assert!(
+        !mono.contains("size_distribution") && !mono.contains("d50"),
+        "{mono}"
+    );
+
+    // A key of another kind.
+    let e = refused(
+        &format!("{lognormal}diameter = 0.5e-3\n"),
+        "particles.diameter",
+        7,
+    );
+    assert!(e.message.contains("\"lognormal\""), "{e}");
+    refused("[particles]\nd50 = 0.3e-3\n", "particles.d50", 2);
+    // A missing log-normal key, a median outside its bounds, bounds that keep nothing.
+    let e = Case::from_toml(
+        "[particles]\nsize_distribution = \"lognormal\"\nd50 = 0.3e-3\nd_min = 0.1e-3\nd_max = 0.6e-3\n",
+        "t",
+    )
+    .unwrap_err();
+    assert_eq!(e.key, "particles.geometric_sd", "{e}");
+    assert!(e.message.contains("(line 2)"), "{e}");
+    refused(
+        &lognormal.replace("d50 = 0.3e-3", "d50 = 0.7e-3"),
+        "particles.d50",
+        3,
+    );
+    refused(
+        &lognormal.replace("geometric_sd = 1.4", "geometric_sd = 1.0"),
+        "particles.geometric_sd",
+        4,
+    );
+    let e = refused(
+        &lognormal
+            .replace(
+                "d_min = 0.1e-3\nd_max = 0.6e-3",
+                "d_min = 0.58e-3\nd_max = 0.6e-3",
+            )
+            .replace("d50 = 0.3e-3", "d50 = 0.59e-3")
+            .replace("geometric_sd = 1.4", "geometric_sd = 4.0"),
+        "particles.d_min",
+        5,
+    );
+    assert!(e.message.contains("widen"), "{e}");
+    // The largest particle must fit: a log-normal's d_max names itself.
+    let e = refused(
+        &lognormal.replace("d_max = 0.6e-3", "d_max = 1.2e-3"),
+        "particles.d_max",
+        6,
+    );
+    assert!(e.message.contains("inlet channel"), "{e}");
+
+    // Discrete: one fraction per diameter, positive, summing to 1, no diameter twice.
+    let discrete = "[particles]\nsize_distribution = \"discrete\"\ndiameters = [0.2e-3, 0.4e-3]\nvolume_fractions = [0.3, 0.7]\n";
+    let c = Case::from_toml(discrete, "t").unwrap();
+    assert_eq!(c.particles.median_diameter(), 0.4e-3);
+    refused(
+        &discrete.replace("[0.3, 0.7]", "[1.0]"),
+        "particles.volume_fractions",
+        4,
+    );
+    refused(
+        &discrete.replace("[0.3, 0.7]", "[0.3, 0.6]"),
+        "particles.volume_fractions",
+        4,
+    );
+    refused(
+        &discrete.replace("[0.3, 0.7]", "[0.0, 1.0]"),
+        "particles.volume_fractions",
+        4,
+    );
+    refused(
+        &discrete.replace("[0.2e-3, 0.4e-3]", "[0.4e-3, 0.4e-3]"),
+        "particles.diameters",
+        3,
+    );
+    refused(
+        &discrete.replace("[0.2e-3, 0.4e-3]", "[-0.2e-3, 0.4e-3]"),
+        "particles.diameters",
+        3,
+    );
+    let e = Case::from_toml(
+        "[particles]\nsize_distribution = \"discrete\"\nvolume_fractions = [1.0]\n",
+        "t",
+    )
+    .unwrap_err();
+    assert_eq!(e.key, "particles.diameters", "{e}");
+    // The DEM step follows the smallest particles: a fixed step fine for 0.33 mm is refused
+    // for a blend with 0.02 mm fines, naming the key of the smallest size.
+    let e = refused(
+        "[time]\ndem_step = 1.5e-7\n[particles]\nsize_distribution = \"discrete\"\ndiameters = [0.02e-3, 0.4e-3]\nvolume_fractions = [0.1, 0.9]\n",
+        "time.dem_step",
+        2,
+    );
+    assert!(e.message.contains("`particles.diameters`"), "{e}");
+}

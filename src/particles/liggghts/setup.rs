@@ -84,7 +84,8 @@ impl Setup {
     pub fn from_case(case: &Case) -> Result<Setup> {
         let f = &case.fracture;
         let p = &case.particles;
-        let d = p.diameter;
+        // Room for the largest particle.
+        let d = p.largest_diameter();
         let margin = 2.0 * d;
         let half = 0.5 * f.inlet_width;
         let box_lo = Vec3::new(-f.inlet_channel_length - margin, -half - margin, -margin);

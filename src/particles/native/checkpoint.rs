@@ -120,7 +120,7 @@ mod tests {
         let layout = (crate::run::checkpoint::FORMAT, bytes.len());
         assert_eq!(
             layout,
-            (5, 1594),
+            (6, 1594),
             "the native DEM's checkpoint layout changed: bump checkpoint::FORMAT and record its new length here"
         );
         let mut back = NativeDem::new(dem.settings.clone()).unwrap();
