@@ -5,5 +5,6 @@ pub mod compare;
 pub mod contacts;
 pub mod plots;
 pub mod sealing;
+pub mod sizing;
 pub mod style;
 pub mod timeseries;

@@ -52,9 +52,22 @@ pub fn run(
         )?),
         false => None,
     };
+    let sizes = case.particles.sizes();
+    let verdicts =
+        fracseal::analysis::sizing::verdicts(&sizes, case.injection.concentration, &case.fracture);
+    let places = fracseal::analysis::sizing::places(&sizes, &case.fracture);
     if json {
         let estimate = model.as_ref().and_then(|m| m.estimate(&case, threads));
-        let out = serde_json::json!({ "case": case, "derived": d, "estimate": estimate, "cost_model": model });
+        let size_info = serde_json::json!({
+            "kind": case.particles.size_distribution.as_str(),
+            "d10_m": sizes.volume_percentile(0.1),
+            "d50_m": sizes.volume_percentile(0.5),
+            "d90_m": sizes.volume_percentile(0.9),
+            "sauter_diameter_m": sizes.sauter_diameter(),
+            "smallest_m": sizes.smallest(),
+            "largest_m": sizes.largest(),
+        });
+        let out = serde_json::json!({ "case": case, "derived": d, "estimate": estimate, "cost_model": model, "sizes": size_info, "sizing_rules": verdicts, "sizing_rule_places": places });
         outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
@@ -143,6 +156,42 @@ pub fn run(
             e.particles_sealed,
             m.state,
             m.measured_utc
+        );
+    }
+    outln!("# particle sizes (by volume)");
+    let mm = |x: f64| format!("{:.4} mm", 1e3 * x);
+    outln!(
+        "{:<36} {}: D10 {}, D50 {}, D90 {}, Sauter d32 {}, {} to {}",
+        "size distribution",
+        case.particles.size_distribution.as_str(),
+        mm(sizes.volume_percentile(0.1)),
+        mm(sizes.volume_percentile(0.5)),
+        mm(sizes.volume_percentile(0.9)),
+        mm(sizes.sauter_diameter()),
+        mm(sizes.smallest()),
+        mm(sizes.largest())
+    );
+    outln!("# sizing rules (field rules of thumb, as the paper cites them; docs/case-files.md)");
+    for v in &verdicts {
+        outln!(
+            "{:<36} {:<6} {:.3} mm: {:<8} {}",
+            v.rule,
+            v.at,
+            1e3 * v.aperture_m,
+            if v.met { "met" } else { "not met" },
+            v.detail
+        );
+    }
+    for p in &places {
+        outln!(
+            "{:<36} apertures {:.3} to {:.3} mm: {}",
+            p.rule,
+            1e3 * p.apertures_m.0,
+            1e3 * p.apertures_m.1,
+            match p.x_m {
+                Some((a, b)) => format!("x = {:.1} to {:.1} mm from the inlet", 1e3 * a, 1e3 * b),
+                None => "nowhere in this fracture".into(),
+            }
         );
     }
     for w in &d.warnings {

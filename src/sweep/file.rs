@@ -92,7 +92,8 @@ pub struct Sweep {
     pub title: String,
     /// The base case file, as found from the sweep file's folder.
     pub base: PathBuf,
-    /// The base case resolved with `[set]` and `--set` (no varied key, the base seed).
+    /// The base case resolved with `[set]` and `--set` (no varied key, the base seed); where
+    /// that case is not whole without the varied keys, at each family's first value.
     pub base_case: Case,
     pub mode: Mode,
     pub seeds: Vec<u64>,
@@ -284,7 +285,28 @@ impl Sweep {
             e
         })?;
         let base_file = base.display().to_string();
-        let base_case = Case::from_toml_with(&base_text, &base_file, &set)?;
+        let base_case = match Case::from_toml_with(&base_text, &base_file, &set) {
+            Ok(c) => c,
+            // A [set] whose case is whole only with the varied keys (a blend's kind in [set],
+            // its sizes in [vary]): the base is taken at each family's first value, and the
+            // error of the base alone stands if that fails too.
+            Err(e) => {
+                let mut o = set.clone();
+                for v in &vary {
+                    if let Some(first) = v.values.first() {
+                        for (i, k) in v.keys.iter().enumerate() {
+                            o.push(Override::from_file(
+                                k,
+                                v.value_of_key(i, first),
+                                &file,
+                                v.line,
+                            ));
+                        }
+                    }
+                }
+                Case::from_toml_with(&base_text, &base_file, &o).map_err(|_| e)?
+            }
+        };
         let seeds = seeds.unwrap_or_else(|| vec![base_case.injection.seed]);
         let seed_line = keys.line_of("seeds");
 

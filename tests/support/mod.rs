@@ -2,6 +2,7 @@
 //! - here: the baseline particle material and radius, and a process's children;
 //! - [`doubles`]: test doubles of the two solver traits;
 //! - [`fluid`]: the native fluid tests' set-up;
+//! - [`jobs`]: whole runs of the binary, a few at a time, and their summaries;
 //! - [`liggghts`]: starting LIGGGHTS, the impact and pour harnesses (against the trait);
 //! - [`openfoam`]: the OpenFOAM tests' set-up;
 //! - [`results`]: the `fracseal` binary and the cases folder for the CLI tests;
@@ -13,6 +14,7 @@
 
 pub mod doubles;
 pub mod fluid;
+pub mod jobs;
 pub mod liggghts;
 pub mod openfoam;
 pub mod results;
