@@ -211,7 +211,7 @@ mod tests {
         let n = 20;
         let d: Vec<f64> = (1..=n).map(|k| w * k as f64 / n as f64).collect();
         let frac: Vec<f64> = (1..=n)
-            .map(|k| ((k as f64 / n as f64).sqrt() - ((k - 1) as f64 / n as f64).sqrt()))
+            .map(|k| (k as f64 / n as f64).sqrt() - ((k - 1) as f64 / n as f64).sqrt())
             .collect();
         let blend = SizeDistribution::discrete(&d, &frac);
         let gap = ideal_packing_gap(&blend, w);

@@ -24,6 +24,8 @@ const fn k(name: &'static str, unit: &'static str, meaning: &'static str) -> Cas
 #[rustfmt::skip]
 pub const CASE_KEYS: &[CaseKey] = &[
     k("title", "-", "a name for the case, carried into the results"),
+    k("conditions.temperature_c", "degC", "downhole temperature: a property given as a table [[degC, value], ...] (fluid density and viscosity, particle density, moduli, restitution, frictions) is read here (docs/case-files.md); unset: every property is its number"),
+    k("conditions.size_factor", "[degC, -]", "the particle sizes downhole over the sizes as made, against temperature (size degradation); empty: 1"),
     k("fracture.length", "m", "length of the wedge along the flow"),
     k("fracture.height", "m", "height of the wedge (vertical, z)"),
     k("fracture.inlet_width", "m", "aperture at the inlet, W_fi"),
@@ -193,10 +195,15 @@ pub fn case_key(name: &str) -> Option<&'static CaseKey> {
 
 /// Every key a resolved case writes, dotted, in its order.
 fn written_keys(case: &Case) -> Vec<(String, toml::Value)> {
-    // Every key, those of the other kinds of size distribution too (`Case::to_toml` leaves
-    // them out of a resolved case).
+    // Every key, those a resolved case leaves out too (`Case::to_toml`): the other kinds of
+    // size distribution, an unset `[conditions]`.
     let text = toml::to_string_pretty(case).expect("a case always serialises");
-    let t: toml::Table = toml::from_str(&text).expect("a case reads back");
+    let mut t: toml::Table = toml::from_str(&text).expect("a case reads back");
+    if !t.contains_key("conditions") {
+        if let Some(c) = Case::schema().get("conditions") {
+            t.insert("conditions".into(), c.clone());
+        }
+    }
     let mut out = Vec::new();
     for (section, v) in t {
         match v {

@@ -11,6 +11,7 @@ pub mod locate;
 mod overrides;
 mod read;
 mod sections;
+pub mod temperature;
 mod validate;
 
 pub use derived::{expected_inlet_velocity, Derived, Warning};
@@ -43,6 +44,9 @@ pub struct CaseError {
 pub struct Case {
     /// Free text shown in reports.
     pub title: String,
+    /// The downhole temperature and the property tables read at it (absent: none).
+    #[serde(skip_serializing_if = "temperature::Conditions::is_unset")]
+    pub conditions: temperature::Conditions,
     pub fracture: Fracture,
     pub mesh: MeshSpec,
     pub fluid: Fluid,
@@ -58,10 +62,12 @@ pub struct Case {
 }
 
 impl Case {
-    /// The case as TOML, with every default filled in.
-    /// The resolved case as TOML: every key, except the size keys of the other kinds of size
-    /// distribution (a monodisperse case writes no `size_distribution`, `diameters`, `d50`,
-    /// ...: its file, and so its hash, are what they were before blends existed).
+    /// The resolved case as TOML, with every default filled in: every key, except the size
+    /// keys of the other kinds of size distribution (a monodisperse case writes no
+    /// `size_distribution`, `diameters`, `d50`, ...) and `[conditions]` where it is unset, so
+    /// a case of one size at no set temperature writes the file, and has the hash, it had
+    /// before blends and temperatures existed. A property read from a table against
+    /// temperature is written as its table.
     pub fn to_toml(&self) -> String {
         let text = toml::to_string_pretty(self).expect("a case always serialises");
         let unused = self.particles.unused_size_keys();
@@ -71,7 +77,28 @@ impl Case {
                 t.remove(k);
             }
         }
+        for (key, table) in &self.conditions.tables {
+            let (s, k) = key.split_once('.').expect("a dotted key");
+            doc[s][k] = table.to_toml();
+        }
+        if !self.conditions.size_factor.is_empty() {
+            // One row a pair, as the file has it.
+            doc["conditions"]["size_factor"] =
+                temperature::PropertyTable::Values(self.conditions.size_factor.clone()).to_toml();
+        }
         doc.to_string()
+    }
+
+    /// Every key a case takes, with its default, as a TOML table: the overrides' schema and
+    /// the key reference (a resolved case leaves some out: [`Case::to_toml`]).
+    pub fn schema() -> toml::Table {
+        let text = toml::to_string_pretty(&Case::default()).expect("a case always serialises");
+        let mut t: toml::Table = toml::from_str(&text).expect("a case reads back");
+        let mut c = toml::Table::new();
+        c.insert("temperature_c".into(), toml::Value::Float(20.0));
+        c.insert("size_factor".into(), toml::Value::Array(Vec::new()));
+        t.insert("conditions".into(), toml::Value::Table(c));
+        t
     }
 
     /// Check ranges and consistency, section by section (see `case/validate.rs`). `text` is

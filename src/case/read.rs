@@ -8,7 +8,7 @@ use std::path::Path;
 impl Case {
     /// Parse a case from TOML text. `file` names the source in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Case, CaseError> {
-        let case: Case = toml::from_str(text).map_err(|e| parse_error(e, text, file))?;
+        let case = deserialise(text, file, |e| parse_error(e, text, file))?;
         case.validate(text, file)?;
         Ok(case)
     }
@@ -33,16 +33,13 @@ impl Case {
                 line: None,
                 message: e.message().trim().to_string(),
             })?;
-        let schema = match toml::Value::try_from(Case::default()) {
-            Ok(toml::Value::Table(t)) => t,
-            _ => unreachable!("the default case serialises to a table"),
-        };
+        let schema = Case::schema();
         for o in overrides {
             overrides::check_key(&schema, o)?;
             overrides::apply(&mut doc, o)?;
         }
         let set = doc.to_string();
-        let case: Case = toml::from_str(&set).map_err(|e| {
+        let case: Case = deserialise(&set, file, |e| {
             let mut err = parse_error(e, &set, file);
             let by =
                 |o: &&Override| err.key == o.key || err.key.starts_with(&format!("{}.", o.key));
@@ -66,7 +63,33 @@ impl Case {
         )?;
         Ok(case)
     }
+}
 
+/// The case of `text`: its temperature tables read at its temperature
+/// (`case::temperature`), then deserialised (`parse_err` maps a parser error), the tables
+/// and the size factor kept beside it.
+fn deserialise(
+    text: &str,
+    file: &str,
+    parse_err: impl FnOnce(toml::de::Error) -> CaseError,
+) -> Result<Case, CaseError> {
+    let resolved = super::temperature::resolve(text).map_err(|mut e| {
+        e.file = file.to_string();
+        e.line = locate::KeyMap::of(text)
+            .ok()
+            .and_then(|m| m.line_of(&e.key));
+        e
+    })?;
+    let Some((resolved_text, tables)) = resolved else {
+        return toml::from_str(text).map_err(parse_err);
+    };
+    let mut case: Case = toml::from_str(&resolved_text).map_err(parse_err)?;
+    case.conditions.tables = tables;
+    case.particles.size_factor = super::temperature::size_factor(&case.conditions);
+    Ok(case)
+}
+
+impl Case {
     /// Read and parse a case file.
     pub fn load(path: &Path) -> Result<Case, CaseError> {
         Case::load_with(path, &[])

@@ -185,6 +185,10 @@ pub fn table_value(table: &[[f64; 2]], t: f64) -> Option<f64> {
     table.last().map(|r| r[1])
 }
 
+fn one() -> f64 {
+    1.0
+}
+
 /// How the particle sizes are given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -227,6 +231,10 @@ pub struct Particles {
     pub geometric_sd: f64,
     pub d_min: f64,
     pub d_max: f64,
+    /// The sizes downhole over the sizes as made: `conditions.size_factor` at the case's
+    /// temperature (1 without), applied by [`Particles::sizes`]; not a key of its own.
+    #[serde(skip, default = "one")]
+    pub size_factor: f64,
     /// Young's modulus E, Pa.
     pub youngs_modulus: f64,
     /// Poisson's ratio.
@@ -269,6 +277,7 @@ impl Default for Particles {
             geometric_sd: 0.0,
             d_min: 0.0,
             d_max: 0.0,
+            size_factor: 1.0,
             youngs_modulus: 70e9,
             poisson_ratio: 0.3,
             restitution: 0.5,
@@ -285,8 +294,41 @@ impl Default for Particles {
 }
 
 impl Particles {
-    /// The size distribution the keys give.
+    /// The size distribution the keys give, at the case's temperature (the sizes as made
+    /// times `size_factor`).
     pub fn sizes(&self) -> SizeDistribution {
+        let sizes = self.sizes_as_made();
+        if self.size_factor == 1.0 {
+            return sizes;
+        }
+        let f = self.size_factor;
+        match sizes {
+            SizeDistribution::Monodisperse { diameter } => SizeDistribution::Monodisperse {
+                diameter: diameter * f,
+            },
+            SizeDistribution::Discrete {
+                diameters,
+                volume_fractions,
+            } => SizeDistribution::Discrete {
+                diameters: diameters.iter().map(|d| d * f).collect(),
+                volume_fractions,
+            },
+            SizeDistribution::LogNormal {
+                d50,
+                geometric_sd,
+                d_min,
+                d_max,
+            } => SizeDistribution::LogNormal {
+                d50: d50 * f,
+                geometric_sd,
+                d_min: d_min * f,
+                d_max: d_max * f,
+            },
+        }
+    }
+
+    /// The size distribution as the keys give it (as made, before any degradation).
+    pub fn sizes_as_made(&self) -> SizeDistribution {
         match self.size_distribution {
             SizeKind::Monodisperse => SizeDistribution::Monodisperse {
                 diameter: self.diameter,

@@ -94,6 +94,7 @@ impl<'a> Checker<'a> {
 /// Every section's checks, in the file's order, then those across sections: the particle in
 /// the fracture, the memory the run needs, and its steps.
 pub(super) fn validate(case: &Case, ck: &Checker) -> Check {
+    conditions(case, ck)?;
     fracture(case, ck)?;
     mesh(case, ck)?;
     fluid(case, ck)?;
@@ -135,6 +136,7 @@ pub(super) fn limit(key: &str) -> Option<Limit> {
         "pressure_test.window" => PRESSURE_TEST_WINDOW,
         "pressure_test.max_pressure" => PRESSURE_TEST_MAX_PRESSURE,
         "particles.density" => PARTICLES_DENSITY,
+        "conditions.temperature_c" => CONDITIONS_TEMPERATURE,
         "particles.diameter" => PARTICLES_DIAMETER,
         "particles.d50" | "particles.d_min" | "particles.d_max" => PARTICLES_DIAMETER,
         "particles.geometric_sd" => PARTICLES_GEOMETRIC_SD,
@@ -203,6 +205,12 @@ const PRESSURE_TEST_WINDOW: Limit = (1e-9, 10.0, " s", "an averaging window");
 const PRESSURE_TEST_MAX_PRESSURE: Limit = (1.0, 1e10, " Pa", "a pressure to stop at");
 const PARTICLES_DENSITY: Limit = (10.0, 3e4, " kg/m3", "hollow beads to tungsten");
 const PARTICLES_DIAMETER: Limit = (1e-6, 0.1, " m", "a particle");
+const CONDITIONS_TEMPERATURE: Limit = (
+    -50.0,
+    400.0,
+    " degrees C",
+    "a well, from permafrost to geothermal",
+);
 // 1 is one size (give `diameter`); 5 spans more than two decades between D10 and D90.
 const PARTICLES_GEOMETRIC_SD: Limit = (1.0001, 5.0, "", "a size distribution's spread");
 /// A truncated log-normal must keep this share of its volume inside its bounds.
@@ -301,6 +309,41 @@ fn mesh(case: &Case, ck: &Checker) -> Check {
                 key,
                 format!("must be between 1 and {MAX_CELLS_PER_AXIS} cells, got {n}"),
             ));
+        }
+    }
+    Ok(())
+}
+
+fn conditions(case: &Case, ck: &Checker) -> Check {
+    use super::temperature::PropertyTable;
+    if let Some(t) = case.conditions.temperature_c {
+        ck.within("conditions.temperature_c", t, CONDITIONS_TEMPERATURE)?;
+    }
+    // Every row of a table in its key's range, not only the value read at this temperature:
+    // a row out of range is a mistake the next temperature would meet.
+    for (key, table) in &case.conditions.tables {
+        let Some((lo, hi, unit, why)) = limit(key) else {
+            continue;
+        };
+        let values: Vec<(f64, f64)> = match table {
+            PropertyTable::Values(rows) => rows.iter().map(|r| (r[0], r[1])).collect(),
+            PropertyTable::Factors {
+                value,
+                reference_c,
+                factors,
+            } => {
+                let f0 =
+                    super::temperature::interpolate(factors, *reference_c, false).unwrap_or(1.0);
+                factors.iter().map(|r| (r[0], value * r[1] / f0)).collect()
+            }
+        };
+        for (t, v) in values {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(ck.error(
+                    key,
+                    format!("at {t} degrees C the table gives {v:e}, outside {lo:e} to {hi:e}{unit} ({why})"),
+                ));
+            }
         }
     }
     Ok(())

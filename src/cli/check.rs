@@ -158,6 +158,26 @@ pub fn run(
             m.measured_utc
         );
     }
+    if let Some(t) = case.conditions.temperature_c {
+        outln!("# read at the downhole temperature, {t} degrees C (conditions.temperature_c)");
+        let value_of = |key: &str| -> Option<f64> {
+            let v = toml::Value::try_from(&case).ok()?;
+            let (s, k) = key.split_once('.')?;
+            v.get(s)?.get(k)?.as_float()
+        };
+        for key in case.conditions.tables.keys() {
+            if let Some(v) = value_of(key) {
+                outln!("{key:<36} {v:.6e}");
+            }
+        }
+        if !case.conditions.size_factor.is_empty() {
+            outln!(
+                "{:<36} {:.4} (every diameter as made times this)",
+                "conditions.size_factor",
+                case.particles.size_factor
+            );
+        }
+    }
     outln!("# particle sizes (by volume)");
     let mm = |x: f64| format!("{:.4} mm", 1e3 * x);
     outln!(
