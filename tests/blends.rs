@@ -101,3 +101,54 @@ fn a_two_size_blend_seals_alike_in_the_native_dem_and_liggghts() {
         "max dp {p} outside {pm} +- {dp_half}"
     );
 }
+
+/// A blend's insertion state (the size drawn for the particle at the head of the queue, the
+/// created diameters, the distribution) goes through a checkpoint: the two-size case run to 3
+/// fracture volumes and resumed on to 6 (on two threads) equals the run to 6 from the start,
+/// its time series byte for byte and its summary's size keys.
+#[test]
+fn a_blend_resumed_on_to_a_larger_end_volume_equals_the_run_that_never_stopped() {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/wedge-ci-bidisperse.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], out: &Path| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_fracseal"))
+            .args(["run", "--quiet"])
+            .args(args)
+            .arg("--out")
+            .arg(out)
+            .arg(&case)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (whole, part) = (dir.path().join("whole"), dir.path().join("part"));
+    run(&["--threads", "1"], &whole);
+    run(
+        &["--threads", "1", "--set", "time.fracture_volumes=3"],
+        &part,
+    );
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .args(["run", "--quiet", "--threads", "2", "--resume"])
+        .arg(&part)
+        .args(["--fracture-volumes", "6"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ts = |d: &Path| std::fs::read(d.join("timeseries.csv")).unwrap();
+    assert!(
+        ts(&whole) == ts(&part),
+        "the resumed blend's time series differs"
+    );
+    let (a, b) = (summary(&whole), summary(&part));
+    for k in [
+        "particles_created",
+        "injected_d10_m",
+        "injected_d50_m",
+        "injected_d90_m",
+        "seal_d50_m",
+        "first_bridge_diameter_m",
+        "seal_depth_m",
+    ] {
+        assert_eq!(a[k], b[k], "{k}");
+    }
+}

@@ -305,9 +305,20 @@ fn one_mutated_key_is_named_with_its_line_or_the_case_is_valid() {
 fn the_baseline_has_every_key_on_its_own_line() {
     let keys = key_lines();
     // The baseline writes every case key but the drag law's two options and the external
-    // programs' three, which the paper's case leaves at their defaults: the fuzzing below
-    // covers all the rest.
+    // programs' three, which the paper's case leaves at their defaults, the size keys of the
+    // other kinds of size distribution (a case gives one kind: writing them is an error) and
+    // `[conditions]` (the paper's baseline is at no set temperature; its keys' mistakes are
+    // tested in src/case/temperature.rs): the fuzzing below covers all the rest.
     let left_out = [
+        "conditions.size_factor",
+        "conditions.temperature_c",
+        "particles.size_distribution",
+        "particles.diameters",
+        "particles.volume_fractions",
+        "particles.d50",
+        "particles.geometric_sd",
+        "particles.d_min",
+        "particles.d_max",
         "coupling.drag_law",
         "coupling.undisturbed_velocity",
         "external.liggghts_processes",

@@ -216,3 +216,69 @@ fn step_size_study() {
         }
     }
 }
+
+/// Two spheres of different sizes (a blend's pair: R and 2 R, one material) head-on: the
+/// restitution within 1 % of the set one and the duration within 1 % of Hertz's at the pair's
+/// R* and m* (elastic, and damped at e = 0.5), as for equal spheres.
+#[test]
+fn two_sizes_collide_as_hertz_says() {
+    for e in [1.0, 0.5] {
+        let mat = material(e);
+        let (r1, r2) = (R, 2.0 * R);
+        let (m1, m2) = (mat.sphere_mass(r1), mat.sphere_mass(r2));
+        let (v1, v2) = (0.5, -0.5);
+        let dt = 1e-8;
+        let gap = 3.0 * (v1 - v2) * dt;
+        let mut dem = NativeDem::new(NativeDemSettings::new(mat)).unwrap();
+        dem.insert(&[
+            NewParticle {
+                id: 1,
+                position: Vec3::new(-r1 - 0.5 * gap, 0.0, 0.0),
+                velocity: Vec3::new(v1, 0.0, 0.0),
+                radius: r1,
+            },
+            NewParticle {
+                id: 2,
+                position: Vec3::new(r2 + 0.5 * gap, 0.0, 0.0),
+                velocity: Vec3::new(v2, 0.0, 0.0),
+                radius: r2,
+            },
+        ])
+        .unwrap();
+        let gap = move |s: &dyn ParticleSolver| -> f64 {
+            let st = s.state();
+            let (a, b) = if st.id[0] == 1 { (0, 1) } else { (1, 0) };
+            st.position[b].x - st.position[a].x - r1 - r2
+        };
+        let (r_eff, m_eff) = pair_effective(r1, r2, m1, m2);
+        let v_rel = v1 - v2;
+        let elastic = hertz_contact_time(m_eff, r_eff, mat.effective_youngs(), v_rel);
+        let max_steps = (20.0 * elastic / dt) as usize + 100;
+        let i = support::liggghts::measure_impact(&mut dem, dt, 1, max_steps, &gap);
+        let restitution = (i.velocity[1].x - i.velocity[0].x) / v_rel;
+        let expected = if e < 1.0 {
+            DAMPED_FACTOR_E05 * elastic
+        } else {
+            elastic
+        };
+        // Momentum: the pair's is kept (the forces are equal and opposite).
+        let p_after = m1 * i.velocity[0].x + m2 * i.velocity[1].x;
+        let p_before = m1 * v1 + m2 * v2;
+        println!(
+            "R and 2R, e = {e}: restitution {restitution:.5}, duration {:.4e} s vs {expected:.4e} s ({:+.3} %), momentum {:+.2e} of m2 v",
+            i.contact_time,
+            100.0 * (i.contact_time / expected - 1.0),
+            (p_after - p_before) / (m2 * v1)
+        );
+        assert!(
+            (restitution / e - 1.0).abs() < 0.01,
+            "restitution {restitution} vs {e}"
+        );
+        assert!(
+            (i.contact_time / expected - 1.0).abs() < 0.01,
+            "duration {} vs {expected}",
+            i.contact_time
+        );
+        assert!(((p_after - p_before) / (m2 * v1)).abs() < 1e-9, "momentum");
+    }
+}
