@@ -222,7 +222,16 @@ fn written_keys(case: &Case) -> Vec<(String, toml::Value)> {
 }
 
 /// The default of `name` (the paper's baseline), as TOML text.
+/// None for a key with no default of its own: those of the other kinds of size distribution
+/// (a log-normal needs its d50, ...) and `[conditions]` (unset by default).
 pub fn default_of(name: &str) -> Option<String> {
+    let no_default = name.starts_with("conditions.")
+        || name.strip_prefix("particles.").is_some_and(|k| {
+            k != "size_distribution" && Case::default().particles.unused_size_keys().contains(&k)
+        });
+    if no_default {
+        return None;
+    }
     written_keys(&Case::default())
         .into_iter()
         .find(|(k, _)| k == name)
