@@ -207,6 +207,21 @@ fn settling_case(c: &SettlingCase, dt: f64, undisturbed: bool) -> Case {
 
 /// Run one sphere (module docs).
 pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &Backends) -> Result<SettlingRun> {
+    let runs = run_spheres(c, &[(c.diameter, None)], s, backends)?;
+    Ok(runs[0])
+}
+
+/// Spheres settling side by side in the box of `c` (sized, timed and meshed by `c`'s
+/// diameter): each `(diameter, x)` starts at rest at height 225 d (the cell centre that holds
+/// it, or its face with `start_on_face`), at `x` across the box (None: its axis), y on the
+/// axis; each has `c`'s densities and fluid. Returns each sphere's run, in order. With one
+/// sphere on the axis this is the single-sphere validation.
+pub fn run_spheres(
+    c: &SettlingCase,
+    spheres: &[(f64, Option<f64>)],
+    s: &SettlingSettings,
+    backends: &Backends,
+) -> Result<Vec<SettlingRun>> {
     let t0 = std::time::Instant::now();
     let d = c.diameter;
     let n_across = (25.0 / s.cell_size_d).round().max(1.0) as usize;
@@ -236,24 +251,38 @@ pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &Backends) -> Resul
     } else {
         ((225.0 * d / h).floor() + 0.5) * h
     };
-    cp.insert_particles(&[NewParticle {
-        id: 1,
-        position: Vec3::new(12.5 * d, 12.5 * d, z0),
-        velocity: Vec3::zeros(),
-        radius: 0.5 * d,
-    }])?;
+    let new: Vec<NewParticle> = spheres
+        .iter()
+        .enumerate()
+        .map(|(k, (dk, x))| NewParticle {
+            id: k as u64 + 1,
+            position: Vec3::new(x.unwrap_or(12.5 * d), 12.5 * d, z0),
+            velocity: Vec3::zeros(),
+            radius: 0.5 * dk,
+        })
+        .collect();
+    cp.insert_particles(&new)?;
     let from = steps * 7 / 10;
 
-    let mut samples: Vec<(f64, f64)> = Vec::with_capacity(steps - from + 1);
-    let mut eps = 0.0;
-    for n in 0..steps {
+    let n = spheres.len();
+    let mut samples: Vec<Vec<(f64, f64)>> = vec![Vec::with_capacity(steps - from + 1); n];
+    let mut eps = vec![0.0; n];
+    for step in 0..steps {
         cp.step()
-            .with_context(|| format!("settling {}, step {}", c.label(), n + 1))?;
-        if n + 1 >= from {
+            .with_context(|| format!("settling {}, step {}", c.label(), step + 1))?;
+        if step + 1 >= from {
             let st = cp.state();
-            ensure!(st.particles.len() == 1, "the settling sphere was lost");
-            samples.push((st.time, st.particles.position[0].z));
-            eps += cp.exchange.eps_p[0];
+            ensure!(st.particles.len() == n, "a settling sphere was lost");
+            for k in 0..n {
+                let i = st
+                    .particles
+                    .id
+                    .iter()
+                    .position(|&id| id == k as u64 + 1)
+                    .expect("every sphere is in the state");
+                samples[k].push((st.time, st.particles.position[i].z));
+                eps[k] += cp.exchange.eps_p[i];
+            }
         }
     }
     let slope = |s: &[(f64, f64)]| {
@@ -266,25 +295,31 @@ pub fn run(c: &SettlingCase, s: &SettlingSettings, backends: &Backends) -> Resul
         });
         -num / den
     };
-    let velocity = slope(&samples);
-    let half = samples.len() / 2;
-    let drift = slope(&samples[half..]) / slope(&samples[..=half]) - 1.0;
-    ensure!(
-        velocity.is_finite() && velocity > 0.0,
-        "settling {}: the sphere did not fall (velocity {velocity})",
-        c.label()
-    );
-    Ok(SettlingRun {
-        velocity,
-        eps: eps / samples.len() as f64,
-        drift,
-        steps,
-        cfd_step: dt,
-        duration: steps as f64 * dt,
-        seconds: t0.elapsed().as_secs_f64(),
-        self_response_classes: cp.exchange.self_responses.classes(),
-        self_response_steps: cp.exchange.self_responses.measured_steps,
-    })
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        let samples = &samples[k];
+        let velocity = slope(samples);
+        let half = samples.len() / 2;
+        let drift = slope(&samples[half..]) / slope(&samples[..=half]) - 1.0;
+        ensure!(
+            velocity.is_finite() && velocity > 0.0,
+            "settling {}: sphere {} did not fall (velocity {velocity})",
+            c.label(),
+            k + 1
+        );
+        out.push(SettlingRun {
+            velocity,
+            eps: eps[k] / samples.len() as f64,
+            drift,
+            steps,
+            cfd_step: dt,
+            duration: steps as f64 * dt,
+            seconds: t0.elapsed().as_secs_f64(),
+            self_response_classes: cp.exchange.self_responses.classes(),
+            self_response_steps: cp.exchange.self_responses.measured_steps,
+        });
+    }
+    Ok(out)
 }
 
 /// Both runs of a case and its table row.
