@@ -105,18 +105,7 @@ impl SizeDistribution {
                 geometric_sd,
                 d_min,
                 d_max,
-            } => {
-                if d < *d_min {
-                    return 0.0;
-                }
-                if d >= *d_max {
-                    return 1.0;
-                }
-                let (mu, s, a, b) = Self::log_params(*d50, *geometric_sd, *d_min, *d_max);
-                let n = standard_normal();
-                let (fa, fb) = (n.cdf(a), n.cdf(b));
-                ((n.cdf((d.ln() - mu) / s) - fa) / (fb - fa)).clamp(0.0, 1.0)
-            }
+            } => truncated_cdf(d, (*d50, *geometric_sd, *d_min, *d_max), 0.0),
         }
     }
 
@@ -211,12 +200,7 @@ impl SizeDistribution {
                 diameters,
                 volume_fractions,
             } => {
-                let w: Vec<f64> = diameters
-                    .iter()
-                    .zip(volume_fractions)
-                    .map(|(dk, f)| f / dk.powi(3))
-                    .collect();
-                let total: f64 = w.iter().sum();
+                let (w, total) = count_weights(diameters, volume_fractions);
                 diameters
                     .iter()
                     .zip(&w)
@@ -231,17 +215,9 @@ impl SizeDistribution {
                 d_min,
                 d_max,
             } => {
-                if d < *d_min {
-                    return 0.0;
-                }
-                if d >= *d_max {
-                    return 1.0;
-                }
-                let (mu, s, a, b) = Self::log_params(*d50, *geometric_sd, *d_min, *d_max);
                 // The count distribution: mean shifted by -3 s^2, i.e. scores shifted by +3 s.
-                let n = standard_normal();
-                let (fa, fb) = (n.cdf(a + 3.0 * s), n.cdf(b + 3.0 * s));
-                ((n.cdf((d.ln() - mu) / s + 3.0 * s) - fa) / (fb - fa)).clamp(0.0, 1.0)
+                let s = geometric_sd.ln();
+                truncated_cdf(d, (*d50, *geometric_sd, *d_min, *d_max), 3.0 * s)
             }
         }
     }
@@ -255,12 +231,7 @@ impl SizeDistribution {
                 diameters,
                 volume_fractions,
             } => {
-                let w: Vec<f64> = diameters
-                    .iter()
-                    .zip(volume_fractions)
-                    .map(|(d, f)| f / d.powi(3))
-                    .collect();
-                let total: f64 = w.iter().sum();
+                let (w, total) = count_weights(diameters, volume_fractions);
                 let mut u = rng.gen::<f64>() * total;
                 for (d, w) in diameters.iter().zip(&w) {
                     if u < *w {
@@ -304,6 +275,36 @@ impl SizeDistribution {
             _ => 1.0,
         }
     }
+}
+
+/// The count weights phi_k / d_k^3 of a discrete distribution, and their sum.
+fn count_weights(diameters: &[f64], volume_fractions: &[f64]) -> (Vec<f64>, f64) {
+    let w: Vec<f64> = diameters
+        .iter()
+        .zip(volume_fractions)
+        .map(|(d, f)| f / d.powi(3))
+        .collect();
+    let total = w.iter().sum();
+    (w, total)
+}
+
+/// The CDF at `d` of the log-normal (d50, geometric_sd, d_min, d_max) truncated to its bounds,
+/// its standard scores shifted by `shift` (0: by volume; 3 ln sigma_g: by count).
+fn truncated_cdf(
+    d: f64,
+    (d50, geometric_sd, d_min, d_max): (f64, f64, f64, f64),
+    shift: f64,
+) -> f64 {
+    if d < d_min {
+        return 0.0;
+    }
+    if d >= d_max {
+        return 1.0;
+    }
+    let (mu, s, a, b) = SizeDistribution::log_params(d50, geometric_sd, d_min, d_max);
+    let n = standard_normal();
+    let (fa, fb) = (n.cdf(a + shift), n.cdf(b + shift));
+    ((n.cdf((d.ln() - mu) / s + shift) - fa) / (fb - fa)).clamp(0.0, 1.0)
 }
 
 /// D10, D50 and D90 by volume of a set of particles (diameters, m): the diameter under which
