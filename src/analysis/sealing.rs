@@ -252,14 +252,12 @@ impl SealingMonitor {
         if let (Some(a), Some(b)) = (first, last) {
             let xa = self.x0 + a as f64 * self.slice_width;
             let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
-            let solid: f64 = (0..p.len())
-                .filter(|&n| (xa..xb).contains(&p.position[n].x))
-                .map(|n| crate::physics::sphere_volume(p.radius[n]))
-                .sum();
-            let in_zone: Vec<f64> = (0..p.len())
-                .filter(|&n| (xa..xb).contains(&p.position[n].x))
-                .map(|n| 2.0 * p.radius[n])
-                .collect();
+            // The zone's particles: their volume (the porosity) and diameters (the sizes).
+            let (mut solid, mut in_zone) = (0.0, Vec::new());
+            for n in (0..p.len()).filter(|&n| (xa..xb).contains(&p.position[n].x)) {
+                solid += crate::physics::sphere_volume(p.radius[n]);
+                in_zone.push(2.0 * p.radius[n]);
+            }
             state.zone_percentiles =
                 crate::physics::size_distribution::volume_percentiles(&in_zone);
             state.zone = Some((xa, xb));

@@ -160,8 +160,9 @@ pub fn run(
     }
     if let Some(t) = case.conditions.temperature_c {
         outln!("# read at the downhole temperature, {t} degrees C (conditions.temperature_c)");
+        let resolved = toml::Value::try_from(&case).ok();
         let value_of = |key: &str| -> Option<f64> {
-            let v = toml::Value::try_from(&case).ok()?;
+            let v = resolved.as_ref()?;
             let (s, k) = key.split_once('.')?;
             v.get(s)?.get(k)?.as_float()
         };

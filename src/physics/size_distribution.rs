@@ -200,12 +200,12 @@ impl SizeDistribution {
                 diameters,
                 volume_fractions,
             } => {
-                let (w, total) = count_weights(diameters, volume_fractions);
+                let total = count_total(diameters, volume_fractions);
                 diameters
                     .iter()
-                    .zip(&w)
+                    .zip(volume_fractions)
                     .filter(|(dk, _)| **dk <= d)
-                    .map(|(_, w)| w / total)
+                    .map(|(dk, f)| count_weight(*dk, *f) / total)
                     .sum::<f64>()
                     .min(1.0)
             }
@@ -231,10 +231,11 @@ impl SizeDistribution {
                 diameters,
                 volume_fractions,
             } => {
-                let (w, total) = count_weights(diameters, volume_fractions);
-                let mut u = rng.gen::<f64>() * total;
-                for (d, w) in diameters.iter().zip(&w) {
-                    if u < *w {
+                // No allocation: one draw per particle inserted.
+                let mut u = rng.gen::<f64>() * count_total(diameters, volume_fractions);
+                for (d, f) in diameters.iter().zip(volume_fractions) {
+                    let w = count_weight(*d, *f);
+                    if u < w {
                         return *d;
                     }
                     u -= w;
@@ -277,15 +278,18 @@ impl SizeDistribution {
     }
 }
 
-/// The count weights phi_k / d_k^3 of a discrete distribution, and their sum.
-fn count_weights(diameters: &[f64], volume_fractions: &[f64]) -> (Vec<f64>, f64) {
-    let w: Vec<f64> = diameters
+/// The count weight phi_k / d_k^3 of one size of a discrete distribution.
+fn count_weight(d: f64, volume_fraction: f64) -> f64 {
+    volume_fraction / d.powi(3)
+}
+
+/// The sum of a discrete distribution's count weights.
+fn count_total(diameters: &[f64], volume_fractions: &[f64]) -> f64 {
+    diameters
         .iter()
         .zip(volume_fractions)
-        .map(|(d, f)| f / d.powi(3))
-        .collect();
-    let total = w.iter().sum();
-    (w, total)
+        .map(|(d, f)| count_weight(*d, *f))
+        .sum()
 }
 
 /// The CDF at `d` of the log-normal (d50, geometric_sd, d_min, d_max) truncated to its bounds,
