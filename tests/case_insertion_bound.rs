@@ -44,6 +44,7 @@ fn delivered(case: &Case, steps: usize) -> f64 {
         ins.schedule(q, dt);
         let omega = vec![Vec3::zeros(); id.len()];
         ins.plan_insertions(&ParticleState {
+            component: &[],
             id: &id,
             position: &pos,
             velocity: &vel,

@@ -86,6 +86,7 @@ fn wedge_particles(
 
 fn state<'a>(id: &'a [u64], pos: &'a [Vec3], vel: &'a [Vec3], rad: &'a [f64]) -> ParticleState<'a> {
     ParticleState {
+        component: &[],
         id,
         position: pos,
         velocity: vel,
@@ -292,6 +293,7 @@ fn settling_force_balance_reaches_terminal_velocity() {
         let dem = Ballistic::new(rho_p, g);
         let mut cp = coupler(case.clone(), Box::new(fluid), Box::new(dem));
         cp.insert_particles(&[NewParticle {
+            component: 0,
             id: 0,
             position: Vec3::new(12.5 * d, 12.5 * d, 240.0 * d),
             velocity: Vec3::zeros(),

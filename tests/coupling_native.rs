@@ -175,6 +175,7 @@ fn settle(
     let mesh = Mesh::cuboid(Vec3::zeros(), size, 5, 5, 50, patches);
     let mut cp = coupler(&case, mesh, box_walls(Vec3::zeros(), size));
     cp.insert_particles(&[NewParticle {
+        component: 0,
         id: 0,
         position: Vec3::new(12.5 * d, 12.5 * d, z0_d * d),
         velocity: Vec3::zeros(),

@@ -56,6 +56,7 @@ fn impact_at(e: f64, v: f64, dt: f64, wall: bool, phase: f64) -> Impact {
         s.walls = box_walls(Vec3::new(-1e-3, -1e-3, 0.0), Vec3::new(2e-3, 2e-3, 2e-3));
         dem = NativeDem::new(s).unwrap();
         dem.insert(&[NewParticle {
+            component: 0,
             id: 1,
             position: Vec3::new(0.0, 0.0, R + gap),
             velocity: Vec3::new(0.0, 0.0, -v),
@@ -67,12 +68,14 @@ fn impact_at(e: f64, v: f64, dt: f64, wall: bool, phase: f64) -> Impact {
         dem = NativeDem::new(s).unwrap();
         dem.insert(&[
             NewParticle {
+                component: 0,
                 id: 1,
                 position: Vec3::new(-R - 0.5 * gap, 0.0, 0.0),
                 velocity: Vec3::new(v, 0.0, 0.0),
                 radius: R,
             },
             NewParticle {
+                component: 0,
                 id: 2,
                 position: Vec3::new(R + 0.5 * gap, 0.0, 0.0),
                 velocity: Vec3::new(-v, 0.0, 0.0),
@@ -232,12 +235,14 @@ fn two_sizes_collide_as_hertz_says() {
         let mut dem = NativeDem::new(NativeDemSettings::new(mat)).unwrap();
         dem.insert(&[
             NewParticle {
+                component: 0,
                 id: 1,
                 position: Vec3::new(-r1 - 0.5 * gap, 0.0, 0.0),
                 velocity: Vec3::new(v1, 0.0, 0.0),
                 radius: r1,
             },
             NewParticle {
+                component: 0,
                 id: 2,
                 position: Vec3::new(r2 + 0.5 * gap, 0.0, 0.0),
                 velocity: Vec3::new(v2, 0.0, 0.0),

@@ -15,6 +15,7 @@ fn particle(k: f64, u: Vec3, f: Vec3) -> (NativeDem, f64) {
     let mat = support::baseline();
     let mut dem = NativeDem::new(NativeDemSettings::new(mat)).unwrap();
     dem.insert(&[NewParticle {
+        component: 0,
         id: 3,
         position: Vec3::zeros(),
         velocity: Vec3::zeros(),

@@ -27,12 +27,14 @@ fn collision(e: f64, v: f64, dt: f64) -> (EnergyLedger, f64, f64) {
     let gap = 20.0 * v * dt;
     dem.insert(&[
         NewParticle {
+            component: 0,
             id: 1,
             position: Vec3::new(-R - gap, 0.0, 0.0),
             velocity: Vec3::new(v, 0.0, 0.0),
             radius: R,
         },
         NewParticle {
+            component: 0,
             id: 2,
             position: Vec3::new(R + gap, 0.0, 0.0),
             velocity: Vec3::new(-v, 0.0, 0.0),
@@ -120,6 +122,7 @@ fn a_sliding_sphere_dissipates_coulomb_friction_times_distance() {
     let dn = (m * g * a.cos() / (4.0 / 3.0 * mat.effective_youngs() * R.sqrt())).powf(2.0 / 3.0);
     let mut dem = NativeDem::new(s).unwrap();
     dem.insert(&[NewParticle {
+        component: 0,
         id: 1,
         position: Vec3::new(0.0, 0.0, R - dn),
         velocity: Vec3::zeros(),
@@ -171,6 +174,7 @@ fn bed(ledger_from_step: Option<usize>) -> (NativeDem, Option<EnergyLedger>) {
             for i in 0..6 {
                 let jitter = ((id * 7919) % 13) as f64 * 1e-6;
                 particles.push(NewParticle {
+                    component: 0,
                     id,
                     position: Vec3::new(
                         (0.17 + 0.33 * i as f64) * 1e-3 + jitter,
@@ -255,6 +259,7 @@ fn an_insertion_followed_by_an_advance_of_no_steps_keeps_the_ledger() {
     let (mut dem, _) = bed(Some(0));
     let n = dem.state().len() as u64;
     dem.insert(&[NewParticle {
+        component: 0,
         id: n,
         position: Vec3::new(1e-3, 0.5e-3, 3.7e-3),
         velocity: Vec3::zeros(),

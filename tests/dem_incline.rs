@@ -33,6 +33,7 @@ fn sphere_on_incline(a: f64, lock_rotation: bool) -> NativeDem {
     let dn = (m * G * a.cos() / (4.0 / 3.0 * mat.effective_youngs() * R.sqrt())).powf(2.0 / 3.0);
     let mut dem = NativeDem::new(s).unwrap();
     dem.insert(&[NewParticle {
+        component: 0,
         id: 7,
         position: Vec3::new(0.0, 0.0, R - dn),
         velocity: Vec3::zeros(),

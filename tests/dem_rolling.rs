@@ -32,6 +32,7 @@ fn launched(mu_roll: f64) -> NativeDem {
     let dn = (m * G / (4.0 / 3.0 * mat.effective_youngs() * R.sqrt())).powf(2.0 / 3.0);
     let mut dem = NativeDem::new(s).unwrap();
     dem.insert(&[NewParticle {
+        component: 0,
         id: 1,
         position: Vec3::new(0.0, 0.0, R - dn),
         velocity: Vec3::new(V0, 0.0, 0.0),

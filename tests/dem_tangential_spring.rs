@@ -38,6 +38,7 @@ fn run(e: f64, v0: f64, dt: f64) -> (f64, f64, f64, f64) {
 
     let mut dem = NativeDem::new(s).unwrap();
     dem.insert(&[NewParticle {
+        component: 0,
         id: 1,
         position: Vec3::new(0.0, 0.0, R - dn),
         velocity: Vec3::new(v0, 0.0, 0.0),

@@ -130,6 +130,7 @@ mod tests {
         ];
         let zeros = [Vec3::zeros(); 4];
         let state = ParticleState {
+            component: &[],
             id: &[1, 2, 3, 4],
             position: &pos,
             velocity: &zeros,
@@ -160,6 +161,7 @@ mod tests {
         ];
         let zeros = [Vec3::zeros(); 4];
         let state = ParticleState {
+            component: &[],
             id: &[1, 2, 3, 4],
             position: &pos,
             velocity: &zeros,

@@ -492,6 +492,7 @@ mod tests {
         let v = vec![v; x.len()];
         let r = vec![0.5 * d; x.len()];
         let st = ParticleState {
+            component: &[],
             id: &id,
             position: x,
             velocity: &v,

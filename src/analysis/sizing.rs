@@ -127,18 +127,27 @@ fn at_aperture(
 /// as a sieve analysis is: at the listed diameters of a discrete blend (and of one size), on a
 /// fine grid for a log-normal, and at W.
 pub fn ideal_packing_gap(sizes: &SizeDistribution, w: f64) -> f64 {
-    let mut points: Vec<f64> = match sizes {
-        SizeDistribution::Discrete { diameters, .. } => diameters.clone(),
-        // One size has no spread to pack with: the line is missed just below it.
-        SizeDistribution::Monodisperse { diameter } => vec![*diameter, diameter * (1.0 - 1e-9)],
-        SizeDistribution::LogNormal { .. } => (1..=400).map(|k| w * k as f64 / 400.0).collect(),
-    };
+    let mut points = sieve_points(sizes, w);
     points.retain(|d| *d <= w);
     points.push(w);
     points
         .into_iter()
         .map(|d| (sizes.volume_cdf(d) - (d / w).sqrt()).abs())
         .fold(0.0, f64::max)
+}
+
+/// The diameters a sieve analysis of `sizes` reads the cumulative volume at (up to `w`): a
+/// blend's, each of its parts'.
+fn sieve_points(sizes: &SizeDistribution, w: f64) -> Vec<f64> {
+    match sizes {
+        SizeDistribution::Discrete { diameters, .. } => diameters.clone(),
+        // One size has no spread to pack with: the line is missed just below it.
+        SizeDistribution::Monodisperse { diameter } => vec![*diameter, diameter * (1.0 - 1e-9)],
+        SizeDistribution::LogNormal { .. } => (1..=400).map(|k| w * k as f64 / 400.0).collect(),
+        SizeDistribution::Mixture { parts } => {
+            parts.iter().flat_map(|(_, p)| sieve_points(p, w)).collect()
+        }
+    }
 }
 
 /// Where in the wedge the 1/3 and the 1/2-2/3 rules would hold for this blend: apertures of

@@ -119,6 +119,7 @@ fn measure(mut c: Coupler, case: &Case, spec: &ExchangeSpec) -> Result<ExchangeR
     let slots = ((case.fracture.height - 2.0 * r) / 0.5e-3).floor().max(1.0) as u64;
     for k in 0..spec.insert_steps as u64 {
         c.insert_particles(&[NewParticle {
+            component: 0,
             id: 1 << 40 | k,
             position: Vec3::new(
                 -0.75 * case.fracture.inlet_channel_length,

@@ -143,36 +143,39 @@ impl Derived {
         let f = &case.fracture;
         let p = &case.particles;
         let c = case.injection.concentration;
-        let mat = p.material();
         let v_p = p.volume();
         let v_frac = f.volume();
         let q_f = expected_inlet_velocity(case) * f.inlet_area();
         let slurry = q_f / (1.0 - c);
         // The step limits of the smallest particles (the stiffest and lightest contacts).
-        let d_small = p.smallest_diameter();
         let (d_large, d_median) = (p.largest_diameter(), p.median_diameter());
-        let r = 0.5 * d_small;
-        let m = mat.sphere_mass(r);
-        let (r_eff, m_eff) = pair_effective(r, r, m, m);
-        let t_r = mat.rayleigh_time(r);
-        // Head-on pair closing at twice the inlet speed is the hardest common impact; use the
-        // inlet speed as the reference relative speed.
-        let t_h = hertz_contact_time(
-            m_eff,
-            r_eff,
-            mat.effective_youngs(),
-            expected_inlet_velocity(case),
-        );
         let eps_min = case.coupling.min_void_fraction;
-        // m / K with the drag law's coefficient at zero slip (the Stokes limit, chi = 3.7).
-        let k_stokes = crate::physics::drag::di_felice_coefficient(
-            d_small,
-            eps_min,
-            case.fluid.density,
-            case.fluid.viscosity,
-            0.0,
-        );
-        let tau_drag = m / k_stokes;
+        // Each component's limits at its own smallest diameter; the shortest of each kind.
+        let (mut t_r, mut t_h, mut tau_drag) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        for view in p.component_views() {
+            let (mat, d_small) = (view.material(), view.smallest_diameter());
+            let r = 0.5 * d_small;
+            let m = mat.sphere_mass(r);
+            let (r_eff, m_eff) = pair_effective(r, r, m, m);
+            t_r = t_r.min(mat.rayleigh_time(r));
+            // Head-on pair closing at twice the inlet speed is the hardest common impact; use
+            // the inlet speed as the reference relative speed.
+            t_h = t_h.min(hertz_contact_time(
+                m_eff,
+                r_eff,
+                mat.effective_youngs(),
+                expected_inlet_velocity(case),
+            ));
+            // m / K with the drag law's coefficient at zero slip (the Stokes limit, chi = 3.7).
+            let k_stokes = crate::physics::drag::di_felice_coefficient(
+                d_small,
+                eps_min,
+                case.fluid.density,
+                case.fluid.viscosity,
+                0.0,
+            );
+            tau_drag = tau_drag.min(m / k_stokes);
+        }
         let t = &case.time;
         let (dt, limit) = match t.dem_step {
             DemStep::Fixed(dt) => (dt, "fixed"),
@@ -350,8 +353,14 @@ impl Work {
         let held = f.volume() + f.inlet_channel_length * f.inlet_area();
         let max_particles = CLOSE_PACKING * held / v_p;
         // The fastest-relaxing particles: the smallest.
-        let d = p.smallest_diameter();
-        let tau_p = p.density * d * d / (18.0 * case.fluid.viscosity);
+        let tau_p = p
+            .component_views()
+            .iter()
+            .map(|v| {
+                let d = v.smallest_diameter();
+                v.density * d * d / (18.0 * case.fluid.viscosity)
+            })
+            .fold(f64::INFINITY, f64::min);
         let o = &case.output;
         Work {
             courant: expected_inlet_velocity(case) * (f.inlet_width / f.outlet_width) * t.cfd_step

@@ -62,6 +62,23 @@ pub struct Case {
 }
 
 impl Case {
+    /// The materials of the particles and the walls, with every pair's properties
+    /// (physics::materials).
+    pub fn materials(&self) -> crate::physics::materials::MaterialTable {
+        self.particles.materials((
+            self.fracture.wall_youngs_modulus,
+            self.fracture.wall_poisson_ratio,
+        ))
+    }
+
+    /// Whether the case has more than the one material of `[particles]` (components, or
+    /// walls of their own).
+    pub fn has_own_materials(&self) -> bool {
+        !self.particles.components.is_empty()
+            || self.fracture.wall_youngs_modulus.is_some()
+            || self.fracture.wall_poisson_ratio.is_some()
+    }
+
     /// The resolved case as TOML, with every default filled in: every key, except the size
     /// keys of the other kinds of size distribution (a monodisperse case writes no
     /// `size_distribution`, `diameters`, `d50`, ...) and `[conditions]` where it is unset, so

@@ -1,6 +1,7 @@
 //! The sections of the case file: one typed struct per `[section]`, each key defaulting to the
 //! paper's baseline (Table 3 and section 3.3). SI units everywhere.
 
+use crate::physics::materials::MaterialTable;
 use crate::physics::size_distribution::SizeDistribution;
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +23,12 @@ pub struct Fracture {
     /// Length of the straight inlet channel upstream of the fracture entrance, where the
     /// coupler inserts particles, m. Its aperture is the inlet width.
     pub inlet_channel_length: f64,
+    /// The walls' Young's modulus, Pa, and Poisson's ratio (unset: the particles' own,
+    /// `particles.youngs_modulus` and `particles.poisson_ratio`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_youngs_modulus: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_poisson_ratio: Option<f64>,
 }
 
 impl Default for Fracture {
@@ -32,6 +39,8 @@ impl Default for Fracture {
             inlet_width: 1.0e-3,
             outlet_width: 0.34e-3,
             inlet_channel_length: 2.0e-3,
+            wall_youngs_modulus: None,
+            wall_poisson_ratio: None,
         }
     }
 }
@@ -263,7 +272,93 @@ pub struct Particles {
     /// more than this fraction of it (with a floor of this fraction of the mean fluid force on
     /// a particle, for stagnant ones).
     pub wake_fluid_tolerance: f64,
+    /// The blend's components, each with its fraction of the solid volume, its material and
+    /// its sizes; a key a component leaves out is the value above (empty: every particle is
+    /// of the material and sizes above).
+    #[serde(rename = "component", skip_serializing_if = "Vec::is_empty")]
+    pub components: Vec<Component>,
+    /// The dissipative properties of listed pairs of components (or of a component and
+    /// `"wall"`); the rest follow the mixing rule (physics::materials).
+    #[serde(rename = "pair", skip_serializing_if = "Vec::is_empty")]
+    pub pairs: Vec<PairEntry>,
 }
+
+/// One component of a blend (`[[particles.component]]`). Every key but `name` and
+/// `volume_fraction` may be left out: the material keys then take `[particles]`' values; the
+/// sizes take `[particles]`' sizes unless the component sets any size key of its own.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Component {
+    pub name: String,
+    /// This component's fraction of the solid volume (the fractions sum to 1).
+    pub volume_fraction: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub youngs_modulus: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poisson_ratio: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_friction: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_distribution: Option<SizeKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameters: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub volume_fractions: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d50: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geometric_sd: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d_min: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d_max: Option<f64>,
+    /// This component's sizes downhole over as made, on top of `conditions.size_factor`
+    /// (its own degradation: Table 2 of the paper degrades coarse grades more than fine).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_factor: Option<f64>,
+}
+
+impl Component {
+    /// Whether the component gives any size key of its own.
+    pub fn sets_sizes(&self) -> bool {
+        self.size_distribution.is_some()
+            || self.diameter.is_some()
+            || self.diameters.is_some()
+            || self.volume_fractions.is_some()
+            || self.d50.is_some()
+            || self.geometric_sd.is_some()
+            || self.d_min.is_some()
+            || self.d_max.is_some()
+    }
+}
+
+/// The dissipative properties of one pair (`[[particles.pair]]`): two component names (a
+/// component and `"wall"` for its contact with the fracture walls); a key left out follows the
+/// mixing rule.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairEntry {
+    pub components: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
+}
+
+/// The name a pair entry gives the fracture walls.
+pub const WALL: &str = "wall";
 
 impl Default for Particles {
     fn default() -> Self {
@@ -289,6 +384,8 @@ impl Default for Particles {
             sleep_time: 1e-3,
             wake_tolerance: 0.05,
             wake_fluid_tolerance: 0.2,
+            components: Vec::new(),
+            pairs: Vec::new(),
         }
     }
 }
@@ -296,35 +393,153 @@ impl Default for Particles {
 impl Particles {
     /// The size distribution the keys give, at the case's temperature (the sizes as made
     /// times `size_factor`).
+    /// A blend of several components is the mixture of theirs, each part a component in
+    /// order.
     pub fn sizes(&self) -> SizeDistribution {
-        let sizes = self.sizes_as_made();
-        if self.size_factor == 1.0 {
-            return sizes;
-        }
-        let f = self.size_factor;
-        match sizes {
-            SizeDistribution::Monodisperse { diameter } => SizeDistribution::Monodisperse {
-                diameter: diameter * f,
-            },
-            SizeDistribution::Discrete {
-                diameters,
-                volume_fractions,
-            } => SizeDistribution::Discrete {
-                diameters: diameters.iter().map(|d| d * f).collect(),
-                volume_fractions,
-            },
-            SizeDistribution::LogNormal {
-                d50,
-                geometric_sd,
-                d_min,
-                d_max,
-            } => SizeDistribution::LogNormal {
-                d50: d50 * f,
-                geometric_sd,
-                d_min: d_min * f,
-                d_max: d_max * f,
+        match self.components.len() {
+            0 => self.sizes_as_made().scaled(self.size_factor),
+            1 => self.component(0).sizes(),
+            _ => SizeDistribution::Mixture {
+                parts: self
+                    .components
+                    .iter()
+                    .enumerate()
+                    .map(|(k, c)| (c.volume_fraction, self.component(k).sizes()))
+                    .collect(),
             },
         }
+    }
+
+    /// Component `k` as particles of one material: its keys over these, with no components.
+    pub fn component(&self, k: usize) -> Particles {
+        let c = &self.components[k];
+        let mut p = Particles {
+            components: Vec::new(),
+            pairs: Vec::new(),
+            ..self.clone()
+        };
+        let set = |v: &mut f64, o: Option<f64>| {
+            if let Some(x) = o {
+                *v = x;
+            }
+        };
+        set(&mut p.density, c.density);
+        set(&mut p.youngs_modulus, c.youngs_modulus);
+        set(&mut p.poisson_ratio, c.poisson_ratio);
+        set(&mut p.restitution, c.restitution);
+        set(&mut p.friction, c.friction);
+        set(&mut p.wall_friction, c.wall_friction);
+        set(&mut p.rolling_friction, c.rolling_friction);
+        if c.sets_sizes() {
+            p.size_distribution = c.size_distribution.unwrap_or(SizeKind::Monodisperse);
+            p.diameter = c.diameter.unwrap_or(0.0);
+            p.diameters = c.diameters.clone().unwrap_or_default();
+            p.volume_fractions = c.volume_fractions.clone().unwrap_or_default();
+            p.d50 = c.d50.unwrap_or(0.0);
+            p.geometric_sd = c.geometric_sd.unwrap_or(0.0);
+            p.d_min = c.d_min.unwrap_or(0.0);
+            p.d_max = c.d_max.unwrap_or(0.0);
+        }
+        p.size_factor = self.size_factor * c.size_factor.unwrap_or(1.0);
+        p
+    }
+
+    /// Each component as particles of one material; this case alone where it has none.
+    pub fn component_views(&self) -> Vec<Particles> {
+        if self.components.is_empty() {
+            return vec![self.clone()];
+        }
+        (0..self.components.len())
+            .map(|k| self.component(k))
+            .collect()
+    }
+
+    /// The materials of the particles and the walls and the properties of every pair
+    /// (physics::materials): one material as before where there are no components; the
+    /// walls of `wall` (Young's modulus, Poisson's ratio) where given, else of `[particles]`'
+    /// own material.
+    pub fn materials(&self, wall: (Option<f64>, Option<f64>)) -> MaterialTable {
+        use crate::physics::materials::{mix, PairProperties};
+        let mut t = if self.components.is_empty() {
+            MaterialTable::single(
+                self.material(),
+                self.friction,
+                self.wall_friction,
+                self.rolling_friction,
+            )
+        } else {
+            let views = self.component_views();
+            let n = views.len();
+            let listed = |a: &str, b: &str| {
+                self.pairs.iter().find(|e| {
+                    e.components.len() == 2
+                        && ((e.components[0] == a && e.components[1] == b)
+                            || (e.components[0] == b && e.components[1] == a))
+                })
+            };
+            let names = self.component_names();
+            let mut pairs = Vec::with_capacity(n * n);
+            for (a, pa) in views.iter().enumerate() {
+                for (b, pb) in views.iter().enumerate() {
+                    let e = listed(&names[a], &names[b]);
+                    pairs.push(PairProperties {
+                        friction: e
+                            .and_then(|e| e.friction)
+                            .unwrap_or_else(|| mix(pa.friction, pb.friction)),
+                        restitution: e
+                            .and_then(|e| e.restitution)
+                            .unwrap_or_else(|| mix(pa.restitution, pb.restitution)),
+                        rolling_friction: e
+                            .and_then(|e| e.rolling_friction)
+                            .unwrap_or_else(|| mix(pa.rolling_friction, pb.rolling_friction)),
+                    });
+                }
+            }
+            let wall_pairs = views
+                .iter()
+                .enumerate()
+                .map(|(a, pa)| {
+                    let e = listed(&names[a], WALL);
+                    PairProperties {
+                        friction: e.and_then(|e| e.friction).unwrap_or(pa.wall_friction),
+                        restitution: e.and_then(|e| e.restitution).unwrap_or(pa.restitution),
+                        rolling_friction: e
+                            .and_then(|e| e.rolling_friction)
+                            .unwrap_or(pa.rolling_friction),
+                    }
+                })
+                .collect();
+            MaterialTable {
+                names,
+                materials: views.iter().map(Particles::material).collect(),
+                wall: self.material(),
+                pairs,
+                wall_pairs,
+            }
+        };
+        if let Some(e) = wall.0 {
+            t.wall.youngs_modulus = e;
+        }
+        if let Some(nu) = wall.1 {
+            t.wall.poisson_ratio = nu;
+        }
+        t
+    }
+
+    /// What the sizes are: the kind of distribution, or "blend of N components".
+    pub fn size_kind(&self) -> String {
+        match self.components.len() {
+            0 => self.size_distribution.as_str().into(),
+            n => format!("blend of {n} components"),
+        }
+    }
+
+    /// The components' names (`particles` for a case of one material).
+    pub fn component_names(&self) -> Vec<String> {
+        if self.components.is_empty() {
+            return vec!["particles".into()];
+        }
+        self.components.iter().map(|c| c.name.clone()).collect()
     }
 
     /// The size distribution as the keys give it (as made, before any degradation).
@@ -364,6 +579,9 @@ impl Particles {
     /// The key that sets the sizes, for warnings and errors about them: `particles.diameter`,
     /// `particles.diameters` or `particles.d50`.
     pub fn size_key(&self) -> &'static str {
+        if !self.components.is_empty() {
+            return "particles.component";
+        }
         match self.size_distribution {
             SizeKind::Monodisperse => "particles.diameter",
             SizeKind::Discrete => "particles.diameters",
@@ -389,6 +607,9 @@ impl Particles {
     }
     /// The key that sets the largest diameter (`particles.d_max` for a log-normal).
     pub fn largest_key(&self) -> &'static str {
+        if !self.components.is_empty() {
+            return "particles.component";
+        }
         match self.size_distribution {
             SizeKind::Lognormal => "particles.d_max",
             _ => self.size_key(),
@@ -396,6 +617,9 @@ impl Particles {
     }
     /// The key that sets the smallest diameter (`particles.d_min` for a log-normal).
     pub fn smallest_key(&self) -> &'static str {
+        if !self.components.is_empty() {
+            return "particles.component";
+        }
         match self.size_distribution {
             SizeKind::Lognormal => "particles.d_min",
             _ => self.size_key(),

@@ -100,6 +100,7 @@ pub(super) fn validate(case: &Case, ck: &Checker) -> Check {
     fluid(case, ck)?;
     inlet(case, ck)?;
     particles(case, ck)?;
+    components::components(case, ck)?;
     injection(case, ck)?;
     time(case, ck)?;
     pressure_test(case, ck)?;
@@ -136,6 +137,8 @@ pub(super) fn limit(key: &str) -> Option<Limit> {
         "pressure_test.window" => PRESSURE_TEST_WINDOW,
         "pressure_test.max_pressure" => PRESSURE_TEST_MAX_PRESSURE,
         "particles.density" => PARTICLES_DENSITY,
+        "fracture.wall_youngs_modulus" => FRACTURE_WALL_YOUNGS_MODULUS,
+        "fracture.wall_poisson_ratio" => FRACTURE_WALL_POISSON_RATIO,
         "conditions.temperature_c" => CONDITIONS_TEMPERATURE,
         "particles.diameter" => PARTICLES_DIAMETER,
         "particles.d50" | "particles.d_min" | "particles.d_max" => PARTICLES_DIAMETER,
@@ -203,6 +206,8 @@ const PRESSURE_TEST_RESISTANCE_FRACTION: Limit =
     (1e-3, 0.999, "", "a fraction of the resistance at the start");
 const PRESSURE_TEST_WINDOW: Limit = (1e-9, 10.0, " s", "an averaging window");
 const PRESSURE_TEST_MAX_PRESSURE: Limit = (1.0, 1e10, " Pa", "a pressure to stop at");
+const FRACTURE_WALL_YOUNGS_MODULUS: Limit = (1e4, 1.2e12, " Pa", "soft gels to diamond");
+const FRACTURE_WALL_POISSON_RATIO: Limit = (0.0, 0.5, "", "Hertz-Mindlin's range");
 const PARTICLES_DENSITY: Limit = (10.0, 3e4, " kg/m3", "hollow beads to tungsten");
 const PARTICLES_DIAMETER: Limit = (1e-6, 0.1, " m", "a particle");
 const CONDITIONS_TEMPERATURE: Limit = (
@@ -705,7 +710,11 @@ fn fixed_dem_step(case: &Case, ck: &Checker, dt: f64) -> Check {
     ck.within("time.dem_step", dt, TIME_DEM_STEP)?;
     let p = &case.particles;
     // The smallest particles have the shortest Rayleigh time.
-    let t_r = p.material().rayleigh_time(0.5 * p.smallest_diameter());
+    let t_r = p
+        .component_views()
+        .iter()
+        .map(|v| v.material().rayleigh_time(0.5 * v.smallest_diameter()))
+        .fold(f64::INFINITY, f64::min);
     if dt > t_r {
         return Err(ck.error(
             "time.dem_step",
@@ -930,5 +939,6 @@ fn work(case: &Case, d: &Derived, ck: &Checker) -> Check {
     ))
 }
 
+pub mod components;
 #[cfg(test)]
 mod meaningless_cases;

@@ -59,7 +59,7 @@ pub fn run(
     if json {
         let estimate = model.as_ref().and_then(|m| m.estimate(&case, threads));
         let size_info = serde_json::json!({
-            "kind": case.particles.size_distribution.as_str(),
+            "kind": case.particles.size_kind(),
             "d10_m": sizes.volume_percentile(0.1),
             "d50_m": sizes.volume_percentile(0.5),
             "d90_m": sizes.volume_percentile(0.9),
@@ -67,7 +67,7 @@ pub fn run(
             "smallest_m": sizes.smallest(),
             "largest_m": sizes.largest(),
         });
-        let out = serde_json::json!({ "case": case, "derived": d, "estimate": estimate, "cost_model": model, "sizes": size_info, "sizing_rules": verdicts, "sizing_rule_places": places });
+        let out = serde_json::json!({ "case": case, "derived": d, "estimate": estimate, "cost_model": model, "sizes": size_info, "sizing_rules": verdicts, "sizing_rule_places": places, "materials": materials_json(&case) });
         outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
@@ -184,7 +184,7 @@ pub fn run(
     outln!(
         "{:<36} {}: D10 {}, D50 {}, D90 {}, Sauter d32 {}, {} to {}",
         "size distribution",
-        case.particles.size_distribution.as_str(),
+        case.particles.size_kind(),
         mm(sizes.volume_percentile(0.1)),
         mm(sizes.volume_percentile(0.5)),
         mm(sizes.volume_percentile(0.9)),
@@ -192,6 +192,9 @@ pub fn run(
         mm(sizes.smallest()),
         mm(sizes.largest())
     );
+    if case.has_own_materials() {
+        print_materials(&case)?;
+    }
     outln!("# sizing rules (field rules of thumb, as the paper cites them; docs/case-files.md)");
     for v in &verdicts {
         outln!(
@@ -219,4 +222,86 @@ pub fn run(
         outln!("warning: `{}`: {}", w.key, w.message);
     }
     Ok(())
+}
+
+/// Each component's material, share and sizes, then the properties of every pair (the
+/// mixing rule's where the case lists none) and the walls'.
+fn print_materials(case: &Case) -> Result<()> {
+    use fracseal::physics::materials::MaterialTable;
+    let t = case.materials();
+    let views = case.particles.component_views();
+    let sizes = case.particles.sizes();
+    let count = |k: usize| match &sizes {
+        fracseal::physics::size_distribution::SizeDistribution::Mixture { parts } => {
+            let w: Vec<f64> = parts
+                .iter()
+                .map(|(f, p)| f / p.mean_particle_volume())
+                .collect();
+            w[k] / w.iter().sum::<f64>()
+        }
+        _ => 1.0,
+    };
+    outln!("# materials (physics::materials; pairs not listed follow the mixing rule, the mean)");
+    for (k, (m, v)) in t.materials.iter().zip(&views).enumerate() {
+        let share = case
+            .particles
+            .components
+            .get(k)
+            .map_or(1.0, |c| c.volume_fraction);
+        outln!(
+            "{:<36} {:.0} % of the solid volume, {:.0} % of the particles; E {:.3e} Pa, nu {}, e {}, {} kg/m3; D50 {:.4} mm",
+            format!("component {}", t.names[k]),
+            100.0 * share,
+            100.0 * count(k),
+            m.youngs_modulus,
+            m.poisson_ratio,
+            m.restitution,
+            m.density,
+            1e3 * v.median_diameter()
+        );
+    }
+    outln!(
+        "{:<36} E {:.3e} Pa, nu {}",
+        "walls",
+        t.wall.youngs_modulus,
+        t.wall.poisson_ratio
+    );
+    let mut rows = Vec::new();
+    for a in 0..t.len() {
+        for b in a..t.len() {
+            let e = MaterialTable::effective_youngs(&t.materials[a], &t.materials[b]);
+            rows.push((t.names[a].clone(), t.names[b].clone(), e, *t.pair(a, b)));
+        }
+        let e = MaterialTable::effective_youngs(&t.materials[a], &t.wall);
+        rows.push((t.names[a].clone(), "wall".into(), e, t.wall_pairs[a]));
+    }
+    for (a, b, e_eff, p) in rows {
+        outln!(
+            "{:<36} E* {:.3e} Pa, friction {}, restitution {}, rolling friction {}",
+            format!("pair {a} - {b}"),
+            e_eff,
+            p.friction,
+            p.restitution,
+            p.rolling_friction
+        );
+    }
+    Ok(())
+}
+
+/// [`print_materials`] for `--json`: null for a case of one material.
+fn materials_json(case: &Case) -> serde_json::Value {
+    if !case.has_own_materials() {
+        return serde_json::Value::Null;
+    }
+    let t = case.materials();
+    let mat = |m: &fracseal::physics::contact::Material| serde_json::json!({ "youngs_modulus_pa": m.youngs_modulus, "poisson_ratio": m.poisson_ratio, "restitution": m.restitution, "density_kg_m3": m.density });
+    let pair = |p: &fracseal::physics::materials::PairProperties| serde_json::json!({ "friction": p.friction, "restitution": p.restitution, "rolling_friction": p.rolling_friction });
+    let n = t.len();
+    serde_json::json!({
+        "components": t.names,
+        "materials": t.materials.iter().map(mat).collect::<Vec<_>>(),
+        "wall": mat(&t.wall),
+        "pairs": (0..n).map(|a| (0..n).map(|b| pair(t.pair(a, b))).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "wall_pairs": t.wall_pairs.iter().map(pair).collect::<Vec<_>>(),
+    })
 }

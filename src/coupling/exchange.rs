@@ -526,6 +526,7 @@ mod tests {
         let (mesh, velocity, id, pos, vel, r) = sheared_wedge();
         let omega = vec![Vec3::zeros(); id.len()];
         let state = ParticleState {
+            component: &[],
             id: &id,
             position: &pos,
             velocity: &vel,
@@ -622,6 +623,7 @@ mod tests {
         let (id, r) = ([1u64], [0.4e-3]);
         let (pos, vel) = ([x], [Vec3::new(0.0, 0.0, -0.01)]);
         let state = ParticleState {
+            component: &[],
             id: &id,
             position: &pos,
             velocity: &vel,

@@ -84,6 +84,9 @@ pub struct Insertion {
     /// would shift the injected volume towards the fines).
     sizes: Option<SizeDistribution>,
     next_radius: Option<f64>,
+    /// The component drawn with `next_radius` (a blend of several components).
+    #[serde(default)]
+    next_component: u8,
     /// A blend's created diameters, m, in creation order (empty for one size): the
     /// injected D10, D50 and D90.
     injected_diameters: Vec<f64>,
@@ -109,6 +112,7 @@ impl Insertion {
             next_id: 0,
             sizes: None,
             next_radius: None,
+            next_component: 0,
             injected_diameters: Vec::new(),
             new_particles: Vec::new(),
             remove_ids: Vec::new(),
@@ -217,11 +221,14 @@ impl Insertion {
             }
         }
         for _ in 0..due {
-            let r = match &self.sizes {
-                None => r_max,
-                Some(sizes) => *self
-                    .next_radius
-                    .get_or_insert_with(|| 0.5 * sizes.sample(&mut self.rng)),
+            let r = match (&self.sizes, self.next_radius) {
+                (None, _) => r_max,
+                (Some(_), Some(r)) => r,
+                (Some(sizes), None) => {
+                    let (part, d) = sizes.sample_part(&mut self.rng);
+                    self.next_component = part as u8;
+                    *self.next_radius.insert(0.5 * d)
+                }
             };
             let half_y = (0.5 * s.channel_width - r).max(0.0);
             let (z_lo, z_hi) = (r, (s.height - r).max(r));
@@ -262,6 +269,7 @@ impl Insertion {
             }
             self.near.push((pos, r));
             self.new_particles.push(NewParticle {
+                component: self.next_component,
                 id: self.next_id,
                 position: pos,
                 velocity: s.velocity,
@@ -296,6 +304,7 @@ mod tests {
 
     fn empty<'a>() -> ParticleState<'a> {
         ParticleState {
+            component: &[],
             id: &[],
             position: &[],
             velocity: &[],
@@ -356,6 +365,7 @@ mod tests {
         let v = [Vec3::zeros(); 3];
         let rad = [0.165e-3; 3];
         let st = ParticleState {
+            component: &[],
             id: &id,
             position: &pos,
             velocity: &v,

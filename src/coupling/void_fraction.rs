@@ -405,6 +405,7 @@ mod tests {
         for n in 0..700 {
             let x = [Vec3::new(2e-3 - 0.35e-3 + n as f64 * dx, 0.0, 0.01)];
             let st = ParticleState {
+                component: &[],
                 id: &id,
                 position: &x,
                 velocity: &v,

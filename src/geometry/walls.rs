@@ -96,6 +96,7 @@ pub fn walls_of(shape: &Shape, fracture: Option<&Fracture>) -> Vec<Plane> {
             inlet_width: *inlet_width,
             outlet_width: *outlet_width,
             inlet_channel_length: 0.0,
+            ..Fracture::default()
         }),
     }
 }

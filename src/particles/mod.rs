@@ -17,6 +17,9 @@ pub struct NewParticle {
     pub position: Vec3,
     pub velocity: Vec3,
     pub radius: f64,
+    /// The blend component (material) it is made of: an index into the run's materials
+    /// (0 for a case of one material).
+    pub component: u8,
 }
 
 /// A read-only view of the particle state, in the solver's current order. The order stays
@@ -29,9 +32,15 @@ pub struct ParticleState<'a> {
     pub velocity: &'a [Vec3],
     pub omega: &'a [Vec3],
     pub radius: &'a [f64],
+    /// Each particle's blend component; empty: every particle is of component 0.
+    pub component: &'a [u8],
 }
 
 impl ParticleState<'_> {
+    /// Particle i's blend component (0 where the state lists none: one material).
+    pub fn component_of(&self, i: usize) -> u8 {
+        self.component.get(i).copied().unwrap_or(0)
+    }
     pub fn len(&self) -> usize {
         self.id.len()
     }
@@ -137,7 +146,7 @@ pub const SKIN_PER_DIAMETER: f64 = 0.1;
 /// What both particle backends take from a case, read in one place: the material, the
 /// friction coefficients (particle-particle and particle-wall), rolling friction, gravity
 /// (down z) and the neighbour skin.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct DemCase {
     pub material: crate::physics::contact::Material,
     pub friction: f64,
@@ -147,6 +156,9 @@ pub struct DemCase {
     pub skin: f64,
     /// Resting particles sleep (native DEM only), with these thresholds; None: off.
     pub sleep: Option<native::SleepSettings>,
+    /// A blend's materials, or walls of their own material: every pair's properties; None:
+    /// one material, the fields above.
+    pub blend: Option<crate::physics::materials::MaterialTable>,
 }
 
 impl DemCase {
@@ -165,6 +177,7 @@ impl DemCase {
                 wake_tolerance: p.wake_tolerance,
                 wake_fluid_tolerance: p.wake_fluid_tolerance,
             }),
+            blend: case.has_own_materials().then(|| case.materials()),
         }
     }
 }

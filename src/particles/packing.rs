@@ -229,6 +229,7 @@ fn at_rest(positions: Vec<Vec3>, radius: f64) -> Vec<NewParticle> {
         .into_iter()
         .enumerate()
         .map(|(k, p)| NewParticle {
+            component: 0,
             id: k as u64 + 1,
             position: p,
             velocity: Vec3::zeros(),

@@ -20,6 +20,14 @@ pub struct Material {
 }
 
 impl Material {
+    /// A placeholder of unit properties, for building a material field by field.
+    pub const UNIT: Material = Material {
+        youngs_modulus: 1.0,
+        poisson_ratio: 0.0,
+        restitution: 1.0,
+        density: 1.0,
+    };
+
     /// Shear modulus G = E / (2 (1 + nu)).
     pub fn shear_modulus(&self) -> f64 {
         self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))

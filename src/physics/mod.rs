@@ -3,6 +3,7 @@
 pub mod contact;
 pub mod drag;
 pub mod flow_reference;
+pub mod materials;
 pub mod reference;
 pub mod size_distribution;
 

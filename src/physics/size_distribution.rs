@@ -35,6 +35,10 @@ pub enum SizeDistribution {
         d_min: f64,
         d_max: f64,
     },
+    /// A blend of components: each part's fraction of the solid volume (summing to 1) and its
+    /// own distribution (not itself a mixture). A particle's part is drawn by count
+    /// ([`SizeDistribution::sample_part`]).
+    Mixture { parts: Vec<(f64, SizeDistribution)> },
 }
 
 fn standard_normal() -> Normal {
@@ -57,6 +61,39 @@ impl SizeDistribution {
         }
     }
 
+    /// Every diameter times `f` (a size degradation); the distribution itself for f = 1.
+    pub fn scaled(self, f: f64) -> SizeDistribution {
+        if f == 1.0 {
+            return self;
+        }
+        match self {
+            SizeDistribution::Monodisperse { diameter } => SizeDistribution::Monodisperse {
+                diameter: diameter * f,
+            },
+            SizeDistribution::Discrete {
+                diameters,
+                volume_fractions,
+            } => SizeDistribution::Discrete {
+                diameters: diameters.iter().map(|d| d * f).collect(),
+                volume_fractions,
+            },
+            SizeDistribution::LogNormal {
+                d50,
+                geometric_sd,
+                d_min,
+                d_max,
+            } => SizeDistribution::LogNormal {
+                d50: d50 * f,
+                geometric_sd,
+                d_min: d_min * f,
+                d_max: d_max * f,
+            },
+            SizeDistribution::Mixture { parts } => SizeDistribution::Mixture {
+                parts: parts.into_iter().map(|(w, p)| (w, p.scaled(f))).collect(),
+            },
+        }
+    }
+
     pub fn is_monodisperse(&self) -> bool {
         matches!(self, SizeDistribution::Monodisperse { .. })
     }
@@ -67,6 +104,10 @@ impl SizeDistribution {
             SizeDistribution::Monodisperse { diameter } => *diameter,
             SizeDistribution::Discrete { diameters, .. } => diameters[0],
             SizeDistribution::LogNormal { d_min, .. } => *d_min,
+            SizeDistribution::Mixture { parts } => parts
+                .iter()
+                .map(|(_, p)| p.smallest())
+                .fold(f64::INFINITY, f64::min),
         }
     }
 
@@ -76,6 +117,9 @@ impl SizeDistribution {
             SizeDistribution::Monodisperse { diameter } => *diameter,
             SizeDistribution::Discrete { diameters, .. } => diameters[diameters.len() - 1],
             SizeDistribution::LogNormal { d_max, .. } => *d_max,
+            SizeDistribution::Mixture { parts } => {
+                parts.iter().map(|(_, p)| p.largest()).fold(0.0, f64::max)
+            }
         }
     }
 
@@ -106,6 +150,11 @@ impl SizeDistribution {
                 d_min,
                 d_max,
             } => truncated_cdf(d, (*d50, *geometric_sd, *d_min, *d_max), 0.0),
+            SizeDistribution::Mixture { parts } => parts
+                .iter()
+                .map(|(f, p)| f * p.volume_cdf(d))
+                .sum::<f64>()
+                .min(1.0),
         }
     }
 
@@ -139,6 +188,27 @@ impl SizeDistribution {
                 let z = n.inverse_cdf(fa + q.clamp(0.0, 1.0) * (fb - fa));
                 (mu + s * z).exp().clamp(*d_min, *d_max)
             }
+            SizeDistribution::Mixture { .. } => {
+                // The smallest d with volume_cdf(d) >= q, by bisection in ln d: the mixture's
+                // CDF is a sum of steps and smooth parts with no closed inverse.
+                let q = q.clamp(0.0, 1.0) * (1.0 - 1e-12);
+                let (mut lo, mut hi) = (self.smallest().ln(), self.largest().ln());
+                if self.volume_cdf(self.smallest()) >= q {
+                    return self.smallest();
+                }
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    if self.volume_cdf(mid.exp()) >= q {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                hi.exp()
+            }
         }
     }
 
@@ -170,6 +240,10 @@ impl SizeDistribution {
                 let shifted = n.cdf(b + shift) - n.cdf(a + shift);
                 (-kf * mu + 0.5 * kf * kf * s * s).exp() * shifted / inside
             }
+            SizeDistribution::Mixture { parts } => parts
+                .iter()
+                .map(|(f, p)| f * p.volume_mean_inverse_power(k))
+                .sum(),
         }
     }
 
@@ -219,13 +293,44 @@ impl SizeDistribution {
                 let s = geometric_sd.ln();
                 truncated_cdf(d, (*d50, *geometric_sd, *d_min, *d_max), 3.0 * s)
             }
+            SizeDistribution::Mixture { parts } => {
+                // Each part's share of the count is f E3[D^-3] of it.
+                let total = self.volume_mean_inverse_power(3);
+                parts
+                    .iter()
+                    .map(|(f, p)| f * p.volume_mean_inverse_power(3) * p.count_cdf(d) / total)
+                    .sum::<f64>()
+                    .min(1.0)
+            }
         }
     }
 
     /// Draw one particle's diameter from the count distribution, m. A monodisperse
     /// distribution draws nothing from `rng` (its runs keep their random stream).
     pub fn sample<R: Rng>(&self, rng: &mut R) -> f64 {
+        self.sample_part(rng).1
+    }
+
+    /// Draw one particle: its part of a mixture (0 for the other kinds) and its diameter, m.
+    /// A mixture draws its part by count (each part's count weight f E3[D^-3]), then the
+    /// diameter from that part.
+    pub fn sample_part<R: Rng>(&self, rng: &mut R) -> (usize, f64) {
+        if let SizeDistribution::Mixture { parts } = self {
+            let mut u = rng.gen::<f64>() * self.volume_mean_inverse_power(3);
+            for (k, (f, p)) in parts.iter().enumerate() {
+                let w = f * p.volume_mean_inverse_power(3);
+                if u < w || k + 1 == parts.len() {
+                    return (k, p.sample(rng));
+                }
+                u -= w;
+            }
+        }
+        (0, self.sample_single(rng))
+    }
+
+    fn sample_single<R: Rng>(&self, rng: &mut R) -> f64 {
         match self {
+            SizeDistribution::Mixture { .. } => unreachable!("a mixture samples by part"),
             SizeDistribution::Monodisperse { diameter } => *diameter,
             SizeDistribution::Discrete {
                 diameters,
@@ -273,6 +378,10 @@ impl SizeDistribution {
                 let n = standard_normal();
                 n.cdf(b) - n.cdf(a)
             }
+            SizeDistribution::Mixture { parts } => parts
+                .iter()
+                .map(|(_, p)| p.mass_inside_bounds())
+                .fold(1.0, f64::min),
             _ => 1.0,
         }
     }

@@ -255,6 +255,7 @@ pub fn run_spheres(
         .iter()
         .enumerate()
         .map(|(k, (dk, x))| NewParticle {
+            component: 0,
             id: k as u64 + 1,
             position: Vec3::new(x.unwrap_or(12.5 * d), 12.5 * d, z0),
             velocity: Vec3::zeros(),

@@ -193,6 +193,7 @@ impl ParticleSolver for Ballistic {
     }
     fn state(&self) -> ParticleState<'_> {
         ParticleState {
+            component: &[],
             id: &self.id,
             position: &self.x,
             velocity: &self.v,

@@ -54,6 +54,7 @@ pub fn native_on(setup: &Setup) -> NativeDem {
     settings.gravity = setup.gravity;
     settings.skin = setup.skin;
     settings.walls = setup.walls.iter().map(|w| w.plane).collect();
+    settings.blend = setup.blend.clone();
     NativeDem::new(settings).expect("native DEM")
 }
 
@@ -67,6 +68,7 @@ pub fn index(st: &ParticleState, id: u64) -> usize {
 
 pub fn particle(id: u64, x: Vec3, v: Vec3, r: f64) -> NewParticle {
     NewParticle {
+        component: 0,
         id,
         position: x,
         velocity: v,

@@ -26,6 +26,7 @@ pub struct LiggghtsTiming {
 pub fn as_new_particles(st: &ParticleState) -> Vec<NewParticle> {
     (0..st.len())
         .map(|i| NewParticle {
+            component: 0,
             id: st.id[i],
             position: st.position[i],
             velocity: st.velocity[i],

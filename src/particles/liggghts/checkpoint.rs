@@ -58,6 +58,8 @@ struct Saved {
     velocity: Vec<Vec3>,
     omega: Vec<Vec3>,
     radius: Vec<f64>,
+    component: Vec<u8>,
+    component_of: HashMap<u64, u8>,
     runs: usize,
     liggghts_step: u64,
     binned_radius: f64,
@@ -141,6 +143,8 @@ impl LiggghtsSolver {
             velocity: self.velocity.clone(),
             omega: self.omega.clone(),
             radius: self.radius.clone(),
+            component: self.component.clone(),
+            component_of: self.component_of.clone(),
             runs: self.runs,
             liggghts_step: self.liggghts_step,
             binned_radius: self.binned_radius,
@@ -267,6 +271,7 @@ impl LiggghtsSolver {
         (s.coupling, s.lost) = (saved.coupling, saved.lost);
         (s.id, s.position, s.velocity) = (saved.id, saved.position, saved.velocity);
         (s.omega, s.radius) = (saved.omega, saved.radius);
+        (s.component, s.component_of) = (saved.component, saved.component_of);
         (s.runs, s.liggghts_step) = (saved.runs, saved.liggghts_step);
         s.binned_radius = saved.binned_radius;
         (s.timing, s.wait_s) = (saved.timing, saved.wait_s);

@@ -168,6 +168,8 @@ fn write_inputs_with(setup: &Setup, dir: &Path, restart: Option<&str>) -> Result
     }
 
     let m = &setup.material;
+    let table = setup.materials();
+    let types = TypeLists::of(&table);
     let g = setup.gravity.norm();
     let gdir = if g > 0.0 {
         setup.gravity / g
@@ -177,16 +179,18 @@ fn write_inputs_with(setup: &Setup, dir: &Path, restart: Option<&str>) -> Result
     let env = Environment::new();
     let setup_ctx = context! {
         title => setup.title.replace('\n', " "),
-        hard_particles => m.youngs_modulus > 1e9,
+        hard_particles => table.materials.iter().chain([&table.wall]).any(|m| m.youngs_modulus > 1e9),
+        n_types => table.len() + 1,
+        wall_type => WALL_TYPE,
+        components => Value::from_serialize(&types.components),
         box_lo => vec3(&setup.box_lo),
         box_hi => vec3(&setup.box_hi),
         skin => num(setup.skin),
-        youngs => num(m.youngs_modulus),
-        poisson => num(m.poisson_ratio),
-        restitution => num(m.restitution),
-        friction => num(setup.friction),
-        wall_friction => num(setup.wall_friction),
-        rolling_friction => if setup.rolling_friction > 0.0 { Some(num(setup.rolling_friction)) } else { None },
+        youngs => types.youngs,
+        poisson => types.poisson,
+        restitution => types.restitution,
+        friction => types.friction,
+        rolling_friction => table.rolling().then_some(types.rolling_friction),
         dt => num(setup.dt),
         primitives => Value::from_serialize(&primitives),
         meshes => Value::from_serialize(&meshes),
@@ -220,6 +224,7 @@ fn write_inputs_with(setup: &Setup, dir: &Path, restart: Option<&str>) -> Result
     if let Some(s) = &setup.standalone {
         let ctx = context! {
             density => num(m.density),
+            particle_type => component_type(0),
             radius => num(s.radius),
             ins_lo => vec3(&s.region_lo),
             ins_hi => vec3(&s.region_hi),
@@ -233,6 +238,65 @@ fn write_inputs_with(setup: &Setup, dir: &Path, restart: Option<&str>) -> Result
         render(&env, STANDALONE_TEMPLATE, ctx, &dir.join("in.standalone"))?;
     }
     Ok(())
+}
+
+/// The LIGGGHTS atom type of the walls. Type 1: LIGGGHTS refuses a run whose smallest type
+/// present is not 1 ("Atom types must start from 1 for granular simulations"), which a blend
+/// whose first particles are all of a later component would be; the walls are always there.
+pub const WALL_TYPE: usize = 1;
+
+/// The LIGGGHTS atom type of blend component `k` (after the walls').
+pub fn component_type(k: u8) -> usize {
+    k as usize + 2
+}
+
+/// The `peratomtype` and `peratomtypepair` lists of a run's materials: type 1 the walls,
+/// types 2..n+1 the components; pair matrices row by row. The walls' own pair (never in
+/// contact) repeats the first component's wall pair.
+struct TypeLists {
+    youngs: String,
+    poisson: String,
+    restitution: String,
+    friction: String,
+    rolling_friction: String,
+    components: Vec<String>,
+}
+
+impl TypeLists {
+    fn of(t: &crate::physics::materials::MaterialTable) -> TypeLists {
+        let n = t.len();
+        // Index 0 the walls, k + 1 component k.
+        let mats: Vec<_> = [&t.wall].into_iter().chain(&t.materials).collect();
+        let join = |v: Vec<String>| v.join(" ");
+        let pair = |a: usize, b: usize| match (a, b) {
+            (0, 0) => t.wall_pairs[0],
+            (0, b) => t.wall_pairs[b - 1],
+            (a, 0) => t.wall_pairs[a - 1],
+            (a, b) => *t.pair(a - 1, b - 1),
+        };
+        let matrix = |f: &dyn Fn(&crate::physics::materials::PairProperties) -> f64| {
+            let mut v = vec![(n + 1).to_string()];
+            for a in 0..=n {
+                for b in 0..=n {
+                    v.push(num(f(&pair(a, b))));
+                }
+            }
+            join(v)
+        };
+        TypeLists {
+            youngs: join(mats.iter().map(|m| num(m.youngs_modulus)).collect()),
+            poisson: join(mats.iter().map(|m| num(m.poisson_ratio)).collect()),
+            restitution: matrix(&|p| p.restitution),
+            friction: matrix(&|p| p.friction),
+            rolling_friction: matrix(&|p| p.rolling_friction),
+            components: t
+                .names
+                .iter()
+                .enumerate()
+                .map(|(k, name)| format!("{}: {name}", component_type(k as u8)))
+                .collect(),
+        }
+    }
 }
 
 fn render(env: &Environment, template: &str, ctx: Value, path: &Path) -> Result<()> {

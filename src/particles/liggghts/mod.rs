@@ -162,6 +162,12 @@ pub struct LiggghtsSolver {
     velocity: Vec<Vec3>,
     omega: Vec<Vec3>,
     radius: Vec<f64>,
+    /// Each particle's blend component (atom type - 1), in the order of `id`.
+    component: Vec<u8>,
+    /// The component each live particle was created of.
+    component_of: HashMap<u64, u8>,
+    /// Each component's density, kg/m3.
+    densities: Vec<f64>,
     runs: usize,
     /// LIGGGHTS's step counter: the DEM steps of every run sent.
     liggghts_step: u64,
@@ -228,6 +234,14 @@ impl LiggghtsSolver {
             velocity: Vec::new(),
             omega: Vec::new(),
             radius: Vec::new(),
+            component: Vec::new(),
+            component_of: HashMap::new(),
+            densities: setup
+                .materials()
+                .materials
+                .iter()
+                .map(|m| m.density)
+                .collect(),
             runs: 0,
             liggghts_step: 0,
             binned_radius: 0.0,
@@ -303,6 +317,14 @@ impl ParticleSolver for LiggghtsSolver {
             if self.used.contains(&p.id) {
                 bail!("cannot insert particle {}: the id was used before", p.id);
             }
+            if p.component as usize >= self.densities.len() {
+                bail!(
+                    "cannot insert particle {}: component {} of {}",
+                    p.id,
+                    p.component,
+                    self.densities.len()
+                );
+            }
             if !(p.radius.is_finite() && p.radius > 0.0) {
                 bail!(
                     "cannot insert particle {}: radius {} is not positive",
@@ -340,6 +362,8 @@ impl ParticleSolver for LiggghtsSolver {
             self.velocity.insert(at, p.velocity);
             self.omega.insert(at, Vec3::zeros());
             self.radius.insert(at, p.radius);
+            self.component.insert(at, p.component);
+            self.component_of.insert(p.id, p.component);
         }
         Ok(())
     }
@@ -357,6 +381,8 @@ impl ParticleSolver for LiggghtsSolver {
             self.velocity.remove(i);
             self.omega.remove(i);
             self.radius.remove(i);
+            self.component.remove(i);
+            self.component_of.remove(&id);
             self.coupling.remove(&id);
             if let Some(k) = self.pending_create.iter().position(|(pid, _)| *pid == id) {
                 self.pending_create.remove(k);
@@ -443,6 +469,7 @@ impl ParticleSolver for LiggghtsSolver {
 
     fn state(&self) -> ParticleState<'_> {
         ParticleState {
+            component: &self.component,
             id: &self.id,
             position: &self.position,
             velocity: &self.velocity,

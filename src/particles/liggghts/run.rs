@@ -43,12 +43,13 @@ impl LiggghtsSolver {
             let (x, v) = (p.position, p.velocity);
             let _ = writeln!(
                 cmd,
-                "create_atoms 1 single {} {} {} units box\nset atom {tag} diameter {} density {} vx {} vy {} vz {}",
+                "create_atoms {} single {} {} {} units box\nset atom {tag} diameter {} density {} vx {} vy {} vz {}",
+                super::generate::component_type(p.component),
                 num(x.x),
                 num(x.y),
                 num(x.z),
                 num(2.0 * p.radius),
-                num(self.density),
+                num(self.densities[p.component as usize]),
                 num(v.x),
                 num(v.y),
                 num(v.z)
@@ -79,6 +80,7 @@ impl LiggghtsSolver {
             self.velocity.clear();
             self.omega.clear();
             self.radius.clear();
+            self.component.clear();
             return Ok(());
         }
         if std::mem::take(&mut self.force_pre) {
@@ -189,6 +191,10 @@ impl LiggghtsSolver {
         self.velocity = by_id.iter().map(|(_, r)| r.velocity).collect();
         self.omega = by_id.iter().map(|(_, r)| r.omega).collect();
         self.radius = by_id.iter().map(|(_, r)| r.radius).collect();
+        self.component = by_id
+            .iter()
+            .map(|(id, _)| self.component_of.get(id).copied().unwrap_or(0))
+            .collect();
         Ok(())
     }
 }

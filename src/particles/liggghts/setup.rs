@@ -6,6 +6,7 @@ use crate::case::{Case, Derived};
 use crate::geometry::walls::{box_walls, wedge_walls};
 use crate::geometry::Plane;
 use crate::physics::contact::Material;
+use crate::physics::materials::MaterialTable;
 use crate::Vec3;
 use anyhow::{bail, Result};
 
@@ -60,6 +61,23 @@ pub struct Setup {
     /// Neighbour-list skin, m.
     pub skin: f64,
     pub standalone: Option<Standalone>,
+    /// A blend's materials, or walls of their own material (atom types 1..n and n+1);
+    /// None: one material, the fields above.
+    pub blend: Option<MaterialTable>,
+}
+
+impl Setup {
+    /// The materials and pair properties the generated input declares.
+    pub fn materials(&self) -> MaterialTable {
+        self.blend.clone().unwrap_or_else(|| {
+            MaterialTable::single(
+                self.material,
+                self.friction,
+                self.wall_friction,
+                self.rolling_friction,
+            )
+        })
+    }
 }
 
 /// Default neighbour skin as a fraction of the particle diameter (about 0.1 mm at the baseline).
@@ -133,6 +151,7 @@ impl Setup {
             dt: derived.dem_step_s,
             skin: dem.skin,
             standalone: Some(standalone),
+            blend: dem.blend,
         };
         setup.check()?;
         Ok(setup)
@@ -173,6 +192,7 @@ impl Setup {
             dt,
             skin: SKIN_PER_DIAMETER * diameter,
             standalone: None,
+            blend: None,
         }
     }
 

@@ -104,6 +104,7 @@ mod tests {
         let r = 0.165e-3;
         let ps: Vec<NewParticle> = (0..3)
             .map(|k| NewParticle {
+                component: 0,
                 id: k,
                 position: Vec3::new(k as f64 * 1.9 * r, 0.0, 0.99 * r),
                 velocity: Vec3::zeros(),

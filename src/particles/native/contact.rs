@@ -24,7 +24,8 @@
 use super::neighbours::{NeighbourList, SECOND};
 use super::state::{Particles, FROZEN};
 use crate::geometry::Plane;
-use crate::physics::contact::{pair_effective, HertzMindlin};
+use crate::physics::contact::{pair_effective, HertzMindlin, Material};
+use crate::physics::materials::{MaterialTable, PairProperties};
 use crate::Vec3;
 use rayon::prelude::*;
 
@@ -68,6 +69,81 @@ impl ContactLaw {
             kt: self.unit.kt * s,
             gamma_n: self.unit.gamma_n * q,
             gamma_t: self.unit.gamma_t * q,
+        }
+    }
+}
+
+/// The contact laws of every pair of materials (blend components) and of each material on
+/// the walls, built once from the run's [`MaterialTable`].
+#[derive(Debug, Clone)]
+pub(crate) struct Laws {
+    /// The number of materials.
+    n: usize,
+    /// The law of materials a and b at `a * n + b`.
+    pair: Vec<ContactLaw>,
+    /// The law of material a on the walls.
+    wall: Vec<ContactLaw>,
+    /// Any pair law with rolling friction (the pair buffer then holds the rolling terms).
+    pub pair_rolling: bool,
+}
+
+impl Laws {
+    pub fn new(t: &MaterialTable) -> Laws {
+        let n = t.len();
+        let law = |a: &Material, b: &Material, p: &PairProperties| {
+            ContactLaw::new(
+                MaterialTable::effective_youngs(a, b),
+                MaterialTable::effective_shear(a, b),
+                p.damping_beta(),
+                p.friction,
+                p.rolling_friction,
+            )
+        };
+        let mut pair = Vec::with_capacity(n * n);
+        for a in 0..n {
+            for b in 0..n {
+                pair.push(law(&t.materials[a], &t.materials[b], t.pair(a, b)));
+            }
+        }
+        let wall: Vec<ContactLaw> = (0..n)
+            .map(|a| law(&t.materials[a], &t.wall, &t.wall_pairs[a]))
+            .collect();
+        Laws {
+            n,
+            pair_rolling: pair.iter().any(|l| l.mu_roll > 0.0),
+            pair,
+            wall,
+        }
+    }
+
+    /// The law of particle i's material `ci` with particle j's (of `component`); one
+    /// material reads no component.
+    #[inline(always)]
+    pub fn pair(&self, ci: u8, component: &[u8], j: usize) -> &ContactLaw {
+        if self.n == 1 {
+            &self.pair[0]
+        } else {
+            &self.pair[ci as usize * self.n + component[j] as usize]
+        }
+    }
+
+    /// The law of a particle of material `ci` on the walls.
+    #[inline(always)]
+    pub fn wall(&self, ci: u8) -> &ContactLaw {
+        if self.n == 1 {
+            &self.wall[0]
+        } else {
+            &self.wall[ci as usize]
+        }
+    }
+
+    /// The material of particle i (0 with one material).
+    #[inline(always)]
+    pub fn of(&self, component: &[u8], i: usize) -> u8 {
+        if self.n == 1 {
+            0
+        } else {
+            component[i]
         }
     }
 }
@@ -397,7 +473,8 @@ pub(crate) unsafe fn pair_row(
     mass: &[f64],
     start: &[u32],
     nbr: &[u32],
-    law: &ContactLaw,
+    laws: &Laws,
+    component: &[u8],
     dt_shear: f64,
 ) {
     let xi = *r.x.get().add(i);
@@ -405,6 +482,7 @@ pub(crate) unsafe fn pair_row(
     let wi = *r.omega.get().add(i);
     let ri = radius[i];
     let mi = mass[i];
+    let ci = laws.of(component, i);
     let (s, e) = (start[i] as usize, start[i + 1] as usize);
     // Screen the pairs first, without a branch on the outcome (in a dense bed about half the
     // neighbours touch, a coin toss for the branch predictor), then compute the touching ones.
@@ -428,8 +506,21 @@ pub(crate) unsafe fn pair_row(
             }
         }
         for &k in &touching[..nt] {
+            let law = laws.pair(ci, component, nbr[k as usize] as usize);
             pair_contact(
-                k as usize, r, &xi, &vi, &wi, ri, mi, radius, mass, nbr, law, dt_shear,
+                k as usize,
+                r,
+                &xi,
+                &vi,
+                &wi,
+                ri,
+                mi,
+                radius,
+                mass,
+                nbr,
+                law,
+                laws.pair_rolling,
+                dt_shear,
             );
         }
         b0 = b1;
@@ -455,6 +546,7 @@ unsafe fn pair_contact(
     mass: &[f64],
     nbr: &[u32],
     law: &ContactLaw,
+    rolling: bool,
     dt_shear: f64,
 ) {
     let j = nbr[k] as usize;
@@ -477,7 +569,7 @@ unsafe fn pair_contact(
     };
     let (force, cross, rl) = hertz_core(law, vi, wi, ri, &other, sh, dt_shear);
     *r.out.get().add(k) = PairOut { force, cross };
-    if law.mu_roll > 0.0 {
+    if rolling {
         *r.roll.get().add(k) = rl;
     }
 }
@@ -497,7 +589,8 @@ pub(crate) unsafe fn pair_row_frozen(
     mass: &[f64],
     start: &[u32],
     nbr: &[u32],
-    law: &ContactLaw,
+    laws: &Laws,
+    component: &[u8],
     dt_shear: f64,
     sleep: &[u8],
 ) {
@@ -505,6 +598,7 @@ pub(crate) unsafe fn pair_row_frozen(
     let vi = *r.v.get().add(i);
     let wi = *r.omega.get().add(i);
     let (ri, mi) = (radius[i], mass[i]);
+    let ci = laws.of(component, i);
     for k in start[i] as usize..start[i + 1] as usize {
         let j = nbr[k] as usize;
         if sleep[j] == FROZEN {
@@ -514,8 +608,21 @@ pub(crate) unsafe fn pair_row_frozen(
         let touch = (xi - *r.x.get().add(j)).norm_squared() < rsum * rsum;
         *r.touching.get().add(k) = touch as u8;
         if touch {
+            let law = laws.pair(ci, component, j);
             pair_contact(
-                k, r, &xi, &vi, &wi, ri, mi, radius, mass, nbr, law, dt_shear,
+                k,
+                r,
+                &xi,
+                &vi,
+                &wi,
+                ri,
+                mi,
+                radius,
+                mass,
+                nbr,
+                law,
+                laws.pair_rolling,
+                dt_shear,
             );
         } else {
             *r.shear.get().add(k) = Vec3::zeros();
@@ -529,7 +636,7 @@ pub(crate) fn pair_pass(
     p: &mut Particles,
     nl: &mut NeighbourList,
     buf: &mut PairBuffer,
-    law: &ContactLaw,
+    laws: &Laws,
     dt_shear: f64,
     parallel: bool,
     rows: Rows,
@@ -539,13 +646,13 @@ pub(crate) fn pair_pass(
     debug_assert_eq!(buf.out.len(), nl.j.len());
     let r = Raw::new(p, nl, buf);
     let (radius, mass, start, nbr) = (&p.radius, &p.mass, &nl.start, &nl.j);
-    let sleep = &p.sleep;
+    let (sleep, comp) = (&p.sleep, &p.component);
     // SAFETY: row i writes only pair entries of i and reads the state (written by no one).
-    let row = |i: usize| unsafe { pair_row(i, r, radius, mass, start, nbr, law, dt_shear) };
+    let row = |i: usize| unsafe { pair_row(i, r, radius, mass, start, nbr, laws, comp, dt_shear) };
     let listed = |i: &u32| {
         let i = *i as usize;
         if sleep[i] == FROZEN {
-            unsafe { pair_row_frozen(i, r, radius, mass, start, nbr, law, dt_shear, sleep) }
+            unsafe { pair_row_frozen(i, r, radius, mass, start, nbr, laws, comp, dt_shear, sleep) }
         } else {
             row(i)
         }

@@ -147,6 +147,7 @@ mod tests {
         let (pairs, walls) = dem.contact_counts();
         assert!(pairs > 20, "{pairs} pairs in a jostling cluster");
         let far = NewParticle {
+            component: 0,
             id: 1,
             position: Vec3::new(1.0, 1.0, 1.0),
             velocity: Vec3::zeros(),

@@ -34,7 +34,7 @@
 //! for it, the half kicks one by one ([`NativeDem::watched_step`]): it is a measurement,
 //! several times slower than a plain run.
 
-use super::contact::{hertz_contact, Contact, ContactLaw, Other, Walls};
+use super::contact::{hertz_contact, Contact, Laws, Other, Walls};
 use super::integrate::{self, Then};
 use super::neighbours::NeighbourList;
 use super::state::Particles;
@@ -178,9 +178,8 @@ impl Ledger {
         &mut self,
         p: &Particles,
         nl: &NeighbourList,
-        pair_law: &ContactLaw,
+        laws: &Laws,
         walls: &Walls,
-        wall_law: &ContactLaw,
         dt_shear: f64,
     ) -> (f64, f64) {
         let n = p.len();
@@ -211,6 +210,7 @@ impl Ledger {
             };
         for i in 0..n {
             let (xi, vi, wi, ri, mi) = (p.x[i], p.v[i], p.omega[i], p.radius[i], p.mass[i]);
+            let ci = laws.of(&p.component, i);
             for k in nl.start[i] as usize..nl.start[i + 1] as usize {
                 let j = nl.j[k] as usize;
                 let rj = p.radius[j];
@@ -231,7 +231,8 @@ impl Ledger {
                     m_eff,
                 };
                 let mut shear = nl.shear[k];
-                let c = hertz_contact(pair_law, &vi, &wi, ri, &other, &mut shear, dt_shear);
+                let law = laws.pair(ci, &p.component, j);
+                let c = hertz_contact(law, &vi, &wi, ri, &other, &mut shear, dt_shear);
                 add(self, i, ri, &other, &c, &shear, Some((j, rj)));
                 self.sums.max_pair_overlap_m = self.sums.max_pair_overlap_m.max(other.dn);
             }
@@ -239,7 +240,7 @@ impl Ledger {
             for (w, plane, dn) in walls.touching(&xi, ri, nl.wall_mask[i]) {
                 let other = Other::wall(plane.normal, dn, ri, mi);
                 let mut shear = p.wall_shear[i * nw + w];
-                let c = hertz_contact(wall_law, &vi, &wi, ri, &other, &mut shear, dt_shear);
+                let c = hertz_contact(laws.wall(ci), &vi, &wi, ri, &other, &mut shear, dt_shear);
                 add(self, i, ri, &other, &c, &shear, None);
                 self.sums.max_wall_overlap_m = self.sums.max_wall_overlap_m.max(other.dn);
             }
@@ -300,14 +301,7 @@ impl Ledger {
 impl NativeDem {
     /// Evaluate every contact into the ledger's parts ([`Ledger::evaluate`]).
     pub(super) fn evaluate_ledger(&self, l: &mut Ledger, dt_shear: f64) {
-        l.evaluate(
-            &self.p,
-            &self.nl,
-            &self.pair_law,
-            &self.walls,
-            &self.wall_law,
-            dt_shear,
-        );
+        l.evaluate(&self.p, &self.nl, &self.laws, &self.walls, dt_shear);
     }
 
     /// One step of the step loop as the ledger watches it: every contact evaluated by the

@@ -13,7 +13,7 @@
 //! `NativeDem::set_split_phases` runs, timed one by one).
 
 use super::contact::{
-    pair_row, pair_row_frozen, particle_forces, ContactLaw, PairBuffer, Raw, Rows, SyncPtr, Walls,
+    pair_row, pair_row_frozen, particle_forces, Laws, PairBuffer, Raw, Rows, SyncPtr, Walls,
     MIN_LEN,
 };
 use super::neighbours::NeighbourList;
@@ -158,9 +158,8 @@ pub(crate) enum Then {
 
 /// Everything a step needs besides the particles, the list and the pair buffer.
 pub(crate) struct StepCtx<'a> {
-    pub pair_law: &'a ContactLaw,
+    pub laws: &'a Laws,
     pub walls: &'a Walls,
-    pub wall_law: &'a ContactLaw,
     pub dt_shear: f64,
     pub kick: &'a Kick,
     pub dt: f64,
@@ -186,7 +185,7 @@ unsafe fn finish(
     let x = &mut *r.x.get().add(i);
     let v = &mut *r.v.get().add(i);
     let w = &mut *r.omega.get().add(i);
-    let rolling = c.pair_law.mu_roll > 0.0;
+    let rolling = c.laws.pair_rolling;
     let asleep = p.sleep.is_some_and(|s| s.state[i] != AWAKE);
     // An asleep particle is at rest: its wall histories stay as they were at sleep.
     let dt_wall = if asleep { 0.0 } else { c.dt_shear };
@@ -201,7 +200,7 @@ unsafe fn finish(
         r,
         rolling,
         c.walls,
-        c.wall_law,
+        c.laws.wall(c.laws.of(p.component, i)),
         dt_wall,
     );
     *r.force.get().add(i) = f;
@@ -235,6 +234,7 @@ unsafe fn finish(
 struct ReadOnly<'a> {
     radius: &'a [f64],
     mass: &'a [f64],
+    component: &'a [u8],
     f_ext: &'a [Vec3],
     x_ref: &'a [Vec3],
     sleep: Option<Sleeping<'a>>,
@@ -267,6 +267,7 @@ fn views<'a>(
     let ro = ReadOnly {
         radius: &p.radius,
         mass: &p.mass,
+        component: &p.component,
         f_ext: &p.f_ext,
         x_ref: &p.x_ref,
         sleep: c.sleep.map(|(tolerance, signal)| Sleeping {
@@ -367,10 +368,31 @@ fn sweep_rows<F: Fn(usize) -> usize + Sync>(
     let row = |i: usize| match ro.sleep {
         Some(s) if s.state[i] == FROZEN => unsafe {
             pair_row_frozen(
-                i, r, radius, mass, start, nbr, c.pair_law, c.dt_shear, s.state,
+                i,
+                r,
+                radius,
+                mass,
+                start,
+                nbr,
+                c.laws,
+                ro.component,
+                c.dt_shear,
+                s.state,
             )
         },
-        _ => unsafe { pair_row(i, r, radius, mass, start, nbr, c.pair_law, c.dt_shear) },
+        _ => unsafe {
+            pair_row(
+                i,
+                r,
+                radius,
+                mass,
+                start,
+                nbr,
+                c.laws,
+                ro.component,
+                c.dt_shear,
+            )
+        },
     };
     // SAFETY (both passes): see the function's notes; a block's first pass integrates only
     // particles whose every reader is in the block and already done, and the second pass

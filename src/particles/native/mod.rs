@@ -51,7 +51,7 @@ mod testing;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
 use crate::Vec3;
 use anyhow::{bail, ensure, Result};
-use contact::{ContactLaw, PairBuffer, Walls};
+use contact::{Laws, PairBuffer, Walls};
 pub use diagnostics::DemDiagnostics;
 pub use energy::EnergyLedger;
 use integrate::Kick;
@@ -70,8 +70,10 @@ pub const PARALLEL_MIN: usize = 2048;
 #[derive(Debug, Clone)]
 pub struct NativeDem {
     settings: NativeDemSettings,
-    pair_law: ContactLaw,
-    wall_law: ContactLaw,
+    /// The contact law of every pair of materials and of each on the walls.
+    laws: Laws,
+    /// Each material's density, kg/m3.
+    densities: Vec<f64>,
     walls: Walls,
     p: Particles,
     nl: NeighbourList,
@@ -97,18 +99,9 @@ pub struct NativeDem {
 impl NativeDem {
     pub fn new(settings: NativeDemSettings) -> Result<NativeDem> {
         settings.validate()?;
-        let m = &settings.material;
-        let law = |mu: f64| {
-            ContactLaw::new(
-                m.effective_youngs(),
-                m.effective_shear(),
-                m.damping_beta(),
-                mu,
-                settings.rolling_friction,
-            )
-        };
-        let pair_law = law(settings.friction);
-        let wall_law = law(settings.wall_friction);
+        let materials = settings.materials();
+        let laws = Laws::new(&materials);
+        let densities = materials.materials.iter().map(|m| m.density).collect();
         let p = Particles {
             n_walls: settings.walls.len(),
             ..Default::default()
@@ -117,8 +110,8 @@ impl NativeDem {
             sleep: settings.sleep.map(Sleep::new),
             walls: Walls::new(&settings.walls),
             settings,
-            pair_law,
-            wall_law,
+            densities,
+            laws,
             p,
             nl: NeighbourList::default(),
             buf: PairBuffer::default(),
@@ -237,9 +230,25 @@ impl ParticleSolver for NativeDem {
             "too many particles"
         );
         self.p.reserve(particles.len());
-        let rho = self.settings.material.density;
+        let n_materials = self.densities.len();
         for np in particles {
-            self.p.push(np.id, np.position, np.velocity, np.radius, rho);
+            ensure!(
+                (np.component as usize) < n_materials,
+                "particle {}: component {} of {n_materials}",
+                np.id,
+                np.component
+            );
+        }
+        for np in particles {
+            let rho = self.densities[np.component as usize];
+            self.p.push(
+                np.id,
+                np.position,
+                np.velocity,
+                np.radius,
+                rho,
+                np.component,
+            );
             self.live.insert(np.id);
         }
         if !particles.is_empty() {
@@ -282,6 +291,7 @@ impl ParticleSolver for NativeDem {
 
     fn state(&self) -> ParticleState<'_> {
         ParticleState {
+            component: &self.p.component,
             id: &self.p.id,
             position: &self.p.x,
             velocity: &self.p.v,
@@ -321,6 +331,7 @@ mod tests {
         assert_eq!(after, expected);
         assert!(dem.remove(&[gone[0]]).is_err());
         let np = NewParticle {
+            component: 0,
             id: before[0],
             position: Vec3::new(1.0, 1.0, 1.0),
             velocity: Vec3::zeros(),

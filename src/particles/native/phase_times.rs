@@ -108,6 +108,7 @@ mod tests {
         // once, so that split mode books nothing as fused (it once went negative here).
         let far = dem.state().position.iter().map(|p| p.x).fold(0.0, f64::max) + 1e-3;
         dem.insert(&[NewParticle {
+            component: 0,
             id: 1_000_000,
             position: Vec3::new(far, 0.0, 0.0),
             velocity: Vec3::zeros(),

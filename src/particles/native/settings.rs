@@ -7,6 +7,7 @@ use crate::case::Case;
 use crate::geometry::walls::wedge_walls;
 use crate::geometry::Plane;
 use crate::physics::contact::Material;
+use crate::physics::materials::MaterialTable;
 use crate::Vec3;
 use anyhow::{ensure, Result};
 
@@ -30,6 +31,9 @@ pub struct NativeDemSettings {
     pub lock_rotation: bool,
     /// Resting particles sleep, with these thresholds (sleep.rs); None: off.
     pub sleep: Option<SleepSettings>,
+    /// A blend's materials (or walls of their own material): every pair's properties
+    /// (physics::materials); None: one material, the fields above.
+    pub blend: Option<MaterialTable>,
 }
 
 impl NativeDemSettings {
@@ -47,6 +51,7 @@ impl NativeDemSettings {
             walls: Vec::new(),
             lock_rotation: false,
             sleep: None,
+            blend: None,
         }
     }
 
@@ -64,11 +69,30 @@ impl NativeDemSettings {
             walls: wedge_walls(&case.fracture),
             lock_rotation: false,
             sleep: d.sleep,
+            blend: d.blend,
         }
     }
 
+    /// The materials and pair properties the contact laws are built from.
+    pub fn materials(&self) -> MaterialTable {
+        self.blend.clone().unwrap_or_else(|| {
+            MaterialTable::single(
+                self.material,
+                self.friction,
+                self.wall_friction,
+                self.rolling_friction,
+            )
+        })
+    }
+
     pub(super) fn validate(&self) -> Result<()> {
-        let m = &self.material;
+        for m in self.materials().materials.iter() {
+            Self::validate_material(m)?;
+        }
+        self.validate_rest()
+    }
+
+    fn validate_material(m: &Material) -> Result<()> {
         ensure!(
             m.youngs_modulus > 0.0 && m.youngs_modulus.is_finite(),
             "Young's modulus must be positive, got {}",
@@ -89,6 +113,10 @@ impl NativeDemSettings {
             "density must be positive, got {}",
             m.density
         );
+        Ok(())
+    }
+
+    fn validate_rest(&self) -> Result<()> {
         for (name, v) in [
             ("friction", self.friction),
             ("wall friction", self.wall_friction),

@@ -47,6 +47,9 @@ pub(crate) struct Particles {
     pub sleep_fluid: Vec<Vec3>,
     /// Neighbour-list pairs of the particle at the last build (a changed pair set wakes it).
     pub pairs_at_build: Vec<u32>,
+    /// The blend component (material) of the particle: its index in the contact laws.
+    #[serde(default)]
+    pub component: Vec<u8>,
 }
 
 /// Sleep states: moving; asleep but its pairs not yet evaluated at rest (the next sub-step
@@ -78,9 +81,11 @@ impl Particles {
     }
 
     /// Append one particle at rest force-wise, with no coupling and no history.
-    pub fn push(&mut self, id: u64, x: Vec3, v: Vec3, radius: f64, density: f64) {
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(&mut self, id: u64, x: Vec3, v: Vec3, radius: f64, density: f64, component: u8) {
         let m = crate::physics::sphere_mass(density, radius);
         self.id.push(id);
+        self.component.push(component);
         self.x.push(x);
         self.v.push(v);
         self.omega.push(Vec3::zeros());
@@ -148,6 +153,7 @@ impl Particles {
     pub fn reserve(&mut self, extra: usize) {
         self.id.reserve(extra);
         self.sleep.reserve(extra);
+        self.component.reserve(extra);
         for a in self.vec3_arrays() {
             a.reserve(extra);
         }
@@ -183,6 +189,7 @@ impl Particles {
             r(a, keep);
         }
         r(&mut self.sleep, keep);
+        r(&mut self.component, keep);
         let nw = self.n_walls;
         let mut k = 0;
         for (i, &kp) in keep.iter().enumerate() {
@@ -209,6 +216,7 @@ impl Particles {
             gather(a, &mut s.u32s, order);
         }
         gather(&mut self.sleep, &mut s.u8s, order);
+        gather(&mut self.component, &mut s.u8s, order);
         let nw = self.n_walls;
         s.v3.clear();
         for &o in order {
@@ -248,5 +256,6 @@ impl Particles {
                 + self.pairs_at_build.capacity())
                 * 4
             + self.sleep.capacity()
+            + self.component.capacity()
     }
 }

@@ -84,9 +84,8 @@ impl NativeDem {
             let c = sleep::Contacts {
                 nl: &self.nl,
                 buf: &self.buf,
-                pair_law: &self.pair_law,
+                laws: &self.laws,
                 walls: &self.walls,
-                wall_law: &self.wall_law,
             };
             sl.fall_asleep(&mut self.p, &c, self.settings.gravity, dt * steps as f64);
         }
@@ -160,9 +159,8 @@ impl NativeDem {
             let c = sleep::Contacts {
                 nl: &self.nl,
                 buf: &self.buf,
-                pair_law: &self.pair_law,
+                laws: &self.laws,
                 walls: &self.walls,
-                wall_law: &self.wall_law,
             };
             sl.after_pass(&mut self.p, &c, counted);
         }
@@ -177,8 +175,7 @@ impl NativeDem {
         if let Some(sl) = &mut self.sleep {
             sl.wake_on_build(&mut self.p, &self.nl);
         }
-        self.buf
-            .resize(self.nl.pairs(), self.pair_law.mu_roll > 0.0);
+        self.buf.resize(self.nl.pairs(), self.laws.pair_rolling);
         self.prepare_kick(dt);
         self.times.neighbours_s += t0.elapsed().as_secs_f64();
         Ok(())
@@ -219,9 +216,8 @@ impl NativeDem {
         };
         StepParts {
             ctx: StepCtx {
-                pair_law: &self.pair_law,
+                laws: &self.laws,
                 walls: &self.walls,
-                wall_law: &self.wall_law,
                 dt_shear,
                 kick: &self.kick,
                 dt,
@@ -263,7 +259,7 @@ impl NativeDem {
         let s = self.step_parts(dt_shear, dt);
         let sleeping = s.ctx.sleep.is_some();
         let t0 = Instant::now();
-        contact::pair_pass(s.p, s.nl, s.buf, s.ctx.pair_law, dt_shear, parallel, s.rows);
+        contact::pair_pass(s.p, s.nl, s.buf, s.ctx.laws, dt_shear, parallel, s.rows);
         let t1 = Instant::now();
         integrate::particle_pass(s.p, s.nl, s.buf, &s.ctx, Then::Nothing, parallel, s.rows);
         let t2 = Instant::now();

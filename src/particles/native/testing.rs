@@ -30,6 +30,7 @@ pub(super) fn cluster(skin: f64, n: usize) -> NativeDem {
     let a = 2.0 * r * (1.0 - 1e-4);
     let ps: Vec<NewParticle> = (0..n)
         .map(|k| NewParticle {
+            component: 0,
             id: 100 + k as u64,
             position: Vec3::new(
                 (k % m) as f64 * a,

@@ -52,6 +52,7 @@ impl ParticleSolver for FrozenBed {
     }
     fn state(&self) -> ParticleState<'_> {
         ParticleState {
+            component: &[],
             id: &self.id,
             position: &self.position,
             velocity: &self.velocity,
@@ -148,6 +149,7 @@ pub fn measure(
     let turned: Vec<NewParticle> = bed
         .iter()
         .map(|p| NewParticle {
+            component: 0,
             position: Vec3::new(p.position.z, p.position.y, w - p.position.x),
             ..*p
         })

@@ -75,6 +75,7 @@ pub fn pour(s: &ErgunSettings, backends: &Backends) -> Result<(Vec<NewParticle>,
     let st = dem.state();
     let bed: Vec<NewParticle> = (0..st.len())
         .map(|i| NewParticle {
+            component: 0,
             id: st.id[i],
             position: st.position[i],
             velocity: Vec3::zeros(),

@@ -53,7 +53,7 @@ mod tests;
 mod trace;
 mod wake;
 
-use super::contact::{hertz_contact, ContactLaw, Other, PairBuffer, Walls};
+use super::contact::{hertz_contact, Laws, Other, PairBuffer, Walls};
 use super::neighbours::{NeighbourList, SECOND};
 use super::state::{Particles, AWAKE};
 use crate::physics::contact::pair_effective;
@@ -121,9 +121,8 @@ pub(crate) struct Sleep {
 pub(crate) struct Contacts<'a> {
     pub nl: &'a NeighbourList,
     pub buf: &'a PairBuffer,
-    pub pair_law: &'a ContactLaw,
+    pub laws: &'a Laws,
     pub walls: &'a Walls,
-    pub wall_law: &'a ContactLaw,
 }
 
 /// Every touching contact of particle i as `(force on i, |F_t|, |F_n|, friction coefficient)`,
@@ -140,11 +139,12 @@ pub(crate) fn contacts_of(
     let Contacts {
         nl,
         buf,
-        pair_law,
+        laws,
         walls,
-        wall_law,
     } = *c;
     let (xi, ri, mi) = (p.x[i], p.radius[i], p.mass[i]);
+    let ci = laws.of(&p.component, i);
+    let wall_law = laws.wall(ci);
     let (s, e) = (nl.gather_start[i] as usize, nl.gather_start[i + 1] as usize);
     for &g in &nl.gather[s..e] {
         let k = (g & !SECOND) as usize;
@@ -156,6 +156,7 @@ pub(crate) fn contacts_of(
         let j = partner(nl, g);
         let dn = ri + p.radius[j] - (xi - p.x[j]).norm();
         let (r_eff, m_eff) = pair_effective(ri, p.radius[j], mi, p.mass[j]);
+        let pair_law = laws.pair(ci, &p.component, j);
         let c = pair_law.coefficients(dn.max(0.0), r_eff, m_eff);
         each(force, c.kt * nl.shear[k].norm(), c.kn * dn, pair_law.mu);
     }

@@ -60,6 +60,7 @@ fn pile(sleep: Option<SleepSettings>, mu: f64, n: usize, open_x: bool) -> Native
     let m = 5;
     let ps: Vec<NewParticle> = (0..n)
         .map(|k| NewParticle {
+            component: 0,
             id: k as u64,
             position: Vec3::new(
                 1.2 * R + (k % m) as f64 * a + rng.gen_range(-0.1..0.1) * R,
@@ -308,6 +309,7 @@ fn drop_grain(dem: &mut NativeDem, gap: f64) {
     let st = dem.state();
     let top = st.position.iter().map(|x| x.z).fold(0.0, f64::max);
     dem.insert(&[NewParticle {
+        component: 0,
         id: 999,
         position: Vec3::new(6e-3, 6e-3, top + gap * R),
         velocity: Vec3::new(0.0, 0.0, -0.5),
@@ -369,6 +371,7 @@ fn failure_load(sleep: bool) -> f64 {
     let mut dem = NativeDem::new(s).unwrap();
     let ps: Vec<NewParticle> = (0..25)
         .map(|k| NewParticle {
+            component: 0,
             id: k as u64,
             position: Vec3::new((k % 5) as f64 * 2.0 * R, (k / 5) as f64 * 2.0 * R, R),
             velocity: Vec3::zeros(),
