@@ -192,7 +192,7 @@ fn a_static_pack_stays_asleep_and_its_frozen_forces_equal_recomputed_ones() {
         p,
         nl,
         buf,
-        &dem.pair_law,
+        &dem.laws,
         0.0,
         false,
         super::super::contact::Rows::All,
