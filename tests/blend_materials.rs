@@ -206,3 +206,99 @@ fn each_material_rebounds_from_a_wall_of_its_own_as_hertz_says() {
         }
     }
 }
+
+/// The two-material CI case (cases/wedge-ci-two-materials.toml) through the binary: with
+/// sleeping on, one thread and two (every pass parallel) give the same bytes (time series and
+/// particle VTK files, which carry each particle's `component`; the side view coloured by
+/// component names them); the run stopped at 3 fracture
+/// volumes and resumed on two threads to 6 equals the run to 6 from the start; the seal's
+/// component shares sum to 1.
+#[test]
+fn a_two_material_blend_sleeps_resumes_and_runs_alike_on_any_thread_count() {
+    let case = support::results::case_path("wedge-ci-two-materials.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], out: &std::path::Path| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_fracseal"))
+            .env("FRACSEAL_PARALLEL_MIN", "0")
+            .args(["run", "--quiet", "--set", "particles.sleep=true"])
+            .args(["--set", "particles.sleep_speed=3e-2"])
+            .args(args)
+            .arg("--out")
+            .arg(out)
+            .arg(&case)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (one, two, part) = (
+        dir.path().join("one"),
+        dir.path().join("two"),
+        dir.path().join("part"),
+    );
+    run(
+        &[
+            "--threads",
+            "1",
+            "--set",
+            "output.side_view_colour=component",
+        ],
+        &one,
+    );
+    run(&["--threads", "2"], &two);
+    run(
+        &["--threads", "1", "--set", "time.fracture_volumes=3"],
+        &part,
+    );
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_fracseal"))
+        .env("FRACSEAL_PARALLEL_MIN", "0")
+        .args(["run", "--quiet", "--threads", "2", "--resume"])
+        .arg(&part)
+        .args(["--fracture-volumes", "6"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |d: &std::path::Path, n: &str| std::fs::read(d.join(n)).unwrap();
+    assert!(read(&one, "timeseries.csv") == read(&two, "timeseries.csv"));
+    assert!(
+        read(&one, "timeseries.csv") == read(&part, "timeseries.csv"),
+        "the resumed run differs"
+    );
+    let mut vtk = 0;
+    for e in std::fs::read_dir(one.join("vtk")).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        if name.starts_with("particles_") {
+            let f = format!("vtk/{name}");
+            assert!(read(&one, &f) == read(&two, &f), "{f} differs");
+            vtk += 1;
+        }
+    }
+    assert!(vtk > 3);
+    let last = std::fs::read_to_string(
+        one.join("vtk")
+            .join(format!("particles_{:05}.vtp", vtk - 1)),
+    )
+    .unwrap();
+    assert!(last.contains("Name=\"component\""), "no component array");
+    let view = std::fs::read_to_string(one.join("side-view.svg")).unwrap();
+    assert!(
+        view.contains("calcite") && view.contains("graphite"),
+        "the side view coloured by component names them"
+    );
+    let s: serde_json::Value = serde_json::from_slice(&read(&one, "summary.json")).unwrap();
+    let asleep = s["particle_steps_asleep_fraction"].as_f64().unwrap();
+    let shares = s["seal_component_shares"].as_object().expect("shares");
+    let (calcite, graphite) = (
+        shares["calcite"].as_f64().unwrap(),
+        shares["graphite"].as_f64().unwrap(),
+    );
+    println!(
+        "asleep {:.2} % of the particle-steps; seal {:.3} calcite, {:.3} graphite by volume; sealed {}",
+        100.0 * asleep,
+        calcite,
+        graphite,
+        s["sealed"]
+    );
+    assert!(asleep > 1e-3, "nothing slept");
+    assert!((calcite + graphite - 1.0).abs() < 1e-12);
+    assert_eq!(s["sealed"], serde_json::json!(true));
+}

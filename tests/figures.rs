@@ -241,7 +241,7 @@ fn side_views_text_inside_walls_and_colour_bar() {
             })
             .collect();
         let path = dir.path().join(format!("{name}.svg"));
-        plots::side_views(&path, &views, &fracture, 1.0).unwrap();
+        plots::side_views(&path, &views, &fracture, 1.0, None).unwrap();
         // Speeds up to 1.2 m/s on a 1 m/s inlet: the bar runs to 2 m/s (the next round
         // number above the 99.5th percentile), in m/s, with the inlet marked.
         let svg = check(

@@ -67,7 +67,7 @@ impl BridgeType {
 }
 
 /// The seal at one moment.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SealState {
     /// Immobile particles (inlet channel and fracture).
     pub immobile: usize,
@@ -92,6 +92,9 @@ pub struct SealState {
     /// The mean diameter of the particles that form the particle bridges (each bridge's one
     /// or two), m (None without a bridge).
     pub bridge_diameter: Option<f64>,
+    /// Each blend component's share of the zone's solid volume, by component index (empty
+    /// without a zone).
+    pub zone_component_shares: Vec<f64>,
 }
 
 /// Tracks immobility over time and evaluates the seal each sample.
@@ -121,13 +124,16 @@ pub struct SealingMonitor {
 
 /// What the seal is made of, by size: the summary's `seal_d10_m` ... and
 /// `first_bridge_diameter_m`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct SealSizes {
     /// D10, D50, D90 by volume of the zone's particles at the injection's last sample (None
     /// without a zone there).
     pub zone: Option<[f64; 3]>,
     /// The mean diameter of the particles of the particle bridges at the first sample with one.
     pub first_bridge_diameter: Option<f64>,
+    /// Each component's share of the zone's solid volume at the injection's last sample, by
+    /// component index (empty without a zone there).
+    pub zone_component_shares: Vec<f64>,
     /// Set when the injection ends (a pressure test's samples change nothing here).
     pub frozen: bool,
 }
@@ -168,7 +174,7 @@ impl SealingMonitor {
 
     /// The seal's sizes over the injection's samples.
     pub fn sizes(&self) -> SealSizes {
-        self.sizes
+        self.sizes.clone()
     }
 
     /// Keep the seal's sizes as they are from now on (the injection is over).
@@ -245,6 +251,7 @@ impl SealingMonitor {
             deepest_bridge: None,
             zone_percentiles: None,
             bridge_diameter: None,
+            zone_component_shares: Vec::new(),
         };
         let bridges = self.particle_bridges(p, r_max);
         (state.particle_bridges, state.deepest_bridge) = (bridges.0, bridges.1);
@@ -254,9 +261,19 @@ impl SealingMonitor {
             let xb = (self.x0 + (b + 1) as f64 * self.slice_width).min(self.fracture.length);
             // The zone's particles: their volume (the porosity) and diameters (the sizes).
             let (mut solid, mut in_zone) = (0.0, Vec::new());
+            let mut by_component: Vec<f64> = Vec::new();
             for n in (0..p.len()).filter(|&n| (xa..xb).contains(&p.position[n].x)) {
-                solid += crate::physics::sphere_volume(p.radius[n]);
+                let v = crate::physics::sphere_volume(p.radius[n]);
+                solid += v;
                 in_zone.push(2.0 * p.radius[n]);
+                let c = p.component_of(n) as usize;
+                if by_component.len() <= c {
+                    by_component.resize(c + 1, 0.0);
+                }
+                by_component[c] += v;
+            }
+            if solid > 0.0 {
+                state.zone_component_shares = by_component.iter().map(|v| v / solid).collect();
             }
             state.zone_percentiles =
                 crate::physics::size_distribution::volume_percentiles(&in_zone);
@@ -267,6 +284,9 @@ impl SealingMonitor {
         }
         if !self.sizes.frozen {
             self.sizes.zone = state.zone_percentiles;
+            self.sizes
+                .zone_component_shares
+                .clone_from(&state.zone_component_shares);
             if self.sizes.first_bridge_diameter.is_none() {
                 self.sizes.first_bridge_diameter = state.bridge_diameter;
             }

@@ -20,7 +20,7 @@ pub use read::{plain_io, plain_message, read_case_file, CASE_FILE_MAX_BYTES};
 pub use sections::{
     AutoTag, Coupling, DemStep, External, Fluid, FluidAtParticle, Fracture, Injection, Inlet,
     InletMode, MeshSpec, Output, Particles, PressureTest, SealingCriteria, SizeKind, Time,
-    VoidFractionModel, DEFAULT_RAYLEIGH_FRACTION, MAX_CONCENTRATION,
+    ViewColour, VoidFractionModel, DEFAULT_RAYLEIGH_FRACTION, MAX_CONCENTRATION,
 };
 
 use serde::{Deserialize, Serialize};

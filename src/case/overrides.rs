@@ -190,6 +190,83 @@ pub(super) fn apply(doc: &mut toml_edit::DocumentMut, o: &Override) -> Result<()
     Ok(())
 }
 
+/// The keys a component takes (`[[particles.component]]`).
+pub const COMPONENT_KEYS: &[&str] = &[
+    "volume_fraction",
+    "density",
+    "youngs_modulus",
+    "poisson_ratio",
+    "restitution",
+    "friction",
+    "wall_friction",
+    "rolling_friction",
+    "size_distribution",
+    "diameter",
+    "diameters",
+    "volume_fractions",
+    "d50",
+    "geometric_sd",
+    "d_min",
+    "d_max",
+    "size_factor",
+];
+
+/// Set a key of one component, `particles.component.NAME.KEY` (a sweep varying a
+/// component's D50 or its share): the component of that name in the file's
+/// `[[particles.component]]` tables.
+pub(super) fn apply_component(
+    doc: &mut toml_edit::DocumentMut,
+    o: &Override,
+) -> Result<(), CaseError> {
+    let err = |message: String| CaseError {
+        file: o.origin.clone(),
+        key: o.key.clone(),
+        line: o.line,
+        message,
+    };
+    let rest = &o.key["particles.component.".len()..];
+    let Some((name, key)) = rest.rsplit_once('.') else {
+        return Err(err(
+            "name a component and one of its keys: particles.component.NAME.KEY".into(),
+        ));
+    };
+    if !COMPONENT_KEYS.contains(&key) {
+        return Err(err(format!(
+            "`{key}` is not a key of a component; a component takes: {}",
+            COMPONENT_KEYS.join(", ")
+        )));
+    }
+    let value: toml_edit::Value = o
+        .value
+        .to_string()
+        .parse()
+        .map_err(|e| err(format!("cannot be written as TOML: {e}")))?;
+    let tables = doc
+        .get_mut("particles")
+        .and_then(|p| p.get_mut("component"))
+        .and_then(|c| c.as_array_of_tables_mut());
+    let Some(tables) = tables else {
+        return Err(err(
+            "the case has no [[particles.component]] tables to set a key of".into(),
+        ));
+    };
+    let names: Vec<String> = tables
+        .iter()
+        .filter_map(|t| t.get("name").and_then(|n| n.as_str()).map(String::from))
+        .collect();
+    let Some(t) = tables
+        .iter_mut()
+        .find(|t| t.get("name").and_then(|n| n.as_str()) == Some(name))
+    else {
+        return Err(err(format!(
+            "the case has no component named `{name}`; its components: {}",
+            names.join(", ")
+        )));
+    };
+    t.insert(key, toml_edit::Item::Value(value));
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -35,6 +35,10 @@ impl Case {
             })?;
         let schema = Case::schema();
         for o in overrides {
+            if o.key.starts_with("particles.component.") {
+                overrides::apply_component(&mut doc, o)?;
+                continue;
+            }
             overrides::check_key(&schema, o)?;
             overrides::apply(&mut doc, o)?;
         }

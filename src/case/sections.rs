@@ -24,10 +24,10 @@ pub struct Fracture {
     /// coupler inserts particles, m. Its aperture is the inlet width.
     pub inlet_channel_length: f64,
     /// The walls' Young's modulus, Pa, and Poisson's ratio (unset: the particles' own,
-    /// `particles.youngs_modulus` and `particles.poisson_ratio`).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// `particles.youngs_modulus` and `particles.poisson_ratio`). TOML leaves an unset one
+    /// out (no `skip_serializing_if`: the sealing monitor's checkpoint holds the fracture in
+    /// bincode, which needs every field written).
     pub wall_youngs_modulus: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub wall_poisson_ratio: Option<f64>,
 }
 
@@ -882,6 +882,25 @@ pub struct Output {
     /// Wall-clock seconds between checkpoints of a run (`run --resume` continues from the
     /// last); 0 = only when stopped by a signal. It changes no result.
     pub checkpoint_interval: f64,
+    /// What colours the particles of side-view.svg: `speed` (the paper's figures) or
+    /// `component` (a blend's components, one colour each). Written only when not `speed`.
+    #[serde(skip_serializing_if = "ViewColour::is_speed")]
+    pub side_view_colour: ViewColour,
+}
+
+/// The colour of the side view's particles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ViewColour {
+    #[default]
+    Speed,
+    Component,
+}
+
+impl ViewColour {
+    pub fn is_speed(&self) -> bool {
+        *self == ViewColour::Speed
+    }
 }
 
 impl Default for Output {
@@ -892,6 +911,7 @@ impl Default for Output {
             side_views: 4,
             field_interval: 0.01,
             checkpoint_interval: 600.0,
+            side_view_colour: ViewColour::Speed,
         }
     }
 }

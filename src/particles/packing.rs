@@ -156,14 +156,27 @@ pub fn random_box_packing(
     n: usize,
     seed: u64,
 ) -> Result<Vec<NewParticle>> {
-    ensure!(radius > 0.0, "radius must be positive, got {radius}");
-    let d = 2.0 * radius;
-    let clear = radius * (1.0 + 1e-3);
+    random_box_packing_of(size, &vec![radius; n], seed)
+}
+
+/// [`random_box_packing`] of spheres of the given radii, placed in the order given (the
+/// largest first packs best), ids 1..=n. For equal radii it draws what
+/// [`random_box_packing`] always drew.
+pub fn random_box_packing_of(size: Vec3, radii: &[f64], seed: u64) -> Result<Vec<NewParticle>> {
+    let n = radii.len();
+    let r_max = radii.iter().copied().fold(0.0, f64::max);
     ensure!(
-        size.iter().all(|&s| s > 2.0 * clear),
+        radii.iter().all(|r| *r > 0.0 && r.is_finite()),
+        "radius must be positive, got {:?}",
+        radii.iter().find(|r| !(**r > 0.0 && r.is_finite()))
+    );
+    // Grid cells of the largest diameter: a sphere's partners lie in the 27 around it.
+    let d = 2.0 * r_max;
+    let clear_of = |r: f64| r * (1.0 + 1e-3);
+    ensure!(
+        size.iter().all(|&s| s > 2.0 * clear_of(r_max)),
         "spheres of diameter {d} m do not fit a box of {size:?} m"
     );
-    let min_d2 = (2.0 * clear) * (2.0 * clear);
     let dims = size.map(|s| (s / d).ceil().max(1.0) as usize);
     let cell = |p: &Vec3| -> [usize; 3] {
         [0, 1, 2].map(|a| ((p[a] / d).max(0.0) as usize).min(dims[a] - 1))
@@ -175,12 +188,16 @@ pub fn random_box_packing(
     let mut attempts = 0u64;
     while placed.len() < n {
         attempts += 1;
+        let (r, clear) = (radii[placed.len()], clear_of(radii[placed.len()]));
         if attempts > max_attempts {
+            let volume: f64 = radii[..placed.len()]
+                .iter()
+                .map(|r| crate::physics::sphere_volume(*r))
+                .sum();
             bail!(
-                "only {} of {n} spheres of radius {radius} m fit the box {size:?} m by random sequential addition (volume fraction {:.3}): make the box larger",
+                "only {} of {n} spheres of radius {r} m fit the box {size:?} m by random sequential addition (volume fraction {:.3}): make the box larger",
                 placed.len(),
-                placed.len() as f64 * crate::physics::sphere_volume(radius)
-                    / (size.x * size.y * size.z)
+                volume / (size.x * size.y * size.z)
             );
         }
         let p = Vec3::new(
@@ -194,7 +211,9 @@ pub fn random_box_packing(
             for yy in c[1].saturating_sub(1)..(c[1] + 2).min(dims[1]) {
                 for xx in c[0].saturating_sub(1)..(c[0] + 2).min(dims[0]) {
                     for &k in &grid[xx + dims[0] * (yy + dims[1] * zz)] {
-                        if (placed[k as usize] - p).norm_squared() < min_d2 {
+                        // clear + clear is exactly 2 clear: equal radii test as they did.
+                        let reach = clear + clear_of(radii[k as usize]);
+                        if (placed[k as usize] - p).norm_squared() < reach * reach {
                             free = false;
                             break 'search;
                         }
@@ -207,7 +226,7 @@ pub fn random_box_packing(
             placed.push(p);
         }
     }
-    Ok(at_rest(placed, radius))
+    Ok(at_rest_sized(placed, radii))
 }
 
 /// Volume fraction of spheres of `radius` in the wedge below the top of the packing.
@@ -225,10 +244,17 @@ pub fn packing_fraction(f: &Fracture, particles: &[NewParticle]) -> f64 {
 
 /// Spheres at rest at `positions`, numbered from 1.
 fn at_rest(positions: Vec<Vec3>, radius: f64) -> Vec<NewParticle> {
+    let radii = vec![radius; positions.len()];
+    at_rest_sized(positions, &radii)
+}
+
+/// Spheres at `positions` with the given radii, at rest, ids 1..=n.
+fn at_rest_sized(positions: Vec<Vec3>, radii: &[f64]) -> Vec<NewParticle> {
     positions
         .into_iter()
+        .zip(radii)
         .enumerate()
-        .map(|(k, p)| NewParticle {
+        .map(|(k, (p, &radius))| NewParticle {
             component: 0,
             id: k as u64 + 1,
             position: p,

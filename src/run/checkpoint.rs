@@ -49,7 +49,10 @@ const OLD: &str = "checkpoint.old";
 /// coupler.bin, and the pressure test's state in run.bin.
 /// 6: a blend's insertion (its size distribution, the queued particle's radius, the created
 /// diameters) in coupler.bin, the seal's sizes in the sealing monitor (run.bin).
-pub const FORMAT: u32 = 6;
+/// 7: blends of several materials: each particle's component (the native DEM's and
+/// LIGGGHTS's states, the queued particle's in coupler.bin), the walls' material in the
+/// monitor's fracture and the seal's component shares (run.bin).
+pub const FORMAT: u32 = 7;
 
 /// One file of a checkpoint as its manifest lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

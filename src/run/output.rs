@@ -121,6 +121,7 @@ impl Observer for Output {
                             radius: p.radius[n],
                             speed: v.norm(),
                             immobile: s.immobile[n],
+                            component: p.component_of(n),
                         }
                     })
                     .collect(),

@@ -317,6 +317,10 @@ impl ResultsFolder {
             Array::Scalars("radius", p.radius.to_vec()),
             Array::Scalars("diameter", p.radius.iter().map(|r| 2.0 * r).collect()),
             Array::Ids("id", p.id),
+            Array::Scalars(
+                "component",
+                (0..p.len()).map(|i| f64::from(p.component_of(i))).collect(),
+            ),
             Array::Scalars("immobile", p.id.iter().map(flag).collect()),
             Array::Scalars(
                 "coordination",
@@ -473,6 +477,9 @@ impl ResultsFolder {
                 &self.side_views,
                 &case.fracture,
                 crate::case::expected_inlet_velocity(case),
+                (case.output.side_view_colour == crate::case::ViewColour::Component)
+                    .then(|| case.particles.component_names())
+                    .as_deref(),
             )?;
         }
         let (status, reason) = match status {

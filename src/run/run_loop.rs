@@ -262,6 +262,13 @@ impl Run<'_> {
             sizes: super::summary::SizeReport::new(
                 coupler.insertion.injected_percentiles(),
                 self.monitor.sizes(),
+                &coupler
+                    .case()
+                    .particles
+                    .components
+                    .iter()
+                    .map(|c| c.name.clone())
+                    .collect::<Vec<_>>(),
             ),
         };
         if let Some(test) = &self.test {

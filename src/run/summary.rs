@@ -146,7 +146,7 @@ pub struct RunEnd {
 
 /// The sizes of what was injected and of what stopped (docs/outputs.md): D10, D50 and D90
 /// by volume, m; null where there is none (no particle injected, no sealing zone, no bridge).
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct SizeReport {
     pub injected_d10_m: Option<f64>,
     pub injected_d50_m: Option<f64>,
@@ -155,13 +155,31 @@ pub struct SizeReport {
     pub seal_d50_m: Option<f64>,
     pub seal_d90_m: Option<f64>,
     pub first_bridge_diameter_m: Option<f64>,
+    /// A blend of several components: each one's share of the sealing zone's solid volume
+    /// at the injection's end, by name (absent for one material; null without a zone).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seal_component_shares: Option<Option<std::collections::BTreeMap<String, f64>>>,
 }
 
 impl SizeReport {
+    /// `components`: the blend's component names (empty for one material).
     pub fn new(
         injected: Option<[f64; 3]>,
         seal: crate::analysis::sealing::SealSizes,
+        components: &[String],
     ) -> SizeReport {
+        let shares = (!components.is_empty()).then(|| {
+            (!seal.zone_component_shares.is_empty()).then(|| {
+                components
+                    .iter()
+                    .enumerate()
+                    .map(|(k, name)| {
+                        let share = seal.zone_component_shares.get(k).copied().unwrap_or(0.0);
+                        (name.clone(), share)
+                    })
+                    .collect()
+            })
+        });
         SizeReport {
             injected_d10_m: injected.map(|d| d[0]),
             injected_d50_m: injected.map(|d| d[1]),
@@ -170,6 +188,7 @@ impl SizeReport {
             seal_d50_m: seal.zone.map(|d| d[1]),
             seal_d90_m: seal.zone.map(|d| d[2]),
             first_bridge_diameter_m: seal.first_bridge_diameter,
+            seal_component_shares: shares,
         }
     }
 }
@@ -271,6 +290,7 @@ mod tests {
             sizes: SizeReport::new(
                 Some([0.1e-3, 0.2e-3, 0.3e-3]),
                 crate::analysis::sealing::SealSizes::default(),
+                &[],
             ),
         };
         let e = serde_json::to_value(&end).unwrap();

@@ -19,6 +19,9 @@ pub struct ViewParticle {
     pub radius: f64,
     pub speed: f64,
     pub immobile: bool,
+    /// Its blend component (0 for one material).
+    #[serde(default)]
+    pub component: u8,
 }
 
 /// The particles at one moment, drawn from the side (x-z) and from above (x-y).
@@ -35,10 +38,19 @@ pub struct SideView {
 /// than 60 px, with a 1 mm scale bar in each direction). Colour: speed in m/s over the
 /// views' own range ([`speed_range`]), the inlet velocity `v_ref` marked on the bar;
 /// immobile particles grey.
-pub fn side_views(path: &Path, views: &[SideView], fracture: &Fracture, v_ref: f64) -> Result<()> {
+///
+/// With `components` (a blend's component names) the particles are coloured by component
+/// instead, one colour each from the style's palette, named in the bar's place.
+pub fn side_views(
+    path: &Path,
+    views: &[SideView],
+    fracture: &Fracture,
+    v_ref: f64,
+    components: Option<&[String]>,
+) -> Result<()> {
     // Drawn in memory and written whole (a full disk leaves the old figure, not a torn one).
     let mut svg = String::new();
-    draw_side_views(&mut svg, views, fracture, v_ref)?;
+    draw_side_views(&mut svg, views, fracture, v_ref, components)?;
     crate::io::write_atomic(path, svg.as_bytes())
 }
 
@@ -47,6 +59,7 @@ fn draw_side_views(
     views: &[SideView],
     fracture: &Fracture,
     v_ref: f64,
+    components: Option<&[String]>,
 ) -> Result<()> {
     let shape = Shape::Wedge {
         length: fracture.length,
@@ -73,7 +86,10 @@ fn draw_side_views(
     root.fill(&WHITE).map_err(err)?;
     let (left, bar) = root.split_horizontally(chart_w);
     let (top, clipped) = speed_range(views, v_ref);
-    style::speed_colour_bar(&bar.margin(20, 0, 0, 0), top, v_ref, clipped)?;
+    match components {
+        None => style::speed_colour_bar(&bar.margin(20, 0, 0, 0), top, v_ref, clipped)?,
+        Some(names) => component_legend(&bar.margin(20, 0, 0, 0), names)?,
+    }
     let z_mm = fracture.height * 1e3;
     for (k, v) in views.iter().enumerate() {
         let area = left.margin(k as u32 * view_h, 0, 0, 0);
@@ -117,7 +133,7 @@ fn draw_side_views(
         sorted.sort_by_key(|p| p.immobile);
         chart
             .draw_series(sorted.iter().map(|p| {
-                let c = particle_colour(p, top);
+                let c = particle_colour(p, top, components.is_some());
                 let r_px = (p.radius * 1e3 * px_mm).round().max(1.0) as i32;
                 Circle::new((p.x * 1e3, p.z * 1e3), r_px, c.filled())
             }))
@@ -169,7 +185,7 @@ fn draw_side_views(
         }
         chart
             .draw_series(sorted.iter().map(|p| {
-                let c = particle_colour(p, top);
+                let c = particle_colour(p, top, components.is_some());
                 let pts: Vec<(f64, f64)> = (0..10)
                     .map(|i| {
                         let a = std::f64::consts::TAU * i as f64 / 10.0;
@@ -210,8 +226,34 @@ fn draw_side_views(
     root.present().map_err(err)
 }
 
-fn particle_colour(p: &ViewParticle, top: f64) -> RGBColor {
-    if p.immobile {
+/// The colour of blend component `k`.
+fn component_colour(k: u8) -> RGBColor {
+    style::PALETTE[k as usize % style::PALETTE.len()]
+}
+
+/// The components' names beside their colours, in the speed bar's place.
+fn component_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    names: &[String],
+) -> Result<()> {
+    for (k, name) in names.iter().enumerate() {
+        let y = 10 + 22 * k as i32;
+        area.draw(&Circle::new((12, y), 6, component_colour(k as u8).filled()))
+            .map_err(err)?;
+        area.draw(&Text::new(
+            name.clone(),
+            (24, y - 7),
+            font(style::TICK_SIZE),
+        ))
+        .map_err(err)?;
+    }
+    Ok(())
+}
+
+fn particle_colour(p: &ViewParticle, top: f64, by_component: bool) -> RGBColor {
+    if by_component {
+        component_colour(p.component)
+    } else if p.immobile {
         style::IMMOBILE
     } else {
         style::speed_colour(p.speed / top)

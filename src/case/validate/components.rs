@@ -208,3 +208,116 @@ pub(super) fn components(case: &Case, ck: &Checker) -> Check {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::case::{Case, Override};
+
+    const BLEND: &str = r#"
+[[particles.component]]
+name = "calcite"
+volume_fraction = 0.6
+diameter = 0.4e-3
+friction = 0.6
+
+[[particles.component]]
+name = "graphite"
+volume_fraction = 0.4
+diameter = 0.25e-3
+youngs_modulus = 10e9
+friction = 0.2
+"#;
+
+    fn refused(text: &str, key: &str) -> String {
+        let e = Case::from_toml(text, "t").expect_err(text);
+        assert_eq!(e.key, key, "{e}");
+        e.to_string()
+    }
+
+    #[test]
+    fn a_blend_reads_with_its_pairs_by_the_mixing_rule() {
+        let case = Case::from_toml(BLEND, "t").unwrap();
+        let t = case.materials();
+        assert_eq!(t.len(), 2);
+        // Listed nothing: the mean of the two frictions; each with itself its own.
+        assert!((t.pair(0, 1).friction - 0.4).abs() < 1e-15);
+        assert_eq!(t.pair(1, 1).friction, 0.2);
+        // Keys left out are [particles]' own (E 70 GPa for calcite), the walls too.
+        assert_eq!(t.materials[0].youngs_modulus, 70e9);
+        assert_eq!(t.materials[1].youngs_modulus, 10e9);
+        assert_eq!(t.wall.youngs_modulus, 70e9);
+        assert_eq!(t.wall_pairs[1].friction, 0.6, "particles.wall_friction");
+        let listed = format!(
+            "{BLEND}\n[[particles.pair]]\ncomponents = [\"graphite\", \"calcite\"]\nfriction = 0.1\n[[particles.pair]]\ncomponents = [\"graphite\", \"wall\"]\nrestitution = 0.2\n"
+        );
+        let t = Case::from_toml(&listed, "t").unwrap().materials();
+        assert_eq!((t.pair(0, 1).friction, t.pair(1, 0).friction), (0.1, 0.1));
+        assert_eq!(t.wall_pairs[1].restitution, 0.2);
+        // The step: the finer, softer component's limits.
+        let d = Case::from_toml(BLEND, "t").unwrap().derived();
+        let one = Case::from_toml("[particles]\ndiameter = 0.4e-3\n", "t")
+            .unwrap()
+            .derived();
+        assert!(d.rayleigh_time_s < one.rayleigh_time_s);
+        // The resolved case reads back to the same case.
+        let c = Case::from_toml(&listed, "t").unwrap();
+        assert_eq!(Case::from_toml(&c.to_toml(), "t").unwrap(), c);
+    }
+
+    #[test]
+    fn blend_mistakes_are_refused_by_key() {
+        let e = refused(
+            &BLEND.replace("volume_fraction = 0.4", "volume_fraction = 0.3"),
+            "particles.component",
+        );
+        assert!(e.contains("sum to 0.9"), "{e}");
+        refused(
+            &BLEND.replace("name = \"graphite\"", "name = \"calcite\""),
+            "particles.component.calcite",
+        );
+        refused(
+            &BLEND.replace("name = \"graphite\"", "name = \"wall\""),
+            "particles.component[1].name",
+        );
+        let e = refused(
+            &BLEND.replace("friction = 0.2", "friction = 7.0"),
+            "particles.component.graphite.friction",
+        );
+        assert!(e.contains("friction coefficient"), "{e}");
+        refused(
+            &BLEND.replace("diameter = 0.25e-3", "d50 = 0.25e-3"),
+            "particles.component.graphite.d50",
+        );
+        refused(
+            &format!("{BLEND}\n[[particles.pair]]\ncomponents = [\"graphite\", \"nutshell\"]\n"),
+            "particles.pair[0].components",
+        );
+        refused(
+            "[[particles.pair]]\ncomponents = [\"a\", \"b\"]\n",
+            "particles.pair",
+        );
+        refused(
+            "[fracture]\nwall_poisson_ratio = 0.7\n",
+            "fracture.wall_poisson_ratio",
+        );
+        // Too large to fit: named by the components' key.
+        refused(
+            &BLEND.replace("diameter = 0.4e-3", "diameter = 2e-3"),
+            "particles.component",
+        );
+    }
+
+    #[test]
+    fn a_component_key_is_set_by_name() {
+        let set = |s: &str| -> Result<Case, crate::case::CaseError> {
+            let o: Override = s.parse().unwrap();
+            Case::from_toml_with(BLEND, "t", &[o])
+        };
+        let c = set("particles.component.graphite.diameter=0.3e-3").unwrap();
+        assert_eq!(c.particles.components[1].diameter, Some(0.3e-3));
+        let e = set("particles.component.nutshell.diameter=0.3e-3").unwrap_err();
+        assert!(e.message.contains("calcite, graphite"), "{e}");
+        let e = set("particles.component.graphite.diametre=0.3e-3").unwrap_err();
+        assert!(e.message.contains("not a key of a component"), "{e}");
+    }
+}

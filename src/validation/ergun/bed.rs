@@ -110,15 +110,52 @@ fn column_drops(m: &Mesh, pressure: &[f64], first: usize, h: f64) -> Vec<f64> {
 
 /// The drag law's pressure gradient for the columns of a measured eps field at superficial
 /// velocity `u` (module docs: parallel cells under one gradient per column).
-fn implied_column_gradient(s: &ErgunSettings, eps: &[f64], u: f64) -> f64 {
+///
+/// A cell of a two-size bed holding the share `fines[c]` of its solid volume in fines has the
+/// gradient of each size's bed at its eps weighted by their shares: with per-particle drag
+/// (model A) the force per unit volume is the sum over sizes of n_k F_k, n_k = phi_k (1 - eps)
+/// / V_k, each size at its own Re_p.
+fn implied_column_gradient(s: &ErgunSettings, eps: &[f64], fines: &[f64], u: f64) -> f64 {
     let (d, rho, mu) = (s.diameter, s.fluid_density, s.viscosity);
+    let cell_gradient = |c: usize, x: f64| match s.fines {
+        None => s.drag_law.bed_gradient(d, eps[c], rho, mu, x),
+        Some(f) => {
+            (1.0 - fines[c]) * s.drag_law.bed_gradient(d, eps[c], rho, mu, x)
+                + fines[c] * s.drag_law.bed_gradient(f.diameter, eps[c], rho, mu, x)
+        }
+    };
     let mean_u = |gr: f64| {
-        eps.iter()
-            .map(|&e| invert(|x| s.drag_law.bed_gradient(d, e, rho, mu, x), gr, u))
+        (0..eps.len())
+            .map(|c| invert(|x| cell_gradient(c, x), gr, u))
             .sum::<f64>()
             / eps.len() as f64
     };
     invert(mean_u, u, s.drag_law.bed_gradient(d, 0.4, rho, mu, u))
+}
+
+/// Each cell's share of its solid volume in fines (spheres of `fines_radius`), by the cell
+/// of each sphere's centre; zeros for a one-size bed, and for a cell without spheres.
+fn fines_by_cell(m: &Mesh, bed: &[NewParticle], fines_radius: Option<f64>) -> Vec<f64> {
+    let mut fines = vec![0.0; m.n_cells()];
+    let Some(rf) = fines_radius else {
+        return fines;
+    };
+    let mut total = vec![0.0; m.n_cells()];
+    for p in bed {
+        if let Some(c) = m.locate(&p.position) {
+            let v = p.radius.powi(3);
+            total[c] += v;
+            if p.radius == rf {
+                fines[c] += v;
+            }
+        }
+    }
+    for (f, t) in fines.iter_mut().zip(&total) {
+        if *t > 0.0 {
+            *f /= t;
+        }
+    }
+    fines
 }
 
 /// Fluid through a settled bed (floor at z = 0) at every velocity of `s` (module docs).
@@ -214,26 +251,28 @@ pub fn measure(
         let st = cp.state();
         let m = st.mesh;
         let eps = &st.fields.void_fraction;
+        let fines_share = fines_by_cell(m, &turned, s.fines.map(|f| 0.5 * f.diameter));
         let drops = column_drops(m, st.pressure, first, h);
         columns = (first..nx)
             .zip(&drops)
             .map(|(i, &sim)| {
-                let cells: Vec<f64> = (0..m.nz)
+                let ids: Vec<usize> = (0..m.nz)
                     .flat_map(|k| (0..m.ny).map(move |j| m.cell(i, j, k)))
-                    .map(|c| eps[c])
                     .collect();
+                let cells: Vec<f64> = ids.iter().map(|&c| eps[c]).collect();
+                let fines: Vec<f64> = ids.iter().map(|&c| fines_share[c]).collect();
                 ColumnRecord {
                     x: origin.x + (i as f64 + 0.5) * h,
                     eps: cells.iter().sum::<f64>() / cells.len() as f64,
                     simulated: sim,
-                    implied: implied_column_gradient(s, &cells, u),
+                    implied: implied_column_gradient(s, &cells, &fines, u),
                     cell_superficial: column_mean(m, i, |c| eps[c] * st.velocity[c].x) / u,
                 }
             })
             .collect();
         mean_eps = columns.iter().map(|c| c.eps).sum::<f64>() / n_measured as f64;
         let implied = columns.iter().map(|c| c.implied).sum::<f64>() / n_measured as f64;
-        let ergun = ergun_dp_dl(u, mean_eps, d, rho, mu);
+        let ergun = ergun_dp_dl(u, mean_eps, s.sauter_diameter(), rho, mu);
         points.push(ErgunPoint {
             superficial_velocity: u,
             reynolds: rho * u * d / mu,
@@ -252,6 +291,8 @@ pub fn measure(
         diameter: d,
         fluid_density: rho,
         viscosity: mu,
+        sauter_diameter: s.sauter_diameter(),
+        fines_fraction: s.fines.map_or(0.0, |f| f.volume_fraction),
         mean_eps,
         measured_length,
         pour_seconds,

@@ -62,7 +62,6 @@ use crate::coupling::Coupler;
 use crate::fluid::FluidProperties;
 use crate::fluid::FluidSolver;
 use crate::geometry::Mesh;
-use crate::particles::packing::random_box_packing;
 use crate::particles::{CouplingForces, NewParticle, ParticleSolver, ParticleState};
 use crate::physics::drag::DragLaw;
 use crate::physics::reference::ergun_dp_dl;
@@ -103,6 +102,50 @@ pub struct ErgunSettings {
     pub velocities: Vec<f64>,
     pub drag_law: DragLaw,
     pub seed: u64,
+    /// A second, smaller size in the bed (a blend of two sizes); None: one size.
+    pub fines: Option<Fines>,
+}
+
+/// The second size of a two-size bed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Fines {
+    /// Its diameter, m.
+    pub diameter: f64,
+    /// Its share of the solid volume.
+    pub volume_fraction: f64,
+}
+
+impl ErgunSettings {
+    /// The Sauter mean diameter d32 of the bed, m (Ergun's diameter of a mixture): the
+    /// diameter of a one-size bed.
+    pub fn sauter_diameter(&self) -> f64 {
+        match self.fines {
+            None => self.diameter,
+            Some(f) => {
+                1.0 / ((1.0 - f.volume_fraction) / self.diameter + f.volume_fraction / f.diameter)
+            }
+        }
+    }
+
+    /// The radii of the bed's spheres, the coarse first: `particles` in all, split by count so
+    /// that the fines hold their share of the volume (n_f / n_c = phi / (1 - phi) (d / d_f)^3).
+    pub fn radii(&self) -> Vec<f64> {
+        let r = 0.5 * self.diameter;
+        match self.fines {
+            None => vec![r; self.particles],
+            Some(f) => {
+                let per = |phi: f64, d: f64| phi / d.powi(3);
+                let (wc, wf) = (
+                    per(1.0 - f.volume_fraction, self.diameter),
+                    per(f.volume_fraction, f.diameter),
+                );
+                let n_f = (self.particles as f64 * wf / (wc + wf)).round() as usize;
+                let mut radii = vec![r; self.particles - n_f];
+                radii.extend(std::iter::repeat_n(0.5 * f.diameter, n_f));
+                radii
+            }
+        }
+    }
 }
 
 impl Default for ErgunSettings {
@@ -125,6 +168,7 @@ impl Default for ErgunSettings {
             velocities: vec![1e-3, 2e-3, 3.5e-3, 5e-3],
             drag_law: DragLaw::DiFelice,
             seed: 1,
+            fines: None,
         }
     }
 }
@@ -142,7 +186,7 @@ pub struct ErgunPoint {
     /// Gidaspow bed); the JSON key stays `di_felice_implied` so that results files compare.
     #[serde(rename = "di_felice_implied")]
     pub law_implied: f64,
-    /// Ergun at the mean eps, Pa/m.
+    /// Ergun at the mean eps (and the Sauter mean diameter of a two-size bed), Pa/m.
     pub ergun: f64,
     pub error_implied: f64,
     pub error_ergun: f64,
@@ -174,6 +218,10 @@ pub struct ErgunResult {
     pub diameter: f64,
     pub fluid_density: f64,
     pub viscosity: f64,
+    /// The Sauter mean diameter d32 (the diameter for a one-size bed), m: Ergun's.
+    pub sauter_diameter: f64,
+    /// The fines' share of the solid volume (0 for one size).
+    pub fines_fraction: f64,
     /// Mean eps of the measured columns.
     pub mean_eps: f64,
     /// Length over which dp/L is measured, m.
@@ -190,7 +238,7 @@ impl ErgunResult {
         ergun_dp_dl(
             u,
             self.mean_eps,
-            self.diameter,
+            self.sauter_diameter,
             self.fluid_density,
             self.viscosity,
         )
@@ -203,6 +251,12 @@ pub(super) fn base_case(s: &ErgunSettings) -> Case {
         ..Case::default()
     };
     case.particles.diameter = s.diameter;
+    if let Some(f) = s.fines {
+        // The fines set the DEM step.
+        case.particles.size_distribution = crate::case::SizeKind::Discrete;
+        case.particles.diameters = vec![f.diameter, s.diameter];
+        case.particles.volume_fractions = vec![f.volume_fraction, 1.0 - f.volume_fraction];
+    }
     case.particles.density = s.particle_density;
     case.particles.youngs_modulus = s.youngs_modulus;
     case.particles.friction = s.friction;

@@ -31,10 +31,19 @@ pub fn pour(s: &ErgunSettings, backends: &Backends) -> Result<(Vec<NewParticle>,
     let r = 0.5 * d;
     let w = s.width_d * d;
     ensure!(s.width_d >= 2.0, "the duct is too narrow for the spheres");
-    let v_p = crate::physics::sphere_volume(r);
-    let height = s.particles as f64 * v_p / (START_FRACTION * w * w) + d;
-    let start = random_box_packing(Vec3::new(w, w, height), r, s.particles, s.seed)
-        .context("placing the loose random start of the bed")?;
+    let radii = s.radii();
+    // The solid volume (for one size as it always was computed: n v_p).
+    let v: f64 = match s.fines {
+        None => s.particles as f64 * crate::physics::sphere_volume(r),
+        Some(_) => radii
+            .iter()
+            .map(|r| crate::physics::sphere_volume(*r))
+            .sum(),
+    };
+    let height = v / (START_FRACTION * w * w) + d;
+    let start =
+        crate::particles::packing::random_box_packing_of(Vec3::new(w, w, height), &radii, s.seed)
+            .context("placing the loose random start of the bed")?;
     let mut case = base_case(s);
     case.fluid.gravity = s.pour_gravity_g * 9.81;
     case.particles.restitution = s.pour_restitution;

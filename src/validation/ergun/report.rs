@@ -4,11 +4,20 @@ use super::*;
 
 /// The table as text.
 pub fn table(r: &ErgunResult) -> String {
+    let sizes = if r.fines_fraction > 0.0 {
+        format!(
+            "{:.1} mm with {:.0} % of the solid volume in fines (Ergun at the Sauter d32 {:.3} mm)",
+            r.diameter * 1e3,
+            100.0 * r.fines_fraction,
+            r.sauter_diameter * 1e3
+        )
+    } else {
+        format!("{:.1} mm", r.diameter * 1e3)
+    };
     let mut t = format!(
-        "Packed bed ({:?} drag): {} spheres of {:.1} mm, mean eps {:.4} over {} columns ({:.1} mm), mu {} Pa s\n",
+        "Packed bed ({:?} drag): {} spheres of {sizes}, mean eps {:.4} over {} columns ({:.1} mm), mu {} Pa s\n",
         r.drag_law,
         r.particles,
-        r.diameter * 1e3,
         r.mean_eps,
         r.columns.len(),
         r.measured_length * 1e3,
