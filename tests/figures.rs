@@ -235,6 +235,7 @@ fn side_views_text_inside_walls_and_colour_bar() {
                             radius: 0.165e-3,
                             speed: s * 1.2,
                             immobile: i % 3 == k,
+                            component: (i % 2) as u8,
                         }
                     })
                     .collect(),
@@ -349,6 +350,8 @@ fn validation_figures_text_inside_with_error_panel_and_definitions() {
         diameter: 1e-3,
         fluid_density: 1000.0,
         viscosity: 1e-3,
+        sauter_diameter: 1e-3,
+        fines_fraction: 0.0,
         mean_eps: 0.4,
         measured_length: 0.01,
         pour_seconds: 1.0,

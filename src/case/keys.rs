@@ -306,10 +306,20 @@ mod tests {
 
     #[test]
     fn every_key_a_case_writes_is_defined_once() {
-        let written: Vec<String> = written_keys(&Case::default())
+        // The default case, and a case with the keys a default case leaves out (a blend's
+        // components and pairs, the walls' material, a side view by component).
+        let full = Case::from_toml(
+            "[fracture]\nwall_youngs_modulus = 3e10\nwall_poisson_ratio = 0.25\n[output]\nside_view_colour = \"component\"\n[[particles.component]]\nname = \"a\"\nvolume_fraction = 1.0\n[[particles.pair]]\ncomponents = [\"a\", \"wall\"]\nfriction = 0.3\n",
+            "t",
+        )
+        .unwrap();
+        let mut written: Vec<String> = written_keys(&Case::default())
             .into_iter()
+            .chain(written_keys(&full))
             .map(|(k, _)| k)
             .collect();
+        written.sort();
+        written.dedup();
         let defined: Vec<&str> = CASE_KEYS.iter().map(|k| k.name).collect();
         let mut a = written.clone();
         a.sort();

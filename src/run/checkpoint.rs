@@ -503,7 +503,7 @@ mod tests {
         let bytes = std::fs::read(dir.path().join("run.bin")).unwrap();
         assert_eq!(
             (FORMAT, bytes.len()),
-            (6, 15865),
+            (7, 15875),
             "run.bin's layout changed: bump checkpoint::FORMAT and record its new length here"
         );
         let back = loop_state(dir.path()).unwrap();

@@ -151,7 +151,7 @@ pub(super) fn components(case: &Case, ck: &Checker) -> Check {
         return Err(ck.error(
             "particles.component",
             format!(
-                "the components' volume_fraction values sum to {total}; they must sum to 1 (each is its share of the solid volume)"
+                "the components' volume_fraction values sum to {total:.6}; they must sum to 1 (each is its share of the solid volume)"
             ),
         ));
     }
@@ -253,12 +253,15 @@ friction = 0.2
         let t = Case::from_toml(&listed, "t").unwrap().materials();
         assert_eq!((t.pair(0, 1).friction, t.pair(1, 0).friction), (0.1, 0.1));
         assert_eq!(t.wall_pairs[1].restitution, 0.2);
-        // The step: the finer, softer component's limits.
+        // The step limits: the shortest of each component's alone.
         let d = Case::from_toml(BLEND, "t").unwrap().derived();
-        let one = Case::from_toml("[particles]\ndiameter = 0.4e-3\n", "t")
-            .unwrap()
-            .derived();
-        assert!(d.rayleigh_time_s < one.rayleigh_time_s);
+        let alone = |text: &str| Case::from_toml(text, "t").unwrap().derived();
+        let (a, b) = (
+            alone("[particles]\ndiameter = 0.4e-3\n"),
+            alone("[particles]\ndiameter = 0.25e-3\nyoungs_modulus = 10e9\n"),
+        );
+        assert_eq!(d.rayleigh_time_s, a.rayleigh_time_s.min(b.rayleigh_time_s));
+        assert_eq!(d.dem_step_s, a.dem_step_s.min(b.dem_step_s));
         // The resolved case reads back to the same case.
         let c = Case::from_toml(&listed, "t").unwrap();
         assert_eq!(Case::from_toml(&c.to_toml(), "t").unwrap(), c);
@@ -270,7 +273,7 @@ friction = 0.2
             &BLEND.replace("volume_fraction = 0.4", "volume_fraction = 0.3"),
             "particles.component",
         );
-        assert!(e.contains("sum to 0.9"), "{e}");
+        assert!(e.contains("sum to 0.900000"), "{e}");
         refused(
             &BLEND.replace("name = \"graphite\"", "name = \"calcite\""),
             "particles.component.calcite",

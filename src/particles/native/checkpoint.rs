@@ -121,7 +121,7 @@ mod tests {
         let layout = (crate::run::checkpoint::FORMAT, bytes.len());
         assert_eq!(
             layout,
-            (6, 1594),
+            (7, 1605),
             "the native DEM's checkpoint layout changed: bump checkpoint::FORMAT and record its new length here"
         );
         let mut back = NativeDem::new(dem.settings.clone()).unwrap();

@@ -311,9 +311,31 @@ mod tests {
     fn implied_gradient_of_a_uniform_column_is_the_drag_law_value() {
         let s = ErgunSettings::default();
         let (u, e) = (2e-3, 0.42);
-        let g = implied_column_gradient(&s, &[e; 9], u);
+        let g = implied_column_gradient(&s, &[e; 9], &[0.0; 9], u);
         let own = di_felice_bed_gradient(s.diameter, e, s.fluid_density, s.viscosity, u);
         assert!((g / own - 1.0).abs() < 1e-9, "{g} vs {own}");
+    }
+
+    #[test]
+    fn a_uniform_two_size_column_weighs_each_size_by_its_share() {
+        // Per-particle drag: the force per unit volume sums over the sizes, so a uniform
+        // column of half fines has the mean of the two one-size gradients.
+        let s = ErgunSettings {
+            fines: Some(super::super::Fines {
+                diameter: 0.5e-3,
+                volume_fraction: 0.5,
+            }),
+            ..ErgunSettings::default()
+        };
+        let (u, e) = (2e-3, 0.4);
+        let g = implied_column_gradient(&s, &[e; 4], &[0.5; 4], u);
+        let (rho, mu) = (s.fluid_density, s.viscosity);
+        let coarse = di_felice_bed_gradient(1e-3, e, rho, mu, u);
+        let fine = di_felice_bed_gradient(0.5e-3, e, rho, mu, u);
+        assert!((g / (0.5 * (coarse + fine)) - 1.0).abs() < 1e-9, "{g}");
+        // And a column of coarse cells only is the one-size value.
+        let g1 = implied_column_gradient(&s, &[e; 4], &[0.0; 4], u);
+        assert!((g1 / coarse - 1.0).abs() < 1e-9);
     }
 
     #[test]
@@ -323,7 +345,7 @@ mod tests {
         let s = ErgunSettings::default();
         let u = 2e-3;
         let eps = [0.38, 0.42, 0.46];
-        let g = implied_column_gradient(&s, &eps, u);
+        let g = implied_column_gradient(&s, &eps, &[0.0; 3], u);
         let at_mean = di_felice_bed_gradient(s.diameter, 0.42, s.fluid_density, s.viscosity, u);
         assert!(g < at_mean, "{g} vs {at_mean}");
         let (d, rho, mu) = (s.diameter, s.fluid_density, s.viscosity);
@@ -334,7 +356,7 @@ mod tests {
             / 3.0;
         assert!((mean_u / u - 1.0).abs() < 1e-9);
         // A cell without resistance takes any flow and does not hang the inversion.
-        assert!(implied_column_gradient(&s, &[1.0, 0.42], u).is_finite());
+        assert!(implied_column_gradient(&s, &[1.0, 0.42], &[0.0; 2], u).is_finite());
     }
 
     #[test]
