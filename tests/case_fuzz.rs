@@ -308,7 +308,10 @@ fn the_baseline_has_every_key_on_its_own_line() {
     // programs' three, which the paper's case leaves at their defaults, the size keys of the
     // other kinds of size distribution (a case gives one kind: writing them is an error) and
     // `[conditions]` (the paper's baseline is at no set temperature; its keys' mistakes are
-    // tested in src/case/temperature.rs): the fuzzing below covers all the rest.
+    // tested in src/case/temperature.rs), and a blend's components and pairs, the walls' own
+    // material and the side view by component (the paper's particles and walls are one
+    // material; their mistakes are tested in src/case/validate/components.rs): the fuzzing
+    // below covers all the rest.
     let left_out = [
         "conditions.size_factor",
         "conditions.temperature_c",
@@ -324,6 +327,11 @@ fn the_baseline_has_every_key_on_its_own_line() {
         "external.liggghts_processes",
         "external.openfoam_processes",
         "external.timeout_s",
+        "fracture.wall_youngs_modulus",
+        "fracture.wall_poisson_ratio",
+        "particles.component",
+        "particles.pair",
+        "output.side_view_colour",
     ];
     let mut want: Vec<&str> = fracseal::case::keys::CASE_KEYS
         .iter()

@@ -367,7 +367,7 @@ fn every_sweep_in_cases_loads_with_every_point_valid() {
         }
         n += 1;
     }
-    assert_eq!(n, 15);
+    assert_eq!(n, 16);
     let f = fracseal::sweep::Sweep::load(&dir.join("ci-friction.toml"), &[]).unwrap();
     let names: Vec<&str> = f.points.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(

@@ -115,6 +115,19 @@ impl Case {
         c.insert("temperature_c".into(), toml::Value::Float(20.0));
         c.insert("size_factor".into(), toml::Value::Array(Vec::new()));
         t.insert("conditions".into(), toml::Value::Table(c));
+        // Keys the default case does not write (unset, or at a default left out).
+        let mut put = |section: &str, key: &str, v: toml::Value| {
+            if let Some(toml::Value::Table(s)) = t.get_mut(section) {
+                s.insert(key.into(), v);
+            }
+        };
+        put("fracture", "wall_youngs_modulus", toml::Value::Float(0.0));
+        put("fracture", "wall_poisson_ratio", toml::Value::Float(0.0));
+        put(
+            "output",
+            "side_view_colour",
+            toml::Value::String("speed".into()),
+        );
         t
     }
 
