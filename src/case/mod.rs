@@ -95,6 +95,9 @@ impl Case {
             }
         }
         for (key, table) in &self.conditions.tables {
+            if temperature::put_component_table(&mut doc, key, table) {
+                continue;
+            }
             let (s, k) = key.split_once('.').expect("a dotted key");
             doc[s][k] = table.to_toml();
         }

@@ -286,7 +286,10 @@ pub fn resolve(text: &str) -> Result<Option<Resolved>, CaseError> {
             .is_some_and(|i| i.is_array() || i.is_inline_table() || i.is_table())
     };
     let has_conditions = doc.get("conditions").is_some();
-    if !has_conditions && !TEMPERATURE_KEYS.iter().any(|k| is_table(&doc, k)) {
+    if !has_conditions
+        && !TEMPERATURE_KEYS.iter().any(|k| is_table(&doc, k))
+        && component_tables(&doc).is_empty()
+    {
         return Ok(None);
     }
     let num = |i: &toml_edit::Item| i.as_float().or_else(|| i.as_integer().map(|x| x as f64));
@@ -315,6 +318,25 @@ pub fn resolve(text: &str) -> Result<Option<Resolved>, CaseError> {
         }
         doc[s][k] = toml_edit::Item::Value(value);
         tables.insert(key.to_string(), table);
+    }
+    // A component's keys given as tables.
+    for (k, name, key) in component_tables(&doc) {
+        let full = format!("particles.component.{name}.{key}");
+        let item = &mut doc["particles"]["component"]
+            .as_array_of_tables_mut()
+            .expect("listed as tables")
+            .get_mut(k)
+            .expect("listed")[key.as_str()];
+        let table = read_table(&full, item)?;
+        let Some(t) = temperature else {
+            return Err(error(
+                &full,
+                "is a table against temperature: set `conditions.temperature_c` (degrees C) to read it".into(),
+            ));
+        };
+        let v = value_at(&full, &table, t)?;
+        *item = toml_edit::value(v);
+        tables.insert(full, table);
     }
     // The size degradation.
     if let Some(sf) = doc.get("conditions").and_then(|c| c.get("size_factor")) {
@@ -346,6 +368,74 @@ pub fn resolve(text: &str) -> Result<Option<Resolved>, CaseError> {
         // resolved case writes them as made, beside the factor.
     }
     Ok(Some((doc.to_string(), tables)))
+}
+
+/// The keys of a component that may be a table against temperature: its material and its
+/// size factor (a component's own degradation: Table 2 of the paper degrades its sizes
+/// differently).
+pub const COMPONENT_TEMPERATURE_KEYS: &[&str] = &[
+    "density",
+    "youngs_modulus",
+    "poisson_ratio",
+    "restitution",
+    "friction",
+    "wall_friction",
+    "rolling_friction",
+    "size_factor",
+];
+
+/// The (index, name, key) of every component key given as a table.
+fn component_tables(doc: &toml_edit::DocumentMut) -> Vec<(usize, String, String)> {
+    let Some(tables) = doc
+        .get("particles")
+        .and_then(|p| p.get("component"))
+        .and_then(|c| c.as_array_of_tables())
+    else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for (k, t) in tables.iter().enumerate() {
+        let name = t
+            .get("name")
+            .and_then(|n| n.as_str())
+            .unwrap_or("")
+            .to_string();
+        for key in COMPONENT_TEMPERATURE_KEYS {
+            if t.get(key)
+                .is_some_and(|i| i.is_array() || i.is_inline_table() || i.is_table())
+            {
+                out.push((k, name.clone(), key.to_string()));
+            }
+        }
+    }
+    out
+}
+
+/// Put a component's table back (`particles.component.NAME.KEY`) into a resolved case.
+pub(super) fn put_component_table(
+    doc: &mut toml_edit::DocumentMut,
+    key: &str,
+    table: &PropertyTable,
+) -> bool {
+    let Some(rest) = key.strip_prefix("particles.component.") else {
+        return false;
+    };
+    let Some((name, k)) = rest.rsplit_once('.') else {
+        return false;
+    };
+    if let Some(tables) = doc
+        .get_mut("particles")
+        .and_then(|p| p.get_mut("component"))
+        .and_then(|c| c.as_array_of_tables_mut())
+    {
+        if let Some(t) = tables
+            .iter_mut()
+            .find(|t| t.get("name").and_then(|n| n.as_str()) == Some(name))
+        {
+            t.insert(k, table.to_toml());
+        }
+    }
+    true
 }
 
 /// The size factor at the case's temperature (1 without one).

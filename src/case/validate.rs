@@ -327,7 +327,17 @@ fn conditions(case: &Case, ck: &Checker) -> Check {
     // Every row of a table in its key's range, not only the value read at this temperature:
     // a row out of range is a mistake the next temperature would meet.
     for (key, table) in &case.conditions.tables {
-        let Some((lo, hi, unit, why)) = limit(key) else {
+        // A component's key has the range of [particles]' key of the same name.
+        let own = key
+            .strip_prefix("particles.component.")
+            .and_then(|r| r.rsplit_once('.'))
+            .map(|(_, k)| k);
+        let range = match own {
+            Some("size_factor") => Some(components::SIZE_FACTOR),
+            Some(k) => limit(&format!("particles.{k}")),
+            None => limit(key),
+        };
+        let Some((lo, hi, unit, why)) = range else {
             continue;
         };
         let values: Vec<(f64, f64)> = match table {

@@ -12,6 +12,14 @@ use crate::case::{Case, CaseError};
 /// The most components a blend may have (a particle's component is one byte).
 pub const MAX_COMPONENTS: usize = 32;
 
+/// The range of a component's `size_factor`.
+pub(super) const SIZE_FACTOR: super::Limit = (
+    0.01,
+    1.0,
+    "",
+    "a size after degradation over as made: a particle degrades, it does not grow",
+);
+
 pub(super) fn components(case: &Case, ck: &Checker) -> Check {
     let f = &case.fracture;
     if let Some(e) = f.wall_youngs_modulus {
@@ -90,7 +98,7 @@ pub(super) fn components(case: &Case, ck: &Checker) -> Check {
         ] {
             let Some(v) = v else { continue };
             let lim = if k == "size_factor" {
-                (0.01, 1.0, "", "a size after degradation over as made")
+                SIZE_FACTOR
             } else {
                 limit(&format!("particles.{k}")).expect("a particle key has a range")
             };
@@ -308,6 +316,39 @@ friction = 0.2
             &BLEND.replace("diameter = 0.4e-3", "diameter = 2e-3"),
             "particles.component",
         );
+    }
+
+    #[test]
+    fn a_component_key_may_be_a_table_against_temperature() {
+        // Graphite's own size degradation and friction against temperature.
+        let hot = format!(
+            "[conditions]\ntemperature_c = 120.0\n{}",
+            BLEND.replace(
+                "friction = 0.2",
+                "friction = [[20.0, 0.2], [220.0, 0.1]]\nsize_factor = [[20.0, 1.0], [220.0, 0.6]]"
+            )
+        );
+        let c = Case::from_toml(&hot, "t").unwrap();
+        let g = c.particles.component(1);
+        assert!((g.friction - 0.15).abs() < 1e-12, "{}", g.friction);
+        assert!((g.median_diameter() - 0.25e-3 * 0.8).abs() < 1e-15);
+        // Calcite keeps its size; the resolved case writes the tables back and reads again.
+        assert_eq!(c.particles.component(0).median_diameter(), 0.4e-3);
+        let written = c.to_toml();
+        assert!(
+            written.contains("size_factor = [[20.0, 1.0], [220.0, 0.6]]"),
+            "{written}"
+        );
+        assert_eq!(Case::from_toml(&written, "case.toml").unwrap(), c);
+        // Outside the table, and a row out of range: errors naming the component's key.
+        let e = Case::from_toml(&hot.replace("120.0", "230.0"), "t").unwrap_err();
+        assert_eq!(e.key, "particles.component.graphite.friction", "{e}");
+        let e = Case::from_toml(&hot.replace("[220.0, 0.6]", "[220.0, 1.6]"), "t").unwrap_err();
+        assert_eq!(e.key, "particles.component.graphite.size_factor", "{e}");
+        // A table without a temperature.
+        let cold = hot.replace("[conditions]\ntemperature_c = 120.0\n", "");
+        let e = Case::from_toml(&cold, "t").unwrap_err();
+        assert_eq!(e.key, "particles.component.graphite.friction", "{e}");
     }
 
     #[test]
