@@ -153,6 +153,71 @@ fn standalone_input_runs_in_liggghts() {
     assert!(dumps >= 2);
 }
 
+/// A blend's standalone input (cases/wedge-ci-two-materials.toml): one template per component
+/// and size, the distribution by mass; LIGGGHTS runs it and inserts both components (each
+/// radius present in the last dump).
+#[test]
+fn a_blend_standalone_input_inserts_every_component() {
+    require_liggghts();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/wedge-ci-two-materials.toml");
+    let case = Case::from_toml(&std::fs::read_to_string(&path).unwrap(), "two").unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = generate(&case, tmp.path()).unwrap();
+    let input = std::fs::read_to_string(dir.join("in.standalone")).unwrap();
+    assert!(
+        input.contains("particledistribution/discrete 32452843 2 pts1 6.48e-1 pts2 3.52e-1"),
+        "{input}"
+    );
+    let out = Command::new(fracseal::particles::liggghts::process::program())
+        .args([
+            "-in",
+            "in.standalone",
+            "-log",
+            "log.standalone",
+            "-echo",
+            "none",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let log = std::fs::read_to_string(dir.join("log.standalone")).unwrap_or_default();
+    assert!(
+        out.status.success() && !log.contains("ERROR"),
+        "liggghts failed:\n{log}"
+    );
+    let last = std::fs::read_dir(dir.join("post"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .max_by_key(|p| {
+            let n = p.file_name().unwrap().to_string_lossy().into_owned();
+            n.trim_start_matches("particles_")
+                .trim_end_matches(".liggghts")
+                .parse::<u64>()
+                .unwrap_or(0)
+        })
+        .unwrap();
+    let text = std::fs::read_to_string(&last).unwrap();
+    let radii: Vec<f64> = text
+        .split("ITEM: ATOMS")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split_whitespace().last()?.parse().ok())
+        .collect();
+    let coarse = radii.iter().filter(|r| (**r - 2e-4).abs() < 1e-9).count();
+    let fine = radii
+        .iter()
+        .filter(|r| (**r - 1.25e-4).abs() < 1e-9)
+        .count();
+    println!(
+        "{} particles: {coarse} of 0.4 mm, {fine} of 0.25 mm",
+        radii.len()
+    );
+    assert!(coarse > 0 && fine > 0 && coarse + fine == radii.len());
+}
+
 #[test]
 fn rolling_friction_input_runs() {
     // The optional rolling friction (LIGGGHTS `rolling_friction cdt`) renders and acts: a

@@ -222,10 +222,34 @@ fn write_inputs_with(setup: &Setup, dir: &Path, restart: Option<&str>) -> Result
     )?;
 
     if let Some(s) = &setup.standalone {
+        let one = [crate::particles::liggghts::setup::Template {
+            component: 0,
+            density: m.density,
+            radius: s.radius,
+            mass_fraction: 1.0,
+        }];
+        let list = if s.templates.is_empty() {
+            &one[..]
+        } else {
+            &s.templates[..]
+        };
+        // LIGGGHTS wants each template's seed a distinct prime above 10,000.
+        let mut seed = 15_485_862u64;
+        let templates: Vec<TemplateCtx> = list
+            .iter()
+            .map(|t| {
+                seed = next_prime(seed + 1);
+                TemplateCtx {
+                    seed,
+                    atom_type: component_type(t.component),
+                    density: num(t.density),
+                    radius: num(t.radius),
+                    fraction: num(t.mass_fraction),
+                }
+            })
+            .collect();
         let ctx = context! {
-            density => num(m.density),
-            particle_type => component_type(0),
-            radius => num(s.radius),
+            templates => Value::from_serialize(&templates),
             ins_lo => vec3(&s.region_lo),
             ins_hi => vec3(&s.region_hi),
             velocity => vec3(&s.velocity),
@@ -238,6 +262,27 @@ fn write_inputs_with(setup: &Setup, dir: &Path, restart: Option<&str>) -> Result
         render(&env, STANDALONE_TEMPLATE, ctx, &dir.join("in.standalone"))?;
     }
     Ok(())
+}
+
+/// One `particletemplate/sphere` of the standalone input.
+#[derive(serde::Serialize)]
+struct TemplateCtx {
+    seed: u64,
+    atom_type: usize,
+    density: String,
+    radius: String,
+    fraction: String,
+}
+
+/// The smallest prime at least `n` (trial division: a handful of seeds near 1.5e7).
+fn next_prime(n: u64) -> u64 {
+    let prime = |k: u64| {
+        k >= 2
+            && (2..)
+                .take_while(|d| d * d <= k)
+                .all(|d| !k.is_multiple_of(d))
+    };
+    (n..).find(|&k| prime(k)).expect("primes do not run out")
 }
 
 /// The LIGGGHTS atom type of the walls. Type 1: LIGGGHTS refuses a run whose smallest type

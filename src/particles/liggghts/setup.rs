@@ -33,10 +33,67 @@ pub struct Standalone {
     /// Particle volume fraction filled into the region once.
     pub volume_fraction: f64,
     pub radius: f64,
+    /// The particle templates LIGGGHTS draws from (a blend's components and sizes); empty:
+    /// one template of `radius` and the material's density, component 0.
+    pub templates: Vec<Template>,
     /// Initial particle velocity, m/s.
     pub velocity: Vec3,
     /// DEM steps to run.
     pub steps: usize,
+}
+
+/// One particle template of the standalone insertion: a component and one of its sizes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Template {
+    pub component: u8,
+    pub density: f64,
+    pub radius: f64,
+    /// Its share of the inserted mass (LIGGGHTS's `particledistribution/discrete` takes
+    /// mass fractions).
+    pub mass_fraction: f64,
+}
+
+/// A blend's templates: each component's discrete sizes, or a log-normal's five volume
+/// quintiles' medians (D10, D30, D50, D70, D90, a fifth of the volume each), weighted by
+/// the component's share and density.
+fn templates(case: &Case) -> Vec<Template> {
+    use crate::physics::size_distribution::SizeDistribution as S;
+    let p = &case.particles;
+    if p.components.is_empty() && p.sizes().is_monodisperse() {
+        return Vec::new();
+    }
+    let shares: Vec<f64> = if p.components.is_empty() {
+        vec![1.0]
+    } else {
+        p.components.iter().map(|c| c.volume_fraction).collect()
+    };
+    let mut out = Vec::new();
+    for (k, (view, share)) in p.component_views().iter().zip(shares).enumerate() {
+        let sizes: Vec<(f64, f64)> = match view.sizes() {
+            S::Monodisperse { diameter } => vec![(diameter, 1.0)],
+            S::Discrete {
+                diameters,
+                volume_fractions,
+            } => diameters.into_iter().zip(volume_fractions).collect(),
+            d => [0.1, 0.3, 0.5, 0.7, 0.9]
+                .iter()
+                .map(|q| (d.volume_percentile(*q), 0.2))
+                .collect(),
+        };
+        for (d, f) in sizes {
+            out.push(Template {
+                component: k as u8,
+                density: view.density,
+                radius: 0.5 * d,
+                mass_fraction: share * f * view.density,
+            });
+        }
+    }
+    let total: f64 = out.iter().map(|t| t.mass_fraction).sum();
+    for t in &mut out {
+        t.mass_fraction /= total;
+    }
+    out
 }
 
 /// The particle-side description of a run.
@@ -129,11 +186,14 @@ impl Setup {
         let derived = Derived::of(case);
         let channel = f.inlet_channel_length.max(2.0 * d);
         let r = p.radius();
+        // The region keeps the largest particle clear of the walls (one size: its own).
+        let rm = 0.5 * p.largest_diameter();
         let standalone = Standalone {
-            region_lo: Vec3::new(-channel, -half + 1.01 * r, 1.01 * r),
-            region_hi: Vec3::new(-1.01 * r, half - 1.01 * r, f.height - 1.01 * r),
+            region_lo: Vec3::new(-channel, -half + 1.01 * rm, 1.01 * rm),
+            region_hi: Vec3::new(-1.01 * rm, half - 1.01 * rm, f.height - 1.01 * rm),
             volume_fraction: case.injection.concentration.max(0.01),
             radius: r,
+            templates: templates(case),
             velocity: Vec3::new(case.inlet.velocity, 0.0, 0.0),
             steps: 20_000,
         };
