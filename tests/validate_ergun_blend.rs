@@ -38,25 +38,7 @@ fn two_size_bed_matches_the_drag_law_implied_gradient() {
     );
     assert!((fine_volume / all_volume - 0.5).abs() < 0.01);
     let r = ergun::validate(&s, &Backends::native()).unwrap();
-    println!("{}", ergun::table(&r));
-    println!(
-        "pour: {:.3} s simulated in {} DEM steps of {:.2e} s ({:.1} s wall); whole test {:.1} s",
-        r.pour.simulated_s,
-        r.pour.dem_steps,
-        r.pour.dem_step_s,
-        r.pour_seconds,
-        t.elapsed().as_secs_f64()
-    );
-    for c in &r.columns {
-        println!(
-            "  column at {:5.2} mm: eps {:.4}, simulated {:.4e} Pa/m, implied {:.4e} ({:+.2} %)",
-            c.x * 1e3,
-            c.eps,
-            c.simulated,
-            c.implied,
-            100.0 * (c.simulated / c.implied - 1.0)
-        );
-    }
+    support::print_bed(&r, t);
     for p in &r.points {
         println!(
             "U {:.1e} m/s: simulated {:+.2} % from the drag law's implied value and {:+.2} % from Ergun at d32 (the implied value itself {:+.2} % from Ergun)",

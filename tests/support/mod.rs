@@ -43,6 +43,29 @@ pub const R: f64 = 0.165e-3;
 
 /// The packed bed's points: one per velocity, Re < 1, the simulated dp/L within 3 % of the
 /// drag law's own value for the measured eps field, the comparisons with Ergun finite.
+/// A packed bed's table, its pour and its measured columns, printed.
+pub fn print_bed(r: &fracseal::validation::ergun::ErgunResult, t: std::time::Instant) {
+    println!("{}", fracseal::validation::ergun::table(r));
+    println!(
+        "pour: {:.3} s simulated in {} DEM steps of {:.2e} s ({:.1} s wall); whole test {:.1} s",
+        r.pour.simulated_s,
+        r.pour.dem_steps,
+        r.pour.dem_step_s,
+        r.pour_seconds,
+        t.elapsed().as_secs_f64()
+    );
+    for c in &r.columns {
+        println!(
+            "  column at {:5.2} mm: eps {:.4}, simulated {:.4e} Pa/m, implied {:.4e} ({:+.2} %)",
+            c.x * 1e3,
+            c.eps,
+            c.simulated,
+            c.implied,
+            100.0 * (c.simulated / c.implied - 1.0)
+        );
+    }
+}
+
 pub fn assert_bed_points(r: &fracseal::validation::ergun::ErgunResult, velocities: usize) {
     assert_eq!(r.points.len(), velocities);
     for p in &r.points {
