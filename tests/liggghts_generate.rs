@@ -111,15 +111,8 @@ fn baseline_wedge_inputs_and_meshes() {
     );
 }
 
-#[test]
-fn standalone_input_runs_in_liggghts() {
-    require_liggghts();
-    let case = Case {
-        title: "standalone test".into(),
-        ..Default::default()
-    };
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = generate(&case, tmp.path()).unwrap();
+/// `liggghts -in in.standalone` in `dir`: its log, the run checked clean and complete.
+fn run_standalone(dir: &std::path::Path) -> String {
     let out = Command::new(fracseal::particles::liggghts::process::program())
         .args([
             "-in",
@@ -129,13 +122,26 @@ fn standalone_input_runs_in_liggghts() {
             "-echo",
             "none",
         ])
-        .current_dir(&dir)
+        .current_dir(dir)
         .output()
         .unwrap();
     let log = std::fs::read_to_string(dir.join("log.standalone")).unwrap_or_default();
     assert!(out.status.success(), "liggghts failed:\n{log}");
     assert!(!log.contains("ERROR"), "{log}");
     assert!(log.contains("Loop time"), "{log}");
+    log
+}
+
+#[test]
+fn standalone_input_runs_in_liggghts() {
+    require_liggghts();
+    let case = Case {
+        title: "standalone test".into(),
+        ..Default::default()
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = generate(&case, tmp.path()).unwrap();
+    let log = run_standalone(&dir);
     // It inserted particles and kept them: the last thermo line reports the atom count.
     let atoms: Vec<usize> = log
         .lines()
@@ -169,23 +175,7 @@ fn a_blend_standalone_input_inserts_every_component() {
         input.contains("particledistribution/discrete 32452843 2 pts1 6.48e-1 pts2 3.52e-1"),
         "{input}"
     );
-    let out = Command::new(fracseal::particles::liggghts::process::program())
-        .args([
-            "-in",
-            "in.standalone",
-            "-log",
-            "log.standalone",
-            "-echo",
-            "none",
-        ])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    let log = std::fs::read_to_string(dir.join("log.standalone")).unwrap_or_default();
-    assert!(
-        out.status.success() && !log.contains("ERROR"),
-        "liggghts failed:\n{log}"
-    );
+    run_standalone(&dir);
     let last = std::fs::read_dir(dir.join("post"))
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -231,16 +231,8 @@ fn print_materials(case: &Case) -> Result<()> {
     let t = case.materials();
     let views = case.particles.component_views();
     let sizes = case.particles.sizes();
-    let count = |k: usize| match &sizes {
-        fracseal::physics::size_distribution::SizeDistribution::Mixture { parts } => {
-            let w: Vec<f64> = parts
-                .iter()
-                .map(|(f, p)| f / p.mean_particle_volume())
-                .collect();
-            w[k] / w.iter().sum::<f64>()
-        }
-        _ => 1.0,
-    };
+    let shares = sizes.count_shares();
+    let count = |k: usize| shares.get(k).copied().unwrap_or(1.0);
     outln!("# materials (physics::materials; pairs not listed follow the mixing rule, the mean)");
     for (k, (m, v)) in t.materials.iter().zip(&views).enumerate() {
         let share = case

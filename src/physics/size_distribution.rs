@@ -298,7 +298,7 @@ impl SizeDistribution {
                 let total = self.volume_mean_inverse_power(3);
                 parts
                     .iter()
-                    .map(|(f, p)| f * p.volume_mean_inverse_power(3) * p.count_cdf(d) / total)
+                    .map(|(f, p)| part_count_weight(*f, p) * p.count_cdf(d) / total)
                     .sum::<f64>()
                     .min(1.0)
             }
@@ -318,7 +318,7 @@ impl SizeDistribution {
         if let SizeDistribution::Mixture { parts } = self {
             let mut u = rng.gen::<f64>() * self.volume_mean_inverse_power(3);
             for (k, (f, p)) in parts.iter().enumerate() {
-                let w = f * p.volume_mean_inverse_power(3);
+                let w = part_count_weight(*f, p);
                 if u < w || k + 1 == parts.len() {
                     return (k, p.sample(rng));
                 }
@@ -326,6 +326,20 @@ impl SizeDistribution {
             }
         }
         (0, self.sample_single(rng))
+    }
+
+    /// Each part's share of the particles by count (a mixture's; one part otherwise).
+    pub fn count_shares(&self) -> Vec<f64> {
+        match self {
+            SizeDistribution::Mixture { parts } => {
+                let total = self.volume_mean_inverse_power(3);
+                parts
+                    .iter()
+                    .map(|(f, p)| part_count_weight(*f, p) / total)
+                    .collect()
+            }
+            _ => vec![1.0],
+        }
     }
 
     fn sample_single<R: Rng>(&self, rng: &mut R) -> f64 {
@@ -385,6 +399,12 @@ impl SizeDistribution {
             _ => 1.0,
         }
     }
+}
+
+/// The count weight of a mixture's part of volume share `f`: f E3[D^-3] of its distribution
+/// (the part's particles per unit solid volume, times pi/6).
+fn part_count_weight(f: f64, p: &SizeDistribution) -> f64 {
+    f * p.volume_mean_inverse_power(3)
 }
 
 /// The count weight phi_k / d_k^3 of one size of a discrete distribution.
