@@ -285,6 +285,17 @@ fn job_scripts_are_shellcheck_clean_and_name_no_build_path() {
         "an emitted array runs nothing here: {}",
         stderr(&o)
     );
+    // Emitted again over itself: every file in it is fracseal's (sweep.json among them).
+    let again = fracseal(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        array.to_str().unwrap(),
+        "--emit",
+        "slurm",
+        "--overwrite",
+    ]);
+    assert!(again.status.success(), "{}", stderr(&again));
     scripts.push(array.join("sweep.slurm"));
     let o = Command::new("shellcheck").args(&scripts).output().unwrap();
     assert!(

@@ -344,19 +344,23 @@ fn every_sweep_in_cases_loads_with_every_point_valid() {
             .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
         let name = path.file_name().unwrap().to_str().unwrap();
         assert!(!s.points.is_empty(), "{name}");
-        // The paper's sweeps run one seed on the paper's wedge, as the paper did; the studies
-        // of the paper's wedge (issue 17) several; the quick ones at least three.
+        // The paper's sweeps run two seeds a point on the paper's wedge, three where the
+        // paper's regime changes (issue 33); the studies of the paper's wedge (issue 17)
+        // several; the quick ones at least three.
         if name.starts_with("paper-") || name.starts_with("study-") {
             let seeds = if name.starts_with("paper-") {
-                1..=1
+                2..=3
             } else {
                 3..=10
             };
-            assert!(
-                seeds.contains(&s.seeds.len()),
-                "{name}: {} seeds",
-                s.seeds.len()
-            );
+            for p in &s.points {
+                assert!(
+                    seeds.contains(&p.runs.len()),
+                    "{name}, {}: {} seeds",
+                    p.name,
+                    p.runs.len()
+                );
+            }
             assert_eq!(
                 s.base_case.fracture,
                 fracseal::case::Fracture::default(),
@@ -367,7 +371,7 @@ fn every_sweep_in_cases_loads_with_every_point_valid() {
         }
         n += 1;
     }
-    assert_eq!(n, 16);
+    assert_eq!(n, 17);
     let f = fracseal::sweep::Sweep::load(&dir.join("ci-friction.toml"), &[]).unwrap();
     let names: Vec<&str> = f.points.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(

@@ -199,11 +199,19 @@ fn run_sweep(args: &SweepArgs, file: &Path, out: &Path, stop: &StopToken) -> Res
             Some(Emit::Slurm) => format!("a SLURM array on {threads} thread(s) a task"),
             None => format!("{jobs} at a time on {threads} thread(s) each"),
         };
+        let seeds = if sweep
+            .points
+            .iter()
+            .all(|p| p.runs.len() == sweep.seeds.len())
+        {
+            format!("x {} seeds ", sweep.seeds.len())
+        } else {
+            "with their seeds ([[at]]) ".to_string()
+        };
         eprintln!(
-            "sweep {}: {} points x {} seeds = {runs} runs ({}), {how}",
+            "sweep {}: {} points {seeds}= {runs} runs ({}), {how}",
             file.display(),
             sweep.points.len(),
-            sweep.seeds.len(),
             sweep.mode.name()
         );
     }

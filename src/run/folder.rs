@@ -39,6 +39,7 @@ const WRITTEN: &[&str] = &[
     "job.slurm",
     "manifest.toml",
     "manifest.json",
+    "sweep.json",
     "sweep.toml",
     "sweep.slurm",
     "runs.txt",

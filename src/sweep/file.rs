@@ -37,6 +37,7 @@
 //!   then the seed: `friction-0.4-seed-3`, `viscosity-1e-4-seed-1`, in a grid
 //!   `friction-0.4-viscosity-0.01-seed-1`.
 
+use super::at::{matching, parse_at, parse_seeds};
 use super::entries::{flatten_set, flatten_vary, point_name};
 pub use super::entries::{value_name, Vary, MAX_RUNS};
 use crate::case::locate::KeyMap;
@@ -103,7 +104,7 @@ pub struct Sweep {
     pub points: Vec<Point>,
 }
 
-const TOP_KEYS: &[&str] = &["title", "base", "mode", "seeds", "vary", "set"];
+const TOP_KEYS: &[&str] = &["title", "base", "mode", "seeds", "vary", "set", "at"];
 
 impl Sweep {
     /// Read, check and expand a sweep file, with `cli` (`--set`) over every point.
@@ -183,32 +184,7 @@ impl Sweep {
         };
         let seeds = match table.get("seeds") {
             None => None,
-            Some(toml::Value::Integer(n)) if (1..=MAX_RUNS as i64).contains(n) => {
-                Some((1..=*n as u64).collect::<Vec<_>>())
-            }
-            Some(toml::Value::Array(a)) if !a.is_empty() => {
-                let mut s = Vec::new();
-                for v in a {
-                    match v.as_integer() {
-                        Some(i) if i >= 0 && !s.contains(&(i as u64)) => s.push(i as u64),
-                        _ => {
-                            return Err(err(
-                                "seeds",
-                                format!("must hold distinct non-negative integers, got {v}"),
-                            )
-                            .into())
-                        }
-                    }
-                }
-                Some(s)
-            }
-            Some(v) => {
-                return Err(err(
-                    "seeds",
-                    format!("must be a count (seeds = 3: seeds 1, 2, 3) or a list of seeds (seeds = [1, 5, 9]), got {v}"),
-                )
-                .into())
-            }
+            Some(v) => Some(parse_seeds(v, MAX_RUNS).map_err(|m| err("seeds", m))?),
         };
         let mut vary = Vec::new();
         match table.get("vary") {
@@ -272,6 +248,7 @@ impl Sweep {
             }
         }
         set.extend(cli.iter().cloned());
+        let at = parse_at(table.get("at"), &vary, &keys, &file, MAX_RUNS)?;
 
         let base_text = read_case_file(&base).map_err(|mut e| {
             e.message = format!(
@@ -343,12 +320,16 @@ impl Sweep {
                 all.into_iter().map(|c| (c, families.clone())).collect()
             }
         };
-        if combos.len() * seeds.len() > MAX_RUNS {
+        let most_seeds = at
+            .iter()
+            .filter_map(|a| a.seeds.as_ref().map(Vec::len))
+            .fold(seeds.len(), usize::max);
+        if combos.len() * most_seeds > MAX_RUNS {
             return Err(err(
                 "vary",
                 format!(
                     "plans {} runs, more than {MAX_RUNS}; shorten the lists or the seeds",
-                    combos.len() * seeds.len()
+                    combos.len() * most_seeds
                 ),
             )
             .into());
@@ -370,8 +351,16 @@ impl Sweep {
                     ));
                 }
             }
+            // [[at]] tables: their keys over [set] and --set, the last one's seeds.
+            let mut point_seeds = &seeds;
+            for a in matching(&at, &assignments) {
+                overrides.extend(a.set.iter().cloned());
+                if let Some(s) = &a.seeds {
+                    point_seeds = s;
+                }
+            }
             let mut runs = Vec::new();
-            for &seed in &seeds {
+            for &seed in point_seeds {
                 let mut o = overrides.clone();
                 o.push(Override::from_file(
                     "injection.seed",
@@ -393,7 +382,7 @@ impl Sweep {
                     }
                 }
             }
-            if runs.len() < seeds.len() {
+            if runs.len() < point_seeds.len() {
                 continue;
             }
             // The same case as an earlier point: run it once, in both families.
@@ -551,6 +540,62 @@ mod tests {
         assert_eq!(g.points.len(), 4);
         assert_eq!(g.points[1].name, "friction-0.2-viscosity-1e-4");
         assert_eq!(g.seeds, vec![1]);
+    }
+
+    /// `[[at]]`: the points of an entry at some values take their own seeds and keys (the
+    /// paper's f = 0.2 with three seeds to 14 volumes), matched by value (a range's 0.2).
+    #[test]
+    fn at_tables_give_points_their_own_seeds_and_keys() {
+        let s = sweep(
+            "base = \"../wedge-ci.toml\"\nseeds = [2, 3]\n[vary]\n\
+             \"particles.friction+particles.wall_friction\" = { from = 0.0, to = 0.6, step = 0.2 }\n\
+             [[at]]\nvary = \"particles.friction+particles.wall_friction\"\nvalues = [0.2, 0.4]\n\
+             seeds = [2, 3, 4]\n\
+             [[at]]\nvary = \"particles.friction+particles.wall_friction\"\nvalues = [0.2]\n\
+             set = { \"time.fracture_volumes\" = 14.0 }\n",
+        )
+        .unwrap();
+        let got: Vec<(String, usize, f64)> = s
+            .points
+            .iter()
+            .map(|p| {
+                (
+                    p.name.clone(),
+                    p.runs.len(),
+                    p.runs[0].case.time.fracture_volumes,
+                )
+            })
+            .collect();
+        let v = s.base_case.time.fracture_volumes;
+        assert_eq!(
+            got,
+            vec![
+                ("friction-0".to_string(), 2, v),
+                ("friction-0.2".to_string(), 3, 14.0),
+                ("friction-0.4".to_string(), 3, v),
+                ("friction-0.6".to_string(), 2, v),
+            ]
+        );
+        assert_eq!(s.points[1].runs[2].name, "friction-0.2-seed-4");
+        assert_eq!(s.points[1].runs[2].case.injection.seed, 4);
+        assert_eq!(s.points[1].runs[2].case.particles.wall_friction, 0.2);
+        for (at, says) in [
+            ("vary = \"fluid.viscosity\"\nvalues = [0.2]\nseeds = 3", "is not a [vary] entry"),
+            ("vary = \"particles.friction\"\nvalues = [0.3]\nseeds = 3", "0.3 is not one of"),
+            (
+                "vary = \"particles.friction\"\nvalues = [0.2]\nset = { \"particles.friction\" = 0.1 }",
+                "which [vary] varies",
+            ),
+            ("vary = \"particles.friction\"\nvalues = [0.2]\nseed = 3", "`seed` is not a key of [[at]]"),
+            ("vary = \"particles.friction\"\nvalues = [0.2]", "gives neither seeds nor set"),
+        ] {
+            let e = sweep(&format!(
+                "base = \"../wedge-ci.toml\"\n[vary]\n\"particles.friction\" = [0.2, 0.6]\n[[at]]\n{at}\n"
+            ))
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains(says) && e.contains("at[1]"), "{at}: {e}");
+        }
     }
 
     #[test]

@@ -21,6 +21,7 @@
 //! a run of a sweep is the same run the user would start by hand, with the same results
 //! folder, signals and resume.
 
+pub mod at;
 pub mod collect;
 pub mod emit;
 pub mod entries;
