@@ -332,6 +332,7 @@ fn the_baseline_has_every_key_on_its_own_line() {
         "particles.component",
         "particles.pair",
         "output.side_view_colour",
+        "particles.sleep_near_limit",
     ];
     let mut want: Vec<&str> = fracseal::case::keys::CASE_KEYS
         .iter()

@@ -148,6 +148,14 @@ fn bench_case(spec: &CoupledSpec) -> Result<Case> {
             &spec.set,
         )?);
     };
+    for o in &spec.set {
+        anyhow::ensure!(
+            crate::run::RESUME_KEYS.contains(&o.key.as_str()),
+            "{}: bench run --from times the run's own case; --set may change only the keys a resume may: {}",
+            o.reference(),
+            crate::run::RESUME_KEYS.join(", ")
+        );
+    }
     let case = Case::load(&dir.join("case.toml"))?;
     let ckpt = crate::run::checkpoint::find(dir)?;
     let m = crate::run::checkpoint::manifest(&ckpt)?;
@@ -170,7 +178,10 @@ fn bench_case(spec: &CoupledSpec) -> Result<Case> {
         m.coupling_steps,
         m.injected_fracture_volumes
     );
-    Ok(case)
+    if spec.set.is_empty() {
+        return Ok(case);
+    }
+    Ok(Case::load_with(&dir.join("case.toml"), &spec.set)?)
 }
 
 fn measure_liggghts(case: &Case, spec: &CoupledSpec, native: &Figures) -> Result<LiggghtsFigures> {

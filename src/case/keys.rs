@@ -67,6 +67,7 @@ pub const CASE_KEYS: &[CaseKey] = &[
     k("particles.sleep_time", "s", "how long a particle stays calm before it sleeps"),
     k("particles.wake_tolerance", "-", "a sleeper wakes when its contact force moves by more than this times its contact-force scale; a calm particle's net force must be under it too"),
     k("particles.wake_fluid_tolerance", "-", "a sleeper wakes when the fluid's force on it moves by more than this fraction of its value at sleep"),
+    k("particles.sleep_near_limit", "-", "a calm particle with a contact above 0.9 of its Coulomb limit: \"awake\" keeps it awake, \"margin\" lets it sleep and wake when its load moves by the margin left to the limit (at least 1 %)"),
     k("injection.concentration", "-", "particle volume concentration of the slurry, V_p / (V_p + V_f); 0 = single phase"),
     k("injection.seed", "-", "seed of the random insertion positions"),
     k("time.cfd_step", "s", "CFD step; the phases couple every CFD step"),
@@ -307,9 +308,10 @@ mod tests {
     #[test]
     fn every_key_a_case_writes_is_defined_once() {
         // The default case, and a case with the keys a default case leaves out (a blend's
-        // components and pairs, the walls' material, a side view by component).
+        // components and pairs, the walls' material, a side view by component, near-limit
+        // sleepers).
         let full = Case::from_toml(
-            "[fracture]\nwall_youngs_modulus = 3e10\nwall_poisson_ratio = 0.25\n[output]\nside_view_colour = \"component\"\n[[particles.component]]\nname = \"a\"\nvolume_fraction = 1.0\n[[particles.pair]]\ncomponents = [\"a\", \"wall\"]\nfriction = 0.3\n",
+            "[fracture]\nwall_youngs_modulus = 3e10\nwall_poisson_ratio = 0.25\n[output]\nside_view_colour = \"component\"\n[particles]\nsleep_near_limit = \"margin\"\n[[particles.component]]\nname = \"a\"\nvolume_fraction = 1.0\n[[particles.pair]]\ncomponents = [\"a\", \"wall\"]\nfriction = 0.3\n",
             "t",
         )
         .unwrap();

@@ -19,8 +19,8 @@ pub use overrides::{parse_value, Override};
 pub use read::{plain_io, plain_message, read_case_file, CASE_FILE_MAX_BYTES};
 pub use sections::{
     AutoTag, Coupling, DemStep, External, Fluid, FluidAtParticle, Fracture, Injection, Inlet,
-    InletMode, MeshSpec, Output, Particles, PressureTest, SealingCriteria, SizeKind, Time,
-    ViewColour, VoidFractionModel, DEFAULT_RAYLEIGH_FRACTION, MAX_CONCENTRATION,
+    InletMode, MeshSpec, NearLimit, Output, Particles, PressureTest, SealingCriteria, SizeKind,
+    Time, ViewColour, VoidFractionModel, DEFAULT_RAYLEIGH_FRACTION, MAX_CONCENTRATION,
 };
 
 use serde::{Deserialize, Serialize};
@@ -130,6 +130,11 @@ impl Case {
             "output",
             "side_view_colour",
             toml::Value::String("speed".into()),
+        );
+        put(
+            "particles",
+            "sleep_near_limit",
+            toml::Value::String("awake".into()),
         );
         t
     }

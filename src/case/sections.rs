@@ -272,6 +272,11 @@ pub struct Particles {
     /// more than this fraction of it (with a floor of this fraction of the mean fluid force on
     /// a particle, for stagnant ones).
     pub wake_fluid_tolerance: f64,
+    /// A calm particle with a contact above 0.9 of its Coulomb limit: `awake` keeps it awake
+    /// (the default); `margin` lets it sleep and wake when its load moves by the margin left
+    /// to that limit (at least 1 %; sleep/mod.rs). Written only when not `awake`.
+    #[serde(skip_serializing_if = "NearLimit::is_awake")]
+    pub sleep_near_limit: NearLimit,
     /// The blend's components, each with its fraction of the solid volume, its material and
     /// its sizes; a key a component leaves out is the value above (empty: every particle is
     /// of the material and sizes above).
@@ -384,6 +389,7 @@ impl Default for Particles {
             sleep_time: 1e-3,
             wake_tolerance: 0.05,
             wake_fluid_tolerance: 0.2,
+            sleep_near_limit: NearLimit::Awake,
             components: Vec::new(),
             pairs: Vec::new(),
         }
@@ -886,6 +892,23 @@ pub struct Output {
     /// `component` (a blend's components, one colour each). Written only when not `speed`.
     #[serde(skip_serializing_if = "ViewColour::is_speed")]
     pub side_view_colour: ViewColour,
+}
+
+/// What sleeping does with a calm particle whose contact is near its Coulomb limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NearLimit {
+    /// It stays awake (a contact near the limit stays live).
+    #[default]
+    Awake,
+    /// It sleeps, with its wake tolerances narrowed to the margin left to the limit.
+    Margin,
+}
+
+impl NearLimit {
+    pub fn is_awake(&self) -> bool {
+        *self == NearLimit::Awake
+    }
 }
 
 /// The colour of the side view's particles.

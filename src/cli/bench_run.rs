@@ -35,14 +35,16 @@ pub struct RunBenchArgs {
     pub seed: u64,
     /// Start from the checkpoint of the run in this results folder (its case and state)
     /// instead of a packed bed; --count and --seed are then unused.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["count", "seed", "set"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["count", "seed"])]
     pub from: Option<std::path::PathBuf>,
     /// Particle backend: `native` alone, or `liggghts` to also time LIGGGHTS's loop on the
     /// same state and print the ratio.
     #[arg(long, value_parser = super::backends::particles(), default_value = "native")]
     pub particles: ParticleBackend,
     /// Set a key of the bench case (the baseline case without injection), as `run --set`
-    /// does: `--set fracture.height=0.0508` for a taller wedge.
+    /// does: `--set fracture.height=0.0508` for a taller wedge. With --from, only the keys a
+    /// resume may change (the sleep keys: `--set particles.sleep_near_limit=margin` times
+    /// the checkpoint's state with those rules).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<fracseal::case::Override>,
     /// Time the state with resting particles asleep (`particles.sleep`, the case's

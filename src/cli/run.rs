@@ -47,7 +47,8 @@ pub struct RunArgs {
     /// Set one case key over the file (repeatable), checked like the file's own keys and
     /// kept in the resolved case: `--set particles.friction=0.4`. With --resume, only the
     /// sleep keys (`particles.sleep`, `sleep_speed`, `sleep_time`, `wake_tolerance`,
-    /// `wake_fluid_tolerance`): a branch of the run from its checkpoint.
+    /// `wake_fluid_tolerance`, `sleep_near_limit`) and the pressure test's: a branch of the
+    /// run from its checkpoint.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<fracseal::case::Override>,
 }

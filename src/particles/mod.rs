@@ -176,6 +176,7 @@ impl DemCase {
                 time: p.sleep_time,
                 wake_tolerance: p.wake_tolerance,
                 wake_fluid_tolerance: p.wake_fluid_tolerance,
+                near_limit_sleeps: p.sleep_near_limit == crate::case::NearLimit::Margin,
             }),
             blend: case.has_own_materials().then(|| case.materials()),
         }

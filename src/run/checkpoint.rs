@@ -52,7 +52,9 @@ const OLD: &str = "checkpoint.old";
 /// 7: blends of several materials: each particle's component (the native DEM's and
 /// LIGGGHTS's states, the queued particle's in coupler.bin), the walls' material in the
 /// monitor's fracture and the seal's component shares (run.bin).
-pub const FORMAT: u32 = 7;
+/// 8: each native particle's Coulomb margin at sleep (near-limit sleepers'
+/// wake tolerances).
+pub const FORMAT: u32 = 8;
 
 /// One file of a checkpoint as its manifest lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -503,7 +505,7 @@ mod tests {
         let bytes = std::fs::read(dir.path().join("run.bin")).unwrap();
         assert_eq!(
             (FORMAT, bytes.len()),
-            (7, 15875),
+            (8, 15875),
             "run.bin's layout changed: bump checkpoint::FORMAT and record its new length here"
         );
         let back = loop_state(dir.path()).unwrap();

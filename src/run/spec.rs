@@ -45,6 +45,7 @@ pub const RESUME_KEYS: &[&str] = &[
     "particles.sleep_time",
     "particles.wake_tolerance",
     "particles.wake_fluid_tolerance",
+    "particles.sleep_near_limit",
     "pressure_test.enabled",
     "pressure_test.ramp",
     "pressure_test.resistance_fraction",

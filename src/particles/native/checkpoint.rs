@@ -99,6 +99,7 @@ mod tests {
             time: 0.0,
             wake_tolerance: 0.05,
             wake_fluid_tolerance: 0.2,
+            near_limit_sleeps: false,
         });
         let mut dem = NativeDem::new(s).unwrap();
         let r = 0.165e-3;
@@ -121,7 +122,7 @@ mod tests {
         let layout = (crate::run::checkpoint::FORMAT, bytes.len());
         assert_eq!(
             layout,
-            (7, 1605),
+            (8, 1637),
             "the native DEM's checkpoint layout changed: bump checkpoint::FORMAT and record its new length here"
         );
         let mut back = NativeDem::new(dem.settings.clone()).unwrap();

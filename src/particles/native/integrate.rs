@@ -17,7 +17,7 @@ use super::contact::{
     MIN_LEN,
 };
 use super::neighbours::NeighbourList;
-use super::sleep::WAKE;
+use super::sleep::{SleepSettings, WAKE};
 use super::state::{Particles, AWAKE, FROZEN};
 use crate::Vec3;
 use rayon::prelude::*;
@@ -163,9 +163,10 @@ pub(crate) struct StepCtx<'a> {
     pub dt_shear: f64,
     pub kick: &'a Kick,
     pub dt: f64,
-    /// Where some particles sleep: the wake tolerance, and where each asleep particle's pass
-    /// signals that it wakes (sleep.rs); None while every particle is awake.
-    pub sleep: Option<(f64, SyncPtr<u8>)>,
+    /// Where some particles sleep: the sleep settings (their wake tolerances), and where each
+    /// asleep particle's pass signals that it wakes (sleep.rs); None while every particle is
+    /// awake.
+    pub sleep: Option<(SleepSettings, SyncPtr<u8>)>,
 }
 
 /// Particle i's forces from the pair buffer and its walls into `force`/`torque`, then what
@@ -210,7 +211,8 @@ unsafe fn finish(
         // Wake against the value at sleep (never step to step, which lets a drift through):
         // a contact force moved by more than the tolerance, or a contact gained.
         if s.state[i] == FROZEN
-            && ((f - s.force[i]).norm() > s.tolerance * s.scale[i] || touching > s.contacts[i])
+            && ((f - s.force[i]).norm() > s.settings.tolerances(s.margin[i]).0 * s.scale[i]
+                || touching > s.contacts[i])
         {
             *s.signal.get().add(i) = WAKE;
         }
@@ -248,7 +250,8 @@ struct Sleeping<'a> {
     force: &'a [Vec3],
     scale: &'a [f64],
     contacts: &'a [u32],
-    tolerance: f64,
+    margin: &'a [f64],
+    settings: SleepSettings,
     signal: SyncPtr<u8>,
 }
 
@@ -270,12 +273,13 @@ fn views<'a>(
         component: &p.component,
         f_ext: &p.f_ext,
         x_ref: &p.x_ref,
-        sleep: c.sleep.map(|(tolerance, signal)| Sleeping {
+        sleep: c.sleep.map(|(settings, signal)| Sleeping {
             state: &p.sleep,
             force: &p.sleep_force,
             scale: &p.sleep_scale,
             contacts: &p.sleep_contacts,
-            tolerance,
+            margin: &p.sleep_margin,
+            settings,
             signal,
         }),
     };

@@ -45,6 +45,9 @@ pub(crate) struct Particles {
     pub sleep_scale: Vec<f64>,
     pub sleep_contacts: Vec<u32>,
     pub sleep_fluid: Vec<Vec3>,
+    /// At sleep: what its contacts left of their Coulomb limit at the least
+    /// (`sleep::coulomb_margin`), which narrows a near-limit sleeper's wake tolerances.
+    pub sleep_margin: Vec<f64>,
     /// Neighbour-list pairs of the particle at the last build (a changed pair set wakes it).
     pub pairs_at_build: Vec<u32>,
     /// The blend component (material) of the particle: its index in the contact laws.
@@ -108,6 +111,7 @@ impl Particles {
         self.sleep_scale.push(0.0);
         self.sleep_contacts.push(0);
         self.sleep_fluid.push(Vec3::zeros());
+        self.sleep_margin.push(1.0);
         self.pairs_at_build.push(0);
     }
 
@@ -128,10 +132,11 @@ impl Particles {
     }
 
     /// The per-particle `f64` arrays.
-    fn f64_arrays(&mut self) -> [&mut Vec<f64>; 7] {
+    fn f64_arrays(&mut self) -> [&mut Vec<f64>; 8] {
         [
             &mut self.calm_s,
             &mut self.sleep_scale,
+            &mut self.sleep_margin,
             &mut self.radius,
             &mut self.mass,
             &mut self.inv_mass,
@@ -249,7 +254,8 @@ impl Particles {
                 + self.inv_inertia.capacity()
                 + self.drag_k.capacity()
                 + self.calm_s.capacity()
-                + self.sleep_scale.capacity())
+                + self.sleep_scale.capacity()
+                + self.sleep_margin.capacity())
                 * 8
             + (self.list_index.capacity()
                 + self.sleep_contacts.capacity()

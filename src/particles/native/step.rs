@@ -202,7 +202,7 @@ impl NativeDem {
     fn step_parts(&mut self, dt_shear: f64, dt: f64) -> StepParts<'_> {
         let (rows, sleep) = match &mut self.sleep {
             Some(sl) if sl.asleep > 0 => {
-                let tolerance = sl.settings.wake_tolerance;
+                let settings = sl.settings;
                 let listed = sl.prepare(&self.p, &self.nl).is_some();
                 let signal = contact::SyncPtr(sl.signal.as_mut_ptr());
                 let rows = if listed {
@@ -210,7 +210,7 @@ impl NativeDem {
                 } else {
                     Rows::All
                 };
-                (rows, Some((tolerance, signal)))
+                (rows, Some((settings, signal)))
             }
             _ => (Rows::All, None),
         };

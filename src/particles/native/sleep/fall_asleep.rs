@@ -2,7 +2,7 @@
 //! contact, balanced, no contact near its Coulomb limit) for the hold time, whose touching
 //! partners are all still or asleep, is set to rest (sleep/mod.rs).
 
-use super::{contacts_of, partner, Contacts, Sleep, COULOMB_FRACTION};
+use super::{contacts_of, coulomb_margin, partner, Contacts, Sleep, COULOMB_FRACTION};
 use crate::particles::native::neighbours::SECOND;
 use crate::particles::native::state::{Particles, AWAKE, DROWSY};
 use crate::Vec3;
@@ -26,16 +26,21 @@ impl Sleep {
             let still = p.v[i].norm() < s.speed && p.omega[i].norm() * p.radius[i] < s.speed;
             let mut ok = still;
             if still || self.trace.is_some() {
+                let fluid = p.drag_k[i] * (p.fluid_u[i] - p.v[i]) + p.f_ext[i];
+                let net = (p.force[i] + fluid + gravity * p.mass[i]).norm();
                 let (mut scale, mut touching, mut sliding) = (0.0, 0u32, false);
+                let mut margin: f64 = 1.0;
                 contacts_of(i, p, c, |f, ft, fn_, mu| {
                     scale += f.norm();
                     touching += 1;
                     sliding |= ft > COULOMB_FRACTION * mu * fn_;
+                    margin = margin.min(coulomb_margin(ft, net, mu * fn_));
                 });
-                let fluid = p.drag_k[i] * (p.fluid_u[i] - p.v[i]) + p.f_ext[i];
-                let net = p.force[i] + fluid + gravity * p.mass[i];
-                let balanced = net.norm() < s.wake_tolerance * scale;
-                ok = still && touching > 0 && !sliding && balanced;
+                if s.near_limit_sleeps {
+                    p.sleep_margin[i] = margin;
+                }
+                let balanced = net < s.wake_tolerance * scale;
+                ok = still && touching > 0 && (!sliding || s.near_limit_sleeps) && balanced;
                 if let Some(t) = &mut self.trace {
                     t.checks += 1;
                     if touching >= 3 {
@@ -43,6 +48,9 @@ impl Sleep {
                         t.too_fast += !still as u64;
                         t.unbalanced += !balanced as u64;
                         t.near_coulomb += sliding as u64;
+                        if t.margins.len() < 1_000_000 {
+                            t.margins.push(margin);
+                        }
                         t.calm += ok as u64;
                         if t.speeds.len() < 1_000_000 {
                             t.speeds.push(p.v[i].norm());

@@ -10,7 +10,13 @@
 //!   `wake_tolerance` times its own contact-force scale (the sum of its contacts' force
 //!   magnitudes: in a 3 MPa seal the contact forces are about 1e6 m g, so m g is no scale);
 //!   and no contact, pair or wall, above 0.9 of its Coulomb limit (a seal at f = 0.2 fails by
-//!   sliding: a contact near the limit stays live).
+//!   sliding: a contact near the limit stays live). With `sleep_near_limit = "margin"` such a
+//!   particle may sleep, and its two wake tolerances narrow to its margin, what is left of
+//!   its closest contact's limit (1 - |F_t| / (mu |F_n|), at least 1 %): a contact at 0.97 of
+//!   its limit wakes when its load moves by 3 %, before it could slide, so a pack near failure
+//!   wakes as the load that fails it arrives. That rule exists because the Coulomb rule keeps
+//!   a third of the paper's static seal awake (a pack compacted by sliding keeps its slid
+//!   springs at the limit), which leaves nearly every sleeper an awake neighbour.
 //! - **Falling asleep:** calm for `sleep_time` in a row, with every touching partner still
 //!   (under `sleep_speed`) or asleep. A still partner with a contact near its Coulomb limit
 //!   stays awake itself, and the contact between them stays computed every sub-step, so a
@@ -72,11 +78,51 @@ pub struct SleepSettings {
     pub wake_tolerance: f64,
     /// Fluid-force change that wakes, as a fraction of the fluid force at sleep.
     pub wake_fluid_tolerance: f64,
+    /// A calm particle with a contact above [`COULOMB_FRACTION`] of its Coulomb limit sleeps,
+    /// its wake tolerances narrowed to its [`coulomb_margin`] at sleep (`particles.sleep_near_limit =
+    /// "margin"`); false: it stays awake.
+    pub near_limit_sleeps: bool,
+}
+
+impl SleepSettings {
+    /// The contact-force and fluid-force wake tolerances of a sleeper whose contacts leave
+    /// `margin` to their Coulomb limit: the settings' own, or where the margin is narrower
+    /// (near-limit sleepers only) the margin, at least [`MARGIN_FLOOR`].
+    pub fn tolerances(&self, margin: f64) -> (f64, f64) {
+        let (c, f) = (self.wake_tolerance, self.wake_fluid_tolerance);
+        if !self.near_limit_sleeps {
+            return (c, f);
+        }
+        let m = margin.max(MARGIN_FLOOR);
+        (c.min(m), f.min(m))
+    }
 }
 
 /// Contacts whose tangential force exceeds this fraction of their Coulomb limit keep the
-/// particle awake.
+/// particle awake (unless near-limit particles sleep).
 pub const COULOMB_FRACTION: f64 = 0.9;
+
+/// The narrowest wake tolerance of a near-limit sleeper: a contact at its limit wakes at a 1 %
+/// change of its load. Above the fluid force's rest-to-rest noise on a sleeper in the paper's
+/// static seal (99th percentile 0.26-0.62 %, studies/sleeping/README.md), so noise alone does
+/// not wake it; a load rising by more wakes it before its contacts could have slid far.
+pub const MARGIN_FLOOR: f64 = 0.01;
+
+/// What is left of a contact's Coulomb limit `limit` (mu |F_n|) with `ft` on its tangential
+/// spring, counting the particle's unbalanced force `net` as load the contact may have to
+/// take (a calm particle is balanced only to the wake tolerance, 5 % of its contact forces,
+/// which is a quarter of an f = 0.2 contact's limit): 1 - (|F_t| + |net|) / limit, in [0, 1]
+/// (1 without friction and load).
+pub(crate) fn coulomb_margin(ft: f64, net: f64, limit: f64) -> f64 {
+    let load = ft + net;
+    if limit > 0.0 {
+        (1.0 - load / limit).clamp(0.0, 1.0)
+    } else if load > 0.0 {
+        0.0
+    } else {
+        1.0
+    }
+}
 
 /// An asleep particle's pass signals that it wakes.
 pub(crate) const WAKE: u8 = 1;

@@ -31,6 +31,7 @@ fn sleeping() -> SleepSettings {
         time: 5e-3,
         wake_tolerance: 0.05,
         wake_fluid_tolerance: 0.2,
+        near_limit_sleeps: false,
     }
 }
 
@@ -361,13 +362,19 @@ fn an_impact_on_a_sleeping_pack_transfers_momentum_as_the_awake_pack_does() {
 /// free spheres would roll), under a horizontal load raised by 0.005 m g each coupling
 /// step once it has settled; returns the load at which it slid (mean speed over 1 mm/s).
 fn failure_load(sleep: bool) -> f64 {
+    failure_load_from(sleep.then(sleeping), 0.0).0
+}
+
+/// [`failure_load`] from a raft settled under `preload` m g (held for 50 coupling steps),
+/// with these sleep settings; also returns how many of the 25 slept under the preload.
+fn failure_load_from(sleep: Option<SleepSettings>, preload: f64) -> (f64, usize) {
     let mut s = NativeDemSettings::new(material());
     (s.friction, s.wall_friction) = (0.2, 0.2);
     s.gravity = Vec3::new(0.0, 0.0, -9.81);
     s.skin = 0.2 * R;
     s.walls = vec![Plane::new(Vec3::zeros(), Vec3::z(), "bottom")];
     s.lock_rotation = true;
-    s.sleep = sleep.then(sleeping);
+    s.sleep = sleep;
     let mut dem = NativeDem::new(s).unwrap();
     let ps: Vec<NewParticle> = (0..25)
         .map(|k| NewParticle {
@@ -380,12 +387,16 @@ fn failure_load(sleep: bool) -> f64 {
         .collect();
     dem.insert(&ps).unwrap();
     for _ in 0..50 {
+        if preload > 0.0 {
+            push(&mut dem, preload);
+        }
         dem.advance(DT, SUB).unwrap();
     }
-    if sleep {
-        assert_eq!(asleep(&dem), 25, "the raft did not fall asleep");
+    let preloaded_asleep = asleep(&dem);
+    if sleep.is_some() && preload == 0.0 {
+        assert_eq!(preloaded_asleep, 25, "the raft did not fall asleep");
     }
-    let mut lambda = 0.0;
+    let mut lambda = preload;
     let mut slept_under_load = 0;
     loop {
         lambda += 0.005;
@@ -395,11 +406,44 @@ fn failure_load(sleep: bool) -> f64 {
         let st = dem.state();
         let mean: Vec3 = st.velocity.iter().sum::<Vec3>() / st.len() as f64;
         if mean.x > 1e-3 {
-            assert!(!sleep || slept_under_load == 25, "never asleep under load");
-            return lambda;
+            assert!(
+                sleep.is_none() || slept_under_load == 25 || preload > 0.0,
+                "never asleep under load"
+            );
+            return (lambda, preloaded_asleep);
         }
         assert!(lambda < 1.0, "never slid");
     }
+}
+
+/// A raft resting at 0.95 of its Coulomb limit (0.19 m g on f = 0.2): the Coulomb rule
+/// keeps it awake; with near-limit sleepers it sleeps, and its wake tolerance narrowed to
+/// its margin (5 %, against the 20 % it would otherwise have on the fluid's force) wakes it
+/// as the rising load reaches the limit, so it fails at the load the awake raft fails at.
+#[test]
+fn a_raft_asleep_near_its_coulomb_limit_fails_at_the_awake_load() {
+    // Still means under 1e-4 m/s here, the case's default: the test piles' 2e-3 m/s would
+    // call the raft still while it slides at 3e-4 m/s past its limit.
+    let rule = SleepSettings {
+        speed: 1e-4,
+        ..sleeping()
+    };
+    let near = SleepSettings {
+        near_limit_sleeps: true,
+        ..rule
+    };
+    let (off, _) = failure_load_from(None, 0.19);
+    let (rule, rule_asleep) = failure_load_from(Some(rule), 0.19);
+    let (on, on_asleep) = failure_load_from(Some(near), 0.19);
+    println!("failure load from 0.19 m g: awake {off}, Coulomb rule {rule} ({rule_asleep} asleep), near-limit sleepers {on} ({on_asleep} asleep)");
+    assert!(off > 0.2 && off < 0.25, "{off}");
+    assert_eq!(
+        rule_asleep, 0,
+        "the Coulomb rule let a near-limit raft sleep"
+    );
+    assert_eq!(on_asleep, 25, "the near-limit raft did not sleep");
+    assert!((on - off).abs() <= 0.005 + 1e-12, "{on} vs {off}");
+    assert!((rule - off).abs() <= 1e-12, "{rule} vs {off}");
 }
 
 #[test]

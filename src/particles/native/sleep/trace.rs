@@ -20,6 +20,8 @@ pub(super) struct Trace {
     pub(super) held: u64,
     pub(super) partners_restless: u64,
     pub(super) speeds: Vec<f64>,
+    /// The Coulomb margins (sleep/mod.rs, `coulomb_margin`) of particles with 3+ contacts.
+    pub(super) margins: Vec<f64>,
     /// Asleep particles' fluid force against its value at sleep, |F - F_sleep| / |F_sleep|.
     pub(super) fluid_changes: Vec<f64>,
     pub(super) fluid_wakes: u64,
@@ -72,11 +74,30 @@ impl Trace {
                     }
                 }
                 let rows = active.iter().filter(|&&a| a).count();
+                // The pairs the sweep computes: those with a partner not frozen.
+                let (mut pairs, mut live) = (0usize, 0usize);
+                for i in 0..n {
+                    for &j in &nl.j[nl.start[i] as usize..nl.start[i + 1] as usize] {
+                        pairs += 1;
+                        live += (p.sleep[i] != FROZEN || p.sleep[j as usize] != FROZEN) as usize;
+                    }
+                }
                 eprintln!(
-                    "sleep trace: active rows {rows} of {n} ({:.1} %), {} frozen of them; listed {}",
+                    "sleep trace: active rows {rows} of {n} ({:.1} %), {} frozen of them; pairs computed {live} of {pairs} ({:.1} %); listed {}",
                     100.0 * rows as f64 / n.max(1) as f64,
                     (0..n).filter(|&i| active[i] && p.sleep[i] == FROZEN).count(),
+                    100.0 * live as f64 / pairs.max(1) as f64,
                     listed
+                );
+                self.margins.sort_by(f64::total_cmp);
+                let m = |f: f64| {
+                    let v = &self.margins;
+                    v.get((f * v.len() as f64) as usize).copied().unwrap_or(f64::NAN)
+                };
+                let under = |x: f64| self.margins.partition_point(|&v| v < x);
+                eprintln!(
+                    "sleep trace: Coulomb margins (1 - (|F_t| + |F_net|) / mu |F_n|) of particles with 3+ contacts: 5 % {:.3}, 25 % {:.3}, median {:.3}; under 0.01: {}, under 0.1: {} of {}",
+                    m(0.05), m(0.25), m(0.5), under(0.01), under(0.1), self.margins.len()
                 );
                 *self = Trace::default();
             }

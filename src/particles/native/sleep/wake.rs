@@ -34,11 +34,11 @@ impl Sleep {
         let n = p.len();
         let fluid_at = |p: &Particles, i: usize| p.drag_k[i] * (p.fluid_u[i] - p.v[i]) + p.f_ext[i];
         let mean = (0..n).map(|i| fluid_at(p, i).norm()).sum::<f64>() / n.max(1) as f64;
-        let tol = self.settings.wake_fluid_tolerance;
         for i in 0..n {
             if p.sleep[i] == AWAKE {
                 continue;
             }
+            let (_, tol) = self.settings.tolerances(p.sleep_margin[i]);
             let now = fluid_at(p, i);
             let then = p.sleep_fluid[i];
             let wake = (now - then).norm() > tol * then.norm().max(mean);
