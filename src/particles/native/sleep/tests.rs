@@ -106,7 +106,12 @@ fn by_id(dem: &NativeDem) -> Vec<(u64, [u64; 9])> {
 
 /// A settled pile, most of it asleep.
 fn settled(mu: f64, open_x: bool) -> NativeDem {
-    let mut dem = pile(Some(sleeping()), mu, 150, open_x);
+    settled_with(sleeping(), mu, open_x)
+}
+
+/// [`settled`] under these sleep settings.
+fn settled_with(sleep: SleepSettings, mu: f64, open_x: bool) -> NativeDem {
+    let mut dem = pile(Some(sleep), mu, 150, open_x);
     let steps = run_until(&mut dem, 600, |d| asleep(d) >= 140);
     assert!(
         steps < 600,
@@ -459,8 +464,17 @@ fn a_low_friction_pack_under_a_rising_load_fails_at_the_same_load_asleep_or_awak
 
 #[test]
 fn bitwise_identical_for_any_thread_count_while_some_sleep() {
+    bitwise_identical_for_any_thread_count_with(sleeping());
+    // Near-limit sleepers: their margins are taken in the same serial check.
+    bitwise_identical_for_any_thread_count_with(SleepSettings {
+        near_limit_sleeps: true,
+        ..sleeping()
+    });
+}
+
+fn bitwise_identical_for_any_thread_count_with(sleep: SleepSettings) {
     let run = |threads: usize| {
-        let mut dem = settled(0.5, false);
+        let mut dem = settled_with(sleep, 0.5, false);
         dem.set_parallel_min(0);
         drop_grain(&mut dem, 3.0);
         rayon::ThreadPoolBuilder::new()
