@@ -98,6 +98,9 @@ impl Sleep {
                 FROZEN if self.signal[i] == WAKE => {
                     self.signal[i] = 0;
                     self.wake(p, i);
+                    if let Some(t) = &mut self.trace {
+                        t.force_wakes += 1;
+                    }
                 }
                 _ => {}
             }

@@ -25,6 +25,9 @@ pub(super) struct Trace {
     /// Asleep particles' fluid force against its value at sleep, |F - F_sleep| / |F_sleep|.
     pub(super) fluid_changes: Vec<f64>,
     pub(super) fluid_wakes: u64,
+    /// Wakes by a contact force moved (or a contact gained), and by a changed pair set.
+    pub(super) force_wakes: u64,
+    pub(super) build_wakes: u64,
 }
 
 impl Trace {
@@ -51,8 +54,8 @@ impl Trace {
                     v.get((f * v.len() as f64) as usize).copied().unwrap_or(f64::NAN)
                 };
                 eprintln!(
-                    "sleep trace: fluid force of the asleep against its value at sleep, relative: median {:.3e}, 90 % {:.3e}, 99 % {:.3e}, 99.9 % {:.3e} over {} checks; {} fluid wakes; {} sleeps and {} wakes in all",
-                    fq(0.5), fq(0.9), fq(0.99), fq(0.999), self.fluid_changes.len(), self.fluid_wakes, counts.sleeps, counts.wakes
+                    "sleep trace: fluid force of the asleep against its value at sleep, relative: median {:.3e}, 90 % {:.3e}, 99 % {:.3e}, 99.9 % {:.3e} over {} checks; wakes: {} by the fluid, {} by a contact force, {} by a pair set; {} sleeps and {} wakes in all",
+                    fq(0.5), fq(0.9), fq(0.99), fq(0.999), self.fluid_changes.len(), self.fluid_wakes, self.force_wakes, self.build_wakes, counts.sleeps, counts.wakes
                 );
                 eprintln!(
                     "sleep trace: {} asleep; of {} checks of particles with 3+ contacts: too fast {}, unbalanced {}, near Coulomb {}, calm {}; held {}, partners restless {}; speed quartiles {:?} {:?} {:?}",

@@ -60,8 +60,11 @@ impl Sleep {
     pub fn wake_on_build(&mut self, p: &mut Particles, nl: &NeighbourList) {
         if self.asleep > 0 {
             for i in 0..p.len() {
-                if nl.changed[i] != 0 {
+                if nl.changed[i] != 0 && p.sleep[i] != AWAKE {
                     self.wake(p, i);
+                    if let Some(t) = &mut self.trace {
+                        t.build_wakes += 1;
+                    }
                 }
             }
         }
