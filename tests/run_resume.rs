@@ -121,6 +121,27 @@ fn signal_then_resume(name: &str, number: i32, late: bool) {
 /// the checkpoint's fluid), and leaves the folder as it was: the resume afterwards is still
 /// byte-identical.
 fn bench_from_the_checkpoint(out: &Path, step: u64) {
+    // With --from, --set may change only the keys a resume may (the sleep keys).
+    let o = bin()
+        .args([
+            "bench",
+            "run",
+            "--steps",
+            "1",
+            "--set",
+            "fluid.viscosity=0.02",
+            "--from",
+        ])
+        .arg(out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("fluid.viscosity")
+            && err.contains("particles.sleep_near_limit"),
+        "{err}"
+    );
     let cost = out.with_extension("cost.json");
     let o = bin()
         .args([
