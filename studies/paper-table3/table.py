@@ -43,7 +43,7 @@ def verdict(paper, mean, rng, kind):
     near = abs(paper - mean) <= 0.2 * abs(mean)
     return "agrees" if inside or near else f"differs (x{mean / paper:.2g})"
 
-sweep_dir = Path(sys.argv[1])
+sweep_dir = Path(sys.argv[1]).resolve()
 sweep = sweep_dir.name
 paper = PAPER[sweep]
 points = {}
